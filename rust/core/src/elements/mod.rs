@@ -1,0 +1,70 @@
+//! Elements hand the assembler their own mass and stiffness blocks.
+//!
+//! Every element is built from its parameter slice (layout in
+//! [`crate::description`]) and returns [`ElementBlocks`] over the generalized
+//! coordinates [θ (3), x (3), q_e (its own n_e)]. Elastic coordinates of different
+//! elements never share a mass or stiffness entry: appendages couple only through
+//! the hub's six rigid coordinates. The structured solver relies on that.
+
+mod body;
+pub mod hinged_panel;
+pub mod hub;
+pub mod params;
+pub mod platform;
+pub mod solar_panel;
+
+pub use body::Body;
+
+use crate::description::{Description, ElementKind};
+use crate::error::Result;
+use nalgebra::{DMatrix, Matrix6};
+
+/// One element's contribution to the Lagrange model A q̈ + B q = C Γ.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ElementBlocks {
+    /// Mass coupling of the six rigid coordinates [θ, x] (kg·m², kg·m, kg).
+    pub m_rr: Matrix6<f64>,
+    /// Rigid–elastic mass coupling, 6 × n_e.
+    pub m_re: DMatrix<f64>,
+    /// Elastic mass, n_e × n_e.
+    pub m_ee: DMatrix<f64>,
+    /// Elastic stiffness, n_e × n_e (the element's potential energy Hessian).
+    pub k_ee: DMatrix<f64>,
+}
+
+impl ElementBlocks {
+    /// Number of elastic coordinates.
+    pub fn n_coords(&self) -> usize {
+        self.m_ee.nrows()
+    }
+
+    /// Blocks of a set of rigid bodies moving with the element's coordinates,
+    /// plus the element's stiffness: M = Σ m GᵀG + HᵀIH (DESIGN.md section 3).
+    pub fn from_bodies(bodies: &[Body], k_ee: DMatrix<f64>) -> Self {
+        let n = k_ee.nrows();
+        let mut m = DMatrix::<f64>::zeros(6 + n, 6 + n);
+        for b in bodies {
+            b.add_mass_to(&mut m);
+        }
+        ElementBlocks {
+            m_rr: m.fixed_view::<6, 6>(0, 0).into_owned(),
+            m_re: m.view((0, 6), (6, n)).into_owned(),
+            m_ee: m.view((6, 6), (n, n)).into_owned(),
+            k_ee,
+        }
+    }
+}
+
+/// Build element `j` of a description.
+pub fn element_blocks(desc: &Description, j: usize) -> Result<ElementBlocks> {
+    let p = desc.element_params(j);
+    let path = desc.path(j);
+    match desc.kinds()[j] {
+        ElementKind::Hub => hub::Hub::from_params(p, &path).map(|e| e.blocks()),
+        ElementKind::SolarPanel => solar_panel::SolarPanel::from_params(p, &path).map(|e| e.blocks()),
+        ElementKind::Platform => platform::Platform::from_params(p, &path).map(|e| e.blocks()),
+        ElementKind::HingedPanel => {
+            hinged_panel::HingedPanel::from_params(p, &path).map(|e| e.blocks())
+        }
+    }
+}

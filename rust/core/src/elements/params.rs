@@ -1,0 +1,135 @@
+//! Reading typed values out of an element's parameter slice, with the checks the
+//! core repeats on every build (sweeps can push values out of range after the
+//! Python validation ran).
+
+use crate::error::{CoreError, Result};
+use nalgebra::{Matrix3, SymmetricEigen, Vector3};
+
+/// Sequential reader of one element's parameters; `path` names the element.
+pub struct Reader<'a> {
+    p: &'a [f64],
+    at: usize,
+    path: &'a str,
+}
+
+impl<'a> Reader<'a> {
+    pub fn new(p: &'a [f64], path: &'a str) -> Self {
+        Reader { p, at: 0, path }
+    }
+
+    fn field(&self, name: &str) -> String {
+        format!("{}.{name}", self.path)
+    }
+
+    pub fn scalar(&mut self) -> f64 {
+        self.at += 1;
+        self.p[self.at - 1]
+    }
+
+    pub fn vec3(&mut self) -> Vector3<f64> {
+        let v = Vector3::new(self.p[self.at], self.p[self.at + 1], self.p[self.at + 2]);
+        self.at += 3;
+        v
+    }
+
+    pub fn array<const N: usize>(&mut self) -> [f64; N] {
+        let mut out = [0.0; N];
+        out.copy_from_slice(&self.p[self.at..self.at + N]);
+        self.at += N;
+        out
+    }
+
+    pub fn mat3(&mut self) -> Matrix3<f64> {
+        let m = Matrix3::from_row_slice(&self.p[self.at..self.at + 9]);
+        self.at += 9;
+        m
+    }
+
+    /// A strictly positive scalar.
+    pub fn positive(&mut self, name: &str) -> Result<f64> {
+        let v = self.scalar();
+        if v > 0.0 {
+            Ok(v)
+        } else {
+            Err(CoreError::invalid(self.field(name), format!("must be > 0, got {v}")))
+        }
+    }
+
+    /// A non-negative scalar.
+    pub fn non_negative(&mut self, name: &str) -> Result<f64> {
+        let v = self.scalar();
+        if v >= 0.0 {
+            Ok(v)
+        } else {
+            Err(CoreError::invalid(self.field(name), format!("must be >= 0, got {v}")))
+        }
+    }
+
+    /// A direction, normalised.
+    pub fn unit(&mut self, name: &str) -> Result<Vector3<f64>> {
+        let v = self.vec3();
+        let n = v.norm();
+        if n > 0.0 && n.is_finite() {
+            Ok(v / n)
+        } else {
+            Err(CoreError::invalid(
+                self.field(name),
+                format!("must be a nonzero vector, got [{}, {}, {}]", v.x, v.y, v.z),
+            ))
+        }
+    }
+
+    /// An inertia tensor: symmetric, positive (semi)definite, triangle inequality.
+    pub fn inertia(&mut self, name: &str, definite: bool) -> Result<Matrix3<f64>> {
+        let m = self.mat3();
+        check_inertia(&m, &self.field(name), definite)?;
+        Ok(m)
+    }
+
+    /// Error for a field of this element.
+    pub fn error(&self, name: &str, reason: impl Into<String>) -> CoreError {
+        CoreError::invalid(self.field(name), reason)
+    }
+}
+
+/// Symmetric to 1e-9 relative, principal moments ≥ 0 (> 0 when `definite`) and
+/// satisfying the triangle inequality, like any physical body.
+pub fn check_inertia(m: &Matrix3<f64>, path: &str, definite: bool) -> Result<()> {
+    let scale = m.amax();
+    let tol = 1e-9 * scale;
+    for (i, j) in [(0, 1), (0, 2), (1, 2)] {
+        if (m[(i, j)] - m[(j, i)]).abs() > tol {
+            return Err(CoreError::invalid(
+                path,
+                format!("not symmetric: [{i}][{j}] = {} but [{j}][{i}] = {}", m[(i, j)], m[(j, i)]),
+            ));
+        }
+    }
+    let sym = (m + m.transpose()) * 0.5;
+    let eig = SymmetricEigen::try_new(sym, f64::EPSILON, 1000).ok_or_else(|| {
+        CoreError::NoConvergence { what: format!("{path}: principal moments"), iterations: 1000 }
+    })?;
+    let mut p: Vec<f64> = eig.eigenvalues.iter().copied().collect();
+    p.sort_by(|a, b| a.total_cmp(b));
+    if definite && p[0] <= tol {
+        return Err(CoreError::invalid(
+            path,
+            format!("must be positive definite, principal moments {p:?}"),
+        ));
+    }
+    if p[0] < -tol {
+        return Err(CoreError::invalid(
+            path,
+            format!("principal moments must be >= 0, got {p:?}"),
+        ));
+    }
+    if p[0] + p[1] < p[2] - tol {
+        return Err(CoreError::invalid(
+            path,
+            format!(
+                "not physically realizable: principal moments {p:?} violate the triangle inequality"
+            ),
+        ));
+    }
+    Ok(())
+}

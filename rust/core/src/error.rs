@@ -1,0 +1,35 @@
+//! The one error type of the core. Every entry point returns [`Result`]; nothing
+//! reachable from user input panics.
+
+/// Everything that can go wrong in the core, with enough structure for the Python
+/// binding to raise the matching `flexcraft.errors` class.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum CoreError {
+    /// A parameter value is out of its physical range (`path` as in the spacecraft file).
+    #[error("{path}: {reason}")]
+    InvalidParameter { path: String, reason: String },
+    /// The flat description itself is malformed (kinds, offsets, lengths).
+    #[error("invalid spacecraft description: {reason}")]
+    InvalidDescription { reason: String },
+    /// The model is degenerate in a way a user must fix (e.g. a massless mechanism).
+    #[error("{path}: {reason}")]
+    Degenerate { path: String, reason: String },
+    /// A matrix that physics requires to be positive definite is not.
+    #[error("{what} is not positive definite")]
+    NotPositiveDefinite { what: String },
+    /// An iterative solver hit its iteration limit.
+    #[error("{what}: no convergence after {iterations} iterations")]
+    NoConvergence { what: String, iterations: usize },
+}
+
+/// Result alias used throughout the core.
+pub type Result<T> = std::result::Result<T, CoreError>;
+
+impl CoreError {
+    pub(crate) fn invalid(path: impl Into<String>, reason: impl Into<String>) -> Self {
+        CoreError::InvalidParameter { path: path.into(), reason: reason.into() }
+    }
+    pub(crate) fn description(reason: impl Into<String>) -> Self {
+        CoreError::InvalidDescription { reason: reason.into() }
+    }
+}

@@ -1,0 +1,82 @@
+//! Builders for test spacecraft (parameter layouts of `ElementKind::layout`).
+#![allow(dead_code)]
+
+use flexcraft_core::{Description, ElementKind, Translation};
+
+pub fn hub(mass: f64, j: [f64; 3]) -> (ElementKind, Vec<f64>) {
+    let mut p = vec![mass];
+    p.extend([j[0], 0.0, 0.0, 0.0, j[1], 0.0, 0.0, 0.0, j[2]]);
+    (ElementKind::Hub, p)
+}
+
+pub fn hub_full(mass: f64, j: [[f64; 3]; 3]) -> (ElementKind, Vec<f64>) {
+    let mut p = vec![mass];
+    p.extend(j.iter().flatten());
+    (ElementKind::Hub, p)
+}
+
+pub fn hinged(hinge: [f64; 3], axis: [f64; 3], arm: [f64; 3], mass: f64, inertia: [[f64; 3]; 3], c: f64)
+    -> (ElementKind, Vec<f64>)
+{
+    let mut p = Vec::new();
+    p.extend(hinge);
+    p.extend(axis);
+    p.extend(arm);
+    p.push(mass);
+    p.extend(inertia.iter().flatten());
+    p.push(c);
+    (ElementKind::HingedPanel, p)
+}
+
+#[allow(clippy::too_many_arguments)]
+pub fn panel(root: [f64; 3], axis: [f64; 3], normal: [f64; 3], drive_deg: f64, masses: [f64; 4],
+    lengths: [f64; 4], bending: [f64; 4], torsion: f64) -> (ElementKind, Vec<f64>)
+{
+    let mut p = Vec::new();
+    p.extend(root);
+    p.extend(axis);
+    p.extend(normal);
+    p.push(drive_deg);
+    p.extend(masses);
+    p.extend(lengths);
+    p.extend(bending);
+    p.push(torsion);
+    (ElementKind::SolarPanel, p)
+}
+
+#[allow(clippy::too_many_arguments)]
+pub fn platform(attach: [f64; 3], axis: [f64; 3], length: f64, ei: f64, gj: f64, mass: f64,
+    inertia: [[f64; 3]; 3], offset: [f64; 3]) -> (ElementKind, Vec<f64>)
+{
+    let mut p = Vec::new();
+    p.extend(attach);
+    p.extend(axis);
+    p.extend([length, ei, gj, mass]);
+    p.extend(inertia.iter().flatten());
+    p.extend(offset);
+    (ElementKind::Platform, p)
+}
+
+pub fn diag(a: f64, b: f64, c: f64) -> [[f64; 3]; 3] {
+    [[a, 0.0, 0.0], [0.0, b, 0.0], [0.0, 0.0, c]]
+}
+
+pub fn build(t: Translation, parts: Vec<(ElementKind, Vec<f64>)>) -> Description {
+    let kinds = parts.iter().map(|p| p.0).collect();
+    let slices: Vec<&[f64]> = parts.iter().map(|p| p.1.as_slice()).collect();
+    Description::from_parts(t, kinds, &slices).expect("valid test description")
+}
+
+/// A lopsided craft using every element kind, with cross products of inertia.
+pub fn mixed(t: Translation) -> Description {
+    build(t, vec![
+        hub_full(800.0, [[600.0, 12.0, -5.0], [12.0, 500.0, 8.0], [-5.0, 8.0, 450.0]]),
+        panel([0.1, 1.0, 0.0], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0], 30.0, [20.0, 18.0, 9.0, 8.0],
+            [2.5, 2.4, 1.0, -0.9], [2000.0, 1800.0, 500.0, 450.0], 300.0),
+        panel([0.0, -1.1, 0.2], [0.0, -1.0, 0.1], [1.0, 0.0, 0.0], -15.0, [21.0, 17.0, 10.0, 9.0],
+            [2.6, 2.3, 0.9, -1.0], [2100.0, 1700.0, 480.0, 520.0], 280.0),
+        platform([0.2, 0.1, 1.0], [0.0, 0.2, 1.0], 1.5, 5000.0, 3000.0, 50.0, diag(5.0, 6.0, 8.0),
+            [0.1, 0.0, 0.3]),
+        hinged([1.0, 0.0, -0.3], [0.0, 1.0, 0.0], [1.5, 0.0, 0.1], 30.0, diag(3.0, 7.0, 9.0), 300.0),
+    ])
+}
