@@ -1,3 +1,32 @@
+//! `flexcraft._core`: a thin pyo3 binding of flexcraft-core, one file per core
+//! module. Inputs are the flat description of `Spacecraft.flatten()`; work runs
+//! with the GIL released; results come back as numpy arrays.
+
+mod convert;
+mod errors;
+mod modal;
+
+use flexcraft_core::ElementKind;
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+/// The parameter layout of every element kind: kind → [(field, shape), ...].
+#[pyfunction]
+fn layout(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    let out = PyDict::new(py);
+    for kind in ElementKind::ALL {
+        let fields: Vec<(&str, Vec<usize>)> =
+            kind.layout().iter().map(|f| (f.name, f.shape.to_vec())).collect();
+        out.set_item(kind.name(), fields)?;
+    }
+    Ok(out)
+}
+
 #[pymodule]
-fn _core(_m: &Bound<'_, PyModule>) -> PyResult<()> { Ok(()) }
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(layout, m)?)?;
+    m.add_function(wrap_pyfunction!(modal::lagrange_model, m)?)?;
+    m.add_function(wrap_pyfunction!(modal::modal, m)?)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}

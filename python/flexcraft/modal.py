@@ -1,0 +1,309 @@
+"""The modal physical model (the paper's eq. 13): frequencies ω_i and
+excitability coefficients k_i of the unconstrained spacecraft.
+
+Per axis α the hub attitude answers the control acceleration f = Γ_α/J_α as
+
+    α(s)/f(s) = g/s² + Σ_i k_i/(s² + ω_i²),
+
+with g = 1 + Σ (mechanism k), which is 1 unless some hinge or link has zero
+stiffness. ``modal_model(sc, axis=None)`` gives the coupled three-axis model,
+θ(s) = [J_r⁻¹/s² + Σ_i L_i L_iᵀ/(s² + ω_i²)] Γ(s).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from . import _core, _inputs
+from .errors import ModelError
+
+__all__ = ["ModalModel", "StepResponse", "modal_model"]
+
+
+@dataclass(frozen=True)
+class StepResponse:
+    """Hub attitude after a constant input from rest (the paper's eq. 22–23).
+
+    Attributes
+    ----------
+    t : (n_t,) ndarray, s
+    rigid : (n_t,) or (n_t, 3) ndarray, rad
+        ᾱ(t): the attitude of the whole craft moving as a rigid body.
+    modal : (n_t, n_modes) or (n_t, n_modes, 3) ndarray, rad
+        α̃_i(t) of each flexure mode.
+    total : (n_t,) or (n_t, 3) ndarray, rad
+        α(t) = ᾱ(t) + Σ_i α̃_i(t), what the attitude sensor sees.
+    """
+
+    t: np.ndarray
+    rigid: np.ndarray
+    modal: np.ndarray
+    total: np.ndarray
+
+    @property
+    def flexible(self) -> np.ndarray:
+        """α̃(t) = Σ_i α̃_i(t), rad."""
+        return self.modal.sum(axis=1)
+
+
+@dataclass(frozen=True, eq=False)
+class ModalModel:
+    """Modal physical model of one axis, or of all three coupled axes.
+
+    Attributes
+    ----------
+    axis : {"x", "y", "z"} or None
+        The control axis, or ``None`` for the three-axis model.
+    omega : (n_modes,) ndarray, rad/s
+        Unconstrained (free-free) flexure frequencies ω_i, ascending.
+    k : (n_modes,) or (n_modes, 3) ndarray
+        Excitability coefficients k_i = J_α L_iα² (dimensionless), per axis in
+        the columns of the three-axis model.
+    inertia : float or (3, 3) ndarray, kg·m²
+        J_α, or the inertia tensor J of the undeformed craft (about the system
+        CoM when translation is free).
+    participation : (n_modes,) or (n_modes, 3) ndarray, 1/√(kg·m²)
+        L_iα: attitude participation of the mass-normalised modes.
+    mechanism_k : (n_mech,) or (n_mech, 3) ndarray
+        k of zero-stiffness mechanisms (zero-frequency modes), if any.
+    mechanism_participation : (n_mech,) or (n_mech, 3) ndarray, 1/√(kg·m²)
+        Their attitude participation ℓ (the three-axis model keeps all of it).
+    clusters : tuple of (start, stop)
+        Groups of equal frequencies; within each, a single-axis model puts all
+        participation in the first mode (the others have k = 0 exactly).
+    translation : {"free", "locked"}
+    name : str
+        The spacecraft's name.
+    method : str
+        How ω and k were obtained (``"eigen"``).
+    """
+
+    axis: str | None
+    omega: np.ndarray
+    k: np.ndarray
+    inertia: Any
+    participation: np.ndarray
+    mechanism_k: np.ndarray
+    mechanism_participation: np.ndarray
+    clusters: tuple[tuple[int, int], ...]
+    translation: str
+    name: str
+    method: str = "eigen"
+
+    @property
+    def n_modes(self) -> int:
+        """Number of flexure modes."""
+        return int(self.omega.shape[0])
+
+    @property
+    def rigid_gain(self) -> Any:
+        """g = 1 + Σ mechanism k: the double-integrator gain (1 without mechanisms)."""
+        return 1.0 + self.mechanism_k.sum(axis=0)
+
+    def alpha_c(self, f: Any = 1.0) -> np.ndarray:
+        """Static flexure deflection α̃_ci = f k_i / ω_i² (the paper's eq. 14), rad.
+
+        Parameters
+        ----------
+        f : float or (3,) array_like, rad/s²
+            Control acceleration Γ_α/J_α (per axis for the three-axis model).
+
+        Returns
+        -------
+        (n_modes,) or (n_modes, 3) ndarray, rad
+        """
+        f = _inputs.finite_array(f, "f")
+        return f * self.k / (self.omega**2)[:, None] if self.axis is None else f * self.k / self.omega**2
+
+    def step_response(self, t: Any, f: Any = 1.0, *, torque: Any = None) -> StepResponse:
+        """Exact response to a constant input applied at t = 0 from rest.
+
+        ᾱ(t) = g f t²/2 and α̃_i(t) = α̃_ci (1 − cos ω_i t) (eq. 22–23).
+
+        Parameters
+        ----------
+        t : (n_t,) array_like, s
+        f : float, rad/s²
+            Control acceleration Γ_α/J_α of a single-axis model.
+        torque : float or (3,) array_like, N·m, optional
+            The hub torque instead of ``f``; required for the three-axis model.
+
+        Returns
+        -------
+        StepResponse
+        """
+        t = _inputs.finite_array(t, "t", ndim=1)
+        if self.axis is None:
+            if torque is None:
+                raise ModelError("torque", "the three-axis model needs a torque vector (N·m)")
+            gamma = _inputs.finite_array(torque, "torque")
+            if gamma.shape != (3,):
+                raise ModelError("torque", f"must have shape (3,), got {gamma.shape}")
+            rigid_compliance = np.linalg.inv(self.inertia) + self._mechanism_compliance()
+            rigid = np.outer(t**2 / 2, rigid_compliance @ gamma)
+            static = (self.participation @ gamma / self.omega**2)[:, None] * self.participation
+            modal = (1 - np.cos(np.outer(t, self.omega)))[:, :, None] * static[None, :, :]
+        else:
+            if torque is not None:
+                f = _inputs.finite_array(torque, "torque") / self.inertia
+            f = float(_inputs.finite_array(f, "f"))
+            rigid = self.rigid_gain * f * t**2 / 2
+            modal = (1 - np.cos(np.outer(t, self.omega))) * self.alpha_c(f)
+        return StepResponse(t=t, rigid=rigid, modal=modal, total=rigid + modal.sum(axis=1))
+
+    def _mechanism_compliance(self) -> np.ndarray:
+        # Σ ℓ ℓᵀ over the zero-frequency mechanism modes (attitude rows).
+        return self.mechanism_participation.T @ self.mechanism_participation
+
+    def inertia_axes(self) -> np.ndarray:
+        """J_α = 1/[J⁻¹]_αα for α = x, y, z (kg·m²), or J_α of a single axis."""
+        if self.axis is None:
+            return 1.0 / np.diag(np.linalg.inv(self.inertia))
+        return np.array([self.inertia])
+
+    def to_state_space(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """State-space matrices (A, B, C, D) of the model, input torque, output attitude.
+
+        Single axis: states [ᾱ, ᾱ̇, α̃_1, α̃̇_1, ...], input Γ_α (N·m), output α
+        (rad). Three axes: states [θ̄ (3), θ̄̇ (3), η_1, η̇_1, ...] with θ =
+        θ̄ + Σ L_i η_i, inputs Γ (3, N·m), outputs θ (3, rad).
+
+        Returns
+        -------
+        A : (n, n) ndarray
+        B : (n, m) ndarray
+        C : (p, n) ndarray
+        D : (p, m) ndarray
+        """
+        n = self.n_modes
+        osc = [np.array([[0.0, 1.0], [-w**2, 0.0]]) for w in self.omega]
+        if self.axis is not None:
+            a = _block_diag([np.array([[0.0, 1.0], [0.0, 0.0]]), *osc])
+            b = np.zeros((2 + 2 * n, 1))
+            b[1, 0] = self.rigid_gain / self.inertia
+            b[3::2, 0] = self.k / self.inertia
+            c = np.zeros((1, 2 + 2 * n))
+            c[0, 0] = 1.0
+            c[0, 2::2] = 1.0
+            return a, b, c, np.zeros((1, 1))
+        rigid = np.block([[np.zeros((3, 3)), np.eye(3)], [np.zeros((3, 6))]])
+        a = _block_diag([rigid, *osc])
+        b = np.zeros((6 + 2 * n, 3))
+        b[3:6] = np.linalg.inv(self.inertia) + self._mechanism_compliance()
+        b[7::2] = self.participation
+        c = np.zeros((3, 6 + 2 * n))
+        c[:, :3] = np.eye(3)
+        c[:, 6::2] = self.participation.T
+        return a, b, c, np.zeros((3, 3))
+
+    def to_control(self) -> Any:
+        """The model as a python-control ``StateSpace`` (see :meth:`to_state_space`).
+
+        Raises
+        ------
+        ImportError
+            When python-control is not installed (``pip install flexcraft[control]``).
+        """
+        try:
+            import control
+        except ImportError as exc:
+            raise ImportError(
+                "to_control() needs python-control: pip install control (or flexcraft[control])"
+            ) from exc
+        a, b, c, d = self.to_state_space()
+        states = ["rigid", "rigid_rate"] if self.axis else [f"rigid_{a}" for a in "xyz"] + [
+            f"rigid_rate_{a}" for a in "xyz"
+        ]
+        for i in range(self.n_modes):
+            states += [f"mode{i + 1}", f"mode{i + 1}_rate"]
+        inputs = [f"torque_{self.axis}"] if self.axis else [f"torque_{a}" for a in "xyz"]
+        outputs = [f"attitude_{self.axis}"] if self.axis else [f"attitude_{a}" for a in "xyz"]
+        return control.ss(a, b, c, d, states=states, inputs=inputs, outputs=outputs, name=self.name)
+
+
+def _block_diag(blocks: list[np.ndarray]) -> np.ndarray:
+    n = sum(b.shape[0] for b in blocks)
+    out = np.zeros((n, n))
+    at = 0
+    for b in blocks:
+        m = b.shape[0]
+        out[at : at + m, at : at + m] = b
+        at += m
+    return out
+
+
+def modal_model(
+    sc: Any,
+    axis: str | None = "x",
+    *,
+    translation: str | None = None,
+    cluster_tol: float = 1e-9,
+) -> ModalModel:
+    """Unconstrained modes and excitability coefficients of a spacecraft.
+
+    Parameters
+    ----------
+    sc : Spacecraft or path
+        The spacecraft, or the path of its TOML file.
+    axis : {"x", "y", "z"} or None, default "x"
+        Control axis of the single-axis model (eq. 13), or ``None`` for the
+        coupled three-axis model.
+    translation : {"free", "locked"}, optional
+        Override the file's setting: ``"free"`` keeps the hub translation (a
+        free-floating craft, J about the system CoM), ``"locked"`` pins the hub
+        at its CoM (the paper's eq. 2).
+    cluster_tol : float, default 1e-9
+        Relative gap of ω² below which modes count as one equal-frequency cluster.
+
+    Returns
+    -------
+    ModalModel
+
+    Raises
+    ------
+    ModelError
+        Invalid spacecraft or arguments (the message names the field).
+    SolverError
+        A mass matrix that is not positive definite, or no convergence.
+
+    Examples
+    --------
+    >>> import flexcraft
+    >>> m = flexcraft.modal_model(flexcraft.examples.load("geo_comsat"), axis="z")
+    >>> bool(m.omega[0] > 0) and m.k.shape == m.omega.shape
+    True
+    """
+    sc = _inputs.spacecraft(sc)
+    ax = _inputs.axis_index(axis)
+    flat = sc.flatten()
+    trans = _inputs.translation(translation, flat.translation)
+    raw = _core.modal(trans, list(flat.kinds), flat.offsets, flat.params, cluster_tol)
+    clusters = tuple((int(a), int(b)) for a, b in raw["clusters"])
+    if ax is None:
+        return ModalModel(
+            axis=None,
+            omega=raw["omega"],
+            k=(raw["participation"][:3].T ** 2) * raw["axis_inertia"],
+            inertia=raw["inertia"],
+            participation=raw["participation"][:3].T.copy(),
+            mechanism_k=raw["axis_mechanism_k"].T.copy(),
+            mechanism_participation=raw["mechanisms"][:3].T.copy(),
+            clusters=clusters,
+            translation=trans,
+            name=sc.name,
+        )
+    return ModalModel(
+        axis=_inputs.AXES[ax],
+        omega=raw["omega"],
+        k=raw["axis_k"][ax].copy(),
+        inertia=float(raw["axis_inertia"][ax]),
+        participation=raw["axis_participation"][ax].copy(),
+        mechanism_k=raw["axis_mechanism_k"][ax].copy(),
+        mechanism_participation=np.sqrt(raw["axis_mechanism_k"][ax] / raw["axis_inertia"][ax]),
+        clusters=clusters,
+        translation=trans,
+        name=sc.name,
+    )

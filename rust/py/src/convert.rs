@@ -1,0 +1,38 @@
+//! Crossing the boundary: the flat description in, numpy arrays out.
+
+use crate::errors::to_py_err;
+use flexcraft_core::{Description, ElementKind, Translation};
+use nalgebra::DMatrix;
+use numpy::ndarray::Array2;
+use numpy::{IntoPyArray, PyArray2, PyReadonlyArray1};
+use pyo3::prelude::*;
+
+/// Build and check a core description from the arrays `Spacecraft.flatten()` makes.
+pub fn description(
+    translation: &str,
+    kinds: Vec<String>,
+    offsets: PyReadonlyArray1<'_, i64>,
+    params: PyReadonlyArray1<'_, f64>,
+) -> PyResult<Description> {
+    let translation = Translation::parse(translation).map_err(to_py_err)?;
+    let kinds = kinds
+        .iter()
+        .map(|k| ElementKind::parse(k))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(to_py_err)?;
+    let offsets = offsets
+        .as_array()
+        .iter()
+        .map(|&o| usize::try_from(o))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|_| to_py_err(flexcraft_core::CoreError::InvalidDescription {
+            reason: "offsets must be non-negative".into(),
+        }))?;
+    let params = params.as_array().to_vec();
+    Description::new(translation, kinds, offsets, params).map_err(to_py_err)
+}
+
+/// A row-major numpy copy of a matrix.
+pub fn matrix<'py>(py: Python<'py>, m: &DMatrix<f64>) -> Bound<'py, PyArray2<f64>> {
+    Array2::from_shape_fn((m.nrows(), m.ncols()), |(r, c)| m[(r, c)]).into_pyarray(py)
+}

@@ -1,0 +1,75 @@
+//! Binding of `flexcraft_core::modal` and `flexcraft_core::assembly`.
+
+use crate::convert::{description, matrix};
+use crate::errors::to_py_err;
+use flexcraft_core::assembly;
+use flexcraft_core::modal::{ModalOptions, ModalSolution};
+use nalgebra::DMatrix;
+use numpy::{IntoPyArray, PyReadonlyArray1};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+/// Lagrange model (mass, stiffness, labels, n_rigid) in raw or condensed coordinates.
+#[pyfunction]
+#[pyo3(signature = (translation, kinds, offsets, params, condensed = false))]
+pub fn lagrange_model<'py>(
+    py: Python<'py>,
+    translation: &str,
+    kinds: Vec<String>,
+    offsets: PyReadonlyArray1<'py, i64>,
+    params: PyReadonlyArray1<'py, f64>,
+    condensed: bool,
+) -> PyResult<Bound<'py, PyDict>> {
+    let desc = description(translation, kinds, offsets, params)?;
+    let model = py
+        .detach(|| if condensed { assembly::condensed_model(&desc) } else { assembly::lagrange_model(&desc) })
+        .map_err(to_py_err)?;
+    let out = PyDict::new(py);
+    out.set_item("mass", matrix(py, &model.mass))?;
+    out.set_item("stiffness", matrix(py, &model.stiffness))?;
+    out.set_item("input", matrix(py, &model.input))?;
+    out.set_item("labels", model.labels)?;
+    out.set_item("n_rigid", model.n_rigid)?;
+    Ok(out)
+}
+
+/// The three-axis modal solution and the three single-axis models, in one solve.
+#[pyfunction]
+#[pyo3(signature = (translation, kinds, offsets, params, cluster_tol = 1e-9))]
+pub fn modal<'py>(
+    py: Python<'py>,
+    translation: &str,
+    kinds: Vec<String>,
+    offsets: PyReadonlyArray1<'py, i64>,
+    params: PyReadonlyArray1<'py, f64>,
+    cluster_tol: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let desc = description(translation, kinds, offsets, params)?;
+    if !(cluster_tol >= 0.0 && cluster_tol < 1.0) {
+        return Err(crate::errors::ModelError::new_err((
+            "cluster_tol",
+            format!("must be in [0, 1), got {cluster_tol}"),
+        )));
+    }
+    let opts = ModalOptions { cluster_tol };
+    let sol = py.detach(|| ModalSolution::compute(&desc, &opts)).map_err(to_py_err)?;
+    let axes: Vec<_> = (0..3).map(|a| sol.axis(a)).collect();
+    let rows = |f: &dyn Fn(usize) -> Vec<f64>| {
+        let n = f(0).len();
+        DMatrix::from_fn(3, n, |r, c| f(r)[c])
+    };
+    let out = PyDict::new(py);
+    out.set_item("omega", sol.omega.clone().into_pyarray(py))?;
+    out.set_item("participation", matrix(py, &sol.participation))?;
+    out.set_item("mechanisms", matrix(py, &sol.mechanisms))?;
+    out.set_item("inertia", matrix(py, &DMatrix::from_fn(3, 3, |r, c| sol.inertia[(r, c)])))?;
+    out.set_item("inertia_inv", matrix(py, &DMatrix::from_fn(3, 3, |r, c| sol.inertia_inv[(r, c)])))?;
+    let clusters: Vec<(usize, usize)> = sol.clusters.iter().map(|c| (c.start, c.end)).collect();
+    out.set_item("clusters", clusters)?;
+    out.set_item("shapes", matrix(py, &sol.shapes))?;
+    out.set_item("axis_inertia", axes.iter().map(|a| a.inertia).collect::<Vec<_>>().into_pyarray(py))?;
+    out.set_item("axis_k", matrix(py, &rows(&|a| axes[a].k.clone())))?;
+    out.set_item("axis_participation", matrix(py, &rows(&|a| axes[a].participation.clone())))?;
+    out.set_item("axis_mechanism_k", matrix(py, &rows(&|a| axes[a].mechanism_k.clone())))?;
+    Ok(out)
+}
