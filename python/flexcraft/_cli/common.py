@@ -1,0 +1,81 @@
+"""Helpers shared by the subcommands: common options, JSON output, tables."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from typing import Any
+
+import numpy as np
+
+
+def add_file(parser: argparse.ArgumentParser) -> None:
+    """The spacecraft FILE argument: a TOML path or a bundled example's name."""
+    parser.add_argument("file", metavar="FILE", help="spacecraft TOML file, or the name of a bundled example")
+
+
+def add_json(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+
+
+def add_translation(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--translation",
+        choices=("free", "locked"),
+        default=None,
+        help="override the file's setting: free-floating hub or hub pinned at its CoM",
+    )
+
+
+def load_spacecraft(name: str) -> Any:
+    """Load FILE: a path if it exists or ends in .toml, else a bundled example."""
+    import os
+
+    from .. import examples
+    from ..spacecraft import load
+
+    if os.path.exists(name) or name.endswith(".toml"):
+        return load(name)
+    return examples.load(name)
+
+
+def jsonable(value: Any) -> Any:
+    """Numpy arrays and scalars to lists and floats; non-finite floats to None."""
+    if isinstance(value, dict):
+        return {str(k): jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [jsonable(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return jsonable(value.tolist())
+    if isinstance(value, (np.floating, float)):
+        v = float(value)
+        return v if math.isfinite(v) else None
+    if isinstance(value, (np.integer,)):
+        return int(value)
+    if isinstance(value, np.bool_):
+        return bool(value)
+    return value
+
+
+def print_json(obj: dict[str, Any]) -> None:
+    """Exactly one JSON object on stdout."""
+    json.dump(jsonable(obj), sys.stdout)
+    sys.stdout.write("\n")
+
+
+def table(headers: list[str], rows: list[list[Any]]) -> str:
+    """A plain aligned text table; floats in compact engineering format."""
+
+    def fmt(v: Any) -> str:
+        if isinstance(v, (float, np.floating)):
+            return f"{v:.6g}"
+        return str(v)
+
+    cells = [[fmt(v) for v in r] for r in rows]
+    widths = [max(len(h), *(len(r[i]) for r in cells)) if cells else len(h) for i, h in enumerate(headers)]
+    lines = ["  ".join(h.rjust(w) for h, w in zip(headers, widths))]
+    lines.append("  ".join("-" * w for w in widths))
+    lines += ["  ".join(c.rjust(w) for c, w in zip(r, widths)) for r in cells]
+    return "\n".join(lines)

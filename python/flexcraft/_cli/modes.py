@@ -1,0 +1,54 @@
+"""``flexcraft modes FILE``: the modal physical model as a table or JSON."""
+
+from __future__ import annotations
+
+import argparse
+
+from .common import add_file, add_json, add_translation, load_spacecraft, print_json, table
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("modes", help="unconstrained frequencies and excitability coefficients")
+    add_file(p)
+    p.add_argument("--axis", choices=("x", "y", "z", "all"), default="all", help="control axis (default: all three)")
+    p.add_argument("--force", type=float, default=1.0, metavar="F",
+                   help="control acceleration f = Γ/J for α_c, rad/s² (default 1)")
+    add_translation(p)
+    add_json(p)
+    p.set_defaults(run=run)
+
+
+def axis_record(model, f: float) -> dict:
+    """The JSON record of one single-axis model (DESIGN.md section 7)."""
+    return {
+        "axis": model.axis,
+        "inertia": model.inertia,
+        "omega": model.omega,
+        "k": model.k,
+        "alpha_c": model.alpha_c(f),
+        "mechanism_k": model.mechanism_k,
+        "translation": model.translation,
+    }
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..modal import modal_model
+
+    sc = load_spacecraft(args.file)
+    axes = ("x", "y", "z") if args.axis == "all" else (args.axis,)
+    models = [modal_model(sc, a, translation=args.translation) for a in axes]
+    if args.json:
+        records = [axis_record(m, args.force) for m in models]
+        print_json(records[0] if len(records) == 1 else {"name": sc.name, "axes": records})
+        return 0
+    print(f"{sc.name}: {models[0].n_modes} flexure modes, translation {models[0].translation}")
+    for m in models:
+        print(f"\naxis {m.axis}: J = {m.inertia:.6g} kg·m²")
+        if m.mechanism_k.size:
+            print(f"  {m.mechanism_k.size} zero-stiffness mechanism(s), rigid gain g = {m.rigid_gain:.6g}")
+        rows = [
+            [i + 1, w, w / (2 * 3.141592653589793), k, a]
+            for i, (w, k, a) in enumerate(zip(m.omega, m.k, m.alpha_c(args.force)))
+        ]
+        print(table(["mode", "ω (rad/s)", "f (Hz)", "k", f"α_c (rad, f={args.force:g})"], rows))
+    return 0

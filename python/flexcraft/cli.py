@@ -1,0 +1,62 @@
+"""The ``flexcraft`` command line.
+
+Each subcommand lives in its own module under ``flexcraft._cli`` with two
+functions, ``add_parser(subparsers)`` and ``run(args) -> int``. Every subcommand
+takes ``--json`` and then prints exactly one JSON object on stdout. Bad input
+exits with status 2 and one line on stderr naming the field, never a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from collections.abc import Sequence
+
+from .errors import FlexcraftError
+
+# Subcommand modules, in the order `flexcraft --help` lists them.
+COMMANDS = ("demo", "examples", "modes")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser with every subcommand registered."""
+    parser = argparse.ArgumentParser(
+        prog="flexcraft",
+        description="Modal physical model, LFS definition and dynamic portrait of flexible spacecraft.",
+    )
+    parser.add_argument("--version", action="version", version=f"flexcraft {_version()}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    for name in COMMANDS:
+        importlib.import_module(f"flexcraft._cli.{name}").add_parser(sub)
+    return parser
+
+
+def _version() -> str:
+    from . import __version__
+
+    return __version__
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; returns the exit status."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.run(args) or 0)
+    except (FlexcraftError, FileNotFoundError, IsADirectoryError, PermissionError) as exc:
+        print(f"flexcraft {args.command}: error: {_one_line(exc)}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"flexcraft {args.command}: interrupted", file=sys.stderr)
+        return 130
+
+
+def _one_line(exc: BaseException) -> str:
+    if isinstance(exc, OSError) and exc.filename is not None:
+        return f"{exc.filename}: {exc.strerror}"
+    return " ".join(str(exc).split())
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,11 @@
+"""Figures an engineer would put in a design review.
+
+Every function is ``f(result, *, ax=None, **style) -> Axes``: it draws on the
+given axes or on a new figure, never calls ``plt.show()``, and returns the axes.
+matplotlib is imported only when a figure is drawn. Save with
+``ax.figure.savefig(path)``.
+"""
+
+from ._plots.response import step_response
+
+__all__ = ["step_response"]
