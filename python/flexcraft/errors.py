@@ -1,0 +1,84 @@
+"""The flexcraft error hierarchy.
+
+Every error flexcraft raises on purpose derives from :class:`FlexcraftError`, and
+each subclass also derives from the builtin an engineer would catch anyway, so
+``except ValueError`` keeps working around code that validates its inputs:
+
+- :class:`ModelError` (a :class:`ValueError`): an invalid spacecraft description
+  or parameter, with the exact path of the offending value.
+- :class:`SolverError` (a :class:`numpy.linalg.LinAlgError`): a numerical
+  failure, such as a mass matrix that is not positive definite or an eigensolver
+  that does not converge.
+
+Missing files are not wrapped: :class:`FileNotFoundError` stays what it is.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["FlexcraftError", "ModelError", "SolverError"]
+
+
+class FlexcraftError(Exception):
+    """Base class of every error flexcraft raises on purpose."""
+
+
+class ModelError(FlexcraftError, ValueError):
+    """An invalid spacecraft description or model parameter.
+
+    Parameters
+    ----------
+    path : str or None
+        Where the offending value sits, in the file's own terms, e.g.
+        ``"solar_panel[1].masses[2]"``, ``"hub.inertia"`` or a file name for a
+        TOML syntax error. ``None`` when the error concerns no single value.
+    reason : str
+        What is wrong and what is expected, e.g. ``"must be > 0, got -3"``.
+
+    Attributes
+    ----------
+    path : str or None
+        As given.
+    reason : str
+        As given.
+
+    Examples
+    --------
+    >>> err = ModelError("solar_panel[1].masses[2]", "must be > 0, got -3")
+    >>> str(err)
+    'solar_panel[1].masses[2]: must be > 0, got -3'
+    >>> str(ModelError(None, "no elements"))
+    'no elements'
+    >>> isinstance(err, ValueError)
+    True
+    """
+
+    def __init__(self, path: str | None, reason: str) -> None:
+        # Both go to Exception.args so that the error pickles and copies intact.
+        super().__init__(path, reason)
+        self.path = path
+        self.reason = reason
+
+    def __str__(self) -> str:
+        if self.path is None:
+            return self.reason
+        return f"{self.path}: {self.reason}"
+
+
+class SolverError(FlexcraftError, np.linalg.LinAlgError):
+    """A numerical failure: a matrix that is not positive definite, no convergence.
+
+    Parameters
+    ----------
+    message : str
+        What failed, where, and how to fix it, e.g. ``"the condensed mass matrix
+        is not positive definite (leading minor of order 3)"``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> isinstance(SolverError("no convergence after 30 iterations"),
+    ...            np.linalg.LinAlgError)
+    True
+    """
