@@ -1,0 +1,84 @@
+"""Small spacecraft built in code for tests: dict builders and a rigid rotation."""
+
+from __future__ import annotations
+
+import copy
+
+import numpy as np
+
+
+def hub(mass=800.0, inertia=((600.0, 12.0, -5.0), (12.0, 500.0, 8.0), (-5.0, 8.0, 450.0))):
+    return {"mass": mass, "inertia": [list(r) for r in inertia]}
+
+
+def solar_panel(root=(0.1, 1.0, 0.0), axis=(0.0, 1.0, 0.0), normal=(1.0, 0.0, 0.0), drive=30.0, **kw):
+    d = {
+        "root": list(root), "axis": list(axis), "normal": list(normal), "drive_angle_deg": drive,
+        "masses": [20.0, 18.0, 9.0, 8.0], "lengths": [2.5, 2.4, 1.0, -0.9],
+        "bending": [2000.0, 1800.0, 500.0, 450.0], "torsion": 300.0,
+    }
+    d.update(kw)
+    return d
+
+
+def platform(**kw):
+    d = {
+        "attach": [0.2, 0.1, 1.0], "axis": [0.0, 0.2, 1.0], "length": 1.5, "bending": 5000.0,
+        "torsion": 3000.0, "mass": 50.0, "inertia": [[5.0, 0, 0], [0, 6.0, 0], [0, 0, 8.0]],
+        "offset": [0.1, 0.0, 0.3],
+    }
+    d.update(kw)
+    return d
+
+
+def hinged_panel(**kw):
+    d = {
+        "hinge": [1.0, 0.0, -0.3], "hinge_axis": [0.0, 1.0, 0.0], "arm": [1.5, 0.0, 0.1],
+        "mass": 30.0, "inertia": [[3.0, 0, 0], [0, 7.0, 0], [0, 0, 9.0]], "stiffness": 300.0,
+    }
+    d.update(kw)
+    return d
+
+
+def mixed(translation="free"):
+    """A lopsided craft with every element kind and products of inertia."""
+    return {
+        "spacecraft": {"name": "mixed", "translation": translation},
+        "hub": hub(),
+        "solar_panel": [
+            solar_panel(),
+            solar_panel(root=(0.0, -1.1, 0.2), axis=(0.0, -1.0, 0.1), drive=-15.0,
+                        masses=[21.0, 17.0, 10.0, 9.0], lengths=[2.6, 2.3, 0.9, -1.0]),
+        ],
+        "platform": [platform()],
+        "hinged_panel": [hinged_panel()],
+    }
+
+
+_VECTORS = {
+    "solar_panel": ("root", "axis", "normal"),
+    "platform": ("attach", "axis", "offset"),
+    "hinged_panel": ("hinge", "hinge_axis", "arm"),
+}
+
+
+def rotated(doc: dict, r: np.ndarray) -> dict:
+    """The same craft turned rigidly by rotation matrix ``r`` (vectors r·v, tensors r I rᵀ)."""
+    out = copy.deepcopy(doc)
+    out["hub"]["inertia"] = (r @ np.array(doc["hub"]["inertia"]) @ r.T).tolist()
+    for kind, keys in _VECTORS.items():
+        for el in out.get(kind, []):
+            for key in keys:
+                if key in el:
+                    el[key] = (r @ np.array(el[key], dtype=float)).tolist()
+            if "inertia" in el:
+                el["inertia"] = (r @ np.array(el["inertia"]) @ r.T).tolist()
+    return out
+
+
+def rotation(axis, angle) -> np.ndarray:
+    """Rotation matrix about ``axis`` by ``angle`` (rad), Rodrigues' formula."""
+    a = np.asarray(axis, dtype=float)
+    a = a / np.linalg.norm(a)
+    k = np.array([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
+    return np.eye(3) + np.sin(angle) * k + (1 - np.cos(angle)) * k @ k
