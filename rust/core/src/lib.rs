@@ -26,11 +26,13 @@
 
 pub mod assembly;
 pub mod condense;
+pub mod control;
 pub mod description;
 pub mod elements;
 pub mod error;
 pub mod linalg;
 pub mod modal;
+pub mod phase;
 
 pub use description::{Description, ElementKind, Translation};
 pub use error::{CoreError, Result};

@@ -1,0 +1,323 @@
+//! Native on-off control laws run in closed loop on a [`Plant`], switching at the
+//! exact state-dependent instants, and batched runs over many plants.
+//!
+//! - **Relay** (Schmitt trigger on the switching line σ = θ + τθ̇): off → fires
+//!   −sign(σ)·Γ_max when |σ| reaches the dead band δ; on → stops when σ comes
+//!   back to ±(δ − h); never stops before the minimum on-time.
+//! - **PWPF** (pulse-width pulse-frequency modulator): command
+//!   r = −(k_p θ + k_d θ̇)/Γ_max, lag filter τ_m ẏ = K_m (r − u) − y, Schmitt
+//!   trigger on y: fires u = ±1 when |y| reaches U_on, stops when it falls back
+//!   to U_off.
+//!
+//! Between switches the torque is constant, so the sensor and the filter output
+//! are closed-form [`Signal`]s and [`first_event`] finds the next switch without
+//! stepping over it.
+
+use crate::error::{CoreError, Result};
+use crate::phase::{first_event, sensor_signals, EventOptions, Oscillation, Plant, Signal};
+use rayon::prelude::*;
+
+/// The law of one control axis.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum AxisLaw {
+    /// Thrusters with a switching line, dead band, hysteresis and minimum on-time.
+    Relay { torque: f64, deadband: f64, hysteresis: f64, lead: f64, min_on: f64 },
+    /// PWPF modulator driving the same thrusters.
+    Pwpf { torque: f64, kp: f64, kd: f64, gain: f64, time_constant: f64, on: f64, off: f64 },
+}
+
+fn positive(path: &str, v: f64) -> Result<()> {
+    if v.is_finite() && v > 0.0 { Ok(()) } else { Err(CoreError::invalid(path, format!("must be finite and > 0, got {v}"))) }
+}
+
+fn non_negative(path: &str, v: f64) -> Result<()> {
+    if v.is_finite() && v >= 0.0 { Ok(()) } else { Err(CoreError::invalid(path, format!("must be finite and ≥ 0, got {v}"))) }
+}
+
+impl AxisLaw {
+    /// Check the law's parameters.
+    ///
+    /// # Errors
+    /// `InvalidParameter` naming the field and its admissible range.
+    pub fn check(&self) -> Result<()> {
+        match *self {
+            AxisLaw::Relay { torque, deadband, hysteresis, lead, min_on } => {
+                positive("torque", torque)?;
+                positive("deadband", deadband)?;
+                non_negative("hysteresis", hysteresis)?;
+                non_negative("lead", lead)?;
+                non_negative("min_on", min_on)?;
+                if hysteresis > deadband {
+                    return Err(CoreError::invalid("hysteresis", format!(
+                        "must be ≤ deadband ({deadband}) so the thrusters stop on the same side, got {hysteresis}")));
+                }
+            }
+            AxisLaw::Pwpf { torque, kp, kd, gain, time_constant, on, off } => {
+                positive("torque", torque)?;
+                positive("gain", gain)?;
+                positive("time_constant", time_constant)?;
+                positive("on", on)?;
+                non_negative("off", off)?;
+                for (p, v) in [("kp", kp), ("kd", kd)] {
+                    if !v.is_finite() {
+                        return Err(CoreError::invalid(p, "must be finite"));
+                    }
+                }
+                if off >= on {
+                    return Err(CoreError::invalid("off", format!("must be < on ({on}), got {off}")));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn torque(&self) -> f64 {
+        match *self {
+            AxisLaw::Relay { torque, .. } | AxisLaw::Pwpf { torque, .. } => torque,
+        }
+    }
+}
+
+/// A thruster switch: at `time` (s) axis `axis` changes to `state` ∈ {−1, 0, 1}.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Switch {
+    pub time: f64,
+    pub axis: usize,
+    pub state: i8,
+}
+
+/// The closed-loop run: segments of constant torque and the switches between them.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Run {
+    /// Segment boundaries, 0 … t_end (n_seg + 1 values, s).
+    pub bounds: Vec<f64>,
+    /// Torque of every segment, n_seg × m row-major (N·m).
+    pub torques: Vec<f64>,
+    pub switches: Vec<Switch>,
+    /// State at t_end.
+    pub state: Vec<f64>,
+    /// PWPF filter outputs at t_end (0 for relay axes).
+    pub filter: Vec<f64>,
+}
+
+/// Options of a closed-loop run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunOptions {
+    pub events: EventOptions,
+    /// More switches than this is a chattering law (no hysteresis nor minimum on-time).
+    pub max_switches: usize,
+}
+
+impl Default for RunOptions {
+    fn default() -> Self {
+        RunOptions { events: EventOptions::default(), max_switches: 1_000_000 }
+    }
+}
+
+/// The PWPF filter output over an interval: τ ẏ + y = x(t) with x a [`Signal`]
+/// without lag term, y(0) = y0. Each term maps to its forced response
+/// (1 → 1, t → t − τ, t² → t² − 2τt + 2τ², e^{λt} → e^{λt}/(1 + λτ)) and the
+/// free response (y0 − y_p(0)) e^{−t/τ} takes up the initial value.
+fn filter_signal(x: &Signal, y0: f64, tau: f64) -> Signal {
+    let p = x.poly;
+    let poly = [p[0] - tau * p[1] + 2.0 * tau * tau * p[2], p[1] - 2.0 * tau * p[2], p[2]];
+    let osc: Vec<Oscillation> = x
+        .osc
+        .iter()
+        .map(|o| {
+            // (a − ib) / ((1 − στ) + iω_dτ), back to cos/sin coefficients.
+            let (re, im) = (1.0 - o.sigma * tau, o.wd * tau);
+            let n = re * re + im * im;
+            Oscillation { a: (o.a * re - o.b * im) / n, b: (o.a * im + o.b * re) / n, sigma: o.sigma, wd: o.wd }
+        })
+        .collect();
+    let start: f64 = poly[0] + osc.iter().map(|o| o.a).sum::<f64>();
+    Signal { poly, lag: y0 - start, lag_rate: 1.0 / tau, osc }
+}
+
+/// What a candidate event does: axis `axis` goes to `state`.
+#[derive(Debug, Clone, Copy)]
+struct Candidate {
+    axis: usize,
+    state: i8,
+}
+
+/// Run the laws (one per axis) in closed loop from `x0` over [0, t_end].
+///
+/// # Errors
+/// `InvalidParameter` for bad laws, state or horizon; `NoConvergence` when an
+/// event search does not settle or the law chatters past `max_switches`.
+pub fn run(plant: &Plant, laws: &[AxisLaw], x0: &[f64], t_end: f64, opts: &RunOptions) -> Result<Run> {
+    let m = plant.axes;
+    if laws.len() != m {
+        return Err(CoreError::invalid("law", format!("needs one law per axis ({m}), got {}", laws.len())));
+    }
+    laws.iter().try_for_each(AxisLaw::check)?;
+    positive("t_end", t_end)?;
+    if x0.len() != plant.state_len() || x0.iter().any(|v| !v.is_finite()) {
+        return Err(CoreError::invalid("x0", format!("must be {} finite values", plant.state_len())));
+    }
+    let mut state = x0.to_vec();
+    let mut u = vec![0i8; m];
+    let mut since = vec![0.0f64; m];
+    let mut filter = vec![0.0f64; m];
+    let mut t = 0.0;
+    let mut out = Run { bounds: vec![0.0], torques: Vec::new(), switches: Vec::new(), state: Vec::new(), filter: Vec::new() };
+    while t < t_end {
+        let torque: Vec<f64> = (0..m).map(|a| f64::from(u[a]) * laws[a].torque()).collect();
+        let gains: Vec<(f64, f64)> = laws
+            .iter()
+            .map(|l| match *l {
+                AxisLaw::Relay { lead, .. } => (1.0, lead),
+                AxisLaw::Pwpf { torque, kp, kd, gain, .. } => (-gain * kp / torque, -gain * kd / torque),
+            })
+            .collect();
+        let sensors = sensor_signals(plant, &state, &torque, &gains);
+        let mut horizon = t_end - t;
+        let mut signals: Vec<Signal> = Vec::new();
+        let mut cands: Vec<Candidate> = Vec::new();
+        let mut filters: Vec<Option<Signal>> = vec![None; m];
+        for (a, (law, sigma)) in laws.iter().zip(sensors).enumerate() {
+            let mut push = |s: Signal, state: i8| {
+                signals.push(s);
+                cands.push(Candidate { axis: a, state });
+            };
+            match *law {
+                AxisLaw::Relay { deadband, hysteresis, min_on, .. } => {
+                    let release = deadband - hysteresis;
+                    match u[a] {
+                        0 => {
+                            push(shift(&sigma, -1.0, deadband), -1);
+                            push(shift(&sigma, 1.0, deadband), 1);
+                        }
+                        s => {
+                            let wait = since[a] + min_on - t;
+                            if wait > 0.0 {
+                                horizon = horizon.min(wait);
+                            } else {
+                                // u = −1 fired on σ > δ: stays on while σ − (δ − h) > 0.
+                                push(shift(&sigma, -f64::from(s), -release), 0);
+                            }
+                        }
+                    }
+                }
+                AxisLaw::Pwpf { gain, time_constant, on, off, .. } => {
+                    let mut x = sigma;
+                    x.poly[0] -= gain * f64::from(u[a]);
+                    let y = filter_signal(&x, filter[a], time_constant);
+                    match u[a] {
+                        0 => {
+                            push(shift(&y, -1.0, on), 1);
+                            push(shift(&y, 1.0, on), -1);
+                        }
+                        s => push(shift(&y, f64::from(s), -off), 0),
+                    }
+                    filters[a] = Some(y);
+                }
+            }
+        }
+        let event = first_event(&signals, horizon, &opts.events)?;
+        let h = event.map_or(horizon, |(h, _)| h);
+        if h > 0.0 {
+            plant.step(&mut state, &torque, h);
+            t = if event.is_none() && horizon == t_end - t { t_end } else { t + h };
+            out.bounds.push(t);
+            out.torques.extend(&torque);
+        }
+        for (a, f) in filters.iter().enumerate() {
+            if let Some(y) = f {
+                filter[a] = y.value(h);
+            }
+        }
+        if let Some((_, idx)) = event {
+            let c = cands[idx];
+            u[c.axis] = c.state;
+            since[c.axis] = t;
+            out.switches.push(Switch { time: t, axis: c.axis, state: c.state });
+            if out.switches.len() > opts.max_switches {
+                return Err(CoreError::NoConvergence {
+                    what: format!("closed loop chatters (more than {} switches): add hysteresis or a minimum on-time",
+                        opts.max_switches),
+                    iterations: out.switches.len(),
+                });
+            }
+        }
+    }
+    out.state = state;
+    out.filter = filter;
+    Ok(out)
+}
+
+/// `sign·S + level`: positive while nothing happens.
+fn shift(s: &Signal, sign: f64, level: f64) -> Signal {
+    let mut out = s.clone();
+    for p in &mut out.poly {
+        *p *= sign;
+    }
+    out.poly[0] += level;
+    out.lag *= sign;
+    for o in &mut out.osc {
+        o.a *= sign;
+        o.b *= sign;
+    }
+    out
+}
+
+/// Totals of one closed-loop run, the figures of merit of a sweep.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Summary {
+    /// Thruster firings (off → on switches), all axes.
+    pub firings: usize,
+    /// ∫|Γ_a| dt per axis (N·m·s).
+    pub impulse: Vec<f64>,
+    /// Time of the last switch (s), 0 if none: when the thrusters go quiet.
+    pub last_switch: f64,
+    /// Residual energy ½(η̇² + ω²η²) of every mode at t_end (J).
+    pub modal_energy: Vec<f64>,
+    /// The state at t_end.
+    pub state: Vec<f64>,
+}
+
+impl Summary {
+    /// The totals of a run on `plant`.
+    pub fn of(plant: &Plant, run: &Run) -> Summary {
+        let m = plant.axes;
+        let mut impulse = vec![0.0; m];
+        for (k, w) in run.bounds.windows(2).enumerate() {
+            for a in 0..m {
+                impulse[a] += run.torques[k * m + a].abs() * (w[1] - w[0]);
+            }
+        }
+        let modal_energy = (0..plant.n_modes())
+            .map(|i| {
+                let (x, v) = (run.state[2 * m + 2 * i], run.state[2 * m + 2 * i + 1]);
+                0.5 * (v * v + plant.omega[i] * plant.omega[i] * x * x)
+            })
+            .collect();
+        Summary {
+            firings: run.switches.iter().filter(|s| s.state != 0).count(),
+            impulse,
+            last_switch: run.switches.last().map_or(0.0, |s| s.time),
+            modal_energy,
+            state: run.state.clone(),
+        }
+    }
+}
+
+/// Closed-loop runs of the same laws on many plants (e.g. a portrait grid), in
+/// parallel; one result per plant, in order (a failing point does not stop the others).
+///
+/// # Errors
+/// `InvalidParameter` when `x0` does not hold one state per plant.
+pub fn run_many(plants: &[Plant], laws: &[AxisLaw], x0: &[Vec<f64>], t_end: f64, opts: &RunOptions)
+    -> Result<Vec<Result<Summary>>>
+{
+    if plants.len() != x0.len() {
+        return Err(CoreError::invalid("x0", format!("needs one state per plant ({}), got {}", plants.len(), x0.len())));
+    }
+    Ok(plants
+        .par_iter()
+        .zip(x0.par_iter())
+        .map(|(p, x)| run(p, laws, x, t_end, opts).map(|r| Summary::of(p, &r)))
+        .collect())
+}

@@ -1,0 +1,575 @@
+//! Exact propagation of the modal physical model under piecewise-constant torque
+//! (the paper's eq. 13, solved per interval as in eq. 16–17 and 22–23), and the
+//! location of state-dependent switching instants on the closed-form solution.
+//!
+//! The plant has `m` control axes (1 for the single-axis model, 3 for the
+//! coupled one) and `n` flexure modes in mass-normalised coordinates η_i:
+//!
+//! ```text
+//! θ̄̈ = R Γ                          (R: m×m rigid compliance, J⁻¹ + mechanisms)
+//! η̈_i + 2ζ_i ω_i η̇_i + ω_i² η_i = b_i·Γ
+//! θ = θ̄ + Σ_i c_i η_i               (what the attitude sensor sees)
+//! ```
+//!
+//! For a single axis, R = g/J_α and b_i = c_i = √(k_i/J_α), so that
+//! α̃_i = c_i η_i obeys α̃̈_i + ω_i² α̃_i = k_i f with f = Γ/J_α.
+//!
+//! State layout: `[θ̄ (m), θ̄̇ (m), η_1, η̇_1, …, η_n, η̇_n]`. Over an interval of
+//! constant Γ each mode is η_i(t) = s_i + e^{−σt}(A cos ω_d t + B sin ω_d t) with
+//! s_i = b_i·Γ/ω_i², σ = ζω, ω_d = ω√(1−ζ²): no ODE solver anywhere.
+
+use crate::error::{CoreError, Result};
+use rayon::prelude::*;
+
+/// Modes per parallel work item: fixed, so results do not depend on the thread count.
+const CHUNK: usize = 32;
+
+/// The linear plant of the modal physical model (see the module docs).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Plant {
+    /// Number of control axes m (1 or 3).
+    pub axes: usize,
+    /// R, m×m row-major: θ̄̈ = R Γ (1/(kg·m²)).
+    pub rigid: Vec<f64>,
+    /// ω_i > 0 (rad/s).
+    pub omega: Vec<f64>,
+    /// Modal damping ratios 0 ≤ ζ_i < 1.
+    pub zeta: Vec<f64>,
+    /// b_i, n×m row-major (1/√(kg·m²)).
+    pub input: Vec<f64>,
+    /// c_i, n×m row-major (1/√(kg·m²)).
+    pub output: Vec<f64>,
+}
+
+/// Per-mode constants of the closed form.
+#[derive(Debug, Clone, Copy)]
+struct Mode {
+    omega: f64,
+    sigma: f64,
+    wd: f64,
+}
+
+/// The transition of one mode over a fixed step: e^{−σh}, cos ω_d h, sin ω_d h.
+#[derive(Debug, Clone, Copy)]
+struct Transition {
+    h: f64,
+    decay: f64,
+    cos: f64,
+    sin: f64,
+}
+
+impl Mode {
+    fn transition(&self, h: f64) -> Transition {
+        let (sin, cos) = (self.wd * h).sin_cos();
+        Transition { h, decay: (-self.sigma * h).exp(), cos, sin }
+    }
+
+    /// State (η, η̇) after the step, with static deflection `s` = b·Γ/ω².
+    #[inline]
+    fn advance(&self, tr: &Transition, s: f64, x: f64, v: f64) -> (f64, f64) {
+        let y = x - s;
+        let b = (v + self.sigma * y) / self.wd;
+        let xn = s + tr.decay * (y * tr.cos + b * tr.sin);
+        let vn = tr.decay * (v * tr.cos - (self.sigma * v + self.omega * self.omega * y) / self.wd * tr.sin);
+        (xn, vn)
+    }
+}
+
+fn check_finite(path: &str, values: &[f64]) -> Result<()> {
+    match values.iter().position(|v| !v.is_finite()) {
+        Some(i) => Err(CoreError::invalid(format!("{path}[{i}]"), "must be finite")),
+        None => Ok(()),
+    }
+}
+
+impl Plant {
+    /// Check the shapes and ranges of a plant.
+    ///
+    /// # Errors
+    /// `InvalidParameter` naming the field: m not 1..=3, a length that does not
+    /// match, ω ≤ 0, ζ outside [0, 1), or a non-finite value.
+    pub fn new(axes: usize, rigid: Vec<f64>, omega: Vec<f64>, zeta: Vec<f64>, input: Vec<f64>, output: Vec<f64>)
+        -> Result<Plant>
+    {
+        if !(1..=3).contains(&axes) {
+            return Err(CoreError::invalid("axes", format!("must be 1, 2 or 3, got {axes}")));
+        }
+        let n = omega.len();
+        let lengths = [("rigid", rigid.len(), axes * axes), ("zeta", zeta.len(), n), ("input", input.len(), n * axes),
+            ("output", output.len(), n * axes)];
+        for (name, got, want) in lengths {
+            if got != want {
+                return Err(CoreError::invalid(name, format!("must have {want} values, got {got}")));
+            }
+        }
+        for (name, v) in [("rigid", &rigid), ("omega", &omega), ("zeta", &zeta), ("input", &input), ("output", &output)] {
+            check_finite(name, v)?;
+        }
+        if let Some(i) = omega.iter().position(|&w| w <= 0.0) {
+            return Err(CoreError::invalid(format!("omega[{i}]"), format!(
+                "must be > 0 rad/s, got {} (zero-frequency mechanisms belong in the rigid compliance)", omega[i])));
+        }
+        if let Some(i) = zeta.iter().position(|&z| !(0.0..1.0).contains(&z)) {
+            return Err(CoreError::invalid(format!("zeta[{i}]"), format!("must be in [0, 1), got {}", zeta[i])));
+        }
+        Ok(Plant { axes, rigid, omega, zeta, input, output })
+    }
+
+    /// Number of flexure modes n.
+    pub fn n_modes(&self) -> usize {
+        self.omega.len()
+    }
+
+    /// Length of the state vector, 2m + 2n.
+    pub fn state_len(&self) -> usize {
+        2 * self.axes + 2 * self.n_modes()
+    }
+
+    fn mode(&self, i: usize) -> Mode {
+        let (w, z) = (self.omega[i], self.zeta[i]);
+        Mode { omega: w, sigma: z * w, wd: w * (1.0 - z * z).sqrt() }
+    }
+
+    /// b_i·Γ for mode i.
+    #[inline]
+    fn forcing(&self, i: usize, torque: &[f64]) -> f64 {
+        let m = self.axes;
+        (0..m).map(|a| self.input[i * m + a] * torque[a]).sum()
+    }
+
+    /// Rigid angular acceleration R Γ.
+    fn rigid_accel(&self, torque: &[f64]) -> Vec<f64> {
+        let m = self.axes;
+        (0..m).map(|r| (0..m).map(|c| self.rigid[r * m + c] * torque[c]).sum()).collect()
+    }
+
+    fn check_state(&self, state: &[f64]) -> Result<()> {
+        if state.len() != self.state_len() {
+            return Err(CoreError::invalid("x0", format!("must have {} values, got {}", self.state_len(), state.len())));
+        }
+        check_finite("x0", state)
+    }
+
+    fn check_torques(&self, torques: &[f64], n_int: usize) -> Result<()> {
+        if torques.len() != n_int * self.axes {
+            return Err(CoreError::invalid("torque", format!(
+                "must have {} values ({n_int} intervals × {} axes), got {}", n_int * self.axes, self.axes, torques.len())));
+        }
+        check_finite("torque", torques)
+    }
+
+    /// Exact state after a step of length `h` ≥ 0 under constant `torque` (m values).
+    pub fn step(&self, state: &mut [f64], torque: &[f64], h: f64) {
+        let m = self.axes;
+        let acc = self.rigid_accel(torque);
+        for a in 0..m {
+            state[a] += state[m + a] * h + 0.5 * acc[a] * h * h;
+            state[m + a] += acc[a] * h;
+        }
+        for i in 0..self.n_modes() {
+            let md = self.mode(i);
+            let s = self.forcing(i, torque) / (md.omega * md.omega);
+            let j = 2 * m + 2 * i;
+            let (x, v) = md.advance(&md.transition(h), s, state[j], state[j + 1]);
+            state[j] = x;
+            state[j + 1] = v;
+        }
+    }
+
+    /// Sensor attitude θ and rate θ̇ (m values each) of a state.
+    pub fn sensor(&self, state: &[f64]) -> (Vec<f64>, Vec<f64>) {
+        let m = self.axes;
+        let mut att = state[..m].to_vec();
+        let mut rate = state[m..2 * m].to_vec();
+        for i in 0..self.n_modes() {
+            let j = 2 * m + 2 * i;
+            for a in 0..m {
+                att[a] += self.output[i * m + a] * state[j];
+                rate[a] += self.output[i * m + a] * state[j + 1];
+            }
+        }
+        (att, rate)
+    }
+}
+
+/// Sensor history and final state of [`propagate`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Propagation {
+    /// θ at the start and at the end of every interval, (n_int + 1) × m row-major (rad).
+    pub attitude: Vec<f64>,
+    /// θ̇ likewise (rad/s).
+    pub rate: Vec<f64>,
+    /// The state at the end of the last interval.
+    pub state: Vec<f64>,
+}
+
+fn check_steps(dt: &[f64]) -> Result<()> {
+    match dt.iter().position(|&h| !(h >= 0.0 && h.is_finite())) {
+        Some(i) => Err(CoreError::invalid(format!("dt[{i}]"), format!("must be finite and ≥ 0 s, got {}", dt[i]))),
+        None => Ok(()),
+    }
+}
+
+/// Propagate exactly through intervals of length `dt[k]` with constant torque
+/// `torques[k·m .. (k+1)·m]` (N·m), recording the sensor at every boundary.
+///
+/// Modes are independent under a given input, so they run in parallel in fixed
+/// chunks summed in order: the result is the same for any thread count.
+///
+/// # Errors
+/// `InvalidParameter` for a state, torque or step of the wrong length or value.
+pub fn propagate(plant: &Plant, x0: &[f64], torques: &[f64], dt: &[f64]) -> Result<Propagation> {
+    plant.check_state(x0)?;
+    check_steps(dt)?;
+    plant.check_torques(torques, dt.len())?;
+    let m = plant.axes;
+    let rows = dt.len() + 1;
+    let mut state = x0.to_vec();
+    let mut attitude = vec![0.0; rows * m];
+    let mut rate = vec![0.0; rows * m];
+    // Rigid part, sequentially (it is cheap).
+    let (mut th, mut om) = (x0[..m].to_vec(), x0[m..2 * m].to_vec());
+    for k in 0..rows {
+        attitude[k * m..(k + 1) * m].copy_from_slice(&th);
+        rate[k * m..(k + 1) * m].copy_from_slice(&om);
+        if k < dt.len() {
+            let acc = plant.rigid_accel(&torques[k * m..(k + 1) * m]);
+            let h = dt[k];
+            for a in 0..m {
+                th[a] += om[a] * h + 0.5 * acc[a] * h * h;
+                om[a] += acc[a] * h;
+            }
+        }
+    }
+    state[..m].copy_from_slice(&th);
+    state[m..2 * m].copy_from_slice(&om);
+    let n = plant.n_modes();
+    let starts: Vec<usize> = (0..n).step_by(CHUNK).collect();
+    let parts: Vec<(Vec<f64>, Vec<f64>, Vec<f64>)> = starts
+        .par_iter()
+        .map(|&lo| {
+            let hi = (lo + CHUNK).min(n);
+            let mut att = vec![0.0; rows * m];
+            let mut rat = vec![0.0; rows * m];
+            let mut ends = Vec::with_capacity(2 * (hi - lo));
+            for i in lo..hi {
+                let md = plant.mode(i);
+                let c = &plant.output[i * m..(i + 1) * m];
+                let inv_w2 = 1.0 / (md.omega * md.omega);
+                let (mut x, mut v) = (x0[2 * m + 2 * i], x0[2 * m + 2 * i + 1]);
+                let mut tr = md.transition(0.0);
+                for k in 0..rows {
+                    for a in 0..m {
+                        att[k * m + a] += c[a] * x;
+                        rat[k * m + a] += c[a] * v;
+                    }
+                    if k < dt.len() {
+                        if dt[k] != tr.h {
+                            tr = md.transition(dt[k]);
+                        }
+                        let s = plant.forcing(i, &torques[k * m..(k + 1) * m]) * inv_w2;
+                        (x, v) = md.advance(&tr, s, x, v);
+                    }
+                }
+                ends.extend([x, v]);
+            }
+            (att, rat, ends)
+        })
+        .collect();
+    for (lo, (att, rat, ends)) in starts.iter().zip(parts) {
+        for (dst, src) in attitude.iter_mut().zip(&att) {
+            *dst += src;
+        }
+        for (dst, src) in rate.iter_mut().zip(&rat) {
+            *dst += src;
+        }
+        state[2 * m + 2 * lo..2 * m + 2 * lo + ends.len()].copy_from_slice(&ends);
+    }
+    Ok(Propagation { attitude, rate, state })
+}
+
+/// [`propagate`] over many plants with the same input, in parallel.
+///
+/// # Errors
+/// The first error of any plant, as [`propagate`].
+pub fn propagate_many(plants: &[Plant], x0: &[Vec<f64>], torques: &[f64], dt: &[f64]) -> Result<Vec<Propagation>> {
+    if plants.len() != x0.len() {
+        return Err(CoreError::invalid("x0", format!("needs one state per plant ({}), got {}", plants.len(), x0.len())));
+    }
+    plants.par_iter().zip(x0).map(|(p, x)| propagate(p, x, torques, dt)).collect()
+}
+
+/// Full states at the sorted times `t_eval`, given segments `[bounds[k], bounds[k+1])`
+/// of constant torque `torques[k·m..]` starting from `x0` at `bounds[0]`.
+/// Returns `t_eval.len()` × state_len values, row-major.
+///
+/// # Errors
+/// `InvalidParameter` when bounds decrease, `t_eval` is not sorted or leaves
+/// `[bounds[0], bounds[last]]`, or lengths do not match.
+pub fn sample(plant: &Plant, x0: &[f64], bounds: &[f64], torques: &[f64], t_eval: &[f64]) -> Result<Vec<f64>> {
+    plant.check_state(x0)?;
+    if bounds.is_empty() {
+        return Err(CoreError::invalid("bounds", "needs at least one time"));
+    }
+    check_finite("bounds", bounds)?;
+    let dt: Vec<f64> = bounds.windows(2).map(|w| w[1] - w[0]).collect();
+    check_steps(&dt).map_err(|_| CoreError::invalid("bounds", "must be non-decreasing"))?;
+    plant.check_torques(torques, dt.len())?;
+    check_finite("t_eval", t_eval)?;
+    if t_eval.windows(2).any(|w| w[1] < w[0]) {
+        return Err(CoreError::invalid("t_eval", "must be sorted in increasing order"));
+    }
+    let (t0, t1) = (bounds[0], bounds[bounds.len() - 1]);
+    if let Some(i) = t_eval.iter().position(|&t| t < t0 || t > t1) {
+        return Err(CoreError::invalid(format!("t_eval[{i}]"), format!("must lie in [{t0}, {t1}] s, got {}", t_eval[i])));
+    }
+    // Segment index of every sample: the last k with bounds[k] ≤ t (and k < n_seg).
+    let n_seg = dt.len();
+    let mut seg = Vec::with_capacity(t_eval.len());
+    let mut k = 0;
+    for &t in t_eval {
+        while k + 1 < n_seg && bounds[k + 1] <= t {
+            k += 1;
+        }
+        seg.push(k);
+    }
+    let width = plant.state_len();
+    let m = plant.axes;
+    let mut out = vec![0.0; t_eval.len() * width];
+    // Rigid part.
+    let (mut th, mut om) = (x0[..m].to_vec(), x0[m..2 * m].to_vec());
+    let mut j = 0;
+    for k in 0..n_seg.max(1) {
+        let acc = if n_seg == 0 { vec![0.0; m] } else { plant.rigid_accel(&torques[k * m..(k + 1) * m]) };
+        while j < t_eval.len() && (n_seg == 0 || seg[j] == k) {
+            let h = t_eval[j] - bounds[k.min(bounds.len() - 1)];
+            for a in 0..m {
+                out[j * width + a] = th[a] + om[a] * h + 0.5 * acc[a] * h * h;
+                out[j * width + m + a] = om[a] + acc[a] * h;
+            }
+            j += 1;
+        }
+        if n_seg > 0 {
+            let h = dt[k];
+            for a in 0..m {
+                th[a] += om[a] * h + 0.5 * acc[a] * h * h;
+                om[a] += acc[a] * h;
+            }
+        }
+    }
+    // Modes, in parallel; each writes its own columns.
+    let n = plant.n_modes();
+    let cols: Vec<Vec<f64>> = (0..n)
+        .into_par_iter()
+        .map(|i| {
+            let md = plant.mode(i);
+            let inv_w2 = 1.0 / (md.omega * md.omega);
+            let mut col = Vec::with_capacity(2 * t_eval.len());
+            let (mut x, mut v) = (x0[2 * m + 2 * i], x0[2 * m + 2 * i + 1]);
+            let mut j = 0;
+            for k in 0..n_seg.max(1) {
+                let s = if n_seg == 0 { 0.0 } else { plant.forcing(i, &torques[k * m..(k + 1) * m]) * inv_w2 };
+                while j < t_eval.len() && (n_seg == 0 || seg[j] == k) {
+                    let (xs, vs) = md.advance(&md.transition(t_eval[j] - bounds[k.min(bounds.len() - 1)]), s, x, v);
+                    col.extend([xs, vs]);
+                    j += 1;
+                }
+                if n_seg > 0 {
+                    (x, v) = md.advance(&md.transition(dt[k]), s, x, v);
+                }
+            }
+            col
+        })
+        .collect();
+    for (i, col) in cols.iter().enumerate() {
+        let c0 = 2 * m + 2 * i;
+        for (j, pair) in col.chunks_exact(2).enumerate() {
+            out[j * width + c0] = pair[0];
+            out[j * width + c0 + 1] = pair[1];
+        }
+    }
+    Ok(out)
+}
+
+/// One damped oscillatory term e^{−σt}(a cos ω_d t + b sin ω_d t).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Oscillation {
+    pub a: f64,
+    pub b: f64,
+    pub sigma: f64,
+    pub wd: f64,
+}
+
+/// A scalar closed-form signal over one constant-input interval, local time t ≥ 0:
+/// S(t) = p₀ + p₁t + p₂t² + d e^{−rt} + Σ e^{−σt}(a cos ω_d t + b sin ω_d t).
+/// Sensor attitudes, switching lines α + τα̇ and the PWPF lag filter output all
+/// have this form.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Signal {
+    pub poly: [f64; 3],
+    pub lag: f64,
+    pub lag_rate: f64,
+    pub osc: Vec<Oscillation>,
+}
+
+impl Signal {
+    /// S(t).
+    pub fn value(&self, t: f64) -> f64 {
+        let p = &self.poly;
+        let mut s = p[0] + t * (p[1] + t * p[2]) + self.lag * (-self.lag_rate * t).exp();
+        for o in &self.osc {
+            let (sn, cs) = (o.wd * t).sin_cos();
+            s += (-o.sigma * t).exp() * (o.a * cs + o.b * sn);
+        }
+        s
+    }
+
+    /// S'(t).
+    pub fn derivative(&self, t: f64) -> f64 {
+        let p = &self.poly;
+        let mut s = p[1] + 2.0 * p[2] * t - self.lag * self.lag_rate * (-self.lag_rate * t).exp();
+        for o in &self.osc {
+            let (sn, cs) = (o.wd * t).sin_cos();
+            s += (-o.sigma * t).exp() * ((o.wd * o.b - o.sigma * o.a) * cs - (o.sigma * o.b + o.wd * o.a) * sn);
+        }
+        s
+    }
+
+    /// Bounds on |S'| and |S''| valid for every time ≥ t up to `t_max`: each
+    /// oscillation contributes amplitude·ω (resp. ω²) times its decay at t.
+    fn bounds(&self, t: f64, t_max: f64) -> (f64, f64) {
+        let p = &self.poly;
+        let lag = self.lag.abs() * (-self.lag_rate * t).exp();
+        let mut d1 = (p[1] + 2.0 * p[2] * t).abs().max((p[1] + 2.0 * p[2] * t_max).abs()) + lag * self.lag_rate;
+        let mut d2 = 2.0 * p[2].abs() + lag * self.lag_rate * self.lag_rate;
+        for o in &self.osc {
+            let w = o.sigma.hypot(o.wd);
+            let amp = o.a.hypot(o.b) * (-o.sigma * t).exp();
+            d1 += amp * w;
+            d2 += amp * w * w;
+        }
+        (d1, d2)
+    }
+
+    /// Size of the terms at t, the scale of the root tolerance.
+    fn scale(&self, t: f64) -> f64 {
+        let p = &self.poly;
+        let mut s = p[0].abs() + (p[1] * t).abs() + (p[2] * t * t).abs() + (self.lag * (-self.lag_rate * t).exp()).abs();
+        for o in &self.osc {
+            s += o.a.hypot(o.b) * (-o.sigma * t).exp();
+        }
+        s
+    }
+
+    /// The largest step from t that provably keeps S away from 0 (S(t) ≠ 0).
+    ///
+    /// With s = |S(t)|, v = −sign(S)·S'(t) (the speed towards zero), L ≥ |S'|
+    /// and M ≥ |S''| over the rest of the interval, both
+    /// |S(t+h)| ≥ s − Lh and |S(t+h)| ≥ s − vh − Mh²/2 hold, so no root lies
+    /// in (t, t + max(s/L, h_M)) with h_M the positive root of s − vh − Mh²/2.
+    fn safe_step(&self, t: f64, t_max: f64, s: f64, v: f64) -> f64 {
+        let (d1, d2) = self.bounds(t, t_max);
+        let h_lin = if d1 > 0.0 { s / d1 } else { f64::INFINITY };
+        let den = v + (v * v + 2.0 * d2 * s).sqrt();
+        let h_quad = if den > 0.0 { 2.0 * s / den } else { f64::INFINITY };
+        h_lin.max(h_quad)
+    }
+}
+
+/// Width of the zero zone at the start of a search, in units of the tolerance.
+const START_ZONE: f64 = 1e3;
+
+/// Options of the event search.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EventOptions {
+    /// A signal within `rel_tol` × its scale of zero counts as having reached it.
+    pub rel_tol: f64,
+    /// Iteration limit of one search (guards against a malformed signal).
+    pub max_iter: usize,
+}
+
+impl Default for EventOptions {
+    fn default() -> Self {
+        EventOptions { rel_tol: 1e-12, max_iter: 1_000_000 }
+    }
+}
+
+/// The first time in [0, t_max] at which any of the `signals` (all meant to be
+/// positive while nothing happens) reaches zero, and which one.
+///
+/// Steps are [`Signal::safe_step`] lower bounds on the distance to the nearest
+/// root, so a switch is never stepped over; near a transversal root the step is
+/// Newton's, so convergence is quadratic. A signal already ≤ 0 at t = 0, or at
+/// zero and heading down, fires at once; one at zero heading up is left first.
+///
+/// # Errors
+/// `NoConvergence` if `max_iter` steps do not settle the search.
+pub fn first_event(signals: &[Signal], t_max: f64, opts: &EventOptions) -> Result<Option<(f64, usize)>> {
+    let mut t = 0.0;
+    for _ in 0..opts.max_iter {
+        let mut h = f64::INFINITY;
+        for (idx, sig) in signals.iter().enumerate() {
+            let s = sig.value(t);
+            let ds = sig.derivative(t);
+            let tol = opts.rel_tol * sig.scale(t);
+            // At the start of a search, a signal that has just been switched to
+            // sits at zero up to round-off: a wider zone decides by its slope.
+            let zone = if t > 0.0 { tol } else { START_ZONE * tol };
+            if s <= -zone || (s.abs() <= zone && (ds <= 0.0 || t > 0.0)) {
+                return Ok(Some((t, idx)));
+            }
+            let step = if s.abs() <= zone {
+                // At zero and heading up (only at t = 0): step to where the lower
+                // bound s + S'h − Mh²/2 peaks.
+                let (_, d2) = sig.bounds(t, t_max);
+                if d2 > 0.0 { ds / d2 } else { f64::INFINITY }
+            } else {
+                sig.safe_step(t, t_max, s, -ds)
+            };
+            h = h.min(step);
+        }
+        if t >= t_max {
+            return Ok(None);
+        }
+        t = (t + h).min(t_max);
+    }
+    Err(CoreError::NoConvergence { what: "switching-event search".into(), iterations: opts.max_iter })
+}
+
+/// The sensor signals w_a θ_a(t) + w'_a θ̇_a(t) (one per axis, weights
+/// `(w, w')` = `gains[a]`) over an interval that starts in `state` with
+/// constant `torque`.
+pub fn sensor_signals(plant: &Plant, state: &[f64], torque: &[f64], gains: &[(f64, f64)]) -> Vec<Signal> {
+    let m = plant.axes;
+    let acc = plant.rigid_accel(torque);
+    let mut sigs: Vec<Signal> = (0..m)
+        .map(|a| {
+            let (th, om) = (state[a], state[m + a]);
+            let (wp, wd) = gains[a];
+            Signal {
+                poly: [wp * th + wd * om, wp * om + wd * acc[a], 0.5 * wp * acc[a]],
+                osc: Vec::with_capacity(plant.n_modes()),
+                ..Signal::default()
+            }
+        })
+        .collect();
+    for i in 0..plant.n_modes() {
+        let md = plant.mode(i);
+        let s = plant.forcing(i, torque) / (md.omega * md.omega);
+        let (x, v) = (state[2 * m + 2 * i], state[2 * m + 2 * i + 1]);
+        let y = x - s;
+        let b = (v + md.sigma * y) / md.wd;
+        // d/dt of e^{−σt}(y cos + b sin) has cos coefficient v and sin coefficient −(σv + ω²y)/ω_d.
+        let (ra, rb) = (v, -(md.sigma * v + md.omega * md.omega * y) / md.wd);
+        for (a, sig) in sigs.iter_mut().enumerate() {
+            let c = plant.output[i * m + a];
+            if c == 0.0 {
+                continue;
+            }
+            let (wp, wd) = gains[a];
+            sig.poly[0] += wp * c * s;
+            sig.osc.push(Oscillation { a: c * (wp * y + wd * ra), b: c * (wp * b + wd * rb), sigma: md.sigma, wd: md.wd });
+        }
+    }
+    sigs
+}
