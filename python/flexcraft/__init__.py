@@ -8,22 +8,30 @@ in ``_deg``.
 from . import examples
 from .errors import FlexcraftError, ModelError, SolverError
 from .lagrange import LagrangeModel, lagrange_model
+from .lfs import Classification, SpacecraftClassification, classify, classify_spacecraft
 from .modal import ModalModel, StepResponse, modal_model
+from .reduction import Reduction, reduce
 from .spacecraft import Spacecraft, load, loads
 
 __version__ = "0.1.0"
 
 __all__ = [
+    "Classification",
     "FlexcraftError",
     "LagrangeModel",
     "ModalModel",
     "ModelError",
+    "Reduction",
     "SolverError",
     "Spacecraft",
+    "SpacecraftClassification",
     "StepResponse",
+    "classify",
+    "classify_spacecraft",
     "examples",
     "lagrange_model",
     "load",
     "loads",
     "modal_model",
+    "reduce",
 ]

@@ -6,6 +6,13 @@ matplotlib is imported only when a figure is drawn. Save with
 ``ax.figure.savefig(path)``.
 """
 
+from ._plots.lfs import classification_chart, mode_ranking, reduction_response, rigid_vs_flexible
 from ._plots.response import step_response
 
-__all__ = ["step_response"]
+__all__ = [
+    "classification_chart",
+    "mode_ranking",
+    "reduction_response",
+    "rigid_vs_flexible",
+    "step_response",
+]
