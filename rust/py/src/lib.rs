@@ -5,6 +5,7 @@
 mod convert;
 mod errors;
 mod modal;
+mod phase;
 
 use flexcraft_core::ElementKind;
 use pyo3::prelude::*;
@@ -27,6 +28,9 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(layout, m)?)?;
     m.add_function(wrap_pyfunction!(modal::lagrange_model, m)?)?;
     m.add_function(wrap_pyfunction!(modal::modal, m)?)?;
+    m.add_function(wrap_pyfunction!(phase::phase_propagate, m)?)?;
+    m.add_function(wrap_pyfunction!(phase::phase_sample, m)?)?;
+    m.add_function(wrap_pyfunction!(phase::control_run, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

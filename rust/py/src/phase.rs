@@ -1,0 +1,133 @@
+//! Binding of `flexcraft_core::phase` (exact propagation) and
+//! `flexcraft_core::control` (native closed-loop laws).
+//!
+//! A plant crosses as `(rigid (m, m), omega (n,), zeta (n,), input (n, m),
+//! output (n, m))`; laws as a list of `(kind, params)` per axis.
+
+use crate::errors::{to_py_err, ModelError};
+use flexcraft_core::control::{self, AxisLaw, RunOptions};
+use flexcraft_core::phase::{self, EventOptions, Plant};
+use numpy::ndarray::Array2;
+use numpy::{IntoPyArray, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+type PlantArrays<'py> = (
+    PyReadonlyArray2<'py, f64>,
+    PyReadonlyArray1<'py, f64>,
+    PyReadonlyArray1<'py, f64>,
+    PyReadonlyArray2<'py, f64>,
+    PyReadonlyArray2<'py, f64>,
+);
+
+fn flat2(a: &PyReadonlyArray2<'_, f64>) -> Vec<f64> {
+    a.as_array().iter().copied().collect()
+}
+
+fn plant(p: &PlantArrays<'_>) -> PyResult<Plant> {
+    let (rigid, omega, zeta, input, output) = p;
+    let (r, i, o) = (rigid.as_array().dim(), input.as_array().dim(), output.as_array().dim());
+    let m = r.0;
+    if r.1 != m || i.1 != m || o.1 != m {
+        return Err(ModelError::new_err((
+            "plant",
+            format!("rigid must be (m, m) and input, output (n, m); got {r:?}, {i:?}, {o:?}"),
+        )));
+    }
+    Plant::new(m, flat2(rigid), omega.as_array().to_vec(), zeta.as_array().to_vec(), flat2(input), flat2(output))
+        .map_err(to_py_err)
+}
+
+fn rows<'py>(py: Python<'py>, values: Vec<f64>, width: usize) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let n = if width == 0 { 0 } else { values.len() / width };
+    Array2::from_shape_vec((n, width), values)
+        .map(|a| a.into_pyarray(py))
+        .map_err(|e| ModelError::new_err((None::<String>, e.to_string())))
+}
+
+/// Exact propagation through intervals `dt` of constant `torques` (n_int, m):
+/// the sensor at every boundary and the final state.
+#[pyfunction]
+pub fn phase_propagate<'py>(
+    py: Python<'py>,
+    plant_arrays: PlantArrays<'py>,
+    x0: PyReadonlyArray1<'py, f64>,
+    torques: PyReadonlyArray2<'py, f64>,
+    dt: PyReadonlyArray1<'py, f64>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let p = plant(&plant_arrays)?;
+    let (x0, tq, dt) = (x0.as_array().to_vec(), flat2(&torques), dt.as_array().to_vec());
+    let out = py.detach(|| phase::propagate(&p, &x0, &tq, &dt)).map_err(to_py_err)?;
+    let d = PyDict::new(py);
+    d.set_item("attitude", rows(py, out.attitude, p.axes)?)?;
+    d.set_item("rate", rows(py, out.rate, p.axes)?)?;
+    d.set_item("state", out.state.into_pyarray(py))?;
+    Ok(d)
+}
+
+/// Full states (n_t, 2m + 2n) at sorted `t_eval` over segments `bounds` of
+/// constant `torques` (n_seg, m).
+#[pyfunction]
+pub fn phase_sample<'py>(
+    py: Python<'py>,
+    plant_arrays: PlantArrays<'py>,
+    x0: PyReadonlyArray1<'py, f64>,
+    bounds: PyReadonlyArray1<'py, f64>,
+    torques: PyReadonlyArray2<'py, f64>,
+    t_eval: PyReadonlyArray1<'py, f64>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let p = plant(&plant_arrays)?;
+    let (x0, b, tq, te) = (x0.as_array().to_vec(), bounds.as_array().to_vec(), flat2(&torques), t_eval.as_array().to_vec());
+    let out = py.detach(|| phase::sample(&p, &x0, &b, &tq, &te)).map_err(to_py_err)?;
+    rows(py, out, p.state_len())
+}
+
+fn axis_law(kind: &str, v: &[f64]) -> PyResult<AxisLaw> {
+    let need = |n: usize| -> PyResult<()> {
+        if v.len() == n {
+            Ok(())
+        } else {
+            Err(ModelError::new_err(("law", format!("{kind} takes {n} parameters, got {}", v.len()))))
+        }
+    };
+    match kind {
+        "relay" => {
+            need(5)?;
+            Ok(AxisLaw::Relay { torque: v[0], deadband: v[1], hysteresis: v[2], lead: v[3], min_on: v[4] })
+        }
+        "pwpf" => {
+            need(7)?;
+            Ok(AxisLaw::Pwpf { torque: v[0], kp: v[1], kd: v[2], gain: v[3], time_constant: v[4], on: v[5], off: v[6] })
+        }
+        _ => Err(ModelError::new_err(("law", format!("unknown native law {kind:?} (relay or pwpf)")))),
+    }
+}
+
+/// Closed-loop run of native laws (one `(kind, params)` per axis) from `x0` to `t_end`.
+#[pyfunction]
+#[pyo3(signature = (plant_arrays, laws, x0, t_end, rel_tol = 1e-12, max_switches = 1_000_000, max_iter = 1_000_000))]
+pub fn control_run<'py>(
+    py: Python<'py>,
+    plant_arrays: PlantArrays<'py>,
+    laws: Vec<(String, Vec<f64>)>,
+    x0: PyReadonlyArray1<'py, f64>,
+    t_end: f64,
+    rel_tol: f64,
+    max_switches: usize,
+    max_iter: usize,
+) -> PyResult<Bound<'py, PyDict>> {
+    let p = plant(&plant_arrays)?;
+    let laws = laws.iter().map(|(k, v)| axis_law(k, v)).collect::<PyResult<Vec<_>>>()?;
+    let opts = RunOptions { events: EventOptions { rel_tol, max_iter }, max_switches };
+    let x0 = x0.as_array().to_vec();
+    let r = py.detach(|| control::run(&p, &laws, &x0, t_end, &opts)).map_err(to_py_err)?;
+    let d = PyDict::new(py);
+    d.set_item("bounds", r.bounds.into_pyarray(py))?;
+    d.set_item("torques", rows(py, r.torques, p.axes)?)?;
+    d.set_item("switch_time", r.switches.iter().map(|s| s.time).collect::<Vec<_>>().into_pyarray(py))?;
+    d.set_item("switch_axis", r.switches.iter().map(|s| s.axis as i64).collect::<Vec<_>>().into_pyarray(py))?;
+    d.set_item("switch_state", r.switches.iter().map(|s| i64::from(s.state)).collect::<Vec<_>>().into_pyarray(py))?;
+    d.set_item("state", r.state.into_pyarray(py))?;
+    d.set_item("filter", r.filter.into_pyarray(py))?;
+    Ok(d)
+}
