@@ -9,6 +9,7 @@
 //! α/f = 1/s² + Σ k_i/(s² + ω_i²) with f = Γ_α/J_α and k_i = J_α L_iα².
 
 use crate::assembly::condensed_elements;
+use crate::condense::Condensed;
 use crate::description::{Description, Translation};
 use crate::error::{CoreError, Result};
 use crate::linalg::{cholesky, sym_eigen};
@@ -81,9 +82,8 @@ struct Partitioned {
     expand: Vec<DMatrix<f64>>,
 }
 
-fn partition(desc: &Description) -> Result<Partitioned> {
-    let nr = desc.translation.n_rigid();
-    let elems = condensed_elements(desc)?;
+fn partition(translation: Translation, elems: &[&Condensed]) -> Partitioned {
+    let nr = translation.n_rigid();
     let n_m: usize = elems.iter().map(|e| e.n_mech).sum();
     let n_e: usize = elems.iter().map(|e| e.n_coords() - e.n_mech).sum();
     let mut a = DMatrix::zeros(nr + n_m, nr + n_m);
@@ -92,7 +92,7 @@ fn partition(desc: &Description) -> Result<Partitioned> {
     let mut k_ee = DMatrix::zeros(n_e, n_e);
     let (mut om, mut oe) = (nr, 0);
     let mut offsets = Vec::with_capacity(elems.len());
-    for e in &elems {
+    for e in elems {
         let (nm, ne) = (e.n_mech, e.n_coords() - e.n_mech);
         a.view_mut((0, 0), (nr, nr)).zip_apply(&e.m_rr.view((0, 0), (nr, nr)), |x, y| *x += y);
         let re = e.m_re.rows(0, nr);
@@ -107,8 +107,8 @@ fn partition(desc: &Description) -> Result<Partitioned> {
         om += nm;
         oe += ne;
     }
-    let expand = elems.into_iter().map(|e| e.expand).collect();
-    Ok(Partitioned { n_rigid: nr, a, b, m_ee, k_ee, offsets, expand })
+    let expand = elems.iter().map(|e| e.expand.clone()).collect();
+    Partitioned { n_rigid: nr, a, b, m_ee, k_ee, offsets, expand }
 }
 
 /// Canonical basis of a group of modes: rotate by the right singular vectors of
@@ -168,7 +168,19 @@ fn inverse_spd3(m: &DMatrix<f64>, what: &str) -> Result<Matrix3<f64>> {
 impl ModalSolution {
     /// Solve the modal physical model of a spacecraft description.
     pub fn compute(desc: &Description, opts: &ModalOptions) -> Result<Self> {
-        let p = partition(desc)?;
+        let elems = condensed_elements(desc)?;
+        let refs: Vec<&Condensed> = elems.iter().collect();
+        Self::compute_condensed(desc.translation, &refs, opts)
+    }
+
+    /// Solve from already condensed elements (in description order), so that a
+    /// parameter sweep rebuilds only the elements whose parameters change.
+    pub fn compute_condensed(
+        translation: Translation,
+        elems: &[&Condensed],
+        opts: &ModalOptions,
+    ) -> Result<Self> {
+        let p = partition(translation, elems);
         let nr = p.n_rigid;
         let n_m = p.a.nrows() - nr;
         let n_e = p.m_ee.nrows();
@@ -223,7 +235,7 @@ impl ModalSolution {
             DMatrix::zeros(nr, 0)
         };
         Ok(ModalSolution {
-            translation: desc.translation,
+            translation,
             omega: lambda.iter().map(|l| l.sqrt()).collect(),
             participation,
             mechanisms,

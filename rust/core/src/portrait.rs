@@ -1,0 +1,393 @@
+//! The dynamic portrait (the paper's section 4): the modal physical model over a
+//! grid of structural parameters.
+//!
+//! A [`Target`] is a set of flat parameters set to the same value (a path with
+//! `[*]`, or both entries of a symmetric matrix); a [`Grid`] gives the values,
+//! as a product of one value list per target or as an explicit list of points.
+//! [`Sweep::run`] computes a chunk of grid points in parallel (rayon, one
+//! scratch description per worker). Each point is computed on its own from the
+//! base description, so the results do not depend on the thread count or the
+//! chunking. Elements whose parameters no target touches are built and condensed
+//! once, in [`Sweep::new`].
+//!
+//! With `track = Some(axis)` the points are visited with that grid axis
+//! innermost; along each such line modes are tracked by MAC ([`tracking`]) and
+//! reported in tracked order: mode `i` of a line is the mode that was `i`-th in
+//! frequency at the line's first point.
+
+pub mod tracking;
+
+use crate::condense::{condense, Condensed};
+use crate::description::Description;
+use crate::elements::element_blocks;
+use crate::error::{CoreError, Result};
+use crate::modal::{ModalOptions, ModalSolution};
+use nalgebra::DMatrix;
+use rayon::prelude::*;
+use std::f64::consts::PI;
+use std::ops::Range;
+
+/// Flat parameters that a sweep sets together, and the name used in messages.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Target {
+    pub name: String,
+    pub indices: Vec<usize>,
+}
+
+/// The parameter values of a portrait.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Grid {
+    /// One value list per target; the grid is their product, row-major (the
+    /// last target varies fastest). Shape: the list lengths.
+    Product(Vec<Vec<f64>>),
+    /// One column per target, all of the same length: point p sets target t to
+    /// `columns[t][p]`. Shape: `[n_points]`.
+    Points(Vec<Vec<f64>>),
+}
+
+/// What to extract at every point.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PortraitOptions {
+    /// Control axes (0, 1, 2 = x, y, z) for k, α_c, LFS flags and dominant mode.
+    pub axes: Vec<usize>,
+    /// Control acceleration f = Γ_α/J_α of α_c = f k/ω² (rad/s²).
+    pub f: f64,
+    /// Reference time of the LFS criterion ω² t² ≤ 2k (s).
+    pub reference_time: f64,
+    /// Grid axis along which modes are tracked; `None` reports frequency order.
+    pub track: Option<usize>,
+    /// MAC threshold of the tracking rule ([`tracking::match_modes`]).
+    pub mac_min: f64,
+    pub modal: ModalOptions,
+}
+
+impl Default for PortraitOptions {
+    fn default() -> Self {
+        PortraitOptions {
+            axes: vec![0, 1, 2],
+            f: 1.0,
+            reference_time: 1.0,
+            track: None,
+            mac_min: tracking::DEFAULT_MAC_MIN,
+            modal: ModalOptions::default(),
+        }
+    }
+}
+
+/// The results of a chunk of points, in visiting order. Per point: `omega`
+/// n_modes values (rad/s); `k`, `alpha_c` (rad) and `lfs` n_modes × n_axes values
+/// (mode-major); `dominant` n_axes mode indices (largest α_c); `mac` n_modes
+/// values when tracking (MAC with the previous point of the line, NaN at a
+/// line's first point), else empty.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Chunk {
+    /// Flat row-major grid index of each point.
+    pub index: Vec<usize>,
+    pub omega: Vec<f64>,
+    pub k: Vec<f64>,
+    pub alpha_c: Vec<f64>,
+    pub lfs: Vec<bool>,
+    pub dominant: Vec<usize>,
+    pub mac: Vec<f64>,
+}
+
+/// Tracking state carried from one chunk to the next: the last point's shapes
+/// (frequency order) and the tracked label of each of its modes.
+#[derive(Debug, Clone, Default)]
+pub struct Carry {
+    prev: Option<(DMatrix<f64>, Vec<usize>)>,
+}
+
+/// A prepared sweep: the base description, cached elements, the visiting order.
+#[derive(Debug, Clone)]
+pub struct Sweep {
+    base: Description,
+    targets: Vec<Target>,
+    grid: Grid,
+    opts: PortraitOptions,
+    shape: Vec<usize>,
+    /// Visiting order: grid axes, the tracked one last.
+    order: Vec<usize>,
+    cache: Vec<Option<Condensed>>,
+    n_modes: usize,
+}
+
+struct Raw {
+    omega: Vec<f64>,
+    k: Vec<f64>,
+    /// Raw-coordinate mode shapes when tracking, else 0 × 0.
+    shapes: DMatrix<f64>,
+}
+
+impl Sweep {
+    /// Check the targets, grid and options against `base`, and build the
+    /// elements no target touches.
+    pub fn new(base: Description, targets: Vec<Target>, grid: Grid, opts: PortraitOptions) -> Result<Self> {
+        let columns = match &grid {
+            Grid::Product(c) | Grid::Points(c) => c,
+        };
+        if targets.is_empty() || columns.len() != targets.len() {
+            return Err(CoreError::invalid(
+                "sweeps",
+                format!("need one value list per swept parameter ({} parameters, {} lists)", targets.len(), columns.len()),
+            ));
+        }
+        let shape: Vec<usize> = match &grid {
+            Grid::Product(c) => c.iter().map(Vec::len).collect(),
+            Grid::Points(c) => {
+                if c.iter().any(|col| col.len() != c[0].len()) {
+                    return Err(CoreError::invalid("points", "every parameter needs one value per point"));
+                }
+                vec![c[0].len()]
+            }
+        };
+        if shape.iter().any(|&n| n == 0) {
+            return Err(CoreError::invalid("sweeps", "every sweep needs at least one value"));
+        }
+        let mut owner = vec![None::<usize>; base.params().len()];
+        for (t, target) in targets.iter().enumerate() {
+            if target.indices.is_empty() {
+                return Err(CoreError::invalid(&target.name, "addresses no parameter"));
+            }
+            for &i in &target.indices {
+                match owner.get(i).copied() {
+                    None => return Err(CoreError::invalid(&target.name, format!("parameter index {i} out of range"))),
+                    Some(Some(other)) => {
+                        return Err(CoreError::invalid(
+                            &target.name,
+                            format!("sets the same parameter as {}; sweep it once", targets[other].name),
+                        ))
+                    }
+                    Some(None) => owner[i] = Some(t),
+                }
+            }
+        }
+        if let Some(&a) = opts.axes.iter().find(|&&a| a > 2) {
+            return Err(CoreError::invalid("axis", format!("must be 0, 1 or 2, got {a}")));
+        }
+        if !opts.f.is_finite() || !(opts.reference_time > 0.0 && opts.reference_time.is_finite()) {
+            return Err(CoreError::invalid("f", "f and reference_time must be finite, reference_time > 0"));
+        }
+        if !(0.0..=1.0).contains(&opts.mac_min) {
+            return Err(CoreError::invalid("mac_min", format!("must be in [0, 1], got {}", opts.mac_min)));
+        }
+        let mut order: Vec<usize> = (0..shape.len()).collect();
+        if let Some(t) = opts.track {
+            if t >= shape.len() {
+                return Err(CoreError::invalid(
+                    "track",
+                    format!("grid axis {t} does not exist (the grid has {} axes)", shape.len()),
+                ));
+            }
+            order.retain(|&a| a != t);
+            order.push(t);
+        }
+        let n_el = base.kinds().len();
+        let mut touched = vec![false; n_el];
+        for i in targets.iter().flat_map(|t| t.indices.iter()) {
+            if let Some((j, _)) = base.locate(*i) {
+                touched[j] = true;
+            }
+        }
+        let cache = (0..n_el)
+            .map(|j| (!touched[j]).then(|| condense(element_blocks(&base, j)?, &base.path(j))).transpose())
+            .collect::<Result<Vec<_>>>()?;
+        let mut sweep = Sweep { base, targets, grid, opts, shape, order, cache, n_modes: 0 };
+        sweep.n_modes = ModalSolution::compute(&sweep.base, &sweep.opts.modal)?.n_modes();
+        Ok(sweep)
+    }
+
+    /// Grid shape: the value-list lengths, or `[n_points]`.
+    pub fn shape(&self) -> &[usize] {
+        &self.shape
+    }
+
+    /// Number of grid points.
+    pub fn n_points(&self) -> usize {
+        self.shape.iter().product()
+    }
+
+    /// Number of flexure modes (that of the base description).
+    pub fn n_modes(&self) -> usize {
+        self.n_modes
+    }
+
+    /// The flat row-major grid index of the `i`-th point visited.
+    pub fn grid_index(&self, i: usize) -> usize {
+        let mut rest = i;
+        let mut multi = vec![0; self.shape.len()];
+        for &a in self.order.iter().rev() {
+            multi[a] = rest % self.shape[a];
+            rest /= self.shape[a];
+        }
+        multi.iter().zip(&self.shape).fold(0, |acc, (m, n)| acc * n + m)
+    }
+
+    /// The value of every target at grid point `g` (flat row-major index).
+    pub fn values(&self, g: usize) -> Vec<f64> {
+        match &self.grid {
+            Grid::Points(cols) => cols.iter().map(|c| c[g]).collect(),
+            Grid::Product(lists) => {
+                let mut rest = g;
+                let mut out = vec![0.0; lists.len()];
+                for (t, list) in lists.iter().enumerate().rev() {
+                    out[t] = list[rest % list.len()];
+                    rest /= list.len();
+                }
+                out
+            }
+        }
+    }
+
+    fn describe_point(&self, g: usize) -> String {
+        let parts: Vec<String> =
+            self.targets.iter().zip(self.values(g)).map(|(t, v)| format!("{} = {v}", t.name)).collect();
+        format!("at grid point {g} ({})", parts.join(", "))
+    }
+
+    fn at_point(&self, err: CoreError, g: usize) -> CoreError {
+        let at = self.describe_point(g);
+        match err {
+            CoreError::InvalidParameter { path, reason } => CoreError::InvalidParameter { path, reason: format!("{reason} {at}") },
+            CoreError::Degenerate { path, reason } => CoreError::Degenerate { path, reason: format!("{reason} {at}") },
+            CoreError::InvalidDescription { reason } => CoreError::InvalidDescription { reason: format!("{reason} {at}") },
+            CoreError::NotPositiveDefinite { what } => CoreError::NotPositiveDefinite { what: format!("{what} {at}") },
+            CoreError::NoConvergence { what, iterations } => CoreError::NoConvergence { what: format!("{what} {at}"), iterations },
+        }
+    }
+
+    fn solve(&self, ws: &mut Description, g: usize) -> Result<Raw> {
+        for (target, v) in self.targets.iter().zip(self.values(g)) {
+            for &i in &target.indices {
+                ws.set(i, v)?;
+            }
+        }
+        let mut fresh = Vec::new();
+        for (j, cached) in self.cache.iter().enumerate() {
+            if cached.is_none() {
+                fresh.push(condense(element_blocks(ws, j)?, &ws.path(j))?);
+            }
+        }
+        let mut fresh_iter = fresh.iter();
+        let refs: Vec<&Condensed> =
+            self.cache.iter().filter_map(|c| c.as_ref().or_else(|| fresh_iter.next())).collect();
+        let sol = ModalSolution::compute_condensed(ws.translation, &refs, &self.opts.modal)?;
+        if sol.n_modes() != self.n_modes {
+            return Err(CoreError::Degenerate {
+                path: "sweeps".into(),
+                reason: format!(
+                    "the number of flexure modes changes from {} to {}: a swept mass or stiffness reaches zero; \
+                     keep the sweep inside the physical range",
+                    self.n_modes,
+                    sol.n_modes()
+                ),
+            });
+        }
+        let mut k = Vec::with_capacity(self.n_modes * self.opts.axes.len());
+        let models: Vec<_> = self.opts.axes.iter().map(|&a| sol.axis(a)).collect();
+        for i in 0..self.n_modes {
+            k.extend(models.iter().map(|m| m.k[i]));
+        }
+        let shapes = if self.opts.track.is_some() { sol.shapes } else { DMatrix::zeros(0, 0) };
+        Ok(Raw { omega: sol.omega, k, shapes })
+    }
+
+    /// Compute the points visited at positions `range` (a sub-range of
+    /// `0..n_points()`), in parallel. Chunks must be run in order with the same
+    /// `carry` when tracking.
+    pub fn run(&self, range: Range<usize>, carry: &mut Carry) -> Result<Chunk> {
+        if range.end > self.n_points() || range.start > range.end {
+            return Err(CoreError::description(format!("chunk {range:?} outside 0..{}", self.n_points())));
+        }
+        let start = range.start;
+        let raws: Vec<Result<Raw>> = range
+            .clone()
+            .into_par_iter()
+            .map_init(
+                || self.base.clone(),
+                |ws, i| {
+                    let g = self.grid_index(i);
+                    self.solve(ws, g).map_err(|e| self.at_point(e, g))
+                },
+            )
+            .collect();
+        let raws = raws.into_iter().collect::<Result<Vec<Raw>>>()?;
+        let n = self.n_modes;
+        let labels = match self.opts.track {
+            None => vec![((0..n).collect::<Vec<_>>(), Vec::new()); raws.len()],
+            Some(t) => self.track(start, &raws, carry, self.shape[t]),
+        };
+        let mut out = Chunk::default();
+        for (offset, (raw, (label, mac))) in raws.iter().zip(labels).enumerate() {
+            out.index.push(self.grid_index(start + offset));
+            self.extract(raw, &label, &mut out);
+            out.mac.extend(mac);
+        }
+        Ok(out)
+    }
+
+    /// For each point: the tracked label of each mode (frequency order), and the
+    /// MAC of each tracked mode with its predecessor (tracked order).
+    fn track<'a>(&self, start: usize, raws: &'a [Raw], carry: &mut Carry, line: usize) -> Vec<(Vec<usize>, Vec<f64>)> {
+        let n = self.n_modes;
+        let shapes = |r: &'a Raw| &r.shapes;
+        let steps: Vec<Option<(Vec<usize>, Vec<f64>)>> = (0..raws.len())
+            .into_par_iter()
+            .map(|o| {
+                if (start + o) % line == 0 {
+                    return None;
+                }
+                let prev = if o == 0 { carry.prev.as_ref().map(|p| &p.0) } else { Some(shapes(&raws[o - 1])) };
+                prev.map(|p| tracking::match_modes(p, shapes(&raws[o]), self.opts.mac_min))
+            })
+            .collect();
+        let mut prev_labels = carry.prev.take().map(|p| p.1).unwrap_or_else(|| (0..n).collect());
+        let mut out = Vec::with_capacity(raws.len());
+        for step in steps {
+            let mut macs = vec![f64::NAN; n];
+            let labels: Vec<usize> = match step {
+                None => (0..n).collect(),
+                Some((from, m)) => {
+                    let labels: Vec<usize> = from.iter().map(|&p| prev_labels[p]).collect();
+                    for (j, &l) in labels.iter().enumerate() {
+                        macs[l] = m[j];
+                    }
+                    labels
+                }
+            };
+            prev_labels.clone_from(&labels);
+            out.push((labels, macs));
+        }
+        if let Some(last) = raws.last() {
+            carry.prev = Some((shapes(last).clone(), prev_labels));
+        }
+        out
+    }
+
+    fn extract(&self, raw: &Raw, label: &[usize], out: &mut Chunk) {
+        let (n, na) = (self.n_modes, self.opts.axes.len());
+        let mut omega = vec![0.0; n];
+        let mut k = vec![0.0; n * na];
+        for (j, &l) in label.iter().enumerate() {
+            omega[l] = raw.omega[j];
+            k[l * na..(l + 1) * na].copy_from_slice(&raw.k[j * na..(j + 1) * na]);
+        }
+        let t2 = self.opts.reference_time * self.opts.reference_time;
+        let mut best = vec![(f64::NEG_INFINITY, 0usize); na];
+        for i in 0..n {
+            let w2 = omega[i] * omega[i];
+            for a in 0..na {
+                let ki = k[i * na + a];
+                let ac = self.opts.f * ki / w2;
+                out.alpha_c.push(ac);
+                out.lfs.push(ki >= PI * PI / 4.0 && w2 * t2 <= 2.0 * ki);
+                if ac.abs() > best[a].0 {
+                    best[a] = (ac.abs(), i);
+                }
+            }
+        }
+        out.omega.extend(omega);
+        out.k.extend(k);
+        out.dominant.extend(best.iter().map(|b| b.1));
+    }
+}
