@@ -98,6 +98,34 @@ pub struct Carry {
     prev: Option<(DMatrix<f64>, Vec<usize>)>,
 }
 
+/// The worker threads a sweep runs on: rayon's global pool, or a pool of its own.
+#[derive(Debug)]
+pub struct Workers(Option<rayon::ThreadPool>);
+
+impl Workers {
+    /// `None` uses rayon's global pool (`RAYON_NUM_THREADS`, default one thread per
+    /// core); `Some(n)` a pool of `n ≥ 1` threads.
+    pub fn new(threads: Option<usize>) -> Result<Self> {
+        match threads {
+            None => Ok(Workers(None)),
+            Some(0) => Err(CoreError::invalid("threads", "must be >= 1")),
+            Some(n) => rayon::ThreadPoolBuilder::new()
+                .num_threads(n)
+                .build()
+                .map(|p| Workers(Some(p)))
+                .map_err(|e| CoreError::invalid("threads", format!("cannot start {n} threads: {e}"))),
+        }
+    }
+
+    /// Run `f` with these workers serving its parallel iterators.
+    pub fn install<T: Send>(&self, f: impl FnOnce() -> T + Send) -> T {
+        match &self.0 {
+            None => f(),
+            Some(pool) => pool.install(f),
+        }
+    }
+}
+
 /// A prepared sweep: the base description, cached elements, the visiting order.
 #[derive(Debug, Clone)]
 pub struct Sweep {
@@ -253,6 +281,7 @@ impl Sweep {
             CoreError::InvalidDescription { reason } => CoreError::InvalidDescription { reason: format!("{reason} {at}") },
             CoreError::NotPositiveDefinite { what } => CoreError::NotPositiveDefinite { what: format!("{what} {at}") },
             CoreError::NoConvergence { what, iterations } => CoreError::NoConvergence { what: format!("{what} {at}"), iterations },
+            CoreError::IllConditioned { what, reason } => CoreError::IllConditioned { what, reason: format!("{reason} {at}") },
         }
     }
 
