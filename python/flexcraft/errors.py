@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["FlexcraftError", "ModelError", "SolverError"]
+__all__ = ["ConditioningError", "FlexcraftError", "ModelError", "SolverError"]
 
 
 class FlexcraftError(Exception):
@@ -80,5 +80,19 @@ class SolverError(FlexcraftError, np.linalg.LinAlgError):
     >>> import numpy as np
     >>> isinstance(SolverError("no convergence after 30 iterations"),
     ...            np.linalg.LinAlgError)
+    True
+    """
+
+
+class ConditioningError(SolverError):
+    """The data do not determine the answer to a useful accuracy.
+
+    Raised, for example, when the coefficients of a transfer function cannot fix
+    its modes (too many or too closely spaced frequencies for the precision of
+    the coefficients): the call says so instead of returning garbage.
+
+    Examples
+    --------
+    >>> issubclass(ConditioningError, SolverError)
     True
     """

@@ -20,6 +20,10 @@ pub enum CoreError {
     /// An iterative solver hit its iteration limit.
     #[error("{what}: no convergence after {iterations} iterations")]
     NoConvergence { what: String, iterations: usize },
+    /// The data do not determine the answer to a useful accuracy (e.g. the modes
+    /// of a transfer function whose coefficients are too ill-conditioned).
+    #[error("{what}: {reason}")]
+    IllConditioned { what: String, reason: String },
 }
 
 /// Result alias used throughout the core.

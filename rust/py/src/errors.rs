@@ -6,6 +6,7 @@ use pyo3::PyErr;
 
 pyo3::import_exception!(flexcraft.errors, ModelError);
 pyo3::import_exception!(flexcraft.errors, SolverError);
+pyo3::import_exception!(flexcraft.errors, ConditioningError);
 
 /// Convert a core error into the matching Python exception.
 pub fn to_py_err(err: CoreError) -> PyErr {
@@ -18,5 +19,6 @@ pub fn to_py_err(err: CoreError) -> PyErr {
         CoreError::NotPositiveDefinite { .. } | CoreError::NoConvergence { .. } => {
             SolverError::new_err(message)
         }
+        CoreError::IllConditioned { .. } => ConditioningError::new_err(message),
     }
 }
