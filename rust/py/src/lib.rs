@@ -6,6 +6,7 @@ mod convert;
 mod errors;
 mod modal;
 mod phase;
+mod portrait;
 
 use flexcraft_core::ElementKind;
 use pyo3::prelude::*;
@@ -31,6 +32,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(phase::phase_propagate, m)?)?;
     m.add_function(wrap_pyfunction!(phase::phase_sample, m)?)?;
     m.add_function(wrap_pyfunction!(phase::control_run, m)?)?;
+    m.add_function(wrap_pyfunction!(portrait::portrait, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }
