@@ -10,13 +10,14 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
 from collections.abc import Sequence
 
 from .errors import FlexcraftError
 
 # Subcommand modules, in the order `flexcraft --help` lists them.
-COMMANDS = ("demo", "examples", "modes")
+COMMANDS = ("demo", "examples", "modes", "classify", "reduce")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -47,6 +48,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (FlexcraftError, FileNotFoundError, IsADirectoryError, PermissionError) as exc:
         print(f"flexcraft {args.command}: error: {_one_line(exc)}", file=sys.stderr)
         return 2
+    except BrokenPipeError:
+        # The reader (e.g. `| head`) went away: stop quietly, like other Unix tools.
+        sys.stdout = open(os.devnull, "w")
+        return 0
     except KeyboardInterrupt:
         print(f"flexcraft {args.command}: interrupted", file=sys.stderr)
         return 130

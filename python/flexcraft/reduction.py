@@ -290,12 +290,14 @@ def worst_step_error(alpha_c: Any, omega: Any, horizon: float) -> tuple[float, f
         peaks_e.append(e[inner[is_peak]])
     t_peak = np.concatenate(peaks_t)
     e_peak = np.concatenate(peaks_e)
-    best = np.argsort(e_peak)[::-1][:_N_REFINED]
+    best = np.argsort(-e_peak, kind="stable")[:_N_REFINED]
     t_ref, e_ref = _golden_max(t_peak[best], a, w, step, horizon)
-    i = int(np.argmax(e_ref))
-    if e_ref[i] >= e_peak[best[0]]:
-        return float(e_ref[i]), float(t_ref[i])
-    return float(e_peak[best[0]]), float(t_peak[best[0]])
+    t_all = np.concatenate([t_peak[best], t_ref])
+    e_all = np.concatenate([e_peak[best], e_ref])
+    # The earliest of the maxima equal to rounding (a periodic e(t) repeats its peak).
+    near = np.flatnonzero(e_all >= e_all.max() - 1e-12 * total)
+    i = near[np.argmin(t_all[near])]
+    return float(e_all[i]), float(t_all[i])
 
 
 def _step_error(t: np.ndarray, a: np.ndarray, w: np.ndarray) -> np.ndarray:

@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 
+from .classify import lfs_section
 from .common import add_json, print_json, table
 
 
@@ -51,6 +52,7 @@ def modal_section(sc: Any, out_dir: str, say: Callable[[str], None]) -> dict[str
 # (title, function) in order; later issues add theirs here.
 SECTIONS: list[tuple[str, Callable[..., dict[str, Any]]]] = [
     ("modal physical model", modal_section),
+    ("LFS definition and model reduction", lfs_section),
 ]
 
 

@@ -12,6 +12,11 @@ from .base import axes
 
 # Marker areas (pt²) of the classification chart: the dominant mode gets the largest.
 _SIZE_MIN, _SIZE_SPAN = 20.0, 300.0
+# Modes with k below this fraction of the largest k (or of π²/4) are left out of
+# the chart: numerically zero excitabilities (symmetry) would stretch the log axis.
+_K_FLOOR = 1e-6
+# Lower end of the ranking's log axis, relative to α̃_cd.
+_ALPHA_FLOOR = 1e-9
 # Modes beyond which the ranking's tick labels drop the frequency line.
 _RANKING_DETAIL = 20
 
@@ -22,8 +27,9 @@ def classification_chart(result: Any, *, ax: Any = None, **style: Any) -> Any:
     Boundaries k = π²/4 (eq. 25) and ω² = 2k/t_ref² (eq. 29); the region where
     both hold is shaded. Each mode with k > 0 is a point labelled with its
     number (ascending frequency), its area proportional to α̃_c; significant
-    modes in red. Log-log axes, so modes with k = 0 (not excited on this axis)
-    cannot be drawn: their count is written in the corner.
+    modes in red. Log-log axes: modes with k below 1e-6 of the largest k (or
+    of π²/4), including k = 0 (not excited on this axis), are not drawn, and
+    their count is written in the corner.
 
     Parameters
     ----------
@@ -39,7 +45,8 @@ def classification_chart(result: Any, *, ax: Any = None, **style: Any) -> Any:
     """
     ax = axes(ax)
     t2 = result.reference_time**2
-    shown = result.k > 0
+    floor = _K_FLOOR * max(float(result.k.max(initial=0.0)), K_THRESHOLD)
+    shown = result.k >= floor
     k, w2 = result.k[shown], result.omega[shown] ** 2
     xs = np.concatenate([k, [K_THRESHOLD]])
     x_lo, x_hi = xs.min() / 5, xs.max() * 5
@@ -62,8 +69,8 @@ def classification_chart(result: Any, *, ax: Any = None, **style: Any) -> Any:
         ax.annotate(str(n), (kx, wy), textcoords="offset points", xytext=(6, 4), fontsize=8)
     hidden = int((~shown).sum())
     if hidden:
-        ax.text(0.02, 0.98, f"{hidden} mode(s) with k = 0 not shown", transform=ax.transAxes,
-                va="top", fontsize=8)
+        ax.text(0.02, 0.02, f"{hidden} mode(s) with k < {floor:.2g} not shown", transform=ax.transAxes,
+                va="bottom", fontsize=8)
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlim(x_lo, x_hi)
@@ -73,7 +80,7 @@ def classification_chart(result: Any, *, ax: Any = None, **style: Any) -> Any:
     verdict = "LFS" if result.is_lfs else "not LFS"
     ax.set_title(f"{result.name}, axis {result.axis}: {verdict}")
     ax.grid(True, which="both", alpha=0.2)
-    ax.legend(fontsize=8, loc="lower right")
+    ax.legend(fontsize=8, loc="upper left", framealpha=0.85)
     return ax
 
 
@@ -83,8 +90,9 @@ def mode_ranking(result: Any, *, ax: Any = None, **style: Any) -> Any:
     Bars from the most to the least excited mode, kept and dropped in two
     colours; each tick names the mode's number in ascending-frequency order
     (and its ω while there are few), so the frequency order of the ranking
-    shows. The horizontal line is threshold · α̃_cd. Modes with α̃_c = 0 cannot
-    sit on a log axis: their count is written in the corner.
+    shows. The horizontal line is threshold · α̃_cd. The log axis ends at
+    1e-9 α̃_cd: smaller α̃_c are marked by a triangle at its foot; modes with
+    α̃_c = 0 are counted in the corner.
 
     Parameters
     ----------
@@ -125,8 +133,13 @@ def mode_ranking(result: Any, *, ax: Any = None, **style: Any) -> Any:
                 ha="right", va="top", fontsize=8)
     ax.set_yscale("log")
     if heights.size:
-        floor = min(heights.min(), result.threshold_value or heights.min())
-        ax.set_ylim(floor / 3, heights.max() * 3)
+        top = heights.max()
+        floor = max(min(heights.min(), result.threshold_value or top) / 3, _ALPHA_FLOOR * top)
+        low = heights < floor
+        if low.any():
+            ax.plot(pos[low], np.full(int(low.sum()), floor * 2), linestyle="none", marker="v", color="0.4",
+                    label=f"below {floor:.2g} rad")
+        ax.set_ylim(floor, top * 10)
     ax.set_xlabel("modes ranked by α̃_c (tick: mode number in ascending ω" + (", ω in rad/s)" if detail else ")"))
     ax.set_ylabel(f"α̃_c (rad, f = {result.f:g} rad/s²)")
     ax.set_title(f"{result.full.name}, axis {result.full.axis}: {result.method} reduction keeps "
