@@ -40,8 +40,9 @@ def modal_section(sc: Any, out_dir: str, say: Callable[[str], None]) -> dict[str
     m = modal_model(sc, "z")
     d = int(np.argmax(m.alpha_c()))
     t = np.linspace(0.0, 3 * 2 * np.pi / m.omega[d], 1500)
-    ax = plot.step_response(m.step_response(t, 1.0))
-    ax.set_title(f"{sc.name}: hub attitude about z after a unit step of f")
+    # A pair of 10 N thrusters on a 1 m arm: the torque of a typical yaw slew.
+    ax = plot.step_response(m.step_response(t, torque=10.0))
+    ax.set_title(f"{sc.name}: hub attitude about z after a 10 N·m step torque")
     path = os.path.join(out_dir, "step_response_z.png")
     ax.figure.savefig(path, dpi=130)
     say(f"\nwrote {path}")
