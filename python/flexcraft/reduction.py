@@ -39,8 +39,8 @@ METHODS = ("excitability", "frequency")
 
 # Relative accuracy of the sampled search for the worst error (see worst_step_error).
 _SAMPLING_RTOL = 1e-4
-# Number of best sampled peaks refined by golden-section search.
-_N_REFINED = 8
+# Most sampled peaks refined by golden-section search.
+_N_REFINED = 256
 # Largest number of (time, mode) evaluations held in memory at once.
 _CHUNK = 1 << 20
 
@@ -248,8 +248,10 @@ def worst_step_error(alpha_c: Any, omega: Any, horizon: float) -> tuple[float, f
 
     The grid step h satisfies Σ α̃_ci ω_i² h²/8 ≤ 1e-4 Σ α̃_ci: since |e''| ≤
     Σ α̃_ci ω_i² and e' = 0 at an interior maximum, the best sample is below
-    the true maximum by at most 1e-4 Σ α̃_ci. The eight best sampled peaks are
-    then refined by golden-section search within one step either side.
+    the true maximum by at most 1e-4 Σ α̃_ci. The sampled peaks within that
+    margin of the best (at most 256) are then refined by golden-section search
+    within one step either side, and the earliest of the equal maxima is kept
+    (a periodic e(t) repeats its maximum).
 
     Parameters
     ----------
@@ -281,6 +283,8 @@ def worst_step_error(alpha_c: Any, omega: Any, horizon: float) -> tuple[float, f
         # One sample of overlap each side, so that peaks at chunk edges are seen.
         lo, hi = max(start - 1, 0), min(start + rows + 1, n)
         t = np.arange(lo, hi) * step
+        if hi == n:
+            t[-1] = horizon  # exactly, whatever the rounding of (n - 1)·step
         e = _step_error(t, a, w)
         inner = np.arange(start - lo, min(start + rows, n) - lo)
         left = np.where(inner > 0, e[np.maximum(inner - 1, 0)], -np.inf)
@@ -290,14 +294,14 @@ def worst_step_error(alpha_c: Any, omega: Any, horizon: float) -> tuple[float, f
         peaks_e.append(e[inner[is_peak]])
     t_peak = np.concatenate(peaks_t)
     e_peak = np.concatenate(peaks_e)
-    best = np.argsort(-e_peak, kind="stable")[:_N_REFINED]
-    t_ref, e_ref = _golden_max(t_peak[best], a, w, step, horizon)
-    t_all = np.concatenate([t_peak[best], t_ref])
-    e_all = np.concatenate([e_peak[best], e_ref])
+    # Every sampled peak that may hide the true maximum (at most the _N_REFINED best).
+    contenders = np.flatnonzero(e_peak >= e_peak.max() - _SAMPLING_RTOL * total)
+    best = contenders[np.argsort(-e_peak[contenders], kind="stable")[:_N_REFINED]]
+    t_hump, e_hump = _golden_max(t_peak[best], e_peak[best], a, w, step, horizon)
     # The earliest of the maxima equal to rounding (a periodic e(t) repeats its peak).
-    near = np.flatnonzero(e_all >= e_all.max() - 1e-12 * total)
-    i = near[np.argmin(t_all[near])]
-    return float(e_all[i]), float(t_all[i])
+    near = np.flatnonzero(e_hump >= e_hump.max() - 1e-12 * total)
+    i = near[np.argmin(t_hump[near])]
+    return float(e_hump[i]), float(t_hump[i])
 
 
 def _step_error(t: np.ndarray, a: np.ndarray, w: np.ndarray) -> np.ndarray:
@@ -305,9 +309,10 @@ def _step_error(t: np.ndarray, a: np.ndarray, w: np.ndarray) -> np.ndarray:
 
 
 def _golden_max(
-    centre: np.ndarray, a: np.ndarray, w: np.ndarray, step: float, horizon: float
+    centre: np.ndarray, e_centre: np.ndarray, a: np.ndarray, w: np.ndarray, step: float, horizon: float
 ) -> tuple[np.ndarray, np.ndarray]:
-    # Golden-section search for the maximum within [centre - step, centre + step] ∩ [0, horizon].
+    # Golden-section search for the maximum within [centre - step, centre + step] ∩ [0, horizon];
+    # per bracket the best of the sample and the search's points.
     lo = np.maximum(centre - step, 0.0)
     hi = np.minimum(centre + step, horizon)
     g = (math.sqrt(5) - 1) / 2
@@ -322,9 +327,11 @@ def _golden_max(
         e_new = _step_error(np.where(left, x1n, x2n), a, w)
         e2, e1 = np.where(left, e1, e_new), np.where(left, e_new, e2)
         x1, x2 = x1n, x2n
-    t = np.concatenate([x1, x2, lo, hi])
-    e = np.concatenate([e1, e2, _step_error(lo, a, w), _step_error(hi, a, w)])
-    return t, e
+    t = np.stack([centre, x1, x2, lo, hi])
+    e = np.stack([e_centre, e1, e2, _step_error(lo, a, w), _step_error(hi, a, w)])
+    pick = np.argmax(e, axis=0)
+    cols = np.arange(centre.size)
+    return t[pick, cols], e[pick, cols]
 
 
 def _excitability_selection(alpha_c: np.ndarray, d: int | None, threshold: float) -> np.ndarray:
