@@ -34,6 +34,7 @@ pub mod linalg;
 pub mod modal;
 pub mod portrait;
 pub mod phase;
+pub mod transfer;
 
 pub use description::{Description, ElementKind, Translation};
 pub use error::{CoreError, Result};
