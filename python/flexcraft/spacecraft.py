@@ -510,7 +510,19 @@ class Spacecraft:
         return sum(el.n_elastic for _, el in self.elements())
 
     def flatten(self) -> FlatDescription:
-        """The flat description handed to the Rust core, laid out as :data:`LAYOUT`."""
+        """The flat description handed to the Rust core, laid out as :data:`LAYOUT`.
+
+        Computed once per (immutable) spacecraft; the arrays are read-only.
+        """
+        cached = self.__dict__.get("_flat")
+        if cached is not None:
+            return cached
+        flat = self._flatten()
+        # Frozen dataclass: cache through __dict__, as functools.cached_property does.
+        self.__dict__["_flat"] = flat
+        return flat
+
+    def _flatten(self) -> FlatDescription:
         pairs = self.elements()
         blocks = [el.params() for _, el in pairs]
         offsets = np.zeros(len(blocks) + 1, dtype=np.int64)
