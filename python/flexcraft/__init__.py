@@ -10,6 +10,7 @@ from .errors import FlexcraftError, ModelError, SolverError
 from .lagrange import LagrangeModel, lagrange_model
 from .lfs import Classification, SpacecraftClassification, classify, classify_spacecraft
 from .modal import ModalModel, StepResponse, modal_model
+from .portrait import Minimum, Portrait, load_portrait, portrait
 from .reduction import Reduction, reduce
 from .spacecraft import Spacecraft, load, loads
 
@@ -20,8 +21,10 @@ __all__ = [
     "FlexcraftError",
     "LagrangeModel",
     "ModalModel",
+    "Minimum",
     "ModelError",
     "Reduction",
+    "Portrait",
     "SolverError",
     "Spacecraft",
     "SpacecraftClassification",
@@ -31,7 +34,9 @@ __all__ = [
     "examples",
     "lagrange_model",
     "load",
+    "load_portrait",
     "loads",
     "modal_model",
+    "portrait",
     "reduce",
 ]

@@ -1,0 +1,752 @@
+"""The dynamic portrait (the paper's section 4): how ω_i, k_i and α_ci move when
+structural parameters λ change, so the structure can be designed at minima of
+excitability.
+
+>>> import numpy as np, flexcraft
+>>> sc = flexcraft.examples.load("geo_comsat")
+>>> p = flexcraft.portrait(sc, {"solar_panel[*].drive_angle_deg": np.linspace(0, 90, 7)},
+...                        axis="z", progress=False)
+>>> p.shape, p.omega.shape == p.k.shape == (7, p.n_modes)
+((7,), True)
+
+The grid is computed by the Rust core in parallel, chunk by chunk with the GIL
+released; Ctrl-C stops it between chunks. Every grid point is an independent
+modal solution of the spacecraft with the swept values set, so the results do
+not depend on the number of threads.
+
+**Streaming to disk.** With ``out="file.npz"`` the arrays live in memory-mapped
+``.npy`` files in a hidden ``.file.npz.<random>.partial`` directory beside the
+target while the sweep runs; when it ends they are packed, uncompressed, into
+``.file.npz.<random>.tmp`` which then replaces ``file.npz`` in one rename.
+An interrupted or failed sweep removes both, so ``file.npz`` is either absent
+(or the previous file) or complete, never half written. The returned portrait
+reads the arrays memory-mapped from the finished file (:func:`load` with
+``mmap=True``), so grids larger than memory work end to end.
+
+**Minima and uncontrollable modes.** :meth:`Portrait.minima` finds where a
+tracked mode's α_c (or k) is smallest and refines it beyond the grid (Brent's
+method on the exact model). A mode with α_c ≈ 0 is not excited by the control
+torque about that axis: the paper suggests designing for such minima to reduce
+the number of modes the controller must handle, "with extreme caution, paying
+attention to sources of external disturbance that may excite the
+uncontrollable modes" (solar pressure, propellant slosh, thruster plume and
+mechanism torques act elsewhere than at the hub's actuators). A mode the
+actuators cannot excite, they cannot damp either.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import secrets
+import shutil
+import sys
+import zipfile
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from . import _core, _inputs, paths
+from .errors import ModelError
+from .spacecraft import Spacecraft, loads
+
+__all__ = ["Minimum", "Portrait", "load_portrait", "portrait"]
+
+QUANTITIES = ("omega", "k", "alpha_c")
+_ARRAYS = ("omega", "k", "alpha_c", "lfs", "dominant", "mac")
+_FORMAT = "flexcraft-portrait-1"
+
+
+@dataclass(frozen=True)
+class Minimum:
+    """A minimum of one tracked mode's quantity along the tracked axis.
+
+    Attributes
+    ----------
+    mode : int
+        Tracked mode index.
+    quantity : {"alpha_c", "k", "omega"}
+    value : float
+        The refined minimum (rad for α_c, dimensionless for k, rad/s for ω).
+    coords : dict of str to float
+        Parameter values at the minimum: the tracked path refined, the others
+        at their grid values.
+    grid_index : tuple of int
+        The grid point nearest below the refined location.
+    uncontrollable : bool
+        ``value`` ≤ ``rel_tol`` × the largest value of that quantity on the line:
+        the mode is (nearly) not excited about the axis (α_c ≈ 0).
+    refined : bool
+        Whether Brent's method refined it (False if refinement was skipped).
+    """
+
+    mode: int
+    quantity: str
+    value: float
+    coords: dict[str, float]
+    grid_index: tuple[int, ...]
+    uncontrollable: bool
+    refined: bool
+
+
+@dataclass(frozen=True, eq=False)
+class Portrait:
+    """The modal physical model over a parameter grid.
+
+    Attributes
+    ----------
+    dims : tuple of str
+        Grid axes: the swept paths (a product grid) or ``("point",)`` (a list).
+    coords : dict of str to ndarray
+        Values of every swept path: along its grid axis, shape ``(n_j,)``, for a
+        product grid; per point, shape ``(n_points,)``, for a list of points.
+    omega : grid + (n_modes,) ndarray, rad/s
+        Unconstrained frequencies ω_i.
+    k : grid + (n_modes,) or grid + (n_modes, 3) ndarray
+        Excitability coefficients about the axis (or x, y, z).
+    alpha_c : like ``k``, rad
+        α_ci = f k_i/ω_i² (eq. 14).
+    lfs : like ``k``, bool
+        The LFS criterion per mode: k ≥ π²/4 and ω² t_ref² ≤ 2k.
+    dominant : grid or grid + (3,) ndarray of int
+        Mode index of the largest α_c (the dominant mode d).
+    mac : grid + (n_modes,) ndarray or None
+        Tracked order only: MAC of each tracked mode with its predecessor along
+        the tracked axis (NaN at the first point of a line). Low values flag
+        steps where the tracking fell back on frequency order.
+    axis : {"x", "y", "z"} or None
+    f : float, rad/s²
+    reference_time : float, s
+    order : {"frequency", "tracked"}
+    track : str or None
+        The dim along which modes are tracked.
+    name : str
+        The spacecraft's name.
+    spacecraft : Spacecraft or None
+        The base spacecraft (needed by :meth:`minima` to refine).
+    translation : {"free", "locked"}
+    """
+
+    dims: tuple[str, ...]
+    coords: dict[str, np.ndarray]
+    omega: np.ndarray
+    k: np.ndarray
+    alpha_c: np.ndarray
+    lfs: np.ndarray
+    dominant: np.ndarray
+    mac: np.ndarray | None
+    axis: str | None
+    f: float
+    reference_time: float
+    order: str
+    track: str | None
+    name: str
+    spacecraft: Spacecraft | None = field(repr=False)
+    translation: str = "free"
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        """The grid shape (without the mode axis)."""
+        return tuple(self.omega.shape[:-1])
+
+    @property
+    def n_modes(self) -> int:
+        """Number of flexure modes."""
+        return int(self.omega.shape[-1])
+
+    @property
+    def paths(self) -> tuple[str, ...]:
+        """The swept parameter paths, in grid order."""
+        return tuple(self.coords)
+
+    # -- persistence -----------------------------------------------------------------
+
+    def _meta(self) -> dict[str, Any]:
+        return {
+            "format": _FORMAT,
+            "dims": list(self.dims),
+            "paths": list(self.coords),
+            "axis": self.axis,
+            "f": self.f,
+            "reference_time": self.reference_time,
+            "order": self.order,
+            "track": self.track,
+            "name": self.name,
+            "translation": self.translation,
+            "spacecraft": None if self.spacecraft is None else self.spacecraft.to_toml(),
+        }
+
+    def save(self, path: str | os.PathLike[str]) -> None:
+        """Write the portrait to an ``.npz`` file atomically (temporary name, then rename).
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            Read it back with :func:`load_portrait` (or ``Portrait.load``).
+        """
+        arrays = {name: getattr(self, name) for name in _ARRAYS if getattr(self, name) is not None}
+        arrays.update({f"coord_{i}": np.asarray(v) for i, v in enumerate(self.coords.values())})
+        _write_npz(os.fspath(path), arrays, self._meta())
+
+    @staticmethod
+    def load(path: str | os.PathLike[str], *, mmap: bool = False) -> Portrait:
+        """Read a portrait written by :meth:`save` or by ``portrait(..., out=path)``."""
+        return load_portrait(path, mmap=mmap)
+
+    def to_xarray(self) -> Any:
+        """The portrait as an ``xarray.Dataset`` (dims: the grid, ``mode``, ``axis``).
+
+        Raises
+        ------
+        ImportError
+            When xarray is not installed (``pip install xarray``).
+        """
+        try:
+            import xarray as xr
+        except ImportError as exc:
+            raise ImportError("to_xarray() needs xarray: pip install xarray") from exc
+        grid = list(self.dims)
+        modes = [*grid, "mode"]
+        per_axis = modes if self.axis is not None else [*modes, "axis"]
+        data = {
+            "omega": (modes, np.asarray(self.omega)),
+            "k": (per_axis, np.asarray(self.k)),
+            "alpha_c": (per_axis, np.asarray(self.alpha_c)),
+            "lfs": (per_axis, np.asarray(self.lfs)),
+            "dominant": (grid if self.axis is not None else [*grid, "axis"], np.asarray(self.dominant)),
+        }
+        if self.mac is not None:
+            data["mac"] = (modes, np.asarray(self.mac))
+        if self.dims == ("point",):
+            coords: dict[str, Any] = {p: ("point", v) for p, v in self.coords.items()}
+        else:
+            coords = {p: np.asarray(v) for p, v in self.coords.items()}
+        coords["mode"] = np.arange(self.n_modes)
+        if self.axis is None:
+            coords["axis"] = ["x", "y", "z"]
+        attrs = {k: v for k, v in self._meta().items() if k not in ("spacecraft", "dims", "paths") and v is not None}
+        return xr.Dataset(data, coords=coords, attrs=attrs)
+
+    def to_csv(self, path: str | os.PathLike[str]) -> None:
+        """Write a 1-D portrait as CSV: one row per point, the swept values, then
+        ``omega_i``, ``k_i``, ``alpha_c_i``, ``lfs_i`` per mode (``k_i_x`` ... for
+        the three-axis portrait).
+
+        Raises
+        ------
+        ModelError
+            For a grid of more than one dimension (use :meth:`save` or
+            :meth:`to_xarray`).
+        """
+        if len(self.shape) != 1:
+            raise ModelError("to_csv", f"CSV holds 1-D portraits; this grid is {self.shape}: use save() or to_xarray()")
+        cols: list[tuple[str, np.ndarray]] = [(p, np.asarray(v)) for p, v in self.coords.items()]
+        suffixes = [""] if self.axis is not None else ["_x", "_y", "_z"]
+        for i in range(self.n_modes):
+            cols.append((f"omega_{i}", self.omega[:, i]))
+            for name in ("k", "alpha_c", "lfs"):
+                arr = np.asarray(getattr(self, name))[:, i]
+                for a, s in enumerate(suffixes):
+                    col = arr if self.axis is not None else arr[:, a]
+                    cols.append((f"{name}_{i}{s}", col.astype(float) if name == "lfs" else col))
+        header = ",".join(c[0] for c in cols)
+        table = np.column_stack([c[1] for c in cols])
+        fmt = ["%.17g"] * table.shape[1]
+        tmp = _tmp_name(os.fspath(path), ".tmp")
+        try:
+            np.savetxt(tmp, table, delimiter=",", header=header, comments="", fmt=fmt)
+            os.replace(tmp, path)
+        finally:
+            if os.path.exists(tmp):
+                os.remove(tmp)
+
+    # -- minima ----------------------------------------------------------------------
+
+    def _quantity(self, quantity: str, control_axis: str | None) -> np.ndarray:
+        if quantity not in QUANTITIES:
+            raise ModelError("quantity", f"must be one of {', '.join(QUANTITIES)}, got {quantity!r}")
+        arr = np.asarray(getattr(self, quantity))
+        if quantity == "omega" or self.axis is not None:
+            return arr
+        if control_axis is None:
+            raise ModelError("control_axis", "this portrait has all three axes: give control_axis='x', 'y' or 'z'")
+        ax = _inputs.axis_index(control_axis)
+        return arr[..., ax]
+
+    def minima(
+        self,
+        quantity: str = "alpha_c",
+        mode: int | Sequence[int] | None = None,
+        *,
+        control_axis: str | None = None,
+        refine: bool = True,
+        rel_tol: float = 1e-6,
+    ) -> list[Minimum]:
+        """Interior minima of tracked modes along the tracked axis, refined beyond the grid.
+
+        Parameters
+        ----------
+        quantity : {"alpha_c", "k", "omega"}, default "alpha_c"
+        mode : int or sequence of int, optional
+            Tracked mode(s); all by default.
+        control_axis : {"x", "y", "z"}, optional
+            Required for a three-axis portrait (``axis=None``).
+        refine : bool, default True
+            Refine each grid minimum by Brent's method on the exact model, within
+            the two neighbouring grid intervals.
+        rel_tol : float, default 1e-6
+            A minimum ≤ ``rel_tol`` × the line's largest value of the quantity
+            (over all modes) is flagged ``uncontrollable``. Values at that
+            floor on both sides of a grid point are rounding noise (a mode not
+            excited about the axis there at all): no minimum is reported inside
+            such stretches.
+
+        Returns
+        -------
+        list of Minimum
+            Ordered by grid line, then mode, then position.
+
+        Raises
+        ------
+        ModelError
+            If the portrait is not in tracked order, or for a bad argument.
+
+        Notes
+        -----
+        A minimum at α_c ≈ 0 is a mode the control torque about this axis does
+        not excite; see the module documentation for the paper's caution about
+        external disturbances.
+        """
+        if self.order != "tracked" or self.track is None:
+            raise ModelError("order", "minima follow tracked modes: compute the portrait with order='tracked'")
+        q = self._quantity(quantity, control_axis)
+        modes = range(self.n_modes) if mode is None else ([mode] if np.ndim(mode) == 0 else list(mode))
+        for m in modes:
+            if not 0 <= int(m) < self.n_modes:
+                raise ModelError("mode", f"must be in 0..{self.n_modes - 1}, got {m}")
+        t = self.dims.index(self.track)
+        qt = np.moveaxis(q, t, -2)  # (..., n_track, n_modes)
+        out: list[Minimum] = []
+        for line in np.ndindex(*qt.shape[:-2]):
+            values = qt[line]
+            scale = float(np.nanmax(np.abs(values))) if values.size else 0.0
+            noise = rel_tol * scale
+            for m in modes:
+                v = values[:, int(m)]
+                for i in range(1, len(v) - 1):
+                    # Stretches at the noise floor (a mode not excited there at
+                    # all) have no meaningful minimum of their own.
+                    flat = v[i - 1] <= noise and v[i + 1] <= noise
+                    if v[i] <= v[i - 1] and v[i] < v[i + 1] and not flat:
+                        out.append(self._refine(line, t, i, int(m), quantity, control_axis, v[i], scale, refine, rel_tol))
+        return out
+
+    def _grid_coords(self, line: tuple[int, ...], t: int, i: int) -> tuple[tuple[int, ...], dict[str, float]]:
+        index = list(line)
+        index.insert(t, i)
+        if self.dims == ("point",):
+            return tuple(index), {p: float(v[i]) for p, v in self.coords.items()}
+        return tuple(index), {p: float(self.coords[p][j]) for p, j in zip(self.dims, index)}
+
+    def _refine(self, line, t, i, m, quantity, control_axis, grid_value, scale, refine, rel_tol) -> Minimum:
+        index, coords = self._grid_coords(line, t, i)
+        value, refined = float(grid_value), False
+        if refine and self.spacecraft is not None:
+            _, lo = self._grid_coords(line, t, i - 1)
+            _, hi = self._grid_coords(line, t, i + 1)
+            value, coords = self._brent(coords, lo, hi, index, m, quantity, control_axis)
+            refined = True
+        return Minimum(m, quantity, value, coords, index, bool(value <= rel_tol * scale), refined)
+
+    def _brent(self, at, lo, hi, index, m, quantity, control_axis):
+        from scipy.optimize import minimize_scalar
+
+        sc = self.spacecraft
+        assert sc is not None
+        rank = int(np.argsort(np.asarray(self.omega)[index], kind="stable").tolist().index(m))
+        paths_ = list(at)
+        ax = None if quantity == "omega" else (self.axis or control_axis)
+
+        def point(s: float) -> dict[str, float]:
+            return {p: at[p] + s * ((hi[p] - at[p]) if s >= 0 else (at[p] - lo[p])) for p in paths_}
+
+        def value(s: float) -> float:
+            target = point(s)
+            cols = [[at[p], target[p]] for p in paths_]
+            raw = _solve(sc, paths_, cols, points=True, axis=ax, f=self.f, reference_time=self.reference_time,
+                         track=0, translation=self.translation)
+            return float(_pick(raw, quantity)[1, rank])
+
+        res = minimize_scalar(value, bounds=(-1.0, 1.0), method="bounded", options={"xatol": 1e-10})
+        best = min((res.fun, float(res.x)), (value(0.0), 0.0))
+        return float(best[0]), point(best[1])
+
+
+def _pick(raw: dict[str, np.ndarray], quantity: str) -> np.ndarray:
+    arr = raw[quantity]
+    return arr if arr.ndim == 2 else arr[..., 0]
+
+
+# -- running the core --------------------------------------------------------------
+
+
+class _Progress:
+    """tqdm when installed (terminal or notebook), else one line on stderr."""
+
+    def __init__(self, progress: Any, total: int, long: bool) -> None:
+        self.total, self.done = total, 0
+        self.callback: Callable[[int, int], Any] | None = progress if callable(progress) else None
+        self.bar = None
+        self.line = False
+        if self.callback is None and progress and long:
+            try:
+                from tqdm.auto import tqdm
+
+                self.bar = tqdm(total=total, unit="pt", desc="portrait")
+            except ImportError:
+                self.line = True
+
+    def update(self, n: int) -> None:
+        self.done += n
+        if self.callback is not None:
+            self.callback(self.done, self.total)
+        elif self.bar is not None:
+            self.bar.update(n)
+        elif self.line:
+            print(f"\rportrait: {self.done:,}/{self.total:,} points ({100 * self.done / self.total:.0f} %)",
+                  end="", file=sys.stderr, flush=True)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+        elif self.line:
+            print(file=sys.stderr, flush=True)
+
+
+def _solve(sc: Spacecraft, paths_: list[str], columns: list[Any], *, points: bool, axis: str | None, f: float,
+           reference_time: float, track: int | None, translation: str | None, sink: Any = None,
+           chunk: int = 4096, threads: int | None = None, mac_min: float = 0.8,
+           cluster_tol: float = 1e-9) -> dict[str, np.ndarray]:
+    """Run the core over a grid; with no ``sink``, return the stacked results in visiting order."""
+    flat = sc.flatten()
+    trans = _inputs.translation(translation, flat.translation)
+    targets = [list(paths.resolve(sc, p)) for p in paths_]
+    ax = _inputs.axis_index(axis)
+    axes = [0, 1, 2] if ax is None else [ax]
+    chunks: list[dict[str, Any]] = []
+    store = sink if sink is not None else (lambda start, c: chunks.append(c))
+    _core.portrait(trans, list(flat.kinds), flat.offsets, flat.params, targets, list(paths_),
+                   [np.asarray(c, dtype=float).tolist() for c in columns], points, axes, store,
+                   f=f, reference_time=reference_time, track=track, mac_min=mac_min,
+                   cluster_tol=cluster_tol, chunk=chunk, threads=threads)
+    if sink is not None:
+        return {}
+    return {k: np.concatenate([c[k] for c in chunks]) for k in chunks[0] if chunks[0][k] is not None}
+
+
+def _sweeps(sc: Spacecraft, sweeps: Any) -> tuple[list[str], list[np.ndarray], bool]:
+    """Paths, value columns and whether the grid is a list of points."""
+    if isinstance(sweeps, Mapping):
+        items = list(sweeps.items())
+        points = False
+    elif isinstance(sweeps, Sequence) and not isinstance(sweeps, str) and sweeps and all(
+        isinstance(s, Mapping) for s in sweeps
+    ):
+        keys = list(sweeps[0])
+        for i, s in enumerate(sweeps):
+            if list(s) != keys:
+                raise ModelError(f"sweeps[{i}]", f"every point must set the same paths {keys}, got {list(s)}")
+        items = [(k, [s[k] for s in sweeps]) for k in keys]
+        points = True
+    else:
+        raise ModelError("sweeps", "give a mapping {path: values} (a product grid) or a list of {path: value} points")
+    if not items:
+        raise ModelError("sweeps", "give at least one parameter path to sweep")
+    paths_, columns = [], []
+    for path, values in items:
+        paths.resolve(sc, path)  # checks the path up front, with a did-you-mean
+        arr = _inputs.finite_array(values, path, ndim=1)
+        if arr.size == 0:
+            raise ModelError(path, "needs at least one value")
+        paths_.append(path.strip())
+        columns.append(arr)
+    return paths_, columns, points
+
+
+def portrait(
+    sc: Any,
+    sweeps: Any,
+    *,
+    axis: str | None = "x",
+    f: float = 1.0,
+    order: str = "frequency",
+    track: str | None = None,
+    reference_time: float = 1.0,
+    progress: Any = True,
+    out: str | os.PathLike[str] | None = None,
+    translation: str | None = None,
+    mac_min: float = 0.8,
+    cluster_tol: float = 1e-9,
+    chunk: int | None = None,
+    threads: int | None = None,
+) -> Portrait:
+    """Compute the dynamic portrait of a spacecraft over a parameter grid.
+
+    Parameters
+    ----------
+    sc : Spacecraft or path
+    sweeps : mapping of str to (n,) array_like, or sequence of mappings
+        ``{path: values}`` gives the product grid of the value lists, in mapping
+        order (the last path varies fastest); a list of ``{path: value}`` gives
+        explicit points. Paths as in :mod:`flexcraft.paths`
+        (``"solar_panel[*].lengths[1]"`` sets every panel alike). Units as in
+        the file (m, kg, N·m², degrees for ``*_deg``).
+    axis : {"x", "y", "z"} or None, default "x"
+        Control axis of k, α_c, LFS flags and dominant mode; ``None`` for all three.
+    f : float, default 1.0
+        Control acceleration Γ_α/J_α in α_c = f k/ω² (rad/s²).
+    order : {"frequency", "tracked"}, default "frequency"
+        Modes in ascending frequency at every point, or tracked through
+        crossings and veerings by MAC (:mod:`flexcraft_core::portrait::tracking`
+        documents the rule: shapes with MAC ≥ ``mac_min`` are followed, others
+        keep frequency order).
+    track : str, optional
+        The swept path along which modes are tracked (default: the last; for a
+        list of points, the list order).
+    reference_time : float, default 1.0
+        t_ref of the LFS criterion ω² t_ref² ≤ 2k (s).
+    progress : bool or callable, default True
+        A tqdm bar (or a line on stderr without tqdm) for sweeps of more than one
+        chunk; a callable receives ``(done, total)`` after every chunk.
+    out : str or os.PathLike, optional
+        Stream the results to this ``.npz`` file (see the module documentation);
+        the returned portrait reads it memory-mapped.
+    translation : {"free", "locked"}, optional
+        Override the file's setting.
+    mac_min : float, default 0.8
+        MAC threshold of the tracking rule.
+    cluster_tol : float, default 1e-9
+        Relative ω² gap of equal-frequency clusters.
+    chunk : int, optional
+        Points per chunk (between progress reports and Ctrl-C checks).
+    threads : int, optional
+        Worker threads (default: one per core, or ``RAYON_NUM_THREADS``).
+
+    Returns
+    -------
+    Portrait
+
+    Raises
+    ------
+    ModelError
+        A bad path (with a did-you-mean), value or option; a grid point whose
+        values the spacecraft rejects (the message names the point).
+    SolverError
+        A numerical failure at a grid point.
+    """
+    sc = _inputs.spacecraft(sc)
+    paths_, columns, points = _sweeps(sc, sweeps)
+    _inputs.axis_index(axis)
+    if order not in ("frequency", "tracked"):
+        raise ModelError("order", f"must be 'frequency' or 'tracked', got {order!r}")
+    dims = ("point",) if points else tuple(paths_)
+    t_axis = None
+    if order == "tracked":
+        if points:
+            t_axis, track_dim = 0, "point"
+        else:
+            track_dim = paths_[-1] if track is None else str(track).strip()
+            if track_dim not in paths_:
+                raise ModelError("track", f"must be one of the swept paths {paths_}, got {track!r}")
+            t_axis = paths_.index(track_dim)
+    elif track is not None:
+        raise ModelError("track", "only used with order='tracked'")
+    f = float(_inputs.finite_array(f, "f", ndim=0))
+    shape = (len(columns[0]),) if points else tuple(len(c) for c in columns)
+    total = int(np.prod(shape))
+    if chunk is None:
+        chunk = int(np.clip(2_000_000 // (sc.n_elastic**2 + 1), 32, 4096))
+    if chunk < 1:
+        raise ModelError("chunk", f"must be >= 1, got {chunk}")
+    bar = _Progress(progress, total, total > chunk)
+    store = _Store(out, shape)
+    try:
+        def sink(start: int, c: dict[str, Any]) -> None:
+            store.write(c)
+            bar.update(len(c["index"]))
+
+        _solve(sc, paths_, columns, points=points, axis=axis, f=f, reference_time=reference_time,
+               track=t_axis, translation=translation, sink=sink, chunk=chunk, threads=threads,
+               mac_min=mac_min, cluster_tol=cluster_tol)
+        coords = {p: np.asarray(c) for p, c in zip(paths_, columns)}
+        result = Portrait(
+            dims=dims, coords=coords, axis=axis, f=f, reference_time=reference_time, order=order,
+            track=None if t_axis is None else dims[t_axis], name=sc.name, spacecraft=sc,
+            translation=_inputs.translation(translation, sc.translation), **store.arrays(axis),
+        )
+        if out is not None:
+            store.finish(result)
+            return load_portrait(out, mmap=True)
+        return result
+    except BaseException:
+        store.abort()
+        raise
+    finally:
+        bar.close()
+
+
+# -- storage -------------------------------------------------------------------------
+
+
+def _tmp_name(path: str, suffix: str) -> str:
+    directory, base = os.path.split(os.path.abspath(path))
+    return os.path.join(directory, f".{base}.{secrets.token_hex(6)}{suffix}")
+
+
+class _Store:
+    """Output arrays, in memory or as memory-mapped .npy files beside ``out``."""
+
+    def __init__(self, out: Any, shape: tuple[int, ...]) -> None:
+        self.out = None if out is None else os.fspath(out)
+        self.shape = shape
+        self.dir = None if self.out is None else _tmp_name(self.out, ".partial")
+        self.data: dict[str, np.ndarray] = {}
+
+    def _alloc(self, name: str, shape: tuple[int, ...], dtype: Any) -> np.ndarray:
+        if self.dir is None:
+            return np.full(shape, np.nan) if dtype == float else np.zeros(shape, dtype=dtype)
+        os.makedirs(self.dir, exist_ok=True)
+        arr = np.lib.format.open_memmap(os.path.join(self.dir, f"{name}.npy"), mode="w+", dtype=dtype, shape=shape)
+        if dtype == float:
+            arr[...] = np.nan
+        return arr
+
+    def write(self, c: dict[str, Any]) -> None:
+        n = int(np.prod(self.shape))
+        if not self.data:
+            for name in _ARRAYS:
+                if c[name] is not None:
+                    dtype = bool if name == "lfs" else (np.int64 if name == "dominant" else float)
+                    self.data[name] = self._alloc(name, (n, *c[name].shape[1:]), dtype)
+        for name, arr in self.data.items():
+            arr[c["index"]] = c[name]
+
+    def arrays(self, axis: str | None) -> dict[str, Any]:
+        out: dict[str, Any] = {"mac": None}
+        for name, arr in self.data.items():
+            a = arr.reshape(*self.shape, *arr.shape[1:])
+            if axis is not None and name in ("k", "alpha_c", "lfs", "dominant"):
+                a = a[..., 0]
+            out[name] = a
+        return out
+
+    def finish(self, result: Portrait) -> None:
+        assert self.out is not None and self.dir is not None
+        for arr in self.data.values():
+            if isinstance(arr, np.memmap):
+                arr.flush()
+        extra = {f"coord_{i}": np.asarray(v) for i, v in enumerate(result.coords.values())}
+        files = {name: os.path.join(self.dir, f"{name}.npy") for name in self.data}
+        _write_npz(self.out, extra, result._meta(), files=files, shapes={
+            name: getattr(result, name).shape for name in self.data})
+        self.data.clear()
+        shutil.rmtree(self.dir, ignore_errors=True)
+
+    def abort(self) -> None:
+        self.data.clear()
+        if self.dir is not None:
+            shutil.rmtree(self.dir, ignore_errors=True)
+
+
+def _write_npz(path: str, arrays: dict[str, np.ndarray], meta: dict[str, Any], *,
+               files: dict[str, str] | None = None, shapes: dict[str, tuple[int, ...]] | None = None) -> None:
+    """An uncompressed .npz written under a temporary name, then renamed over ``path``.
+
+    ``files`` are .npy files copied in as members (reshaped to ``shapes``).
+    """
+    tmp = _tmp_name(path, ".tmp")
+    try:
+        with zipfile.ZipFile(tmp, "w", zipfile.ZIP_STORED, allowZip64=True) as z:
+            z.writestr("meta.npy", _npy_bytes(np.array(json.dumps(meta))))
+            for name, arr in arrays.items():
+                with z.open(f"{name}.npy", "w", force_zip64=True) as fh:
+                    np.lib.format.write_array(fh, np.asarray(arr), allow_pickle=False)
+            for name, src in (files or {}).items():
+                arr = np.load(src, mmap_mode="r").reshape((shapes or {})[name])
+                with z.open(f"{name}.npy", "w", force_zip64=True) as fh:
+                    np.lib.format.write_array(fh, arr, allow_pickle=False)
+                del arr
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+
+
+def _npy_bytes(arr: np.ndarray) -> bytes:
+    import io
+
+    buf = io.BytesIO()
+    np.lib.format.write_array(buf, arr, allow_pickle=False)
+    return buf.getvalue()
+
+
+def _mmap_member(path: str, z: zipfile.ZipFile, info: zipfile.ZipInfo) -> np.ndarray:
+    """Memory-map one stored (uncompressed) .npy member of a zip file."""
+    with open(path, "rb") as fh:
+        fh.seek(info.header_offset)
+        local = fh.read(30)
+        name_len, extra_len = int.from_bytes(local[26:28], "little"), int.from_bytes(local[28:30], "little")
+        start = info.header_offset + 30 + name_len + extra_len
+        fh.seek(start)
+        version = np.lib.format.read_magic(fh)
+        header = np.lib.format.read_array_header_1_0 if version == (1, 0) else np.lib.format.read_array_header_2_0
+        shape, fortran, dtype = header(fh)
+        offset = fh.tell()
+    if shape == () or 0 in shape:
+        return np.load(z.open(info), allow_pickle=False)
+    return np.memmap(path, dtype=dtype, mode="r", offset=offset, shape=shape, order="F" if fortran else "C")
+
+
+def load_portrait(path: str | os.PathLike[str], *, mmap: bool = False) -> Portrait:
+    """Read a portrait from an ``.npz`` file written by :meth:`Portrait.save` or ``portrait(out=...)``.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+    mmap : bool, default False
+        Memory-map the arrays instead of reading them (for grids larger than memory).
+
+    Returns
+    -------
+    Portrait
+
+    Raises
+    ------
+    ModelError
+        When the file is not a flexcraft portrait.
+    """
+    path = os.fspath(path)
+    with zipfile.ZipFile(path) as z:
+        members = {os.path.splitext(i.filename)[0]: i for i in z.infolist()}
+        if "meta" not in members:
+            raise ModelError(path, "not a flexcraft portrait (no meta)")
+        meta = json.loads(str(np.load(z.open(members["meta"]), allow_pickle=False)))
+        if meta.get("format") != _FORMAT:
+            raise ModelError(path, f"not a flexcraft portrait (format {meta.get('format')!r})")
+
+        def read(name: str) -> np.ndarray:
+            info = members[name]
+            if mmap and info.compress_type == zipfile.ZIP_STORED:
+                return _mmap_member(path, z, info)
+            return np.load(z.open(info), allow_pickle=False)
+
+        arrays = {name: read(name) if name in members else None for name in _ARRAYS}
+        coords = {p: read(f"coord_{i}") for i, p in enumerate(meta["paths"])}
+    sc = None if meta["spacecraft"] is None else loads(meta["spacecraft"])
+    return Portrait(
+        dims=tuple(meta["dims"]), coords=coords, axis=meta["axis"], f=float(meta["f"]),
+        reference_time=float(meta["reference_time"]), order=meta["order"], track=meta["track"],
+        name=meta["name"], spacecraft=sc, translation=meta["translation"], **arrays,
+    )
