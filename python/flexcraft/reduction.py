@@ -87,7 +87,8 @@ class Reduction:
         The wash-out ratio χ = Σ_{i≠d} α̃_ci / α̃_cd of the full model (eq. 20);
         0 when no mode is excited.
     chi_reduced : float
-        The same ratio over the kept modes.
+        Σ_{kept, i≠d} α̃_ci / α̃_cd: the same ratio over the kept modes (still
+        relative to the full model's α̃_cd when the frequency method drops d).
     """
 
     model: ModalModel

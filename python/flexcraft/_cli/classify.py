@@ -13,6 +13,9 @@ from typing import Any
 
 from .common import add_file, add_json, add_translation, load_spacecraft, print_json, table
 
+# The demo's step torque, N·m (as the modal section's: a pair of 10 N thrusters on a 1 m arm).
+_DEMO_TORQUE = 10.0
+
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("classify", help="LFS definition: significant modes of each axis (k >= π²/4, ω² t² <= 2k)")
@@ -67,8 +70,7 @@ def run(args: argparse.Namespace) -> int:
 
     sc = load_spacecraft(args.file)
     if args.axis == "all":
-        report = classify_spacecraft(sc, reference_time=args.reference_time, translation=args.translation)
-        reports = list(report.axes)
+        reports = list(classify_spacecraft(sc, reference_time=args.reference_time, translation=args.translation))
     else:
         model = modal_model(sc, args.axis, translation=args.translation)
         reports = [classify(model, reference_time=args.reference_time)]
@@ -78,8 +80,8 @@ def run(args: argparse.Namespace) -> int:
         if len(reports) == 1:
             out = {"name": sc.name, **record(reports[0])}
         else:
-            out = {"name": sc.name, "reference_time": args.reference_time, "is_lfs": report.is_lfs,
-                   "lfs_axes": list(report.lfs_axes), "axes": [record(c) for c in reports]}
+            out = {"name": sc.name, "reference_time": args.reference_time, "is_lfs": any(c.is_lfs for c in reports),
+                   "lfs_axes": [c.axis for c in reports if c.is_lfs], "axes": [record(c) for c in reports]}
         if args.plot:
             out["figures"] = [args.plot]
         print_json(out)
@@ -109,7 +111,8 @@ def lfs_section(sc: Any, out_dir: str, say: Callable[[str], None]) -> dict[str, 
     """Demo: classify every axis, reduce the axis with the largest α̃_cd, write the figures.
 
     The reduction is shown both ways (excitability, eq. 15, and frequency
-    truncation at the same order) with their error measures.
+    truncation at the same order) with their error measures for a 10 N·m step
+    torque.
     """
     from .. import plot
     from ..lfs import classify_spacecraft
@@ -129,14 +132,16 @@ def lfs_section(sc: Any, out_dir: str, say: Callable[[str], None]) -> dict[str, 
                            "axes": [record(c) for c in report.axes]}
     if excited:
         c = max(excited, key=lambda c: c.alpha_c[c.dominant])
-        figures.append(_save(plot.rigid_vs_flexible(c), out_dir, f"rigid_vs_flexible_{c.axis}.png"))
         model = modal_model(sc, c.axis)
-        by_alpha = reduce(model)
-        by_freq = reduce(model, method="frequency")
+        f = _DEMO_TORQUE / model.inertia
+        figures.append(_save(plot.rigid_vs_flexible(c, f=f), out_dir, f"rigid_vs_flexible_{c.axis}.png"))
+        by_alpha = reduce(model, f=f)
+        by_freq = reduce(model, method="frequency", f=f)
         for r in (by_alpha, by_freq):
             say(f"\naxis {c.axis}, {r.method} reduction: keeps modes {[int(i) + 1 for i in r.kept]} of {r.full.n_modes}; "
                 f"static deflection left out {r.static_error:.3g} rad, worst step error {r.worst_error:.3g} rad "
-                f"over {r.horizon:.3g} s (bound {r.error_bound:.3g}), χ = {r.chi:.3g} → {r.chi_reduced:.3g} (f = 1 rad/s²)")
+                f"over {r.horizon:.3g} s (bound {r.error_bound:.3g}), χ = {r.chi:.3g} → {r.chi_reduced:.3g} "
+                f"({_DEMO_TORQUE:g} N·m step, f = {f:.3g} rad/s²)")
             figures.append(_save(plot.mode_ranking(r), out_dir, f"mode_ranking_{c.axis}_{r.method}.png"))
             figures.append(_save(plot.reduction_response(r), out_dir, f"reduction_{c.axis}_{r.method}.png"))
         out["reduction"] = {"axis": c.axis, "excitability": reduction_record(by_alpha),
