@@ -57,7 +57,8 @@ def test_step_response_error_is_the_dropped_modes_contribution(method):
     a = m.alpha_c(f)[r.dropped]
     assert r.static_error == pytest.approx(a.sum(), rel=1e-13)
     assert r.error_bound == pytest.approx(2 * a.sum(), rel=1e-13)
-    assert expected.max() <= r.worst_error * (1 + 1e-12) + 1e-18 or r.horizon < 60.0
+    assert r.horizon >= t[-1]  # so the worst error covers every sample above
+    assert expected.max() <= r.worst_error * (1 + 1e-12) + 1e-18
     assert r.worst_error <= r.error_bound * (1 + 1e-12)
     assert r.error(np.array([r.worst_time]))[0] == pytest.approx(r.worst_error, rel=1e-12)
 
