@@ -7,11 +7,15 @@ matplotlib is imported only when a figure is drawn. Save with
 """
 
 from ._plots.lfs import classification_chart, mode_ranking, reduction_response, rigid_vs_flexible
+from ._plots.portrait import dynamic_portrait, portrait_lines, portrait_map
 from ._plots.response import step_response
 
 __all__ = [
     "classification_chart",
+    "dynamic_portrait",
     "mode_ranking",
+    "portrait_lines",
+    "portrait_map",
     "reduction_response",
     "rigid_vs_flexible",
     "step_response",
