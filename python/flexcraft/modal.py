@@ -241,6 +241,7 @@ def modal_model(
     *,
     translation: str | None = None,
     cluster_tol: float = 1e-9,
+    method: str = "eigen",
 ) -> ModalModel:
     """Unconstrained modes and excitability coefficients of a spacecraft.
 
@@ -257,6 +258,12 @@ def modal_model(
         at its CoM (the paper's eq. 2).
     cluster_tol : float, default 1e-9
         Relative gap of ω² below which modes count as one equal-frequency cluster.
+    method : {"eigen", "partial_fraction"}, default "eigen"
+        ``"eigen"``: the generalized eigenproblem (reliable for any number of
+        modes). ``"partial_fraction"``: the paper's eq. 8–12 without
+        eigenvectors, C(s) and D(s) from M and K, k_i as residues (single
+        axis only; see :mod:`flexcraft.transfer` for where it is reliable);
+        returns a :class:`~flexcraft.transfer.PartialFractionModel`.
 
     Returns
     -------
@@ -280,6 +287,14 @@ def modal_model(
     ax = _inputs.axis_index(axis)
     flat = sc.flatten()
     trans = _inputs.translation(translation, flat.translation)
+    if method == "partial_fraction":
+        if ax is None:
+            raise ModelError("method", "the partial-fraction route is per axis: give axis='x', 'y' or 'z'")
+        from .transfer import structure_modal_model
+
+        return structure_modal_model(sc, ax, trans, cluster_tol)
+    if method != "eigen":
+        raise ModelError("method", f"must be 'eigen' or 'partial_fraction', got {method!r}")
     raw = _core.modal(trans, list(flat.kinds), flat.offsets, flat.params, cluster_tol)
     clusters = tuple((int(a), int(b)) for a, b in raw["clusters"])
     if ax is None:

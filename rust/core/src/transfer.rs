@@ -112,7 +112,7 @@ pub struct Options {
 
 impl Default for Options {
     fn default() -> Self {
-        Options { cluster_tol: 1e-9, precision: f64::EPSILON / 2.0, rtol: 1e-6, k_tol: 1e-6 }
+        Options { cluster_tol: 1e-9, precision: f64::EPSILON / 2.0, rtol: 1e-6, k_tol: 1e-3 }
     }
 }
 

@@ -40,7 +40,7 @@ pub fn transfer_polynomials<'py>(
     Ok(pair(py, p))
 }
 
-/// C(u), D(u) of one axis straight from the structure (no eigenvectors).
+/// C(u), D(u) of one axis straight from the structure (no eigenvectors), and J_α.
 #[pyfunction]
 pub fn structure_polynomials<'py>(
     py: Python<'py>,
@@ -49,10 +49,11 @@ pub fn structure_polynomials<'py>(
     offsets: PyReadonlyArray1<'py, i64>,
     params: PyReadonlyArray1<'py, f64>,
     axis: usize,
-) -> PyResult<Pair<'py>> {
+) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, f64)> {
     let desc = description(translation, kinds, offsets, params)?;
-    let p = py.detach(|| structure::structure_polynomials(&desc, axis)).map_err(to_py_err)?;
-    Ok(pair(py, p))
+    let (p, inertia) = py.detach(|| structure::structure_polynomials(&desc, axis)).map_err(to_py_err)?;
+    let (c, d) = pair(py, p);
+    Ok((c, d, inertia))
 }
 
 /// Modes of D(u)/(u C(u)) (ascending coefficients in u).

@@ -34,31 +34,31 @@ pub struct ScaledMode {
     pub k_error: f64,
 }
 
-fn ln_abs_product(v: C64, others: impl Iterator<Item = C64>) -> (f64, C64) {
-    // ln|Π (v − z)| and the unit phase of the product, overflow-free.
-    let mut ln = 0.0;
-    let mut phase = C64::new(1.0, 0.0);
-    for z in others {
-        let d = v - z;
-        ln += d.norm().ln();
-        phase *= d / d.norm();
+/// Residue of an isolated real root v of C̃, the other roots given as refined
+/// group centres (value, multiplicity, error bound).
+fn simple_residue(d: &[f64], others: &[(f64, usize, f64)], v: f64, v_err: f64, prec: f64) -> Result<ScaledMode> {
+    // Π (v − v̄_g)^m_g in logarithm and sign, overflow-free.
+    let mut ln_cp = 0.0;
+    let mut sign = v.signum();
+    let mut push = 1.0 / v.abs();
+    let mut from_others = 0.0;
+    for &(z, m, e) in others {
+        let gap = v - z;
+        ln_cp += m as f64 * gap.abs().ln();
+        if m % 2 == 1 {
+            sign *= gap.signum();
+        }
+        push += m as f64 / gap.abs();
+        from_others += m as f64 * e / gap.abs();
     }
-    (ln, phase)
-}
-
-/// Residue of an isolated real root v of C̃ (with all roots `all`, the root itself at `i`).
-fn simple_residue(d: &[f64], all: &[C64], i: usize, v: f64, v_err: f64, prec: f64) -> Result<ScaledMode> {
-    let others = all.iter().enumerate().filter(|&(j, _)| j != i).map(|(_, &z)| z);
-    let (ln_cp, phase) = ln_abs_product(C64::new(v, 0.0), others);
     let dv = horner_compensated(d, v);
     let ln_den = ln_cp + v.abs().ln();
-    let sign = phase.re.signum() * v.signum();
     let k = sign * dv.signum() * (dv.abs().ln() - ln_den).exp();
     let dd = horner_compensated(&derivative(d), v);
+    // δk from D's coefficients, from v's own error (through D and the
+    // denominator) and from the other roots' errors.
     let from_d = prec * (abs_scale(d, v).ln() - ln_den).exp() + v_err * (dd.abs().ln() - ln_den).exp();
-    let pole_push: f64 = 1.0 / v.abs()
-        + all.iter().enumerate().filter(|&(j, _)| j != i).map(|(_, z)| 1.0 / (C64::new(v, 0.0) - z).norm()).sum::<f64>();
-    let k_error = from_d + k.abs() * v_err * pole_push;
+    let k_error = from_d + k.abs() * (v_err * push + from_others);
     if !k.is_finite() || !k_error.is_finite() {
         return Err(overflow());
     }
@@ -96,7 +96,10 @@ fn group_residue(c: &[f64], d: &[f64], g: &Group, all: &[C64], prec: f64) -> Res
             ),
         });
     }
-    let rho = (inner * outer).sqrt();
+    // Half-way to the nearest other pole: the trapezoidal error (ρ/outer)^N +
+    // (inner/ρ)^N stays below 2⁻⁶³ and C is evaluated as far from its
+    // cluster as possible (its rounding error grows like ρ^−m).
+    let rho = 0.5 * outer;
     let zero = C64::new(0.0, 0.0);
     let (mut k, mut m2, mut sum, mut v_err, mut k_err) = (zero, zero, zero, 0.0, 0.0);
     for n in 0..CONTOUR_POINTS {
@@ -142,19 +145,28 @@ fn group_residue(c: &[f64], d: &[f64], g: &Group, all: &[C64], prec: f64) -> Res
     })
 }
 
-/// The modes of W(v) = D̃(v)/(v C̃(v)) at the root groups of C̃.
+/// The modes of W(v) = D̃(v)/(v C̃(v)) at the root groups of C̃: groups first
+/// (contour integrals refine their centres), then the isolated roots, refined
+/// by Newton steps, with residues against the refined centres of all others.
 pub fn modes(c: &[f64], d: &[f64], groups: &[Group], prec: f64) -> Result<Vec<ScaledMode>> {
     let all: Vec<C64> = groups.iter().flat_map(|g| g.members.iter().copied()).collect();
-    let mut out = Vec::with_capacity(groups.len());
-    let mut at = 0;
-    for g in groups {
+    let mut out: Vec<Option<ScaledMode>> = vec![None; groups.len()];
+    let mut centres = Vec::with_capacity(groups.len());
+    for (i, g) in groups.iter().enumerate() {
         if g.members.len() == 1 {
-            let v = super::roots::refine_real(c, g.centre.re);
-            out.push(simple_residue(d, &all, at, v, g.errors[0], prec)?);
+            centres.push((super::roots::refine_real(c, g.centre.re), 1, g.errors[0]));
         } else {
-            out.push(group_residue(c, d, g, &all, prec)?);
+            let md = group_residue(c, d, g, &all, prec)?;
+            centres.push((md.v, md.multiplicity, md.v_error));
+            out[i] = Some(md);
         }
-        at += g.members.len();
     }
-    Ok(out)
+    for i in 0..groups.len() {
+        if out[i].is_none() {
+            let others: Vec<(f64, usize, f64)> =
+                centres.iter().enumerate().filter(|&(j, _)| j != i).map(|(_, &x)| x).collect();
+            out[i] = Some(simple_residue(d, &others, centres[i].0, centres[i].2, prec)?);
+        }
+    }
+    Ok(out.into_iter().flatten().collect())
 }

@@ -59,8 +59,9 @@ fn hub_free_mass(m: &DMatrix<f64>, q: &[usize], e: &[usize], what: &str) -> Resu
     Ok(sub(m, e, e) - b.transpose() * ab)
 }
 
-/// The polynomials of axis `axis` (0, 1, 2) of a spacecraft, from M and K only.
-pub fn structure_polynomials(desc: &Description, axis: usize) -> Result<Polynomials> {
+/// The polynomials of axis `axis` (0, 1, 2) of a spacecraft, from M and K
+/// only, and J_α = 1/[M_rr⁻¹]_αα (kg·m²) that turns α/f into α/Γ.
+pub fn structure_polynomials(desc: &Description, axis: usize) -> Result<(Polynomials, f64)> {
     if axis > 2 {
         return Err(CoreError::invalid("axis", format!("must be 0, 1 or 2, got {axis}")));
     }
@@ -82,5 +83,5 @@ pub fn structure_polynomials(desc: &Description, axis: usize) -> Result<Polynomi
     let j_inv = cholesky(&sub(m, &rigid, &rigid), "rigid-body mass matrix M_rr")?.inverse();
     let m_inv = cholesky(m, "condensed mass matrix")?.inverse();
     let gain = m_inv[(axis, axis)] / j_inv[(axis, axis)];
-    Ok(Polynomials { c, d: d_monic.iter().map(|x| x * gain).collect() })
+    Ok((Polynomials { c, d: d_monic.iter().map(|x| x * gain).collect() }, 1.0 / j_inv[(axis, axis)]))
 }
