@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 
 from .classify import lfs_section
+from .portrait import portrait_section
 from .common import add_json, print_json, table
 
 
@@ -54,6 +55,7 @@ def modal_section(sc: Any, out_dir: str, say: Callable[[str], None]) -> dict[str
 SECTIONS: list[tuple[str, Callable[..., dict[str, Any]]]] = [
     ("modal physical model", modal_section),
     ("LFS definition and model reduction", lfs_section),
+    ("dynamic portrait", portrait_section),
 ]
 
 

@@ -1,0 +1,151 @@
+"""``flexcraft portrait FILE --sweep PATH=START:STOP:COUNT ...``: the dynamic portrait.
+
+Also the demo's portrait section (:func:`portrait_section`): the bundled LFS
+example over its solar-panel drive angle (Fig. 5 characteristics, minima) and
+over drive angle × panel length (a 2-D map with the LFS boundary).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from ..errors import ModelError
+from .common import add_file, add_json, add_translation, load_spacecraft, print_json, table
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("portrait", help="dynamic portrait: ω, k, α_c over a grid of structural parameters")
+    add_file(p)
+    p.add_argument("--sweep", action="append", required=True, metavar="PATH=START:STOP:COUNT",
+                   help="a parameter path and its values (START:STOP:COUNT, evenly spaced, or v1,v2,...); "
+                        "repeat for an N-D grid, e.g. --sweep 'solar_panel[*].drive_angle_deg=0:180:91'")
+    p.add_argument("--axis", choices=("x", "y", "z", "all"), default="x", help="control axis (default x)")
+    p.add_argument("--order", choices=("frequency", "tracked"), default="tracked",
+                   help="modes in frequency order or tracked through crossings by MAC (default tracked)")
+    p.add_argument("--force", type=float, default=1.0, metavar="F",
+                   help="control acceleration f = Γ/J for α_c, rad/s² (default 1)")
+    p.add_argument("--out", metavar="FIG", help="write the figure (1-D: Fig. 5 characteristics; 2-D: α_c map)")
+    p.add_argument("--save", metavar="NPZ", help="stream the results to this .npz file")
+    p.add_argument("--csv", metavar="CSV", help="write a 1-D portrait as CSV")
+    p.add_argument("--threads", type=int, default=None, help="worker threads (default: one per core)")
+    add_translation(p)
+    add_json(p)
+    p.set_defaults(run=run)
+
+
+def parse_sweep(text: str) -> tuple[str, np.ndarray]:
+    """``PATH=START:STOP:COUNT`` or ``PATH=v1,v2,...`` → (path, values)."""
+    if "=" not in text:
+        raise ModelError(text, "write --sweep PATH=START:STOP:COUNT or PATH=v1,v2,...")
+    path, spec = (s.strip() for s in text.rsplit("=", 1))
+    try:
+        if ":" in spec:
+            start, stop, count = spec.split(":")
+            n = int(count)
+            if n < 1:
+                raise ValueError
+            return path, np.linspace(float(start), float(stop), n)
+        return path, np.array([float(v) for v in spec.split(",")])
+    except ValueError:
+        raise ModelError(path, f"cannot read the values {spec!r}: START:STOP:COUNT (COUNT >= 1) or v1,v2,...") from None
+
+
+def _minima(p: Any, axis: str | None) -> list[Any]:
+    if p.order != "tracked":
+        return []
+    return p.minima("alpha_c", control_axis=None if p.axis else axis)
+
+
+def _figure(p: Any, path: str, minima: list[Any], control_axis: str | None) -> None:
+    from .. import plot
+
+    if len(p.shape) == 1:
+        axes = plot.dynamic_portrait(p, minima=minima, control_axis=control_axis)
+        axes[0].figure.savefig(path, dpi=130)
+    elif len(p.shape) == 2:
+        ax = plot.portrait_map(p, "alpha_c", control_axis=control_axis)
+        ax.figure.savefig(path, dpi=130)
+    else:
+        raise ModelError("--out", f"figures show 1-D or 2-D grids; this one is {p.shape}: use --save")
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..portrait import portrait
+
+    sc = load_spacecraft(args.file)
+    sweeps = dict(parse_sweep(s) for s in args.sweep)
+    if len(sweeps) != len(args.sweep):
+        raise ModelError("--sweep", "each path may be swept once")
+    axis = None if args.axis == "all" else args.axis
+    p = portrait(sc, sweeps, axis=axis, f=args.force, order=args.order, out=args.save,
+                 translation=args.translation, threads=args.threads, progress=not args.json)
+    control_axis = "z" if axis is None else None
+    minima = _minima(p, control_axis)
+    if args.out:
+        _figure(p, args.out, minima, control_axis)
+    if args.csv:
+        p.to_csv(args.csv)
+    if args.json:
+        print_json({
+            "name": p.name, "axis": p.axis, "order": p.order, "dims": list(p.dims), "shape": list(p.shape),
+            "coords": {k: v for k, v in p.coords.items()},
+            "omega": p.omega, "k": p.k, "alpha_c": p.alpha_c, "lfs": p.lfs, "dominant": p.dominant,
+            "minima": [{"mode": m.mode, "quantity": m.quantity, "value": m.value, "coords": m.coords,
+                        "uncontrollable": m.uncontrollable} for m in minima],
+        })
+        return 0
+    print(f"{p.name}: portrait over {' × '.join(map(str, p.shape))} points ({', '.join(p.dims)}), "
+          f"{p.n_modes} modes, axis {p.axis or 'x, y, z'}, {p.order} order")
+    lfs_any = np.asarray(p.lfs).any(axis=tuple(range(len(p.shape), np.ndim(p.lfs))))
+    print(f"LFS at {int(lfs_any.sum())} of {lfs_any.size} grid points")
+    if minima:
+        rows = [[m.mode, *m.coords.values(), m.value, "yes" if m.uncontrollable else ""] for m in minima]
+        print("\nminima of α_c" + (f" about {control_axis}" if control_axis else ""))
+        print(table(["mode", *p.paths, "α_c (rad)", "uncontrollable"], rows))
+    for what, path in (("figure", args.out), ("results", args.save), ("CSV", args.csv)):
+        if path:
+            print(f"wrote {what} {path}")
+    return 0
+
+
+def portrait_section(sc: Any, out_dir: str, say: Callable[[str], None]) -> dict[str, Any]:
+    """Demo: the yaw portrait over the solar-panel drive angle, and drive angle × panel length."""
+    from .. import plot
+    from ..portrait import portrait
+
+    if not sc.solar_panels:
+        say("this example has no solar panel: no portrait over the drive angle")
+        return {}
+    angle, length = "solar_panel[*].drive_angle_deg", "solar_panel[*].lengths[1]"
+    r2 = sc.solar_panels[0].lengths[1]
+    p = portrait(sc, {angle: np.linspace(0.0, 180.0, 181)}, axis="z", order="tracked", progress=False)
+    minima = p.minima("alpha_c")
+    zero = [m for m in minima if m.uncontrollable]
+    say(f"yaw portrait over {angle}: {p.n_modes} tracked modes, 181 angles")
+    say(f"LFS at {int(p.lfs.any(axis=-1).sum())} of 181 angles; "
+        f"{len(zero)} uncontrollable minima (α_c ≈ 0), {len(minima) - len(zero)} other minima")
+    rows = [[m.mode, m.coords[angle], m.value] for m in zero[:8]]
+    if rows:
+        say(table(["mode", "drive angle (deg)", "α_c (rad)"], rows))
+    figures = [os.path.join(out_dir, "portrait_drive_angle_z.png"), os.path.join(out_dir, "portrait_map_z.png")]
+    axes = plot.dynamic_portrait(p, minima=minima)
+    axes[0].figure.savefig(figures[0], dpi=110)
+    grid = {length: np.linspace(0.5 * r2, 1.5 * r2, 41), angle: np.linspace(0.0, 180.0, 61)}
+    p2 = portrait(sc, grid, axis="z", progress=False)
+    ax = plot.portrait_map(p2, "alpha_c")
+    ax.figure.savefig(figures[1], dpi=110)
+    lfs = p2.lfs.any(axis=-1)
+    say(f"drive angle × {length}: LFS at {int(lfs.sum())} of {lfs.size} grid points")
+    for f in figures:
+        say(f"wrote {f}")
+    return {
+        "paths": [angle, length],
+        "uncontrollable": [{"mode": m.mode, "drive_angle_deg": m.coords[angle], "alpha_c": m.value} for m in zero],
+        "lfs_fraction_2d": float(lfs.mean()),
+        "figures": figures,
+    }
