@@ -6,22 +6,25 @@ in ``_deg``.
 """
 
 from . import examples
-from .errors import FlexcraftError, ModelError, SolverError
+from .errors import ConditioningError, FlexcraftError, ModelError, SolverError
 from .lagrange import LagrangeModel, lagrange_model
 from .lfs import Classification, SpacecraftClassification, classify, classify_spacecraft
 from .modal import ModalModel, StepResponse, modal_model
 from .portrait import Minimum, Portrait, load_portrait, portrait
 from .reduction import Reduction, reduce
 from .spacecraft import Spacecraft, load, loads
+from .transfer import PartialFractionModel, TransferFunction, modal_from_transfer_function, transfer_function
 
 __version__ = "0.1.0"
 
 __all__ = [
     "Classification",
+    "ConditioningError",
     "FlexcraftError",
     "LagrangeModel",
     "ModalModel",
     "Minimum",
+    "PartialFractionModel",
     "ModelError",
     "Reduction",
     "Portrait",
@@ -29,6 +32,7 @@ __all__ = [
     "Spacecraft",
     "SpacecraftClassification",
     "StepResponse",
+    "TransferFunction",
     "classify",
     "classify_spacecraft",
     "examples",
@@ -36,7 +40,9 @@ __all__ = [
     "load",
     "load_portrait",
     "loads",
+    "modal_from_transfer_function",
     "modal_model",
     "portrait",
     "reduce",
+    "transfer_function",
 ]

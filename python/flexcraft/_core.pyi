@@ -23,3 +23,32 @@ def modal(
     params: npt.NDArray[np.float64],
     cluster_tol: float = 1e-9,
 ) -> dict[str, Any]: ...
+def transfer_polynomials(
+    omega: npt.NDArray[np.float64], k: npt.NDArray[np.float64], rigid_gain: float
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
+def structure_polynomials(
+    translation: str,
+    kinds: list[str],
+    offsets: npt.NDArray[np.int64],
+    params: npt.NDArray[np.float64],
+    axis: int,
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], float]: ...
+def partial_fractions(
+    c: npt.NDArray[np.float64],
+    d: npt.NDArray[np.float64],
+    *,
+    cluster_tol: float,
+    precision: float,
+    rtol: float,
+    k_tol: float,
+) -> dict[str, Any]: ...
+def transfer_function_modes(
+    num: npt.NDArray[np.float64],
+    den: npt.NDArray[np.float64],
+    *,
+    odd_tol: float,
+    cluster_tol: float,
+    precision: float,
+    rtol: float,
+    k_tol: float,
+) -> dict[str, Any]: ...

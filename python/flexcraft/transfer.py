@@ -327,9 +327,12 @@ def modal_from_transfer_function(
         Relative precision of the coefficients; the error bounds scale with it.
         Give e.g. 1e-6 for coefficients known to six digits.
     rtol : float, default 1e-6
-        Required relative accuracy of ω and k (k judged against
-        max(|k|, k_tol (g + Σ|k|))). Beyond it: :class:`ConditioningError`.
+        Required relative accuracy of ω and k. Beyond it:
+        :class:`ConditioningError`.
     k_tol : float, default 1e-6
+        Absolute accuracy of k, relative to g + Σ|k|, that suffices: each k_i
+        must be known to max(rtol |k_i|, k_tol (g + Σ|k|)), so a negligible k
+        need only be known to be negligible.
     name : str, default "transfer function"
 
     Returns

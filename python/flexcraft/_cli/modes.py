@@ -4,12 +4,17 @@ from __future__ import annotations
 
 import argparse
 
-from .common import add_file, add_json, add_translation, load_spacecraft, print_json, table
+from ..errors import ModelError
+from .common import add_json, add_translation, load_spacecraft, print_json, table
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("modes", help="unconstrained frequencies and excitability coefficients")
-    add_file(p)
+    p.add_argument("file", metavar="FILE", nargs="?",
+                   help="spacecraft TOML file, or the name of a bundled example (omit with --from-tf)")
+    p.add_argument("--from-tf", metavar="JSON", default=None,
+                   help='modes of a transfer function {"num": [...], "den": [...]} in s, highest power first '
+                        "(e.g. the output of `flexcraft tf FILE --json`), by partial fractions")
     p.add_argument("--axis", choices=("x", "y", "z", "all"), default="all", help="control axis (default: all three)")
     p.add_argument("--force", type=float, default=1.0, metavar="F",
                    help="control acceleration f = Γ/J for α_c, rad/s² (default 1)")
@@ -34,6 +39,12 @@ def axis_record(model, f: float) -> dict:
 def run(args: argparse.Namespace) -> int:
     from ..modal import modal_model
 
+    if args.from_tf is not None:
+        from .tf import run_from_tf
+
+        return run_from_tf(args)
+    if args.file is None:
+        raise ModelError("FILE", "give a spacecraft file or example name, or --from-tf JSON")
     sc = load_spacecraft(args.file)
     axes = ("x", "y", "z") if args.axis == "all" else (args.axis,)
     models = [modal_model(sc, a, translation=args.translation) for a in axes]

@@ -105,14 +105,15 @@ pub struct Options {
     /// Required relative accuracy of every ω_i and k_i, beyond which the call
     /// fails with [`CoreError::IllConditioned`] instead of returning garbage.
     pub rtol: f64,
-    /// k_i is judged against max(|k_i|, k_tol·(g + Σ|k|)): negligible k need
-    /// only be negligible to `rtol`.
+    /// Absolute accuracy, relative to g + Σ|k|, that suffices for any k_i:
+    /// k_i must be known to max(rtol·|k_i|, k_tol·(g + Σ|k|)), so a negligible
+    /// k need only be known to be negligible.
     pub k_tol: f64,
 }
 
 impl Default for Options {
     fn default() -> Self {
-        Options { cluster_tol: 1e-9, precision: f64::EPSILON / 2.0, rtol: 1e-6, k_tol: 1e-3 }
+        Options { cluster_tol: 1e-9, precision: f64::EPSILON / 2.0, rtol: 1e-6, k_tol: 1e-6 }
     }
 }
 
@@ -218,11 +219,11 @@ fn judge(pf: &PartialFractions, opts: &Options) -> Result<()> {
     let k_scale = pf.rigid_gain.abs() + pf.k.iter().map(|x| x.abs()).sum::<f64>();
     for i in 0..pf.omega.len() {
         let (w, k) = (pf.omega[i], pf.k[i]);
-        let k_ref = k.abs().max(opts.k_tol * k_scale);
+        let k_allowed = (opts.rtol * k.abs()).max(opts.k_tol * k_scale);
         let why = if !(pf.omega_error[i] <= opts.rtol) {
             format!("ω is uncertain to {:.1e} (relative, condition number {:.1e})", pf.omega_error[i], pf.condition[i])
-        } else if !(pf.k_error[i] <= opts.rtol * k_ref) {
-            format!("k = {k:.6e} is uncertain to {:.1e}", pf.k_error[i])
+        } else if !(pf.k_error[i] <= k_allowed) {
+            format!("k = {k:.6e} is uncertain to {:.1e} (k_tol = {:.1e} of g + Σk)", pf.k_error[i], opts.k_tol)
         } else {
             continue;
         };
