@@ -1,0 +1,246 @@
+"""Control laws to insert in a closed-loop :func:`flexcraft.simulate`.
+
+Every law acts on what the hub attitude sensor sees, α = ᾱ + Σ α̃_i and α̇, and
+commands a hub torque Γ (N·m). Sign convention: a positive torque accelerates
+α positively. For a three-axis model each parameter may be a scalar (the same on
+every axis) or a (3,) array.
+
+- :class:`OpenLoop`: a given torque history (constant, or sampled and held).
+- :class:`Relay`: on-off thrusters on a switching line σ = α + τ α̇ with dead
+  band, hysteresis (Schmitt trigger) and minimum on-time (minimum impulse bit
+  Γ_max·t_min). Switches at the exact state-dependent instants.
+- :class:`PWPF`: pulse-width pulse-frequency modulator (lag filter + Schmitt
+  trigger) turning a PD command into pulses of the same thrusters.
+- :class:`PD`: continuous PD with torque saturation and, for reaction wheels,
+  a wheel momentum limit.
+- :class:`Sampled`: any Python callable ``fn(t, measurement) -> torque`` run at
+  a period T_s with zero-order hold.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from .errors import ModelError
+
+__all__ = ["PD", "PWPF", "OpenLoop", "Relay", "Sampled"]
+
+
+def _param(value: Any, name: str, *, low: float | None = 0.0, strict: bool = False) -> np.ndarray:
+    """A float or (3,) array of finite values above ``low``."""
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ModelError(name, f"must be numeric, got {value!r}") from None
+    if arr.ndim > 1 or (arr.ndim == 1 and arr.shape != (3,)):
+        raise ModelError(name, f"must be a scalar or a (3,) array (one value per axis), got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ModelError(name, "must be finite (found NaN or inf)")
+    if low is not None and (np.any(arr <= low) if strict else np.any(arr < low)):
+        raise ModelError(name, f"must be {'>' if strict else '≥'} {low:g}, got {value!r}")
+    return arr
+
+
+def per_axis(value: np.ndarray, m: int, name: str) -> np.ndarray:
+    """Broadcast a law parameter to the model's m axes."""
+    arr = np.asarray(value, dtype=float)
+    if arr.ndim == 1 and m == 1:
+        raise ModelError(name, "a (3,) value needs the three-axis model (modal_model(sc, axis=None))")
+    return np.broadcast_to(arr, (m,)).astype(float)
+
+
+@dataclass(frozen=True)
+class OpenLoop:
+    """A given hub torque history (open loop).
+
+    Parameters
+    ----------
+    torque : float, (3,) array, callable or (n_k,) / (n_k, 3) array, N·m
+        A constant torque; a callable ``torque(t)`` evaluated at t = 0, T, 2T, …
+        and held over each period; or the samples themselves, held over
+        ``period`` each and zero after the last one.
+    period : float, s, optional
+        Hold period, required for a callable or an array of samples.
+
+    Examples
+    --------
+    >>> law = OpenLoop(0.01)                        # constant 0.01 N·m
+    >>> law = OpenLoop([1.0, -1.0, 0.0], period=5.0)  # a doublet then coast
+    """
+
+    torque: Any
+    period: float | None = None
+
+    def __post_init__(self) -> None:
+        if self.period is not None:
+            _param(self.period, "period", strict=True)
+        if callable(self.torque):
+            if self.period is None:
+                raise ModelError("period", "a callable torque needs the hold period (s) it is sampled at")
+            return
+        arr = np.asarray(self.torque, dtype=float) if _numeric(self.torque) else None
+        if arr is None or not np.all(np.isfinite(arr)):
+            raise ModelError("torque", f"must be finite numbers or a callable of t, got {self.torque!r}")
+        if arr.ndim == 2 and arr.shape[1] != 3:
+            raise ModelError("torque", f"samples must be (n_k,) or (n_k, 3), got shape {arr.shape}")
+        if arr.ndim > 2:
+            raise ModelError("torque", f"must be at most 2-dimensional, got shape {arr.shape}")
+        if arr.ndim >= 1 and arr.shape != (3,) and self.period is None:
+            raise ModelError("period", "samples of a torque history need the hold period (s)")
+
+
+def _numeric(value: Any) -> bool:
+    try:
+        np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        return False
+    return True
+
+
+@dataclass(frozen=True)
+class Relay:
+    """On-off thrusters switched on the line σ = α + lead·α̇ (Schmitt trigger).
+
+    Off, the thrusters fire −sign(σ)·torque when |σ| reaches ``deadband``; on,
+    they stop when σ comes back to ±(deadband − hysteresis), and never before
+    ``min_on`` seconds (minimum impulse bit torque·min_on).
+
+    Parameters
+    ----------
+    torque : float or (3,), N·m
+        Thrust level Γ_max (> 0).
+    deadband : float or (3,), rad
+        Dead band δ (> 0).
+    hysteresis : float or (3,), rad, default 0
+        0 ≤ h ≤ δ.
+    lead : float or (3,), s, default 0
+        Rate weight τ of the switching line.
+    min_on : float or (3,), s, default 0
+        Minimum on-time.
+    """
+
+    torque: Any
+    deadband: Any
+    hysteresis: Any = 0.0
+    lead: Any = 0.0
+    min_on: Any = 0.0
+
+    def __post_init__(self) -> None:
+        _param(self.torque, "torque", strict=True)
+        db = _param(self.deadband, "deadband", strict=True)
+        hy = _param(self.hysteresis, "hysteresis")
+        _param(self.lead, "lead")
+        _param(self.min_on, "min_on")
+        if np.any(hy > db):
+            raise ModelError("hysteresis", f"must be ≤ deadband ({self.deadband!r}), got {self.hysteresis!r}")
+
+    def native(self, m: int) -> list[tuple[str, list[float]]]:
+        """The per-axis parameters of the Rust law."""
+        cols = [per_axis(getattr(self, f), m, f) for f in ("torque", "deadband", "hysteresis", "lead", "min_on")]
+        return [("relay", [float(c[a]) for c in cols]) for a in range(m)]
+
+
+@dataclass(frozen=True)
+class PWPF:
+    """Pulse-width pulse-frequency modulator driving on-off thrusters.
+
+    The PD command r = −(kp α + kd α̇)/torque (dimensionless) feeds the lag
+    filter time_constant·ẏ + y = gain·(r − u); the Schmitt trigger fires u = ±1
+    (torque ±Γ_max) when |y| reaches ``on`` and stops when it falls to ``off``.
+    For a steady command the duty cycle approaches |r| (for |r| < 1), the
+    minimum pulse is about time_constant·(on − off)/gain.
+
+    Parameters
+    ----------
+    torque : float or (3,), N·m
+        Thrust level Γ_max (> 0).
+    kp : float or (3,), N·m/rad
+    kd : float or (3,), N·m·s/rad
+    gain : float or (3,), default 3.0
+        Filter gain K_m (> 0).
+    time_constant : float or (3,), s, default 0.5
+        Filter time constant τ_m (> 0).
+    on, off : float or (3,), default 0.5, 0.1
+        Trigger levels, 0 ≤ off < on.
+    """
+
+    torque: Any
+    kp: Any
+    kd: Any
+    gain: Any = 3.0
+    time_constant: Any = 0.5
+    on: Any = 0.5
+    off: Any = 0.1
+
+    def __post_init__(self) -> None:
+        _param(self.torque, "torque", strict=True)
+        _param(self.kp, "kp", low=None)
+        _param(self.kd, "kd", low=None)
+        _param(self.gain, "gain", strict=True)
+        _param(self.time_constant, "time_constant", strict=True)
+        on = _param(self.on, "on", strict=True)
+        off = _param(self.off, "off")
+        if np.any(off >= on):
+            raise ModelError("off", f"must be < on ({self.on!r}), got {self.off!r}")
+
+    def native(self, m: int) -> list[tuple[str, list[float]]]:
+        """The per-axis parameters of the Rust law."""
+        names = ("torque", "kp", "kd", "gain", "time_constant", "on", "off")
+        cols = [per_axis(getattr(self, f), m, f) for f in names]
+        return [("pwpf", [float(c[a]) for c in cols]) for a in range(m)]
+
+
+@dataclass(frozen=True)
+class PD:
+    """Continuous PD law Γ = −(kp α + kd α̇), saturated, with an optional wheel.
+
+    Parameters
+    ----------
+    kp : float or (3,), N·m/rad (> 0)
+    kd : float or (3,), N·m·s/rad (≥ 0)
+    torque_limit : float or (3,), N·m
+        |Γ| ≤ torque_limit (> 0; ``np.inf`` for none).
+    momentum_limit : float or (3,), N·m·s, optional
+        Reaction wheel capacity: the wheel stores h = −∫Γ dt from zero and can
+        no longer absorb torque that would take |h| past the limit.
+    """
+
+    kp: Any
+    kd: Any
+    torque_limit: Any = np.inf
+    momentum_limit: Any = None
+
+    def __post_init__(self) -> None:
+        _param(self.kp, "kp", strict=True)
+        _param(self.kd, "kd")
+        if np.any(np.asarray(self.torque_limit, dtype=float) <= 0) or np.any(np.isnan(self.torque_limit)):
+            raise ModelError("torque_limit", f"must be > 0 N·m (np.inf for none), got {self.torque_limit!r}")
+        if self.momentum_limit is not None:
+            _param(self.momentum_limit, "momentum_limit", strict=True)
+
+
+@dataclass(frozen=True)
+class Sampled:
+    """A user law ``fn(t, measurement) -> torque`` sampled at ``period``, held (ZOH).
+
+    Parameters
+    ----------
+    fn : callable
+        Called at t = 0, T_s, 2T_s, … with ``measurement`` = [α, α̇] ((2,) for
+        a single axis, (2, 3) for three axes, rad and rad/s); returns the
+        torque (float or (3,), N·m) held until the next sample.
+    period : float, s
+        Sampling period T_s (> 0).
+    """
+
+    fn: Callable[[float, np.ndarray], Any]
+    period: float
+
+    def __post_init__(self) -> None:
+        if not callable(self.fn):
+            raise ModelError("fn", f"must be a callable fn(t, measurement) -> torque, got {self.fn!r}")
+        _param(self.period, "period", strict=True)

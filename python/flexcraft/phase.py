@@ -1,0 +1,195 @@
+"""Exact propagation of the modal physical model and the double phase plane
+(the paper's section 5).
+
+Propagation: over every interval of constant torque, the rigid mode is a
+parabola and each flexure mode a (damped) sinusoid about its static deflection
+α̃_ci = f k_i/ω_i² (eq. 16–17, 22–23). The Rust core evaluates these closed forms;
+no ODE solver is involved.
+
+Double phase plane: with the rates scaled by the dominant frequency,
+β = α̇/ω_d, the rigid trajectory under constant f is the parabola
+ᾱ = ᾱ₀ + k_d(β̄² − β̄₀²)/(2α̃_c(u)) (eq. 16), the dominant flexure trajectory the
+circle β̃² + (α̃ − α̃_c(u))² = const about (α̃_c(u), 0) (eq. 17), with radius ρ and
+phase φ (eq. 18–19). With many modes the composite flexure trajectory is a
+noisy ring of width w = χ α̃_cd, χ = Σ_{i≠d} α̃_ci/α̃_cd (eq. 20). The rigid
+parabola from rest and the flexure ellipse of the first mode cross at
+α* = 2f(k − 1)/ω² (eq. 28).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from . import _core
+from ._inputs import finite_array
+from .errors import ModelError
+
+__all__ = [
+    "DoublePhasePlane",
+    "Propagation",
+    "alpha_star",
+    "double_phase_plane",
+    "propagate",
+    "washout",
+]
+
+
+@dataclass(frozen=True)
+class Plant:
+    """The model as the Rust core takes it (mass-normalised modal coordinates η).
+
+    Single axis: θ̄̈ = (g/J) Γ, η̈_i + 2ζω_i η̇_i + ω_i² η_i = c_i Γ,
+    α̃_i = c_i η_i with c_i = √(k_i/J). Three axes: θ̄̈ = (J⁻¹ + mechanisms) Γ,
+    input and output the participation rows L_i.
+    """
+
+    axes: int
+    rigid: np.ndarray
+    omega: np.ndarray
+    zeta: np.ndarray
+    gain: np.ndarray  # (n, m): input = output
+
+    @property
+    def arrays(self) -> tuple[np.ndarray, ...]:
+        return (self.rigid, self.omega, self.zeta, self.gain, self.gain)
+
+    @property
+    def n(self) -> int:
+        return int(self.omega.shape[0])
+
+    def state_from_user(self, x0: Any) -> np.ndarray:
+        """x0 = (α0, α̇0) (single axis), (2, 3) (three axes), or a full state.
+
+        A full single-axis state is [ᾱ, ᾱ̇, α̃_1, α̃̇_1, …] (rad, rad/s), as
+        :meth:`ModalModel.to_state_space`; a full three-axis state is
+        [θ̄ (3), θ̄̇ (3), η_1, η̇_1, …].
+        """
+        m, n = self.axes, self.n
+        size = 2 * m + 2 * n
+        if x0 is None:
+            return np.zeros(size)
+        x = finite_array(x0, "x0")
+        if x.shape in ((2,), (2, m)) and (m > 1 or x.shape == (2,)):
+            out = np.zeros(size)
+            out[: 2 * m] = x.reshape(2, m).ravel()
+            return out
+        if x.shape != (size,):
+            rigid = "(2,)" if m == 1 else "(2, 3)"
+            raise ModelError("x0", f"must be {rigid} (rigid attitude and rate) or a full state of {size} values, "
+                                   f"got shape {x.shape}")
+        if m > 1:
+            return x.copy()
+        out = x.copy()
+        c = self.gain[:, 0]
+        modal = x[2:].reshape(n, 2)
+        bad = (c == 0) & np.any(modal != 0, axis=1)
+        if np.any(bad):
+            raise ModelError(f"x0[{2 + 2 * int(np.argmax(bad))}]", "a mode with k = 0 is not observed at the hub: its α̃ must be 0")
+        with np.errstate(divide="ignore", invalid="ignore"):
+            out[2:] = np.where(c[:, None] != 0, modal / np.where(c == 0, 1, c)[:, None], 0.0).ravel()
+        return out
+
+    def modal(self, states: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """α̃_i and α̃̇_i of states (n_t, size): (n_t, n) or (n_t, n, 3), rad and rad/s."""
+        m = self.axes
+        eta = states[:, 2 * m :: 2]
+        deta = states[:, 2 * m + 1 :: 2]
+        if m == 1:
+            c = self.gain[:, 0]
+            return eta * c, deta * c
+        return eta[:, :, None] * self.gain[None], deta[:, :, None] * self.gain[None]
+
+    def energy(self, states: np.ndarray) -> np.ndarray:
+        """Kinetic + strain energy (J) of states (n_t, size): ½θ̄̇ᵀR⁻¹θ̄̇ + Σ ½(η̇² + ω²η²)."""
+        m = self.axes
+        rate = states[:, m : 2 * m]
+        rigid = 0.5 * np.einsum("ti,ij,tj->t", rate, np.linalg.inv(self.rigid), rate)
+        eta, deta = states[:, 2 * m :: 2], states[:, 2 * m + 1 :: 2]
+        return rigid + 0.5 * np.sum(deta**2 + (self.omega * eta) ** 2, axis=1)
+
+    def sensor(self, states: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Sensor attitude and rate, (n_t, m) each."""
+        m = self.axes
+        eta, deta = states[:, 2 * m :: 2], states[:, 2 * m + 1 :: 2]
+        return states[:, :m] + eta @ self.gain, states[:, m : 2 * m] + deta @ self.gain
+
+
+def plant(model: Any, damping: Any = 0.0) -> Plant:
+    """The core plant of a :class:`ModalModel` with modal damping ζ (scalar or (n,))."""
+    n = model.n_modes
+    zeta = np.broadcast_to(finite_array(damping, "damping"), (n,)).astype(float) if n else np.zeros(0)
+    if np.any((zeta < 0) | (zeta >= 1)):
+        raise ModelError("damping", f"modal damping ratios must be in [0, 1), got {damping!r}")
+    omega = np.asarray(model.omega, dtype=float)
+    if model.axis is None:
+        rigid = np.linalg.inv(model.inertia) + model._mechanism_compliance()
+        gain = np.asarray(model.participation, dtype=float).reshape(n, 3)
+        return Plant(3, np.ascontiguousarray(rigid), omega, zeta, np.ascontiguousarray(gain))
+    j = float(model.inertia)
+    k = np.asarray(model.k, dtype=float)
+    if np.any(k < 0):
+        raise ModelError("model.k", "excitability coefficients must be ≥ 0")
+    gain = np.sqrt(k / j).reshape(n, 1)
+    return Plant(1, np.array([[float(model.rigid_gain) / j]]), omega, zeta, gain)
+
+
+@dataclass(frozen=True)
+class Propagation:
+    """Exact open-loop response at the interval boundaries.
+
+    Attributes
+    ----------
+    t : (n_int + 1,) ndarray, s
+    alpha : (n_int + 1,) or (n_int + 1, 3) ndarray, rad
+        Sensor attitude α = ᾱ + Σ α̃_i.
+    rate : same shape, rad/s
+    state : (2m + 2n,) ndarray
+        Final state [θ̄, θ̄̇, η_1, η̇_1, …] (mass-normalised modal coordinates).
+    """
+
+    t: np.ndarray
+    alpha: np.ndarray
+    rate: np.ndarray
+    state: np.ndarray
+
+
+def propagate(model: Any, torque: Any, dt: Any, *, x0: Any = None, damping: Any = 0.0) -> Propagation:
+    """Exact response to piecewise-constant torque (closed form per interval).
+
+    Parameters
+    ----------
+    model : ModalModel
+    torque : (n_int,) or (n_int, 3) array_like, N·m
+        Torque held over each interval.
+    dt : (n_int,) array_like, s
+        Interval lengths (≥ 0).
+    x0 : array_like, optional
+        (α0, α̇0) of the rigid mode with the modes at rest, or a full state
+        (see :meth:`Plant.state_from_user`). Default: rest.
+    damping : float or (n_modes,) array_like, default 0
+        Modal damping ratios ζ_i in [0, 1).
+
+    Returns
+    -------
+    Propagation
+
+    Examples
+    --------
+    >>> import numpy as np, flexcraft
+    >>> m = flexcraft.modal_model(flexcraft.examples.load("eo_smallsat"), "x")
+    >>> p = flexcraft.phase.propagate(m, [m.inertia], [2.0])   # f = 1 rad/s² for 2 s
+    >>> bool(np.isclose(p.alpha[-1], 2.0 + np.sum(m.alpha_c() * (1 - np.cos(2 * m.omega)))))
+    True
+    """
+    pl = plant(model, damping)
+    dt = finite_array(dt, "dt", ndim=1)
+    tq = finite_array(torque, "torque").reshape(len(dt), -1) if len(dt) else np.zeros((0, pl.axes))
+    if tq.shape != (len(dt), pl.axes):
+        raise ModelError("torque", f"must have shape ({len(dt)},{' 3' if pl.axes == 3 else ''}) for {len(dt)} intervals")
+    out = _core.phase_propagate(pl.arrays, pl.state_from_user(x0), np.ascontiguousarray(tq), dt)
+    squeeze = (lambda a: a[:, 0]) if pl.axes == 1 else (lambda a: a)
+    t = np.concatenate([[0.0], np.cumsum(dt)])
+    return Propagation(t=t, alpha=squeeze(out["attitude"]), rate=squeeze(out["rate"]), state=out["state"])

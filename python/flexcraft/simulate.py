@@ -1,0 +1,536 @@
+"""Closed-loop simulation of the modal physical model with an inserted control law.
+
+``simulate(model, law, t_end=...)`` runs a law of :mod:`flexcraft.control` on
+the model, exactly: between switches the torque is constant and the response
+is the closed form of eq. 16–17; relay and PWPF switches are located on that
+closed form by a search that cannot step over one (Rust core); sampled laws
+switch only at their samples; the PD law is propagated exactly through the
+eigen-decomposition of the closed loop (see :mod:`flexcraft._pd`).
+``truth=`` flies the law designed on one model (e.g. a reduced one) on
+another (the full one): the spillover check.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from . import _core
+from ._inputs import finite_array
+from .control import PD, PWPF, OpenLoop, Relay, Sampled
+from .errors import ModelError
+from .phase import Plant, plant
+
+__all__ = ["Simulation", "simulate"]
+
+G0 = 9.80665  # m/s², standard gravity for the specific impulse
+
+
+@dataclass(frozen=True)
+class Simulation:
+    """Time histories and totals of a closed-loop run.
+
+    Shapes are given for a single-axis model; a three-axis model adds a
+    trailing axis of 3.
+
+    Attributes
+    ----------
+    t : (n_t,) ndarray, s
+    alpha : (n_t,) ndarray, rad
+        Sensor attitude α = ᾱ + Σ α̃_i.
+    rate : (n_t,) ndarray, rad/s
+    torque : (n_t,) ndarray, N·m
+        Torque applied at each sample (right-continuous).
+    rigid, rigid_rate : (n_t,) ndarray
+        ᾱ and ᾱ̇ of the rigid mode.
+    modal, modal_rate : (n_t, n_modes) ndarray
+        α̃_i(t) and α̃̇_i(t) of every flexure mode (rad, rad/s).
+    switch_times : (n_sw,) ndarray, s
+        Instants where the torque changes (thruster on or off).
+    firings : int
+        Thruster firings (off → on), all axes; 0 for continuous laws.
+    impulse : float or (3,) ndarray, N·m·s
+        ∫|Γ| dt per axis.
+    bounds : (n_seg + 1,) ndarray, s
+        Boundaries of the constant-torque segments (exact history); for a PD
+        law, the boundaries of its linear and saturated arcs.
+    segment_torque : (n_seg,) or (n_seg, 3) ndarray, N·m
+        Torque of each segment (for PD, only meaningful on saturated arcs).
+    energy : (n_t,) ndarray, J
+        Kinetic + strain energy of the (undamped part of the) model.
+    work : (n_t,) ndarray, J
+        Work done by the torque since t = 0, ∫Γ·α̇ dt (exact).
+    modal_energy : (n_modes,) ndarray, J
+        Residual flexible energy ½(η̇² + ω²η²) of every mode at t_end.
+    model_name : str
+        Name of the model the law ran on (the truth model when given).
+    """
+
+    t: np.ndarray
+    alpha: np.ndarray
+    rate: np.ndarray
+    torque: np.ndarray
+    rigid: np.ndarray
+    rigid_rate: np.ndarray
+    modal: np.ndarray
+    modal_rate: np.ndarray
+    switch_times: np.ndarray
+    firings: int
+    impulse: Any
+    bounds: np.ndarray
+    segment_torque: np.ndarray
+    energy: np.ndarray
+    work: np.ndarray
+    modal_energy: np.ndarray
+    model_name: str = ""
+    state: np.ndarray = field(default_factory=lambda: np.zeros(0))
+
+    def pointing(self, *, after: float = 0.0) -> dict[str, Any]:
+        """Pointing-error statistics of α over t ≥ ``after``: max |α|, RMS, mean (rad)."""
+        sel = self.t >= after
+        if not np.any(sel):
+            raise ModelError("after", f"must be ≤ t_end ({self.t[-1]} s), got {after}")
+        a = self.alpha[sel]
+        return {"max": np.max(np.abs(a), axis=0), "rms": np.sqrt(np.mean(a**2, axis=0)), "mean": np.mean(a, axis=0)}
+
+    def propellant(self, *, arm: float, isp: float) -> Any:
+        """Propellant mass (kg) for thrusters at moment ``arm`` (m) with specific impulse ``isp`` (s).
+
+        A couple of two thrusters at ±arm/2 or one at arm: thrust F = Γ/arm,
+        mass flow F/(Isp g0), so m = impulse/(arm Isp g0).
+        """
+        arm = float(finite_array(arm, "arm"))
+        isp = float(finite_array(isp, "isp"))
+        if arm <= 0 or isp <= 0:
+            raise ModelError("arm" if arm <= 0 else "isp", "must be > 0")
+        return np.asarray(self.impulse) / (arm * isp * G0)
+
+
+def simulate(
+    model: Any,
+    law: Any,
+    *,
+    t_end: float,
+    t_eval: Any = None,
+    x0: Any = None,
+    truth: Any = None,
+    damping: Any = 0.0,
+    max_switches: int = 1_000_000,
+) -> Simulation:
+    """Fly a control law on the modal physical model, exactly.
+
+    Parameters
+    ----------
+    model : ModalModel
+        The model the law was designed on (single-axis or three-axis).
+    law : OpenLoop, Relay, PWPF, PD or Sampled
+    t_end : float, s
+        Duration (> 0).
+    t_eval : (n_t,) array_like, s, optional
+        Sorted output times in [0, t_end]; default 2001 equally spaced.
+    x0 : array_like, optional
+        (α0, α̇0) of the rigid mode with the flexure modes at rest ((2, 3)
+        for three axes), or a full modal state (see :meth:`phase.Plant.state_from_user`).
+    truth : ModalModel, optional
+        Fly the law on this model instead (e.g. the full model when ``model``
+        is reduced); the law sees its sensor. Must have the same axes.
+    damping : float or (n_modes,) array_like, default 0
+        Modal damping ratios ζ_i of the model flown.
+    max_switches : int, default 1_000_000
+        Chattering guard of on-off laws.
+
+    Returns
+    -------
+    Simulation
+
+    Raises
+    ------
+    ModelError
+        Bad law, horizon, times or state.
+    SolverError
+        A switching search that does not settle, or a law that chatters.
+
+    Examples
+    --------
+    >>> import flexcraft
+    >>> from flexcraft.control import Relay
+    >>> m = flexcraft.modal_model(flexcraft.examples.load("eo_smallsat"), "x")
+    >>> sim = flexcraft.simulate(m, Relay(0.05, 1e-3, hysteresis=2e-4, lead=2.0), t_end=200.0, x0=(0.01, 0.0))
+    >>> sim.firings > 0
+    True
+    """
+    flown = model if truth is None else truth
+    if truth is not None and (truth.axis != model.axis):
+        raise ModelError("truth", f"must have the same axis as the model ({model.axis!r}), got {truth.axis!r}")
+    t_end = float(finite_array(t_end, "t_end"))
+    if t_end <= 0:
+        raise ModelError("t_end", f"must be > 0 s, got {t_end}")
+    t_eval = np.linspace(0.0, t_end, 2001) if t_eval is None else finite_array(t_eval, "t_eval", ndim=1)
+    if t_eval.size and (np.any(np.diff(t_eval) < 0) or t_eval[0] < 0 or t_eval[-1] > t_end):
+        raise ModelError("t_eval", f"must be sorted within [0, {t_end}] s")
+    pl = plant(flown, damping)
+    state0 = pl.state_from_user(x0)
+    if isinstance(law, (Relay, PWPF)):
+        raw = _core.control_run(pl.arrays, law.native(pl.axes), state0, t_end, max_switches=int(max_switches))
+        bounds, seg = raw["bounds"], raw["torques"]
+        switches = raw["switch_time"]
+        firings = int(np.count_nonzero(raw["switch_state"]))
+    elif isinstance(law, PD):
+        return run_pd(pl, law, state0, t_end, t_eval, getattr(flown, "name", ""))
+    elif isinstance(law, OpenLoop):
+        bounds, seg = _open_loop(law, pl.axes, t_end)
+        switches, firings = _changes(bounds, seg), 0
+    elif isinstance(law, Sampled):
+        bounds, seg = _sampled(law, pl, state0, t_end)
+        switches, firings = _changes(bounds, seg), 0
+    else:
+        raise ModelError("law", f"must be OpenLoop, Relay, PWPF, PD or Sampled from flexcraft.control, got {type(law).__name__}")
+    return assemble(pl, state0, bounds, seg, t_eval, switches, firings, getattr(flown, "name", ""))
+
+
+def _changes(bounds: np.ndarray, seg: np.ndarray) -> np.ndarray:
+    """Times where the held torque changes value."""
+    if len(seg) < 2:
+        return np.zeros(0)
+    changed = np.any(seg[1:] != seg[:-1], axis=1)
+    return bounds[1:-1][changed]
+
+
+def _open_loop(law: OpenLoop, m: int, t_end: float) -> tuple[np.ndarray, np.ndarray]:
+    tq = law.torque
+    if not callable(tq) and (np.ndim(tq) == 0 or (np.shape(tq) == (3,) and law.period is None)):
+        value = _torque_value(tq, m, "torque")
+        return np.array([0.0, t_end]), value[None, :]
+    period = float(law.period)  # type: ignore[arg-type]
+    starts = np.arange(0.0, t_end, period)
+    if callable(tq):
+        values = np.array([_torque_value(tq(float(t)), m, f"torque({t:g})") for t in starts])
+    else:
+        samples = np.asarray(tq, dtype=float).reshape(len(np.asarray(tq)), -1)
+        if samples.shape[1] != m:
+            raise ModelError("torque", f"samples must have {m} column(s) for this model, got {samples.shape[1]}")
+        values = np.zeros((len(starts), m))
+        n = min(len(starts), len(samples))
+        values[:n] = samples[:n]
+    bounds = np.append(starts, t_end)
+    return bounds, values
+
+
+def _torque_value(value: Any, m: int, name: str) -> np.ndarray:
+    arr = finite_array(value, name)
+    if arr.ndim == 0:
+        if m != 1:
+            raise ModelError(name, "the three-axis model needs a (3,) torque, N·m")
+        return arr.reshape(1)
+    if arr.shape != (m,):
+        raise ModelError(name, f"must be {'a float' if m == 1 else '(3,)'} N·m, got shape {arr.shape}")
+    return arr
+
+
+def _sampled(law: Sampled, pl: Plant, state0: np.ndarray, t_end: float) -> tuple[np.ndarray, np.ndarray]:
+    period = float(law.period)
+    starts = np.arange(0.0, t_end, period)
+    bounds = np.append(starts, t_end)
+    values = np.zeros((len(starts), pl.axes))
+    state = state0
+    for j, t in enumerate(starts):
+        att, rate = pl.sensor(state[None, :])
+        meas = np.array([att[0, 0], rate[0, 0]]) if pl.axes == 1 else np.vstack([att[0], rate[0]])
+        values[j] = _torque_value(law.fn(float(t), meas), pl.axes, f"fn({t:g}, ...)")
+        h = bounds[j + 1] - bounds[j]
+        state = _core.phase_propagate(pl.arrays, state, values[j : j + 1], np.array([h]))["state"]
+    return bounds, values
+
+
+def assemble(
+    pl: Plant,
+    state0: np.ndarray,
+    bounds: np.ndarray,
+    seg: np.ndarray,
+    t_eval: np.ndarray,
+    switches: np.ndarray,
+    firings: int,
+    name: str,
+) -> Simulation:
+    """The :class:`Simulation` of a piecewise-constant torque history."""
+    seg = np.ascontiguousarray(seg, dtype=float).reshape(len(bounds) - 1, pl.axes)
+    states = _core.phase_sample(pl.arrays, state0, bounds, seg, t_eval)
+    at_bounds = _core.phase_sample(pl.arrays, state0, bounds, seg, bounds)
+    k = np.clip(np.searchsorted(bounds, t_eval, side="right") - 1, 0, len(seg) - 1)
+    torque = seg[k]
+    att_b, _ = pl.sensor(at_bounds)
+    att, rate = pl.sensor(states)
+    # Work ∫Γ·α̇ dt: exact per segment, Γ_k·Δα.
+    seg_work = np.sum(seg * np.diff(att_b, axis=0), axis=1)
+    cum = np.concatenate([[0.0], np.cumsum(seg_work)])
+    work = cum[k] + np.sum(torque * (att - att_b[k]), axis=1)
+    modal, modal_rate = pl.modal(states)
+    final = at_bounds[-1]
+    eta, deta = final[2 * pl.axes :: 2], final[2 * pl.axes + 1 :: 2]
+    impulse = np.sum(np.abs(seg) * np.diff(bounds)[:, None], axis=0)
+    one = pl.axes == 1
+    sq = (lambda a: a[:, 0]) if one else (lambda a: a)
+    return Simulation(
+        t=t_eval,
+        alpha=sq(att),
+        rate=sq(rate),
+        torque=sq(torque),
+        rigid=sq(states[:, : pl.axes]),
+        rigid_rate=sq(states[:, pl.axes : 2 * pl.axes]),
+        modal=modal,
+        modal_rate=modal_rate,
+        switch_times=np.asarray(switches, dtype=float),
+        firings=firings,
+        impulse=float(impulse[0]) if one else impulse,
+        bounds=bounds,
+        segment_torque=sq(seg),
+        energy=pl.energy(states),
+        work=work,
+        modal_energy=0.5 * (deta**2 + (pl.omega * eta) ** 2),
+        model_name=name,
+        state=final,
+    )
+
+
+# --- PD: exact arcs of the closed loop (single axis) -------------------------------
+
+
+@dataclass
+class _Expo:
+    """S(t) = p₀ + p₁t + p₂t² + Re Σ a_j e^{λ_j t} over one arc (local time t)."""
+
+    poly: np.ndarray
+    amp: np.ndarray
+    lam: np.ndarray
+
+    def value(self, t: float) -> float:
+        p = self.poly
+        return float(p[0] + t * (p[1] + t * p[2]) + np.real(np.sum(self.amp * np.exp(self.lam * t))))
+
+    def slope(self, t: float) -> float:
+        return float(self.poly[1] + 2 * self.poly[2] * t + np.real(np.sum(self.amp * self.lam * np.exp(self.lam * t))))
+
+    def bound2(self, t: float, t_max: float) -> float:
+        """|S''| ≤ 2|p₂| + Σ|a||λ|² e^{Re λ τ} for τ in [t, t_max]."""
+        grow = np.where(self.lam.real > 0, t_max, t)
+        return float(2 * abs(self.poly[2]) + np.sum(np.abs(self.amp) * np.abs(self.lam) ** 2 * np.exp(self.lam.real * grow)))
+
+    def scale(self, t: float) -> float:
+        return float(np.sum(np.abs(self.poly) * [1, t, t * t]) + np.sum(np.abs(self.amp * np.exp(self.lam * t))))
+
+
+def _first_root(signals: list[_Expo], t_max: float, rel_tol: float = 1e-12) -> tuple[float, int] | None:
+    """First zero of any positive signal in [0, t_max] (the safe-step rule of the core's ``first_event``)."""
+    t = 0.0
+    for _ in range(1_000_000):
+        h = np.inf
+        for idx, s in enumerate(signals):
+            v, d = s.value(t), s.slope(t)
+            tol = rel_tol * s.scale(t)
+            zone = tol if t > 0 else 1e3 * tol
+            if v <= -zone or (abs(v) <= zone and (d <= 0 or t > 0)):
+                return t, idx
+            m2 = s.bound2(t, t_max)
+            if abs(v) <= zone:
+                h = min(h, d / m2 if m2 > 0 else np.inf)
+                continue
+            den = -d + np.sqrt(d * d + 2 * m2 * v)
+            h = min(h, 2 * v / den if den > 0 else np.inf)
+        if t >= t_max:
+            return None
+        t = min(t + h, t_max)
+    from .errors import SolverError
+
+    raise SolverError("PD saturation-event search: no convergence after 1000000 steps")
+
+
+def _closed_loop(pl: Plant, kp: float, kd: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Eigen-decomposition of the linear closed loop z' = (A − B g) z, g = kp C_α + kd C_α̇."""
+    n = pl.n
+    size = 2 + 2 * n
+    a = np.zeros((size, size))
+    a[0, 1] = 1.0
+    for i, (w, z) in enumerate(zip(pl.omega, pl.zeta)):
+        a[2 + 2 * i, 3 + 2 * i] = 1.0
+        a[3 + 2 * i, 2 + 2 * i] = -(w**2)
+        a[3 + 2 * i, 3 + 2 * i] = -2 * z * w
+    b = np.zeros(size)
+    b[1] = pl.rigid[0, 0]
+    b[3::2] = pl.gain[:, 0]
+    c_att = np.zeros(size)
+    c_att[0] = 1.0
+    c_att[2::2] = pl.gain[:, 0]
+    c_rate = np.zeros(size)
+    c_rate[1] = 1.0
+    c_rate[3::2] = pl.gain[:, 0]
+    g = kp * c_att + kd * c_rate
+    lam, vec = np.linalg.eig(a - np.outer(b, g))
+    return lam, vec, np.linalg.inv(vec), g
+
+
+def _open_signal(pl: Plant, state: np.ndarray, torque: float, wp: float, wd: float) -> _Expo:
+    """wp α(t) + wd α̇(t) over an arc of constant torque (closed form of eq. 16–17)."""
+    acc = pl.rigid[0, 0] * torque
+    th, om = state[0], state[1]
+    poly = np.array([wp * th + wd * om, wp * om + wd * acc, 0.5 * wp * acc])
+    c = pl.gain[:, 0]
+    w, zeta = pl.omega, pl.zeta
+    sg, wdm = zeta * w, w * np.sqrt(1 - zeta**2)
+    s = c * torque / w**2
+    x, v = state[2::2], state[3::2]
+    y = x - s
+    bb = (v + sg * y) / wdm
+    ra, rb = v, -(sg * v + w**2 * y) / wdm
+    poly[0] += wp * np.sum(c * s)
+    amp = c * ((wp * y + wd * ra) - 1j * (wp * bb + wd * rb))
+    return _Expo(poly, amp.astype(complex), (-sg + 1j * wdm).astype(complex))
+
+
+def run_pd(pl: Plant, law: PD, state0: np.ndarray, t_end: float, t_eval: np.ndarray, name: str) -> Simulation:
+    """Exact single-axis PD with torque saturation and a wheel momentum limit.
+
+    The loop is a sequence of arcs: *linear* (Γ = −kp α − kd α̇, solved through
+    the eigen-decomposition of the closed loop), *saturated* (Γ = ±limit) and
+    *blocked* (the wheel is full, Γ = 0); each is a closed form, and the arc
+    ends are located by the same safe-step search as the relay's switches.
+    """
+    if pl.axes != 1:
+        raise ModelError("law", "PD runs on a single-axis model; for three axes use Sampled with a PD callable")
+    kp, kd = float(law.kp), float(law.kd)
+    lim = float(law.torque_limit)
+    hmax = np.inf if law.momentum_limit is None else float(law.momentum_limit)
+    lam, vec, inv, g = _closed_loop(pl, kp, kd)
+    arcs: list[tuple[float, float, str, float, np.ndarray, float]] = []  # (t0, t1, kind, torque, state, h0)
+    t, state, h = 0.0, state0.astype(float), 0.0
+    demand0 = -float(g @ state)
+    kind, tq = _arc_kind(demand0, lim)
+    switches: list[float] = []
+    while t < t_end:
+        horizon = t_end - t
+        if kind == "linear":
+            w = inv @ state
+            amp = (-(g @ vec) * w).astype(complex)  # demand d(t) = Re Σ amp e^{λt}
+            dem = _Expo(np.zeros(3), amp, lam)
+            wheel = _Expo(np.array([h + float(np.real(np.sum(amp / lam))), 0.0, 0.0]), -amp / lam, lam)
+            # The wheel levels carry a 1e-9 margin: an arc that resumes at a full
+            # wheel then starts off its level instead of tangent to it.
+            full = hmax * (1 + 1e-9)
+            sigs = [_shift(dem, -1, lim), _shift(dem, 1, lim), _shift(wheel, -1, full), _shift(wheel, 1, full)]
+            nxt = ["sat+", "sat-", "block+", "block-"]
+        else:
+            dem = _open_signal(pl, state, tq, -kp, -kd)
+            hs = _Expo(np.array([h, -tq, 0.0]), np.zeros(0, complex), np.zeros(0, complex))
+            # Γ > 0 empties the wheel towards −H (ḣ = −Γ), Γ < 0 fills it towards +H.
+            if kind == "sat+":
+                sigs, nxt = [_shift(dem, 1, -lim), _shift(hs, 1, hmax)], ["linear", "block-"]
+            elif kind == "sat-":
+                sigs, nxt = [_shift(dem, -1, -lim), _shift(hs, -1, hmax)], ["linear", "block+"]
+            else:
+                # Blocked at +H (a demand < 0 would fill it more) or −H: resume when
+                # the demand has turned by a hair (1e-9 of its scale), so the new
+                # linear arc starts moving away from the full wheel, not tangent to it.
+                eps = 1e-9 * dem.scale(0.0)
+                sigs, nxt = [_shift(dem, -1 if kind == "block+" else 1, eps)], ["resume"]
+        keep = [bool(np.isfinite(s.poly[0])) for s in sigs]
+        sigs = [s for s, k in zip(sigs, keep) if k]
+        nxt = [n for n, k in zip(nxt, keep) if k]
+        ev = _first_root(sigs, horizon)
+        dt = horizon if ev is None else ev[0]
+        arcs.append((t, t + dt, kind, tq, state.copy(), h))
+        state, h = _advance(pl, kind, tq, state, h, dt, lam, vec, inv, g)
+        t = t_end if ev is None else t + dt
+        if ev is not None:
+            switches.append(t)
+            kind, tq = _arc_kind(-float(g @ state), lim, hint=nxt[ev[1]])
+        if len(switches) > 1_000_000:
+            from .errors import SolverError
+
+            raise SolverError("PD arcs chatter (more than 1000000 arc changes)")
+    return _pd_result(pl, arcs, state, t_eval, np.array(switches), lam, vec, inv, g, name)
+
+
+def _shift(s: _Expo, sign: float, level: float) -> _Expo:
+    poly = sign * s.poly
+    poly[0] += level
+    return _Expo(poly, sign * s.amp, s.lam)
+
+
+def _arc_kind(demand: float, lim: float, hint: str = "") -> tuple[str, float]:
+    """The arc that starts with torque demand ``demand`` after the event ``hint``."""
+    if hint in ("block+", "block-"):
+        return hint, 0.0
+    if hint in ("sat+", "sat-"):
+        return hint, (lim if hint == "sat+" else -lim)
+    if hint != "linear" and abs(demand) > lim:  # the start, or leaving a full wheel
+        return ("sat+", lim) if demand > 0 else ("sat-", -lim)
+    return "linear", 0.0
+
+
+def _advance(pl: Plant, kind: str, tq: float, state: np.ndarray, h: float, dt: float, lam, vec, inv, g):
+    if kind == "linear":
+        w = inv @ state
+        new = np.real(vec @ (np.exp(lam * dt) * w))
+        amp = -(g @ vec) * w
+        # h = −∫Γ dt with Γ = Re Σ amp e^{λt}.
+        return new, h - float(np.real(np.sum(amp * (np.exp(lam * dt) - 1) / lam)))
+    out = _core.phase_propagate(pl.arrays, state, np.array([[tq]]), np.array([dt]))["state"]
+    return out, h - tq * dt
+
+
+def _pd_result(pl: Plant, arcs: list, final: np.ndarray, t_eval: np.ndarray, switches: np.ndarray,
+               lam: np.ndarray, vec: np.ndarray, inv: np.ndarray, g: np.ndarray, name: str) -> Simulation:
+    """Sample the PD arcs at t_eval; exact work ∫Γ α̇ dt per arc."""
+    size = 2 + 2 * pl.n
+    c_rate = np.zeros(size)
+    c_rate[1] = 1.0
+    c_rate[3::2] = pl.gain[:, 0]
+    states = np.zeros((len(t_eval), size))
+    torque = np.zeros(len(t_eval))
+    work = np.zeros(len(t_eval))
+    bounds = np.array([a[0] for a in arcs] + [arcs[-1][1]])
+    idx = np.clip(np.searchsorted(bounds, t_eval, side="right") - 1, 0, len(arcs) - 1)
+    done = 0.0
+    impulse = 0.0
+    seg_torque = np.zeros(len(arcs))
+    for j, (t0, t1, kind, tq, z0, _h) in enumerate(arcs):
+        sel = np.nonzero(idx == j)[0]
+        taus = np.append(t_eval[sel] - t0, t1 - t0)
+        if kind == "linear":
+            w = inv @ z0
+            zs = np.real((vec[None, :, :] * (np.exp(np.outer(taus, lam)) * w)[:, None, :]).sum(axis=2))
+            p, q = -(g @ vec) * w, (c_rate @ vec) * w
+            lsum = lam[:, None] + lam[None, :]
+            small = np.abs(lsum) < 1e-300
+            safe = np.where(small, 1.0, lsum)
+            pq = p[:, None] * q[None, :]
+            works = np.array([np.real(np.sum(pq * np.where(small, tau, (np.exp(lsum * tau) - 1) / safe))) for tau in taus])
+            tqs = -(zs @ g)
+            impulse += _abs_integral(p, lam, t1 - t0)
+        else:
+            zs = _core.phase_sample(pl.arrays, z0, np.array([t0, t1]), np.array([[tq]]), np.append(t_eval[sel], t1))
+            att = zs[:, 0] + zs[:, 2::2] @ pl.gain[:, 0]
+            att0 = z0[0] + z0[2::2] @ pl.gain[:, 0]
+            works = tq * (att - att0)
+            tqs = np.full(len(taus), tq)
+            impulse += abs(tq) * (t1 - t0)
+            seg_torque[j] = tq
+        states[sel], torque[sel], work[sel] = zs[:-1], tqs[:-1], done + works[:-1]
+        done += works[-1]
+    att, rate = pl.sensor(states)
+    modal, modal_rate = pl.modal(states)
+    eta, deta = final[2::2], final[3::2]
+    return Simulation(
+        t=t_eval, alpha=att[:, 0], rate=rate[:, 0], torque=torque, rigid=states[:, 0], rigid_rate=states[:, 1],
+        modal=modal, modal_rate=modal_rate, switch_times=switches, firings=0, impulse=float(impulse),
+        bounds=bounds, segment_torque=seg_torque, energy=pl.energy(states), work=work,
+        modal_energy=0.5 * (deta**2 + (pl.omega * eta) ** 2), model_name=name, state=final,
+    )
+
+
+def _abs_integral(p: np.ndarray, lam: np.ndarray, length: float, n: int = 2048) -> float:
+    """∫|Γ| dt over a linear arc, Γ = Re Σ p e^{λt} (Simpson on a fine grid of the closed form)."""
+    tau = np.linspace(0.0, length, 2 * n + 1)
+    y = np.abs(np.real(np.exp(np.outer(tau, lam)) @ p))
+    return float(length / (6 * n) * (y[0] + y[-1] + 4 * y[1:-1:2].sum() + 2 * y[2:-1:2].sum()))
