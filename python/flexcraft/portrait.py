@@ -57,6 +57,9 @@ __all__ = ["Minimum", "Portrait", "load_portrait", "portrait"]
 QUANTITIES = ("omega", "k", "alpha_c")
 _ARRAYS = ("omega", "k", "alpha_c", "lfs", "dominant", "mac")
 _FORMAT = "flexcraft-portrait-1"
+# k and α_c are squares of participations computed to ~1e-13 of the largest:
+# below this fraction of a line's largest value they are rounding noise.
+_NOISE = 1e-14
 
 
 @dataclass(frozen=True)
@@ -298,8 +301,8 @@ class Portrait:
             the two neighbouring grid intervals.
         rel_tol : float, default 1e-6
             A minimum ≤ ``rel_tol`` × the line's largest value of the quantity
-            (over all modes) is flagged ``uncontrollable``. Values at that
-            floor on both sides of a grid point are rounding noise (a mode not
+            (over all modes) is flagged ``uncontrollable``. Values below 1e-14
+            of it on both sides of a grid point are rounding noise (a mode not
             excited about the axis there at all): no minimum is reported inside
             such stretches.
 
@@ -332,7 +335,7 @@ class Portrait:
         for line in np.ndindex(*qt.shape[:-2]):
             values = qt[line]
             scale = float(np.nanmax(np.abs(values))) if values.size else 0.0
-            noise = rel_tol * scale
+            noise = _NOISE * scale
             for m in modes:
                 v = values[:, int(m)]
                 for i in range(1, len(v) - 1):
@@ -432,18 +435,47 @@ def _solve(sc: Spacecraft, paths_: list[str], columns: list[Any], *, points: boo
     """Run the core over a grid; with no ``sink``, return the stacked results in visiting order."""
     flat = sc.flatten()
     trans = _inputs.translation(translation, flat.translation)
-    targets = [list(paths.resolve(sc, p)) for p in paths_]
+    groups = [_target(sc, p) for p in paths_]
     ax = _inputs.axis_index(axis)
     axes = [0, 1, 2] if ax is None else [ax]
     chunks: list[dict[str, Any]] = []
     store = sink if sink is not None else (lambda start, c: chunks.append(c))
-    _core.portrait(trans, list(flat.kinds), flat.offsets, flat.params, targets, list(paths_),
+    _core.portrait(trans, list(flat.kinds), flat.offsets, flat.params, [g[0] for g in groups],
+                   [g[1] for g in groups], list(paths_),
                    [np.asarray(c, dtype=float).tolist() for c in columns], points, axes, store,
                    f=f, reference_time=reference_time, track=track, mac_min=mac_min,
                    cluster_tol=cluster_tol, chunk=chunk, threads=threads)
     if sink is not None:
         return {}
     return {k: np.concatenate([c[k] for c in chunks]) for k in chunks[0] if chunks[0][k] is not None}
+
+
+def _label(key: Any) -> str:
+    """The canonical name of a sweep key: a path, or linked paths joined by ``|``."""
+    parts = [key] if isinstance(key, str) else list(key) if isinstance(key, (tuple, list)) else None
+    if not parts or not all(isinstance(p, str) for p in parts):
+        raise ModelError(None, f"a sweep key is a parameter path or a tuple of paths, got {key!r}")
+    return "|".join(q.strip() for p in parts for q in p.split("|"))
+
+
+def _target(sc: Spacecraft, label: str) -> tuple[list[int], list[float]]:
+    """Flat indices and scales (+1, or −1 for a path written ``-path``) of a sweep."""
+    indices: list[int] = []
+    scales: list[float] = []
+    for part in label.split("|"):
+        sign = -1.0 if part.startswith("-") else 1.0
+        found = paths.resolve(sc, part[1:] if sign < 0 else part)  # did-you-mean on a bad path
+        indices.extend(found)
+        scales.extend([sign] * len(found))
+    return indices, scales
+
+
+def describe_sweep(sc: Spacecraft, label: str) -> str:
+    """A label with units: ``paths.describe`` of a path, the unit of the first of linked paths."""
+    first = label.split("|")[0].lstrip("-")
+    if "|" not in label:
+        return paths.describe(sc, label.lstrip("-"))
+    return f"{label} ({paths.describe(sc, first).rsplit('(', 1)[-1]}"
 
 
 def _sweeps(sc: Spacecraft, sweeps: Any) -> tuple[list[str], list[np.ndarray], bool]:
@@ -456,7 +488,7 @@ def _sweeps(sc: Spacecraft, sweeps: Any) -> tuple[list[str], list[np.ndarray], b
     ):
         keys = list(sweeps[0])
         for i, s in enumerate(sweeps):
-            if list(s) != keys:
+            if [_label(k) for k in s] != [_label(k) for k in keys]:
                 raise ModelError(f"sweeps[{i}]", f"every point must set the same paths {keys}, got {list(s)}")
         items = [(k, [s[k] for s in sweeps]) for k in keys]
         points = True
@@ -465,12 +497,15 @@ def _sweeps(sc: Spacecraft, sweeps: Any) -> tuple[list[str], list[np.ndarray], b
     if not items:
         raise ModelError("sweeps", "give at least one parameter path to sweep")
     paths_, columns = [], []
-    for path, values in items:
-        paths.resolve(sc, path)  # checks the path up front, with a did-you-mean
-        arr = _inputs.finite_array(values, path, ndim=1)
+    for key, values in items:
+        label = _label(key)
+        _target(sc, label)  # checks the paths up front, with a did-you-mean
+        arr = _inputs.finite_array(values, label, ndim=1)
         if arr.size == 0:
-            raise ModelError(path, "needs at least one value")
-        paths_.append(path.strip())
+            raise ModelError(label, "needs at least one value")
+        if label in paths_:
+            raise ModelError(label, "is swept twice")
+        paths_.append(label)
         columns.append(arr)
     return paths_, columns, points
 
@@ -502,7 +537,12 @@ def portrait(
         order (the last path varies fastest); a list of ``{path: value}`` gives
         explicit points. Paths as in :mod:`flexcraft.paths`
         (``"solar_panel[*].lengths[1]"`` sets every panel alike). Units as in
-        the file (m, kg, N·m², degrees for ``*_deg``).
+        the file (m, kg, N·m², degrees for ``*_deg``). Linked parameters share
+        one grid axis: a key ``"a|b"`` (or the tuple ``("a", "b")``) sets both,
+        and ``"a|-b"`` sets b to the negated value, e.g.
+        ``"solar_panel[0].drive_angle_deg|-solar_panel[1].drive_angle_deg"``
+        turns two mirror-image wings (span axes ±y) the same way about +y, as a
+        sun-tracking drive does.
     axis : {"x", "y", "z"} or None, default "x"
         Control axis of k, α_c, LFS flags and dominant mode; ``None`` for all three.
     f : float, default 1.0

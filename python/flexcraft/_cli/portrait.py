@@ -23,7 +23,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     add_file(p)
     p.add_argument("--sweep", action="append", required=True, metavar="PATH=START:STOP:COUNT",
                    help="a parameter path and its values (START:STOP:COUNT, evenly spaced, or v1,v2,...); "
-                        "repeat for an N-D grid, e.g. --sweep 'solar_panel[*].drive_angle_deg=0:180:91'")
+                        "repeat for an N-D grid, e.g. --sweep 'solar_panel[*].lengths[1]=6:12:31'; link "
+                        "paths with |, negating with -: 'solar_panel[0].drive_angle_deg|-solar_panel[1].drive_angle_deg=0:180:91'")
     p.add_argument("--axis", choices=("x", "y", "z", "all"), default="x", help="control axis (default x)")
     p.add_argument("--order", choices=("frequency", "tracked"), default="tracked",
                    help="modes in frequency order or tracked through crossings by MAC (default tracked)")
@@ -121,12 +122,17 @@ def portrait_section(sc: Any, out_dir: str, say: Callable[[str], None]) -> dict[
     if not sc.solar_panels:
         say("this example has no solar panel: no portrait over the drive angle")
         return {}
-    angle, length = "solar_panel[*].drive_angle_deg", "solar_panel[*].lengths[1]"
+    # Sun tracking turns every wing the same way about the first wing's span axis:
+    # a wing whose span axis points the other way has the negated drive angle.
+    axis0 = np.asarray(sc.solar_panels[0].axis)
+    angle = "|".join(("-" if np.dot(axis0, w.axis) < 0 else "") + f"solar_panel[{i}].drive_angle_deg"
+                     for i, w in enumerate(sc.solar_panels))
+    length = "solar_panel[*].lengths[1]"
     r2 = sc.solar_panels[0].lengths[1]
     p = portrait(sc, {angle: np.linspace(0.0, 180.0, 181)}, axis="z", order="tracked", progress=False)
     minima = p.minima("alpha_c")
     zero = [m for m in minima if m.uncontrollable]
-    say(f"yaw portrait over {angle}: {p.n_modes} tracked modes, 181 angles")
+    say(f"yaw portrait over the drive angle ({angle}): {p.n_modes} tracked modes, 181 angles")
     say(f"LFS at {int(p.lfs.any(axis=-1).sum())} of 181 angles; "
         f"{len(zero)} uncontrollable minima (α_c ≈ 0), {len(minima) - len(zero)} other minima")
     rows = [[m.mode, m.coords[angle], m.value] for m in zero[:8]]

@@ -29,9 +29,9 @@ def _x_label(result: Any, dim: str) -> str:
     if dim == "point":
         return "point"
     if result.spacecraft is not None:
-        from ..paths import describe
+        from ..portrait import describe_sweep
 
-        return describe(result.spacecraft, dim)
+        return describe_sweep(result.spacecraft, dim)
     return dim
 
 

@@ -27,11 +27,14 @@ use rayon::prelude::*;
 use std::f64::consts::PI;
 use std::ops::Range;
 
-/// Flat parameters that a sweep sets together, and the name used in messages.
+/// Flat parameters that a sweep sets together, and the name used in messages:
+/// parameter `indices[i]` is set to `scales[i]` × the swept value (1 for a path
+/// with `[*]`, −1 for the drive angle of a mirror-image wing, for instance).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Target {
     pub name: String,
     pub indices: Vec<usize>,
+    pub scales: Vec<f64>,
 }
 
 /// The parameter values of a portrait.
@@ -177,6 +180,9 @@ impl Sweep {
             if target.indices.is_empty() {
                 return Err(CoreError::invalid(&target.name, "addresses no parameter"));
             }
+            if target.scales.len() != target.indices.len() || target.scales.iter().any(|s| !s.is_finite()) {
+                return Err(CoreError::invalid(&target.name, "needs one finite scale per parameter"));
+            }
             for &i in &target.indices {
                 match owner.get(i).copied() {
                     None => return Err(CoreError::invalid(&target.name, format!("parameter index {i} out of range"))),
@@ -287,8 +293,8 @@ impl Sweep {
 
     fn solve(&self, ws: &mut Description, g: usize) -> Result<Raw> {
         for (target, v) in self.targets.iter().zip(self.values(g)) {
-            for &i in &target.indices {
-                ws.set(i, v)?;
+            for (&i, &s) in target.indices.iter().zip(&target.scales) {
+                ws.set(i, s * v)?;
             }
         }
         let mut fresh = Vec::new();

@@ -33,11 +33,11 @@ fn chunk_dict<'py>(py: Python<'py>, c: Chunk, n_modes: usize, n_axes: usize) -> 
 
 /// Sweep a spacecraft over a parameter grid, handing each chunk to `sink`.
 ///
-/// `targets[t]` are the flat parameter indices set to `columns[t]` values
-/// (a product grid, or explicit points when `points`). Returns the grid shape
-/// and the number of modes.
+/// `targets[t]` are the flat parameter indices set to `scales[t]` × the
+/// `columns[t]` values (a product grid, or explicit points when `points`).
+/// Returns the grid shape and the number of modes.
 #[pyfunction]
-#[pyo3(signature = (translation, kinds, offsets, params, targets, names, columns, points, axes, sink,
+#[pyo3(signature = (translation, kinds, offsets, params, targets, scales, names, columns, points, axes, sink,
     *, f = 1.0, reference_time = 1.0, track = None, mac_min = 0.8, cluster_tol = 1e-9,
     chunk = 2048, threads = None))]
 #[allow(clippy::too_many_arguments)]
@@ -48,6 +48,7 @@ pub fn portrait<'py>(
     offsets: PyReadonlyArray1<'py, i64>,
     params: PyReadonlyArray1<'py, f64>,
     targets: Vec<Vec<usize>>,
+    scales: Vec<Vec<f64>>,
     names: Vec<String>,
     columns: Vec<Vec<f64>>,
     points: bool,
@@ -62,10 +63,15 @@ pub fn portrait<'py>(
     threads: Option<usize>,
 ) -> PyResult<(Vec<usize>, usize)> {
     let desc = description(translation, kinds, offsets, params)?;
-    if names.len() != targets.len() {
-        return Err(crate::errors::ModelError::new_err(("sweeps", "one name per swept parameter")));
+    if names.len() != targets.len() || scales.len() != targets.len() {
+        return Err(crate::errors::ModelError::new_err(("sweeps", "one name and scale list per swept parameter")));
     }
-    let targets = names.into_iter().zip(targets).map(|(name, indices)| Target { name, indices }).collect();
+    let targets = names
+        .into_iter()
+        .zip(targets)
+        .zip(scales)
+        .map(|((name, indices), scales)| Target { name, indices, scales })
+        .collect();
     let grid = if points { Grid::Points(columns) } else { Grid::Product(columns) };
     let n_axes = axes.len();
     let opts = PortraitOptions { axes, f, reference_time, track, mac_min, modal: ModalOptions { cluster_tol } };
