@@ -209,7 +209,7 @@ impl Description {
         let desc = Description { translation, kinds, offsets, params };
         for j in 0..desc.kinds.len() {
             let (lo, hi) = (desc.offsets[j], desc.offsets[j + 1]);
-            if hi < lo || hi - lo != desc.kinds[j].n_params() {
+            if hi < lo || hi > desc.params.len() || hi - lo != desc.kinds[j].n_params() {
                 return Err(CoreError::description(format!(
                     "{} needs {} parameters, got {}",
                     desc.path(j),

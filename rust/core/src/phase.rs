@@ -285,7 +285,20 @@ pub fn propagate(plant: &Plant, x0: &[f64], torques: &[f64], dt: &[f64]) -> Resu
         }
         state[2 * m + 2 * lo..2 * m + 2 * lo + ends.len()].copy_from_slice(&ends);
     }
+    check_overflow(attitude.iter().chain(&rate).chain(&state))?;
     Ok(Propagation { attitude, rate, state })
+}
+
+/// Finite inputs can still overflow the response (1e300 N·m over 1e5 s).
+fn check_overflow<'a>(mut values: impl Iterator<Item = &'a f64>) -> Result<()> {
+    if values.any(|v| !v.is_finite()) {
+        return Err(CoreError::invalid(
+            "torques",
+            "the response overflows double precision: torques, steps or initial state are far \
+             outside any physical range (check the units)",
+        ));
+    }
+    Ok(())
 }
 
 /// [`propagate`] over many plants with the same input, in parallel.
@@ -388,6 +401,7 @@ pub fn sample(plant: &Plant, x0: &[f64], bounds: &[f64], torques: &[f64], t_eval
             out[j * width + c0 + 1] = pair[1];
         }
     }
+    check_overflow(out.iter())?;
     Ok(out)
 }
 

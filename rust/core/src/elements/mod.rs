@@ -56,15 +56,33 @@ impl ElementBlocks {
 }
 
 /// Build element `j` of a description.
+///
+/// # Errors
+/// `InvalidParameter` for a value out of its range, and when a mass or
+/// stiffness entry overflows double precision (finite parameters whose
+/// products exceed ~1.8e308, e.g. a mass of 1e300 kg on a 1e5 m arm).
 pub fn element_blocks(desc: &Description, j: usize) -> Result<ElementBlocks> {
-    let p = desc.element_params(j);
     let path = desc.path(j);
+    let blocks = build(desc, j, &path)?;
+    let mut entries = blocks.m_rr.iter().chain(&blocks.m_re).chain(&blocks.m_ee).chain(&blocks.k_ee);
+    if entries.any(|x| !x.is_finite()) {
+        return Err(crate::error::CoreError::invalid(
+            path,
+            "its mass or stiffness overflows double precision: a value is far outside any \
+             physical range (check the units)",
+        ));
+    }
+    Ok(blocks)
+}
+
+fn build(desc: &Description, j: usize, path: &str) -> Result<ElementBlocks> {
+    let p = desc.element_params(j);
     match desc.kinds()[j] {
-        ElementKind::Hub => hub::Hub::from_params(p, &path).map(|e| e.blocks()),
-        ElementKind::SolarPanel => solar_panel::SolarPanel::from_params(p, &path).map(|e| e.blocks()),
-        ElementKind::Platform => platform::Platform::from_params(p, &path).map(|e| e.blocks()),
+        ElementKind::Hub => hub::Hub::from_params(p, path).map(|e| e.blocks()),
+        ElementKind::SolarPanel => solar_panel::SolarPanel::from_params(p, path).map(|e| e.blocks()),
+        ElementKind::Platform => platform::Platform::from_params(p, path).map(|e| e.blocks()),
         ElementKind::HingedPanel => {
-            hinged_panel::HingedPanel::from_params(p, &path).map(|e| e.blocks())
+            hinged_panel::HingedPanel::from_params(p, path).map(|e| e.blocks())
         }
     }
 }
