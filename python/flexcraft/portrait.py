@@ -285,7 +285,7 @@ class Portrait:
         *,
         control_axis: str | None = None,
         refine: bool = True,
-        rel_tol: float = 1e-6,
+        rel_tol: float = 1e-9,
     ) -> list[Minimum]:
         """Interior minima of tracked modes along the tracked axis, refined beyond the grid.
 
@@ -299,9 +299,12 @@ class Portrait:
         refine : bool, default True
             Refine each grid minimum by Brent's method on the exact model, within
             the two neighbouring grid intervals.
-        rel_tol : float, default 1e-6
+        rel_tol : float, default 1e-9
             A minimum ≤ ``rel_tol`` × the line's largest value of the quantity
-            (over all modes) is flagged ``uncontrollable``. Values below 1e-14
+            (over all modes) is flagged ``uncontrollable``. A true zero (the
+            mode decouples from the axis: its participation changes sign)
+            refines to rounding level, far below this; a shallow minimum that
+            stays above it is a minimum of excitability, not a decoupling. Values below 1e-14
             of it on both sides of a grid point are rounding noise (a mode not
             excited about the axis there at all): no minimum is reported inside
             such stretches.

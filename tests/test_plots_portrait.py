@@ -1,0 +1,97 @@
+"""Figures of the dynamic portrait, rendered with Agg and checked for content."""
+
+from __future__ import annotations
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import numpy as np
+import pytest
+from craft import hub, solar_panel
+
+from flexcraft import ModelError, Spacecraft, plot, portrait
+
+ANGLE = "solar_panel[0].drive_angle_deg"
+
+
+def _wing():
+    return Spacecraft.from_dict({
+        "hub": hub(900.0, ((350.0, 0, 0), (0, 320.0, 0), (0, 0, 350.0))),
+        "solar_panel": [solar_panel(root=(0.0, 1.0, 0.0), drive=0.0, masses=[20.0, 18.0, 9.0, 9.0],
+                                    lengths=[2.5, 2.4, 1.0, -1.0], bending=[200.0, 180.0, 500.0, 450.0])],
+    })
+
+
+@pytest.fixture(scope="module")
+def tracked():
+    return portrait(_wing(), {ANGLE: np.linspace(3.0, 173.0, 35)}, axis="z", order="tracked", progress=False)
+
+
+def _mode_lines(ax):
+    return [ln for ln in ax.get_lines() if ln.get_label().startswith("mode ")]
+
+
+def test_dynamic_portrait_stacks_omega_k_alpha_with_tracked_colours_and_minima(tracked):
+    minima = tracked.minima("alpha_c")
+    axes = plot.dynamic_portrait(tracked, minima=minima)
+    assert len(axes) == 3 and axes[0].figure is axes[2].figure
+    omega_ax, k_ax, alpha_ax = axes
+    lines = _mode_lines(omega_ax)
+    assert len(lines) == tracked.n_modes
+    for i, ln in enumerate(lines):
+        np.testing.assert_allclose(ln.get_xdata(), tracked.coords[ANGLE])
+        np.testing.assert_allclose(ln.get_ydata(), tracked.omega[:, i])
+    # The same mode has the same colour in every panel.
+    colours = {ln.get_label(): ln.get_color() for ln in lines}
+    for ax in (k_ax, alpha_ax):
+        for ln in _mode_lines(ax):
+            assert ln.get_color() == colours[ln.get_label()]
+    assert "(rad/s)" in omega_ax.get_ylabel() and "(rad)" in alpha_ax.get_ylabel()
+    assert "(deg)" in alpha_ax.get_xlabel() and alpha_ax.get_yscale() == "log"
+    diamonds = [ln for ln in alpha_ax.get_lines() if ln.get_marker() == "D"]
+    assert len(diamonds) == len(minima) > 0
+    for d, m in zip(diamonds, minima):
+        assert abs(d.get_xdata()[0] - 90.0) < 1e-5
+    assert not [ln for ln in k_ax.get_lines() if ln.get_marker() == "D"]
+
+
+def test_lfs_stretches_are_highlighted(tracked):
+    ax = plot.portrait_lines(tracked, "k")
+    thick = [ln for ln in ax.get_lines() if ln.get_linewidth() > 4]
+    significant = [i for i in range(tracked.n_modes) if tracked.lfs[:, i].any()]
+    assert significant, "the soft wing is an LFS about z near γ = 0"
+    assert len(thick) == len(significant)
+    y = thick[0].get_ydata()
+    np.testing.assert_array_equal(np.isfinite(y), tracked.lfs[:, significant[0]])
+
+
+def test_portrait_map_shows_the_quantity_and_the_lfs_boundary():
+    p = portrait(_wing(), {"solar_panel[0].lengths[1]": np.linspace(1.5, 3.5, 9), ANGLE: np.linspace(0, 180, 13)},
+                 axis="z", progress=False)
+    lfs = p.lfs.any(axis=-1)
+    assert lfs.any() and not lfs.all()
+    ax = plot.portrait_map(p, "k")
+    mesh = ax.collections[0]
+    np.testing.assert_allclose(np.asarray(mesh.get_array()).reshape(p.shape), p.k.max(axis=-1))
+    assert len(ax.collections) >= 3  # the mesh and two strokes of the boundary contour
+    assert ax.get_legend().get_texts()[0].get_text() == "LFS boundary"
+    assert "(m)" in ax.get_ylabel() and "(deg)" in ax.get_xlabel()
+    one = plot.portrait_map(p, "omega", mode=1, lfs_boundary=False)
+    np.testing.assert_allclose(np.asarray(one.collections[0].get_array()).reshape(p.shape), p.omega[..., 1])
+
+
+def test_figures_reject_what_they_cannot_draw(tracked):
+    with pytest.raises(ModelError, match="2-D"):
+        plot.portrait_map(tracked)
+    with pytest.raises(ModelError, match="quantity"):
+        plot.portrait_lines(tracked, "mass")
+    three = portrait(_wing(), {ANGLE: [0.0, 10.0]}, axis=None, progress=False)
+    with pytest.raises(ModelError, match="control_axis"):
+        plot.portrait_lines(three, "k")
+    assert plot.portrait_lines(three, "k", control_axis="x").get_ylabel().endswith("axis x")
+    grid = portrait(_wing(), {"hub.mass": [800.0, 900.0], ANGLE: [0.0, 10.0, 20.0]}, axis="z", progress=False)
+    with pytest.raises(ModelError, match="at="):
+        plot.portrait_lines(grid)
+    ax = plot.portrait_lines(grid, at={"hub.mass": 1})
+    np.testing.assert_allclose(_mode_lines(ax)[0].get_ydata(), grid.omega[1, :, 0])
