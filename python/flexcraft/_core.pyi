@@ -1,6 +1,7 @@
 """Type stubs of the native module flexcraft._core (Rust, pyo3). Private: use the
 typed Python API of the flexcraft package."""
 
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -52,3 +53,24 @@ def transfer_function_modes(
     rtol: float,
     k_tol: float,
 ) -> dict[str, Any]: ...
+def portrait(
+    translation: str,
+    kinds: list[str],
+    offsets: npt.NDArray[np.int64],
+    params: npt.NDArray[np.float64],
+    targets: list[list[int]],
+    scales: list[list[float]],
+    names: list[str],
+    columns: list[list[float]],
+    points: bool,
+    axes: list[int],
+    sink: Callable[[int, dict[str, Any]], Any],
+    *,
+    f: float = 1.0,
+    reference_time: float = 1.0,
+    track: int | None = None,
+    mac_min: float = 0.8,
+    cluster_tol: float = 1e-9,
+    chunk: int = 2048,
+    threads: int | None = None,
+) -> tuple[list[int], int]: ...
