@@ -193,3 +193,146 @@ def propagate(model: Any, torque: Any, dt: Any, *, x0: Any = None, damping: Any 
     squeeze = (lambda a: a[:, 0]) if pl.axes == 1 else (lambda a: a)
     t = np.concatenate([[0.0], np.cumsum(dt)])
     return Propagation(t=t, alpha=squeeze(out["attitude"]), rate=squeeze(out["rate"]), state=out["state"])
+
+
+def alpha_star(model: Any, f: float = 1.0, *, mode: int = 0) -> float:
+    """Where the rigid parabola α̇² = 2fα (eq. 26) crosses the flexure ellipse
+    α̇²/ω² + (α − α_c)² = α_c² (eq. 27): α* = 2f(k − 1)/ω² (eq. 28), rad.
+
+    Only a mode with k > 1 has a crossing at α* > 0.
+
+    Parameters
+    ----------
+    model : ModalModel
+        A single-axis model.
+    f : float, rad/s²
+        Control acceleration Γ/J.
+    mode : int, default 0
+        The flexure mode (0: the lowest, as the paper's Fig. 9).
+    """
+    w, k = _mode(model, mode)
+    return 2.0 * float(f) * (k - 1.0) / w**2
+
+
+def _mode(model: Any, mode: int) -> tuple[float, float]:
+    if model.axis is None:
+        raise ModelError("model", "the double phase plane is per axis: use modal_model(sc, axis=...)")
+    if not 0 <= int(mode) < model.n_modes:
+        raise ModelError("mode", f"must be in [0, {model.n_modes}), got {mode}")
+    return float(model.omega[mode]), float(model.k[mode])
+
+
+def washout(model: Any, f: float = 1.0) -> dict[str, Any]:
+    """The wash-out double phase plane's ring (eq. 20).
+
+    Returns
+    -------
+    dict
+        ``dominant`` (index d of the largest α̃_c), ``alpha_c`` ((n,) rad),
+        ``alpha_c_sum`` (α̃_cΣ), ``chi`` (χ = α̃_cΣ/α̃_cd − 1) and ``width``
+        (w = χ α̃_cd, rad).
+    """
+    if model.axis is None:
+        raise ModelError("model", "the double phase plane is per axis: use modal_model(sc, axis=...)")
+    if model.n_modes == 0:
+        raise ModelError("model", "has no flexure mode")
+    ac = np.abs(model.alpha_c(f))
+    d = int(np.argmax(ac))
+    chi = float(ac.sum() / ac[d] - 1.0) if ac[d] > 0 else 0.0
+    return {"dominant": d, "alpha_c": ac, "alpha_c_sum": float(ac.sum()), "chi": chi, "width": chi * float(ac[d])}
+
+
+@dataclass(frozen=True)
+class DoublePhasePlane:
+    """A simulation in the paper's scaled double phase plane (β = α̇/ω_d).
+
+    Attributes
+    ----------
+    omega_d : float, rad/s
+        Frequency of the dominant mode d (the scaling).
+    dominant : int
+    t : (n_t,) ndarray, s
+    rigid, rigid_beta : (n_t,) ndarray, rad
+        ᾱ and β̄ = ᾱ̇/ω_d.
+    flex, flex_beta : (n_t,) ndarray, rad
+        α̃_d and β̃_d = α̃̇_d/ω_d of the dominant mode.
+    composite, composite_beta : (n_t,) ndarray, rad
+        Σ α̃_i and Σ α̃̇_i/ω_d: the wash-out trajectory.
+    centre : (n_t,) ndarray, rad
+        α̃_cd(u(t)) = k_d f(t)/ω_d², the centre of the current circle (eq. 17).
+    rho, phi : (n_t,) ndarray
+        Radius (rad) and clockwise phase (rad) about the centre (eq. 18–19).
+    composite_rho : (n_t,) ndarray, rad
+        Radius of the composite trajectory about Σ α̃_ci(u(t)).
+    chi, width : float
+        χ and w = χ α̃_cd at the largest |f| of the run (eq. 20).
+    """
+
+    omega_d: float
+    dominant: int
+    t: np.ndarray
+    rigid: np.ndarray
+    rigid_beta: np.ndarray
+    flex: np.ndarray
+    flex_beta: np.ndarray
+    composite: np.ndarray
+    composite_beta: np.ndarray
+    centre: np.ndarray
+    rho: np.ndarray
+    phi: np.ndarray
+    composite_rho: np.ndarray
+    chi: float
+    width: float
+
+    @property
+    def mean_radius(self) -> float:
+        """Statistical mean radius of the noisy ring, rad."""
+        return float(np.mean(self.composite_rho))
+
+
+def double_phase_plane(sim: Any, model: Any, *, mode: int | None = None) -> DoublePhasePlane:
+    """The double phase plane of a single-axis :class:`Simulation`.
+
+    Parameters
+    ----------
+    sim : Simulation
+        From :func:`flexcraft.simulate` on ``model`` (or on the truth model).
+    model : ModalModel
+        The single-axis model flown (gives J, ω, k).
+    mode : int, optional
+        The mode whose circle is drawn (default: the dominant one, largest α̃_c).
+
+    Returns
+    -------
+    DoublePhasePlane
+    """
+    ring = washout(model)
+    d = ring["dominant"] if mode is None else int(mode)
+    w, k = _mode(model, d)
+    if sim.modal.ndim != 2 or sim.modal.shape[1] != model.n_modes:
+        raise ModelError("sim", f"must be a single-axis simulation of this model ({model.n_modes} modes)")
+    f = np.asarray(sim.torque, dtype=float) / float(model.inertia)
+    centre = k * f / w**2
+    flex, flex_beta = sim.modal[:, d], sim.modal_rate[:, d] / w
+    csum = np.outer(f, model.k / model.omega**2).sum(axis=1)
+    comp, comp_beta = sim.modal.sum(axis=1), sim.modal_rate.sum(axis=1) / w
+    fmax = float(np.max(np.abs(f))) if f.size else 0.0
+    ring_f = washout(model, fmax if fmax > 0 else 1.0)
+    scale = 1.0 if fmax > 0 else 0.0
+    return DoublePhasePlane(
+        omega_d=w,
+        dominant=d,
+        t=sim.t,
+        rigid=sim.rigid,
+        rigid_beta=sim.rigid_rate / w,
+        flex=flex,
+        flex_beta=flex_beta,
+        composite=comp,
+        composite_beta=comp_beta,
+        centre=centre,
+        rho=np.hypot(flex_beta, flex - centre),
+        phi=np.arctan2(-flex_beta, flex - centre),
+        composite_rho=np.hypot(comp_beta, comp - csum),
+        chi=ring_f["chi"],
+        width=ring_f["width"] * scale,
+    )
