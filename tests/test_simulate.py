@@ -141,11 +141,9 @@ def test_pd_limits_hold():
     law = PD(20.0, 200.0, torque_limit=0.1, momentum_limit=0.3)
     sim = simulate(FLEX, law, t_end=200.0, x0=(0.05, 0.0), t_eval=np.linspace(0, 200, 20001))
     assert np.max(np.abs(sim.torque)) <= 0.1 * (1 + 1e-12)
-    wheel = -sim.work * 0  # placeholder-free: wheel momentum from the rigid+flex angular momentum
     h = -np.concatenate([[0], np.cumsum((sim.torque[1:] + sim.torque[:-1]) / 2 * np.diff(sim.t))])
     assert np.max(np.abs(h)) <= 0.3 * (1 + 1e-3)
     assert np.max(np.abs(h)) >= 0.3 * (1 - 1e-3)  # the limit was reached
-    assert wheel.shape == h.shape
 
 
 def test_sampled_hold_reproduces_open_loop():
