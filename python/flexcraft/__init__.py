@@ -12,6 +12,9 @@ from .lfs import Classification, SpacecraftClassification, classify, classify_sp
 from .modal import ModalModel, StepResponse, modal_model
 from .portrait import Minimum, Portrait, load_portrait, portrait
 from .reduction import Reduction, reduce
+from . import control, phase
+from .phase import DoublePhasePlane, double_phase_plane
+from .simulate import Simulation, simulate
 from .spacecraft import Spacecraft, load, loads
 from .transfer import PartialFractionModel, TransferFunction, modal_from_transfer_function, transfer_function
 
@@ -19,6 +22,7 @@ __version__ = "0.1.0"
 
 __all__ = [
     "Classification",
+    "DoublePhasePlane",
     "ConditioningError",
     "FlexcraftError",
     "LagrangeModel",
@@ -28,6 +32,7 @@ __all__ = [
     "ModelError",
     "Reduction",
     "Portrait",
+    "Simulation",
     "SolverError",
     "Spacecraft",
     "SpacecraftClassification",
@@ -35,6 +40,8 @@ __all__ = [
     "TransferFunction",
     "classify",
     "classify_spacecraft",
+    "control",
+    "double_phase_plane",
     "examples",
     "lagrange_model",
     "load",
@@ -42,7 +49,9 @@ __all__ = [
     "loads",
     "modal_from_transfer_function",
     "modal_model",
+    "phase",
     "portrait",
     "reduce",
+    "simulate",
     "transfer_function",
 ]

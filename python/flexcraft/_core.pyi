@@ -74,3 +74,31 @@ def portrait(
     chunk: int = 2048,
     threads: int | None = None,
 ) -> tuple[list[int], int]: ...
+
+_Plant = tuple[
+    npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64],
+    npt.NDArray[np.float64], npt.NDArray[np.float64],
+]
+
+def phase_propagate(
+    plant_arrays: _Plant,
+    x0: npt.NDArray[np.float64],
+    torques: npt.NDArray[np.float64],
+    dt: npt.NDArray[np.float64],
+) -> dict[str, Any]: ...
+def phase_sample(
+    plant_arrays: _Plant,
+    x0: npt.NDArray[np.float64],
+    bounds: npt.NDArray[np.float64],
+    torques: npt.NDArray[np.float64],
+    t_eval: npt.NDArray[np.float64],
+) -> npt.NDArray[np.float64]: ...
+def control_run(
+    plant_arrays: _Plant,
+    laws: list[tuple[str, list[float]]],
+    x0: npt.NDArray[np.float64],
+    t_end: float,
+    rel_tol: float = 1e-12,
+    max_switches: int = 1000000,
+    max_iter: int = 1000000,
+) -> dict[str, Any]: ...

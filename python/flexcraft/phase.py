@@ -262,8 +262,10 @@ class DoublePhasePlane:
         α̃_cd(u(t)) = k_d f(t)/ω_d², the centre of the current circle (eq. 17).
     rho, phi : (n_t,) ndarray
         Radius (rad) and clockwise phase (rad) about the centre (eq. 18–19).
+    composite_centre : (n_t,) ndarray, rad
+        Σ α̃_ci(u(t)), the centre of the composite ring.
     composite_rho : (n_t,) ndarray, rad
-        Radius of the composite trajectory about Σ α̃_ci(u(t)).
+        Radius of the composite trajectory about it.
     chi, width : float
         χ and w = χ α̃_cd at the largest |f| of the run (eq. 20).
     """
@@ -280,6 +282,7 @@ class DoublePhasePlane:
     centre: np.ndarray
     rho: np.ndarray
     phi: np.ndarray
+    composite_centre: np.ndarray
     composite_rho: np.ndarray
     chi: float
     width: float
@@ -331,7 +334,9 @@ def double_phase_plane(sim: Any, model: Any, *, mode: int | None = None) -> Doub
         composite_beta=comp_beta,
         centre=centre,
         rho=np.hypot(flex_beta, flex - centre),
+        # Clockwise-increasing phase of eq. 19: tan φ = −β̃/(α̃ − α̃_c).
         phi=np.arctan2(-flex_beta, flex - centre),
+        composite_centre=csum,
         composite_rho=np.hypot(comp_beta, comp - csum),
         chi=ring_f["chi"],
         width=ring_f["width"] * scale,

@@ -6,17 +6,22 @@ matplotlib is imported only when a figure is drawn. Save with
 ``ax.figure.savefig(path)``.
 """
 
+from ._plots.phase import double_phase_plane, lfs_phase, time_history, washout_plane
 from ._plots.lfs import classification_chart, mode_ranking, reduction_response, rigid_vs_flexible
 from ._plots.portrait import dynamic_portrait, portrait_lines, portrait_map
 from ._plots.response import step_response
 
 __all__ = [
     "classification_chart",
+    "double_phase_plane",
     "dynamic_portrait",
+    "lfs_phase",
     "mode_ranking",
     "portrait_lines",
     "portrait_map",
     "reduction_response",
     "rigid_vs_flexible",
     "step_response",
+    "time_history",
+    "washout_plane",
 ]

@@ -51,11 +51,14 @@ def modal_section(sc: Any, out_dir: str, say: Callable[[str], None]) -> dict[str
     return report
 
 
+from .simulate import demo_section as _simulate_demo_section  # noqa: E402
+
 # (title, function) in order; later issues add theirs here.
 SECTIONS: list[tuple[str, Callable[..., dict[str, Any]]]] = [
     ("modal physical model", modal_section),
     ("LFS definition and model reduction", lfs_section),
     ("dynamic portrait", portrait_section),
+    ("double phase plane and gas-jet control", _simulate_demo_section),
 ]
 
 

@@ -1,0 +1,129 @@
+"""``flexcraft simulate FILE --axis x --law relay|pwpf|pd|open-loop``: a closed-loop run."""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+
+from .common import add_file, add_json, add_translation, load_spacecraft, print_json
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("simulate", help="fly a control law on the modal model (exact switching)")
+    add_file(p)
+    p.add_argument("--axis", choices=("x", "y", "z"), default="x", help="control axis (default x)")
+    p.add_argument("--law", choices=("open-loop", "relay", "pwpf", "pd"), default="open-loop")
+    p.add_argument("--torque", type=float, default=0.01, help="open-loop torque or thrust level Γ_max, N·m")
+    p.add_argument("--deadband", type=float, default=1e-3, help="relay dead band, rad")
+    p.add_argument("--hysteresis", type=float, default=0.0, help="relay hysteresis, rad")
+    p.add_argument("--lead", type=float, default=0.0, help="relay switching-line rate weight τ, s")
+    p.add_argument("--min-on", type=float, default=0.0, help="relay minimum on-time, s")
+    p.add_argument("--kp", type=float, default=None, help="PD/PWPF proportional gain, N·m/rad (default: J·(0.2 ω₁)²)")
+    p.add_argument("--kd", type=float, default=None, help="PD/PWPF derivative gain, N·m·s/rad (default: J·0.2 ω₁·1.4)")
+    p.add_argument("--torque-limit", type=float, default=np.inf, help="PD torque saturation, N·m")
+    p.add_argument("--momentum-limit", type=float, default=None, help="PD wheel momentum limit, N·m·s")
+    p.add_argument("--alpha0", type=float, default=0.0, help="initial attitude α0, rad")
+    p.add_argument("--rate0", type=float, default=0.0, help="initial rate α̇0, rad/s")
+    p.add_argument("--damping", type=float, default=0.0, help="modal damping ratio ζ of every mode")
+    p.add_argument("--t-end", type=float, required=True, help="duration, s")
+    p.add_argument("--samples", type=int, default=2001, help="output samples (default 2001)")
+    p.add_argument("--out", default=None, help="write the time histories to this figure (png, pdf, svg)")
+    add_translation(p)
+    add_json(p)
+    p.set_defaults(run=run)
+
+
+def make_law(args: argparse.Namespace, model) -> object:
+    """The control law the options describe."""
+    from ..control import PD, PWPF, OpenLoop, Relay
+
+    if args.law == "open-loop":
+        return OpenLoop(args.torque)
+    if args.law == "relay":
+        return Relay(args.torque, args.deadband, hysteresis=args.hysteresis, lead=args.lead, min_on=args.min_on)
+    bandwidth = 0.2 * float(model.omega[0]) if model.n_modes else 0.1
+    kp = args.kp if args.kp is not None else model.inertia * bandwidth**2
+    kd = args.kd if args.kd is not None else model.inertia * 1.4 * bandwidth
+    if args.law == "pwpf":
+        return PWPF(args.torque, kp, kd)
+    return PD(kp, kd, torque_limit=args.torque_limit, momentum_limit=args.momentum_limit)
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..errors import ModelError
+    from ..modal import modal_model
+    from ..simulate import simulate
+
+    if args.samples < 2:
+        raise ModelError("--samples", f"must be ≥ 2, got {args.samples}")
+    sc = load_spacecraft(args.file)
+    model = modal_model(sc, args.axis, translation=args.translation)
+    law = make_law(args, model)
+    sim = simulate(model, law, t_end=args.t_end, t_eval=np.linspace(0.0, args.t_end, args.samples),
+                   x0=(args.alpha0, args.rate0), damping=args.damping)
+    if args.out:
+        from matplotlib.figure import Figure
+
+        from ..plot import time_history
+
+        fig = Figure(figsize=(9, 7), layout="constrained")
+        grid = fig.subplots(2, 2)
+        for ax, q in zip(grid.ravel(), ("alpha", "rate", "torque", "modal")):
+            time_history(sim, quantity=q, ax=ax)
+        fig.suptitle(f"{sc.name}, axis {args.axis}: {args.law}")
+        fig.savefig(args.out, dpi=130)
+    totals = {"firings": sim.firings, "impulse": sim.impulse, "pointing": sim.pointing(),
+              "modal_energy": sim.modal_energy}
+    if args.json:
+        print_json({"axis": args.axis, "law": args.law, "t": sim.t, "alpha": sim.alpha, "rate": sim.rate,
+                    "torque": sim.torque, "switch_times": sim.switch_times, **totals,
+                    **({"figure": args.out} if args.out else {})})
+        return 0
+    print(f"{sc.name}, axis {args.axis}: {args.law} for {args.t_end:g} s ({model.n_modes} modes)")
+    print(f"  switches {sim.switch_times.size}, firings {sim.firings}, impulse {sim.impulse:.6g} N·m·s")
+    print(f"  |α| max {totals['pointing']['max']:.6g} rad, rms {totals['pointing']['rms']:.6g} rad")
+    print(f"  residual flexible energy {np.sum(sim.modal_energy):.6g} J")
+    if args.out:
+        print(f"  wrote {args.out}")
+    return 0
+
+
+def demo_section(sc, out_dir: str, say) -> dict:
+    """Gas-jet attitude capture about z with a relay, in the double phase plane (Figs. 6, 7, 9)."""
+    import os
+
+    from .. import plot
+    from ..control import Relay
+    from ..modal import modal_model
+    from ..phase import alpha_star, double_phase_plane
+    from ..simulate import simulate
+
+    m = modal_model(sc, "z")
+    # 10 N·m of thrust (two 10 N jets on a 0.5 m arm each), 0.05 rad initial error.
+    gamma, f = 10.0, 10.0 / m.inertia
+    period = 2 * np.pi / float(m.omega[int(np.argmax(m.alpha_c()))])
+    law = Relay(gamma, 2e-3, hysteresis=5e-4, lead=0.3 * period, min_on=0.05)
+    t_end = 20 * period
+    sim = simulate(m, law, t_end=t_end, t_eval=np.linspace(0, t_end, 8001), x0=(0.05, 0.0))
+    dpp = double_phase_plane(sim, m)
+    figures = []
+    for name, draw in (("double_phase_plane_z.png", lambda: plot.double_phase_plane(dpp)),
+                       ("washout_plane_z.png", lambda: plot.washout_plane(dpp)),
+                       ("lfs_phase_z.png", lambda: plot.lfs_phase(m, f))):
+        ax = draw()
+        path = os.path.join(out_dir, name)
+        ax.figure.savefig(path, dpi=130)
+        figures.append(path)
+    hist = os.path.join(out_dir, "relay_time_history_z.png")
+    ax = plot.time_history(sim, quantity="alpha")
+    ax.figure.savefig(hist, dpi=130)
+    figures.append(hist)
+    say(f"relay capture about z: {sim.firings} firings, impulse {sim.impulse:.4g} N·m·s, "
+        f"|α| ≤ {sim.pointing(after=t_end / 2)['max']:.3g} rad over the second half")
+    say(f"dominant mode {dpp.dominant + 1}: ω_d = {dpp.omega_d:.4g} rad/s, χ = {dpp.chi:.3g}, ring width "
+        f"w = {dpp.width:.3g} rad, α* = {alpha_star(m, f):.3g} rad")
+    for p in figures:
+        say(f"wrote {p}")
+    return {"firings": sim.firings, "impulse": sim.impulse, "chi": dpp.chi, "width": dpp.width,
+            "mean_radius": dpp.mean_radius, "figures": figures}

@@ -1,0 +1,138 @@
+"""The paper's double phase plane figures (Figs. 6, 7, 9) and closed-loop time histories."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from .base import axes
+
+_QUANTITIES = {
+    "alpha": ("alpha", "attitude α (rad)"),
+    "rate": ("rate", "rate α̇ (rad/s)"),
+    "torque": ("torque", "torque Γ (N·m)"),
+    "modal": ("modal", "modal amplitudes α̃_i (rad)"),
+}
+
+
+def double_phase_plane(dpp: Any, *, ax: Any = None, **style: Any) -> Any:
+    """Fig. 6: the rigid trajectory (ᾱ, β̄) and the dominant flexure circle
+    drawn about the moving rigid point, i.e. the describing point
+    (ᾱ + α̃_d, β̄ + β̃_d) of the true motion.
+
+    Parameters
+    ----------
+    dpp : DoublePhasePlane
+    ax : matplotlib Axes, optional
+    **style
+        Passed to both trajectories.
+    """
+    ax = axes(ax)
+    ax.plot(dpp.rigid, dpp.rigid_beta, color="C0", label="rigid mode (ᾱ, β̄)", **style)
+    ax.plot(dpp.rigid + dpp.flex, dpp.rigid_beta + dpp.flex_beta, color="C3",
+            label=f"with mode {dpp.dominant + 1} (ᾱ + α̃_d, β̄ + β̃_d)", **style)
+    ax.plot(dpp.rigid[-1:], dpp.rigid_beta[-1:], "o", color="C0")
+    ax.set_xlabel("attitude (rad)")
+    ax.set_ylabel(f"scaled rate β = α̇/ω_d (rad), ω_d = {dpp.omega_d:.4g} rad/s")
+    ax.set_title("Double phase plane (rigid mode and dominant flexure mode)")
+    ax.grid(True, alpha=0.3)
+    ax.legend()
+    return ax
+
+
+def washout_plane(dpp: Any, *, ax: Any = None, **style: Any) -> Any:
+    """Fig. 7: the composite flexure trajectory Σα̃_i about the rigid point: a
+    noisy ring of mean radius ρ̄ and width w = χ α̃_cd (eq. 20), drawn in the
+    modal plane (α̃ − Σα̃_c(u), β̃) with the ring's bounds ρ̄ ± w/2.
+
+    Parameters
+    ----------
+    dpp : DoublePhasePlane
+    ax : matplotlib Axes, optional
+    **style
+        Passed to the trajectory.
+    """
+    ax = axes(ax)
+    ax.plot(dpp.composite - dpp.composite_centre, dpp.composite_beta, color="C3", linewidth=0.6, label="Σ α̃_i (composite)", **style)
+    th = np.linspace(0, 2 * np.pi, 361)
+    r = dpp.mean_radius
+    ax.plot(r * np.cos(th), r * np.sin(th), "k--", linewidth=1, label=f"mean radius ρ̄ = {r:.3g} rad")
+    for edge in (r - dpp.width / 2, r + dpp.width / 2):
+        ax.plot(edge * np.cos(th), edge * np.sin(th), color="0.5", linewidth=0.8)
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel("α̃ − α̃_cΣ(u) (rad)")
+    ax.set_ylabel("β̃ = α̃̇/ω_d (rad)")
+    ax.set_title(f"Wash-out double phase plane: χ = {dpp.chi:.3g}, w = {dpp.width:.3g} rad")
+    ax.grid(True, alpha=0.3)
+    ax.legend()
+    return ax
+
+
+def lfs_phase(model: Any, f: float = 1.0, *, mode: int = 0, ax: Any = None, **style: Any) -> Any:
+    """Fig. 9: the rigid parabola α̇² = 2fα (eq. 26) and the first mode's
+    ellipse α̇²/ω² + (α − α_c)² = α_c² (eq. 27), in (α, α̇/ω), with their
+    crossing α* = 2f(k − 1)/ω² (eq. 28) and the focus F = f/2.
+
+    Parameters
+    ----------
+    model : ModalModel
+        A single-axis model.
+    f : float, rad/s²
+    mode : int, default 0
+    """
+    from ..phase import alpha_star
+
+    ax = axes(ax)
+    w, k = float(model.omega[mode]), float(model.k[mode])
+    ac = f * k / w**2
+    th = np.linspace(0, 2 * np.pi, 361)
+    ax.plot(ac + ac * np.cos(th), ac * np.sin(th), color="C3", label=f"mode {mode + 1}: ellipse (27)", **style)
+    amax = max(2.2 * ac, f)
+    a = np.linspace(0, amax, 400)
+    beta = np.sqrt(2 * f * a) / w
+    ax.plot(a, beta, color="C0", label="rigid: parabola (26)", **style)
+    ax.plot(a, -beta, color="C0", **style)
+    ax.plot([f / 2], [0], "s", color="C0", label=f"F = f/2 = {f / 2:.3g}")
+    if k > 1:
+        s = alpha_star(model, f, mode=mode)
+        ax.plot([s, s], [np.sqrt(2 * f * s) / w, -np.sqrt(2 * f * s) / w], "ko", label=f"α* = {s:.3g} rad (28)")
+    ax.set_xlabel("attitude α (rad)")
+    ax.set_ylabel("α̇/ω (rad)")
+    ax.set_title(f"LFS test: k = {k:.3g} (π²/4 = 2.47), ω² = {w**2:.3g} vs 2k = {2 * k:.3g}")
+    ax.grid(True, alpha=0.3)
+    ax.legend()
+    return ax
+
+
+def time_history(sim: Any, *, quantity: str = "alpha", ax: Any = None, **style: Any) -> Any:
+    """A closed-loop time history: ``"alpha"``, ``"rate"``, ``"torque"`` or ``"modal"``.
+
+    Switching instants are marked on the torque plot.
+
+    Parameters
+    ----------
+    sim : Simulation
+    quantity : {"alpha", "rate", "torque", "modal"}
+    ax : matplotlib Axes, optional
+    """
+    if quantity not in _QUANTITIES:
+        from ..errors import ModelError
+
+        raise ModelError("quantity", f"must be one of {sorted(_QUANTITIES)}, got {quantity!r}")
+    ax = axes(ax)
+    field, label = _QUANTITIES[quantity]
+    y = getattr(sim, field)
+    if quantity == "modal":
+        for i in range(y.shape[1]):
+            ax.plot(sim.t, y[:, i], label=f"mode {i + 1}", **style)
+        if y.shape[1]:
+            ax.legend(fontsize="small", ncols=2)
+    elif quantity == "torque":
+        ax.step(sim.t, y, where="post", color="C2", **style)
+    else:
+        ax.plot(sim.t, y, color="k", **style)
+    ax.set_xlabel("time t (s)")
+    ax.set_ylabel(label)
+    ax.grid(True, alpha=0.3)
+    return ax

@@ -1,0 +1,40 @@
+"""``flexcraft simulate``: JSON, figure, errors."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from flexcraft.cli import main
+
+
+def test_open_loop_json_is_eq_22_23(capsys):
+    assert main(["simulate", "eo_smallsat", "--axis", "x", "--law", "open-loop", "--torque", "0.01",
+                 "--t-end", "10", "--samples", "11", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    from flexcraft import examples, modal_model
+
+    m = modal_model(examples.load("eo_smallsat"), "x")
+    t = np.array(out["t"])
+    f = 0.01 / m.inertia
+    want = m.rigid_gain * f * t**2 / 2 + (m.alpha_c(f) * (1 - np.cos(np.outer(t, m.omega)))).sum(axis=1)
+    np.testing.assert_allclose(out["alpha"], want, rtol=1e-10, atol=1e-15)
+    assert out["switch_times"] == [] and set(out) >= {"t", "alpha", "rate", "torque", "switch_times", "impulse"}
+
+
+def test_relay_writes_a_figure(tmp_path, capsys):
+    fig = tmp_path / "sim.png"
+    assert main(["simulate", "eo_smallsat", "--law", "relay", "--torque", "0.05", "--deadband", "1e-3",
+                 "--hysteresis", "2e-4", "--lead", "2", "--alpha0", "0.01", "--t-end", "100",
+                 "--out", str(fig), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["firings"] > 0 and len(out["switch_times"]) >= out["firings"]
+    assert fig.stat().st_size > 10_000
+
+
+def test_bad_input_exits_2(capsys):
+    assert main(["simulate", "eo_smallsat", "--law", "relay", "--deadband", "-1", "--t-end", "10"]) == 2
+    err = capsys.readouterr().err
+    assert "deadband" in err and len(err.strip().splitlines()) == 1
