@@ -93,7 +93,7 @@ pub fn lagrange_model(desc: &Description) -> Result<LagrangeModel> {
     let mut labels = rigid_labels(n_rigid);
     for (j, kind) in desc.kinds().iter().enumerate() {
         let prefix = desc.path(j);
-        labels.extend(kind.coord_names().iter().map(|c| format!("{prefix}.{c}")));
+        labels.extend(kind.coord_names(desc.element_params(j)).iter().map(|c| format!("{prefix}.{c}")));
     }
     let input = input_matrix(mass.nrows());
     Ok(LagrangeModel { n_rigid, mass, stiffness, input, labels })

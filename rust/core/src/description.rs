@@ -43,20 +43,32 @@ pub enum ElementKind {
     SolarPanel,
     Platform,
     HingedPanel,
+    Beam,
+    ModalAppendage,
 }
 
-/// One named field of a parameter layout: `len` consecutive values.
+/// A dimension of a field's shape equal to the element's mode count m
+/// (`modal_appendage`: `frequencies_hz` is `[MODES]`, `participation` `[6, MODES]`).
+pub const MODES: usize = usize::MAX;
+
+/// One named field of a parameter layout: `size(m)` consecutive values.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Field {
     pub name: &'static str,
-    /// Shape: `[]` scalar, `[n]` vector, `[3, 3]` matrix (row-major).
+    /// Shape: `[]` scalar, `[n]` vector, `[3, 3]` matrix (row-major); a
+    /// dimension [`MODES`] stands for the element's mode count.
     pub shape: &'static [usize],
 }
 
 impl Field {
-    /// Number of values the field occupies.
-    pub fn len(&self) -> usize {
-        self.shape.iter().product()
+    /// Number of values the field occupies in an element with `modes` modes.
+    pub fn size(&self, modes: usize) -> usize {
+        self.dims(modes).iter().product()
+    }
+
+    /// The shape with [`MODES`] replaced by `modes`.
+    pub fn dims(&self, modes: usize) -> Vec<usize> {
+        self.shape.iter().map(|&d| if d == MODES { modes } else { d }).collect()
     }
 }
 
@@ -93,11 +105,40 @@ const HINGED_PANEL: &[Field] = &[
     f("inertia", &[3, 3]),
     f("stiffness", &[]),
 ];
+const BEAM: &[Field] = &[
+    f("root", &[3]),
+    f("axis", &[3]),
+    f("normal", &[3]),
+    f("length", &[]),
+    f("mass_per_length", &[]),
+    f("bending", &[]),
+    f("bending_2", &[]),
+    f("torsion", &[]),
+    f("torsion_inertia", &[]),
+    f("tip_mass", &[]),
+    f("tip_inertia", &[3, 3]),
+    f("elements", &[]),
+];
+const MODAL_APPENDAGE: &[Field] = &[
+    f("attach", &[3]),
+    f("orientation", &[3, 3]),
+    f("mass", &[]),
+    f("center_of_mass", &[3]),
+    f("inertia", &[3, 3]),
+    f("frequencies_hz", &[MODES]),
+    f("participation", &[6, MODES]),
+];
 
 impl ElementKind {
     /// Every kind, in the canonical element order of a description.
-    pub const ALL: [ElementKind; 4] =
-        [ElementKind::Hub, ElementKind::SolarPanel, ElementKind::Platform, ElementKind::HingedPanel];
+    pub const ALL: [ElementKind; 6] = [
+        ElementKind::Hub,
+        ElementKind::SolarPanel,
+        ElementKind::Platform,
+        ElementKind::HingedPanel,
+        ElementKind::Beam,
+        ElementKind::ModalAppendage,
+    ];
 
     /// The name used in spacecraft files and parameter paths.
     pub fn name(self) -> &'static str {
@@ -106,6 +147,8 @@ impl ElementKind {
             ElementKind::SolarPanel => "solar_panel",
             ElementKind::Platform => "platform",
             ElementKind::HingedPanel => "hinged_panel",
+            ElementKind::Beam => "beam",
+            ElementKind::ModalAppendage => "modal_appendage",
         }
     }
 
@@ -124,42 +167,60 @@ impl ElementKind {
             ElementKind::SolarPanel => SOLAR_PANEL,
             ElementKind::Platform => PLATFORM,
             ElementKind::HingedPanel => HINGED_PANEL,
+            ElementKind::Beam => BEAM,
+            ElementKind::ModalAppendage => MODAL_APPENDAGE,
         }
     }
 
-    /// Number of parameters of one element of this kind.
-    pub fn n_params(self) -> usize {
-        self.layout().iter().map(Field::len).sum()
+    /// Number of parameters of one element of this kind with `modes` modes
+    /// (`modes` matters only for kinds whose layout has a [`MODES`] dimension).
+    pub fn n_params(self, modes: usize) -> usize {
+        self.layout().iter().map(|f| f.size(modes)).sum()
     }
 
-    /// Number of raw generalized (elastic) coordinates the element adds.
-    pub fn n_coords(self) -> usize {
-        match self {
-            ElementKind::Hub => 0,
-            ElementKind::SolarPanel | ElementKind::Platform => 5,
-            ElementKind::HingedPanel => 1,
+    /// The mode count m of an element whose parameter slice has `len` values:
+    /// 0 for kinds of fixed size, `None` when `len` fits no m ≥ 1.
+    pub fn modes(self, len: usize) -> Option<usize> {
+        let fixed = self.n_params(0);
+        let per_mode = self.n_params(1) - fixed;
+        if per_mode == 0 {
+            return Some(0);
         }
+        let extra = len.checked_sub(fixed)?;
+        (extra > 0 && extra % per_mode == 0).then_some(extra / per_mode)
     }
 
-    /// Names of the raw coordinates, for labels.
-    pub fn coord_names(self) -> &'static [&'static str] {
-        match self {
+    /// Number of raw generalized (elastic) coordinates of an element with
+    /// parameters `p` (a beam's depend on its `elements` and planes).
+    pub fn n_coords(self, p: &[f64]) -> usize {
+        self.coord_names(p).len()
+    }
+
+    /// Names of the raw coordinates of an element with parameters `p`, for labels.
+    pub fn coord_names(self, p: &[f64]) -> Vec<String> {
+        let fixed: &[&str] = match self {
             ElementKind::Hub => &[],
             ElementKind::SolarPanel => &["q1", "q2", "q3", "q4", "gamma"],
             ElementKind::Platform => &["qx", "qy", "phix", "phiy", "phiz"],
             ElementKind::HingedPanel => &["beta"],
-        }
+            ElementKind::Beam => return crate::elements::beam::coord_names(p),
+            ElementKind::ModalAppendage => {
+                let m = self.modes(p.len()).unwrap_or(0);
+                return (1..=m).map(|i| format!("eta{i}")).collect();
+            }
+        };
+        fixed.iter().map(|s| s.to_string()).collect()
     }
 
-    /// The path suffix of parameter `slot` of this kind, e.g. `masses[2]`,
-    /// `inertia[0][1]`.
-    pub fn slot_name(self, slot: usize) -> String {
+    /// The path suffix of parameter `slot` of an element of this kind with
+    /// `modes` modes, e.g. `masses[2]`, `inertia[0][1]`.
+    pub fn slot_name(self, modes: usize, slot: usize) -> String {
         let mut start = 0;
         for field in self.layout() {
-            let len = field.len();
+            let len = field.size(modes);
             if slot < start + len {
                 let i = slot - start;
-                return match field.shape {
+                return match field.dims(modes)[..] {
                     [] => field.name.to_string(),
                     [_] => format!("{}[{i}]", field.name),
                     [_, c] => format!("{}[{}][{}]", field.name, i / c, i % c),
@@ -209,12 +270,19 @@ impl Description {
         let desc = Description { translation, kinds, offsets, params };
         for j in 0..desc.kinds.len() {
             let (lo, hi) = (desc.offsets[j], desc.offsets[j + 1]);
-            if hi < lo || hi > desc.params.len() || hi - lo != desc.kinds[j].n_params() {
+            let kind = desc.kinds[j];
+            let got = hi.saturating_sub(lo);
+            let fits = kind.modes(got).is_some_and(|m| got == kind.n_params(m));
+            if hi < lo || hi > desc.params.len() || !fits {
+                let per_mode = kind.n_params(1) - kind.n_params(0);
+                let need = if per_mode > 0 {
+                    format!("{} + {per_mode} m (m >= 1 modes)", kind.n_params(0))
+                } else {
+                    kind.n_params(0).to_string()
+                };
                 return Err(CoreError::description(format!(
-                    "{} needs {} parameters, got {}",
-                    desc.path(j),
-                    desc.kinds[j].n_params(),
-                    hi.saturating_sub(lo)
+                    "{} needs {need} parameters, got {got}",
+                    desc.path(j)
                 )));
             }
             if let Some(i) = desc.params[lo..hi].iter().position(|v| !v.is_finite()) {
@@ -290,7 +358,9 @@ impl Description {
 
     /// The file path of parameter `slot` of element `j`: `solar_panel[1].masses[2]`.
     pub fn slot_path(&self, j: usize, slot: usize) -> String {
-        format!("{}.{}", self.path(j), self.kinds[j].slot_name(slot))
+        let kind = self.kinds[j];
+        let modes = kind.modes(self.element_params(j).len()).unwrap_or(0);
+        format!("{}.{}", self.path(j), kind.slot_name(modes, slot))
     }
 }
 
@@ -300,12 +370,22 @@ mod tests {
 
     #[test]
     fn slot_names_follow_the_layout() {
-        assert_eq!(ElementKind::SolarPanel.slot_name(11), "masses[1]");
-        assert_eq!(ElementKind::Hub.slot_name(2), "inertia[0][1]");
-        assert_eq!(ElementKind::Hub.slot_name(9), "inertia[2][2]");
-        assert_eq!(ElementKind::Platform.n_params(), 22);
-        assert_eq!(ElementKind::SolarPanel.n_params(), 23);
-        assert_eq!(ElementKind::HingedPanel.n_params(), 20);
+        assert_eq!(ElementKind::SolarPanel.slot_name(0, 11), "masses[1]");
+        assert_eq!(ElementKind::Hub.slot_name(0, 2), "inertia[0][1]");
+        assert_eq!(ElementKind::Hub.slot_name(0, 9), "inertia[2][2]");
+        assert_eq!(ElementKind::Platform.n_params(0), 22);
+        assert_eq!(ElementKind::SolarPanel.n_params(0), 23);
+        assert_eq!(ElementKind::HingedPanel.n_params(0), 20);
+        assert_eq!(ElementKind::Beam.n_params(0), 26);
+        assert_eq!(ElementKind::Beam.slot_name(0, 25), "elements");
+        assert_eq!(ElementKind::Beam.modes(26), Some(0));
+        // 25 fixed values, then 7 per mode: frequencies_hz[m], participation[6][m].
+        assert_eq!(ElementKind::ModalAppendage.n_params(2), 39);
+        assert_eq!(ElementKind::ModalAppendage.modes(39), Some(2));
+        assert_eq!(ElementKind::ModalAppendage.modes(25), None);
+        assert_eq!(ElementKind::ModalAppendage.modes(40), None);
+        assert_eq!(ElementKind::ModalAppendage.slot_name(2, 26), "frequencies_hz[1]");
+        assert_eq!(ElementKind::ModalAppendage.slot_name(2, 30), "participation[1][1]");
     }
 
     #[test]

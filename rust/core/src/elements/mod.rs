@@ -6,9 +6,11 @@
 //! elements never share a mass or stiffness entry: appendages couple only through
 //! the hub's six rigid coordinates. The structured solver relies on that.
 
+pub mod beam;
 mod body;
 pub mod hinged_panel;
 pub mod hub;
+pub mod modal_appendage;
 pub mod params;
 pub mod platform;
 pub mod solar_panel;
@@ -83,6 +85,10 @@ fn build(desc: &Description, j: usize, path: &str) -> Result<ElementBlocks> {
         ElementKind::Platform => platform::Platform::from_params(p, path).map(|e| e.blocks()),
         ElementKind::HingedPanel => {
             hinged_panel::HingedPanel::from_params(p, path).map(|e| e.blocks())
+        }
+        ElementKind::Beam => beam::Beam::from_params(p, path).map(|e| e.blocks()),
+        ElementKind::ModalAppendage => {
+            modal_appendage::ModalAppendage::from_params(p, path).map(|e| e.blocks())
         }
     }
 }
