@@ -140,6 +140,8 @@ pub struct Sweep {
     /// Visiting order: grid axes, the tracked one last.
     order: Vec<usize>,
     cache: Vec<Option<Condensed>>,
+    /// Swept elements at the base values: raw (m_ee, k_ee) and their condensation.
+    base_swept: Vec<Option<(DMatrix<f64>, DMatrix<f64>, Condensed)>>,
     n_modes: usize,
 }
 
@@ -226,7 +228,18 @@ impl Sweep {
         let cache = (0..n_el)
             .map(|j| (!touched[j]).then(|| condense(element_blocks(&base, j)?, &base.path(j))).transpose())
             .collect::<Result<Vec<_>>>()?;
-        let mut sweep = Sweep { base, targets, grid, opts, shape, order, cache, n_modes: 0 };
+        let base_swept = (0..n_el)
+            .map(|j| {
+                touched[j]
+                    .then(|| {
+                        let blocks = element_blocks(&base, j)?;
+                        let (m, k) = (blocks.m_ee.clone(), blocks.k_ee.clone());
+                        Ok((m, k, condense(blocks, &base.path(j))?))
+                    })
+                    .transpose()
+            })
+            .collect::<Result<Vec<_>>>()?;
+        let mut sweep = Sweep { base, targets, grid, opts, shape, order, cache, base_swept, n_modes: 0 };
         sweep.n_modes = ModalSolution::compute(&sweep.base, &sweep.opts.modal)?.n_modes();
         Ok(sweep)
     }
@@ -298,9 +311,16 @@ impl Sweep {
             }
         }
         let mut fresh = Vec::new();
-        for (j, cached) in self.cache.iter().enumerate() {
-            if cached.is_none() {
-                fresh.push(condense(element_blocks(ws, j)?, &ws.path(j))?);
+        for (j, base) in self.base_swept.iter().enumerate() {
+            if let Some((m_ee, k_ee, c)) = base {
+                let blocks = element_blocks(ws, j)?;
+                fresh.push(if blocks.m_ee == *m_ee && blocks.k_ee == *k_ee {
+                    // Only the rigid couplings moved (a drive angle, a position):
+                    // the condensation depends on m_ee and k_ee alone.
+                    Condensed { m_rr: blocks.m_rr, m_re: &blocks.m_re * &c.expand, ..c.clone() }
+                } else {
+                    condense(blocks, &ws.path(j))?
+                });
             }
         }
         let mut fresh_iter = fresh.iter();
