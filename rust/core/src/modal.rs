@@ -199,6 +199,7 @@ impl ModalSolution {
         } else {
             (Vec::new(), DMatrix::zeros(0, 0))
         };
+        refine_soft_modes(&mut lambda, &mut phi, &m_star, &p.k_ee);
         let lam_max = lambda.last().copied().unwrap_or(0.0);
         if let Some(&bad) = lambda.iter().find(|&&l| l < -1e-10 * lam_max.abs()) {
             return Err(CoreError::NotPositiveDefinite {
@@ -268,6 +269,40 @@ impl ModalSolution {
             participation,
             mechanism_k: mech.iter().map(|l| inertia * l * l).collect(),
         }
+    }
+}
+
+/// Below this fraction of the largest ω², an ω² from the dense route is
+/// recomputed as a Rayleigh quotient: the dense route's absolute error
+/// ~ε·ω²_max would exceed ~1e-10 relative there.
+const SOFT_MODE_RATIO: f64 = 1e-6;
+
+/// Rayleigh quotients φᵀKφ / φᵀM*φ for the soft modes, in the original
+/// coordinates. The symmetric eigensolver leaves each ω² with an absolute
+/// error ~ε·ω²_max (2e-4 relative for a soft hinge next to one 1e12 times
+/// stiffer), but a well-separated eigenvector is accurate to ~ε, and the
+/// quotient's error is quadratic in the eigenvector's: full relative precision
+/// (docs/robustness.md has the measurements). Modes are re-sorted if needed.
+fn refine_soft_modes(lambda: &mut [f64], phi: &mut DMatrix<f64>, m_star: &DMatrix<f64>, k: &DMatrix<f64>) {
+    let lam_max = lambda.last().copied().unwrap_or(0.0);
+    let mut changed = false;
+    for (i, l) in lambda.iter_mut().enumerate() {
+        if *l < SOFT_MODE_RATIO * lam_max {
+            let f = phi.column(i);
+            let mass = f.dot(&(m_star * f));
+            let q = f.dot(&(k * f)) / mass;
+            if mass > 0.0 && q.is_finite() {
+                *l = q;
+                changed = true;
+            }
+        }
+    }
+    if changed && lambda.windows(2).any(|w| w[0] > w[1]) {
+        let mut order: Vec<usize> = (0..lambda.len()).collect();
+        order.sort_by(|&a, &b| lambda[a].total_cmp(&lambda[b]));
+        let sorted: Vec<f64> = order.iter().map(|&i| lambda[i]).collect();
+        lambda.copy_from_slice(&sorted);
+        *phi = DMatrix::from_fn(phi.nrows(), phi.ncols(), |r, c| phi[(r, order[c])]);
     }
 }
 

@@ -47,6 +47,9 @@ struct Mode {
     omega: f64,
     sigma: f64,
     wd: f64,
+    /// ω², 1/ω_d: kept so that a step multiplies instead of divides.
+    w2: f64,
+    inv_wd: f64,
 }
 
 /// The transition of one mode over a fixed step: e^{−σh}, cos ω_d h, sin ω_d h.
@@ -68,9 +71,9 @@ impl Mode {
     #[inline]
     fn advance(&self, tr: &Transition, s: f64, x: f64, v: f64) -> (f64, f64) {
         let y = x - s;
-        let b = (v + self.sigma * y) / self.wd;
+        let b = (v + self.sigma * y) * self.inv_wd;
         let xn = s + tr.decay * (y * tr.cos + b * tr.sin);
-        let vn = tr.decay * (v * tr.cos - (self.sigma * v + self.omega * self.omega * y) / self.wd * tr.sin);
+        let vn = tr.decay * (v * tr.cos - (self.sigma * v + self.w2 * y) * self.inv_wd * tr.sin);
         (xn, vn)
     }
 }
@@ -127,7 +130,8 @@ impl Plant {
 
     fn mode(&self, i: usize) -> Mode {
         let (w, z) = (self.omega[i], self.zeta[i]);
-        Mode { omega: w, sigma: z * w, wd: w * (1.0 - z * z).sqrt() }
+        let wd = w * (1.0 - z * z).sqrt();
+        Mode { omega: w, sigma: z * w, wd, w2: w * w, inv_wd: 1.0 / wd }
     }
 
     /// b_i·Γ for mode i.
@@ -249,30 +253,36 @@ pub fn propagate(plant: &Plant, x0: &[f64], torques: &[f64], dt: &[f64]) -> Resu
         .par_iter()
         .map(|&lo| {
             let hi = (lo + CHUNK).min(n);
+            let modes: Vec<Mode> = (lo..hi).map(|i| plant.mode(i)).collect();
+            let inv_w2: Vec<f64> = modes.iter().map(|md| 1.0 / (md.omega * md.omega)).collect();
+            let mut x: Vec<f64> = (lo..hi).map(|i| x0[2 * m + 2 * i]).collect();
+            let mut v: Vec<f64> = (lo..hi).map(|i| x0[2 * m + 2 * i + 1]).collect();
+            let mut trs: Vec<Transition> = modes.iter().map(|md| md.transition(0.0)).collect();
             let mut att = vec![0.0; rows * m];
             let mut rat = vec![0.0; rows * m];
-            let mut ends = Vec::with_capacity(2 * (hi - lo));
-            for i in lo..hi {
-                let md = plant.mode(i);
-                let c = &plant.output[i * m..(i + 1) * m];
-                let inv_w2 = 1.0 / (md.omega * md.omega);
-                let (mut x, mut v) = (x0[2 * m + 2 * i], x0[2 * m + 2 * i + 1]);
-                let mut tr = md.transition(0.0);
-                for k in 0..rows {
+            // Time outside, modes inside: the modes' independent recurrences overlap
+            // in the pipeline instead of waiting on one chain of divisions.
+            for k in 0..rows {
+                for (j, i) in (lo..hi).enumerate() {
+                    let c = &plant.output[i * m..(i + 1) * m];
                     for a in 0..m {
-                        att[k * m + a] += c[a] * x;
-                        rat[k * m + a] += c[a] * v;
-                    }
-                    if k < dt.len() {
-                        if dt[k] != tr.h {
-                            tr = md.transition(dt[k]);
-                        }
-                        let s = plant.forcing(i, &torques[k * m..(k + 1) * m]) * inv_w2;
-                        (x, v) = md.advance(&tr, s, x, v);
+                        att[k * m + a] += c[a] * x[j];
+                        rat[k * m + a] += c[a] * v[j];
                     }
                 }
-                ends.extend([x, v]);
+                if k < dt.len() {
+                    let tq = &torques[k * m..(k + 1) * m];
+                    let renew = dt[k] != trs.first().map_or(dt[k], |t| t.h);
+                    for (j, i) in (lo..hi).enumerate() {
+                        if renew || k == 0 {
+                            trs[j] = modes[j].transition(dt[k]);
+                        }
+                        let s = plant.forcing(i, tq) * inv_w2[j];
+                        (x[j], v[j]) = modes[j].advance(&trs[j], s, x[j], v[j]);
+                    }
+                }
             }
+            let ends: Vec<f64> = x.iter().zip(&v).flat_map(|(a, b)| [*a, *b]).collect();
             (att, rat, ends)
         })
         .collect();
