@@ -41,7 +41,23 @@ fn base(kind: ElementKind) -> Vec<f64> {
             1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 1.5, 0.0, 0.0, 100.0, 33.3, 0.0, 0.0, 0.0, 75.0, 0.0, 0.0, 0.0, 108.3,
             300.0,
         ],
+        // Four elements, second plane and torsion, a tip body.
+        ElementKind::Beam => vec![
+            0.0, 0.0, -1.0, 0.0, 0.0, -1.0, 1.0, 0.0, 0.0, 5.0, 2.0, 1e4, 2e4, 500.0, 0.1, 3.0, 0.2, 0.0, 0.0, 0.0,
+            0.2, 0.0, 0.0, 0.0, 0.3, 4.0,
+        ],
+        // Two cantilever modes (0.5 Hz and 2 Hz) of a 100 kg appendage.
+        ElementKind::ModalAppendage => vec![
+            -1.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 100.0, -2.0, 0.0, 0.0, 50.0, 0.0, 0.0,
+            0.0, 50.0, 0.0, 0.0, 0.0, 10.0, 0.5, 2.0, 5.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 4.0, 0.0, 0.0, 0.0,
+            0.0,
+        ],
     }
+}
+
+/// Number of parameters of `base(kind)`.
+fn n_params(kind: ElementKind) -> usize {
+    kind.n_params(kind.modes(base(kind).len()).unwrap_or(0))
 }
 
 /// The hostile values: non-finite, signed zeros, extremes of the range.
@@ -86,7 +102,13 @@ fn hostile() -> impl Strategy<Value = f64> {
 }
 
 fn kind() -> impl Strategy<Value = ElementKind> {
-    prop_oneof![Just(ElementKind::SolarPanel), Just(ElementKind::Platform), Just(ElementKind::HingedPanel)]
+    prop_oneof![
+        Just(ElementKind::SolarPanel),
+        Just(ElementKind::Platform),
+        Just(ElementKind::HingedPanel),
+        Just(ElementKind::Beam),
+        Just(ElementKind::ModalAppendage),
+    ]
 }
 
 fn translation() -> impl Strategy<Value = Translation> {
@@ -99,7 +121,7 @@ fn spacecraft() -> impl Strategy<Value = (Translation, Vec<ElementKind>, Vec<Vec
     (translation(), prop::collection::vec(kind(), 0..6)).prop_flat_map(|(t, rest)| {
         let mut kinds = vec![ElementKind::Hub];
         kinds.extend(rest);
-        let sizes: Vec<usize> = kinds.iter().map(|k| k.n_params()).collect();
+        let sizes: Vec<usize> = kinds.iter().map(|&k| n_params(k)).collect();
         let muts = sizes.iter().map(|&n| prop::collection::vec(mutation(), n)).collect::<Vec<_>>();
         (Just(t), Just(kinds), muts)
     })
@@ -186,7 +208,7 @@ fn description_takes_any_offsets_and_lengths() {
         let mut offsets = Vec::with_capacity(n_offsets);
         let mut at = 0i64;
         for (j, d) in deltas.iter().cycle().take(n_offsets).enumerate() {
-            let size = kinds.get(j.wrapping_sub(1)).map_or(0, |k| k.n_params() as i64);
+            let size = kinds.get(j.wrapping_sub(1)).map_or(0, |&k| n_params(k) as i64);
             at = if cumulative { at + size + d } else { size + d };
             offsets.push(at.max(0) as usize);
         }
@@ -372,6 +394,19 @@ fn propagation_and_closed_loop_take_hostile_plants() {
         }
         Ok(())
     });
+}
+
+#[test]
+fn the_unmutated_spacecraft_solve() {
+    // Otherwise the mutations above would explore nothing past the first check.
+    for kind in [ElementKind::SolarPanel, ElementKind::Platform, ElementKind::HingedPanel, ElementKind::Beam,
+        ElementKind::ModalAppendage]
+    {
+        let desc = description(Translation::Free, &[ElementKind::Hub, kind], &[base(ElementKind::Hub), base(kind)])
+            .unwrap();
+        let sol = ModalSolution::compute(&desc, &ModalOptions::default()).unwrap();
+        assert!(sol.n_modes() > 0, "{kind:?}");
+    }
 }
 
 #[test]
