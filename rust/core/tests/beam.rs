@@ -1,0 +1,313 @@
+//! The Euler–Bernoulli beam element against closed forms.
+//!
+//! # The free hub–beam frequency equation
+//! A rigid hub (inertia J0 about its centre, which stays fixed: pinned, or free
+//! with N ≥ 2 beams placed symmetrically so the system CoM does not move in the
+//! rotational modes) carries N identical cantilevers of length L, μ, EI, rooted
+//! at radius R and bending in the plane of rotation. With θ the hub rotation and
+//! Y(s) = (R + s)Θ + W(s) the absolute transverse deflection of a beam in a mode
+//! of frequency ω, EI Y'''' = μω² Y, so
+//! Y = A cosh βs + B sinh βs + C cos βs + D sin βs, β⁴ = μω²/EI, with
+//! Y(0) = RΘ, Y'(0) = Θ, Y''(L) = Y'''(L) = 0, and the hub's equation
+//! J0 ω² Θ = −N μω² ∫(R+s)Y ds = −N EI (Y''(0) − R Y'''(0)) (integrating by parts).
+//! With x = βL, r = R/L, Θ̂ = LΘ, η = J0/(μL³) and the coefficients divided by L:
+//! ```text
+//! A + C − rΘ̂ = 0,  x(B + D) − Θ̂ = 0,
+//! A ch + B sh − C c − D sn = 0,  A sh + B ch + C sn − D c = 0,
+//! η x² Θ̂ + N[(A − C) − r x (B − D)] = 0,
+//! ```
+//! (ch = cosh x, c = cos x, ...). The roots x_i of its determinant give
+//! ω_i = x_i² √(EI/μ)/L², and the mode's excitability is
+//! k_i = J Θ_i² / (J0 Θ_i² + N μ ∫Y_i² ds), J = J0 + Nμ((R+L)³ − R³)/3.
+//! Limits: η → ∞ gives the cantilever roots 1.8751, 4.6941; η → 0 with r = 0 the
+//! pinned-free roots 3.9266, 7.0686 (NOTES.md).
+
+mod common;
+
+use common::{build, hub};
+use flexcraft_core::elements::beam::Beam;
+use flexcraft_core::elements::element_blocks;
+use flexcraft_core::linalg::{cholesky, sym_eigen};
+use flexcraft_core::modal::ModalSolution;
+use flexcraft_core::{Description, ElementKind, Translation};
+use nalgebra::{Matrix4, Matrix5, Vector3, Vector4};
+
+const L: f64 = 2.0;
+const MU: f64 = 3.0;
+const EI: f64 = 5.0;
+
+/// Parameters of an in-plane beam along angle φ in the xy plane, rooted at radius
+/// R, bending tangentially (normal ẑ × a).
+fn beam_params(phi: f64, radius: f64, elements: usize) -> (ElementKind, Vec<f64>) {
+    let a = [phi.cos(), phi.sin(), 0.0];
+    let mut p = vec![radius * a[0], radius * a[1], 0.0];
+    p.extend(a);
+    p.extend([-a[1], a[0], 0.0]);
+    p.extend([L, MU, EI, 0.0, 0.0, 0.0, 0.0]);
+    p.extend([0.0; 9]);
+    p.push(elements as f64);
+    (ElementKind::Beam, p)
+}
+
+/// Hub (J0 about z) with `n` beams at equal angles.
+fn craft(t: Translation, n: usize, j0: f64, radius: f64, elements: usize) -> Description {
+    let mut parts = vec![hub(10.0, [j0, j0, j0])];
+    for i in 0..n {
+        parts.push(beam_params(std::f64::consts::TAU * i as f64 / n as f64, radius, elements));
+    }
+    build(t, parts)
+}
+
+/// The 5 × 5 matrix of the frequency equation at x = βL.
+fn system(x: f64, eta: f64, r: f64, n: f64) -> Matrix5<f64> {
+    let (ch, sh, c, sn) = (x.cosh(), x.sinh(), x.cos(), x.sin());
+    Matrix5::from_row_slice(&[
+        1.0, 0.0, 1.0, 0.0, -r,
+        0.0, x, 0.0, x, -1.0,
+        ch, sh, -c, -sn, 0.0,
+        sh, ch, sn, -c, 0.0,
+        n, -n * r * x, -n, n * r * x, eta * x * x,
+    ])
+}
+
+/// Roots βL of the frequency equation below `x_max`, by bisection of the
+/// determinant (an entire function of x: no poles to mistake for roots).
+fn exact_roots(eta: f64, r: f64, n: f64, x_max: f64) -> Vec<f64> {
+    let det = |x: f64| system(x, eta, r, n).determinant() / x.cosh();
+    let mut roots = Vec::new();
+    let step = 1e-2;
+    let mut x0 = 0.05;
+    while x0 < x_max {
+        let x1 = x0 + step;
+        if det(x0).signum() != det(x1).signum() {
+            let (mut lo, mut hi) = (x0, x1);
+            for _ in 0..100 {
+                let mid = 0.5 * (lo + hi);
+                if det(lo).signum() == det(mid).signum() { lo = mid } else { hi = mid }
+            }
+            roots.push(0.5 * (lo + hi));
+        }
+        x0 = x1;
+    }
+    roots
+}
+
+/// k of the exact mode at root x (module documentation), for L = 1, μ = 1 scaling.
+fn exact_k(x: f64, eta: f64, r: f64, n: f64) -> f64 {
+    let s = system(x, eta, r, n);
+    // Θ̂ = 1: solve the four beam conditions for A..D.
+    let a4 = Matrix4::from_fn(|i, j| s[(i, j)]);
+    let rhs = Vector4::new(r, 1.0, 0.0, 0.0);
+    let coef = a4.lu().solve(&rhs).expect("regular beam conditions off the cantilever roots");
+    let y = |u: f64| {
+        coef[0] * (x * u).cosh() + coef[1] * (x * u).sinh() + coef[2] * (x * u).cos() + coef[3] * (x * u).sin()
+    };
+    // ∫0^1 Y² du by 400 panels of 4-point Gauss–Legendre.
+    let (gx, gw) = ([-0.861_136_311_594_052_6, -0.339_981_043_584_856_3, 0.339_981_043_584_856_3, 0.861_136_311_594_052_6],
+        [0.347_854_845_137_453_9, 0.652_145_154_862_546_1, 0.652_145_154_862_546_1, 0.347_854_845_137_453_9]);
+    let panels = 400;
+    let mut int = 0.0;
+    for p in 0..panels {
+        for g in 0..4 {
+            let u = (p as f64 + 0.5 * (gx[g] + 1.0)) / panels as f64;
+            int += gw[g] * 0.5 / panels as f64 * y(u).powi(2);
+        }
+    }
+    let j = eta + n * ((r + 1.0).powi(3) - r.powi(3)) / 3.0;
+    j / (eta + n * int)
+}
+
+fn omega_scale() -> f64 {
+    (EI / MU).sqrt() / (L * L)
+}
+
+/// (ω, k about z) of the modes that move the hub about z.
+fn fe_modes(desc: &Description) -> Vec<(f64, f64)> {
+    let sol = ModalSolution::compute(desc, &Default::default()).unwrap();
+    let z = sol.axis(2);
+    z.omega.iter().zip(&z.k).filter(|(_, k)| **k > 1e-9).map(|(w, k)| (*w, *k)).collect()
+}
+
+/// βL and k of the first three rotational modes, from the exact equation, for
+/// hub-to-beams inertia ratios J0/(N μL³/3) and root radii R/L (any N).
+const TABLE: [(f64, f64, [f64; 3], [f64; 3]); 6] = [
+    (0.5, 0.0, [2.431_432_768_4, 4.753_260_117_7, 7.867_232_516_1], [1.820_126_231_6, 0.152_002_943_3, 0.019_171_297_3]),
+    (2.0, 0.0, [2.067_528_399_0, 4.708_671_428_3, 7.857_858_575_1], [0.477_867_761_4, 0.018_675_963_7, 0.002_372_430_0]),
+    (10.0, 0.0, [1.918_912_067_7, 4.696_994_769_1, 7.855_376_720_7], [0.096_771_168_3, 0.002_723_000_0, 0.000_347_008_6]),
+    (2.0, 0.2, [2.152_265_988_6, 4.748_335_200_1, 7.875_008_724_7], [0.734_157_077_0, 0.083_010_570_6, 0.018_954_189_5]),
+    (2.0, 1.0, [2.365_467_478_0, 5.024_639_156_6, 8.050_917_935_6], [1.506_443_991_8, 0.799_532_801_1, 0.352_217_907_6]),
+    (10.0, 1.0, [2.066_301_164_3, 4.782_939_133_5, 7.901_114_609_2], [0.473_199_806_3, 0.115_692_901_0, 0.038_139_783_5]),
+];
+
+fn eta_of(ratio: f64, n: f64) -> f64 {
+    ratio * n / 3.0
+}
+
+#[test]
+fn the_exact_equation_has_the_cantilever_and_pinned_free_limits() {
+    let cantilever = exact_roots(1e9, 0.3, 1.0, 5.0);
+    assert!((cantilever[0] - 1.875_104_07).abs() < 1e-6 && (cantilever[1] - 4.694_091_13).abs() < 1e-6);
+    let pinned = exact_roots(1e-12, 0.0, 1.0, 7.5);
+    assert!((pinned[0] - 3.926_602_31).abs() < 1e-6 && (pinned[1] - 7.068_582_75).abs() < 1e-6);
+}
+
+#[test]
+fn tabulated_roots_and_excitabilities_solve_the_exact_equation() {
+    for (ratio, r, x, k) in TABLE {
+        let eta = eta_of(ratio, 2.0);
+        let roots = exact_roots(eta, r, 2.0, 10.0);
+        for i in 0..3 {
+            assert!((roots[i] - x[i]).abs() < 1e-7, "ratio {ratio} r {r}: {roots:?}");
+            let ki = exact_k(roots[i], eta, r, 2.0);
+            assert!((ki - k[i]).abs() < 1e-7 * k[i].max(1.0), "ratio {ratio} r {r}: k {ki}");
+        }
+    }
+}
+
+#[test]
+fn hub_with_beams_matches_the_exact_frequency_equation_to_1e5() {
+    // Dividing the hub's equation by N shows the table depends on J0/N only,
+    // so one table serves any number of beams.
+    let mu_l3 = MU * L.powi(3);
+    for (row, (ratio, r, x, k)) in TABLE.into_iter().enumerate() {
+        // Every row with one pinned beam; two and three free beams (whose
+        // translation modes form an equal-frequency pair) on two rows.
+        let mut configs = vec![(Translation::Locked, 1usize)];
+        match row {
+            1 => configs.push((Translation::Free, 2)),
+            4 => configs.push((Translation::Free, 3)),
+            _ => {}
+        }
+        for (t, n) in configs {
+            let j0 = ratio * n as f64 * mu_l3 / 3.0;
+            let fe = fe_modes(&craft(t, n, j0, r * L, 40));
+            for i in 0..3 {
+                let w = x[i] * x[i] * omega_scale();
+                let (wf, kf) = fe[i];
+                assert!((wf / w - 1.0).abs() < 1e-5, "{t:?} N={n} ratio {ratio} r {r} mode {i}: {wf} vs {w}");
+                assert!((kf / k[i] - 1.0).abs() < 1e-5, "{t:?} N={n} ratio {ratio} r {r} mode {i}: k {kf} vs {}", k[i]);
+            }
+        }
+    }
+}
+
+#[test]
+fn frequencies_converge_as_h4() {
+    let (ratio, r) = (2.0, 0.2);
+    let j0 = ratio * 2.0 * MU * L.powi(3) / 3.0;
+    let roots = exact_roots(j0 / (MU * L.powi(3)), r, 2.0, 10.0);
+    let err = |ne: usize, i: usize| {
+        let w = roots[i] * roots[i] * omega_scale();
+        fe_modes(&craft(Translation::Free, 2, j0, r * L, ne))[i].0 / w - 1.0
+    };
+    for i in 0..3 {
+        let (e1, e2, e3) = (err(4, i), err(8, i), err(16, i));
+        // Consistent-mass Hermite elements overestimate (Rayleigh–Ritz).
+        assert!(e1 > 0.0 && e2 > 0.0 && e3 > 0.0, "mode {i}: {e1} {e2} {e3}");
+        let order = (e2 / e3).log2();
+        assert!((3.8..4.2).contains(&order), "mode {i}: order {order} ({e1}, {e2}, {e3})");
+    }
+}
+
+#[test]
+fn sum_of_k_tends_to_total_over_hub_inertia_at_first_order() {
+    // A continuous beam has no rotary inertia: what moves with the hub at
+    // infinite frequency is the hub alone, so 1 + Σk = J/J0 (DESIGN.md
+    // section 4). The FE model keeps its first element's root slope clamped to
+    // the hub, so J_hf exceeds J0 by an amount of order h: the deficit of
+    // 1 + Σk halves when the elements double.
+    let (j0, r) = (7.0, 0.3);
+    let j = j0 + MU * ((r * L + L).powi(3) - (r * L).powi(3)) / 3.0;
+    let deficit = |ne: usize| {
+        let z = ModalSolution::compute(&craft(Translation::Locked, 1, j0, r * L, ne), &Default::default())
+            .unwrap()
+            .axis(2);
+        assert!((z.inertia - j).abs() < 1e-12 * j);
+        j / j0 - 1.0 - z.k.iter().sum::<f64>()
+    };
+    let (d1, d2, d3) = (deficit(12), deficit(24), deficit(48));
+    assert!(d1 > 0.0 && d3 < 0.01 * j / j0, "{d1} {d2} {d3}");
+    for ratio in [d1 / d2, d2 / d3] {
+        assert!((1.95..2.15).contains(&ratio), "{d1} {d2} {d3}");
+    }
+}
+
+/// Cantilever modes of a beam element (the hub held fixed): ω², and the
+/// participation bᵀ m_re,θ φ of each mass-normalised mode in a rotation about
+/// b = a × n through the root (the origin).
+fn cantilever(beam: &[f64]) -> (Vec<f64>, Vec<f64>) {
+    let desc = build(Translation::Locked, vec![hub(1.0, [1.0; 3]), (ElementKind::Beam, beam.to_vec())]);
+    let blocks = element_blocks(&desc, 1).unwrap();
+    let chol = cholesky(&blocks.m_ee, "m").unwrap();
+    let l_inv = chol.l().try_inverse().unwrap();
+    let a = &l_inv * &blocks.k_ee * l_inv.transpose();
+    let (lam, v) = sym_eigen(&((&a + a.transpose()) * 0.5), "k").unwrap();
+    let phi = l_inv.transpose() * v;
+    let b = Beam::from_params(beam, "b").unwrap().binormal();
+    let coupling = blocks.m_re.rows(0, 3).transpose() * b;
+    let part = (0..lam.len()).map(|i| coupling.dot(&phi.column(i))).collect();
+    (lam, part)
+}
+
+#[test]
+fn cantilever_effective_inertia_fractions_are_12_over_beta_l_to_the_4() {
+    let (_, p) = beam_params(0.7, 0.0, 40);
+    let (lam, part) = cantilever(&p);
+    let j_root = MU * L.powi(3) / 3.0;
+    let beta = [1.875_104_07, 4.694_091_13, 7.854_757_44, 10.995_540_73];
+    for (i, bl) in beta.iter().enumerate() {
+        let w = bl * bl * omega_scale();
+        assert!((lam[i].sqrt() / w - 1.0).abs() < 1e-5, "mode {i}");
+        let fraction = part[i].powi(2) / j_root;
+        assert!((fraction / (12.0 / bl.powi(4)) - 1.0).abs() < 1e-5, "mode {i}: {fraction}");
+    }
+    // The fractions of a continuous cantilever add up to 1; the FE modes span
+    // all of a rotation about the root but the first element's root slope,
+    // which stays clamped, so theirs fall short by a little.
+    let total: f64 = part.iter().map(|x| x * x).sum::<f64>() / j_root;
+    assert!(total < 1.0 && total > 1.0 - 1e-6, "{total}");
+}
+
+#[test]
+fn second_plane_and_torsion_have_their_own_closed_forms() {
+    // EI₂ = 4 EI doubles the cantilever frequencies in the second plane; a
+    // uniform shaft in torsion has ω = (2n − 1)π/2 · √(GJ/ι)/L, which linear
+    // torsion elements reach at order h² (overestimating).
+    let (_, mut p) = beam_params(0.0, 0.5, 40);
+    p[12] = 4.0 * EI;
+    p[13] = 2.0;
+    p[14] = 0.5;
+    let beam = Beam::from_params(&p, "b").unwrap();
+    assert_eq!(beam.n_coords(), 40 * 5);
+    let desc = build(Translation::Locked, vec![hub(1.0, [1.0; 3]), (ElementKind::Beam, p.clone())]);
+    let blocks = element_blocks(&desc, 1).unwrap();
+    let chol = cholesky(&blocks.m_ee, "m").unwrap();
+    let l_inv = chol.l().try_inverse().unwrap();
+    let a = &l_inv * &blocks.k_ee * l_inv.transpose();
+    let (lam, _) = sym_eigen(&((&a + a.transpose()) * 0.5), "k").unwrap();
+    let w: Vec<f64> = lam.iter().map(|x| x.sqrt()).collect();
+    let has = |target: f64, tol: f64| w.iter().any(|x| (x / target - 1.0).abs() < tol);
+    let b1 = 1.875_104_07_f64.powi(2) * omega_scale();
+    assert!(has(b1, 1e-6) && has(2.0 * b1, 1e-6));
+    let torsion = std::f64::consts::FRAC_PI_2 * (2.0_f64 / 0.5).sqrt() / L;
+    // (π/2 · h/L)²/24 and 9× that: 6.4e-5 and 5.8e-4.
+    assert!(has(torsion, 7e-5) && has(3.0 * torsion, 6e-4), "{:?}", &w[..6]);
+    // The root rotation about the axis sees the polar inertia ιL.
+    let axis = Vector3::new(1.0, 0.0, 0.0);
+    let m_rr = blocks.m_rr.fixed_view::<3, 3>(0, 0);
+    assert!(((axis.transpose() * m_rr * axis)[(0, 0)] - 0.5 * L).abs() < 1e-12);
+}
+
+#[test]
+fn bad_beam_parameters_are_reported_with_their_path() {
+    let (_, mut p) = beam_params(0.0, 0.5, 4);
+    p[25] = 2.5;
+    let desc = build(Translation::Locked, vec![hub(1.0, [1.0; 3]), (ElementKind::Beam, p.clone())]);
+    let err = element_blocks(&desc, 1).unwrap_err().to_string();
+    assert_eq!(err, "beam[0].elements: must be a whole number from 1 to 2000, got 2.5");
+    p[25] = 4.0;
+    p[6] = 1.0;
+    let desc = build(Translation::Locked, vec![hub(1.0, [1.0; 3]), (ElementKind::Beam, p)]);
+    let err = element_blocks(&desc, 1).unwrap_err().to_string();
+    assert!(err.starts_with("beam[0].normal: must be perpendicular to axis"), "{err}");
+}
