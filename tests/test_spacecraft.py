@@ -337,7 +337,8 @@ def test_layout_matches_the_dataclasses():
         names = [f.name for f in dataclasses.fields(cls) if f.name != "name"]
         assert [f.name for f in LAYOUT[kind]] == names
     sizes = {kind: sum(f.size for f in fields) for kind, fields in LAYOUT.items()}
-    assert sizes == {"hub": 10, "solar_panel": 23, "platform": 22, "hinged_panel": 20}
+    assert sizes == {"hub": 10, "solar_panel": 23, "platform": 22, "hinged_panel": 20, "beam": 26,
+                     "modal_appendage": 25}  # modal_appendage: 25 + 7 per mode
 
 
 def test_elements_order_and_elastic_count():

@@ -10,6 +10,7 @@ from .errors import ConditioningError, FlexcraftError, ModelError, SolverError
 from .lagrange import LagrangeModel, lagrange_model
 from .lfs import Classification, SpacecraftClassification, classify, classify_spacecraft
 from .modal import ModalModel, StepResponse, modal_model
+from ._modal_table import read_modes
 from .portrait import Minimum, Portrait, load_portrait, portrait
 from .reduction import Reduction, reduce
 from . import control, phase
@@ -51,6 +52,7 @@ __all__ = [
     "modal_model",
     "phase",
     "portrait",
+    "read_modes",
     "reduce",
     "simulate",
     "transfer_function",

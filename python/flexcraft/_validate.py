@@ -342,5 +342,117 @@ def hinged_panel(el: Any, path: str) -> dict[str, Any]:
     }
 
 
+def count(value: Any, path: str, low: int, high: int) -> int:
+    """A whole number in ``low..high`` (an integral float such as ``10.0`` is accepted)."""
+    x = number(value, path)
+    if x != int(x) or not low <= x <= high:
+        raise ModelError(path, f"must be a whole number from {low} to {high}, got {show(value)}")
+    return int(x)
+
+
+#: Largest number of finite elements of one beam (the Rust core's MAX_ELEMENTS).
+BEAM_MAX_ELEMENTS = 2000
+
+
+def beam(el: Any, path: str) -> dict[str, Any]:
+    """Validated, normalised fields (all but ``name``) of the beam ``el`` at ``path``."""
+    root = vector(el.root, f"{path}.root", 3)
+    axis = vector(el.axis, f"{path}.axis", 3, nonzero=True)
+    normal = vector(el.normal, f"{path}.normal", 3, nonzero=True)
+    perpendicular(axis, normal, f"{path}.normal")
+    return {
+        "root": root,
+        "axis": axis,
+        "normal": normal,
+        "length": number(el.length, f"{path}.length", "> 0"),
+        "mass_per_length": number(el.mass_per_length, f"{path}.mass_per_length", "> 0"),
+        "bending": number(el.bending, f"{path}.bending", "> 0"),
+        "bending_2": number(el.bending_2, f"{path}.bending_2", ">= 0"),
+        "torsion": number(el.torsion, f"{path}.torsion", ">= 0"),
+        "torsion_inertia": number(el.torsion_inertia, f"{path}.torsion_inertia", ">= 0"),
+        "tip_mass": number(el.tip_mass, f"{path}.tip_mass", ">= 0"),
+        "tip_inertia": inertia(el.tip_inertia, f"{path}.tip_inertia", definite=False),
+        "elements": count(el.elements, f"{path}.elements", 1, BEAM_MAX_ELEMENTS),
+    }
+
+
+# Tolerances of the Rust core's modal_appendage checks (ORIENTATION_TOL, RESIDUAL_TOL).
+ORIENTATION_TOL = 1e-6
+RESIDUAL_TOL = 1e-6
+
+
+def rotation(value: Any, path: str) -> Matrix:
+    """A rotation matrix: orthonormal rows to ``ORIENTATION_TOL``, determinant +1."""
+    rows = matrix3(value, path)
+    c = np.array(rows)
+    if np.max(np.abs(c @ c.T - np.eye(3))) > ORIENTATION_TOL or np.linalg.det(c) <= 0:
+        raise ModelError(
+            path,
+            "must be a rotation matrix (orthonormal rows, determinant +1): its rows are "
+            f"the appendage's x, y, z axes in the body frame, got {show(value)}",
+        )
+    return rows
+
+
+def residual_mass(mass: float, com: Vector, inertia_cm: Matrix, participation: np.ndarray, path: str) -> None:
+    """Reject participation factors whose effective mass exceeds the rigid mass.
+
+    The rigid mass matrix about the attachment point over (Tx, Ty, Tz, Rx, Ry,
+    Rz) minus Γ Γᵀ must be positive semi-definite, compared in the scaling of
+    its diagonal (so kg and kg·m² weigh alike), as the Rust core checks it.
+    """
+    cx = np.array([[0, -com[2], com[1]], [com[2], 0, -com[0]], [-com[1], com[0], 0]])
+    m_bb = np.block([[mass * np.eye(3), -mass * cx], [mass * cx, np.array(inertia_cm) - mass * cx @ cx]])
+    res = m_bb - participation @ participation.T
+    d = np.maximum(np.diag(m_bb), 1e-12 * np.max(np.diag(m_bb)))
+    scaled = res / np.sqrt(np.outer(d, d))
+    lam, vecs = np.linalg.eigh(0.5 * (scaled + scaled.T))
+    if lam[0] < -RESIDUAL_TOL:
+        worst = ("Tx", "Ty", "Tz", "Rx", "Ry", "Rz")[int(np.argmax(np.abs(vecs[:, 0])))]
+        raise ModelError(
+            f"{path}.participation",
+            f"the modes' effective mass exceeds the appendage's rigid mass (mostly along {worst}, "
+            f"by {-lam[0]:.3e} of it): check that the factors are about the attachment point, in "
+            "the appendage frame, for mass-normalised modes, and that mass, center_of_mass and "
+            "inertia describe the same appendage",
+        )
+
+
+def modal_appendage(el: Any, path: str) -> dict[str, Any]:
+    """Validated, normalised fields (all but ``name``) of the modal appendage ``el`` at ``path``."""
+    attach = vector(el.attach, f"{path}.attach", 3)
+    orientation = rotation(el.orientation, f"{path}.orientation")
+    mass = number(el.mass, f"{path}.mass", "> 0")
+    com = vector(el.center_of_mass, f"{path}.center_of_mass", 3)
+    inertia_cm = inertia(el.inertia, f"{path}.inertia", definite=False)
+    freqs = el.frequencies_hz
+    if isinstance(freqs, np.ndarray):
+        freqs = freqs.tolist()
+    if not isinstance(freqs, (list, tuple)) or not freqs:
+        raise ModelError(f"{path}.frequencies_hz", f"must be a non-empty list of frequencies (Hz), got {show(freqs)}")
+    m = len(freqs)
+    frequencies = vector(freqs, f"{path}.frequencies_hz", m, "> 0")
+    what = f"6 rows (Tx, Ty, Tz, Rx, Ry, Rz) of {m} numbers, one per mode"
+    rows = _sequence(el.participation, f"{path}.participation", 6, what)
+    participation = tuple(vector(r, f"{path}.participation[{i}]", m) for i, r in enumerate(rows))
+    residual_mass(mass, com, inertia_cm, np.array(participation), path)
+    return {
+        "attach": attach,
+        "orientation": orientation,
+        "mass": mass,
+        "center_of_mass": com,
+        "inertia": inertia_cm,
+        "frequencies_hz": frequencies,
+        "participation": participation,
+    }
+
+
 #: Element kind -> its rules.
-RULES = {"hub": hub, "solar_panel": solar_panel, "platform": platform, "hinged_panel": hinged_panel}
+RULES = {
+    "hub": hub,
+    "solar_panel": solar_panel,
+    "platform": platform,
+    "hinged_panel": hinged_panel,
+    "beam": beam,
+    "modal_appendage": modal_appendage,
+}

@@ -37,15 +37,19 @@ from typing import Any, ClassVar, NamedTuple
 import numpy as np
 import tomli_w
 
+from flexcraft import _modal_table
 from flexcraft import _validate as v
 from flexcraft.errors import ModelError
 
 __all__ = [
     "LAYOUT",
+    "MODES",
+    "Beam",
     "Field",
     "FlatDescription",
     "HingedPanel",
     "Hub",
+    "ModalAppendage",
     "Platform",
     "SolarPanel",
     "Spacecraft",
@@ -83,6 +87,11 @@ class Field(NamedTuple):
 
 _INERTIA = Field("inertia", (3, 3), "kg·m²", symmetric=True)
 
+#: A dimension of a :data:`LAYOUT` shape that stands for the element's mode
+#: count m (``modal_appendage``); :meth:`ModalAppendage.layout` gives the
+#: element's actual shapes.
+MODES = 0
+
 #: The flat parameter layout of every element kind, in the order the Rust core
 #: decodes it. Both :meth:`Spacecraft.flatten` and :mod:`flexcraft.paths` derive
 #: from this table; it is the only place the layout is written.
@@ -115,6 +124,29 @@ LAYOUT: dict[str, tuple[Field, ...]] = {
         Field("mass", (), "kg"),
         _INERTIA,
         Field("stiffness", (), "N·m/rad"),
+    ),
+    "beam": (
+        Field("root", (3,), "m"),
+        Field("axis", (3,), "dimensionless"),
+        Field("normal", (3,), "dimensionless"),
+        Field("length", (), "m"),
+        Field("mass_per_length", (), "kg/m"),
+        Field("bending", (), "N·m²"),
+        Field("bending_2", (), "N·m²"),
+        Field("torsion", (), "N·m²"),
+        Field("torsion_inertia", (), "kg·m"),
+        Field("tip_mass", (), "kg"),
+        Field("tip_inertia", (3, 3), "kg·m²", symmetric=True),
+        Field("elements", (), "count"),
+    ),
+    "modal_appendage": (
+        Field("attach", (3,), "m"),
+        Field("orientation", (3, 3), "dimensionless"),
+        Field("mass", (), "kg"),
+        Field("center_of_mass", (3,), "m"),
+        _INERTIA,
+        Field("frequencies_hz", (MODES,), "Hz"),
+        Field("participation", (6, MODES), "kg^½ (rows Tx, Ty, Tz), kg^½·m (rows Rx, Ry, Rz)"),
     ),
 }
 
@@ -310,12 +342,136 @@ class HingedPanel(_Element):
 
 
 
+@dataclass(frozen=True, kw_only=True)
+class Beam(_Element):
+    """A cantilevered Euler–Bernoulli beam (a boom, a mast): Hermite finite elements.
+
+    Clamped to the hub at ``root``, running along ``axis`` for ``length``.
+    Coordinates per node (``elements`` nodes after the root): deflection along
+    ``normal`` and its slope, then (when ``bending_2 > 0``) deflection along
+    ``axis x normal`` and its slope, then (when ``torsion > 0``) the twist.
+
+    Attributes
+    ----------
+    name : str or None
+        Defaults to ``"beam[i]"`` inside a :class:`Spacecraft`.
+    root : tuple of 3 floats
+        Clamped root point, m.
+    axis : tuple of 3 floats
+        Beam direction a, nonzero, not normalised.
+    normal : tuple of 3 floats
+        Bending direction n, nonzero, perpendicular to ``axis``.
+    length : float
+        L, m, > 0.
+    mass_per_length : float
+        μ, kg/m, > 0.
+    bending : float
+        EI for deflection along n, N·m², > 0.
+    bending_2 : float
+        EI for deflection along a x n, N·m², >= 0; 0 (default) keeps that plane rigid.
+    torsion : float
+        GJ, N·m², >= 0; 0 (default) keeps the beam rigid in torsion.
+    torsion_inertia : float
+        Polar mass moment per length about the axis, kg·m, >= 0. Default 0.
+    tip_mass : float
+        Tip body mass, kg, >= 0. Default 0.
+    tip_inertia : tuple of 3 tuples of 3 floats
+        Tip body inertia about its centre of mass at the tip, kg·m²:
+        symmetric, positive semi-definite. Default zero.
+    elements : int
+        Number of finite elements, 1 to 2000. Default 10. Frequencies converge
+        as elements⁻⁴.
+    """
+
+    kind: ClassVar[str] = "beam"
+
+    name: str | None = None
+    root: v.Vector
+    axis: v.Vector
+    normal: v.Vector
+    length: float
+    mass_per_length: float
+    bending: float
+    bending_2: float = 0.0
+    torsion: float = 0.0
+    torsion_inertia: float = 0.0
+    tip_mass: float = 0.0
+    tip_inertia: v.Matrix = ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0))
+    elements: int = 10
+
+    @property
+    def n_elastic(self) -> int:  # type: ignore[override]
+        """Raw coordinates: 2 per element and bending plane, 1 per element in torsion."""
+        planes = 1 + (self.bending_2 > 0)
+        return self.elements * (2 * planes + (self.torsion > 0))
+
+
+@dataclass(frozen=True, kw_only=True)
+class ModalAppendage(_Element):
+    """An appendage given by its cantilevered modes, as an FE tool exports them.
+
+    Hybrid coordinates: one per mode, on top of the rigid motion of the
+    attachment point; the inertia the kept modes leave out moves rigidly with
+    the hub. ``frequencies_hz`` and ``participation`` may instead come from a
+    CSV or JSON table (``modes_file`` in a spacecraft file, or
+    :func:`flexcraft.read_modes`).
+
+    Attributes
+    ----------
+    name : str or None
+        Defaults to ``"modal_appendage[i]"`` inside a :class:`Spacecraft`.
+    attach : tuple of 3 floats
+        Attachment point P on the hub, m.
+    orientation : tuple of 3 tuples of 3 floats
+        Rotation matrix whose rows are the appendage frame's x, y, z axes in the
+        body frame. Default identity.
+    mass : float
+        Appendage mass, kg, > 0.
+    center_of_mass : tuple of 3 floats
+        P to the appendage's centre of mass, appendage frame, m.
+    inertia : tuple of 3 tuples of 3 floats
+        About the appendage's centre of mass, appendage frame, kg·m²: symmetric,
+        positive semi-definite.
+    frequencies_hz : tuple of m floats
+        Cantilevered (root-fixed) frequencies, Hz, each > 0.
+    participation : tuple of 6 tuples of m floats
+        Modal participation factors Φᵀ M D of the mass-normalised modes about P
+        in the appendage frame, rows Tx, Ty, Tz (kg^½) and Rx, Ry, Rz (kg^½·m),
+        one column per mode. Their effective mass may not exceed the rigid mass.
+    """
+
+    kind: ClassVar[str] = "modal_appendage"
+
+    name: str | None = None
+    attach: v.Vector
+    orientation: v.Matrix = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
+    mass: float
+    center_of_mass: v.Vector
+    inertia: v.Matrix
+    frequencies_hz: v.Vector
+    participation: v.Matrix
+
+    @property
+    def n_elastic(self) -> int:  # type: ignore[override]
+        """One coordinate per mode."""
+        return len(self.frequencies_hz)
+
+    def layout(self) -> tuple[Field, ...]:
+        """:data:`LAYOUT` with :data:`MODES` replaced by this element's mode count."""
+        m = len(self.frequencies_hz)
+        return tuple(
+            f._replace(shape=tuple(m if d == MODES else d for d in f.shape)) for f in LAYOUT[self.kind]
+        )
+
+
 #: Kinds that come as arrays of tables, in canonical order (after the hub):
 #: file key -> (Spacecraft attribute, element class).
 ARRAY_KINDS: dict[str, tuple[str, type[_Element]]] = {
     "solar_panel": ("solar_panels", SolarPanel),
     "platform": ("platforms", Platform),
     "hinged_panel": ("hinged_panels", HingedPanel),
+    "beam": ("beams", Beam),
+    "modal_appendage": ("modal_appendages", ModalAppendage),
 }
 
 _TOP_KEYS = ("spacecraft", "hub", *ARRAY_KINDS)
@@ -373,6 +529,8 @@ class Spacecraft:
     solar_panels : tuple of SolarPanel
     platforms : tuple of Platform
     hinged_panels : tuple of HingedPanel
+    beams : tuple of Beam
+    modal_appendages : tuple of ModalAppendage
     """
 
     name: str = "spacecraft"
@@ -381,6 +539,8 @@ class Spacecraft:
     solar_panels: tuple[SolarPanel, ...] = ()
     platforms: tuple[Platform, ...] = ()
     hinged_panels: tuple[HingedPanel, ...] = ()
+    beams: tuple[Beam, ...] = ()
+    modal_appendages: tuple[ModalAppendage, ...] = ()
 
     def __post_init__(self) -> None:
         # Frozen: normalised values are written with object.__setattr__, once, here.
@@ -400,7 +560,7 @@ class Spacecraft:
     # -- construction from and conversion to files ---------------------------------
 
     @classmethod
-    def from_dict(cls, d: Mapping[str, Any]) -> Spacecraft:
+    def from_dict(cls, d: Mapping[str, Any], *, directory: str | os.PathLike[str] | None = None) -> Spacecraft:
         """Build a spacecraft from a dict in the file's structure (DESIGN.md section 6).
 
         Parameters
@@ -409,6 +569,9 @@ class Spacecraft:
             ``{"spacecraft": {...}, "hub": {...}, "solar_panel": [{...}, ...], ...}``;
             numbers may be ints, floats or numpy scalars, vectors lists, tuples or
             arrays.
+        directory : path, optional
+            Where a ``modal_appendage``'s relative ``modes_file`` is looked for
+            (the spacecraft file's directory; default the working directory).
 
         Returns
         -------
@@ -433,6 +596,8 @@ class Spacecraft:
             tables = d.get(kind, [])
             if isinstance(tables, np.ndarray) or not isinstance(tables, (list, tuple)):
                 raise ModelError(kind, f"must be an array of tables ([[{kind}]]), got {v.show(tables)}")
+            if kind == "modal_appendage":
+                tables = [_modal_table.with_modes_file(t, f"{kind}[{i}]", directory) for i, t in enumerate(tables)]
             elements[attr] = tuple(
                 _from_table(element_cls, t, f"{kind}[{i}]", f"[[{kind}]]") for i, t in enumerate(tables)
             )
@@ -493,8 +658,8 @@ class Spacecraft:
     def elements(self) -> list[tuple[str, _Element]]:
         """``(kind, element)`` pairs in canonical order.
 
-        The hub first, then solar panels, platforms and hinged panels, each in
-        file order. This is the order of :meth:`flatten`.
+        The hub first, then solar panels, platforms, hinged panels, beams and
+        modal appendages, each in file order. This is the order of :meth:`flatten`.
         """
         out: list[tuple[str, _Element]] = [("hub", self.hub)]
         for kind, (attr, _) in ARRAY_KINDS.items():
@@ -505,7 +670,8 @@ class Spacecraft:
     def n_elastic(self) -> int:
         """Raw elastic coordinate count, before massless combinations are condensed.
 
-        5 per solar panel, 5 per platform, 1 per hinged panel.
+        5 per solar panel, 5 per platform, 1 per hinged panel, 2 per beam
+        element and bending plane (+1 in torsion), 1 per modal appendage mode.
         """
         return sum(el.n_elastic for _, el in self.elements())
 
@@ -614,7 +780,7 @@ def _parse_toml(text: str, source: str | None) -> Spacecraft:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
         raise ModelError(source, f"invalid TOML: {err}") from err
-    return Spacecraft.from_dict(data)
+    return Spacecraft.from_dict(data, directory=None if source is None else os.path.dirname(source))
 
 
 def loads(text: str) -> Spacecraft:
