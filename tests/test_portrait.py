@@ -198,6 +198,17 @@ def test_progress_callback_sees_every_chunk():
     assert seen == [(3, 10), (6, 10), (9, 10), (10, 10)]
 
 
+def test_progress_line_on_stderr_without_tqdm(monkeypatch, capsys):
+    import sys
+
+    monkeypatch.setitem(sys.modules, "tqdm.auto", None)  # import fails: no tqdm
+    portrait(_mixed(), {"hub.mass": np.linspace(700, 900, 10)}, chunk=4)
+    err = capsys.readouterr().err
+    assert "portrait: 4/10 points" in err and err.rstrip().endswith("portrait: 10/10 points (100 %)")
+    portrait(_mixed(), {"hub.mass": np.linspace(700, 900, 3)}, chunk=4)  # one chunk: no progress
+    assert capsys.readouterr().err == ""
+
+
 # -- files -----------------------------------------------------------------------------
 
 
@@ -245,6 +256,9 @@ def test_interrupted_sweep_leaves_no_file(tmp_path):
     with pytest.raises(KeyboardInterrupt):
         portrait(_mixed(), {"hub.mass": np.linspace(700, 900, 10)}, out=out, chunk=3, progress=stop)
     assert sorted(os.listdir(tmp_path)) == ["p.npz"] and out.read_bytes() == b"previous results"
+    with pytest.raises(FileNotFoundError):
+        portrait(_mixed(), {"hub.mass": [700.0]}, out=tmp_path / "missing" / "p.npz")
+    assert sorted(os.listdir(tmp_path)) == ["p.npz"]
 
 
 def test_to_xarray():

@@ -653,6 +653,8 @@ class _Store:
 
     def __init__(self, out: Any, shape: tuple[int, ...]) -> None:
         self.out = None if out is None else os.fspath(out)
+        if self.out is not None and not os.path.isdir(os.path.dirname(os.path.abspath(self.out))):
+            raise FileNotFoundError(2, "No such directory", os.path.dirname(os.path.abspath(self.out)))
         self.shape = shape
         self.dir = None if self.out is None else _tmp_name(self.out, ".partial")
         self.data: dict[str, np.ndarray] = {}
@@ -660,7 +662,8 @@ class _Store:
     def _alloc(self, name: str, shape: tuple[int, ...], dtype: Any) -> np.ndarray:
         if self.dir is None:
             return np.full(shape, np.nan) if dtype == float else np.zeros(shape, dtype=dtype)
-        os.makedirs(self.dir, exist_ok=True)
+        if not os.path.isdir(self.dir):
+            os.mkdir(self.dir)
         arr = np.lib.format.open_memmap(os.path.join(self.dir, f"{name}.npy"), mode="w+", dtype=dtype, shape=shape)
         if dtype == float:
             arr[...] = np.nan

@@ -1,0 +1,207 @@
+"""Dynamic portrait: flexcraft's Rust sweep against the two numpy/scipy baselines of
+issue 5, measured in this run on the same machine.
+
+Workload: every solar wing's sun-tracking drive angle swept over [0°, 180°)
+(mirror-image wings negated, so all turn alike), all three control axes, modes
+in frequency order. Per point each route produces ω_i and k_i,α for α = x, y, z.
+
+Baselines (written as a Python user would, with the same head start flexcraft
+gets: elements the sweep does not touch are assembled and condensed once, and so
+is each wing's massless-combination condensation T, which the drive angle does
+not change):
+
+(a) the loop: per point, numpy builds each wing's point-mass blocks
+    M = Σ m GᵀG, G = [−[ρ]×, I, S], condenses them with T, assembles the
+    free-floating M and K and calls ``scipy.linalg.eigh(K, M)``; the six
+    rigid-body modes come first, k_i,α = J_α x_iα² from the attitude rows of the
+    mass-normalised eigenvectors.
+(b) vectorised numpy: the same assembly batched over a chunk of points with
+    einsum, batched Cholesky M = L Lᵀ, C = L⁻¹ K L⁻ᵀ, ``numpy.linalg.eigh`` on
+    the stack, back-substitution.
+
+Both baselines are checked against flexcraft before timing (max relative
+difference of ω and of the largest k printed). The 2-D workload (drive angle ×
+hub yaw inertia, 500 × 500) is timed for flexcraft only: its per-point cost is
+compared with the baselines' per-point cost (the baselines' cost per point does
+not depend on which parameters move). Speed-up 1 → 2 threads and linearity
+(10,000 vs 250,000 points) are flexcraft's own.
+
+Run: ``python benches/bench_portrait.py`` (``--quick`` for a smaller run).
+Environment: the baselines use OpenBLAS through numpy/scipy as installed; see
+NOTES.md about OPENBLAS_CORETYPE.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+import scipy.linalg
+
+import flexcraft
+from flexcraft import Spacecraft
+
+
+def _skew(v: np.ndarray) -> np.ndarray:
+    """(..., 3) → (..., 3, 3) cross-product matrices."""
+    z = np.zeros(v.shape[:-1])
+    return np.stack([np.stack([z, -v[..., 2], v[..., 1]], -1), np.stack([v[..., 2], z, -v[..., 0]], -1),
+                     np.stack([-v[..., 1], v[..., 0], z], -1)], -2)
+
+
+class Problem:
+    """What both baselines precompute once: the constant part and each wing's data."""
+
+    def __init__(self, sc: Spacecraft) -> None:
+        d = sc.to_dict()
+        self.sc = sc
+        wings = d.pop("solar_panel")
+        rest = flexcraft.lagrange_model(Spacecraft.from_dict(d), condensed=True)
+        self.n_rest = rest.mass.shape[0]
+        a0 = np.asarray(wings[0]["axis"], dtype=float)
+        self.signs = [1.0 if np.dot(a0, w["axis"]) > 0 else -1.0 for w in wings]
+        self.wings = [self._wing(w) for w in wings]
+        n = self.n_rest + 4 * len(wings)
+        self.m0, self.k0 = np.zeros((n, n)), np.zeros((n, n))
+        self.m0[: self.n_rest, : self.n_rest] = rest.mass
+        self.k0[: self.n_rest, : self.n_rest] = rest.stiffness
+        for i, w in enumerate(self.wings):
+            s = self.n_rest + 4 * i
+            self.k0[s : s + 4, s : s + 4] = w["t"].T @ w["k"] @ w["t"]
+        self.key = "|".join(("-" if s < 0 else "") + f"solar_panel[{i}].drive_angle_deg" for i, s in enumerate(self.signs))
+
+    @staticmethod
+    def _wing(w: dict) -> dict:
+        m = np.asarray(w["masses"], float)
+        r1, r2, r3, r4 = np.asarray(w["lengths"], float)
+        length = r1 + r2
+        rows = np.array([[r1, 0, 0, 0, 0], [length, r2, 0, 0, 0], [length, r2, r3, 0, r3], [length, r2, 0, r4, r4]])
+        b = np.asarray(w["bending"], float) / np.abs([r1, r2, r3, r4])
+        k = np.zeros((5, 5))
+        den = 4 * b[0] + 21 * b[1]
+        k[0, 0], k[0, 1], k[1, 1] = 12 * b[0] * (b[0] + b[1]) / den, -6 * b[0] * b[1] / den, 12 * b[0] * b[1] / den
+        k[1, 0] = k[0, 1]
+        k[2, 2], k[3, 3], k[4, 4] = 3 * b[2], 3 * b[3], w["torsion"]
+        m_ee = rows.T @ (m[:, None] * rows)
+        mu, v = np.linalg.eigh(m_ee)
+        null, q = v[:, :1], v[:, 1:]  # one massless combination
+        t = q - null @ np.linalg.solve(null.T @ k @ null, null.T @ k @ q)
+        axis = np.asarray(w["axis"], float) / np.linalg.norm(w["axis"])
+        n0 = np.asarray(w["normal"], float)
+        n0 = (n0 - axis * (n0 @ axis)) / np.linalg.norm(n0 - axis * (n0 @ axis))
+        return {"m": m, "rows": rows, "k": k, "t": t, "axis": axis, "n0": n0,
+                "root": np.asarray(w["root"], float), "r": (r1, length, r3, r4)}
+
+    def assemble(self, gammas: np.ndarray, signs: list[float]) -> np.ndarray:
+        """Mass matrices (N, n, n) at drive angles ``gammas`` (deg) of wing 0."""
+        n_pts = len(gammas)
+        m = np.broadcast_to(self.m0, (n_pts, *self.m0.shape)).copy()
+        for i, (w, s) in enumerate(zip(self.wings, signs)):
+            g = np.radians(s * gammas)[:, None]
+            normal = w["n0"] * np.cos(g) + np.cross(w["axis"], w["n0"]) * np.sin(g)  # (N, 3)
+            across = np.cross(w["axis"], normal)
+            r1, length, r3, r4 = w["r"]
+            tip = w["root"] + w["axis"] * length
+            rho = np.stack([np.broadcast_to(w["root"] + w["axis"] * r1, normal.shape), np.broadcast_to(tip, normal.shape),
+                            tip + across * r3, tip + across * r4], 1)  # (N, 4, 3)
+            blocks = np.zeros((n_pts, 4, 3, 6 + 5))
+            blocks[..., :3] = -_skew(rho)
+            blocks[..., 3:6] = np.eye(3)
+            blocks[..., 6:] = normal[:, None, :, None] * w["rows"][None, :, None, :]
+            mb = np.einsum("b,pbik,pbil->pkl", w["m"], blocks, blocks)  # (N, 11, 11)
+            tt = np.zeros((11, 10))
+            tt[:6, :6] = np.eye(6)
+            tt[6:, 6:] = w["t"]
+            mc = tt.T @ mb @ tt
+            s0 = self.n_rest + 4 * i
+            idx = np.r_[0:6, s0 : s0 + 4]
+            m[:, idx[:, None], idx] += mc
+        return m
+
+    def modal(self, lam: np.ndarray, x: np.ndarray, m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """ω and k (…, n_modes, 3) from eigenpairs of the free-free problem."""
+        j_inv = np.linalg.inv(m[..., :6, :6])[..., :3, :3]
+        j_axes = 1.0 / np.diagonal(j_inv, axis1=-2, axis2=-1)
+        att = x[..., :3, 6:]
+        return np.sqrt(np.maximum(lam[..., 6:], 0.0)), np.swapaxes(att**2, -1, -2) * j_axes[..., None, :]
+
+
+def baseline_loop(pb: Problem, gammas: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    omega, k = [], []
+    for g in gammas:
+        m = pb.assemble(np.array([g]), pb.signs)[0]
+        lam, x = scipy.linalg.eigh(pb.k0, m)
+        w, kk = pb.modal(lam, x, m)
+        omega.append(w)
+        k.append(kk)
+    return np.array(omega), np.array(k)
+
+
+def baseline_batched(pb: Problem, gammas: np.ndarray, chunk: int = 2000) -> tuple[np.ndarray, np.ndarray]:
+    omega, k = [], []
+    for s in range(0, len(gammas), chunk):
+        m = pb.assemble(gammas[s : s + chunk], pb.signs)
+        low = np.linalg.cholesky(m)
+        li = np.linalg.inv(low)
+        c = li @ pb.k0 @ np.swapaxes(li, -1, -2)
+        lam, y = np.linalg.eigh(c)
+        x = np.swapaxes(li, -1, -2) @ y
+        w, kk = pb.modal(lam, x, m)
+        omega.append(w)
+        k.append(kk)
+    return np.concatenate(omega), np.concatenate(k)
+
+
+def timed(fn, *args, **kw):
+    t0 = time.perf_counter()
+    out = fn(*args, **kw)
+    return time.perf_counter() - t0, out
+
+
+def run(name: str, n_pts: int, n_loop: int, n_batch: int, grid_2d: int | None) -> None:
+    sc = flexcraft.examples.load(name)
+    pb = Problem(sc)
+    gammas = np.linspace(0.0, 180.0, n_pts, endpoint=False)
+    check = gammas[:: max(1, n_pts // 50)]
+    ref = flexcraft.portrait(sc, {pb.key: check}, axis=None, progress=False)
+    for label, fn in (("(a)", baseline_loop), ("(b)", baseline_batched)):
+        w, kk = fn(pb, check)
+        dk = np.max(np.abs(kk - ref.k)) / np.max(ref.k)
+        print(f"  check {label}: max |Δω|/ω = {np.max(np.abs(w - ref.omega) / ref.omega):.1e}, max |Δk|/k_max = {dk:.1e}")
+    t1, _ = timed(flexcraft.portrait, sc, {pb.key: gammas}, axis=None, progress=False, threads=1)
+    t2, _ = timed(flexcraft.portrait, sc, {pb.key: gammas}, axis=None, progress=False, threads=2)
+    ta, _ = timed(baseline_loop, pb, gammas[:n_loop])
+    tb, _ = timed(baseline_batched, pb, gammas[:n_batch])
+    per = {"flexcraft 1 thread": t1 / n_pts, "flexcraft 2 threads": t2 / n_pts, "(a) scipy loop": ta / n_loop,
+           "(b) batched numpy": tb / n_batch}
+    print(f"{name}: {pb.m0.shape[0]} coordinates (condensed), {n_pts} points "
+          f"(baselines timed on {n_loop} and {n_batch})")
+    for label, t in per.items():
+        print(f"  {label:20s} {t * 1e6:9.2f} µs/point")
+    best = per["flexcraft 2 threads"]
+    print(f"  ratio vs (a): {per['(a) scipy loop'] / best:6.1f}x   vs (b): {per['(b) batched numpy'] / best:5.2f}x   "
+          f"1→2 threads: {t1 / t2:4.2f}x")
+    if grid_2d:
+        grid = {pb.key: np.linspace(0.0, 180.0, grid_2d), "hub.inertia[2][2]": np.linspace(0.8, 1.2, grid_2d) * sc.hub.inertia[2][2]}
+        t_2d, _ = timed(flexcraft.portrait, sc, grid, axis=None, progress=False, threads=2)
+        per2 = t_2d / grid_2d**2
+        print(f"  2-D {grid_2d}x{grid_2d}: {t_2d:.2f} s, {per2 * 1e6:.2f} µs/point (linearity vs 1-D: {per2 / best:4.2f}); "
+              f"ratio vs (a): {per['(a) scipy loop'] / per2:6.1f}x   vs (b): {per['(b) batched numpy'] / per2:5.2f}x")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--quick", action="store_true", help="smaller workloads (about a minute)")
+    quick = ap.parse_args().quick
+    print("flexcraft portrait bench: drive-angle sweeps, three axes, frequency order")
+    if quick:
+        run("geo_comsat", 2000, 300, 2000, 100)
+        run("station", 100, 20, 100, None)
+    else:
+        run("geo_comsat", 10_000, 1000, 10_000, 500)
+        run("station", 1000, 100, 1000, None)
+
+
+if __name__ == "__main__":
+    main()
