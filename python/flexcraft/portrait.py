@@ -38,8 +38,6 @@ from __future__ import annotations
 
 import json
 import os
-import secrets
-import shutil
 import sys
 import zipfile
 from collections.abc import Callable, Mapping, Sequence
@@ -49,13 +47,14 @@ from typing import Any
 import numpy as np
 
 from . import _core, _inputs, paths
+from ._portrait_io import ARRAYS as _ARRAYS
+from ._portrait_io import Store, mmap_member, tmp_name, write_npz
 from .errors import ModelError
 from .spacecraft import Spacecraft, loads
 
 __all__ = ["Minimum", "Portrait", "load_portrait", "portrait"]
 
 QUANTITIES = ("omega", "k", "alpha_c")
-_ARRAYS = ("omega", "k", "alpha_c", "lfs", "dominant", "mac")
 _FORMAT = "flexcraft-portrait-1"
 # k and α_c are squares of participations computed to ~1e-13 of the largest:
 # below this fraction of a line's largest value they are rounding noise.
@@ -191,7 +190,7 @@ class Portrait:
         """
         arrays = {name: getattr(self, name) for name in _ARRAYS if getattr(self, name) is not None}
         arrays.update({f"coord_{i}": np.asarray(v) for i, v in enumerate(self.coords.values())})
-        _write_npz(os.fspath(path), arrays, self._meta())
+        write_npz(os.fspath(path), arrays, self._meta())
 
     @staticmethod
     def load(path: str | os.PathLike[str], *, mmap: bool = False) -> Portrait:
@@ -257,7 +256,7 @@ class Portrait:
         header = ",".join(c[0] for c in cols)
         table = np.column_stack([c[1] for c in cols])
         fmt = ["%.17g"] * table.shape[1]
-        tmp = _tmp_name(os.fspath(path), ".tmp")
+        tmp = tmp_name(os.fspath(path), ".tmp")
         try:
             np.savetxt(tmp, table, delimiter=",", header=header, comments="", fmt=fmt)
             os.replace(tmp, path)
@@ -614,7 +613,7 @@ def portrait(
     if chunk < 1:
         raise ModelError("chunk", f"must be >= 1, got {chunk}")
     bar = _Progress(progress, total, total > chunk)
-    store = _Store(out, shape)
+    store = Store(out, shape)
     try:
         def sink(start: int, c: dict[str, Any]) -> None:
             store.write(c)
@@ -630,7 +629,8 @@ def portrait(
             translation=_inputs.translation(translation, sc.translation), **store.arrays(axis),
         )
         if out is not None:
-            store.finish(result)
+            store.finish(result.coords, result._meta(),
+                         {name: getattr(result, name).shape for name in _ARRAYS if getattr(result, name) is not None})
             return load_portrait(out, mmap=True)
         return result
     except BaseException:
@@ -638,121 +638,6 @@ def portrait(
         raise
     finally:
         bar.close()
-
-
-# -- storage -------------------------------------------------------------------------
-
-
-def _tmp_name(path: str, suffix: str) -> str:
-    directory, base = os.path.split(os.path.abspath(path))
-    return os.path.join(directory, f".{base}.{secrets.token_hex(6)}{suffix}")
-
-
-class _Store:
-    """Output arrays, in memory or as memory-mapped .npy files beside ``out``."""
-
-    def __init__(self, out: Any, shape: tuple[int, ...]) -> None:
-        self.out = None if out is None else os.fspath(out)
-        if self.out is not None and not os.path.isdir(os.path.dirname(os.path.abspath(self.out))):
-            raise FileNotFoundError(2, "No such directory", os.path.dirname(os.path.abspath(self.out)))
-        self.shape = shape
-        self.dir = None if self.out is None else _tmp_name(self.out, ".partial")
-        self.data: dict[str, np.ndarray] = {}
-
-    def _alloc(self, name: str, shape: tuple[int, ...], dtype: Any) -> np.ndarray:
-        if self.dir is None:
-            return np.full(shape, np.nan) if dtype == float else np.zeros(shape, dtype=dtype)
-        if not os.path.isdir(self.dir):
-            os.mkdir(self.dir)
-        arr = np.lib.format.open_memmap(os.path.join(self.dir, f"{name}.npy"), mode="w+", dtype=dtype, shape=shape)
-        if dtype == float:
-            arr[...] = np.nan
-        return arr
-
-    def write(self, c: dict[str, Any]) -> None:
-        n = int(np.prod(self.shape))
-        if not self.data:
-            for name in _ARRAYS:
-                if c[name] is not None:
-                    dtype = bool if name == "lfs" else (np.int64 if name == "dominant" else float)
-                    self.data[name] = self._alloc(name, (n, *c[name].shape[1:]), dtype)
-        for name, arr in self.data.items():
-            arr[c["index"]] = c[name]
-
-    def arrays(self, axis: str | None) -> dict[str, Any]:
-        out: dict[str, Any] = {"mac": None}
-        for name, arr in self.data.items():
-            a = arr.reshape(*self.shape, *arr.shape[1:])
-            if axis is not None and name in ("k", "alpha_c", "lfs", "dominant"):
-                a = a[..., 0]
-            out[name] = a
-        return out
-
-    def finish(self, result: Portrait) -> None:
-        assert self.out is not None and self.dir is not None
-        for arr in self.data.values():
-            if isinstance(arr, np.memmap):
-                arr.flush()
-        extra = {f"coord_{i}": np.asarray(v) for i, v in enumerate(result.coords.values())}
-        files = {name: os.path.join(self.dir, f"{name}.npy") for name in self.data}
-        _write_npz(self.out, extra, result._meta(), files=files, shapes={
-            name: getattr(result, name).shape for name in self.data})
-        self.data.clear()
-        shutil.rmtree(self.dir, ignore_errors=True)
-
-    def abort(self) -> None:
-        self.data.clear()
-        if self.dir is not None:
-            shutil.rmtree(self.dir, ignore_errors=True)
-
-
-def _write_npz(path: str, arrays: dict[str, np.ndarray], meta: dict[str, Any], *,
-               files: dict[str, str] | None = None, shapes: dict[str, tuple[int, ...]] | None = None) -> None:
-    """An uncompressed .npz written under a temporary name, then renamed over ``path``.
-
-    ``files`` are .npy files copied in as members (reshaped to ``shapes``).
-    """
-    tmp = _tmp_name(path, ".tmp")
-    try:
-        with zipfile.ZipFile(tmp, "w", zipfile.ZIP_STORED, allowZip64=True) as z:
-            z.writestr("meta.npy", _npy_bytes(np.array(json.dumps(meta))))
-            for name, arr in arrays.items():
-                with z.open(f"{name}.npy", "w", force_zip64=True) as fh:
-                    np.lib.format.write_array(fh, np.asarray(arr), allow_pickle=False)
-            for name, src in (files or {}).items():
-                arr = np.load(src, mmap_mode="r").reshape((shapes or {})[name])
-                with z.open(f"{name}.npy", "w", force_zip64=True) as fh:
-                    np.lib.format.write_array(fh, arr, allow_pickle=False)
-                del arr
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.remove(tmp)
-
-
-def _npy_bytes(arr: np.ndarray) -> bytes:
-    import io
-
-    buf = io.BytesIO()
-    np.lib.format.write_array(buf, arr, allow_pickle=False)
-    return buf.getvalue()
-
-
-def _mmap_member(path: str, z: zipfile.ZipFile, info: zipfile.ZipInfo) -> np.ndarray:
-    """Memory-map one stored (uncompressed) .npy member of a zip file."""
-    with open(path, "rb") as fh:
-        fh.seek(info.header_offset)
-        local = fh.read(30)
-        name_len, extra_len = int.from_bytes(local[26:28], "little"), int.from_bytes(local[28:30], "little")
-        start = info.header_offset + 30 + name_len + extra_len
-        fh.seek(start)
-        version = np.lib.format.read_magic(fh)
-        header = np.lib.format.read_array_header_1_0 if version == (1, 0) else np.lib.format.read_array_header_2_0
-        shape, fortran, dtype = header(fh)
-        offset = fh.tell()
-    if shape == () or 0 in shape:
-        return np.load(z.open(info), allow_pickle=False)
-    return np.memmap(path, dtype=dtype, mode="r", offset=offset, shape=shape, order="F" if fortran else "C")
 
 
 def load_portrait(path: str | os.PathLike[str], *, mmap: bool = False) -> Portrait:
@@ -785,7 +670,7 @@ def load_portrait(path: str | os.PathLike[str], *, mmap: bool = False) -> Portra
         def read(name: str) -> np.ndarray:
             info = members[name]
             if mmap and info.compress_type == zipfile.ZIP_STORED:
-                return _mmap_member(path, z, info)
+                return mmap_member(path, z, info)
             return np.load(z.open(info), allow_pickle=False)
 
         arrays = {name: read(name) if name in members else None for name in _ARRAYS}
