@@ -32,6 +32,7 @@ pub mod elements;
 pub mod error;
 pub mod linalg;
 pub mod modal;
+pub mod structured;
 pub mod portrait;
 pub mod phase;
 pub mod transfer;

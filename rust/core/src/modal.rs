@@ -114,7 +114,7 @@ fn partition(translation: Translation, elems: &[&Condensed]) -> Partitioned {
 /// Canonical basis of a group of modes: rotate by the right singular vectors of
 /// their attitude participation (largest first), so at most three members carry
 /// attitude participation and each is well defined.
-fn canonical_rotation(att: &DMatrix<f64>) -> Result<DMatrix<f64>> {
+pub(crate) fn canonical_rotation(att: &DMatrix<f64>) -> Result<DMatrix<f64>> {
     let g = att.transpose() * att;
     let (_, v) = sym_eigen(&g, "cluster participation")?;
     let p = v.ncols();
@@ -123,7 +123,7 @@ fn canonical_rotation(att: &DMatrix<f64>) -> Result<DMatrix<f64>> {
 
 /// Flip column signs so the largest attitude participation is positive (or the
 /// largest shape entry, for modes the hub torque cannot reach).
-fn normalise_signs(part: &mut DMatrix<f64>, shapes: &mut DMatrix<f64>) {
+pub(crate) fn normalise_signs(part: &mut DMatrix<f64>, shapes: &mut DMatrix<f64>) {
     let scale = (0..part.ncols()).map(|i| part.fixed_view::<3, 1>(0, i).norm()).fold(0.0, f64::max);
     for i in 0..part.ncols() {
         let att = part.fixed_view::<3, 1>(0, i);
@@ -145,7 +145,7 @@ fn normalise_signs(part: &mut DMatrix<f64>, shapes: &mut DMatrix<f64>) {
 }
 
 /// Index ranges of consecutive eigenvalues within `tol` (relative) of each other.
-fn find_clusters(lambda: &[f64], tol: f64) -> Vec<Range<usize>> {
+pub(crate) fn find_clusters(lambda: &[f64], tol: f64) -> Vec<Range<usize>> {
     let mut out = Vec::new();
     let mut start = 0;
     for i in 1..=lambda.len() {
@@ -322,7 +322,7 @@ fn concentrate(l: &mut [f64]) {
 /// Zero-frequency modes of the free mechanisms: with the Schur complement
 /// S = M_mm − M_mr M_rr⁻¹ M_rm = Ψ⁻ᵀΨ⁻¹, their rigid participation is
 /// M_rr⁻¹ M_rm Ψ, from the block inverse of M_r'r'.
-fn mechanism_modes(a: &DMatrix<f64>, m_rr_inv: &DMatrix<f64>, nr: usize) -> Result<DMatrix<f64>> {
+pub(crate) fn mechanism_modes(a: &DMatrix<f64>, m_rr_inv: &DMatrix<f64>, nr: usize) -> Result<DMatrix<f64>> {
     let n_m = a.nrows() - nr;
     let a_rm = a.view((0, nr), (nr, n_m)).into_owned();
     let a_mm = a.view((nr, nr), (n_m, n_m)).into_owned();

@@ -1,0 +1,135 @@
+//! The structured modal solver: hybrid coordinates and the secular equation,
+//! O(n²) per solution instead of the dense route's O(n³) (derivation in
+//! `docs/structured_solver.md`).
+//!
+//! Appendages couple to one another only through the extended rigid set
+//! r' = (θ, x, mechanisms), of size d ≤ 6 + n_mech. In each element's
+//! hub-fixed modes (M_ee → I, K_ee → Λ_c, M_r'e → P) and with A = M_r'r' = LLᵀ,
+//! C = L⁻¹P, the hub-free problem is Λ_c η = ω² (I − CᵀC) η, whose roots are the
+//! zeros of the d × d secular matrix T(λ) = I + λ C (Λ_c − λ)⁻¹ Cᵀ. At a root
+//! μ with null vector u (T(μ) u = 0, scaled so μ uᵀT'(μ)u = 1) the mode is
+//! η = μ (μ − Λ_c)⁻¹ Cᵀ u and its rigid participation L = L⁻ᵀ u, the same L_i
+//! as the dense route's M_r'r'⁻¹ M_r'e φ_i, without forming η.
+//!
+//! [`compute`] returns the same [`ModalSolution`] as [`ModalSolution::compute`]
+//! (canonical cluster basis, sign convention); [`solve`] picks the route.
+//!
+//! ```
+//! use flexcraft_core::{Description, ElementKind, Translation, structured};
+//! let hub = [100.0, 10.0, 0.0, 0.0, 0.0, 10.0, 0.0, 0.0, 0.0, 10.0];
+//! let panel = [1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 0.0, 0.0, 2.0,
+//!              0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 50.0];
+//! let desc = Description::from_parts(
+//!     Translation::Locked,
+//!     vec![ElementKind::Hub, ElementKind::HingedPanel],
+//!     &[&hub[..], &panel[..]],
+//! ).unwrap();
+//! let mut cache = structured::ElementCache::new();
+//! let sol = structured::compute(&desc, &Default::default(), &mut cache).unwrap();
+//! // Closed form: k = m R² / J0 = 2 · 2² / 10.
+//! assert!((sol.axis(2).k[0] - 0.8).abs() < 1e-12);
+//! ```
+
+pub mod element;
+mod hybrid;
+mod modes;
+mod secular;
+
+pub use element::{ElementCache, ElementModes};
+
+use crate::description::Description;
+use crate::error::{CoreError, Result};
+use crate::modal::{ModalOptions, ModalSolution};
+
+/// Elastic (raw) coordinate count from which [`Solver::Auto`] takes the
+/// structured route; below it the dense route is as fast or faster (measured by
+/// `benches/bench_structured.py`).
+pub const AUTO_THRESHOLD: usize = 24;
+
+/// Options of the structured solver.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StructuredOptions {
+    /// Cluster tolerance, as for the dense route.
+    pub modal: ModalOptions,
+    /// Compute `shapes` (O(n) per mode); without them `shapes` has no rows.
+    pub shapes: bool,
+}
+
+impl Default for StructuredOptions {
+    fn default() -> Self {
+        StructuredOptions { modal: ModalOptions::default(), shapes: true }
+    }
+}
+
+/// Which eigen-solver a modal solution uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Solver {
+    /// Structured from [`AUTO_THRESHOLD`] elastic coordinates, dense below.
+    Auto,
+    /// Cholesky of M* and a dense symmetric eigen-decomposition.
+    Dense,
+    /// Hybrid coordinates and the secular equation.
+    Structured,
+}
+
+impl Solver {
+    /// Parse `"auto"`, `"dense"` or `"structured"`.
+    pub fn parse(s: &str) -> Result<Self> {
+        match s {
+            "auto" => Ok(Solver::Auto),
+            "dense" => Ok(Solver::Dense),
+            "structured" => Ok(Solver::Structured),
+            other => Err(CoreError::InvalidParameter {
+                path: "solver".into(),
+                reason: format!("must be \"auto\", \"dense\" or \"structured\", got {other:?}"),
+            }),
+        }
+    }
+
+    /// The route taken for `desc`.
+    pub fn resolve(self, desc: &Description) -> Solver {
+        match self {
+            Solver::Auto if n_raw_elastic(desc) >= AUTO_THRESHOLD => Solver::Structured,
+            Solver::Auto => Solver::Dense,
+            other => other,
+        }
+    }
+}
+
+/// Number of raw elastic coordinates of a description.
+pub fn n_raw_elastic(desc: &Description) -> usize {
+    desc.kinds().iter().enumerate().map(|(j, k)| k.n_coords(desc.element_params(j))).sum()
+}
+
+/// Modal solution by the chosen route (`cache` serves the structured one).
+pub fn solve(
+    desc: &Description,
+    opts: &StructuredOptions,
+    solver: Solver,
+    cache: &mut ElementCache,
+) -> Result<ModalSolution> {
+    match solver.resolve(desc) {
+        Solver::Dense => ModalSolution::compute(desc, &opts.modal),
+        _ => compute(desc, opts, cache),
+    }
+}
+
+/// The modal physical model by the structured route. Elements whose parameter
+/// slice is already in `cache` reuse their constrained modes.
+///
+/// # Errors
+/// As [`ModalSolution::compute`]: invalid parameters, a mass matrix that is not
+/// positive definite, or no convergence.
+pub fn compute(
+    desc: &Description,
+    opts: &StructuredOptions,
+    cache: &mut ElementCache,
+) -> Result<ModalSolution> {
+    let h = hybrid::Hybrid::assemble(desc, cache)?;
+    let c2max = h.c_norm2()?;
+    let (deflated, groups) = h.deflate()?;
+    let sec = secular::Secular::new(h.d(), &groups, c2max);
+    let roots = sec.roots()?;
+    let coupled = modes::null_vectors(&sec, roots)?;
+    modes::solution(desc, &h, coupled, deflated, opts)
+}

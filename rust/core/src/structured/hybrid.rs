@@ -1,0 +1,133 @@
+//! Hybrid coordinates: the extended rigid set r' = (θ, x, mechanisms) and every
+//! element's constrained modes, with the exact deflation of decoupled poles.
+//!
+//! With A = M_r'r' = L Lᵀ and P = M_r'e Ψ, C = L⁻¹P (d × n) and the hub-free mass
+//! is I − CᵀC. A group of equal poles p with columns C_g (d × m) splits by the
+//! eigenvectors of C_gᵀC_g: combinations v with C_g v = 0 are unconstrained modes
+//! at p with no participation (k = 0 families of identical appendages); the rest
+//! enter the secular matrix through S_g = C_g C_gᵀ of rank r_g ≤ d.
+
+use super::element::{ElementCache, ElementModes};
+use crate::description::Description;
+use crate::error::{CoreError, Result};
+use crate::linalg::{cholesky, sym_eigen};
+use nalgebra::DMatrix;
+use std::sync::Arc;
+
+/// Poles closer than this (relative) are one pole: identical appendages give
+/// constrained frequencies equal to rounding.
+pub const POLE_MERGE_TOL: f64 = 1e-12;
+/// A combination whose ‖C v‖² is below this is decoupled: its shift off the pole,
+/// and its k, are of this order.
+pub const DEFLATE_TOL: f64 = 1e-15;
+
+/// The spacecraft in hybrid coordinates.
+pub struct Hybrid {
+    pub n_rigid: usize,
+    /// M_r'r' (d × d).
+    pub a: DMatrix<f64>,
+    /// Lower Cholesky factor of `a`.
+    pub l: DMatrix<f64>,
+    /// L⁻¹ P (d × n).
+    pub c: DMatrix<f64>,
+    /// Constrained eigenvalues of all elements, element by element (n).
+    pub lambda: Vec<f64>,
+    pub elements: Vec<Arc<ElementModes>>,
+    /// Per element: (offset of its mechanisms in r', offset of its modes).
+    pub offsets: Vec<(usize, usize)>,
+}
+
+/// An unconstrained mode sitting exactly on a pole: η = Σ coefficient · e_j.
+pub struct Deflated {
+    pub lambda: f64,
+    pub eta: Vec<(usize, f64)>,
+}
+
+/// Poles that enter the secular matrix: (p_g, S_g, r_g), ascending.
+pub type Groups = Vec<(f64, DMatrix<f64>, usize)>;
+
+impl Hybrid {
+    /// Gather every element's modes (from `cache`) into hybrid coordinates.
+    pub fn assemble(desc: &Description, cache: &mut ElementCache) -> Result<Self> {
+        let nr = desc.translation.n_rigid();
+        let elements =
+            (0..desc.kinds().len()).map(|j| cache.modes(desc, j)).collect::<Result<Vec<_>>>()?;
+        let n_m: usize = elements.iter().map(|e| e.n_mech).sum();
+        let n: usize = elements.iter().map(|e| e.n_elastic()).sum();
+        let d = nr + n_m;
+        let mut a = DMatrix::zeros(d, d);
+        let mut p = DMatrix::zeros(d, n);
+        let mut lambda = Vec::with_capacity(n);
+        let mut offsets = Vec::with_capacity(elements.len());
+        let (mut om, mut oe) = (nr, 0);
+        for e in &elements {
+            let (nm, ne) = (e.n_mech, e.n_elastic());
+            a.view_mut((0, 0), (nr, nr)).zip_apply(&e.m_rr.view((0, 0), (nr, nr)), |x, y| *x += y);
+            a.view_mut((0, om), (nr, nm)).copy_from(&e.m_rm.rows(0, nr));
+            a.view_mut((om, 0), (nm, nr)).copy_from(&e.m_rm.rows(0, nr).transpose());
+            a.view_mut((om, om), (nm, nm)).copy_from(&e.m_mm);
+            p.view_mut((0, oe), (nr, ne)).copy_from(&e.p_rigid.rows(0, nr));
+            p.view_mut((om, oe), (nm, ne)).copy_from(&e.p_mech);
+            lambda.extend_from_slice(&e.lambda);
+            offsets.push((om, oe));
+            om += nm;
+            oe += ne;
+        }
+        let l = cholesky(&a, "rigid-body mass matrix M_rr")?.unpack();
+        let c = l.solve_lower_triangular(&p).ok_or_else(|| CoreError::NotPositiveDefinite {
+            what: "rigid-body mass matrix M_rr (singular factor)".into(),
+        })?;
+        Ok(Hybrid { n_rigid: nr, a, l, c, lambda, elements, offsets })
+    }
+
+    /// Size of the extended rigid set r'.
+    pub fn d(&self) -> usize {
+        self.a.nrows()
+    }
+
+    /// ‖C‖²; the hub-free mass I − CᵀC is positive definite iff it is < 1.
+    pub fn c_norm2(&self) -> Result<f64> {
+        let (s, _) = sym_eigen(&(&self.c * self.c.transpose()), "participation Gram matrix CCᵀ")?;
+        let c2 = s.last().copied().unwrap_or(0.0);
+        if c2 >= 1.0 - 1e-13 {
+            return Err(CoreError::NotPositiveDefinite {
+                what: format!("hub-free mass matrix M* (‖C‖² = {c2:.16})"),
+            });
+        }
+        Ok(c2.max(0.0))
+    }
+
+    /// Split the poles into deflated modes and secular-matrix groups.
+    pub fn deflate(&self) -> Result<(Vec<Deflated>, Groups)> {
+        let mut order: Vec<usize> = (0..self.lambda.len()).collect();
+        order.sort_by(|&a, &b| self.lambda[a].total_cmp(&self.lambda[b]));
+        let mut deflated = Vec::new();
+        let mut groups = Vec::new();
+        let mut start = 0;
+        while start < order.len() {
+            let first = self.lambda[order[start]];
+            let mut end = start + 1;
+            while end < order.len() && self.lambda[order[end]] - first <= POLE_MERGE_TOL * first {
+                end += 1;
+            }
+            let members = &order[start..end];
+            let pole = members.iter().map(|&j| self.lambda[j]).sum::<f64>() / members.len() as f64;
+            let cg = self.c.select_columns(members);
+            let (sigma, v) = sym_eigen(&(cg.transpose() * &cg), "pole group participation")?;
+            let mut rank = 0;
+            for (k, &s2) in sigma.iter().enumerate() {
+                if s2 <= DEFLATE_TOL {
+                    let eta = members.iter().enumerate().map(|(r, &j)| (j, v[(r, k)])).collect();
+                    deflated.push(Deflated { lambda: pole, eta });
+                } else {
+                    rank += 1;
+                }
+            }
+            if rank > 0 {
+                groups.push((pole, &cg * cg.transpose(), rank));
+            }
+            start = end;
+        }
+        Ok((deflated, groups))
+    }
+}
