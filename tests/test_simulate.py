@@ -55,7 +55,7 @@ def test_minimum_impulse_bit_cycle():
 @settings(max_examples=15, deadline=None)
 @given(
     db=st.floats(1e-3, 2e-2),
-    hy_frac=st.floats(0.0, 0.9),
+    hy_frac=st.floats(0.05, 0.9),  # h = 0 and t_min = 0 slides on the line (chatters, see below)
     lead=st.floats(0.0, 5.0),
     min_on=st.floats(0.0, 0.5),
     alpha0=st.floats(-0.05, 0.05),
@@ -67,7 +67,7 @@ def test_no_missed_switch(db, hy_frac, lead, min_on, alpha0, k1, w1):
     (past the minimum on-time) only outside the release line."""
     m = axis_model([w1, 4 * w1], [k1, 0.2])
     law = Relay(0.5, db, hysteresis=hy_frac * db, lead=lead, min_on=min_on)
-    sim = simulate(m, law, t_end=120.0, t_eval=np.linspace(0, 120, 24001), x0=(alpha0, 0.0))
+    sim = simulate(m, law, t_end=120.0, t_eval=np.linspace(0, 120, 24001), x0=(alpha0, 0.0), max_switches=20_000)
     sigma = sim.alpha + lead * sim.rate
     tol = 1e-9 * max(db, abs(alpha0))
     off = sim.torque == 0
@@ -78,6 +78,15 @@ def test_no_missed_switch(db, hy_frac, lead, min_on, alpha0, k1, w1):
     firing = (sim.torque != 0) & (since > min_on + 1e-9)
     # u = −sign: fired on σ > δ it stays on while σ > δ − h.
     assert np.all((-np.sign(sim.torque[firing]) * sigma[firing]) >= release - tol)
+
+
+def test_a_sliding_relay_is_reported_not_looped_forever():
+    # No hysteresis, no minimum on-time, a lead line: the ideal relay slides (Zeno).
+    from flexcraft.errors import SolverError
+
+    m = axis_model([1.0], [0.5])
+    with pytest.raises(SolverError, match="hysteresis or a minimum on-time"):
+        simulate(m, Relay(0.5, 0.015625, lead=1.0), t_end=120.0, x0=(0.03, 0.0), max_switches=2000)
 
 
 @pytest.mark.parametrize("law", [
