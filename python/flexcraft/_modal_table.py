@@ -32,8 +32,10 @@ _JSON_KEYS = ("frequencies_hz", "participation", "mass", "center_of_mass", "iner
 
 
 def _csv(text: str, name: str) -> dict[str, Any]:
-    lines = [line for line in text.splitlines() if line.strip() and not line.lstrip().startswith("#")]
-    rows = list(csv.reader(lines))
+    kept = [(n, line) for n, line in enumerate(text.splitlines(), start=1)
+            if line.strip() and not line.lstrip().startswith("#")]
+    numbers = [n for n, _ in kept]
+    rows = list(csv.reader(line for _, line in kept))
     if not rows:
         raise ModelError(name, f"no header row: expected the columns {', '.join(_COLUMNS)}")
     header = [h.strip() for h in rows[0]]
@@ -49,15 +51,15 @@ def _csv(text: str, name: str) -> dict[str, Any]:
     if len(rows) == 1:
         raise ModelError(name, "no modes: add one row per mode under the header")
     values: dict[str, list[float]] = {c: [] for c in _COLUMNS}
-    for r, row in enumerate(rows[1:], start=2):
+    for r, row in zip(numbers[1:], rows[1:]):
         if len(row) != len(header):
-            raise ModelError(f"{name}: row {r}", f"has {len(row)} values, the header {len(header)}")
+            raise ModelError(f"{name}: line {r}", f"has {len(row)} values, the header {len(header)}")
         for col in _COLUMNS:
             cell = row[index[col]].strip()
             try:
                 values[col].append(float(cell))
             except ValueError:
-                raise ModelError(f"{name}: row {r}, {col}", f"must be a number, got {cell!r}") from None
+                raise ModelError(f"{name}: line {r}, {col}", f"must be a number, got {cell!r}") from None
     return {
         "frequencies_hz": values["frequency_hz"],
         "participation": [values[c] for c in _COLUMNS[1:]],
@@ -97,7 +99,7 @@ def read_modes(path: str | os.PathLike[str]) -> dict[str, Any]:
         If the file does not exist.
     ModelError
         For another extension, a missing or unknown column or key, or a cell
-        that is not a number (the message names the file, row and column).
+        that is not a number (the message names the file, line and column).
 
     Examples
     --------
