@@ -36,6 +36,7 @@ extensions = [
     "sphinx_gallery.gen_gallery",
     "myst_parser",
     "absolute_bars",
+    "optional_toctree",
 ]
 
 source_suffix = {".rst": "restructuredtext", ".md": "markdown"}
