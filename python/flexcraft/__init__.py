@@ -11,6 +11,7 @@ from .lagrange import LagrangeModel, lagrange_model
 from .lfs import Classification, SpacecraftClassification, classify, classify_spacecraft
 from .modal import ModalModel, StepResponse, modal_model
 from ._modal_table import read_modes
+from .fit import PanelFit, fit_solar_panel
 from .portrait import Minimum, Portrait, load_portrait, portrait
 from .reduction import Reduction, reduce
 from . import control, phase
@@ -29,6 +30,7 @@ __all__ = [
     "LagrangeModel",
     "ModalModel",
     "Minimum",
+    "PanelFit",
     "PartialFractionModel",
     "ModelError",
     "Reduction",
@@ -44,6 +46,7 @@ __all__ = [
     "control",
     "double_phase_plane",
     "examples",
+    "fit_solar_panel",
     "lagrange_model",
     "load",
     "load_portrait",
