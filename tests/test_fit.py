@@ -87,7 +87,7 @@ def cli(*args):
 
 def test_cli_prints_the_panel_and_the_residuals():
     inertia, omega = truth()
-    common = ["fit-panel", "--mass", str(sum(MASSES)), "--inertia", ",".join(map(repr, inertia)),
+    common = ["fit-panel", "--mass", str(sum(MASSES)), "--inertia", ",".join(map(repr, inertia.tolist())),
               "--frequencies", ",".join(map(repr, omega.tolist()))]
     out = cli(*common, "--json")
     assert out.returncode == 0, out.stderr
