@@ -312,3 +312,21 @@ def test_geo_comsat_yaw_portrait_is_lfs_near_the_nominal_angle():
     m = modal_model(sc, "z")
     np.testing.assert_allclose(p.k[0], m.k, rtol=1e-10, atol=1e-14)
     assert p.lfs[0].any() and not p.lfs[1].any()
+
+
+def test_structured_and_dense_routes_agree_on_a_large_craft():
+    sc = flexcraft.examples.load("station")
+    key = "hub.inertia[2][2]"
+    values = np.array([0.9, 0.99]) * sc.hub.inertia[2][2]
+    dense = portrait(sc, {key: values}, axis="z", solver="dense", progress=False)
+    fast = portrait(sc, {key: values}, axis="z", solver="structured", progress=False)
+    assert sc.n_elastic >= 100 and dense.n_modes == fast.n_modes
+    np.testing.assert_allclose(fast.omega, dense.omega, rtol=1e-9)
+    np.testing.assert_allclose(fast.k, dense.k, rtol=1e-6, atol=1e-9 * dense.k.max())
+    tracked = portrait(sc, {key: values}, axis="z", order="tracked", progress=False)
+    # Tracking only permutes each point's modes (identical appendages form
+    # clusters whose shapes are a basis choice: those keep frequency order).
+    np.testing.assert_array_equal(np.sort(tracked.omega, axis=-1), fast.omega)
+    assert np.nanmedian(tracked.mac) > 0.99
+    with pytest.raises(ModelError, match="solver"):
+        portrait(sc, {key: values}, solver="fast")

@@ -73,6 +73,7 @@ def portrait(
     cluster_tol: float = 1e-9,
     chunk: int = 2048,
     threads: int | None = None,
+    solver: str = "auto",
 ) -> tuple[list[int], int]: ...
 
 _Plant = tuple[

@@ -433,7 +433,7 @@ class _Progress:
 def _solve(sc: Spacecraft, paths_: list[str], columns: list[Any], *, points: bool, axis: str | None, f: float,
            reference_time: float, track: int | None, translation: str | None, sink: Any = None,
            chunk: int = 4096, threads: int | None = None, mac_min: float = 0.8,
-           cluster_tol: float = 1e-9) -> dict[str, np.ndarray]:
+           cluster_tol: float = 1e-9, solver: str = "auto") -> dict[str, np.ndarray]:
     """Run the core over a grid; with no ``sink``, return the stacked results in visiting order."""
     flat = sc.flatten()
     trans = _inputs.translation(translation, flat.translation)
@@ -446,7 +446,7 @@ def _solve(sc: Spacecraft, paths_: list[str], columns: list[Any], *, points: boo
                    [g[1] for g in groups], list(paths_),
                    [np.asarray(c, dtype=float).tolist() for c in columns], points, axes, store,
                    f=f, reference_time=reference_time, track=track, mac_min=mac_min,
-                   cluster_tol=cluster_tol, chunk=chunk, threads=threads)
+                   cluster_tol=cluster_tol, chunk=chunk, threads=threads, solver=solver)
     if sink is not None:
         return {}
     return {k: np.concatenate([c[k] for c in chunks]) for k in chunks[0] if chunks[0][k] is not None}
@@ -528,6 +528,7 @@ def portrait(
     cluster_tol: float = 1e-9,
     chunk: int | None = None,
     threads: int | None = None,
+    solver: str = "auto",
 ) -> Portrait:
     """Compute the dynamic portrait of a spacecraft over a parameter grid.
 
@@ -575,6 +576,9 @@ def portrait(
         Points per chunk (between progress reports and Ctrl-C checks).
     threads : int, optional
         Worker threads (default: one per core, or ``RAYON_NUM_THREADS``).
+    solver : {"auto", "dense", "structured"}, default "auto"
+        Eigen-solver route of every point: the structured (secular-equation)
+        solver from 24 elastic coordinates up, the dense one below.
 
     Returns
     -------
@@ -621,7 +625,7 @@ def portrait(
 
         _solve(sc, paths_, columns, points=points, axis=axis, f=f, reference_time=reference_time,
                track=t_axis, translation=translation, sink=sink, chunk=chunk, threads=threads,
-               mac_min=mac_min, cluster_tol=cluster_tol)
+               mac_min=mac_min, cluster_tol=cluster_tol, solver=solver)
         coords = {p: np.asarray(c) for p, c in zip(paths_, columns)}
         result = Portrait(
             dims=dims, coords=coords, axis=axis, f=f, reference_time=reference_time, order=order,

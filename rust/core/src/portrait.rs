@@ -22,6 +22,7 @@ use crate::description::Description;
 use crate::elements::element_blocks;
 use crate::error::{CoreError, Result};
 use crate::modal::{ModalOptions, ModalSolution};
+use crate::structured::{self, ElementCache, Solver, StructuredOptions};
 use nalgebra::DMatrix;
 use rayon::prelude::*;
 use std::f64::consts::PI;
@@ -62,6 +63,8 @@ pub struct PortraitOptions {
     /// MAC threshold of the tracking rule ([`tracking::match_modes`]).
     pub mac_min: f64,
     pub modal: ModalOptions,
+    /// Eigen-solver route ([`Solver::Auto`]: structured for large models).
+    pub solver: Solver,
 }
 
 impl Default for PortraitOptions {
@@ -73,6 +76,7 @@ impl Default for PortraitOptions {
             track: None,
             mac_min: tracking::DEFAULT_MAC_MIN,
             modal: ModalOptions::default(),
+            solver: Solver::Auto,
         }
     }
 }
@@ -142,6 +146,8 @@ pub struct Sweep {
     cache: Vec<Option<Condensed>>,
     /// Swept elements at the base values: raw (m_ee, k_ee) and their condensation.
     base_swept: Vec<Option<(DMatrix<f64>, DMatrix<f64>, Condensed)>>,
+    /// The route every point takes (resolved once, from the base description).
+    route: Solver,
     n_modes: usize,
 }
 
@@ -239,8 +245,10 @@ impl Sweep {
                     .transpose()
             })
             .collect::<Result<Vec<_>>>()?;
-        let mut sweep = Sweep { base, targets, grid, opts, shape, order, cache, base_swept, n_modes: 0 };
-        sweep.n_modes = ModalSolution::compute(&sweep.base, &sweep.opts.modal)?.n_modes();
+        let route = opts.solver.resolve(&base);
+        let mut sweep = Sweep { base, targets, grid, opts, shape, order, cache, base_swept, route, n_modes: 0 };
+        let base = sweep.base.clone();
+        sweep.n_modes = sweep.modal(&base, &mut ElementCache::new())?.n_modes();
         Ok(sweep)
     }
 
@@ -304,29 +312,13 @@ impl Sweep {
         }
     }
 
-    fn solve(&self, ws: &mut Description, g: usize) -> Result<Raw> {
+    fn solve(&self, ws: &mut Description, cache: &mut ElementCache, g: usize) -> Result<Raw> {
         for (target, v) in self.targets.iter().zip(self.values(g)) {
             for (&i, &s) in target.indices.iter().zip(&target.scales) {
                 ws.set(i, s * v)?;
             }
         }
-        let mut fresh = Vec::new();
-        for (j, base) in self.base_swept.iter().enumerate() {
-            if let Some((m_ee, k_ee, c)) = base {
-                let blocks = element_blocks(ws, j)?;
-                fresh.push(if blocks.m_ee == *m_ee && blocks.k_ee == *k_ee {
-                    // Only the rigid couplings moved (a drive angle, a position):
-                    // the condensation depends on m_ee and k_ee alone.
-                    Condensed { m_rr: blocks.m_rr, m_re: &blocks.m_re * &c.expand, ..c.clone() }
-                } else {
-                    condense(blocks, &ws.path(j))?
-                });
-            }
-        }
-        let mut fresh_iter = fresh.iter();
-        let refs: Vec<&Condensed> =
-            self.cache.iter().filter_map(|c| c.as_ref().or_else(|| fresh_iter.next())).collect();
-        let sol = ModalSolution::compute_condensed(ws.translation, &refs, &self.opts.modal)?;
+        let sol = self.modal(ws, cache)?;
         if sol.n_modes() != self.n_modes {
             return Err(CoreError::Degenerate {
                 path: "sweeps".into(),
@@ -347,6 +339,32 @@ impl Sweep {
         Ok(Raw { omega: sol.omega, k, shapes })
     }
 
+    /// The modal solution of `ws`: structured route with the worker's element
+    /// cache, or the dense route reusing the elements no target touches.
+    fn modal(&self, ws: &Description, cache: &mut ElementCache) -> Result<ModalSolution> {
+        if self.route == Solver::Structured {
+            let opts = StructuredOptions { modal: self.opts.modal, shapes: self.opts.track.is_some() };
+            return structured::compute(ws, &opts, cache);
+        }
+        let mut fresh = Vec::new();
+        for (j, base) in self.base_swept.iter().enumerate() {
+            if let Some((m_ee, k_ee, c)) = base {
+                let blocks = element_blocks(ws, j)?;
+                fresh.push(if blocks.m_ee == *m_ee && blocks.k_ee == *k_ee {
+                    // Only the rigid couplings moved (a drive angle, a position):
+                    // the condensation depends on m_ee and k_ee alone.
+                    Condensed { m_rr: blocks.m_rr, m_re: &blocks.m_re * &c.expand, ..c.clone() }
+                } else {
+                    condense(blocks, &ws.path(j))?
+                });
+            }
+        }
+        let mut fresh_iter = fresh.iter();
+        let refs: Vec<&Condensed> =
+            self.cache.iter().filter_map(|c| c.as_ref().or_else(|| fresh_iter.next())).collect();
+        ModalSolution::compute_condensed(ws.translation, &refs, &self.opts.modal)
+    }
+
     /// Compute the points visited at positions `range` (a sub-range of
     /// `0..n_points()`), in parallel. Chunks must be run in order with the same
     /// `carry` when tracking.
@@ -359,10 +377,10 @@ impl Sweep {
             .clone()
             .into_par_iter()
             .map_init(
-                || self.base.clone(),
-                |ws, i| {
+                || (self.base.clone(), ElementCache::new()),
+                |(ws, cache), i| {
                     let g = self.grid_index(i);
-                    self.solve(ws, g).map_err(|e| self.at_point(e, g))
+                    self.solve(ws, cache, g).map_err(|e| self.at_point(e, g))
                 },
             )
             .collect();

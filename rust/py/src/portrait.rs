@@ -6,6 +6,7 @@ use crate::convert::description;
 use crate::errors::to_py_err;
 use flexcraft_core::modal::ModalOptions;
 use flexcraft_core::portrait::{Carry, Chunk, Grid, PortraitOptions, Sweep, Target, Workers};
+use flexcraft_core::structured::Solver;
 use numpy::{IntoPyArray, PyArrayMethods, PyReadonlyArray1};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -39,7 +40,7 @@ fn chunk_dict<'py>(py: Python<'py>, c: Chunk, n_modes: usize, n_axes: usize) -> 
 #[pyfunction]
 #[pyo3(signature = (translation, kinds, offsets, params, targets, scales, names, columns, points, axes, sink,
     *, f = 1.0, reference_time = 1.0, track = None, mac_min = 0.8, cluster_tol = 1e-9,
-    chunk = 2048, threads = None))]
+    chunk = 2048, threads = None, solver = "auto"))]
 #[allow(clippy::too_many_arguments)]
 pub fn portrait<'py>(
     py: Python<'py>,
@@ -61,6 +62,7 @@ pub fn portrait<'py>(
     cluster_tol: f64,
     chunk: usize,
     threads: Option<usize>,
+    solver: &str,
 ) -> PyResult<(Vec<usize>, usize)> {
     let desc = description(translation, kinds, offsets, params)?;
     if names.len() != targets.len() || scales.len() != targets.len() {
@@ -74,7 +76,8 @@ pub fn portrait<'py>(
         .collect();
     let grid = if points { Grid::Points(columns) } else { Grid::Product(columns) };
     let n_axes = axes.len();
-    let opts = PortraitOptions { axes, f, reference_time, track, mac_min, modal: ModalOptions { cluster_tol } };
+    let solver = Solver::parse(solver).map_err(to_py_err)?;
+    let opts = PortraitOptions { axes, f, reference_time, track, mac_min, modal: ModalOptions { cluster_tol }, solver };
     let workers = Workers::new(threads).map_err(to_py_err)?;
     let sweep = py.detach(|| workers.install(|| Sweep::new(desc, targets, grid, opts))).map_err(to_py_err)?;
     let (n, n_modes) = (sweep.n_points(), sweep.n_modes());
