@@ -214,9 +214,10 @@ impl Secular {
         let d = self.d as isize;
         let below_poles = self.cum[a + 1] as isize;
         let target = i as isize;
+        let mut eig = WarmEigen::new(self.d);
         for _ in 0..MAX_ITER {
             let ev = self.eval(x, w);
-            let (tau, vecs) = sym_eigen(&ev.t, "secular matrix T(λ)")?;
+            let (tau, vecs) = eig.decompose(&ev.t)?;
             let nu = tau.iter().filter(|&&t| t <= 0.0).count() as isize;
             let below = below_poles - nu;
             let moving_right = below <= target;
@@ -235,7 +236,11 @@ impl Secular {
                 let u = vecs.column(kk).into_owned();
                 let slope = (u.transpose() * &ev.tp * &u)[0];
                 let t = tau[kk];
-                if t.abs() <= 8.0 * EPS * ev.scale || hi - lo <= 4.0 * EPS * hi {
+                // Converged: τ at rounding level, a Newton step below 4 ulp, or no room left.
+                if t.abs() <= 8.0 * EPS * ev.scale
+                    || (slope > 0.0 && t.abs() <= 4.0 * EPS * x * slope)
+                    || hi - lo <= 4.0 * EPS * hi
+                {
                     return Ok(Root { lambda: x, u, curvature: slope });
                 }
                 if slope > 0.0 {
@@ -272,6 +277,91 @@ impl Secular {
         let slope = (u.transpose() * &ev.tp * &u)[0];
         Ok(Root { lambda: x, u, curvature: slope })
     }
+}
+
+/// Symmetric eigen-decomposition of T by cyclic Jacobi sweeps, started from
+/// the previous iterate's eigenvectors: T changes little between iterations, so
+/// one or two sweeps suffice (a dense d × d decomposition each time would cost
+/// more than the O(n) evaluation of T itself).
+struct WarmEigen {
+    d: usize,
+    /// Current basis, column-major d × d.
+    v: Vec<f64>,
+    a: Vec<f64>,
+}
+
+impl WarmEigen {
+    fn new(d: usize) -> Self {
+        let mut v = vec![0.0; d * d];
+        (0..d).for_each(|i| v[i * d + i] = 1.0);
+        WarmEigen { d, v, a: vec![0.0; d * d] }
+    }
+
+    /// Eigenvalues ascending and their eigenvectors (columns).
+    fn decompose(&mut self, t: &DMatrix<f64>) -> Result<(Vec<f64>, DMatrix<f64>)> {
+        let d = self.d;
+        let v = DMatrix::from_column_slice(d, d, &self.v);
+        let a = v.transpose() * t * &v;
+        self.a.copy_from_slice(a.as_slice());
+        if !jacobi(&mut self.a, &mut self.v, d) {
+            let (vals, vecs) = sym_eigen(t, "secular matrix T(λ)")?;
+            self.v.copy_from_slice(vecs.as_slice());
+            return Ok((vals, vecs));
+        }
+        let mut order: Vec<usize> = (0..d).collect();
+        order.sort_by(|&i, &j| self.a[i * d + i].total_cmp(&self.a[j * d + j]));
+        let vals = order.iter().map(|&i| self.a[i * d + i]).collect();
+        let vecs = DMatrix::from_fn(d, d, |r, c| self.v[order[c] * d + r]);
+        Ok((vals, vecs))
+    }
+}
+
+/// Cyclic Jacobi on the symmetric column-major `a` (d × d), accumulating the
+/// rotations into `v`; false when 30 sweeps do not diagonalise it (or on NaN).
+fn jacobi(a: &mut [f64], v: &mut [f64], d: usize) -> bool {
+    for _ in 0..30 {
+        let (mut off, mut diag) = (0.0, 0.0);
+        for c in 0..d {
+            for r in 0..c {
+                off += a[r + c * d] * a[r + c * d];
+            }
+            diag += a[c + c * d] * a[c + c * d];
+        }
+        if !(off.is_finite() && diag.is_finite()) {
+            return false;
+        }
+        if off <= 1e-4 * EPS * EPS * diag {
+            return true;
+        }
+        for p in 0..d {
+            for q in p + 1..d {
+                let apq = a[p + q * d];
+                if apq == 0.0 {
+                    continue;
+                }
+                let theta = (a[q + q * d] - a[p + p * d]) / (2.0 * apq);
+                let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
+                let c = 1.0 / (t * t + 1.0).sqrt();
+                let s = t * c;
+                for k in 0..d {
+                    let (x, y) = (a[k + p * d], a[k + q * d]);
+                    a[k + p * d] = c * x - s * y;
+                    a[k + q * d] = s * x + c * y;
+                }
+                for k in 0..d {
+                    let (x, y) = (a[p + k * d], a[q + k * d]);
+                    a[p + k * d] = c * x - s * y;
+                    a[q + k * d] = s * x + c * y;
+                }
+                for k in 0..d {
+                    let (x, y) = (v[k + p * d], v[k + q * d]);
+                    v[k + p * d] = c * x - s * y;
+                    v[k + q * d] = s * x + c * y;
+                }
+            }
+        }
+    }
+    false
 }
 
 /// Zero of the model τ(y) = α + β/(p − y) matching τ and τ' at x, with p the
