@@ -24,6 +24,15 @@ def modal(
     params: npt.NDArray[np.float64],
     cluster_tol: float = 1e-9,
 ) -> dict[str, Any]: ...
+def structured_modal(
+    translation: str,
+    kinds: list[str],
+    offsets: npt.NDArray[np.int64],
+    params: npt.NDArray[np.float64],
+    cluster_tol: float = 1e-9,
+    solver: str = "auto",
+    shapes: bool = True,
+) -> dict[str, Any]: ...
 def transfer_polynomials(
     omega: npt.NDArray[np.float64], k: npt.NDArray[np.float64], rigid_gain: float
 ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...

@@ -7,6 +7,7 @@ mod errors;
 mod modal;
 mod phase;
 mod portrait;
+mod structured;
 mod transfer;
 
 use flexcraft_core::ElementKind;
@@ -34,6 +35,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(phase::phase_sample, m)?)?;
     m.add_function(wrap_pyfunction!(phase::control_run, m)?)?;
     m.add_function(wrap_pyfunction!(portrait::portrait, m)?)?;
+    m.add_function(wrap_pyfunction!(structured::structured_modal, m)?)?;
     m.add_function(wrap_pyfunction!(transfer::transfer_polynomials, m)?)?;
     m.add_function(wrap_pyfunction!(transfer::structure_polynomials, m)?)?;
     m.add_function(wrap_pyfunction!(transfer::partial_fractions, m)?)?;
