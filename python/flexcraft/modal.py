@@ -242,6 +242,7 @@ def modal_model(
     translation: str | None = None,
     cluster_tol: float = 1e-9,
     method: str = "eigen",
+    solver: str = "auto",
 ) -> ModalModel:
     """Unconstrained modes and excitability coefficients of a spacecraft.
 
@@ -264,6 +265,13 @@ def modal_model(
         eigenvectors, C(s) and D(s) from M and K, k_i as residues (single
         axis only; see :mod:`flexcraft.transfer` for where it is reliable);
         returns a :class:`~flexcraft.transfer.PartialFractionModel`.
+    solver : {"auto", "dense", "structured"}, default "auto"
+        Eigen-solver of the ``"eigen"`` method, same results to 1e-10:
+        ``"dense"`` (Cholesky of the hub-free mass, O(n³)), ``"structured"``
+        (constrained modes and the secular equation, O(n²); see
+        ``docs/structured_solver.md``), ``"auto"`` structured from 240 raw
+        elastic coordinates (where ``benches/bench_structured.py`` measures
+        it faster), dense below.
 
     Returns
     -------
@@ -295,7 +303,10 @@ def modal_model(
         return structure_modal_model(sc, ax, trans, cluster_tol)
     if method != "eigen":
         raise ModelError("method", f"must be 'eigen' or 'partial_fraction', got {method!r}")
-    raw = _core.modal(trans, list(flat.kinds), flat.offsets, flat.params, cluster_tol)
+    if solver == "dense":
+        raw = _core.modal(trans, list(flat.kinds), flat.offsets, flat.params, cluster_tol)
+    else:
+        raw = _core.structured_modal(trans, list(flat.kinds), flat.offsets, flat.params, cluster_tol, solver, False)
     clusters = tuple((int(a), int(b)) for a, b in raw["clusters"])
     if ax is None:
         return ModalModel(

@@ -41,10 +41,11 @@ use crate::description::Description;
 use crate::error::{CoreError, Result};
 use crate::modal::{ModalOptions, ModalSolution};
 
-/// Elastic (raw) coordinate count from which [`Solver::Auto`] takes the
+/// Raw elastic coordinate count from which [`Solver::Auto`] takes the
 /// structured route; below it the dense route is as fast or faster (measured by
-/// `benches/bench_structured.py`).
-pub const AUTO_THRESHOLD: usize = 24;
+/// `benches/structured.rs` and `benches/bench_structured.py`: equal cost near
+/// 200 condensed coordinates, i.e. 50 solar panels of 5 raw coordinates).
+pub const AUTO_THRESHOLD: usize = 240;
 
 /// Options of the structured solver.
 #[derive(Debug, Clone, Copy, PartialEq)]

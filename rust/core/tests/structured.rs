@@ -153,7 +153,8 @@ fn shapes_can_be_skipped_and_solver_choice_resolves_by_size() {
     assert_eq!(s.shapes.nrows(), 0);
     assert_eq!(s.omega, structured(&desc).omega);
     assert_eq!(Solver::Auto.resolve(&desc), Solver::Dense);
-    assert_eq!(Solver::Auto.resolve(&flat::load("station")), Solver::Structured);
+    assert_eq!(Solver::Auto.resolve(&ring_of_panels(48, Translation::Free)), Solver::Structured);
+    assert_eq!(Solver::Structured.resolve(&desc), Solver::Structured);
     assert!(Solver::parse("fast").is_err());
 }
 

@@ -1,0 +1,91 @@
+"""Cost per modal solution (one portrait grid point) against the elastic size n:
+the structured solver (hybrid coordinates + secular equation), the dense Rust
+route and ``scipy.linalg.eigh(K, M)`` on the condensed Lagrange model, all
+measured in this run. Prints µs per point, the ratios and the growth exponent
+fitted over n = 50, 100, 200, 400 (cost ∝ n^p).
+
+The craft: a hub with n/4 different solar panels (four condensed coordinates
+each) around it, so no constrained frequency repeats and the secular equation
+has n roots (the same craft as ``benches/structured.rs``).
+
+Run: ``python benches/bench_structured.py``.
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+
+import numpy as np
+import scipy.linalg
+
+import flexcraft
+from flexcraft import _core
+
+
+def craft(n_panels: int) -> flexcraft.Spacecraft:
+    """Hub with ``n_panels`` distinct solar panels (4 condensed coordinates each)."""
+    panels = []
+    for i in range(n_panels):
+        a = 2 * np.pi * (i + 0.37 * (i % 3)) / n_panels
+        c, s = float(np.cos(a)), float(np.sin(a))
+        f = 1.0 + 0.3 * ((i * 7919) % 101) / 101
+        panels.append({
+            "name": f"p{i}", "root": [c, s, 0.1 * (i % 5)], "axis": [c, s, 0.0], "normal": [0.0, 0.0, 1.0],
+            "drive_angle_deg": 10.0 * (i % 7), "masses": [20 * f, 18.0, 9 / f, 8.0],
+            "lengths": [2.5 * f, 2.4, 1.0, -0.9 * f], "bending": [2000.0, 1800 * f, 500.0, 450.0],
+            "torsion": 300 / f,
+        })
+    return flexcraft.Spacecraft.from_dict({
+        "spacecraft": {"name": f"bench{n_panels}", "translation": "free"},
+        "hub": {"mass": 2000.0, "inertia": [[3000.0, 0, 0], [0, 2500.0, 0], [0, 0, 2000.0]]},
+        "solar_panel": panels,
+    })
+
+
+def median_time(fn, *, repeat: int = 5, min_time: float = 0.3) -> float:
+    """Median seconds per call over ``repeat`` batches of at least ``min_time / repeat``."""
+    fn()
+    n = 1
+    while True:
+        t0 = time.perf_counter()
+        for _ in range(n):
+            fn()
+        if time.perf_counter() - t0 >= min_time / repeat:
+            break
+        n *= 2
+    samples = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        for _ in range(n):
+            fn()
+        samples.append((time.perf_counter() - t0) / n)
+    return statistics.median(samples)
+
+
+def main() -> None:
+    sizes = [50, 100, 200, 400]
+    rows = []
+    print(f"{'n':>4s} {'structured µs':>14s} {'dense Rust µs':>14s} {'scipy eigh µs':>14s} "
+          f"{'dense/struct':>12s} {'scipy/struct':>12s}")
+    for n in sizes:
+        sc = craft(n // 4)
+        flat = sc.flatten()
+        args = (flat.translation, list(flat.kinds), flat.offsets, flat.params, 1e-9)
+        lag = flexcraft.lagrange_model(sc, condensed=True)
+        s = _core.structured_modal(*args, "structured", False)
+        d = _core.modal(*args)
+        assert np.allclose(s["omega"], d["omega"], rtol=1e-10, atol=0), "routes disagree"
+        t_s = median_time(lambda: _core.structured_modal(*args, "structured", False))
+        t_d = median_time(lambda: _core.modal(*args))
+        t_p = median_time(lambda: scipy.linalg.eigh(lag.stiffness, lag.mass))
+        rows.append((n, t_s, t_d, t_p))
+        print(f"{n:4d} {t_s * 1e6:14.0f} {t_d * 1e6:14.0f} {t_p * 1e6:14.0f} {t_d / t_s:12.2f} {t_p / t_s:12.2f}")
+    logn = np.log([r[0] for r in rows])
+    for label, col in (("structured", 1), ("dense Rust", 2), ("scipy eigh", 3)):
+        p = np.polyfit(logn, np.log([r[col] for r in rows]), 1)[0]
+        print(f"growth exponent {label:10s}: {p:.2f}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,135 @@
+"""The structured eigen-solver (hybrid coordinates, secular equation) against
+the dense route: same ω, k, participation, clusters, on every example, on
+random spacecraft and on rings of identical appendages."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import flexcraft
+from craft import hinged_panel, hub, mixed, platform, solar_panel
+from flexcraft import ModelError, Spacecraft, _core
+
+
+def _raw(sc, solver, shapes=False):
+    flat = sc.flatten()
+    return _core.structured_modal(flat.translation, list(flat.kinds), flat.offsets, flat.params, 1e-9, solver, shapes)
+
+
+def assert_same(sc):
+    """ω to 1e-10 relative, k per axis to 1e-9 (absolute near zero), same clusters."""
+    a = flexcraft.modal_model(sc, None, solver="structured")
+    b = flexcraft.modal_model(sc, None, solver="dense")
+    np.testing.assert_allclose(a.omega, b.omega, rtol=1e-10, atol=0)
+    np.testing.assert_allclose(a.inertia, b.inertia, rtol=1e-12)
+    assert a.clusters == b.clusters
+    # Outside clusters each mode's three-axis k; inside, the basis-free Σ L Lᵀ
+    # (with equal singular values the canonical basis itself is not unique).
+    single = np.ones(a.n_modes, dtype=bool)
+    for lo, hi in a.clusters:
+        single[lo:hi] = False
+        pa, pb = a.participation[lo:hi], b.participation[lo:hi]
+        np.testing.assert_allclose(pa.T @ pa, pb.T @ pb, rtol=1e-9, atol=1e-9 * np.abs(b.participation).max() ** 2)
+    np.testing.assert_allclose(a.k[single], b.k[single], rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(a.mechanism_k, b.mechanism_k, rtol=1e-9, atol=1e-9)
+    for axis in "xyz":
+        sa, sb = flexcraft.modal_model(sc, axis, solver="structured"), flexcraft.modal_model(sc, axis, solver="dense")
+        np.testing.assert_allclose(sa.k, sb.k, rtol=1e-9, atol=1e-9)
+        # 1 + Σk = J_α/J_hf,α holds for the structured route on its own.
+        assert 1 + sa.k.sum() + sa.mechanism_k.sum() == pytest.approx(1 + sb.k.sum() + sb.mechanism_k.sum(), rel=1e-10)
+
+
+@pytest.mark.parametrize("name", flexcraft.examples.names())
+def test_bundled_examples_agree_with_the_dense_route(name):
+    assert_same(flexcraft.examples.load(name))
+
+
+@pytest.mark.parametrize("translation", ["free", "locked"])
+def test_every_element_kind_agrees(translation):
+    assert_same(Spacecraft.from_dict(mixed(translation)))
+
+
+def ring(n, translation="free"):
+    panels = []
+    for i in range(n):
+        a = 2 * np.pi * i / n
+        c, s = np.cos(a), np.sin(a)
+        panels.append(hinged_panel(hinge=[c, s, 0.0], hinge_axis=[-s, c, 0.0], arm=[1.5 * c, 1.5 * s, 0.0],
+                                   inertia=[[5.0, 0, 0], [0, 5.0, 0], [0, 0, 5.0]]))
+    return Spacecraft.from_dict({"spacecraft": {"translation": translation},
+                                 "hub": hub(inertia=((600.0, 0, 0), (0, 600.0, 0), (0, 0, 800.0))),
+                                 "hinged_panel": panels})
+
+
+@pytest.mark.parametrize("translation", ["free", "locked"])
+def test_identical_appendages_give_a_zero_k_family(translation):
+    # N identical hinged panels: one constrained frequency of multiplicity N,
+    # at most d of its combinations couple to the hub, the rest have k = 0.
+    n = 10
+    sc = ring(n, translation)
+    assert_same(sc)
+    m = flexcraft.modal_model(sc, None, solver="structured")
+    decoupled = np.sum(np.abs(m.participation).max(axis=1) < 1e-12)
+    assert decoupled >= n - (6 if translation == "free" else 3)
+    # They sit exactly at the hub-fixed frequency ω_c² = c/(m |h × d|² + hᵀIh).
+    p = hinged_panel()
+    omega_c2 = p["stiffness"] / (p["mass"] * 1.5**2 + 5.0)
+    assert np.any(np.isclose(m.omega**2, omega_c2, rtol=1e-12))
+
+
+def test_shapes_match_the_dense_route_for_separated_modes():
+    sc = flexcraft.examples.load("geo_comsat")
+    a, b = _raw(sc, "structured", shapes=True), _raw(sc, "dense", shapes=True)
+    assert a["solver"] == "structured" and b["solver"] == "dense"
+    assert a["shapes"].shape == b["shapes"].shape
+    w2 = b["omega"] ** 2
+    gaps = np.diff(w2) / w2[1:]
+    for i in range(len(w2)):
+        if (i == 0 or gaps[i - 1] > 1e-6) and (i == len(w2) - 1 or gaps[i] > 1e-6):
+            np.testing.assert_allclose(a["shapes"][:, i], b["shapes"][:, i], atol=1e-8 * np.abs(b["shapes"][:, i]).max())
+    assert _raw(sc, "structured")["shapes"].shape == (0, len(w2))
+
+
+def test_auto_chooses_by_size():
+    assert _raw(flexcraft.examples.load("eo_smallsat"), "auto")["solver"] == "dense"
+    big = Spacecraft.from_dict({"hub": hub(), "solar_panel": [
+        solar_panel(root=(np.cos(a), np.sin(a), 0.0), axis=(np.cos(a), np.sin(a), 0.0), normal=(0.0, 0.0, 1.0),
+                    lengths=[2.5 + 0.01 * i, 2.4, 1.0, -0.9])
+        for i, a in enumerate(np.linspace(0, 2 * np.pi, 48, endpoint=False))]})
+    assert _raw(big, "auto")["solver"] == "structured"
+
+
+def test_unknown_solver_is_a_model_error_naming_the_option():
+    with pytest.raises(ModelError, match="solver"):
+        flexcraft.modal_model(flexcraft.examples.load("eo_smallsat"), "x", solver="fast")
+
+
+vec = st.lists(st.floats(-2, 2, allow_nan=False), min_size=3, max_size=3)
+nonzero = vec.filter(lambda v: np.linalg.norm(v) > 0.3)
+
+
+@st.composite
+def random_craft(draw):
+    doc = {"spacecraft": {"translation": draw(st.sampled_from(["free", "locked"]))},
+           "hub": hub(mass=draw(st.floats(50, 5000)),
+                      inertia=np.diag(draw(st.lists(st.floats(50, 100), min_size=3, max_size=3))).tolist())}
+    doc["hinged_panel"] = [
+        hinged_panel(hinge=draw(vec), hinge_axis=draw(nonzero), arm=draw(nonzero), mass=draw(st.floats(0.5, 100)),
+                     stiffness=draw(st.floats(1, 1e4)))
+        for _ in range(draw(st.integers(0, 3)))
+    ]
+    doc["platform"] = [platform(attach=draw(vec), axis=draw(nonzero), mass=draw(st.floats(1, 200)),
+                                bending=draw(st.floats(10, 1e5)), offset=draw(vec))
+                       for _ in range(draw(st.integers(0, 2)))]
+    if draw(st.booleans()):
+        doc["solar_panel"] = [solar_panel(drive=draw(st.floats(-180, 180)))]
+    return doc
+
+
+@settings(max_examples=30, deadline=None)
+@given(random_craft())
+def test_random_spacecraft_agree_with_the_dense_route(doc):
+    assert_same(Spacecraft.from_dict(doc))
