@@ -53,6 +53,12 @@ pub fn modal<'py>(
     }
     let opts = ModalOptions { cluster_tol };
     let sol = py.detach(|| ModalSolution::compute(&desc, &opts)).map_err(to_py_err)?;
+    solution_dict(py, &sol)
+}
+
+/// The dictionary every modal binding returns: the three-axis solution and the
+/// three single-axis models.
+pub fn solution_dict<'py>(py: Python<'py>, sol: &ModalSolution) -> PyResult<Bound<'py, PyDict>> {
     let axes: Vec<_> = (0..3).map(|a| sol.axis(a)).collect();
     let rows = |f: &dyn Fn(usize) -> Vec<f64>| {
         let n = f(0).len();
