@@ -11,32 +11,11 @@ Run: ``python benches/bench_modal.py``.
 
 from __future__ import annotations
 
-import statistics
-import time
 
 import scipy.linalg
 
 import flexcraft
-
-
-def median_time(fn, *, repeat: int = 7, min_time: float = 0.2) -> float:
-    """Median seconds per call over ``repeat`` batches of at least ``min_time``."""
-    fn()
-    n = 1
-    while True:
-        t0 = time.perf_counter()
-        for _ in range(n):
-            fn()
-        if time.perf_counter() - t0 >= min_time / repeat:
-            break
-        n *= 2
-    samples = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        for _ in range(n):
-            fn()
-        samples.append((time.perf_counter() - t0) / n)
-    return statistics.median(samples)
+from timing import median_time
 
 
 def main() -> None:

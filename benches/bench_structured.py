@@ -13,14 +13,12 @@ Run: ``python benches/bench_structured.py``.
 
 from __future__ import annotations
 
-import statistics
-import time
-
 import numpy as np
 import scipy.linalg
 
 import flexcraft
 from flexcraft import _core
+from timing import median_time
 
 
 def craft(n_panels: int) -> flexcraft.Spacecraft:
@@ -41,26 +39,6 @@ def craft(n_panels: int) -> flexcraft.Spacecraft:
         "hub": {"mass": 2000.0, "inertia": [[3000.0, 0, 0], [0, 2500.0, 0], [0, 0, 2000.0]]},
         "solar_panel": panels,
     })
-
-
-def median_time(fn, *, repeat: int = 5, min_time: float = 0.3) -> float:
-    """Median seconds per call over ``repeat`` batches of at least ``min_time / repeat``."""
-    fn()
-    n = 1
-    while True:
-        t0 = time.perf_counter()
-        for _ in range(n):
-            fn()
-        if time.perf_counter() - t0 >= min_time / repeat:
-            break
-        n *= 2
-    samples = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        for _ in range(n):
-            fn()
-        samples.append((time.perf_counter() - t0) / n)
-    return statistics.median(samples)
 
 
 def main() -> None:
