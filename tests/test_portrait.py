@@ -56,7 +56,9 @@ def test_every_grid_point_equals_the_standalone_model(axis):
     for idx in np.ndindex(*p.shape):
         values = {path: sweeps[path][i] for path, i in zip(sweeps, idx)}
         m = modal_model(sc.with_values(values), axis)
-        np.testing.assert_allclose(p.omega[idx], m.omega, rtol=1e-12)
+        # A turned panel keeps its condensation (its m_ee changes only by the
+        # rounding of |n|² = 1): agreement to rounding, amplified by conditioning.
+        np.testing.assert_allclose(p.omega[idx], m.omega, rtol=1e-10)
         np.testing.assert_allclose(p.k[idx], m.k, rtol=1e-9, atol=1e-14)
         np.testing.assert_allclose(p.alpha_c[idx], m.alpha_c(0.3), rtol=1e-9, atol=1e-14)
         lfs = (m.k >= K_LFS) & (m.omega[:, None] ** 2 <= 2 * m.k) if axis is None else (
@@ -326,7 +328,7 @@ def test_structured_and_dense_routes_agree_on_a_large_craft():
     tracked = portrait(sc, {key: values}, axis="z", order="tracked", progress=False)
     # Tracking only permutes each point's modes (identical appendages form
     # clusters whose shapes are a basis choice: those keep frequency order).
-    np.testing.assert_array_equal(np.sort(tracked.omega, axis=-1), fast.omega)
+    np.testing.assert_allclose(np.sort(tracked.omega, axis=-1), fast.omega, rtol=1e-11)
     assert np.nanmedian(tracked.mac) > 0.99
     with pytest.raises(ModelError, match="solver"):
         portrait(sc, {key: values}, solver="fast")

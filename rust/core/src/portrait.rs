@@ -350,7 +350,7 @@ impl Sweep {
         for (j, base) in self.base_swept.iter().enumerate() {
             if let Some((m_ee, k_ee, c)) = base {
                 let blocks = element_blocks(ws, j)?;
-                fresh.push(if blocks.m_ee == *m_ee && blocks.k_ee == *k_ee {
+                fresh.push(if same(&blocks.m_ee, m_ee) && same(&blocks.k_ee, k_ee) {
                     // Only the rigid couplings moved (a drive angle, a position):
                     // the condensation depends on m_ee and k_ee alone.
                     Condensed { m_rr: blocks.m_rr, m_re: &blocks.m_re * &c.expand, ..c.clone() }
@@ -463,4 +463,13 @@ impl Sweep {
         out.k.extend(k);
         out.dominant.extend(best.iter().map(|b| b.1));
     }
+}
+
+/// Relative size below which two element blocks count as the same matrix: a
+/// rotated panel's m_ee = Σ m SᵀS changes only by the rounding of |n|² = 1.
+const SAME_BLOCK_TOL: f64 = 1e-13;
+
+/// `a` equals `b` to [`SAME_BLOCK_TOL`] of `b`'s largest entry.
+fn same(a: &DMatrix<f64>, b: &DMatrix<f64>) -> bool {
+    a.shape() == b.shape() && (a - b).amax() <= SAME_BLOCK_TOL * b.amax()
 }

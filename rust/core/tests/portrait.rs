@@ -104,8 +104,14 @@ fn every_point_is_the_standalone_solution_whatever_threads_and_chunks() {
         d.set(10 + 23 + 9, v).unwrap();
         let expect = ModalSolution::compute(&d, &ModalOptions::default()).unwrap();
         let m = sweep.n_modes();
-        assert_eq!(&out.omega[p * m..(p + 1) * m], expect.omega.as_slice());
-        assert_eq!(&out.k[p * m..(p + 1) * m], expect.axis(1).k.as_slice());
+        // Turned panels keep their condensation (m_ee moves by the rounding of
+        // |n|² = 1 only): equal to rounding, amplified by the conditioning.
+        let k = expect.axis(1).k;
+        let k_max = k.iter().copied().fold(0.0, f64::max);
+        for i in 0..m {
+            assert_relative_eq!(out.omega[p * m + i], expect.omega[i], max_relative = 1e-10);
+            assert!((out.k[p * m + i] - k[i]).abs() <= 1e-9 * k_max, "k[{i}]");
+        }
     }
 }
 
