@@ -5,6 +5,7 @@ from __future__ import annotations
 import copy
 
 import numpy as np
+from hypothesis import strategies as st
 
 
 def hub(mass=800.0, inertia=((600.0, 12.0, -5.0), (12.0, 500.0, 8.0), (-5.0, 8.0, 450.0))):
@@ -82,3 +83,26 @@ def rotation(axis, angle) -> np.ndarray:
     a = a / np.linalg.norm(a)
     k = np.array([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
     return np.eye(3) + np.sin(angle) * k + (1 - np.cos(angle)) * k @ k
+
+
+vec = st.lists(st.floats(-2, 2, allow_nan=False), min_size=3, max_size=3)
+nonzero = vec.filter(lambda v: np.linalg.norm(v) > 0.3)
+
+
+@st.composite
+def random_craft(draw):
+    """Random valid spacecraft documents: hinged panels, platforms, maybe a solar panel."""
+    doc = {"spacecraft": {"translation": draw(st.sampled_from(["free", "locked"]))},
+           "hub": hub(mass=draw(st.floats(50, 5000)),
+                      inertia=np.diag(draw(st.lists(st.floats(50, 100), min_size=3, max_size=3))).tolist())}
+    doc["hinged_panel"] = [
+        hinged_panel(hinge=draw(vec), hinge_axis=draw(nonzero), arm=draw(nonzero), mass=draw(st.floats(0.5, 100)),
+                     stiffness=draw(st.floats(1, 1e4)))
+        for _ in range(draw(st.integers(0, 3)))
+    ]
+    doc["platform"] = [platform(attach=draw(vec), axis=draw(nonzero), mass=draw(st.floats(1, 200)),
+                                bending=draw(st.floats(10, 1e5)), offset=draw(vec))
+                       for _ in range(draw(st.integers(0, 2)))]
+    if draw(st.booleans()):
+        doc["solar_panel"] = [solar_panel(drive=draw(st.floats(-180, 180)))]
+    return doc

@@ -12,7 +12,7 @@ from scipy.integrate import solve_ivp
 from scipy.linalg import expm
 
 import flexcraft
-from craft import hinged_panel, hub, mixed, platform, rotated, rotation, solar_panel
+from craft import hinged_panel, hub, mixed, nonzero, platform, random_craft, rotated, rotation
 from flexcraft import ModelError, Spacecraft
 
 
@@ -141,28 +141,6 @@ def excitability_identity(sc):
         m = flexcraft.modal_model(sc, axis)
         lhs = 1 + m.k.sum() + m.mechanism_k.sum()
         assert lhs == pytest.approx(m.inertia * mc_inv[i, i], rel=1e-9)
-
-
-vec = st.lists(st.floats(-2, 2, allow_nan=False), min_size=3, max_size=3)
-nonzero = vec.filter(lambda v: np.linalg.norm(v) > 0.3)
-
-
-@st.composite
-def random_craft(draw):
-    doc = {"spacecraft": {"translation": draw(st.sampled_from(["free", "locked"]))},
-           "hub": hub(mass=draw(st.floats(50, 5000)),
-                      inertia=np.diag(draw(st.lists(st.floats(50, 100), min_size=3, max_size=3))).tolist())}
-    doc["hinged_panel"] = [
-        hinged_panel(hinge=draw(vec), hinge_axis=draw(nonzero), arm=draw(nonzero), mass=draw(st.floats(0.5, 100)),
-                     stiffness=draw(st.floats(1, 1e4)))
-        for _ in range(draw(st.integers(0, 3)))
-    ]
-    doc["platform"] = [platform(attach=draw(vec), axis=draw(nonzero), mass=draw(st.floats(1, 200)),
-                                bending=draw(st.floats(10, 1e5)), offset=draw(vec))
-                       for _ in range(draw(st.integers(0, 2)))]
-    if draw(st.booleans()):
-        doc["solar_panel"] = [solar_panel(drive=draw(st.floats(-180, 180)))]
-    return doc
 
 
 @settings(max_examples=40, deadline=None)

@@ -7,10 +7,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from hypothesis import given, settings
-from hypothesis import strategies as st
 
 import flexcraft
-from craft import hinged_panel, hub, mixed, platform, solar_panel
+from craft import hinged_panel, hub, mixed, random_craft, solar_panel
 from flexcraft import ModelError, Spacecraft, _core
 
 
@@ -105,28 +104,6 @@ def test_auto_chooses_by_size():
 def test_unknown_solver_is_a_model_error_naming_the_option():
     with pytest.raises(ModelError, match="solver"):
         flexcraft.modal_model(flexcraft.examples.load("eo_smallsat"), "x", solver="fast")
-
-
-vec = st.lists(st.floats(-2, 2, allow_nan=False), min_size=3, max_size=3)
-nonzero = vec.filter(lambda v: np.linalg.norm(v) > 0.3)
-
-
-@st.composite
-def random_craft(draw):
-    doc = {"spacecraft": {"translation": draw(st.sampled_from(["free", "locked"]))},
-           "hub": hub(mass=draw(st.floats(50, 5000)),
-                      inertia=np.diag(draw(st.lists(st.floats(50, 100), min_size=3, max_size=3))).tolist())}
-    doc["hinged_panel"] = [
-        hinged_panel(hinge=draw(vec), hinge_axis=draw(nonzero), arm=draw(nonzero), mass=draw(st.floats(0.5, 100)),
-                     stiffness=draw(st.floats(1, 1e4)))
-        for _ in range(draw(st.integers(0, 3)))
-    ]
-    doc["platform"] = [platform(attach=draw(vec), axis=draw(nonzero), mass=draw(st.floats(1, 200)),
-                                bending=draw(st.floats(10, 1e5)), offset=draw(vec))
-                       for _ in range(draw(st.integers(0, 2)))]
-    if draw(st.booleans()):
-        doc["solar_panel"] = [solar_panel(drive=draw(st.floats(-180, 180)))]
-    return doc
 
 
 @settings(max_examples=30, deadline=None)
