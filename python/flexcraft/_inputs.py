@@ -44,8 +44,8 @@ def finite_array(value: Any, name: str, *, ndim: int | None = None) -> np.ndarra
     """A float64 array of finite values, or a ModelError naming ``name``."""
     try:
         arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise ModelError(name, f"must be numeric, got {value!r}") from None
+    except (TypeError, ValueError, OverflowError):
+        raise ModelError(name, f"must be numeric (and within the float range), got {value!r}") from None
     if ndim is not None and arr.ndim != ndim:
         raise ModelError(name, f"must be {ndim}-dimensional, got shape {arr.shape}")
     if not np.all(np.isfinite(arr)):

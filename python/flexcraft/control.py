@@ -34,8 +34,8 @@ def _param(value: Any, name: str, *, low: float | None = 0.0, strict: bool = Fal
     """A float or (3,) array of finite values above ``low``."""
     try:
         arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise ModelError(name, f"must be numeric, got {value!r}") from None
+    except (TypeError, ValueError, OverflowError):
+        raise ModelError(name, f"must be numeric (and within the float range), got {value!r}") from None
     if arr.ndim > 1 or (arr.ndim == 1 and arr.shape != (3,)):
         raise ModelError(name, f"must be a scalar or a (3,) array (one value per axis), got shape {arr.shape}")
     if not np.all(np.isfinite(arr)):

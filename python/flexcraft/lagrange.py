@@ -8,6 +8,7 @@ from typing import Any
 import numpy as np
 
 from . import _core, _inputs
+from .errors import ModelError
 
 __all__ = ["LagrangeModel", "lagrange_model"]
 
@@ -62,6 +63,8 @@ def lagrange_model(sc: Any, *, translation: str | None = None, condensed: bool =
     sc = _inputs.spacecraft(sc)
     flat = sc.flatten()
     trans = _inputs.translation(translation, flat.translation)
+    if not isinstance(condensed, bool):
+        raise ModelError("condensed", f"must be True or False, got {condensed!r}")
     raw = _core.lagrange_model(trans, list(flat.kinds), flat.offsets, flat.params, condensed)
     return LagrangeModel(
         mass=raw["mass"],

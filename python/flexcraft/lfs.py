@@ -166,7 +166,7 @@ def classify(model: ModalModel, *, reference_time: float = 1.0) -> Classificatio
     k = np.asarray(model.k, dtype=float)
     alpha_c = k / omega**2
     k_margin = k - K_THRESHOLD
-    frequency_margin = 2.0 * k - omega**2 * t_ref**2
+    frequency_margin = 2.0 * k - omega**2 * (t_ref * t_ref)  # t_ref**2 raises OverflowError at 1e300
     k_condition = k_margin >= 0.0
     frequency_condition = frequency_margin >= 0.0
     return Classification(

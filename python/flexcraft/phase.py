@@ -120,7 +120,10 @@ class Plant:
 def plant(model: Any, damping: Any = 0.0) -> Plant:
     """The core plant of a :class:`ModalModel` with modal damping ζ (scalar or (n,))."""
     n = model.n_modes
-    zeta = np.broadcast_to(finite_array(damping, "damping"), (n,)).astype(float) if n else np.zeros(0)
+    zeta = finite_array(damping, "damping")
+    if zeta.ndim > 1 or zeta.size not in (1, n):
+        raise ModelError("damping", f"must be one ratio or one per mode ({n}), got shape {zeta.shape}")
+    zeta = np.broadcast_to(zeta, (n,)).astype(float)
     if np.any((zeta < 0) | (zeta >= 1)):
         raise ModelError("damping", f"modal damping ratios must be in [0, 1), got {damping!r}")
     omega = np.asarray(model.omega, dtype=float)

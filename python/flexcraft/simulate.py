@@ -164,7 +164,7 @@ def simulate(
     flown = model if truth is None else truth
     if truth is not None and (truth.axis != model.axis):
         raise ModelError("truth", f"must have the same axis as the model ({model.axis!r}), got {truth.axis!r}")
-    t_end = float(finite_array(t_end, "t_end"))
+    t_end = float(finite_array(t_end, "t_end", ndim=0))
     if t_end <= 0:
         raise ModelError("t_end", f"must be > 0 s, got {t_end}")
     t_eval = np.linspace(0.0, t_end, 2001) if t_eval is None else finite_array(t_eval, "t_eval", ndim=1)

@@ -226,7 +226,7 @@ def transfer_function(model: ModalModel, *, input: str = "acceleration", k_min: 
         raise ModelError("model", "needs a single-axis ModalModel (modal_model(sc, axis='x'))")
     if input not in INPUTS:
         raise ModelError("input", f"must be 'acceleration' or 'torque', got {input!r}")
-    keep = np.ones(model.n_modes, dtype=bool) if k_min is None else model.k > float(k_min)
+    keep = np.ones(model.n_modes, dtype=bool) if k_min is None else model.k > float(_inputs.finite_array(k_min, "k_min", ndim=0))
     omega = np.ascontiguousarray(model.omega[keep], dtype=float)
     k = np.ascontiguousarray(model.k[keep], dtype=float)
     g = float(model.rigid_gain)
@@ -369,7 +369,7 @@ def modal_from_transfer_function(
     input = "acceleration" if input is None else input
     if input not in INPUTS:
         raise ModelError("input", f"must be 'acceleration' or 'torque', got {input!r}")
-    if inertia is not None and not (np.isfinite(inertia) and inertia > 0):
+    if inertia is not None and not (_inputs.finite_array(inertia, "inertia", ndim=0) > 0):
         raise ModelError("inertia", f"must be finite and > 0 kg·m², got {inertia!r}")
     raw = _core.transfer_function_modes(
         _coefficients(num, "num"), _coefficients(den, "den"),
