@@ -181,3 +181,48 @@ def test_bad_arguments():
     plan = plan_slew(FULL, 0.1, 1.0, modes=[0], starts=4)
     with pytest.raises(ModelError, match="t_end"):
         plan.fly(FULL, t_end=plan.duration / 2)
+
+
+def test_slew_plane_draws_the_planned_circles_back_to_the_origin():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from flexcraft import plot
+
+    plan = plan_slew(FULL, 0.1, 2.0, modes=[0, 1], starts=16)
+    flight = plan.fly(FULL)
+    ref = bang_bang(FULL, 0.1, 2.0).fly(FULL, t_end=flight.simulation.t[-1])
+    ax = plot.slew_plane(flight, reference=ref)
+    planned, switches, unplanned, ring, centres = ax.lines
+    d = 0  # the planned mode of largest α_c
+    np.testing.assert_allclose(planned.get_xdata(), flight.simulation.modal[:, d])
+    np.testing.assert_allclose(planned.get_ydata(), flight.simulation.modal_rate[:, d] / FULL.omega[d])
+    assert abs(planned.get_xdata()[-1]) < 1e-12 and abs(planned.get_ydata()[-1]) < 1e-12
+    assert len(switches.get_xdata()) == len(plan.switch_times)
+    assert np.hypot(ring.get_xdata(), ring.get_ydata()) == pytest.approx(ref.residual[d])
+    np.testing.assert_allclose(centres.get_xdata(), [-flight.alpha_c[d], 0, flight.alpha_c[d]])
+    assert "mode 1" in ax.get_title() and "β̃_1" in ax.get_ylabel()
+    ax.figure.canvas.draw()
+    with pytest.raises(ModelError, match="mode"):
+        plot.slew_plane(flight, mode=9)
+
+
+def test_cli_slew_json_and_figure(tmp_path, capsys):
+    import json
+
+    from flexcraft.cli import main
+
+    out = tmp_path / "slew.png"
+    path = flexcraft.examples.path("eo_smallsat")
+    code = main(["slew", str(path), "--axis", "x", "--angle-deg", "5", "--torque", "0.5", "--starts", "16",
+                 "--json", "--out", str(out)])
+    assert code == 0
+    report = json.loads(capsys.readouterr().out)
+    assert report["final_angle"] == pytest.approx(np.radians(5), rel=1e-10)
+    kept = report["modes"]
+    assert kept and max(report["relative_residual"][i] for i in kept) < 1e-9
+    assert min(report["bang_bang_residual"][i] / report["alpha_c"][j] for j, i in enumerate(kept)) > 1e-6
+    assert report["switch_times"][0] == 0 and report["switch_times"][-1] == pytest.approx(report["duration"])
+    assert out.stat().st_size > 10_000
+    assert main(["slew", str(path), "--angle-deg", "5", "--torque", "-1"]) == 2
+    assert "torque" in capsys.readouterr().err

@@ -17,6 +17,7 @@ from .reduction import Reduction, reduce
 from . import control, phase
 from .phase import DoublePhasePlane, double_phase_plane
 from .simulate import Simulation, simulate
+from .slew import SlewFlight, SlewPlan, plan_slew
 from .spacecraft import Spacecraft, load, loads
 from .transfer import PartialFractionModel, TransferFunction, modal_from_transfer_function, transfer_function
 
@@ -36,6 +37,8 @@ __all__ = [
     "Reduction",
     "Portrait",
     "Simulation",
+    "SlewFlight",
+    "SlewPlan",
     "SolverError",
     "Spacecraft",
     "SpacecraftClassification",
@@ -58,5 +61,6 @@ __all__ = [
     "read_modes",
     "reduce",
     "simulate",
+    "plan_slew",
     "transfer_function",
 ]

@@ -17,7 +17,7 @@ from collections.abc import Sequence
 from .errors import FlexcraftError
 
 # Subcommand modules, in the order `flexcraft --help` lists them.
-COMMANDS = ("demo", "examples", "modes", "classify", "reduce", "portrait", "tf", "simulate", "fit")
+COMMANDS = ("demo", "examples", "modes", "classify", "reduce", "portrait", "tf", "simulate", "fit", "slew")
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -10,6 +10,7 @@ from ._plots.phase import double_phase_plane, lfs_phase, time_history, washout_p
 from ._plots.lfs import classification_chart, mode_ranking, reduction_response, rigid_vs_flexible
 from ._plots.portrait import dynamic_portrait, portrait_lines, portrait_map
 from ._plots.response import step_response
+from ._plots.slew import slew_plane
 
 __all__ = [
     "classification_chart",
@@ -21,6 +22,7 @@ __all__ = [
     "portrait_map",
     "reduction_response",
     "rigid_vs_flexible",
+    "slew_plane",
     "step_response",
     "time_history",
     "washout_plane",

@@ -465,6 +465,8 @@ class SlewFlight:
         Time histories over [0, t_end] (t_end ≥ T: the coast after the slew).
     residual : (n_modes,) ndarray, rad
         Amplitude √(α̃_i² + (α̃̇_i/ω_i)²) of every mode of the flown model at t_end.
+    omega : (n_modes,) ndarray, rad/s
+        Frequencies of the flown model.
     alpha_c : (n_modes,) ndarray, rad
         α_ci of the flown model at f = Γ/J (the amplitude one switch excites).
     final_angle, final_rate : float
@@ -478,6 +480,7 @@ class SlewFlight:
     plan: SlewPlan
     simulation: Any
     residual: np.ndarray
+    omega: np.ndarray
     alpha_c: np.ndarray
     final_angle: float
     final_rate: float
@@ -555,7 +558,7 @@ def fly_slew(
     w = np.asarray(model.omega, dtype=float)
     residual = c * np.hypot(eta, deta / w) if model.n_modes else np.zeros(0)
     return SlewFlight(
-        plan=plan, simulation=sim, residual=residual,
+        plan=plan, simulation=sim, residual=residual, omega=w,
         alpha_c=np.abs(np.asarray(model.alpha_c(plan.torque / float(model.inertia)), dtype=float)),
         final_angle=float(state[0]), final_rate=float(state[1]), modal_energy=sim.modal_energy, period=period,
     )

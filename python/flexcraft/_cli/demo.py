@@ -52,6 +52,7 @@ def modal_section(sc: Any, out_dir: str, say: Callable[[str], None]) -> dict[str
 
 
 from .simulate import demo_section as _simulate_demo_section  # noqa: E402
+from .slew import demo_section as _slew_demo_section  # noqa: E402
 
 # (title, function) in order; later issues add theirs here.
 SECTIONS: list[tuple[str, Callable[..., dict[str, Any]]]] = [
@@ -59,6 +60,7 @@ SECTIONS: list[tuple[str, Callable[..., dict[str, Any]]]] = [
     ("LFS definition and model reduction", lfs_section),
     ("dynamic portrait", portrait_section),
     ("double phase plane and gas-jet control", _simulate_demo_section),
+    ("vibration-free gas-jet slew", _slew_demo_section),
 ]
 
 
