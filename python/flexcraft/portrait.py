@@ -591,6 +591,15 @@ def portrait(
         values the spacecraft rejects (the message names the point).
     SolverError
         A numerical failure at a grid point.
+
+    Examples
+    --------
+    >>> import numpy as np, flexcraft
+    >>> sc = flexcraft.examples.load("geo_comsat")
+    >>> wings = "solar_panel[0].drive_angle_deg|-solar_panel[1].drive_angle_deg"
+    >>> p = portrait(sc, {wings: np.linspace(0, 180, 19)}, axis="z", order="tracked", progress=False)
+    >>> [round(m.coords[wings]) for m in p.minima() if m.uncontrollable and m.mode == 1]
+    [90]
     """
     sc = _inputs.spacecraft(sc)
     paths_, columns, points = _sweeps(sc, sweeps)
