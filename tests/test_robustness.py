@@ -20,6 +20,7 @@ from __future__ import annotations
 import copy
 import dataclasses
 import math
+import pathlib
 
 import numpy as np
 import pytest
@@ -337,3 +338,44 @@ def test_a_recovered_model_is_right_or_the_call_says_it_cannot_be(omega, k):
             np.testing.assert_allclose(back.omega, w, rtol=1e-6)
             np.testing.assert_allclose(back.k, kk, rtol=1e-6, atol=1e-6 * (1 + kk.sum()))
         assert back.k.sum() == pytest.approx(kk.sum(), rel=1e-6)
+
+
+# -- the native module itself ----------------------------------------------------------------
+
+KINDS = ["hub", "solar_panel", "platform", "hinged_panel", "beam", "modal_appendage", "rotor"]
+
+
+@FUZZ
+@given(
+    kinds=st.lists(st.sampled_from(KINDS), max_size=4),
+    offsets=st.lists(st.integers(-3, 90), max_size=6),
+    params=st.lists(st.floats(allow_nan=True, allow_infinity=True), max_size=90),
+    fit=st.booleans(),
+    translation=st.sampled_from(["free", "locked", "pinned"]),
+)
+def test_the_native_module_takes_any_flat_description(kinds, offsets, params, fit, translation):
+    # flexcraft._core is private, but reachable: it must raise, never panic.
+    from flexcraft import _core
+
+    if fit and offsets:
+        params = (params + [1.0] * 90)[: max(offsets[-1], 0)]
+    offs, par = np.array(offsets, dtype=np.int64), np.array(params, dtype=float)
+    call(_core.lagrange_model, translation, kinds, offs, par, False)
+    call(_core.modal, translation, kinds, offs, par, 1e-9)
+    call(_core.structured_modal, translation, kinds, offs, par, 1e-9)
+
+
+# -- the command line ------------------------------------------------------------------------
+
+BAD_FILES = sorted((pathlib.Path(__file__).parent / "bad_files").glob("*.toml"))
+
+
+@pytest.mark.parametrize("path", BAD_FILES, ids=[p.stem for p in BAD_FILES])
+def test_the_cli_rejects_every_bad_file_with_one_line_and_status_2(path, capsys):
+    from flexcraft import cli
+
+    fragment = path.read_bytes().split(b"\n", 1)[0].decode("ascii").split(": ", 2)[2]
+    assert cli.main(["modes", str(path), "--axis", "z"]) == 2
+    out, err = capsys.readouterr()
+    assert out == ""
+    assert err.count("\n") == 1 and fragment.splitlines()[0] in err

@@ -17,6 +17,7 @@ use flexcraft_core::control::{run, AxisLaw, RunOptions};
 use flexcraft_core::modal::{ModalOptions, ModalSolution};
 use flexcraft_core::phase::{propagate, sample, Plant};
 use flexcraft_core::portrait::{Carry, Grid, PortraitOptions, Sweep, Target};
+use flexcraft_core::structured::{self, ElementCache, StructuredOptions};
 use flexcraft_core::transfer::structure::structure_polynomials;
 use flexcraft_core::transfer::{from_transfer_function, in_s, partial_fractions, polynomials, Options};
 use flexcraft_core::{Description, ElementKind, Translation};
@@ -162,7 +163,10 @@ where
 }
 
 fn check_modal(desc: &Description, opts: &ModalOptions) -> Result<(), TestCaseError> {
-    if let Ok(sol) = ModalSolution::compute(desc, opts) {
+    let structured_opts = StructuredOptions { modal: *opts, ..StructuredOptions::default() };
+    let dense = ModalSolution::compute(desc, opts);
+    let structured = structured::compute(desc, &structured_opts, &mut ElementCache::new());
+    for sol in [dense, structured].into_iter().flatten() {
         finite("omega", sol.omega.iter().copied())?;
         prop_assert!(sol.omega.windows(2).all(|w| w[0] <= w[1]), "omega not ascending: {:?}", sol.omega);
         finite("participation", sol.participation.iter().copied())?;
