@@ -13,8 +13,11 @@
 //! are closed-form [`Signal`]s and [`first_event`] finds the next switch without
 //! stepping over it.
 
+use crate::description::Description;
 use crate::error::{CoreError, Result};
-use crate::phase::{first_event, sensor_signals, EventOptions, Oscillation, Plant, Signal};
+use crate::modal::{AxisModel, ModalOptions, ModalSolution};
+use crate::phase::{first_event, sample, sensor_signals, EventOptions, Oscillation, Plant, Signal};
+use crate::portrait::{Grid, PortraitOptions, Sweep, Target};
 use rayon::prelude::*;
 
 /// The law of one control axis.
@@ -263,6 +266,15 @@ fn shift(s: &Signal, sign: f64, level: f64) -> Signal {
     out
 }
 
+/// When a run has settled: the sensor attitude of every axis stays within
+/// ±`band` (rad) at every one of `samples` equally spaced times of [0, t_end]
+/// from the settling time on.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Settle {
+    pub band: f64,
+    pub samples: usize,
+}
+
 /// Totals of one closed-loop run, the figures of merit of a sweep.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Summary {
@@ -272,6 +284,9 @@ pub struct Summary {
     pub impulse: Vec<f64>,
     /// Time of the last switch (s), 0 if none: when the thrusters go quiet.
     pub last_switch: f64,
+    /// First sample time from which every later sample is within the band (s);
+    /// NaN if the last sample is outside it or no [`Settle`] was asked for.
+    pub settling: f64,
     /// Residual energy ½(η̇² + ω²η²) of every mode at t_end (J).
     pub modal_energy: Vec<f64>,
     /// The state at t_end.
@@ -279,8 +294,11 @@ pub struct Summary {
 }
 
 impl Summary {
-    /// The totals of a run on `plant`.
-    pub fn of(plant: &Plant, run: &Run) -> Summary {
+    /// The totals of a run on `plant` from `x0` over [0, t_end].
+    ///
+    /// # Errors
+    /// `InvalidParameter` for a settling band ≤ 0 or fewer than 2 samples.
+    pub fn of(plant: &Plant, x0: &[f64], run: &Run, settle: Option<&Settle>) -> Result<Summary> {
         let m = plant.axes;
         let mut impulse = vec![0.0; m];
         for (k, w) in run.bounds.windows(2).enumerate() {
@@ -294,13 +312,37 @@ impl Summary {
                 0.5 * (v * v + plant.omega[i] * plant.omega[i] * x * x)
             })
             .collect();
-        Summary {
+        let settling = match settle {
+            Some(s) => settling_time(plant, x0, run, s)?,
+            None => f64::NAN,
+        };
+        Ok(Summary {
             firings: run.switches.iter().filter(|s| s.state != 0).count(),
             impulse,
             last_switch: run.switches.last().map_or(0.0, |s| s.time),
+            settling,
             modal_energy,
             state: run.state.clone(),
-        }
+        })
+    }
+}
+
+/// The settling time of a run (see [`Settle`]), from the exact sensor at the samples.
+fn settling_time(plant: &Plant, x0: &[f64], run: &Run, settle: &Settle) -> Result<f64> {
+    positive("band", settle.band)?;
+    if settle.samples < 2 {
+        return Err(CoreError::invalid("samples", format!("must be ≥ 2, got {}", settle.samples)));
+    }
+    let (t0, t1) = (run.bounds[0], run.bounds[run.bounds.len() - 1]);
+    let n = settle.samples;
+    let times: Vec<f64> = (0..n).map(|j| if j + 1 == n { t1 } else { t0 + (t1 - t0) * j as f64 / (n - 1) as f64 }).collect();
+    let states = sample(plant, x0, &run.bounds, &run.torques, &times)?;
+    let width = plant.state_len();
+    let inside = |j: usize| plant.sensor(&states[j * width..(j + 1) * width]).0.iter().all(|a| a.abs() <= settle.band);
+    match (0..n).rev().find(|&j| !inside(j)) {
+        None => Ok(times[0]),
+        Some(j) if j + 1 == n => Ok(f64::NAN),
+        Some(j) => Ok(times[j + 1]),
     }
 }
 
@@ -309,8 +351,8 @@ impl Summary {
 ///
 /// # Errors
 /// `InvalidParameter` when `x0` does not hold one state per plant.
-pub fn run_many(plants: &[Plant], laws: &[AxisLaw], x0: &[Vec<f64>], t_end: f64, opts: &RunOptions)
-    -> Result<Vec<Result<Summary>>>
+pub fn run_many(plants: &[Plant], laws: &[AxisLaw], x0: &[Vec<f64>], t_end: f64, opts: &RunOptions,
+    settle: Option<&Settle>) -> Result<Vec<Result<Summary>>>
 {
     if plants.len() != x0.len() {
         return Err(CoreError::invalid("x0", format!("needs one state per plant ({}), got {}", plants.len(), x0.len())));
@@ -318,6 +360,51 @@ pub fn run_many(plants: &[Plant], laws: &[AxisLaw], x0: &[Vec<f64>], t_end: f64,
     Ok(plants
         .par_iter()
         .zip(x0.par_iter())
-        .map(|(p, x)| run(p, laws, x, t_end, opts).map(|r| Summary::of(p, &r)))
+        .map(|(p, x)| run(p, laws, x, t_end, opts).and_then(|r| Summary::of(p, x, &r, settle)))
+        .collect())
+}
+
+/// The single-axis plant of an axis model with modal damping ζ on every mode:
+/// θ̄̈ = (1 + Σ mechanism k)/J · Γ and b_i = c_i = √(k_i/J) (the Python `phase.plant`).
+///
+/// # Errors
+/// `InvalidParameter` for a damping ratio outside [0, 1) or a degenerate model.
+pub fn axis_plant(model: &AxisModel, damping: f64) -> Result<Plant> {
+    let j = model.inertia;
+    let gain = 1.0 + model.mechanism_k.iter().sum::<f64>();
+    let c: Vec<f64> = model.k.iter().map(|k| (k / j).sqrt()).collect();
+    let n = model.omega.len();
+    Plant::new(1, vec![gain / j], model.omega.clone(), vec![damping; n], c.clone(), c)
+}
+
+/// The single-axis plants of the spacecraft at every point of a portrait grid
+/// (row-major, as [`Sweep::values`]), in parallel. With no target, the base
+/// spacecraft alone. A point whose modal solution fails keeps its error.
+///
+/// # Errors
+/// What [`Sweep::new`] rejects (targets, grid, axis).
+pub fn grid_plants(base: &Description, targets: &[Target], grid: &Grid, axis: usize, damping: f64,
+    modal: &ModalOptions) -> Result<Vec<Result<Plant>>>
+{
+    let solve = |desc: &Description| ModalSolution::compute(desc, modal).and_then(|s| axis_plant(&s.axis(axis), damping));
+    if targets.is_empty() {
+        if axis > 2 {
+            return Err(CoreError::invalid("axis", format!("must be 0, 1 or 2, got {axis}")));
+        }
+        return Ok(vec![solve(base)]);
+    }
+    let opts = PortraitOptions { axes: vec![axis], modal: *modal, ..PortraitOptions::default() };
+    let sweep = Sweep::new(base.clone(), targets.to_vec(), grid.clone(), opts)?;
+    Ok((0..sweep.n_points())
+        .into_par_iter()
+        .map(|g| {
+            let mut ws = base.clone();
+            for (t, v) in targets.iter().zip(sweep.values(g)) {
+                for (&i, &s) in t.indices.iter().zip(&t.scales) {
+                    ws.set(i, s * v)?;
+                }
+            }
+            solve(&ws)
+        })
         .collect())
 }

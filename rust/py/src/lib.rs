@@ -2,6 +2,7 @@
 //! module. Inputs are the flat description of `Spacecraft.flatten()`; work runs
 //! with the GIL released; results come back as numpy arrays.
 
+mod control_sweep;
 mod convert;
 mod errors;
 mod modal;
@@ -34,6 +35,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(phase::phase_propagate, m)?)?;
     m.add_function(wrap_pyfunction!(phase::phase_sample, m)?)?;
     m.add_function(wrap_pyfunction!(phase::control_run, m)?)?;
+    m.add_function(wrap_pyfunction!(control_sweep::control_sweep, m)?)?;
     m.add_function(wrap_pyfunction!(portrait::portrait, m)?)?;
     m.add_function(wrap_pyfunction!(structured::structured_modal, m)?)?;
     m.add_function(wrap_pyfunction!(transfer::transfer_polynomials, m)?)?;

@@ -82,7 +82,7 @@ pub fn phase_sample<'py>(
     rows(py, out, p.state_len())
 }
 
-fn axis_law(kind: &str, v: &[f64]) -> PyResult<AxisLaw> {
+pub(crate) fn axis_law(kind: &str, v: &[f64]) -> PyResult<AxisLaw> {
     let need = |n: usize| -> PyResult<()> {
         if v.len() == n {
             Ok(())

@@ -1,0 +1,125 @@
+//! Binding of `flexcraft_core::control::{grid_plants, run_many}`: native
+//! closed-loop runs over a portrait grid of the spacecraft (single axis) and a
+//! list of law parameter sets, with the GIL released.
+
+use crate::convert::description;
+use crate::errors::{to_py_err, ModelError};
+use crate::phase::axis_law;
+use flexcraft_core::control::{grid_plants, run_many, AxisLaw, RunOptions, Settle};
+use flexcraft_core::modal::ModalOptions;
+use flexcraft_core::phase::EventOptions;
+use flexcraft_core::portrait::{Grid, Target, Workers};
+use numpy::ndarray::{Array2, Array3};
+use numpy::{IntoPyArray, PyReadonlyArray1};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+/// Run every law set on the plant of every grid point.
+///
+/// `targets`, `scales`, `names`, `columns`, `points` describe the structural
+/// grid as for `portrait` (empty targets: the base spacecraft alone);
+/// `law_sets[j]` is one `(kind, params)` law. Returns arrays of shape
+/// (n_laws, n_points): `impulse`, `firings`, `last_switch`, `settling`,
+/// `modal_energy` (…, n_modes), and `error` (a list of lists of messages,
+/// empty where the run succeeded).
+#[pyfunction]
+#[pyo3(signature = (translation, kinds, offsets, params, targets, scales, names, columns, points, axis, law_sets,
+    x0, t_end, *, damping = 0.0, band = 1e-3, samples = 2001, rel_tol = 1e-12, max_switches = 1_000_000,
+    cluster_tol = 1e-9, threads = None))]
+#[allow(clippy::too_many_arguments)]
+pub fn control_sweep<'py>(
+    py: Python<'py>,
+    translation: &str,
+    kinds: Vec<String>,
+    offsets: PyReadonlyArray1<'py, i64>,
+    params: PyReadonlyArray1<'py, f64>,
+    targets: Vec<Vec<usize>>,
+    scales: Vec<Vec<f64>>,
+    names: Vec<String>,
+    columns: Vec<Vec<f64>>,
+    points: bool,
+    axis: usize,
+    law_sets: Vec<(String, Vec<f64>)>,
+    x0: (f64, f64),
+    t_end: f64,
+    damping: f64,
+    band: f64,
+    samples: usize,
+    rel_tol: f64,
+    max_switches: usize,
+    cluster_tol: f64,
+    threads: Option<usize>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let desc = description(translation, kinds, offsets, params)?;
+    if names.len() != targets.len() || scales.len() != targets.len() {
+        return Err(ModelError::new_err(("sweeps", "one name and scale list per swept parameter")));
+    }
+    let targets: Vec<Target> = names
+        .into_iter()
+        .zip(targets)
+        .zip(scales)
+        .map(|((name, indices), scales)| Target { name, indices, scales })
+        .collect();
+    let grid = if points { Grid::Points(columns) } else { Grid::Product(columns) };
+    let laws = law_sets.iter().map(|(k, v)| axis_law(k, v)).collect::<PyResult<Vec<AxisLaw>>>()?;
+    let opts = RunOptions { events: EventOptions { rel_tol, ..EventOptions::default() }, max_switches };
+    let settle = Settle { band, samples };
+    let modal = ModalOptions { cluster_tol };
+    let workers = Workers::new(threads).map_err(to_py_err)?;
+    let runs = py
+        .detach(|| {
+            workers.install(|| {
+                let plants = grid_plants(&desc, &targets, &grid, axis, damping, &modal)?;
+                let n_modes = plants.iter().find_map(|p| p.as_ref().ok()).map_or(0, |p| p.n_modes());
+                let ok: Vec<usize> = (0..plants.len()).filter(|&i| plants[i].is_ok()).collect();
+                let good: Vec<_> = ok.iter().filter_map(|&i| plants[i].as_ref().ok().cloned()).collect();
+                let mut state = vec![0.0; 2 + 2 * n_modes];
+                state[0] = x0.0;
+                state[1] = x0.1;
+                let starts = vec![state; good.len()];
+                let per_law = laws
+                    .iter()
+                    .map(|law| run_many(&good, std::slice::from_ref(law), &starts, t_end, &opts, Some(&settle)))
+                    .collect::<flexcraft_core::Result<Vec<_>>>()?;
+                Ok::<_, flexcraft_core::CoreError>((plants, ok, per_law, n_modes))
+            })
+        })
+        .map_err(to_py_err)?;
+    let (plants, ok, per_law, n_modes) = runs;
+    let (n_law, n_pts) = (laws.len(), plants.len());
+    let mut impulse = Array2::<f64>::from_elem((n_law, n_pts), f64::NAN);
+    let mut firings = Array2::<i64>::from_elem((n_law, n_pts), -1);
+    let mut last = Array2::<f64>::from_elem((n_law, n_pts), f64::NAN);
+    let mut settling = Array2::<f64>::from_elem((n_law, n_pts), f64::NAN);
+    let mut energy = Array3::<f64>::from_elem((n_law, n_pts, n_modes), f64::NAN);
+    let mut errors = vec![vec![String::new(); n_pts]; n_law];
+    for (l, results) in per_law.into_iter().enumerate() {
+        for (i, p) in plants.iter().enumerate() {
+            if let Err(e) = p {
+                errors[l][i] = e.to_string();
+            }
+        }
+        for (&i, r) in ok.iter().zip(results) {
+            match r {
+                Ok(s) => {
+                    impulse[(l, i)] = s.impulse[0];
+                    firings[(l, i)] = s.firings as i64;
+                    last[(l, i)] = s.last_switch;
+                    settling[(l, i)] = s.settling;
+                    for (m, e) in s.modal_energy.iter().enumerate() {
+                        energy[(l, i, m)] = *e;
+                    }
+                }
+                Err(e) => errors[l][i] = e.to_string(),
+            }
+        }
+    }
+    let d = PyDict::new(py);
+    d.set_item("impulse", impulse.into_pyarray(py))?;
+    d.set_item("firings", firings.into_pyarray(py))?;
+    d.set_item("last_switch", last.into_pyarray(py))?;
+    d.set_item("settling", settling.into_pyarray(py))?;
+    d.set_item("modal_energy", energy.into_pyarray(py))?;
+    d.set_item("error", errors)?;
+    Ok(d)
+}
