@@ -529,6 +529,9 @@ def portrait(
     chunk: int | None = None,
     threads: int | None = None,
     solver: str = "auto",
+    backend: str = "local",
+    client: Any = None,
+    chunks: Any = None,
 ) -> Portrait:
     """Compute the dynamic portrait of a spacecraft over a parameter grid.
 
@@ -579,6 +582,15 @@ def portrait(
     solver : {"auto", "dense", "structured"}, default "auto"
         Eigen-solver route of every point: the structured (secular-equation)
         solver from 24 elastic coordinates up, the dense one below.
+    backend : {"local", "dask"}, default "local"
+        ``"dask"`` computes the grid in chunks on a Dask cluster
+        (:mod:`flexcraft.distributed`; ``out="p.zarr"`` writes a resumable Zarr
+        store there). ``threads`` is then per task (default 1).
+    client : distributed.Client, optional
+        The Dask client (default: the current one).
+    chunks : int, sequence or mapping, optional
+        Dask chunks of the grid: points per chunk, one size per grid axis (-1
+        for the whole axis) or ``{axis: size}`` (see :mod:`flexcraft.distributed`).
 
     Returns
     -------
@@ -621,6 +633,15 @@ def portrait(
     f = float(_inputs.finite_array(f, "f", ndim=0))
     shape = (len(columns[0]),) if points else tuple(len(c) for c in columns)
     total = int(np.prod(shape))
+    # -- backend hook: the Dask backend lives in flexcraft.distributed ------------------
+    if backend != "local" or client is not None or chunks is not None:
+        from . import distributed
+
+        return distributed.run(sc, paths_, columns, points=points, t_axis=t_axis, order=order, axis=axis, f=f,
+                               reference_time=reference_time, translation=translation, mac_min=mac_min,
+                               cluster_tol=cluster_tol, solver=solver, threads=threads, progress=progress,
+                               out=out, backend=backend, client=client, chunks=chunks)
+    # -- end of the backend hook ---------------------------------------------------------
     if chunk is None:
         chunk = int(np.clip(2_000_000 // (sc.n_elastic**2 + 1), 32, 4096))
     if chunk < 1:

@@ -34,6 +34,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--save", metavar="NPZ", help="stream the results to this .npz file")
     p.add_argument("--csv", metavar="CSV", help="write a 1-D portrait as CSV")
     p.add_argument("--threads", type=int, default=None, help="worker threads (default: one per core)")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="run on the Dask cluster of this scheduler "
+                   "(tcp://host:8786; --save P.zarr writes a resumable Zarr store; pip install 'flexcraft[distributed]')")
+    p.add_argument("--workers", type=int, metavar="N", help="run on a local Dask cluster of N worker processes")
     add_translation(p)
     add_json(p)
     p.set_defaults(run=run)
@@ -83,8 +86,17 @@ def run(args: argparse.Namespace) -> int:
     if len(sweeps) != len(args.sweep):
         raise ModelError("--sweep", "each path may be swept once")
     axis = None if args.axis == "all" else args.axis
-    p = portrait(sc, sweeps, axis=axis, f=args.force, order=args.order, out=args.save,
-                 translation=args.translation, threads=args.threads, progress=not args.json)
+    options = dict(axis=axis, f=args.force, order=args.order, out=args.save, translation=args.translation,
+                   threads=args.threads, progress=not args.json)
+    if args.scheduler is not None or args.workers is not None:
+        from ..distributed import client_for, load_zarr
+
+        with client_for(scheduler=args.scheduler, workers=args.workers) as client:
+            p = portrait(sc, sweeps, backend="dask", client=client, **options)
+        if args.save and args.save.rstrip("/").endswith(".zarr"):
+            p = load_zarr(args.save, lazy=False)  # the report below reads every array
+    else:
+        p = portrait(sc, sweeps, **options)
     control_axis = "z" if axis is None else None
     minima = _minima(p, control_axis)
     if args.out:
