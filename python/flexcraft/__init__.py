@@ -17,6 +17,7 @@ from .reduction import Reduction, reduce
 from . import control, phase
 from .phase import DoublePhasePlane, double_phase_plane
 from .simulate import Simulation, simulate
+from .closed_loop import ClosedLoopSweep, sweep_closed_loop
 from .slew import SlewFlight, SlewPlan, plan_slew
 from .spacecraft import Spacecraft, load, loads
 from .transfer import PartialFractionModel, TransferFunction, modal_from_transfer_function, transfer_function
@@ -25,6 +26,7 @@ __version__ = "0.1.0"
 
 __all__ = [
     "Classification",
+    "ClosedLoopSweep",
     "DoublePhasePlane",
     "ConditioningError",
     "FlexcraftError",
@@ -61,6 +63,7 @@ __all__ = [
     "read_modes",
     "reduce",
     "simulate",
+    "sweep_closed_loop",
     "plan_slew",
     "transfer_function",
 ]

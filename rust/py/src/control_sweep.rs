@@ -18,13 +18,14 @@ use pyo3::types::PyDict;
 ///
 /// `targets`, `scales`, `names`, `columns`, `points` describe the structural
 /// grid as for `portrait` (empty targets: the base spacecraft alone);
-/// `law_sets[j]` is one `(kind, params)` law. Returns arrays of shape
+/// `law_sets[j]` is one `(kind, params)` law, settled within `bands[j]` (rad)
+/// on `samples` equally spaced times. Returns arrays of shape
 /// (n_laws, n_points): `impulse`, `firings`, `last_switch`, `settling`,
 /// `modal_energy` (…, n_modes), and `error` (a list of lists of messages,
 /// empty where the run succeeded).
 #[pyfunction]
 #[pyo3(signature = (translation, kinds, offsets, params, targets, scales, names, columns, points, axis, law_sets,
-    x0, t_end, *, damping = 0.0, band = 1e-3, samples = 2001, rel_tol = 1e-12, max_switches = 1_000_000,
+    x0, t_end, bands, *, damping = 0.0, samples = 2001, rel_tol = 1e-12, max_switches = 1_000_000,
     cluster_tol = 1e-9, threads = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn control_sweep<'py>(
@@ -42,8 +43,8 @@ pub fn control_sweep<'py>(
     law_sets: Vec<(String, Vec<f64>)>,
     x0: (f64, f64),
     t_end: f64,
+    bands: Vec<f64>,
     damping: f64,
-    band: f64,
     samples: usize,
     rel_tol: f64,
     max_switches: usize,
@@ -63,7 +64,9 @@ pub fn control_sweep<'py>(
     let grid = if points { Grid::Points(columns) } else { Grid::Product(columns) };
     let laws = law_sets.iter().map(|(k, v)| axis_law(k, v)).collect::<PyResult<Vec<AxisLaw>>>()?;
     let opts = RunOptions { events: EventOptions { rel_tol, ..EventOptions::default() }, max_switches };
-    let settle = Settle { band, samples };
+    if bands.len() != laws.len() {
+        return Err(ModelError::new_err(("band", format!("needs one settling band per law set ({}), got {}", laws.len(), bands.len()))));
+    }
     let modal = ModalOptions { cluster_tol };
     let workers = Workers::new(threads).map_err(to_py_err)?;
     let runs = py
@@ -79,7 +82,11 @@ pub fn control_sweep<'py>(
                 let starts = vec![state; good.len()];
                 let per_law = laws
                     .iter()
-                    .map(|law| run_many(&good, std::slice::from_ref(law), &starts, t_end, &opts, Some(&settle)))
+                    .zip(&bands)
+                    .map(|(law, &band)| {
+                        let settle = Settle { band, samples };
+                        run_many(&good, std::slice::from_ref(law), &starts, t_end, &opts, Some(&settle))
+                    })
                     .collect::<flexcraft_core::Result<Vec<_>>>()?;
                 Ok::<_, flexcraft_core::CoreError>((plants, ok, per_law, n_modes))
             })

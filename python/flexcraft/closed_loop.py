@@ -1,0 +1,251 @@
+"""Batched closed-loop sweeps: a native on-off law flown over a portrait-style grid.
+
+``sweep_closed_loop(sc, {"solar_panel[*].lengths[1]": L, "law.deadband": db}, Relay(...),
+axis="z", t_end=...)`` answers the design question of the paper's section 5 over a
+grid: how much propellant (impulse), how many firings and how long to settle,
+versus structural parameters and law parameters together.
+
+The grid is the portrait's (:func:`flexcraft.portrait`, paths of
+:mod:`flexcraft.paths`, a mapping gives the product grid in mapping order, a
+list of mappings explicit points); keys ``"law.<field>"`` sweep a field of the
+law (``law.deadband``, ``law.lead``, ``law.torque``, …). The Rust core builds
+the single-axis modal model at every structural point, then runs every law
+set on every point in parallel, exactly as :func:`flexcraft.simulate` does
+(closed form between switches, switches located without stepping over one):
+each grid point equals a standalone ``simulate()`` of the same spacecraft and
+law.
+
+Settling time: the first of ``samples`` equally spaced times of [0, t_end]
+from which the sensor attitude stays within ±band (default: the relay's dead
+band); NaN if it is outside at t_end.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import itertools
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from . import _core, _inputs
+from .control import PWPF, Relay
+from .errors import ModelError
+from .portrait import _label, _sweeps, _target
+
+__all__ = ["ClosedLoopSweep", "sweep_closed_loop"]
+
+LAW = "law."
+G0 = 9.80665  # m/s²
+
+
+@dataclass(frozen=True, eq=False)
+class ClosedLoopSweep:
+    """Figures of merit of a closed-loop law over a parameter grid.
+
+    Attributes
+    ----------
+    dims : tuple of str
+        Grid axes, in the order of the sweeps (``("point",)`` for explicit points).
+    coords : dict of str to ndarray
+        Values of every swept key (structural paths and ``law.<field>``).
+    impulse : grid ndarray, N·m·s
+        ∫|Γ| dt over [0, t_end] (NaN where the run failed).
+    firings : grid ndarray of int
+        Thruster firings (−1 where the run failed).
+    settling_time : grid ndarray, s
+        See the module documentation (NaN: not settled by t_end, or failed).
+    last_switch : grid ndarray, s
+        Time of the last thruster switch (0 if none).
+    modal_energy : grid + (n_modes,) ndarray, J
+        Residual energy of every flexure mode at t_end.
+    error : grid ndarray of str
+        The error message of a failed point, ``""`` elsewhere.
+    law : Relay or PWPF
+        The law at the base values (before the ``law.`` sweeps).
+    axis : str
+    t_end : float, s
+    """
+
+    dims: tuple[str, ...]
+    coords: dict[str, np.ndarray]
+    impulse: np.ndarray
+    firings: np.ndarray
+    settling_time: np.ndarray
+    last_switch: np.ndarray
+    modal_energy: np.ndarray
+    error: np.ndarray
+    law: Any
+    axis: str
+    t_end: float
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        """The grid shape."""
+        return tuple(self.impulse.shape)
+
+    def propellant(self, *, arm: float, isp: float) -> np.ndarray:
+        """Propellant mass (kg) over the grid for thrusters at moment arm ``arm`` (m) and specific impulse ``isp`` (s)."""
+        arm = float(_inputs.finite_array(arm, "arm", ndim=0))
+        isp = float(_inputs.finite_array(isp, "isp", ndim=0))
+        if arm <= 0 or isp <= 0:
+            raise ModelError("arm" if arm <= 0 else "isp", "must be > 0")
+        return self.impulse / (arm * isp * G0)
+
+
+def _law_field(law: Any, key: str) -> str:
+    name = key[len(LAW):]
+    fields = [f.name for f in dataclasses.fields(law)]
+    if name not in fields:
+        raise ModelError(key, f"{type(law).__name__} has no field {name!r}; sweep one of "
+                              + ", ".join(f"law.{f}" for f in fields))
+    return name
+
+
+def _split(sc: Any, sweeps: Any, law: Any) -> tuple[list[str], list[np.ndarray], bool, list[str], list[np.ndarray], list[str]]:
+    """Structural (paths, columns, points) and law (fields, columns), and every key in order."""
+    if isinstance(sweeps, Mapping):
+        keys = [_label(k) for k in sweeps]
+        if not keys:
+            raise ModelError("sweeps", "give at least one parameter path or law.<field> to sweep")
+        items = dict(zip(keys, sweeps.values()))
+        struct = {k: v for k, v in items.items() if not k.startswith(LAW)}
+        law_keys = [k for k in keys if k.startswith(LAW)]
+        fields = [_law_field(law, k) for k in law_keys]
+        cols = [_inputs.finite_array(items[k], k, ndim=1) for k in law_keys]
+        for k, c in zip(law_keys, cols):
+            if c.size == 0:
+                raise ModelError(k, "needs at least one value")
+        paths_, columns, points = _sweeps(sc, struct) if struct else ([], [], False)
+        return paths_, columns, points, fields, cols, keys
+    if any(_label(k).startswith(LAW) for s in (sweeps if isinstance(sweeps, (list, tuple)) else []) for k in s):
+        raise ModelError("sweeps", "law parameters are swept on a product grid: give a mapping {key: values}")
+    paths_, columns, points = _sweeps(sc, sweeps)
+    return paths_, columns, points, [], [], list(paths_)
+
+
+def sweep_closed_loop(
+    sc: Any,
+    sweeps: Any,
+    law: Any,
+    *,
+    axis: str,
+    t_end: float,
+    x0: Any = None,
+    damping: float = 0.0,
+    band: float | None = None,
+    samples: int = 2001,
+    translation: str | None = None,
+    max_switches: int = 1_000_000,
+    threads: int | None = None,
+) -> ClosedLoopSweep:
+    """Fly a native on-off law over a grid of structural and law parameters.
+
+    Parameters
+    ----------
+    sc : Spacecraft or path
+    sweeps : mapping of str to (n,) array_like, or sequence of mappings
+        As :func:`flexcraft.portrait` (product grid in mapping order, or explicit
+        points), plus keys ``"law.<field>"`` sweeping a field of ``law`` (mapping only).
+    law : Relay or PWPF
+        The law at its base values (scalar parameters).
+    axis : {"x", "y", "z"}
+        Control axis (the single-axis modal model at every point).
+    t_end : float, s
+        Duration of every run (> 0).
+    x0 : (2,) array_like, optional
+        Initial rigid attitude and rate (rad, rad/s), flexure modes at rest. Default rest.
+    damping : float, default 0
+        Modal damping ratio ζ of every mode.
+    band : float, rad, optional
+        Settling band. Default: the relay's dead band (required for PWPF).
+    samples : int, default 2001
+        Sample times of the settling test.
+    translation : {"free", "locked"}, optional
+        Override the file's setting.
+    max_switches : int, default 1_000_000
+        Chattering guard of every run.
+    threads : int, optional
+        Worker threads (default one per core).
+
+    Returns
+    -------
+    ClosedLoopSweep
+
+    Raises
+    ------
+    ModelError
+        A bad path (with a did-you-mean), law field, value or option.
+
+    Examples
+    --------
+    >>> import numpy as np, flexcraft
+    >>> from flexcraft.control import Relay
+    >>> sc = flexcraft.examples.load("eo_smallsat")
+    >>> res = flexcraft.sweep_closed_loop(sc, {"law.deadband": [1e-3, 2e-3]},
+    ...     Relay(0.05, 1e-3, hysteresis=2e-4, lead=2.0), axis="x", t_end=100.0, x0=(0.01, 0.0))
+    >>> res.shape, bool(np.all(res.firings > 0))
+    ((2,), True)
+    """
+    sc = _inputs.spacecraft(sc)
+    if not isinstance(law, (Relay, PWPF)):
+        raise ModelError("law", f"must be a native on-off law (Relay or PWPF), got {type(law).__name__}")
+    ax = _inputs.axis_index(axis)
+    if ax is None:
+        raise ModelError("axis", "closed-loop sweeps run the single-axis model: give 'x', 'y' or 'z'")
+    t_end = float(_inputs.finite_array(t_end, "t_end", ndim=0))
+    if t_end <= 0:
+        raise ModelError("t_end", f"must be > 0 s, got {t_end}")
+    start = np.zeros(2) if x0 is None else _inputs.finite_array(x0, "x0", ndim=1)
+    if start.shape != (2,):
+        raise ModelError("x0", f"must be (α0, α̇0) in rad and rad/s, got shape {start.shape}")
+    damping = float(_inputs.finite_array(damping, "damping", ndim=0))
+    if not 0 <= damping < 1:
+        raise ModelError("damping", f"must be in [0, 1), got {damping}")
+    if int(samples) < 2:
+        raise ModelError("samples", f"must be ≥ 2, got {samples}")
+    paths_, columns, points, fields, law_cols, keys = _split(sc, sweeps, law)
+    laws, bands = [], []
+    for values in itertools.product(*law_cols):
+        one = dataclasses.replace(law, **dict(zip(fields, map(float, values))))
+        laws.append(one.native(1)[0])
+        if band is not None:
+            bands.append(float(_inputs.finite_array(band, "band", ndim=0)))
+        elif isinstance(one, Relay):
+            bands.append(float(one.deadband))
+        else:
+            raise ModelError("band", "give the settling band (rad) for a PWPF law")
+    if bands and bands[0] <= 0:
+        raise ModelError("band", f"must be > 0 rad, got {bands[0]}")
+    flat = sc.flatten()
+    groups = [_target(sc, p) for p in paths_]
+    raw = _core.control_sweep(
+        _inputs.translation(translation, flat.translation), list(flat.kinds), flat.offsets, flat.params,
+        [g[0] for g in groups], [g[1] for g in groups], list(paths_),
+        [np.asarray(c, dtype=float).tolist() for c in columns], points, ax, laws,
+        (float(start[0]), float(start[1])), t_end, bands, damping=damping, samples=int(samples),
+        max_switches=int(max_switches), threads=threads,
+    )
+    struct_shape = (len(columns[0]),) if points else tuple(len(c) for c in columns)
+    law_shape = tuple(len(c) for c in law_cols)
+    # The core's order is (law grid, structural grid); the sweeps' order interleaves them.
+    core_dims = [f"{LAW}{f}" for f in fields] + (["point"] if points else list(paths_))
+    dims = ("point",) if points else tuple(keys)
+    perm = [core_dims.index(d) for d in dims]
+
+    def arrange(a: Any) -> np.ndarray:
+        a = np.asarray(a)
+        a = a.reshape(law_shape + struct_shape + a.shape[2:])
+        return np.transpose(a, perm + list(range(len(perm), a.ndim)))
+
+    coords = {p: np.asarray(c) for p, c in zip(paths_, columns)}
+    coords.update({f"{LAW}{f}": c for f, c in zip(fields, law_cols)})
+    return ClosedLoopSweep(
+        dims=dims, coords={k: coords[k] for k in keys},
+        impulse=arrange(raw["impulse"]), firings=arrange(raw["firings"]),
+        settling_time=arrange(raw["settling"]), last_switch=arrange(raw["last_switch"]),
+        modal_energy=arrange(raw["modal_energy"]), error=arrange(np.array(raw["error"], dtype=object)),
+        law=law, axis=_inputs.AXES[ax], t_end=t_end,
+    )
