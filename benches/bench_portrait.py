@@ -153,10 +153,16 @@ def baseline_batched(pb: Problem, gammas: np.ndarray, chunk: int = 2000) -> tupl
     return np.concatenate(omega), np.concatenate(k)
 
 
+_CPU: dict[int, float] = {}
+
+
 def timed(fn, *args, **kw):
-    t0 = time.perf_counter()
+    """Wall seconds and the result; the process CPU seconds go to ``_CPU[id(out)]``."""
+    t0, c0 = time.perf_counter(), time.process_time()
     out = fn(*args, **kw)
-    return time.perf_counter() - t0, out
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+    _CPU[id(out)] = cpu
+    return wall, out
 
 
 def run(name: str, n_pts: int, n_loop: int, n_batch: int, grid_2d: int | None) -> None:
@@ -169,8 +175,9 @@ def run(name: str, n_pts: int, n_loop: int, n_batch: int, grid_2d: int | None) -
         w, kk = fn(pb, check)
         dk = np.max(np.abs(kk - ref.k)) / np.max(ref.k)
         print(f"  check {label}: max |Δω|/ω = {np.max(np.abs(w - ref.omega) / ref.omega):.1e}, max |Δk|/k_max = {dk:.1e}")
-    t1, _ = timed(flexcraft.portrait, sc, {pb.key: gammas}, axis=None, progress=False, threads=1)
-    t2, _ = timed(flexcraft.portrait, sc, {pb.key: gammas}, axis=None, progress=False, threads=2)
+    t1, p1 = timed(flexcraft.portrait, sc, {pb.key: gammas}, axis=None, progress=False, threads=1)
+    t2, p2 = timed(flexcraft.portrait, sc, {pb.key: gammas}, axis=None, progress=False, threads=2)
+    cpu1, cpu2 = _CPU[id(p1)], _CPU[id(p2)]
     ta, _ = timed(baseline_loop, pb, gammas[:n_loop])
     tb, _ = timed(baseline_batched, pb, gammas[:n_batch])
     per = {"flexcraft 1 thread": t1 / n_pts, "flexcraft 2 threads": t2 / n_pts, "(a) scipy loop": ta / n_loop,
@@ -182,6 +189,10 @@ def run(name: str, n_pts: int, n_loop: int, n_batch: int, grid_2d: int | None) -
     best = per["flexcraft 2 threads"]
     print(f"  ratio vs (a): {per['(a) scipy loop'] / best:6.1f}x   vs (b): {per['(b) batched numpy'] / best:5.2f}x   "
           f"1→2 threads: {t1 / t2:4.2f}x")
+    # On a shared machine wall time depends on the load; CPU time does not. Equal
+    # CPU time for 1 and 2 threads means no parallel overhead: 2x on two idle cores.
+    print(f"  CPU time: {cpu1 / n_pts * 1e6:.2f} µs/point with 1 thread, {cpu2 / n_pts * 1e6:.2f} with 2 "
+          f"(work ratio {cpu2 / cpu1:4.2f}); wall/CPU with 1 thread {t1 / cpu1:4.2f} (1.00 on an idle core)")
     if grid_2d:
         grid = {pb.key: np.linspace(0.0, 180.0, grid_2d), "hub.inertia[2][2]": np.linspace(0.8, 1.2, grid_2d) * sc.hub.inertia[2][2]}
         t_2d, _ = timed(flexcraft.portrait, sc, grid, axis=None, progress=False, threads=2)
