@@ -148,11 +148,14 @@ pub struct Sweep {
     order: Vec<usize>,
     cache: Vec<Option<Condensed>>,
     /// Swept elements at the base values: raw (m_ee, k_ee) and their condensation.
-    base_swept: Vec<Option<(DMatrix<f64>, DMatrix<f64>, Condensed)>>,
+    base_swept: Vec<Option<BaseElement>>,
     /// The route every point takes (resolved once, from the base description).
     route: Solver,
     n_modes: usize,
 }
+
+/// A swept element at the base values: raw m_ee, k_ee and their condensation.
+type BaseElement = (DMatrix<f64>, DMatrix<f64>, Condensed);
 
 struct Raw {
     omega: Vec<f64>,
@@ -183,7 +186,7 @@ impl Sweep {
                 vec![c[0].len()]
             }
         };
-        if shape.iter().any(|&n| n == 0) {
+        if shape.contains(&0) {
             return Err(CoreError::invalid("sweeps", "every sweep needs at least one value"));
         }
         let mut owner = vec![None::<usize>; base.params().len()];
@@ -210,7 +213,7 @@ impl Sweep {
         if let Some(&a) = opts.axes.iter().find(|&&a| a > 2) {
             return Err(CoreError::invalid("axis", format!("must be 0, 1 or 2, got {a}")));
         }
-        if !opts.f.is_finite() || !(opts.reference_time > 0.0 && opts.reference_time.is_finite()) {
+        if !(opts.f.is_finite() && opts.reference_time > 0.0 && opts.reference_time.is_finite()) {
             return Err(CoreError::invalid("f", "f and reference_time must be finite, reference_time > 0"));
         }
         if !(0.0..=1.0).contains(&opts.mac_min) {
@@ -410,7 +413,7 @@ impl Sweep {
         let steps: Vec<Option<(Vec<usize>, Vec<f64>)>> = (0..raws.len())
             .into_par_iter()
             .map(|o| {
-                if (start + o) % line == 0 {
+                if (start + o).is_multiple_of(line) {
                     return None;
                 }
                 let prev = if o == 0 { carry.prev.as_ref().map(|p| &p.0) } else { Some(shapes(&raws[o - 1])) };

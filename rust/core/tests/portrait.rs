@@ -108,9 +108,9 @@ fn every_point_is_the_standalone_solution_whatever_threads_and_chunks() {
         // |n|² = 1 only): equal to rounding, amplified by the conditioning.
         let k = expect.axis(1).k;
         let k_max = k.iter().copied().fold(0.0, f64::max);
-        for i in 0..m {
-            assert_relative_eq!(out.omega[p * m + i], expect.omega[i], max_relative = 1e-10);
-            assert!((out.k[p * m + i] - k[i]).abs() <= 1e-9 * k_max, "k[{i}]");
+        for (i, (w, ki)) in expect.omega.iter().zip(&k).enumerate() {
+            assert_relative_eq!(out.omega[p * m + i], *w, max_relative = 1e-10);
+            assert!((out.k[p * m + i] - ki).abs() <= 1e-9 * k_max, "k[{i}]");
         }
     }
 }
