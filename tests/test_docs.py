@@ -210,7 +210,6 @@ def _has_init_parameters(doc) -> bool:
 # their owners. Strict: when one is fixed its test passes, and the XPASS fails
 # until the name is removed here, so the list cannot go stale.
 KNOWN_GAPS = {
-    "flexcraft.loads": "spacecraft.py: no Parameters (text) or Returns section",
     "flexcraft.Simulation": "simulate.py: field 'state' undocumented; rigid, rigid_rate without units",
     "flexcraft.simulate": "simulate.py: x0 without units (rad, rad/s)",
     "flexcraft.DoublePhasePlane": "phase.py: width without its unit (rad)",

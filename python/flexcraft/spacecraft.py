@@ -786,6 +786,15 @@ def _parse_toml(text: str, source: str | None) -> Spacecraft:
 def loads(text: str) -> Spacecraft:
     """Read a spacecraft from TOML text.
 
+    Parameters
+    ----------
+    text : str
+        A spacecraft file's contents (the format of :func:`load`).
+
+    Returns
+    -------
+    Spacecraft
+
     Raises
     ------
     ModelError
