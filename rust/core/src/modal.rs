@@ -199,7 +199,7 @@ impl ModalSolution {
         } else {
             (Vec::new(), DMatrix::zeros(0, 0))
         };
-        refine_soft_modes(&mut lambda, &mut phi, &m_star, &p.k_ee);
+        refine_soft_modes(&mut lambda, &mut phi, &m_star, &p.k_ee)?;
         let lam_max = lambda.last().copied().unwrap_or(0.0);
         if let Some(&bad) = lambda.iter().find(|&&l| l < -1e-10 * lam_max.abs()) {
             return Err(CoreError::NotPositiveDefinite {
@@ -272,38 +272,42 @@ impl ModalSolution {
     }
 }
 
-/// Below this fraction of the largest ω², an ω² from the dense route is
-/// recomputed as a Rayleigh quotient: the dense route's absolute error
-/// ~ε·ω²_max would exceed ~1e-10 relative there.
+/// Below this fraction of the largest ω², the modes from the dense route are
+/// refined (see [`refine_soft_modes`]): there its absolute error ~ε·ω²_max
+/// would exceed ~1e-10 relative.
 const SOFT_MODE_RATIO: f64 = 1e-6;
 
-/// Rayleigh quotients φᵀKφ / φᵀM*φ for the soft modes, in the original
-/// coordinates. The symmetric eigensolver leaves each ω² with an absolute
-/// error ~ε·ω²_max (2e-4 relative for a soft hinge next to one 1e12 times
-/// stiffer), but a well-separated eigenvector is accurate to ~ε, and the
-/// quotient's error is quadratic in the eigenvector's: full relative precision
-/// (docs/robustness.md has the measurements). Modes are re-sorted if needed.
-fn refine_soft_modes(lambda: &mut [f64], phi: &mut DMatrix<f64>, m_star: &DMatrix<f64>, k: &DMatrix<f64>) {
+/// Rayleigh–Ritz on the soft modes, in the original coordinates.
+///
+/// The symmetric eigensolver leaves each ω² with an absolute error ~ε·ω²_max
+/// (2e-4 relative for a soft hinge next to one 1e12 times stiffer), and mixes
+/// the eigenvectors of soft modes whose gap is small next to ω²_max. The soft
+/// modes' span, though, is accurate to ~ε (it is well separated from the stiff
+/// modes), so the small problem ΦᵀKΦ y = ω² ΦᵀM*Φ y over that span gives their
+/// ω² and shapes to full relative precision; its own spread is at most
+/// 1/SOFT_MODE_RATIO. docs/robustness.md has the measurements.
+fn refine_soft_modes(
+    lambda: &mut [f64],
+    phi: &mut DMatrix<f64>,
+    m_star: &DMatrix<f64>,
+    k: &DMatrix<f64>,
+) -> Result<()> {
     let lam_max = lambda.last().copied().unwrap_or(0.0);
-    let mut changed = false;
-    for (i, l) in lambda.iter_mut().enumerate() {
-        if *l < SOFT_MODE_RATIO * lam_max {
-            let f = phi.column(i);
-            let mass = f.dot(&(m_star * f));
-            let q = f.dot(&(k * f)) / mass;
-            if mass > 0.0 && q.is_finite() {
-                *l = q;
-                changed = true;
-            }
-        }
+    let n_soft = lambda.iter().take_while(|&&l| l < SOFT_MODE_RATIO * lam_max).count();
+    if n_soft == 0 {
+        return Ok(());
     }
-    if changed && lambda.windows(2).any(|w| w[0] > w[1]) {
-        let mut order: Vec<usize> = (0..lambda.len()).collect();
-        order.sort_by(|&a, &b| lambda[a].total_cmp(&lambda[b]));
-        let sorted: Vec<f64> = order.iter().map(|&i| lambda[i]).collect();
-        lambda.copy_from_slice(&sorted);
-        *phi = DMatrix::from_fn(phi.nrows(), phi.ncols(), |r, c| phi[(r, order[c])]);
-    }
+    let soft = phi.columns(0, n_soft).into_owned();
+    let k_s = soft.transpose() * k * &soft;
+    let m_s = soft.transpose() * m_star * &soft;
+    let l = cholesky(&m_s, "hub-free mass matrix M* on the soft modes")?.unpack();
+    let x = l.solve_lower_triangular(&k_s).ok_or_else(singular)?;
+    let c = l.solve_lower_triangular(&x.transpose()).ok_or_else(singular)?;
+    let (mu, y) = sym_eigen(&c, "soft-mode eigenproblem")?;
+    let rotated = soft * l.transpose().solve_upper_triangular(&y).ok_or_else(singular)?;
+    phi.columns_mut(0, n_soft).copy_from(&rotated);
+    lambda[..n_soft].copy_from_slice(&mu);
+    Ok(())
 }
 
 fn singular() -> CoreError {
