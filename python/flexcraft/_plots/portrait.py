@@ -115,7 +115,7 @@ def portrait_lines(
         if np.all(np.isnan(yi)):
             continue
         colour = _colour(i)
-        ax.plot(x, yi, color=colour, label=f"mode {i}", **style)
+        ax.plot(x, yi, color=colour, label=f"mode {i + 1}", **style)
         if lfs[:, i].any():
             ax.plot(x, np.where(lfs[:, i], yi, np.nan), color=colour, linewidth=4.5, alpha=0.5, solid_capstyle="butt")
     for m in minima or ():
