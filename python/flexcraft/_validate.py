@@ -242,8 +242,12 @@ def inertia(value: Any, path: str, *, definite: bool) -> Matrix:
 def perpendicular(axis: Vector, normal: Vector, path: str) -> None:
     """Check ``|axis·normal| <= PERPENDICULAR_RTOL |axis||normal|`` (reported at ``path``)."""
     a, n = np.array(axis), np.array(normal)
-    dot = float(a @ n)
-    if abs(dot) > PERPENDICULAR_RTOL * np.linalg.norm(a) * np.linalg.norm(n):
+    # The cosine from vectors scaled by their largest entry: 1e300 components cannot overflow.
+    a1, n1 = a / np.abs(a).max(), n / np.abs(n).max()
+    cos = float(a1 @ n1) / float(np.linalg.norm(a1) * np.linalg.norm(n1))
+    if abs(cos) > PERPENDICULAR_RTOL:
+        with np.errstate(over="ignore"):
+            dot = float(a @ n)
         raise ModelError(
             path,
             f"must be perpendicular to axis, got axis·normal = {dot:.6g} "
@@ -257,11 +261,15 @@ def hinge_moment(mass: float, hinge_axis: Vector, arm: Vector, inertia_cm: Matri
     The moment is ``m |h x d|^2 + h^T I h`` (``h`` the unit hinge axis, ``d`` the
     arm); when it vanishes the hinge coordinate moves no mass at all.
     """
-    h = np.array(hinge_axis) / np.linalg.norm(hinge_axis)
+    h = np.array(hinge_axis) / np.abs(hinge_axis).max()  # no overflow for 1e300 components
+    h = h / np.linalg.norm(h)
     d, j = np.array(arm), np.array(inertia_cm)
-    about_hinge = mass * float(np.cross(h, d) @ np.cross(h, d)) + float(h @ j @ h)
-    # Relative to the panel's whole inertia scale, so rounding in a parallel arm passes as zero.
-    scale = mass * float(d @ d) + float(np.trace(j))
+    # Products of values near the float limit overflow to inf (the core then
+    # rejects the element as out of any physical range), without a warning.
+    with np.errstate(over="ignore", invalid="ignore"):
+        about_hinge = mass * float(np.cross(h, d) @ np.cross(h, d)) + float(h @ j @ h)
+        # Relative to the panel's whole inertia scale, so rounding in a parallel arm passes as zero.
+        scale = mass * float(d @ d) + float(np.trace(j))
     if about_hinge <= HINGE_RTOL * scale:
         raise ModelError(
             path,
