@@ -18,6 +18,11 @@
 //! constant Γ each mode is η_i(t) = s_i + e^{−σt}(A cos ω_d t + B sin ω_d t) with
 //! s_i = b_i·Γ/ω_i², σ = ζω, ω_d = ω√(1−ζ²): no ODE solver anywhere.
 
+mod axis;
+mod events;
+
+pub use events::{first_event, sensor_signals, EventOptions, Oscillation, Signal};
+
 use crate::error::{CoreError, Result};
 use rayon::prelude::*;
 
@@ -248,6 +253,11 @@ pub fn propagate(plant: &Plant, x0: &[f64], torques: &[f64], dt: &[f64]) -> Resu
     state[..m].copy_from_slice(&th);
     state[m..2 * m].copy_from_slice(&om);
     let n = plant.n_modes();
+    if m == 1 {
+        axis::single_axis_modes(plant, x0, torques, dt, &mut attitude, &mut rate, &mut state);
+        check_overflow(attitude.iter().chain(&rate).chain(&state))?;
+        return Ok(Propagation { attitude, rate, state });
+    }
     let starts: Vec<usize> = (0..n).step_by(CHUNK).collect();
     let parts: Vec<(Vec<f64>, Vec<f64>, Vec<f64>)> = starts
         .par_iter()
@@ -413,187 +423,4 @@ pub fn sample(plant: &Plant, x0: &[f64], bounds: &[f64], torques: &[f64], t_eval
     }
     check_overflow(out.iter())?;
     Ok(out)
-}
-
-/// One damped oscillatory term e^{−σt}(a cos ω_d t + b sin ω_d t).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Oscillation {
-    pub a: f64,
-    pub b: f64,
-    pub sigma: f64,
-    pub wd: f64,
-}
-
-/// A scalar closed-form signal over one constant-input interval, local time t ≥ 0:
-/// S(t) = p₀ + p₁t + p₂t² + d e^{−rt} + Σ e^{−σt}(a cos ω_d t + b sin ω_d t).
-/// Sensor attitudes, switching lines α + τα̇ and the PWPF lag filter output all
-/// have this form.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct Signal {
-    pub poly: [f64; 3],
-    pub lag: f64,
-    pub lag_rate: f64,
-    pub osc: Vec<Oscillation>,
-}
-
-impl Signal {
-    /// S(t).
-    pub fn value(&self, t: f64) -> f64 {
-        let p = &self.poly;
-        let mut s = p[0] + t * (p[1] + t * p[2]) + self.lag * (-self.lag_rate * t).exp();
-        for o in &self.osc {
-            let (sn, cs) = (o.wd * t).sin_cos();
-            s += (-o.sigma * t).exp() * (o.a * cs + o.b * sn);
-        }
-        s
-    }
-
-    /// S'(t).
-    pub fn derivative(&self, t: f64) -> f64 {
-        let p = &self.poly;
-        let mut s = p[1] + 2.0 * p[2] * t - self.lag * self.lag_rate * (-self.lag_rate * t).exp();
-        for o in &self.osc {
-            let (sn, cs) = (o.wd * t).sin_cos();
-            s += (-o.sigma * t).exp() * ((o.wd * o.b - o.sigma * o.a) * cs - (o.sigma * o.b + o.wd * o.a) * sn);
-        }
-        s
-    }
-
-    /// Bounds on |S'| and |S''| valid for every time ≥ t up to `t_max`: each
-    /// oscillation contributes amplitude·ω (resp. ω²) times its decay at t.
-    fn bounds(&self, t: f64, t_max: f64) -> (f64, f64) {
-        let p = &self.poly;
-        let lag = self.lag.abs() * (-self.lag_rate * t).exp();
-        let mut d1 = (p[1] + 2.0 * p[2] * t).abs().max((p[1] + 2.0 * p[2] * t_max).abs()) + lag * self.lag_rate;
-        let mut d2 = 2.0 * p[2].abs() + lag * self.lag_rate * self.lag_rate;
-        for o in &self.osc {
-            let w = o.sigma.hypot(o.wd);
-            let amp = o.a.hypot(o.b) * (-o.sigma * t).exp();
-            d1 += amp * w;
-            d2 += amp * w * w;
-        }
-        (d1, d2)
-    }
-
-    /// Size of the terms at t, the scale of the root tolerance.
-    fn scale(&self, t: f64) -> f64 {
-        let p = &self.poly;
-        let mut s = p[0].abs() + (p[1] * t).abs() + (p[2] * t * t).abs() + (self.lag * (-self.lag_rate * t).exp()).abs();
-        for o in &self.osc {
-            s += o.a.hypot(o.b) * (-o.sigma * t).exp();
-        }
-        s
-    }
-
-    /// The largest step from t that provably keeps S away from 0 (S(t) ≠ 0).
-    ///
-    /// With s = |S(t)|, v = −sign(S)·S'(t) (the speed towards zero), L ≥ |S'|
-    /// and M ≥ |S''| over the rest of the interval, both
-    /// |S(t+h)| ≥ s − Lh and |S(t+h)| ≥ s − vh − Mh²/2 hold, so no root lies
-    /// in (t, t + max(s/L, h_M)) with h_M the positive root of s − vh − Mh²/2.
-    fn safe_step(&self, t: f64, t_max: f64, s: f64, v: f64) -> f64 {
-        let (d1, d2) = self.bounds(t, t_max);
-        let h_lin = if d1 > 0.0 { s / d1 } else { f64::INFINITY };
-        let den = v + (v * v + 2.0 * d2 * s).sqrt();
-        let h_quad = if den > 0.0 { 2.0 * s / den } else { f64::INFINITY };
-        h_lin.max(h_quad)
-    }
-}
-
-/// Width of the zero zone at the start of a search, in units of the tolerance.
-const START_ZONE: f64 = 1e3;
-
-/// Options of the event search.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct EventOptions {
-    /// A signal within `rel_tol` × its scale of zero counts as having reached it.
-    pub rel_tol: f64,
-    /// Iteration limit of one search (guards against a malformed signal).
-    pub max_iter: usize,
-}
-
-impl Default for EventOptions {
-    fn default() -> Self {
-        EventOptions { rel_tol: 1e-12, max_iter: 1_000_000 }
-    }
-}
-
-/// The first time in [0, t_max] at which any of the `signals` (all meant to be
-/// positive while nothing happens) reaches zero, and which one.
-///
-/// Steps are [`Signal::safe_step`] lower bounds on the distance to the nearest
-/// root, so a switch is never stepped over; near a transversal root the step is
-/// Newton's, so convergence is quadratic. A signal already ≤ 0 at t = 0, or at
-/// zero and heading down, fires at once; one at zero heading up is left first.
-///
-/// # Errors
-/// `NoConvergence` if `max_iter` steps do not settle the search.
-pub fn first_event(signals: &[Signal], t_max: f64, opts: &EventOptions) -> Result<Option<(f64, usize)>> {
-    let mut t = 0.0;
-    for _ in 0..opts.max_iter {
-        let mut h = f64::INFINITY;
-        for (idx, sig) in signals.iter().enumerate() {
-            let s = sig.value(t);
-            let ds = sig.derivative(t);
-            let tol = opts.rel_tol * sig.scale(t);
-            // At the start of a search, a signal that has just been switched to
-            // sits at zero up to round-off: a wider zone decides by its slope.
-            let zone = if t > 0.0 { tol } else { START_ZONE * tol };
-            if s <= -zone || (s.abs() <= zone && (ds <= 0.0 || t > 0.0)) {
-                return Ok(Some((t, idx)));
-            }
-            let step = if s.abs() <= zone {
-                // At zero and heading up (only at t = 0): step to where the lower
-                // bound s + S'h − Mh²/2 peaks.
-                let (_, d2) = sig.bounds(t, t_max);
-                if d2 > 0.0 { ds / d2 } else { f64::INFINITY }
-            } else {
-                sig.safe_step(t, t_max, s, -ds)
-            };
-            h = h.min(step);
-        }
-        if t >= t_max {
-            return Ok(None);
-        }
-        t = (t + h).min(t_max);
-    }
-    Err(CoreError::NoConvergence { what: "switching-event search".into(), iterations: opts.max_iter })
-}
-
-/// The sensor signals w_a θ_a(t) + w'_a θ̇_a(t) (one per axis, weights
-/// `(w, w')` = `gains[a]`) over an interval that starts in `state` with
-/// constant `torque`.
-pub fn sensor_signals(plant: &Plant, state: &[f64], torque: &[f64], gains: &[(f64, f64)]) -> Vec<Signal> {
-    let m = plant.axes;
-    let acc = plant.rigid_accel(torque);
-    let mut sigs: Vec<Signal> = (0..m)
-        .map(|a| {
-            let (th, om) = (state[a], state[m + a]);
-            let (wp, wd) = gains[a];
-            Signal {
-                poly: [wp * th + wd * om, wp * om + wd * acc[a], 0.5 * wp * acc[a]],
-                osc: Vec::with_capacity(plant.n_modes()),
-                ..Signal::default()
-            }
-        })
-        .collect();
-    for i in 0..plant.n_modes() {
-        let md = plant.mode(i);
-        let s = plant.forcing(i, torque) / (md.omega * md.omega);
-        let (x, v) = (state[2 * m + 2 * i], state[2 * m + 2 * i + 1]);
-        let y = x - s;
-        let b = (v + md.sigma * y) / md.wd;
-        // d/dt of e^{−σt}(y cos + b sin) has cos coefficient v and sin coefficient −(σv + ω²y)/ω_d.
-        let (ra, rb) = (v, -(md.sigma * v + md.omega * md.omega * y) / md.wd);
-        for (a, sig) in sigs.iter_mut().enumerate() {
-            let c = plant.output[i * m + a];
-            if c == 0.0 {
-                continue;
-            }
-            let (wp, wd) = gains[a];
-            sig.poly[0] += wp * c * s;
-            sig.osc.push(Oscillation { a: c * (wp * y + wd * ra), b: c * (wp * b + wd * rb), sigma: md.sigma, wd: md.wd });
-        }
-    }
-    sigs
 }
