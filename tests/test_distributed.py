@@ -99,13 +99,35 @@ def test_tracked_modes_equal_the_local_backend(client, axis, track, chunks):
         assert not np.array_equal(portrait(craft, sweeps, axis=axis, progress=False).omega, local.omega)
 
 
-def test_point_lists_and_default_chunks(client, sc):
+def test_point_lists_and_default_chunks(client, sc, tmp_path):
     rng = np.random.default_rng(3)
     pts = [{"hub.mass": m, "platform[0].length": L} for m, L in zip(rng.uniform(800, 1200, 700),
                                                                        rng.uniform(1.0, 3.0, 700))]
     local = portrait(sc, pts, axis="y", progress=False)
     assert_same(local, portrait(sc, pts, axis="y", progress=False, backend="dask", client=client))
     assert_same(local, portrait(sc, pts, axis="y", progress=False, backend="dask", client=client, chunks=64))
+    zarr_out = str(tmp_path / "points.zarr")
+    assert_same(local, portrait(sc, pts, axis="y", progress=False, backend="dask", client=client, chunks=100,
+                                out=zarr_out))
+    assert fd.open_dataset(zarr_out)["hub.mass"].dims == ("point",)
+
+
+def test_spacecraft_travels_once_per_worker(client, sc):
+    seen = []
+
+    def look(done, total):
+        if not seen:  # while the run is on: what the cluster holds, what each chunk needs
+            held = {str(k): set(v) for k, v in client.who_has().items() if str(k).startswith("_Job-")}
+            needs = client.run_on_scheduler(lambda dask_scheduler: {
+                str(ts.key): {str(d.key) for d in ts.dependencies}
+                for ts in dask_scheduler.tasks.values() if str(ts.key).startswith("flexcraft-portrait-")})
+            seen.append((held, needs))
+
+    portrait(sc, grid(), axis="z", backend="dask", client=client, chunks=5, progress=look)
+    held, needs = seen[0]
+    (job, workers), = held.items()  # one copy of the job (spacecraft, values, options) ...
+    assert workers == set(client.scheduler_info()["workers"])  # ... on every worker
+    assert needs and all(deps == {job} for deps in needs.values())  # chunks carry only their index
 
 
 def test_npz_out_streams_the_gathered_blocks(client, sc, tmp_path):
