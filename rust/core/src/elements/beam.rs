@@ -288,13 +288,13 @@ mod tests {
     /// Independent route: integrate ½μ|v|² with point masses at 4-point
     /// Gauss–Legendre nodes of every element (exact for the degree-6 integrands)
     /// and the polar inertia with 2-point nodes, each carried by its shape functions.
-    fn gauss_blocks(b: &Beam) -> DMatrix<f64> {
+    fn gauss_blocks(b: &Beam) -> ElementBlocks {
         let nc = b.n_coords();
         let ne = b.elements;
         let h = b.length / ne as f64;
         let x = [-0.861_136_311_594_053, -0.339_981_043_584_856, 0.339_981_043_584_856, 0.861_136_311_594_053];
         let w = [0.347_854_845_137_454, 0.652_145_154_862_546, 0.652_145_154_862_546, 0.347_854_845_137_454];
-        let mut m = DMatrix::zeros(6 + nc, 6 + nc);
+        let mut bodies = Vec::new();
         let bn = b.binormal();
         for e in 0..ne {
             for g in 0..4 {
@@ -319,10 +319,10 @@ mod tests {
                 let dm = b.mass_per_length * h * w[g] / 2.0;
                 let di = b.torsion_inertia * h * w[g] / 2.0;
                 let rho = b.root + b.axis * ((e as f64 + t) * h);
-                Body { rho, mass: dm, inertia: b.axis * b.axis.transpose() * di, s, r }.add_mass_to(&mut m);
+                bodies.push(Body { rho, mass: dm, inertia: b.axis * b.axis.transpose() * di, s, r });
             }
         }
-        m
+        ElementBlocks::from_bodies(&bodies, DMatrix::zeros(nc, nc))
     }
 
     #[test]
@@ -335,9 +335,9 @@ mod tests {
         let m = gauss_blocks(&free);
         let nc = free.n_coords();
         assert_eq!(nc, 3 * 2 * 2 + 3);
-        assert!((blocks.m_rr - m.fixed_view::<6, 6>(0, 0)).amax() < 1e-12);
-        assert!((&blocks.m_re - m.view((0, 6), (6, nc))).amax() < 1e-12);
-        assert!((&blocks.m_ee - m.view((6, 6), (nc, nc))).amax() < 1e-12);
+        assert!((blocks.m_rr - m.m_rr).amax() < 1e-12);
+        assert!((&blocks.m_re - &m.m_re).amax() < 1e-12);
+        assert!((&blocks.m_ee - &m.m_ee).amax() < 1e-12);
         // The tip body adds exactly its own rigid-body terms.
         let with_tip = b.blocks();
         let dm = with_tip.m_rr - blocks.m_rr;

@@ -1,6 +1,6 @@
 //! A rigid body (or point mass) carried by an element's coordinates.
 
-use nalgebra::{DMatrix, Matrix3, Matrix3xX, Vector3};
+use nalgebra::{DMatrix, Matrix3, Matrix3xX, Matrix6, Vector3};
 
 /// Skew-symmetric cross-product matrix: `skew(a) * b == a × b`.
 pub fn skew(a: &Vector3<f64>) -> Matrix3<f64> {
@@ -24,16 +24,32 @@ pub struct Body {
 }
 
 impl Body {
-    /// Add m GᵀG + HᵀIH to `m` over [θ, x, q_e], G = [−[ρ]×, I, S], H = [I, 0, R].
-    pub fn add_mass_to(&self, m: &mut DMatrix<f64>) {
-        let n = self.s.ncols();
-        let mut g = DMatrix::<f64>::zeros(3, 6 + n);
-        g.view_mut((0, 0), (3, 3)).copy_from(&(-skew(&self.rho)));
-        g.view_mut((0, 3), (3, 3)).copy_from(&Matrix3::identity());
-        g.view_mut((0, 6), (3, n)).copy_from(&self.s);
-        let mut h = DMatrix::<f64>::zeros(3, 6 + n);
-        h.view_mut((0, 0), (3, 3)).copy_from(&Matrix3::identity());
-        h.view_mut((0, 6), (3, n)).copy_from(&self.r);
-        *m += g.transpose() * &g * self.mass + h.transpose() * self.inertia * &h;
+    /// Add this body's m GᵀG + HᵀIH to the blocks over [θ, x] (`m_rr`), the
+    /// coupling (`m_re`, 6 × n) and [q_e] (`m_ee`), G = [−[ρ]×, I, S],
+    /// H = [I, 0, R], without forming G or H (portraits call this per point).
+    pub fn add_mass_to(&self, m_rr: &mut Matrix6<f64>, m_re: &mut DMatrix<f64>, m_ee: &mut DMatrix<f64>) {
+        let m = self.mass;
+        let x = skew(&self.rho);
+        // Translational part: (−[ρ]×)ᵀ(−[ρ]×) = −[ρ]×², couplings ±m[ρ]×.
+        let mut rr = Matrix6::zeros();
+        rr.fixed_view_mut::<3, 3>(0, 0).copy_from(&(-(x * x) * m + self.inertia));
+        rr.fixed_view_mut::<3, 3>(0, 3).copy_from(&(x * m));
+        rr.fixed_view_mut::<3, 3>(3, 0).copy_from(&(-x * m));
+        rr.fixed_view_mut::<3, 3>(3, 3).copy_from(&(Matrix3::identity() * m));
+        *m_rr += rr;
+        let ms = &self.s * m;
+        // Rows θ: (−[ρ]×)ᵀ m S + I R = [ρ]× m S + I R; rows x: m S.
+        let mut theta_rows = x * &ms;
+        let rotating = self.inertia.iter().any(|v| *v != 0.0);
+        if rotating {
+            theta_rows += self.inertia * &self.r;
+        }
+        m_re.rows_mut(0, 3).zip_apply(&theta_rows, |a, b| *a += b);
+        m_re.rows_mut(3, 3).zip_apply(&ms, |a, b| *a += b);
+        m_ee.gemm_tr(1.0, &self.s, &ms, 1.0);
+        if rotating {
+            let ir = self.inertia * &self.r;
+            m_ee.gemm_tr(1.0, &self.r, &ir, 1.0);
+        }
     }
 }

@@ -44,16 +44,13 @@ impl ElementBlocks {
     /// plus the element's stiffness: M = Σ m GᵀG + HᵀIH (DESIGN.md section 3).
     pub fn from_bodies(bodies: &[Body], k_ee: DMatrix<f64>) -> Self {
         let n = k_ee.nrows();
-        let mut m = DMatrix::<f64>::zeros(6 + n, 6 + n);
+        let mut m_rr = Matrix6::zeros();
+        let mut m_re = DMatrix::zeros(6, n);
+        let mut m_ee = DMatrix::zeros(n, n);
         for b in bodies {
-            b.add_mass_to(&mut m);
+            b.add_mass_to(&mut m_rr, &mut m_re, &mut m_ee);
         }
-        ElementBlocks {
-            m_rr: m.fixed_view::<6, 6>(0, 0).into_owned(),
-            m_re: m.view((0, 6), (6, n)).into_owned(),
-            m_ee: m.view((6, 6), (n, n)).into_owned(),
-            k_ee,
-        }
+        ElementBlocks { m_rr, m_re, m_ee, k_ee }
     }
 }
 
