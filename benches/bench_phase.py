@@ -6,7 +6,7 @@
    (DOP853 with terminal events, restarted at every switch), at the accuracy
    flexcraft reaches (switch times to 1e-8 s).
 
-Run: python benches/bench_phase.py
+Medians of repeated calls. Run: python benches/bench_phase.py
 """
 
 from __future__ import annotations
@@ -30,13 +30,14 @@ def model(n, seed=0):
                       mechanism_participation=np.zeros(0), clusters=(), translation="free", name="bench")
 
 
-def best(fn, repeat=3):
+def median(fn, repeat=5):
+    """Median wall time (s) of ``repeat`` calls, and the last result."""
     times = []
     for _ in range(repeat):
         t0 = time.perf_counter()
         out = fn()
         times.append(time.perf_counter() - t0)
-    return min(times), out
+    return float(np.median(times)), out
 
 
 def numpy_closed_form(m, torque, dt):
@@ -109,8 +110,8 @@ def main():
     n = 10_000
     torque = rng.choice([-1.0, 0.0, 1.0], n)
     dt = np.full(n, 0.05)
-    t_rust, p = best(lambda: propagate(m, torque, dt))
-    t_np, att = best(lambda: numpy_closed_form(m, torque, dt), repeat=1)
+    t_rust, p = median(lambda: propagate(m, torque, dt), repeat=11)
+    t_np, att = median(lambda: numpy_closed_form(m, torque, dt), repeat=3)
     err = np.max(np.abs(p.alpha - att)) / np.max(np.abs(att))
     print(f"1000 modes × 10000 intervals: flexcraft {t_rust * 1e3:.1f} ms, numpy {t_np * 1e3:.1f} ms, "
           f"ratio {t_np / t_rust:.1f}× (max rel. difference {err:.1e})")
@@ -119,8 +120,8 @@ def main():
     m10 = ModalModel(**{**m10.__dict__, "omega": m10.omega / 4, "k": m10.k / 4, "participation": np.sqrt(m10.k / 4 / 500)})
     law = Relay(5.0, 2e-3, hysteresis=5e-4, lead=2.0)
     t_end = 100.0
-    t_fc, sim = best(lambda: simulate(m10, law, t_end=t_end, t_eval=np.array([0.0, t_end]), x0=(0.02, 0.0)))
-    t_ivp, sw = best(lambda: relay_ivp(m10, law, (0.02, 0.0), t_end), repeat=1)
+    t_fc, sim = median(lambda: simulate(m10, law, t_end=t_end, t_eval=np.array([0.0, t_end]), x0=(0.02, 0.0)), repeat=21)
+    t_ivp, sw = median(lambda: relay_ivp(m10, law, (0.02, 0.0), t_end), repeat=3)
     n_cmp = min(len(sw), len(sim.switch_times))
     dev = np.max(np.abs(sw[:n_cmp] - sim.switch_times[:n_cmp])) if n_cmp else np.nan
     print(f"10-mode relay, {t_end:g} s, {len(sim.switch_times)} switches: flexcraft {t_fc * 1e3:.2f} ms, "
