@@ -184,8 +184,9 @@ def test_zarr_run_interrupted_then_resumed(client, sc, tmp_path):
     idle(client)  # cancelled tasks already running finish their writes
     seen = []
     resumed = portrait(sc, grid(), progress=lambda d, t: seen.append(d), **kw)
-    first_run = seen[0] - 13  # points already written when the resumed run started
-    assert 13 <= first_run < 65 and len(seen) == (65 - first_run) // 13 and seen[-1] == 65
+    first_run = seen[0]  # reported first: the points already written when the resumed run started
+    assert 13 <= first_run < 65 and first_run % 13 == 0
+    assert np.diff(seen).tolist() == [13] * ((65 - first_run) // 13) and seen[-1] == 65
     assert isinstance(resumed.omega, da.Array)  # lazy over the store
     assert_same(local, resumed)
     # A block whose arrays were written but whose done marker was not is computed again.
@@ -194,7 +195,7 @@ def test_zarr_run_interrupted_then_resumed(client, sc, tmp_path):
     seen.clear()
     portrait(sc, grid(), progress=lambda d, t: seen.append(d), **kw)
     again = fd.load_zarr(out, lazy=False)
-    assert seen == [65] and isinstance(again.omega, np.ndarray)
+    assert seen == [52, 65] and isinstance(again.omega, np.ndarray)
     assert_same(local, again)
     ds = fd.open_dataset(out)
     assert list(ds["axis"].values) == ["x", "y", "z"] and "flexcraft_progress" not in ds

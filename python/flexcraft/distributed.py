@@ -462,8 +462,8 @@ def _gather(client: Any, job: _Job, task: Any, blocks: list[tuple[int, ...]], pr
     distributed = _require()
     total = math.prod(job.shape)
     bar = _Progress(progress, total, len(blocks) > 1)
-    if already:
-        bar.done = already
+    if already:  # a resumed Zarr run starts from the chunks already written
+        bar.update(already)
     shipped = client.scatter(job, broadcast=True, hash=False)
     token = job.key()[:12]
     futures = client.map(task, [shipped] * len(blocks), blocks, pure=False,
