@@ -209,20 +209,7 @@ def _has_init_parameters(doc) -> bool:
 # Docstrings of other modules that do not meet the contract yet, reported to
 # their owners. Strict: when one is fixed its test passes, and the XPASS fails
 # until the name is removed here, so the list cannot go stale.
-KNOWN_GAPS = {
-    "flexcraft.Simulation": "simulate.py: field 'state' undocumented; rigid, rigid_rate without units",
-    "flexcraft.simulate": "simulate.py: x0 without units (rad, rad/s)",
-    "flexcraft.DoublePhasePlane": "phase.py: width without its unit (rad)",
-    "flexcraft.phase.DoublePhasePlane": "phase.py: width without its unit (rad)",
-    "flexcraft.phase.Propagation": "phase.py: state without units",
-    "flexcraft.phase.alpha_star": "phase.py: no Returns section",
-    "flexcraft.phase.propagate": "phase.py: x0 without units (rad, rad/s)",
-    "flexcraft.phase.washout": "phase.py: no Parameters section (model, f)",
-    "flexcraft.plot.double_phase_plane": "_plots/phase.py: no Returns section",
-    "flexcraft.plot.lfs_phase": "_plots/phase.py: ax, **style undocumented; no Returns section",
-    "flexcraft.plot.time_history": "_plots/phase.py: **style undocumented; no Returns section",
-    "flexcraft.plot.washout_plane": "_plots/phase.py: no Returns section",
-}
+KNOWN_GAPS: dict[str, str] = {}
 
 
 def _cases():

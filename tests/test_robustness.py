@@ -293,16 +293,50 @@ def test_simulate_laws_and_states(data):
          max_switches=2000)
 
 
+def _closed_loop_reference(model, kp, kd, x0, t):
+    """Sensor attitude of the unsaturated PD loop by the matrix exponential (an independent route)."""
+    from scipy.linalg import expm
+
+    from flexcraft.phase import plant
+
+    pl = plant(model)
+    size = 2 + 2 * pl.n
+    a = np.zeros((size, size))
+    a[0, 1] = 1.0
+    for i, w in enumerate(pl.omega):
+        a[2 + 2 * i, 3 + 2 * i], a[3 + 2 * i, 2 + 2 * i] = 1.0, -(w**2)
+    b, c_att, c_rate = np.zeros(size), np.zeros(size), np.zeros(size)
+    b[1], b[3::2] = pl.rigid[0, 0], pl.gain[:, 0]
+    c_att[0], c_att[2::2] = 1.0, pl.gain[:, 0]
+    c_rate[1], c_rate[3::2] = 1.0, pl.gain[:, 0]
+    closed = a - np.outer(b, kp * c_att + kd * c_rate)
+    z0 = pl.state_from_user(x0)
+    return np.array([c_att @ expm(closed * tk) @ z0 for tk in t])
+
+
+def test_pd_with_a_negligible_kp_is_a_pure_rate_damper():
+    # The rigid closed-loop pole underflows to λ = 0: simulate takes its λ → 0
+    # limits (no 0/0, no cancellation of amp/λ terms) and stays exact.
+    x0, t = (0.01, 1e-3), np.linspace(0.0, 10.0, 11)
+    sim = flexcraft.simulate(LIGHT, PD(1e-38, 1.0, torque_limit=1.0, momentum_limit=10.0), t_end=10.0,
+                             x0=x0, t_eval=t)
+    assert np.all(np.isfinite(sim.work))
+    np.testing.assert_allclose(sim.alpha, _closed_loop_reference(LIGHT, 1e-38, 1.0, x0, t), rtol=0, atol=1e-14)
+    # Energy bookkeeping of the damper (work = change of energy) holds through the limits.
+    np.testing.assert_allclose(sim.work, sim.energy - sim.energy[0], rtol=0, atol=1e-12 * sim.energy[0])
+
+
 @pytest.mark.xfail(
     strict=True,
-    raises=RuntimeWarning,
-    reason="simulate.run_pd divides by the closed-loop eigenvalues (amp / lam, (e^{λdt} - 1)/λ): a kp "
-    "> 0 small enough that the rigid pole underflows to 0 gives 0/0 (RuntimeWarning; NaN discarded "
-    "later). Fix: take the λ → 0 limits (amp·t, amp·dt) for |λ|·t_end below ~1e-8.",
+    reason="simulate.run_pd diagonalises the closed loop with numpy.linalg.eig: for kp tiny but not "
+    "underflowing (1e-30 here, pole ~1e-33 1/s) the eigenvectors lose accuracy (2.5e-8 rad on 0.01 rad; "
+    "3.5e-11 at kp = 1e-20, 8e-15 at 1e-12). Fix: treat the slow pole analytically, or propagate linear "
+    "arcs by a Schur form / matrix exponential.",
 )
-def test_pd_with_a_negligible_kp_is_a_pure_rate_damper():
-    sim = flexcraft.simulate(LIGHT, PD(1e-38, 1.0, torque_limit=1.0), t_end=10.0, x0=(0.01, 0.0))
-    assert np.all(np.isfinite(sim.alpha))
+def test_pd_with_a_tiny_kp_matches_the_matrix_exponential():
+    x0, t = (0.01, 1e-3), np.linspace(0.0, 10.0, 11)
+    sim = flexcraft.simulate(LIGHT, PD(1e-30, 1.0, torque_limit=1.0), t_end=10.0, x0=x0, t_eval=t)
+    np.testing.assert_allclose(sim.alpha, _closed_loop_reference(LIGHT, 1e-30, 1.0, x0, t), rtol=0, atol=1e-12)
 
 
 @FUZZ

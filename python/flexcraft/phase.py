@@ -149,8 +149,10 @@ class Propagation:
     alpha : (n_int + 1,) or (n_int + 1, 3) ndarray, rad
         Sensor attitude α = ᾱ + Σ α̃_i.
     rate : same shape, rad/s
-    state : (2m + 2n,) ndarray
-        Final state [θ̄, θ̄̇, η_1, η̇_1, …] (mass-normalised modal coordinates).
+    state : (2m + 2n,) ndarray, rad and rad/s
+        Final state [θ̄, θ̄̇, η_1, η̇_1, …] with m axes and n modes: rigid
+        attitude (rad) and rate (rad/s), then the mass-normalised modal
+        coordinates η_i (rad·√(kg·m²), α̃_i = c_i η_i) and their rates.
     """
 
     t: np.ndarray
@@ -169,15 +171,18 @@ def propagate(model: Any, torque: Any, dt: Any, *, x0: Any = None, damping: Any 
         Torque held over each interval.
     dt : (n_int,) array_like, s
         Interval lengths (≥ 0).
-    x0 : array_like, optional
-        (α0, α̇0) of the rigid mode with the modes at rest, or a full state
-        (see :meth:`Plant.state_from_user`). Default: rest.
+    x0 : (2,) or (2, 3) array_like, rad and rad/s, optional
+        (α0, α̇0) of the rigid mode (rad, rad/s) with the modes at rest, or a
+        full state [ᾱ, ᾱ̇, α̃_1, α̃̇_1, …] (rad, rad/s; see
+        :meth:`Plant.state_from_user`). Default: rest.
     damping : float or (n_modes,) array_like, default 0
         Modal damping ratios ζ_i in [0, 1).
 
     Returns
     -------
     Propagation
+        Sensor attitude (rad) and rate (rad/s) at the interval boundaries, and
+        the final state.
 
     Examples
     --------
@@ -212,6 +217,26 @@ def alpha_star(model: Any, f: float = 1.0, *, mode: int = 0) -> float:
         Control acceleration Γ/J.
     mode : int, default 0
         The flexure mode (0: the lowest, as the paper's Fig. 9).
+
+    Returns
+    -------
+    float, rad
+        α*; negative when k < 1 (no crossing on the α > 0 branch).
+
+    Raises
+    ------
+    ModelError
+        A three-axis model, or ``mode`` out of range.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from flexcraft.modal import ModalModel
+    >>> m = ModalModel(axis="x", omega=np.array([0.5]), k=np.array([3.0]), inertia=100.0,
+    ...                participation=np.array([0.17]), mechanism_k=np.zeros(0),
+    ...                mechanism_participation=np.zeros(0), clusters=(), translation="free", name="t")
+    >>> round(alpha_star(m, 0.01), 12)   # 2 · 0.01 · (3 − 1) / 0.25
+    0.16
     """
     w, k = _mode(model, mode)
     return 2.0 * float(f) * (k - 1.0) / w**2
@@ -228,12 +253,24 @@ def _mode(model: Any, mode: int) -> tuple[float, float]:
 def washout(model: Any, f: float = 1.0) -> dict[str, Any]:
     """The wash-out double phase plane's ring (eq. 20).
 
+    Parameters
+    ----------
+    model : ModalModel
+        A single-axis model with at least one flexure mode.
+    f : float, rad/s², default 1
+        Control acceleration Γ/J; α̃_ci = f k_i/ω_i² scale with it.
+
     Returns
     -------
     dict
         ``dominant`` (index d of the largest α̃_c), ``alpha_c`` ((n,) rad),
         ``alpha_c_sum`` (α̃_cΣ), ``chi`` (χ = α̃_cΣ/α̃_cd − 1) and ``width``
         (w = χ α̃_cd, rad).
+
+    Raises
+    ------
+    ModelError
+        A three-axis model, or one without flexure modes.
     """
     if model.axis is None:
         raise ModelError("model", "the double phase plane is per axis: use modal_model(sc, axis=...)")
@@ -269,8 +306,11 @@ class DoublePhasePlane:
         Σ α̃_ci(u(t)), the centre of the composite ring.
     composite_rho : (n_t,) ndarray, rad
         Radius of the composite trajectory about it.
-    chi, width : float
-        χ and w = χ α̃_cd at the largest |f| of the run (eq. 20).
+    chi : float, dimensionless
+        χ = Σ_{i≠d} α̃_ci/α̃_cd (eq. 20).
+    width : float, rad
+        w = χ α̃_cd at the largest |f| of the run (eq. 20); 0 for a run
+        without torque.
     """
 
     omega_d: float

@@ -43,8 +43,8 @@ class Simulation:
     rate : (n_t,) ndarray, rad/s
     torque : (n_t,) ndarray, N·m
         Torque applied at each sample (right-continuous).
-    rigid, rigid_rate : (n_t,) ndarray
-        ᾱ and ᾱ̇ of the rigid mode.
+    rigid, rigid_rate : (n_t,) ndarray, rad and rad/s
+        ᾱ (rad) and ᾱ̇ (rad/s) of the rigid mode.
     modal, modal_rate : (n_t, n_modes) ndarray
         α̃_i(t) and α̃̇_i(t) of every flexure mode (rad, rad/s).
     switch_times : (n_sw,) ndarray, s
@@ -66,6 +66,10 @@ class Simulation:
         Residual flexible energy ½(η̇² + ω²η²) of every mode at t_end.
     model_name : str
         Name of the model the law ran on (the truth model when given).
+    state : (2m + 2n,) ndarray, rad and rad/s
+        Final state at t_end, [θ̄, θ̄̇, η_1, η̇_1, …] with m axes and n modes:
+        rigid attitude (rad) and rate (rad/s), then the mass-normalised modal
+        coordinates η_i (α̃_i = c_i η_i, so rad·√(kg·m²)) and their rates.
     """
 
     t: np.ndarray
@@ -130,9 +134,10 @@ def simulate(
         Duration (> 0).
     t_eval : (n_t,) array_like, s, optional
         Sorted output times in [0, t_end]; default 2001 equally spaced.
-    x0 : array_like, optional
-        (α0, α̇0) of the rigid mode with the flexure modes at rest ((2, 3)
-        for three axes), or a full modal state (see :meth:`phase.Plant.state_from_user`).
+    x0 : (2,) or (2, 3) array_like, rad and rad/s, optional
+        (α0, α̇0) of the rigid mode (rad, rad/s) with the flexure modes at rest
+        ((2, 3) for three axes), or a full modal state [ᾱ, ᾱ̇, α̃_1, α̃̇_1, …]
+        (rad, rad/s; see :meth:`phase.Plant.state_from_user`). Default: rest.
     truth : ModalModel, optional
         Fly the law on this model instead (e.g. the full model when ``model``
         is reduced); the law sees its sensor. Must have the same axes.
@@ -144,6 +149,8 @@ def simulate(
     Returns
     -------
     Simulation
+        Time histories at ``t_eval`` (rad, rad/s, N·m), switching instants (s),
+        firings, impulse (N·m·s), energy and work (J).
 
     Raises
     ------
@@ -413,7 +420,7 @@ def run_pd(pl: Plant, law: PD, state0: np.ndarray, t_end: float, t_eval: np.ndar
             w = inv @ state
             amp = (-(g @ vec) * w).astype(complex)  # demand d(t) = Re Σ amp e^{λt}
             dem = _Expo(np.zeros(3), amp, lam)
-            wheel = _Expo(np.array([h + float(np.real(np.sum(amp / lam))), 0.0, 0.0]), -amp / lam, lam)
+            wheel = _wheel(h, amp, lam, t_end)
             # The wheel levels carry a 1e-9 margin: an arc that resumes at a full
             # wheel then starts off its level instead of tangent to it.
             full = hmax * (1 + 1e-9)
@@ -451,6 +458,31 @@ def run_pd(pl: Plant, law: PD, state0: np.ndarray, t_end: float, t_eval: np.ndar
     return _pd_result(pl, arcs, state, t_eval, np.array(switches), lam, vec, inv, g, name)
 
 
+# Below this |λ|·t_end a closed-loop pole is treated by its Taylor limit: the
+# truncation error (|λ|t)²/6 is then below the rounding of the exact form.
+_SLOW_POLE = 1e-8
+
+
+def _wheel(h: float, amp: np.ndarray, lam: np.ndarray, t_end: float) -> _Expo:
+    """Wheel momentum h(t) = h₀ − ∫₀ᵗ Re Σ amp e^{λτ} dτ over a linear arc.
+
+    A pole with |λ|·t_end ≥ 1e-8 contributes (amp/λ)(1 − e^{λt}); a slower one
+    (λ → 0, e.g. a negligible kp) its limit −amp(t + λt²/2), which avoids the
+    0/0 and the cancellation of two huge terms.
+    """
+    slow = np.abs(lam) * t_end < _SLOW_POLE
+    fast_amp = amp[~slow] / lam[~slow]
+    poly = np.array([h + float(np.real(np.sum(fast_amp))), -float(np.real(np.sum(amp[slow]))),
+                     -0.5 * float(np.real(np.sum(amp[slow] * lam[slow])))])
+    return _Expo(poly, -fast_amp, lam[~slow])
+
+
+def _phi1(lam: np.ndarray, t: float) -> np.ndarray:
+    """(e^{λt} − 1)/λ elementwise, with its limit t at λ = 0 (expm1: no cancellation)."""
+    zero = lam == 0
+    return np.where(zero, t, np.expm1(lam * t) / np.where(zero, 1.0, lam))
+
+
 def _shift(s: _Expo, sign: float, level: float) -> _Expo:
     poly = sign * s.poly
     poly[0] += level
@@ -474,7 +506,7 @@ def _advance(pl: Plant, kind: str, tq: float, state: np.ndarray, h: float, dt: f
         new = np.real(vec @ (np.exp(lam * dt) * w))
         amp = -(g @ vec) * w
         # h = −∫Γ dt with Γ = Re Σ amp e^{λt}.
-        return new, h - float(np.real(np.sum(amp * (np.exp(lam * dt) - 1) / lam)))
+        return new, h - float(np.real(np.sum(amp * _phi1(lam, dt))))
     out = _core.phase_propagate(pl.arrays, state, np.array([[tq]]), np.array([dt]))["state"]
     return out, h - tq * dt
 
@@ -502,10 +534,8 @@ def _pd_result(pl: Plant, arcs: list, final: np.ndarray, t_eval: np.ndarray, swi
             zs = np.real((vec[None, :, :] * (np.exp(np.outer(taus, lam)) * w)[:, None, :]).sum(axis=2))
             p, q = -(g @ vec) * w, (c_rate @ vec) * w
             lsum = lam[:, None] + lam[None, :]
-            small = np.abs(lsum) < 1e-300
-            safe = np.where(small, 1.0, lsum)
             pq = p[:, None] * q[None, :]
-            works = np.array([np.real(np.sum(pq * np.where(small, tau, (np.exp(lsum * tau) - 1) / safe))) for tau in taus])
+            works = np.array([np.real(np.sum(pq * _phi1(lsum, tau))) for tau in taus])
             tqs = -(zs @ g)
             impulse += _abs_integral(p, lam, t1 - t0)
         else:

@@ -26,7 +26,12 @@ def double_phase_plane(dpp: Any, *, ax: Any = None, **style: Any) -> Any:
     dpp : DoublePhasePlane
     ax : matplotlib Axes, optional
     **style
-        Passed to both trajectories.
+        Matplotlib line properties passed to both trajectories.
+
+    Returns
+    -------
+    matplotlib Axes
+        The axes drawn on.
     """
     ax = axes(ax)
     ax.plot(dpp.rigid, dpp.rigid_beta, color="C0", label="rigid mode (ᾱ, β̄)", **style)
@@ -51,7 +56,12 @@ def washout_plane(dpp: Any, *, ax: Any = None, **style: Any) -> Any:
     dpp : DoublePhasePlane
     ax : matplotlib Axes, optional
     **style
-        Passed to the trajectory.
+        Matplotlib line properties passed to the trajectory.
+
+    Returns
+    -------
+    matplotlib Axes
+        The axes drawn on.
     """
     ax = axes(ax)
     ax.plot(dpp.composite - dpp.composite_centre, dpp.composite_beta, color="C3", linewidth=0.6, label="Σ α̃_i (composite)", **style)
@@ -79,7 +89,17 @@ def lfs_phase(model: Any, f: float = 1.0, *, mode: int = 0, ax: Any = None, **st
     model : ModalModel
         A single-axis model.
     f : float, rad/s²
+        Control acceleration Γ/J.
     mode : int, default 0
+        The flexure mode (0: the lowest).
+    ax : matplotlib Axes, optional
+    **style
+        Matplotlib line properties passed to the ellipse and the parabola.
+
+    Returns
+    -------
+    matplotlib Axes
+        The axes drawn on.
     """
     from ..phase import alpha_star
 
@@ -115,6 +135,18 @@ def time_history(sim: Any, *, quantity: str = "alpha", ax: Any = None, **style: 
     sim : Simulation
     quantity : {"alpha", "rate", "torque", "modal"}
     ax : matplotlib Axes, optional
+    **style
+        Matplotlib line properties passed to every curve.
+
+    Returns
+    -------
+    matplotlib Axes
+        The axes drawn on.
+
+    Raises
+    ------
+    ModelError
+        An unknown ``quantity``.
     """
     if quantity not in _QUANTITIES:
         from ..errors import ModelError
