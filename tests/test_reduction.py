@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 import flexcraft
 from flexcraft import ModelError, reduce
 from flexcraft.modal import ModalModel
-from flexcraft.reduction import worst_step_error
+from flexcraft.reduction import _worst_step_error, worst_step_error
 from test_lfs import model, second_dominant
 
 
@@ -172,6 +172,43 @@ def test_worst_error_against_brute_force(a, w, horizon):
     # Never below a sample (dense brute force) by more than its own guarantee, and in practice exact.
     assert value >= brute - 1e-4 * a.sum()
     assert value >= brute * (1 - 1e-9)
+
+
+def test_a_1e6_frequency_spread_costs_no_more_than_a_narrow_one():
+    # ω = 1 and 1e6 rad/s (a 1e12 stiffness ratio), ten slow periods: sampling the
+    # fast mode would take ~1e9 evaluations. The slow mode peaks at π, the fast one
+    # is brought to its own peak within π/1e6 of it: e reaches 2 Σ a to (π·1e-6)²/2.
+    m = model([1.0, 1e6], [0.02, 0.01 * 1e12])
+    r = reduce(m, threshold=10.0, f=1.0)  # keeps the dominant slow mode, drops the fast one
+    assert r.dropped.tolist() == [1]
+    a = m.alpha_c(1.0)
+    value, when, margin = _worst_step_error(a, m.omega, 20 * math.pi)
+    assert value == pytest.approx(2 * a.sum(), rel=1e-11)
+    assert when == pytest.approx(math.pi, abs=math.pi * 1e-6)
+    assert value == pytest.approx(float((a * (1 - np.cos(m.omega * when))).sum()), rel=1e-12)
+    assert 0.0 <= margin <= 1e-4 * a.sum() + 1e-11 * a.sum()
+    assert r.worst_error == pytest.approx(2 * a[1], rel=1e-11) and r.worst_error_margin >= 0.0
+
+
+@pytest.mark.parametrize(
+    "a, w, horizon",
+    [
+        ([1.0, 0.5, 0.3], [1.0, 40.0, 97.0], 20.0),      # fast modes well apart: phasing is near exact
+        ([0.2, 1.0, 0.7], [0.3, 55.0, 55.0 * 2**0.5], 30.0),  # close incommensurate fast modes
+        ([1.0, 1.0], [1.0, 2.0], 6.0),                    # below the budget's reach: sampled as before
+    ],
+)
+def test_phased_fast_modes_bracket_the_true_maximum(a, w, horizon):
+    # A tiny budget forces the fast modes out of the sampled search; the sampled search
+    # of them all (unlimited budget) is the reference: max e ∈ [value, value + margin].
+    a, w = np.array(a), np.array(w)
+    value, when, margin = _worst_step_error(a, w, horizon, budget=200.0)
+    ref, _, ref_margin = _worst_step_error(a, w, horizon, budget=np.inf)
+    assert ref_margin <= 1e-4 * a.sum() + 1e-12
+    assert value == pytest.approx(float((a * (1 - np.cos(w * when))).sum()), rel=1e-12)
+    assert ref <= value + margin + 1e-12   # ref is attained, so ≤ the true max ≤ value + margin
+    assert value <= ref + 1e-4 * a.sum()   # value is attained, so ≤ the true max ≤ ref + 1e-4 Σa
+    assert value + margin <= 2 * a.sum() * (1 + 1e-12) + 1e-4 * a.sum()
 
 
 def test_no_excited_mode_keeps_only_forced_modes():

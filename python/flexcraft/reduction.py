@@ -16,6 +16,13 @@ upper bound over all t ≥ 0 is 2 Σ_dropped α̃_ci (approached when all the
 dropped modes peak together; reached only if their frequencies are
 commensurate). :class:`Reduction` reports the three: the mean, the maximum over
 a finite horizon, and the bound.
+
+The maximum over the horizon costs the same whatever the frequency spread:
+the lowest modes are sampled (a grid set by their curvature) as long as the
+grid holds at most 2·10⁶ (time, mode) evaluations, the faster ones are brought to their peak
+1 − cos ω_i t = 2 one after the other, each within half its period of the
+slow maximum (see :func:`worst_step_error`), and the gap to the true maximum
+is bounded and reported.
 """
 
 from __future__ import annotations
@@ -43,6 +50,8 @@ _SAMPLING_RTOL = 1e-4
 _N_REFINED = 256
 # Largest number of (time, mode) evaluations held in memory at once.
 _CHUNK = 1 << 20
+# Most (time, mode) evaluations of the sampled search; faster modes are phased (see worst_step_error).
+_BUDGET = 2_000_000
 
 
 @dataclass(frozen=True, eq=False)
@@ -74,12 +83,18 @@ class Reduction:
     static_error : float, rad
         Σ_dropped α̃_ci: the summed static deflection left out, the mean of e(t).
     worst_error : float, rad
-        max of e(t) over [0, horizon]: the worst hub-attitude error of the
-        reduced model's step response. Found by sampling fine enough that the
-        result is below the true maximum by at most 1e-4 · ``static_error``,
-        then refining the best peaks (in practice exact to rounding).
+        e(``worst_time``): the worst hub-attitude error of the reduced model's
+        step response over [0, horizon] that was found, attained at
+        ``worst_time``. The true maximum is within
+        [worst_error, worst_error + worst_error_margin].
     worst_time : float, s
         Where ``worst_error`` occurs.
+    worst_error_margin : float, rad
+        Proven bound on (max of e over [0, horizon]) − ``worst_error``: at most
+        1e-4 · ``static_error`` when all the dropped modes are sampled (in
+        practice the refined result is then exact to rounding); with modes
+        too fast to sample (see :func:`worst_step_error`), it also holds what
+        their phasing one after the other did not reach of their bound 2 α̃_ci.
     error_bound : float, rad
         2 Σ_dropped α̃_ci: sup of e(t) over all t ≥ 0, approached as the dropped
         modes come into phase, attained only for commensurate frequencies.
@@ -104,6 +119,7 @@ class Reduction:
     static_error: float
     worst_error: float
     worst_time: float
+    worst_error_margin: float
     error_bound: float
     chi: float
     chi_reduced: float
@@ -223,7 +239,7 @@ def reduce(
     kept = np.flatnonzero(chosen)
     dropped = np.flatnonzero(~chosen)
     horizon = 10 * 2 * math.pi / float(omega[0]) if horizon is None else positive_time(horizon, "horizon")
-    worst, when = worst_step_error(alpha_c[dropped], omega[dropped], horizon)
+    worst, when, margin = _worst_step_error(alpha_c[dropped], omega[dropped], horizon)
     return Reduction(
         model=_subset(model, kept),
         full=model,
@@ -238,6 +254,7 @@ def reduce(
         static_error=float(alpha_c[dropped].sum()),
         worst_error=worst,
         worst_time=when,
+        worst_error_margin=margin,
         error_bound=float(2 * alpha_c[dropped].sum()),
         chi=_chi(alpha_c, np.arange(model.n_modes), d),
         chi_reduced=_chi(alpha_c, kept, d),
@@ -247,12 +264,29 @@ def reduce(
 def worst_step_error(alpha_c: Any, omega: Any, horizon: float) -> tuple[float, float]:
     """Maximum of e(t) = Σ_i α̃_ci (1 − cos ω_i t) over [0, horizon], and where.
 
-    The grid step h satisfies Σ α̃_ci ω_i² h²/8 ≤ 1e-4 Σ α̃_ci: since |e''| ≤
+    *Slow* modes, the lowest ones as long as the grid below holds at most
+    2·10⁶ (time, mode) evaluations (all the modes for a frequency spread ×
+    horizon of up to about 10⁴ periods), are sampled on a grid whose step h
+    satisfies Σ α̃_ci ω_i² h²/8 ≤ 1e-4 Σ α̃_ci: since |e''| ≤
     Σ α̃_ci ω_i² and e' = 0 at an interior maximum, the best sample is below
     the true maximum by at most 1e-4 Σ α̃_ci. The sampled peaks within that
     margin of the best (at most 256) are then refined by golden-section search
     within one step either side, and the earliest of the equal maxima is kept
-    (a periodic e(t) repeats its maximum).
+    (a periodic e(t) repeats its maximum). This finds the slow maximum
+    E_S at t_S to within 1e-4 Σ_slow α̃_ci, at a cost independent of the
+    fast modes.
+
+    *Fast* modes are then phased in ascending frequency: t moves to the
+    nearest peak ω_i t ≡ π (mod 2π) of each in turn, a shift of at most π/ω_i,
+    which costs the slower ones (already phased) a fraction of order
+    (ω_slower/ω_i)² of their amplitude. The value returned is e(t) at the time
+    returned, so it is attained; the true maximum is at most
+    E_S + 1e-4 Σ_slow α̃_ci + 2 Σ_fast α̃_ci (each fast mode at its bound),
+    which :attr:`Reduction.worst_error_margin` reports as a gap. With
+    fast frequencies well apart (ratios of a thousand and more) the gap is
+    a few 1e-6 of the static error; with close incommensurate fast
+    frequencies they may not peak together within the horizon, and the gap
+    says how much may be missed.
 
     Parameters
     ----------
@@ -268,11 +302,62 @@ def worst_step_error(alpha_c: Any, omega: Any, horizon: float) -> tuple[float, f
     value : float, rad
     time : float, s
     """
+    value, time, _ = _worst_step_error(alpha_c, omega, horizon)
+    return value, time
+
+
+def _worst_step_error(alpha_c: Any, omega: Any, horizon: float,
+                      budget: float = _BUDGET) -> tuple[float, float, float]:
+    """(value, time, margin) of :func:`worst_step_error`; margin bounds max e − value."""
     a = np.asarray(alpha_c, dtype=float)
     w = np.asarray(omega, dtype=float)
     total = float(a.sum())
     if a.size == 0 or total <= 0 or horizon <= 0:
-        return 0.0, 0.0
+        return 0.0, 0.0, 0.0
+    fast = _too_fast(a, w, horizon, budget)
+    slow_a, slow_w = a[~fast], w[~fast]
+    if float(slow_a.sum()) > 0:
+        e_slow, t = _sampled_max(slow_a, slow_w, horizon)
+        reach = e_slow + _SAMPLING_RTOL * float(slow_a.sum())
+    else:
+        e_slow, t, reach = 0.0, 0.0, 0.0
+    order = np.flatnonzero(fast)[np.argsort(w[fast], kind="stable")]
+    for i in order:
+        t = _nearest_peak(t, float(w[i]), horizon)
+    value = float(_step_error(np.array([t]), a, w)[0]) if order.size else e_slow
+    reach += 2 * float(a[fast].sum())
+    return value, float(t), max(reach - value, 0.0)
+
+
+def _too_fast(a: np.ndarray, w: np.ndarray, horizon: float, budget: float) -> np.ndarray:
+    """The modes left out of the sampled search: all but the longest prefix in
+    ascending ω whose grid (step from its curvature) fits in ``budget`` evaluations."""
+    order = np.argsort(w, kind="stable")
+    tot, curv = np.cumsum(a[order]), np.cumsum((a * w**2)[order])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        samples = horizon * np.sqrt(curv / (8 * _SAMPLING_RTOL * tot))
+    cost = np.where(tot > 0, samples, 0.0) * np.arange(1, a.size + 1)
+    fits = np.flatnonzero(~(cost <= budget))
+    fast = np.zeros(a.size, dtype=bool)
+    if fits.size:
+        fast[order[fits[0]:]] = True
+    return fast
+
+
+def _nearest_peak(t: float, w: float, horizon: float) -> float:
+    """The time nearest t in [0, horizon] where 1 − cos ωt = 2 (ωt = π mod 2π)."""
+    m = round((w * t - math.pi) / (2 * math.pi))
+    best = (2 * math.pi * m + math.pi) / w
+    if best > horizon:
+        best -= 2 * math.pi / w
+    if best < 0:
+        best += 2 * math.pi / w
+    return min(max(best, 0.0), horizon)
+
+
+def _sampled_max(a: np.ndarray, w: np.ndarray, horizon: float) -> tuple[float, float]:
+    """The sampled-and-refined maximum of e over [0, horizon] (the slow modes' search)."""
+    total = float(a.sum())
     curvature = float((a * w**2).sum())
     h = math.sqrt(8 * _SAMPLING_RTOL * total / curvature)
     n = int(math.ceil(horizon / h)) + 1
