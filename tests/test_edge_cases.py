@@ -196,15 +196,7 @@ RING_CASES = [
     ("locked", "dense"),
     ("free", "dense"),
     ("free", "structured"),
-    pytest.param(
-        "locked", "structured",
-        marks=pytest.mark.xfail(
-            strict=True, raises=flexcraft.SolverError,
-            reason="structured route: 'secular slope ω² uᵀT'(ω²)u is not positive definite' for N >= ~200 "
-            "identical panels with the hub locked (a 199-fold repeated root; fine for N = 20 and when "
-            "free); solver='auto' takes this route from 240 coordinates",
-        ),
-    ),
+    ("locked", "structured"),
 ]
 
 
@@ -301,11 +293,6 @@ def test_k_survives_mass_and_stiffness_ratios_of_1e12(case, solver):
     np.testing.assert_allclose(m.omega, w, rtol=1e-12)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="structured route: the k of the 1e-6 kg flap (9.7e-12) comes back with a relative error of "
-    "7.7e-5 (absolute 7.5e-16, i.e. eps x the largest k 8.9); the dense route gives 2e-14 relative",
-)
 def test_the_structured_route_keeps_a_tiny_k_to_relative_precision():
     j0, spec = GRADED["masses 1e-6..1e6"]
     m = flexcraft.modal_model(z_panels(spec, j0), "z", solver="structured")

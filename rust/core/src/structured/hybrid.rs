@@ -3,9 +3,10 @@
 //!
 //! With A = M_r'r' = L Lᵀ and P = M_r'e Ψ, C = L⁻¹P (d × n) and the hub-free mass
 //! is I − CᵀC. A group of equal poles p with columns C_g (d × m) splits by the
-//! eigenvectors of C_gᵀC_g: combinations v with C_g v = 0 are unconstrained modes
-//! at p with no participation (k = 0 families of identical appendages); the rest
-//! enter the secular matrix through S_g = C_g C_gᵀ of rank r_g ≤ d.
+//! eigenvectors of the d × d S_g = C_g C_gᵀ: its r_g ≤ d coupled combinations
+//! enter the secular matrix through S_g; the m − r_g combinations v with
+//! C_g v = 0 (a Householder completion) are unconstrained modes at p with no
+//! participation (k = 0 families of identical appendages).
 
 use super::element::{ElementCache, ElementModes};
 use crate::description::Description;
@@ -18,7 +19,7 @@ use std::sync::Arc;
 /// constrained frequencies equal to rounding.
 pub const POLE_MERGE_TOL: f64 = 1e-12;
 /// A combination whose ‖C v‖² is below this is decoupled: its shift off the pole,
-/// and its k, are of this order.
+/// and its k, are of this order (below it the root is within a few ulp of the pole).
 pub const DEFLATE_TOL: f64 = 1e-15;
 
 /// The spacecraft in hybrid coordinates.
@@ -113,21 +114,66 @@ impl Hybrid {
             let members = &order[start..end];
             let pole = members.iter().map(|&j| self.lambda[j]).sum::<f64>() / members.len() as f64;
             let cg = self.c.select_columns(members);
-            let (sigma, v) = sym_eigen(&(cg.transpose() * &cg), "pole group participation")?;
-            let mut rank = 0;
-            for (k, &s2) in sigma.iter().enumerate() {
-                if s2 <= DEFLATE_TOL {
-                    let eta = members.iter().enumerate().map(|(r, &j)| (j, v[(r, k)])).collect();
-                    deflated.push(Deflated { lambda: pole, eta });
-                } else {
-                    rank += 1;
-                }
-            }
+            let (sg, rank) = if let [j] = members {
+                self.split_single(*j, pole, &cg, &mut deflated)
+            } else {
+                self.split_group(members, pole, &cg, &mut deflated)?
+            };
             if rank > 0 {
-                groups.push((pole, &cg * cg.transpose(), rank));
+                groups.push((pole, sg, rank));
             }
             start = end;
         }
         Ok((deflated, groups))
+    }
+
+    /// A lone pole: coupled (S = c cᵀ, rank 1) unless ‖c‖² ≤ [`DEFLATE_TOL`].
+    fn split_single(&self, j: usize, pole: f64, cg: &DMatrix<f64>, deflated: &mut Vec<Deflated>) -> (DMatrix<f64>, usize) {
+        if cg.norm_squared() <= DEFLATE_TOL {
+            deflated.push(Deflated { lambda: pole, eta: vec![(j, 1.0)] });
+            (DMatrix::zeros(0, 0), 0)
+        } else {
+            (cg * cg.transpose(), 1)
+        }
+    }
+
+    /// A pole of multiplicity m > 1 with columns C_g (d × m). Its coupled part is
+    /// S_g = C_g C_gᵀ = W σ Wᵀ (d × d, so rank r ≤ d by construction): the r
+    /// combinations V = C_gᵀ W σ^(−1/2) (orthonormal in ℝ^m) enter the secular
+    /// matrix; the m − r combinations orthogonal to V (a Householder completion
+    /// of V) have C_g v = 0: unconstrained modes at the pole with k = 0.
+    /// Eigenvalues of S_g below the rounding of its entries, 8 m ε tr S_g (or
+    /// [`DEFLATE_TOL`]), are zero: their combinations are deflated and dropped
+    /// from S_g, so the rank the root counts use and S_g itself agree.
+    fn split_group(
+        &self,
+        members: &[usize],
+        pole: f64,
+        cg: &DMatrix<f64>,
+        deflated: &mut Vec<Deflated>,
+    ) -> Result<(DMatrix<f64>, usize)> {
+        let (m, d) = (members.len(), cg.nrows());
+        let sg = cg * cg.transpose();
+        let (sigma, w) = sym_eigen(&sg, "pole group participation C_g C_gᵀ")?;
+        let tol = DEFLATE_TOL.max(8.0 * m as f64 * f64::EPSILON * sg.trace());
+        let keep: Vec<usize> = (0..d).filter(|&k| sigma[k] > tol).collect();
+        let r = keep.len();
+        let mut v = DMatrix::zeros(m, r);
+        let mut s_kept = DMatrix::zeros(d, d);
+        for (c, &k) in keep.iter().enumerate() {
+            let wk = w.column(k);
+            v.column_mut(c).copy_from(&(cg.tr_mul(&wk) / sigma[k].sqrt()));
+            s_kept += sigma[k] * &wk * wk.transpose();
+        }
+        // Rows r.. of Qᵀ (full Householder Q of V) span the complement of V.
+        let mut qt = DMatrix::identity(m, m);
+        if r > 0 {
+            nalgebra::linalg::QR::new(v).q_tr_mul(&mut qt);
+        }
+        for row in r..m {
+            let eta = members.iter().enumerate().map(|(c, &j)| (j, qt[(row, c)])).collect();
+            deflated.push(Deflated { lambda: pole, eta });
+        }
+        Ok((s_kept, r))
     }
 }

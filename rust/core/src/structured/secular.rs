@@ -20,6 +20,12 @@ const EPS: f64 = f64::EPSILON;
 /// Iterations allowed per root (a bisection halves the bracket each time, so
 /// 200 is far beyond any bracket of finite floats).
 pub const MAX_ITER: usize = 200;
+/// Roots within this fraction of λ from a pole are refined in their offset from
+/// it (below, the offset's relative error from λ's rounding is < 1e-13).
+pub const POLISH_FRACTION: f64 = 1e-2;
+/// Newton steps of the refinement (from a few ulp of λ, each squares the
+/// offset's relative error).
+pub const POLISH_STEPS: usize = 3;
 
 /// The secular matrix of one spacecraft.
 #[derive(Debug, Clone)]
@@ -91,12 +97,16 @@ impl Secular {
 
     /// T(x), T'(x); `w` is scratch.
     pub fn eval(&self, x: f64, w: &mut Vec<f64>) -> Eval {
-        self.eval_masked(x, None, w)
+        self.eval_masked(0.0, x, None, w)
     }
 
-    /// As [`Secular::eval`] with the term of pole `skip` left out.
-    fn eval_masked(&self, x: f64, skip: Option<usize>, w: &mut Vec<f64>) -> Eval {
+    /// T and T' at x = origin + τ, the term of pole `skip` left out. The
+    /// distances p_g − x are formed as (p_g − origin) − τ: with the origin at the
+    /// pole nearest to x they keep relative precision however close x is to it
+    /// (as LAPACK's dlaed4 shifts its origin), and so do T' and the k from it.
+    fn eval_masked(&self, origin: f64, tau: f64, skip: Option<usize>, w: &mut Vec<f64>) -> Eval {
         let g_n = self.poles.len();
+        let x = origin + tau;
         w.clear();
         w.resize(2 * g_n, 0.0);
         let mut scale = 1.0;
@@ -104,7 +114,7 @@ impl Secular {
             if skip == Some(g) {
                 continue;
             }
-            let inv = 1.0 / (p - x);
+            let inv = 1.0 / ((p - origin) - tau);
             w[g] = x * inv;
             w[g_n + g] = p * inv * inv;
             scale += (x * inv).abs() * self.tr[g];
@@ -175,7 +185,7 @@ impl Secular {
             let nonpositive = if free == 0 {
                 0
             } else {
-                let r = self.eval_masked(p, Some(g), w).t;
+                let r = self.eval_masked(p, 0.0, Some(g), w).t;
                 let (_, v) = sym_eigen(&self.pole_matrix(g), "pole participation S_g")?;
                 let z = v.columns(0, free);
                 let (tau, _) = sym_eigen(&(z.transpose() * r * z), "secular matrix at a pole")?;
@@ -241,7 +251,7 @@ impl Secular {
                     || (slope > 0.0 && t.abs() <= 4.0 * EPS * x * slope)
                     || hi - lo <= 4.0 * EPS * hi
                 {
-                    return Ok(Root { lambda: x, u, curvature: slope });
+                    return self.polish(Root { lambda: x, u, curvature: slope }, lo, hi, w);
                 }
                 if slope > 0.0 {
                     // The top r_b branches run to +∞ at p_b, the bottom r_a to −∞ at p_a.
@@ -253,7 +263,7 @@ impl Secular {
                     let xn = rational_step(x, t, slope, pole, moving_right);
                     if xn > lo && xn < hi {
                         if (xn - x).abs() <= 2.0 * EPS * x {
-                            return Ok(Root { lambda: xn, u, curvature: slope });
+                            return self.polish(Root { lambda: xn, u, curvature: slope }, lo, hi, w);
                         }
                         step = Some(xn);
                     }
@@ -261,11 +271,56 @@ impl Secular {
             }
             x = match step {
                 Some(xn) => xn,
-                None if hi - lo <= 4.0 * EPS * hi => return self.settle(0.5 * (lo + hi), w),
+                None if hi - lo <= 4.0 * EPS * hi => {
+                    let r = self.settle(0.5 * (lo + hi), w)?;
+                    return self.polish(r, lo, hi, w);
+                }
                 None => 0.5 * (lo + hi),
             };
         }
         Err(CoreError::NoConvergence { what: format!("secular equation, root {i}"), iterations: MAX_ITER })
+    }
+
+    /// A root `r` converged in λ (to a few ulp of λ, in the bracket [lo, hi])
+    /// refined in its offset y = λ − p from the nearest pole p when y ≤
+    /// [`POLISH_FRACTION`] λ. The ulp of λ would otherwise be a relative error
+    /// ε λ / y in p − λ, in T' ∝ 1/(p − λ)² and so in k (a weakly coupled
+    /// appendage: y ≈ λ ‖c‖², k ≈ ‖c‖²). Newton steps on the branch of T(p + y)
+    /// whose eigenvector continues r's, with T evaluated about the origin p
+    /// (distances (p_g − p) − y), pin y to relative precision.
+    fn polish(&self, mut r: Root, lo: f64, hi: f64, w: &mut Vec<f64>) -> Result<Root> {
+        let g = self.poles.partition_point(|&p| p < r.lambda);
+        let near = [g.checked_sub(1), Some(g)]
+            .into_iter()
+            .flatten()
+            .filter_map(|h| self.poles.get(h).copied())
+            .min_by(|p, q| (p - r.lambda).abs().total_cmp(&(q - r.lambda).abs()));
+        let Some(p) = near else { return Ok(r) };
+        let mut y = r.lambda - p;
+        if y == 0.0 || y.abs() > POLISH_FRACTION * r.lambda {
+            return Ok(r);
+        }
+        let slack = 4.0 * EPS * r.lambda;
+        let (ylo, yhi) = ((lo - p) - slack, (hi - p) + slack);
+        for _ in 0..POLISH_STEPS {
+            let ev = self.eval_masked(p, y, None, w);
+            let (vals, vecs) = sym_eigen(&ev.t, "secular matrix T(λ)")?;
+            let kk = (0..vals.len())
+                .max_by(|&a, &b| vecs.column(a).dot(&r.u).abs().total_cmp(&vecs.column(b).dot(&r.u).abs()))
+                .unwrap_or(0);
+            let u = vecs.column(kk).into_owned();
+            let slope = (u.transpose() * &ev.tp * &u)[0];
+            r = Root { lambda: p + y, u, curvature: slope };
+            if !(slope > 0.0) {
+                break;
+            }
+            let yn = y - vals[kk] / slope;
+            if !(yn > ylo && yn < yhi) || (yn - y).abs() <= 2.0 * EPS * y.abs() {
+                break;
+            }
+            y = yn;
+        }
+        Ok(r)
     }
 
     /// A root pinned by a collapsed bracket: the eigenvector nearest to zero at x.
