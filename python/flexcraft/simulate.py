@@ -263,8 +263,13 @@ def assemble(
 ) -> Simulation:
     """The :class:`Simulation` of a piecewise-constant torque history."""
     seg = np.ascontiguousarray(seg, dtype=float).reshape(len(bounds) - 1, pl.axes)
-    states = _core.phase_sample(pl.arrays, state0, bounds, seg, t_eval)
-    at_bounds = _core.phase_sample(pl.arrays, state0, bounds, seg, bounds)
+    # One pass of the closed forms over the segments for the output times and the
+    # segment boundaries together (merged in time order, then split).
+    times = np.concatenate([t_eval, bounds])
+    order = np.argsort(times, kind="stable")
+    sampled = np.empty((len(times), 2 * pl.axes + 2 * pl.n))
+    sampled[order] = _core.phase_sample(pl.arrays, state0, bounds, seg, times[order])
+    states, at_bounds = sampled[: len(t_eval)], sampled[len(t_eval) :]
     k = np.clip(np.searchsorted(bounds, t_eval, side="right") - 1, 0, len(seg) - 1)
     torque = seg[k]
     att_b, _ = pl.sensor(at_bounds)

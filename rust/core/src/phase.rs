@@ -332,6 +332,9 @@ pub fn propagate_many(plants: &[Plant], x0: &[Vec<f64>], torques: &[f64], dt: &[
     plants.par_iter().zip(x0).map(|(p, x)| propagate(p, x, torques, dt)).collect()
 }
 
+/// Below this many (mode, time) steps [`sample`] runs on the calling thread.
+const SERIAL_WORK: usize = 1 << 16;
+
 /// Full states at the sorted times `t_eval`, given segments `[bounds[k], bounds[k+1])`
 /// of constant torque `torques[k·m..]` starting from `x0` at `bounds[0]`.
 /// Returns `t_eval.len()` × state_len values, row-major.
@@ -390,30 +393,33 @@ pub fn sample(plant: &Plant, x0: &[f64], bounds: &[f64], torques: &[f64], t_eval
             }
         }
     }
-    // Modes, in parallel; each writes its own columns.
+    // Modes, in parallel when the work pays for the thread hand-off (a 10-mode
+    // closed-loop run is faster on the calling thread); each writes its own columns.
     let n = plant.n_modes();
-    let cols: Vec<Vec<f64>> = (0..n)
-        .into_par_iter()
-        .map(|i| {
-            let md = plant.mode(i);
-            let inv_w2 = 1.0 / (md.omega * md.omega);
-            let mut col = Vec::with_capacity(2 * t_eval.len());
-            let (mut x, mut v) = (x0[2 * m + 2 * i], x0[2 * m + 2 * i + 1]);
-            let mut j = 0;
-            for k in 0..n_seg.max(1) {
-                let s = if n_seg == 0 { 0.0 } else { plant.forcing(i, &torques[k * m..(k + 1) * m]) * inv_w2 };
-                while j < t_eval.len() && (n_seg == 0 || seg[j] == k) {
-                    let (xs, vs) = md.advance(&md.transition(t_eval[j] - bounds[k.min(bounds.len() - 1)]), s, x, v);
-                    col.extend([xs, vs]);
-                    j += 1;
-                }
-                if n_seg > 0 {
-                    (x, v) = md.advance(&md.transition(dt[k]), s, x, v);
-                }
+    let column = |i: usize| {
+        let md = plant.mode(i);
+        let inv_w2 = 1.0 / (md.omega * md.omega);
+        let mut col = Vec::with_capacity(2 * t_eval.len());
+        let (mut x, mut v) = (x0[2 * m + 2 * i], x0[2 * m + 2 * i + 1]);
+        let mut j = 0;
+        for k in 0..n_seg.max(1) {
+            let s = if n_seg == 0 { 0.0 } else { plant.forcing(i, &torques[k * m..(k + 1) * m]) * inv_w2 };
+            while j < t_eval.len() && (n_seg == 0 || seg[j] == k) {
+                let (xs, vs) = md.advance(&md.transition(t_eval[j] - bounds[k.min(bounds.len() - 1)]), s, x, v);
+                col.extend([xs, vs]);
+                j += 1;
             }
-            col
-        })
-        .collect();
+            if n_seg > 0 {
+                (x, v) = md.advance(&md.transition(dt[k]), s, x, v);
+            }
+        }
+        col
+    };
+    let cols: Vec<Vec<f64>> = if n * (n_seg + t_eval.len()) < SERIAL_WORK {
+        (0..n).map(column).collect()
+    } else {
+        (0..n).into_par_iter().map(column).collect()
+    };
     for (i, col) in cols.iter().enumerate() {
         let c0 = 2 * m + 2 * i;
         for (j, pair) in col.chunks_exact(2).enumerate() {
