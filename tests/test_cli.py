@@ -96,3 +96,27 @@ def test_demo_writes_the_step_response_figure(capsys, tmp_path):
     figures = report["modal physical model"]["figures"]
     assert figures and all((tmp_path / p.split("/")[-1]).stat().st_size > 10_000 for p in figures)
     assert report["name"] == "geo_comsat"
+
+
+def test_figures_are_written_atomically(tmp_path):
+    from matplotlib.figure import Figure
+
+    from flexcraft._cli.common import save_figure
+
+    fig = Figure()
+    fig.add_subplot().plot([0, 1], [0, 1])
+    target = tmp_path / "out.png"
+    save_figure(fig, target)
+    assert target.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+    class Interrupted(Figure):
+        def savefig(self, fname, **kw):
+            with open(fname, "wb") as fh:
+                fh.write(b"partial")
+            raise KeyboardInterrupt
+
+    before = target.read_bytes()
+    with pytest.raises(KeyboardInterrupt):
+        save_figure(Interrupted(), target)
+    assert target.read_bytes() == before  # the old figure survives
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out.png"]  # no temporary left

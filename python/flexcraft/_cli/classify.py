@@ -11,7 +11,7 @@ import os
 from collections.abc import Callable
 from typing import Any
 
-from .common import add_file, add_json, add_translation, load_spacecraft, print_json, table
+from .common import add_file, add_json, add_translation, load_spacecraft, print_json, table, save_figure
 
 # The demo's step torque, N·m (as the modal section's: a pair of 10 N thrusters on a 1 m arm).
 _DEMO_TORQUE = 10.0
@@ -104,7 +104,7 @@ def _chart(reports: list[Any], path: str) -> None:
     fig = Figure(figsize=(6.5 * len(reports), 4.8), layout="constrained")
     for ax, c in zip(fig.subplots(1, len(reports), squeeze=False)[0], reports):
         classification_chart(c, ax=ax)
-    fig.savefig(path, dpi=130)
+    save_figure(fig, path, dpi=130)
 
 
 def lfs_section(sc: Any, out_dir: str, say: Callable[[str], None]) -> dict[str, Any]:
@@ -154,5 +154,5 @@ def lfs_section(sc: Any, out_dir: str, say: Callable[[str], None]) -> dict[str, 
 
 def _save(ax: Any, out_dir: str, name: str) -> str:
     path = os.path.join(out_dir, name)
-    ax.figure.savefig(path, dpi=130)
+    save_figure(ax.figure, path, dpi=130)
     return path

@@ -79,3 +79,23 @@ def table(headers: list[str], rows: list[list[Any]]) -> str:
     lines.append("  ".join("-" * w for w in widths))
     lines += ["  ".join(c.rjust(w) for c, w in zip(r, widths)) for r in cells]
     return "\n".join(lines)
+
+
+def save_figure(fig: Any, path: Any, *, dpi: int = 130) -> None:
+    """Write ``fig`` to ``path`` atomically: into a temporary file in the same
+    directory, renamed at the end, so an interrupted run leaves no half-written
+    figure (the format follows the extension)."""
+    import os
+    import tempfile
+
+    path = os.fspath(path)
+    folder, name = os.path.split(os.path.abspath(path))
+    stem, ext = os.path.splitext(name)
+    fd, tmp = tempfile.mkstemp(prefix=f".{stem}.", suffix=ext, dir=folder)
+    os.close(fd)
+    try:
+        fig.savefig(tmp, dpi=dpi, format=ext.lstrip(".") or None)
+        os.replace(tmp, path)
+    except BaseException:
+        os.unlink(tmp)
+        raise

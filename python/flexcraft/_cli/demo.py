@@ -15,7 +15,7 @@ import numpy as np
 
 from .classify import lfs_section
 from .portrait import portrait_section
-from .common import add_json, print_json, table
+from .common import add_json, print_json, table, save_figure
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -45,7 +45,7 @@ def modal_section(sc: Any, out_dir: str, say: Callable[[str], None]) -> dict[str
     ax = plot.step_response(m.step_response(t, torque=10.0))
     ax.set_title(f"{sc.name}: hub attitude about z after a 10 N·m step torque")
     path = os.path.join(out_dir, "step_response_z.png")
-    ax.figure.savefig(path, dpi=130)
+    save_figure(ax.figure, path, dpi=130)
     say(f"\nwrote {path}")
     report["figures"] = [path]
     return report

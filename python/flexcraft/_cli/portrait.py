@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import ModelError
-from .common import add_file, add_json, add_translation, load_spacecraft, print_json, table
+from .common import add_file, add_json, add_translation, load_spacecraft, print_json, table, save_figure
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -70,10 +70,10 @@ def _figure(p: Any, path: str, minima: list[Any], control_axis: str | None) -> N
 
     if len(p.shape) == 1:
         axes = plot.dynamic_portrait(p, minima=minima, control_axis=control_axis)
-        axes[0].figure.savefig(path, dpi=130)
+        save_figure(axes[0].figure, path, dpi=130)
     elif len(p.shape) == 2:
         ax = plot.portrait_map(p, "alpha_c", control_axis=control_axis)
-        ax.figure.savefig(path, dpi=130)
+        save_figure(ax.figure, path, dpi=130)
     else:
         raise ModelError("--out", f"figures show 1-D or 2-D grids; this one is {p.shape}: use --save")
 
@@ -152,11 +152,11 @@ def portrait_section(sc: Any, out_dir: str, say: Callable[[str], None]) -> dict[
         say(table(["mode", "drive angle (deg)", "α_c (rad)"], rows))
     figures = [os.path.join(out_dir, "portrait_drive_angle_z.png"), os.path.join(out_dir, "portrait_map_z.png")]
     axes = plot.dynamic_portrait(p, minima=minima)
-    axes[0].figure.savefig(figures[0], dpi=110)
+    save_figure(axes[0].figure, figures[0], dpi=110)
     grid = {length: np.linspace(0.5 * r2, 1.5 * r2, 41), angle: np.linspace(0.0, 180.0, 61)}
     p2 = portrait(sc, grid, axis="z", progress=False)
     ax = plot.portrait_map(p2, "alpha_c")
-    ax.figure.savefig(figures[1], dpi=110)
+    save_figure(ax.figure, figures[1], dpi=110)
     lfs = p2.lfs.any(axis=-1)
     say(f"drive angle × {length}: LFS at {int(lfs.sum())} of {lfs.size} grid points")
     for f in figures:

@@ -6,7 +6,7 @@ import argparse
 from typing import Any
 
 from ..errors import ModelError
-from .common import add_file, add_json, add_translation, load_spacecraft, print_json, table
+from .common import add_file, add_json, add_translation, load_spacecraft, print_json, table, save_figure
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -100,4 +100,4 @@ def _figure(r: Any, path: str) -> None:
     left, right = fig.subplots(1, 2)
     mode_ranking(r, ax=left)
     reduction_response(r, ax=right)
-    fig.savefig(path, dpi=130)
+    save_figure(fig, path, dpi=130)

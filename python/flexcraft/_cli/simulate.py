@@ -6,7 +6,7 @@ import argparse
 
 import numpy as np
 
-from .common import add_file, add_json, add_translation, load_spacecraft, print_json
+from .common import add_file, add_json, add_translation, load_spacecraft, print_json, save_figure
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -72,7 +72,7 @@ def run(args: argparse.Namespace) -> int:
         for ax, q in zip(grid.ravel(), ("alpha", "rate", "torque", "modal")):
             time_history(sim, quantity=q, ax=ax)
         fig.suptitle(f"{sc.name}, axis {args.axis}: {args.law}")
-        fig.savefig(args.out, dpi=130)
+        save_figure(fig, args.out, dpi=130)
     totals = {"firings": sim.firings, "impulse": sim.impulse, "pointing": sim.pointing(),
               "modal_energy": sim.modal_energy}
     if args.json:
@@ -113,11 +113,11 @@ def demo_section(sc, out_dir: str, say) -> dict:
                        ("lfs_phase_z.png", lambda: plot.lfs_phase(m, f))):
         ax = draw()
         path = os.path.join(out_dir, name)
-        ax.figure.savefig(path, dpi=130)
+        save_figure(ax.figure, path, dpi=130)
         figures.append(path)
     hist = os.path.join(out_dir, "relay_time_history_z.png")
     ax = plot.time_history(sim, quantity="alpha")
-    ax.figure.savefig(hist, dpi=130)
+    save_figure(ax.figure, hist, dpi=130)
     figures.append(hist)
     say(f"relay capture about z: {sim.firings} firings, impulse {sim.impulse:.4g} N·m·s, "
         f"|α| ≤ {sim.pointing(after=t_end / 2)['max']:.3g} rad over the second half")

@@ -8,7 +8,7 @@ from typing import Any
 
 import numpy as np
 
-from .common import add_file, add_json, add_translation, load_spacecraft, print_json
+from .common import add_file, add_json, add_translation, load_spacecraft, print_json, save_figure
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -56,7 +56,7 @@ def figure(flight: Any, reference: Any, title: str, path: str) -> None:
     time_history(sim, quantity="torque", ax=grid[1, 0])
     time_history(sim, quantity="modal", ax=grid[1, 1])
     fig.suptitle(title)
-    fig.savefig(path, dpi=130)
+    save_figure(fig, path, dpi=130)
 
 
 def run(args: argparse.Namespace) -> int:

@@ -13,7 +13,3 @@ def axes(ax: Any = None) -> Any:
 
     return Figure(figsize=(7.0, 4.2), layout="constrained").add_subplot()
 
-
-def save(ax: Any, path: Any, *, dpi: int = 150) -> None:
-    """Write the figure holding ``ax`` to ``path`` (format from the extension)."""
-    ax.figure.savefig(path, dpi=dpi)
