@@ -12,7 +12,7 @@ use crate::assembly::condensed_elements;
 use crate::condense::Condensed;
 use crate::description::{Description, Translation};
 use crate::error::{CoreError, Result};
-use crate::linalg::{cholesky, sym_eigen};
+use crate::linalg::{cholesky, solve_lower_in_place, solve_lower_transpose_in_place, sym_eigen, sym_eigen_small};
 use nalgebra::{DMatrix, Matrix3};
 use std::ops::Range;
 
@@ -180,6 +180,17 @@ impl ModalSolution {
         elems: &[&Condensed],
         opts: &ModalOptions,
     ) -> Result<Self> {
+        Self::compute_condensed_with(translation, elems, opts, true)
+    }
+
+    /// As [`ModalSolution::compute_condensed`]; with `shapes = false` the raw
+    /// mode shapes are left empty (0 × 0), for sweeps that do not track modes.
+    pub(crate) fn compute_condensed_with(
+        translation: Translation,
+        elems: &[&Condensed],
+        opts: &ModalOptions,
+        shapes: bool,
+    ) -> Result<Self> {
         let p = partition(translation, elems);
         let nr = p.n_rigid;
         let n_m = p.a.nrows() - nr;
@@ -191,10 +202,17 @@ impl ModalSolution {
         // K φ = ω² M* φ via M* = L Lᵀ and the standard problem L⁻¹ K L⁻ᵀ y = ω² y.
         let (mut lambda, mut phi) = if n_e > 0 {
             let l = cholesky(&m_star, "hub-free mass matrix M*")?.unpack();
-            let x = l.solve_lower_triangular(&p.k_ee).ok_or_else(singular)?;
-            let c = l.solve_lower_triangular(&x.transpose()).ok_or_else(singular)?;
-            let (lam, y) = sym_eigen(&c, "modal eigenproblem")?;
-            let phi = l.transpose().solve_upper_triangular(&y).ok_or_else(singular)?;
+            let mut x = p.k_ee.clone();
+            solve_lower_in_place(&l, &mut x);
+            x.transpose_mut();
+            solve_lower_in_place(&l, &mut x);
+            let c = (&x + x.transpose()) * 0.5;
+            let (lam, mut phi) = if n_e <= SMALL_EIGEN_MAX {
+                sym_eigen_small(&c, "modal eigenproblem")?
+            } else {
+                sym_eigen(&c, "modal eigenproblem")?
+            };
+            solve_lower_transpose_in_place(&l, &mut phi);
             (lam, phi)
         } else {
             (Vec::new(), DMatrix::zeros(0, 0))
@@ -221,7 +239,7 @@ impl ModalSolution {
             let mean = lambda[cl.clone()].iter().sum::<f64>() / cl.len() as f64;
             lambda[cl.clone()].iter_mut().for_each(|l| *l = mean);
         }
-        let mut shapes = raw_shapes(&p, &phi, &full);
+        let mut shapes = if shapes { raw_shapes(&p, &phi, &full) } else { DMatrix::zeros(0, 0) };
         let mut participation = full.rows(0, nr).into_owned();
         normalise_signs(&mut participation, &mut shapes);
 
@@ -271,6 +289,12 @@ impl ModalSolution {
         }
     }
 }
+
+/// Largest elastic dimension solved with [`sym_eigen_small`] (the portraits of
+/// small craft); larger problems use nalgebra's solver: on a 400-coordinate craft
+/// of hundreds of identical elements the QL iteration's 30 sweeps per eigenvalue
+/// did not converge.
+const SMALL_EIGEN_MAX: usize = 48;
 
 /// Below this fraction of the largest ω², the modes from the dense route are
 /// refined (see [`refine_soft_modes`]): there its absolute error ~ε·ω²_max

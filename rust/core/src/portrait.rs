@@ -368,7 +368,7 @@ impl Sweep {
         let mut fresh_iter = fresh.iter();
         let refs: Vec<&Condensed> =
             self.cache.iter().filter_map(|c| c.as_ref().or_else(|| fresh_iter.next())).collect();
-        ModalSolution::compute_condensed(ws.translation, &refs, &self.opts.modal)
+        ModalSolution::compute_condensed_with(ws.translation, &refs, &self.opts.modal, self.opts.track.is_some())
     }
 
     /// Compute the points visited at positions `range` (a sub-range of
