@@ -121,3 +121,88 @@ def test_bad_inputs_are_model_errors():
         propagate(m, [1.0], [1.0], x0=[1.0, 2.0, 3.0])
     with pytest.raises(ModelError, match="mode"):
         alpha_star(m, 1.0, mode=3)
+
+
+def many_mode_model(n=41, seed=5):
+    """A dominant low mode and n − 1 incommensurate modes in a band (2, 3) rad/s."""
+    rng = np.random.default_rng(seed)
+    omega = np.concatenate([[0.3], rng.uniform(2.0, 3.0, n - 1)])
+    k = np.concatenate([[3.0], rng.uniform(0.5, 1.5, n - 1) * omega[1:] ** 2 * 1e-2])
+    return axis_model(omega, k, inertia=100.0)
+
+
+def test_equivalent_process_matches_the_exact_composite_of_the_non_dominant_modes():
+    from scipy import stats
+
+    from flexcraft.phase import equivalent_process
+
+    m, f = many_mode_model(), 0.01
+    p = equivalent_process(m, f, seed=3)
+    assert p.dominant == 0 and list(p.modes) == list(range(1, m.n_modes))
+    # The exact composite from rest (eq. 23): Σ_{i≠d} α̃_ci(1 − cos ω_i t), about its
+    # centre x = Re z, z = −Σ a_i e^{iω_i t}; ż its closed-form derivative.
+    a, w = f * m.k[1:] / m.omega[1:] ** 2, m.omega[1:]
+    t = np.linspace(0.0, 4 * p.t[-1], 60_001)
+    e = np.exp(1j * np.outer(t, w))
+    z, dz = -(e * a).sum(axis=1), -(e * (1j * w * a)).sum(axis=1)
+    x = z.real
+    # Independent of the process: time averages of the composite give the
+    # variance Σa²/2, the power-weighted mean frequency ⟨Im z̄ż⟩/⟨|z|²⟩ and
+    # the spread from ⟨|ż|²⟩/⟨|z|²⟩ = ω̄² + σ_ω².
+    power = np.mean(np.abs(z) ** 2)
+    mean_w = np.mean((np.conj(z) * dz).imag) / power
+    spread = np.sqrt(np.mean(np.abs(dz) ** 2) / power - mean_w**2)
+    assert np.var(x) == pytest.approx(p.variance, rel=0.03)
+    assert p.variance == pytest.approx(np.sum(a**2) / 2, rel=1e-12)
+    assert p.mean_frequency == pytest.approx(mean_w, rel=5e-3)
+    assert p.frequency_spread == pytest.approx(spread, rel=0.05)
+    # The sample path of the process has the composite's statistics.
+    assert np.var(p.alpha) == pytest.approx(np.var(x), rel=0.08)
+    env2 = p.envelope**2
+    assert np.sum(env2 * p.frequency) / np.sum(env2) == pytest.approx(mean_w, rel=0.01)
+    # Envelopes: both Rayleigh with scale σ, and close to each other.
+    rayleigh = stats.rayleigh(scale=p.sigma).cdf
+    assert stats.kstest(np.abs(z), rayleigh).statistic < 0.03
+    assert stats.kstest(p.envelope, rayleigh).statistic < 0.06
+    assert stats.ks_2samp(np.abs(z), p.envelope).statistic < 0.06
+    # A mistaken envelope scale (σ√2, the amplitude of one sinusoid) is far off.
+    assert stats.kstest(p.envelope, stats.rayleigh(scale=p.sigma * np.sqrt(2)).cdf).statistic > 0.2
+
+
+def test_equivalent_process_is_eq_21_and_its_rate_is_the_derivative():
+    from flexcraft.phase import equivalent_process
+
+    m = many_mode_model(9, seed=1)
+    p = equivalent_process(m, 0.02, seed=7, n_samples=20_001, duration=50.0)
+    # α_r = A_r cos(ω̄ t + φ_r).
+    np.testing.assert_allclose(p.alpha, p.envelope * np.cos(p.mean_frequency * p.t + p.phase), atol=1e-12 * p.sigma)
+    # β_r = α̇_r/ω_d: central differences of α_r.
+    h = p.t[1] - p.t[0]
+    fd = (p.alpha[2:] - p.alpha[:-2]) / (2 * h) / p.omega_d
+    np.testing.assert_allclose(p.beta[1:-1], fd, atol=1e-4 * np.max(np.abs(p.beta)))
+    # ω_r = d arg Z/dt: differences of the unwrapped phase.
+    arg = np.unwrap(p.phase) + p.mean_frequency * p.t
+    np.testing.assert_allclose(p.frequency[1:-1], (arg[2:] - arg[:-2]) / (2 * h), rtol=1e-3, atol=1e-3)
+    alpha, beta = p.at(p.t[::1000])
+    np.testing.assert_allclose(alpha, p.alpha[::1000], atol=1e-15)
+    np.testing.assert_allclose(beta, p.beta[::1000], atol=1e-15)
+    # Same seed, same process; the draws stay positive.
+    q = equivalent_process(m, 0.02, seed=7, n_samples=20_001, duration=50.0)
+    np.testing.assert_array_equal(q.alpha, p.alpha)
+    assert np.all(p.frequencies > 0)
+
+
+def test_equivalent_process_bad_inputs():
+    from flexcraft.phase import equivalent_process
+
+    with pytest.raises(ModelError, match="one flexure mode"):
+        equivalent_process(axis_model([1.0], [1.0]), 1.0)
+    with pytest.raises(ModelError, match="α̃_c = 0"):
+        equivalent_process(axis_model([1.0, 2.0], [1.0, 0.0]), 1.0)
+    m = many_mode_model(5)
+    with pytest.raises(ModelError, match="n_samples"):
+        equivalent_process(m, 1.0, n_samples=1)
+    with pytest.raises(ModelError, match="duration"):
+        equivalent_process(m, 1.0, duration=-1.0)
+    with pytest.raises(ModelError, match="components"):
+        equivalent_process(m, 1.0, components=0)

@@ -13,7 +13,9 @@ circle β̃² + (α̃ − α̃_c(u))² = const about (α̃_c(u), 0) (eq. 17), wi
 phase φ (eq. 18–19). With many modes the composite flexure trajectory is a
 noisy ring of width w = χ α̃_cd, χ = Σ_{i≠d} α̃_ci/α̃_cd (eq. 20). The rigid
 parabola from rest and the flexure ellipse of the first mode cross at
-α* = 2f(k − 1)/ω² (eq. 28).
+α* = 2f(k − 1)/ω² (eq. 28). As the paper's option (eq. 21), the M − 1
+non-dominant modes can be replaced by one equivalent narrow-band random
+process (:func:`equivalent_process`).
 """
 
 from __future__ import annotations
@@ -22,6 +24,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from scipy.special import ndtr, ndtri
 
 from . import _core
 from ._inputs import finite_array
@@ -29,9 +32,11 @@ from .errors import ModelError
 
 __all__ = [
     "DoublePhasePlane",
+    "EquivalentProcess",
     "Propagation",
     "alpha_star",
     "double_phase_plane",
+    "equivalent_process",
     "propagate",
     "washout",
 ]
@@ -383,4 +388,223 @@ def double_phase_plane(sim: Any, model: Any, *, mode: int | None = None) -> Doub
         composite_rho=np.hypot(comp_beta, comp - csum),
         chi=ring_f["chi"],
         width=ring_f["width"] * scale,
+    )
+
+
+@dataclass(frozen=True)
+class EquivalentProcess:
+    """The equivalent narrow-band random process of eq. 21 and one sample path.
+
+    The M − 1 non-dominant modes oscillate about their centres as the
+    composite x(t) = Σ_{i≠d} a_i cos(ω_i t + φ_i), a_i = |α̃_ci(f)|. It is
+    replaced by α_r(t) = A_r(t) cos[ω̄ t + φ_r(t)] = Re Z(t) with
+    Z(t) = c Σ_j e^{i(ν_j t + θ_j)} (a Rice sum of K components):
+
+    - phases θ_j uniform on [0, 2π), so α_r is a zero-mean, nearly Gaussian
+      process of variance σ² = Σ a_i²/2, the composite's time-mean square;
+    - frequencies ν_j normal with the composite's power-weighted mean
+      ω̄ = Σ a_i² ω_i / Σ a_i² and spread σ_ω (standard deviation of ω_i
+      under the weights a_i²), truncated to ν > 0 and drawn stratified (one
+      draw in each of K equal-probability strata, so the drawn mean and
+      spread are close to ω̄ and σ_ω even for small K);
+    - component amplitude c = σ √(2/K), so the envelope A_r(t) = |Z(t)| is
+      Rayleigh-distributed with scale σ (mean σ√(π/2), mean square 2σ²),
+      as is the composite's envelope for many modes of incommensurate
+      frequencies.
+
+    The instantaneous frequency ω_r(t) = d arg Z/dt wanders about ω̄ with
+    correlation time about 1/σ_ω: the process is narrow-band when σ_ω ≪ ω̄.
+
+    Attributes
+    ----------
+    dominant : int
+        Index d of the dominant mode (largest α̃_c), left out.
+    omega_d : float, rad/s
+        Frequency of the dominant mode (the β scaling).
+    modes : (M − 1,) ndarray of int
+        Indices of the replaced modes.
+    amplitudes : (M − 1,) ndarray, rad
+        a_i = |α̃_ci(f)| of the replaced modes.
+    omega : (M − 1,) ndarray, rad/s
+        Their frequencies ω_i.
+    variance : float
+        σ² = Σ a_i²/2, rad squared.
+    sigma : float, rad
+        Rayleigh scale σ of the envelope.
+    mean_frequency : float, rad/s
+        ω̄, the power-weighted mean of ω_i.
+    frequency_spread : float, rad/s
+        σ_ω, the power-weighted standard deviation of ω_i.
+    frequencies : (K,) ndarray, rad/s
+        The drawn component frequencies ν_j.
+    phases : (K,) ndarray, rad
+        The drawn component phases θ_j.
+    component_amplitude : float, rad
+        c = σ √(2/K).
+    t : (n_samples,) ndarray, s
+        Times of the sample path.
+    alpha : (n_samples,) ndarray, rad
+        α_r(t).
+    beta : (n_samples,) ndarray, rad
+        β_r(t) = α̇_r(t)/ω_d (scaled as the double phase plane).
+    envelope : (n_samples,) ndarray, rad
+        A_r(t) = |Z(t)|.
+    frequency : (n_samples,) ndarray, rad/s
+        ω_r(t) = d arg Z/dt (NaN where A_r = 0).
+    phase : (n_samples,) ndarray, rad
+        φ_r(t) = arg Z(t) − ω̄ t, wrapped to (−π, π].
+    """
+
+    dominant: int
+    omega_d: float
+    modes: np.ndarray
+    amplitudes: np.ndarray
+    omega: np.ndarray
+    variance: float
+    sigma: float
+    mean_frequency: float
+    frequency_spread: float
+    frequencies: np.ndarray
+    phases: np.ndarray
+    component_amplitude: float
+    t: np.ndarray
+    alpha: np.ndarray
+    beta: np.ndarray
+    envelope: np.ndarray
+    frequency: np.ndarray
+    phase: np.ndarray
+
+    def at(self, t: Any) -> tuple[np.ndarray, np.ndarray]:
+        """The same sample path at other times.
+
+        Parameters
+        ----------
+        t : array_like, s
+            Times (any shape).
+
+        Returns
+        -------
+        alpha : ndarray, rad
+            α_r(t), shape of ``t``.
+        beta : ndarray, rad
+            β_r(t) = α̇_r(t)/ω_d, shape of ``t``.
+        """
+        z, dz = _rice(self, finite_array(t, "t"))
+        return z.real, dz.real / self.omega_d
+
+
+def _rice(p: EquivalentProcess | tuple[float, np.ndarray, np.ndarray], t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Z(t) and Ż(t) of the Rice sum (complex, shape of t)."""
+    c, nu, th = (p.component_amplitude, p.frequencies, p.phases) if isinstance(p, EquivalentProcess) else p
+    e = np.exp(1j * (np.multiply.outer(t, nu) + th))
+    return c * e.sum(axis=-1), c * (e * (1j * nu)).sum(axis=-1)
+
+
+def equivalent_process(model: Any, f: float = 1.0, *, seed: Any = None, n_samples: int = 16384,
+                       duration: float | None = None, components: int = 64) -> EquivalentProcess:
+    """Replace the M − 1 non-dominant modes by one equivalent narrow-band
+    random process α_r(t) = A_r(t) cos[ω̄ t + φ_r(t)] (eq. 21).
+
+    The distributions (see :class:`EquivalentProcess`): uniform phases,
+    normal frequencies of the composite's power-weighted mean ω̄ and spread
+    σ_ω, envelope Rayleigh with the composite's variance σ² = Σ a_i²/2,
+    a_i = |α̃_ci(f)| = |f| k_i/ω_i².
+
+    Parameters
+    ----------
+    model : ModalModel
+        A single-axis model with at least two flexure modes.
+    f : float, rad/s², default 1
+        Control acceleration Γ/J (the α̃_ci scale with it).
+    seed : int or numpy.random.Generator, optional
+        Seed of the draws (same seed, same process).
+    n_samples : int, default 16384
+        Number of times of the returned sample path (≥ 2).
+    duration : float, s, optional
+        Length of the sample path from t = 0. Default: 200 correlation times
+        2π/σ_ω (200 periods 2π/ω̄ when σ_ω = 0).
+    components : int, default 64
+        Number K of terms of the Rice sum (≥ 1; the envelope is Rayleigh as
+        K grows).
+
+    Returns
+    -------
+    EquivalentProcess
+        The process's parameters and one sample path.
+
+    Raises
+    ------
+    ModelError
+        A three-axis model, fewer than two modes, non-dominant modes that do
+        not move (all α̃_ci = 0), or bad sampling arguments.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from flexcraft.modal import ModalModel
+    >>> k = np.array([3.0, 0.5, 0.4])
+    >>> m = ModalModel(axis="x", omega=np.array([0.5, 2.0, 2.5]), k=k, inertia=100.0,
+    ...                participation=np.sqrt(k / 100), mechanism_k=np.zeros(0),
+    ...                mechanism_participation=np.zeros(0), clusters=(), translation="free", name="t")
+    >>> p = equivalent_process(m, 0.01, seed=1)
+    >>> bool(np.isclose(p.variance, ((0.005 / 4) ** 2 + (0.004 / 6.25) ** 2) / 2))
+    True
+    """
+    ring = washout(model, f)
+    if model.n_modes < 2:
+        raise ModelError("model", "has one flexure mode: there are no non-dominant modes to replace")
+    if int(n_samples) < 2:
+        raise ModelError("n_samples", f"must be ≥ 2, got {n_samples}")
+    if int(components) < 1:
+        raise ModelError("components", f"must be ≥ 1, got {components}")
+    d = ring["dominant"]
+    keep = np.delete(np.arange(model.n_modes), d)
+    a = ring["alpha_c"][keep]
+    w = np.asarray(model.omega, dtype=float)[keep]
+    power = a**2
+    if not np.sum(power) > 0:
+        raise ModelError("model", "the non-dominant modes have α̃_c = 0 (k = 0 or f = 0): nothing to replace")
+    weights = power / power.sum()
+    mean = float(weights @ w)
+    spread = float(np.sqrt(max(weights @ (w - mean) ** 2, 0.0)))
+    var = float(power.sum() / 2)
+    sigma = float(np.sqrt(var))
+    if duration is None:
+        duration = 200 * 2 * np.pi / (spread if spread > 0 else mean)
+    duration = float(duration)
+    if not (np.isfinite(duration) and duration > 0):
+        raise ModelError("duration", f"must be finite and > 0, got {duration}")
+    rng = np.random.default_rng(seed)
+    n_c = int(components)
+    # Stratified draws of the normal truncated to ν > 0: one uniform draw in
+    # each of K equal-probability strata, mapped through the inverse CDF.
+    lo = float(ndtr(-mean / spread)) if spread > 0 else 0.0
+    u = lo + (1.0 - lo) * (np.arange(n_c) + rng.uniform(size=n_c)) / n_c
+    nu = mean + spread * ndtri(u) if spread > 0 else np.full(n_c, mean)
+    th = rng.uniform(0.0, 2 * np.pi, n_c)
+    c = sigma * np.sqrt(2.0 / n_c)
+    t = np.linspace(0.0, duration, int(n_samples))
+    z, dz = _rice((c, nu, th), t)
+    env = np.abs(z)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        inst = np.where(env > 0, (np.conj(z) * dz).imag / env**2, np.nan)
+    return EquivalentProcess(
+        dominant=d,
+        omega_d=float(model.omega[d]),
+        modes=keep,
+        amplitudes=a,
+        omega=w,
+        variance=var,
+        sigma=sigma,
+        mean_frequency=mean,
+        frequency_spread=spread,
+        frequencies=nu,
+        phases=th,
+        component_amplitude=c,
+        t=t,
+        alpha=z.real,
+        beta=dz.real / float(model.omega[d]),
+        envelope=env,
+        frequency=inst,
+        phase=np.angle(z * np.exp(-1j * mean * t)),
     )
