@@ -62,3 +62,33 @@ def test_time_histories():
     np.testing.assert_allclose(plot.time_history(sim, quantity="torque").lines[0].get_ydata(), sim.torque)
     with pytest.raises(ModelError, match="quantity"):
         plot.time_history(sim, quantity="nope")
+
+
+def test_fig7_with_the_equivalent_process_ring():
+    from flexcraft.phase import equivalent_process
+
+    k = np.array([3.0, 0.2, 0.25, 0.3])
+    m = ModalModel(axis="x", omega=np.array([0.5, 2.0, 2.3, 2.9]), k=k, inertia=100.0,
+                   participation=np.sqrt(k / 100), mechanism_k=np.zeros(0), mechanism_participation=np.zeros(0),
+                   clusters=(), translation="free", name="t4")
+    sim = simulate(m, OpenLoop(1.0), t_end=60.0, t_eval=np.linspace(0, 60, 1201))
+    dpp = double_phase_plane(sim, m)
+    eq = equivalent_process(m, 1.0 / m.inertia, seed=0)
+    ax = plot.washout_plane(dpp, equivalent=eq)
+    ring = ax.lines[-1]
+    assert "eq. 21" in ring.get_label()
+    a_r, b_r = eq.at(dpp.t)
+    np.testing.assert_allclose(ring.get_xdata(), dpp.flex - dpp.centre + a_r)
+    np.testing.assert_allclose(ring.get_ydata(), dpp.flex_beta + b_r)
+    # The dominant circle has radius α̃_cd; the process moves the points off it by
+    # at most its envelope, in α, and by its rate over ω_d, in β.
+    r = np.hypot(ring.get_xdata(), ring.get_ydata())
+    acd = 3.0 / 100 / 0.25
+    bound = np.max(np.hypot(a_r, b_r))
+    assert np.all(np.abs(r - acd) <= bound * (1 + 1e-9))
+    assert np.max(np.abs(r - acd)) > 0.5 * bound
+    assert len(plot.washout_plane(dpp).lines) == len(ax.lines) - 1
+    ax.figure.canvas.draw()
+    other = equivalent_process(ModalModel(**{**m.__dict__, "omega": m.omega * 1.5}), 0.01, seed=0)
+    with pytest.raises(ModelError, match="equivalent"):
+        plot.washout_plane(dpp, equivalent=other)

@@ -46,14 +46,22 @@ def double_phase_plane(dpp: Any, *, ax: Any = None, **style: Any) -> Any:
     return ax
 
 
-def washout_plane(dpp: Any, *, ax: Any = None, **style: Any) -> Any:
+def washout_plane(dpp: Any, *, equivalent: Any = None, ax: Any = None, **style: Any) -> Any:
     """Fig. 7: the composite flexure trajectory Σα̃_i about the rigid point: a
     noisy ring of mean radius ρ̄ and width w = χ α̃_cd (eq. 20), drawn in the
     modal plane (α̃ − Σα̃_c(u), β̃) with the ring's bounds ρ̄ ± w/2.
 
+    With ``equivalent``, also the paper's simplified ring (eq. 21): the
+    dominant mode's circle (α̃_d − α̃_cd(u), β̃_d) plus the equivalent
+    narrow-band process (α_r, β_r) sampled at the simulation's times, the
+    last line drawn.
+
     Parameters
     ----------
     dpp : DoublePhasePlane
+    equivalent : EquivalentProcess, optional
+        From :func:`flexcraft.phase.equivalent_process` on the same model
+        (its ``omega_d`` must be the plane's ω_d).
     ax : matplotlib Axes, optional
     **style
         Matplotlib line properties passed to the trajectory.
@@ -70,6 +78,15 @@ def washout_plane(dpp: Any, *, ax: Any = None, **style: Any) -> Any:
     ax.plot(r * np.cos(th), r * np.sin(th), "k--", linewidth=1, label=f"mean radius ρ̄ = {r:.3g} rad")
     for edge in (r - dpp.width / 2, r + dpp.width / 2):
         ax.plot(edge * np.cos(th), edge * np.sin(th), color="0.5", linewidth=0.8)
+    if equivalent is not None:
+        if abs(equivalent.omega_d - dpp.omega_d) > 1e-12 * dpp.omega_d:
+            from ..errors import ModelError
+
+            raise ModelError("equivalent", f"scales β by ω_d = {equivalent.omega_d:.6g} rad/s, the plane by "
+                                           f"{dpp.omega_d:.6g} rad/s: build both from the same model")
+        alpha_r, beta_r = equivalent.at(dpp.t)
+        ax.plot(dpp.flex - dpp.centre + alpha_r, dpp.flex_beta + beta_r, color="C0", linewidth=0.6,
+                label=f"mode {dpp.dominant + 1} + equivalent process (eq. 21)", **style)
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_xlabel("α̃ − α̃_cΣ(u) (rad)")
     ax.set_ylabel("β̃ = α̃̇/ω_d (rad)")
