@@ -239,21 +239,6 @@ pub fn solve_lower_in_place(l: &DMatrix<f64>, b: &mut DMatrix<f64>) {
     }
 }
 
-/// Overwrite `b` with L⁻ᵀ b, for `l` as in [`solve_lower_in_place`].
-pub fn solve_lower_transpose_in_place(l: &DMatrix<f64>, b: &mut DMatrix<f64>) {
-    let n = l.nrows();
-    let ls = l.as_slice();
-    if n == 0 {
-        return;
-    }
-    for x in b.as_mut_slice().chunks_exact_mut(n) {
-        for j in (0..n).rev() {
-            let dot: f64 = x[j + 1..n].iter().zip(&ls[j * n + j + 1..(j + 1) * n]).map(|(a, b)| a * b).sum();
-            x[j] = (x[j] - dot) / ls[j * n + j];
-        }
-    }
-}
-
 /// Solve `a x = b` for symmetric positive definite `a`.
 pub fn spd_solve(a: &DMatrix<f64>, b: &DMatrix<f64>, what: &str) -> Result<DMatrix<f64>> {
     Ok(cholesky(a, what)?.solve(b))
@@ -354,7 +339,7 @@ mod tests {
         assert!(matches!(sym_eigen_small(&m, "nan"), Err(CoreError::NoConvergence { iterations: 30, .. })));
     }
     #[test]
-    fn triangular_solves_invert_a_cholesky_factor() {
+    fn triangular_solve_inverts_a_cholesky_factor() {
         let mut r = stream(5);
         let a = DMatrix::from_fn(9, 9, |_, _| r());
         let spd = &a * a.transpose() + DMatrix::identity(9, 9);
@@ -363,8 +348,5 @@ mod tests {
         let mut x = b.clone();
         solve_lower_in_place(&l, &mut x);
         assert!((&l * &x - &b).amax() < 1e-13);
-        let mut y = b.clone();
-        solve_lower_transpose_in_place(&l, &mut y);
-        assert!((l.transpose() * &y - &b).amax() < 1e-13);
     }
 }

@@ -12,7 +12,7 @@ use crate::assembly::condensed_elements;
 use crate::condense::Condensed;
 use crate::description::{Description, Translation};
 use crate::error::{CoreError, Result};
-use crate::linalg::{cholesky, solve_lower_in_place, solve_lower_transpose_in_place, sym_eigen, sym_eigen_small};
+use crate::linalg::{cholesky, solve_lower_in_place, sym_eigen, sym_eigen_small};
 use nalgebra::{DMatrix, Matrix3};
 use std::ops::Range;
 
@@ -201,18 +201,19 @@ impl ModalSolution {
 
         // K φ = ω² M* φ via M* = L Lᵀ and the standard problem L⁻¹ K L⁻ᵀ y = ω² y.
         let (mut lambda, mut phi) = if n_e > 0 {
+            // With L⁻¹ formed once the reduction and back-substitution are three
+            // small matrix products, much faster than triangular solves per column.
             let l = cholesky(&m_star, "hub-free mass matrix M*")?.unpack();
-            let mut x = p.k_ee.clone();
-            solve_lower_in_place(&l, &mut x);
-            x.transpose_mut();
-            solve_lower_in_place(&l, &mut x);
+            let mut l_inv = DMatrix::identity(n_e, n_e);
+            solve_lower_in_place(&l, &mut l_inv);
+            let x = &l_inv * &p.k_ee * l_inv.transpose();
             let c = (&x + x.transpose()) * 0.5;
             let (lam, mut phi) = if n_e <= SMALL_EIGEN_MAX {
                 sym_eigen_small(&c, "modal eigenproblem")?
             } else {
                 sym_eigen(&c, "modal eigenproblem")?
             };
-            solve_lower_transpose_in_place(&l, &mut phi);
+            phi = l_inv.transpose() * phi;
             (lam, phi)
         } else {
             (Vec::new(), DMatrix::zeros(0, 0))
