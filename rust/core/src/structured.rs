@@ -42,9 +42,11 @@ use crate::error::{CoreError, Result};
 use crate::modal::{ModalOptions, ModalSolution};
 
 /// Raw elastic coordinate count from which [`Solver::Auto`] takes the
-/// structured route; below it the dense route is as fast or faster (measured by
-/// `benches/structured.rs` and `benches/bench_structured.py`: equal cost near
-/// 200 condensed coordinates, i.e. 50 solar panels of 5 raw coordinates).
+/// structured route; below it the dense route is as fast or faster. Measured by
+/// `benches/structured.rs` and `benches/bench_structured.py` (solar panels of 5
+/// raw, 4 condensed coordinates): equal cost at 143 condensed coordinates in
+/// criterion and in one Python run, 234 in another (a shared, loaded machine),
+/// i.e. 180–290 raw; 240 is the middle of that range on a log scale.
 pub const AUTO_THRESHOLD: usize = 240;
 
 /// Options of the structured solver.

@@ -163,7 +163,7 @@ impl Hybrid {
         for (c, &k) in keep.iter().enumerate() {
             let wk = w.column(k);
             v.column_mut(c).copy_from(&(cg.tr_mul(&wk) / sigma[k].sqrt()));
-            s_kept += sigma[k] * &wk * wk.transpose();
+            s_kept.ger(sigma[k], &wk, &wk, 1.0);
         }
         // Rows r.. of Qᵀ (full Householder Q of V) span the complement of V.
         let mut qt = DMatrix::identity(m, m);
