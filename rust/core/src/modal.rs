@@ -208,10 +208,13 @@ impl ModalSolution {
             solve_lower_in_place(&l, &mut l_inv);
             let x = &l_inv * &p.k_ee * l_inv.transpose();
             let c = (&x + x.transpose()) * 0.5;
-            let (lam, mut phi) = if n_e <= SMALL_EIGEN_MAX {
-                sym_eigen_small(&c, "modal eigenproblem")?
-            } else {
-                sym_eigen(&c, "modal eigenproblem")?
+            // The small solver is the fast path; nalgebra's (iteration-limited
+            // too) takes over for large problems and whenever QL gives up.
+            let small = (n_e <= SMALL_EIGEN_MAX).then(|| sym_eigen_small(&c, "modal eigenproblem"));
+            let (lam, mut phi) = match small {
+                Some(Ok(sol)) => sol,
+                Some(Err(CoreError::NoConvergence { .. })) | None => sym_eigen(&c, "modal eigenproblem")?,
+                Some(Err(other)) => return Err(other),
             };
             phi = l_inv.transpose() * phi;
             (lam, phi)
