@@ -88,7 +88,9 @@ def test_truncated_mode_sets_converge_from_above(tmp_path):
         (tmp_path / "modes.json").write_text(json.dumps(data))
         d = {"hub": HUB, "modal_appendage": [{"attach": ATTACH, "orientation": C, "modes_file": "modes.json"}]}
         w1 = flexcraft.modal_model(Spacecraft.from_dict(d, directory=tmp_path), axis="z").omega[0]
-        assert full.omega[0] <= w1 * (1 + 1e-12) <= previous * (1 + 1e-12)
+        # Monotone up to the eigensolvers' accuracy on the lowest mode of a
+        # stiff beam (ε·ω²_max/ω²_min ≈ 1e-11 relative).
+        assert full.omega[0] <= w1 * (1 + 1e-10) <= previous * (1 + 1e-10)
         previous = w1
     assert previous == pytest.approx(full.omega[0], rel=1e-9)
 
