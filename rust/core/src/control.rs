@@ -10,13 +10,13 @@
 //!   to U_off.
 //!
 //! Between switches the torque is constant, so the sensor and the filter output
-//! are closed-form [`Signal`]s and [`first_event`] finds the next switch without
+//! are closed-form [`Signal`]s and [`first_event`](crate::phase::first_event) finds the next switch without
 //! stepping over it.
 
 use crate::description::Description;
 use crate::error::{CoreError, Result};
 use crate::modal::{AxisModel, ModalOptions, ModalSolution};
-use crate::phase::{first_event, sample, sensor_signals, EventOptions, Oscillation, Plant, Signal};
+use crate::phase::{sample, sensor_signals, EventOptions, EventSearch, Oscillation, Plant, Signal};
 use crate::portrait::{Grid, PortraitOptions, Sweep, Target};
 use rayon::prelude::*;
 
@@ -165,21 +165,28 @@ pub fn run(plant: &Plant, laws: &[AxisLaw], x0: &[f64], t_end: f64, opts: &RunOp
     let mut since = vec![0.0f64; m];
     let mut filter = vec![0.0f64; m];
     let mut t = 0.0;
+    let mut search = EventSearch::default();
     let mut out = Run { bounds: vec![0.0], torques: Vec::new(), switches: Vec::new(), state: Vec::new(), filter: Vec::new() };
+    let gains: Vec<(f64, f64)> = laws
+        .iter()
+        .map(|l| match *l {
+            AxisLaw::Relay { lead, .. } => (1.0, lead),
+            AxisLaw::Pwpf { torque, kp, kd, gain, .. } => (-gain * kp / torque, -gain * kd / torque),
+        })
+        .collect();
+    let mut torque = vec![0.0; m];
+    let mut signals: Vec<Signal> = Vec::new();
+    let mut cands: Vec<Candidate> = Vec::new();
+    let mut filters: Vec<Option<Signal>> = vec![None; m];
     while t < t_end {
-        let torque: Vec<f64> = (0..m).map(|a| f64::from(u[a]) * laws[a].torque()).collect();
-        let gains: Vec<(f64, f64)> = laws
-            .iter()
-            .map(|l| match *l {
-                AxisLaw::Relay { lead, .. } => (1.0, lead),
-                AxisLaw::Pwpf { torque, kp, kd, gain, .. } => (-gain * kp / torque, -gain * kd / torque),
-            })
-            .collect();
+        for (a, tq) in torque.iter_mut().enumerate() {
+            *tq = f64::from(u[a]) * laws[a].torque();
+        }
         let sensors = sensor_signals(plant, &state, &torque, &gains);
         let mut horizon = t_end - t;
-        let mut signals: Vec<Signal> = Vec::new();
-        let mut cands: Vec<Candidate> = Vec::new();
-        let mut filters: Vec<Option<Signal>> = vec![None; m];
+        signals.clear();
+        cands.clear();
+        filters.iter_mut().for_each(|f| *f = None);
         for (a, (law, sigma)) in laws.iter().zip(sensors).enumerate() {
             let mut push = |s: Signal, state: i8| {
                 signals.push(s);
@@ -190,8 +197,8 @@ pub fn run(plant: &Plant, laws: &[AxisLaw], x0: &[f64], t_end: f64, opts: &RunOp
                     let release = deadband - hysteresis;
                     match u[a] {
                         0 => {
-                            push(shift(&sigma, -1.0, deadband), -1);
-                            push(shift(&sigma, 1.0, deadband), 1);
+                            push(shift(sigma.clone(), -1.0, deadband), -1);
+                            push(shift(sigma, 1.0, deadband), 1);
                         }
                         s => {
                             let wait = since[a] + min_on - t;
@@ -199,7 +206,7 @@ pub fn run(plant: &Plant, laws: &[AxisLaw], x0: &[f64], t_end: f64, opts: &RunOp
                                 horizon = horizon.min(wait);
                             } else {
                                 // u = −1 fired on σ > δ: stays on while σ − (δ − h) > 0.
-                                push(shift(&sigma, -f64::from(s), -release), 0);
+                                push(shift(sigma, -f64::from(s), -release), 0);
                             }
                         }
                     }
@@ -210,16 +217,16 @@ pub fn run(plant: &Plant, laws: &[AxisLaw], x0: &[f64], t_end: f64, opts: &RunOp
                     let y = filter_signal(&x, filter[a], time_constant);
                     match u[a] {
                         0 => {
-                            push(shift(&y, -1.0, on), 1);
-                            push(shift(&y, 1.0, on), -1);
+                            push(shift(y.clone(), -1.0, on), 1);
+                            push(shift(y.clone(), 1.0, on), -1);
                         }
-                        s => push(shift(&y, f64::from(s), -off), 0),
+                        s => push(shift(y.clone(), f64::from(s), -off), 0),
                     }
                     filters[a] = Some(y);
                 }
             }
         }
-        let event = first_event(&signals, horizon, &opts.events)?;
+        let event = search.first_event(&signals, horizon, &opts.events)?;
         let h = event.map_or(horizon, |(h, _)| h);
         if h > 0.0 {
             plant.step(&mut state, &torque, h);
@@ -252,8 +259,7 @@ pub fn run(plant: &Plant, laws: &[AxisLaw], x0: &[f64], t_end: f64, opts: &RunOp
 }
 
 /// `sign·S + level`: positive while nothing happens.
-fn shift(s: &Signal, sign: f64, level: f64) -> Signal {
-    let mut out = s.clone();
+fn shift(mut out: Signal, sign: f64, level: f64) -> Signal {
     for p in &mut out.poly {
         *p *= sign;
     }

@@ -20,8 +20,9 @@
 
 mod axis;
 mod events;
+mod trig;
 
-pub use events::{first_event, sensor_signals, EventOptions, Oscillation, Signal};
+pub use events::{first_event, sensor_signals, EventOptions, EventSearch, Oscillation, Signal};
 
 use crate::error::{CoreError, Result};
 use rayon::prelude::*;
@@ -68,7 +69,7 @@ struct Transition {
 
 impl Mode {
     fn transition(&self, h: f64) -> Transition {
-        let (sin, cos) = (self.wd * h).sin_cos();
+        let (sin, cos) = trig::sin_cos(self.wd * h);
         Transition { h, decay: (-self.sigma * h).exp(), cos, sin }
     }
 

@@ -114,14 +114,13 @@ struct Trig {
 
 impl Trig {
     fn fill(&mut self, osc: &[Oscillation], t: f64) {
-        self.decay.clear();
-        self.cos.clear();
-        self.sin.clear();
-        for o in osc {
-            let (sn, cs) = (o.wd * t).sin_cos();
-            self.decay.push(if o.sigma == 0.0 { 1.0 } else { (-o.sigma * t).exp() });
-            self.cos.push(cs);
-            self.sin.push(sn);
+        let n = osc.len();
+        self.decay.resize(n, 1.0);
+        self.cos.resize(n, 0.0);
+        self.sin.resize(n, 0.0);
+        for (o, ((dc, cs), sn)) in osc.iter().zip(self.decay.iter_mut().zip(self.cos.iter_mut()).zip(self.sin.iter_mut())) {
+            (*sn, *cs) = super::trig::sin_cos(o.wd * t);
+            *dc = if o.sigma == 0.0 { 1.0 } else { (-o.sigma * t).exp() };
         }
     }
 }
@@ -160,57 +159,83 @@ impl Default for EventOptions {
 /// # Errors
 /// `NoConvergence` if `max_iter` steps do not settle the search.
 pub fn first_event(signals: &[Signal], t_max: f64, opts: &EventOptions) -> Result<Option<(f64, usize)>> {
-    // Per signal: amplitudes and rates of its oscillations, and whether its
-    // phases are those of the first signal (computed once per step then).
-    // (Plain square roots: amplitudes and rates of physical signals are far from overflow.)
-    let amps: Vec<Vec<f64>> =
-        signals.iter().map(|s| s.osc.iter().map(|o| (o.a * o.a + o.b * o.b).sqrt()).collect()).collect();
-    let shared: Vec<bool> = signals.iter().map(|s| same_rates(&s.osc, &signals[0].osc)).collect();
-    let rates: Vec<Vec<f64>> = signals
-        .iter()
-        .zip(&shared)
-        .enumerate()
-        .map(|(i, (s, &sh))| if sh && i > 0 { Vec::new() } else { s.osc.iter().map(|o| o.sigma.hypot(o.wd)).collect() })
-        .collect();
-    let (mut first, mut own) = (Trig::default(), Trig::default());
-    let mut t = 0.0;
-    for _ in 0..opts.max_iter {
-        let mut h = f64::INFINITY;
-        if let Some(s0) = signals.first() {
-            first.fill(&s0.osc, t);
-        }
-        for (idx, sig) in signals.iter().enumerate() {
-            let trig = if shared[idx] {
-                &first
-            } else {
-                own.fill(&sig.osc, t);
-                &own
-            };
-            let rate = if shared[idx] { &rates[0] } else { &rates[idx] };
-            let ev = sig.evaluate(t, t_max, trig, &amps[idx], rate);
-            let (s, ds) = (ev.value, ev.slope);
-            let tol = opts.rel_tol * ev.scale;
-            // At the start of a search, a signal that has just been switched to
-            // sits at zero up to round-off: a wider zone decides by its slope.
-            let zone = if t > 0.0 { tol } else { START_ZONE * tol };
-            if s <= -zone || (s.abs() <= zone && (ds <= 0.0 || t > 0.0)) {
-                return Ok(Some((t, idx)));
+    EventSearch::default().first_event(signals, t_max, opts)
+}
+
+/// The buffers of [`first_event`], kept between searches so that a closed-loop
+/// run does not allocate per switch.
+#[derive(Debug, Clone, Default)]
+pub struct EventSearch {
+    /// Per signal: amplitudes and rates of its oscillations, and whether its
+    /// phases are those of the first signal (computed once per step then).
+    amps: Vec<Vec<f64>>,
+    rates: Vec<Vec<f64>>,
+    shared: Vec<bool>,
+    first: Trig,
+    own: Trig,
+}
+
+impl EventSearch {
+    /// [`first_event`] with these buffers.
+    ///
+    /// # Errors
+    /// `NoConvergence` if `max_iter` steps do not settle the search.
+    pub fn first_event(&mut self, signals: &[Signal], t_max: f64, opts: &EventOptions) -> Result<Option<(f64, usize)>> {
+        // (Plain square roots: amplitudes and rates of physical signals are far from overflow.)
+        let n_sig = signals.len();
+        self.amps.resize_with(n_sig, Vec::new);
+        self.rates.resize_with(n_sig, Vec::new);
+        self.shared.clear();
+        for (i, s) in signals.iter().enumerate() {
+            let sh = same_rates(&s.osc, &signals[0].osc);
+            self.shared.push(sh);
+            self.amps[i].clear();
+            self.amps[i].extend(s.osc.iter().map(|o| (o.a * o.a + o.b * o.b).sqrt()));
+            self.rates[i].clear();
+            if !(sh && i > 0) {
+                self.rates[i].extend(s.osc.iter().map(|o| o.sigma.hypot(o.wd)));
             }
-            let step = if s.abs() <= zone {
-                // At zero and heading up (only at t = 0): step to where the lower
-                // bound s + S'h − Mh²/2 peaks.
-                if ev.d2 > 0.0 { ds / ev.d2 } else { f64::INFINITY }
-            } else {
-                ev.safe_step(s, -ds)
-            };
-            h = h.min(step);
         }
-        if t >= t_max {
-            return Ok(None);
+        let EventSearch { amps, rates, shared, first, own } = self;
+        let mut t = 0.0;
+        for _ in 0..opts.max_iter {
+            let mut h = f64::INFINITY;
+            if let Some(s0) = signals.first() {
+                first.fill(&s0.osc, t);
+            }
+            for (idx, sig) in signals.iter().enumerate() {
+                let trig = if shared[idx] {
+                    &*first
+                } else {
+                    own.fill(&sig.osc, t);
+                    &*own
+                };
+                let rate = if shared[idx] { &rates[0] } else { &rates[idx] };
+                let ev = sig.evaluate(t, t_max, trig, &amps[idx], rate);
+                let (s, ds) = (ev.value, ev.slope);
+                let tol = opts.rel_tol * ev.scale;
+                // At the start of a search, a signal that has just been switched to
+                // sits at zero up to round-off: a wider zone decides by its slope.
+                let zone = if t > 0.0 { tol } else { START_ZONE * tol };
+                if s <= -zone || (s.abs() <= zone && (ds <= 0.0 || t > 0.0)) {
+                    return Ok(Some((t, idx)));
+                }
+                let step = if s.abs() <= zone {
+                    // At zero and heading up (only at t = 0): step to where the lower
+                    // bound s + S'h − Mh²/2 peaks.
+                    if ev.d2 > 0.0 { ds / ev.d2 } else { f64::INFINITY }
+                } else {
+                    ev.safe_step(s, -ds)
+                };
+                h = h.min(step);
+            }
+            if t >= t_max {
+                return Ok(None);
+            }
+            t = (t + h).min(t_max);
         }
-        t = (t + h).min(t_max);
+        Err(CoreError::NoConvergence { what: "switching-event search".into(), iterations: opts.max_iter })
     }
-    Err(CoreError::NoConvergence { what: "switching-event search".into(), iterations: opts.max_iter })
 }
 
 /// The sensor signals w_a θ_a(t) + w'_a θ̇_a(t) (one per axis, weights
