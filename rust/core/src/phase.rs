@@ -70,7 +70,8 @@ struct Transition {
 impl Mode {
     fn transition(&self, h: f64) -> Transition {
         let (sin, cos) = trig::sin_cos(self.wd * h);
-        Transition { h, decay: (-self.sigma * h).exp(), cos, sin }
+        let decay = if self.sigma == 0.0 { 1.0 } else { (-self.sigma * h).exp() };
+        Transition { h, decay, cos, sin }
     }
 
     /// State (η, η̇) after the step, with static deflection `s` = b·Γ/ω².

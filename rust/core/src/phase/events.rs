@@ -48,24 +48,30 @@ impl Signal {
         s
     }
 
-    /// Value, slope, scale and the bounds L ≥ |S'|, M ≥ |S''| over [t, t_max]
-    /// in one pass, from the decays and phases `trig` of the oscillations at t
-    /// and their precomputed amplitudes and rates `amp`, `rate`.
+    /// Value, slope, scale and the bounds L ≥ |S'|, M ≥ |S''| over [t, t_max],
+    /// from the sums `osc` of the oscillations at t ([`Signal::oscillations`]).
+    fn evaluate(&self, t: f64, t_max: f64, osc: &Eval) -> Eval {
+        let p = &self.poly;
+        let lag_now = if self.lag == 0.0 { 0.0 } else { self.lag * (-self.lag_rate * t).exp() };
+        let lag = lag_now.abs();
+        Eval {
+            value: p[0] + t * (p[1] + t * p[2]) + lag_now + osc.value,
+            slope: p[1] + 2.0 * p[2] * t - lag_now * self.lag_rate + osc.slope,
+            scale: p[0].abs() + (p[1] * t).abs() + (p[2] * t * t).abs() + lag + osc.scale,
+            d1: (p[1] + 2.0 * p[2] * t).abs().max((p[1] + 2.0 * p[2] * t_max).abs()) + lag * self.lag_rate + osc.d1,
+            d2: 2.0 * p[2].abs() + lag * self.lag_rate * self.lag_rate + osc.d2,
+        }
+    }
+
+    /// The oscillations' part of [`Signal::evaluate`] in one pass, from their
+    /// decays and phases `trig` at t and their precomputed amplitudes and
+    /// rates `amp`, `rate`.
     ///
     /// Each oscillation contributes amplitude·ω (resp. ω²) times its decay at t
     /// to the bounds; the scale is the size of the terms at t, the scale of the
     /// root tolerance.
-    fn evaluate(&self, t: f64, t_max: f64, trig: &Trig, amp: &[f64], rate: &[f64]) -> Eval {
-        let p = &self.poly;
-        let lag_now = self.lag * (-self.lag_rate * t).exp();
-        let lag = lag_now.abs();
-        let mut e = Eval {
-            value: p[0] + t * (p[1] + t * p[2]) + lag_now,
-            slope: p[1] + 2.0 * p[2] * t - lag_now * self.lag_rate,
-            scale: p[0].abs() + (p[1] * t).abs() + (p[2] * t * t).abs() + lag,
-            d1: (p[1] + 2.0 * p[2] * t).abs().max((p[1] + 2.0 * p[2] * t_max).abs()) + lag * self.lag_rate,
-            d2: 2.0 * p[2].abs() + lag * self.lag_rate * self.lag_rate,
-        };
+    fn oscillations(&self, trig: &Trig, amp: &[f64], rate: &[f64]) -> Eval {
+        let mut e = Eval { value: 0.0, slope: 0.0, scale: 0.0, d1: 0.0, d2: 0.0 };
         for (j, o) in self.osc.iter().enumerate() {
             let (dc, cs, sn) = (trig.decay[j], trig.cos[j], trig.sin[j]);
             e.value += dc * (o.a * cs + o.b * sn);
@@ -125,6 +131,12 @@ impl Trig {
     }
 }
 
+/// The oscillations of `a` are those of `b` negated, term by term (the two
+/// lines ±σ − δ of a relay at rest): their sums are the negated ones.
+fn mirrored(a: &[Oscillation], b: &[Oscillation]) -> bool {
+    a.len() == b.len() && a.iter().zip(b).all(|(p, q)| p.a == -q.a && p.b == -q.b && p.sigma == q.sigma && p.wd == q.wd)
+}
+
 /// Same frequencies and decay rates, in the same order (mirrored relay lines).
 fn same_rates(a: &[Oscillation], b: &[Oscillation]) -> bool {
     a.len() == b.len() && a.iter().zip(b).all(|(p, q)| p.sigma == q.sigma && p.wd == q.wd)
@@ -171,6 +183,8 @@ pub struct EventSearch {
     amps: Vec<Vec<f64>>,
     rates: Vec<Vec<f64>>,
     shared: Vec<bool>,
+    /// Per signal: its oscillations are the first signal's negated.
+    mirror: Vec<bool>,
     first: Trig,
     own: Trig,
 }
@@ -186,9 +200,11 @@ impl EventSearch {
         self.amps.resize_with(n_sig, Vec::new);
         self.rates.resize_with(n_sig, Vec::new);
         self.shared.clear();
+        self.mirror.clear();
         for (i, s) in signals.iter().enumerate() {
             let sh = same_rates(&s.osc, &signals[0].osc);
             self.shared.push(sh);
+            self.mirror.push(i > 0 && mirrored(&s.osc, &signals[0].osc));
             self.amps[i].clear();
             self.amps[i].extend(s.osc.iter().map(|o| (o.a * o.a + o.b * o.b).sqrt()));
             self.rates[i].clear();
@@ -196,22 +212,28 @@ impl EventSearch {
                 self.rates[i].extend(s.osc.iter().map(|o| o.sigma.hypot(o.wd)));
             }
         }
-        let EventSearch { amps, rates, shared, first, own } = self;
+        let EventSearch { amps, rates, shared, mirror, first, own } = self;
+        let zero = Eval { value: 0.0, slope: 0.0, scale: 0.0, d1: 0.0, d2: 0.0 };
         let mut t = 0.0;
         for _ in 0..opts.max_iter {
             let mut h = f64::INFINITY;
+            let mut osc0 = zero;
             if let Some(s0) = signals.first() {
                 first.fill(&s0.osc, t);
+                osc0 = s0.oscillations(first, &amps[0], &rates[0]);
             }
             for (idx, sig) in signals.iter().enumerate() {
-                let trig = if shared[idx] {
-                    &*first
+                let osc = if idx == 0 {
+                    osc0
+                } else if mirror[idx] {
+                    Eval { value: -osc0.value, slope: -osc0.slope, ..osc0 }
+                } else if shared[idx] {
+                    sig.oscillations(first, &amps[idx], &rates[0])
                 } else {
                     own.fill(&sig.osc, t);
-                    &*own
+                    sig.oscillations(own, &amps[idx], &rates[idx])
                 };
-                let rate = if shared[idx] { &rates[0] } else { &rates[idx] };
-                let ev = sig.evaluate(t, t_max, trig, &amps[idx], rate);
+                let ev = sig.evaluate(t, t_max, &osc);
                 let (s, ds) = (ev.value, ev.slope);
                 let tol = opts.rel_tol * ev.scale;
                 // At the start of a search, a signal that has just been switched to
