@@ -1,8 +1,9 @@
 //! sin and cos together for the moderate arguments of the event search and the
 //! step maps (|x| ≤ 2¹⁶ rad): Cody–Waite reduction by π/2 in three 33-bit
-//! parts and fdlibm's minimax kernels on [−π/4, π/4], branch-free so a loop
-//! over modes vectorises. Larger or non-finite arguments go to the standard
-//! library. Absolute error ≲ 2 ulp of 1 (checked against `f64::sin_cos`).
+//! parts and fdlibm's minimax kernels on [−π/4, π/4], inlined, with no libm
+//! call. Larger or non-finite arguments go to the standard library. Absolute error ≲ 2 ulp of 1 (checked against `f64::sin_cos`).
+
+#![allow(clippy::excessive_precision)] // fdlibm's constants, as published
 
 /// Largest |x| of the fast path: the quadrant j ≤ 2¹⁶·2/π < 2²⁰ keeps
 /// j·(a 33-bit part of π/2) exact.
@@ -32,9 +33,12 @@ const C6: f64 = -1.135_964_755_778_819_482_65e-11;
 /// (sin x, cos x).
 #[inline]
 pub fn sin_cos(x: f64) -> (f64, f64) {
-    if !(x.abs() <= FAST_MAX) {
-        return x.sin_cos();
-    }
+    if x.abs() <= FAST_MAX { reduced(x) } else { x.sin_cos() }
+}
+
+/// (sin x, cos x) for |x| ≤ [`FAST_MAX`].
+#[inline(always)]
+fn reduced(x: f64) -> (f64, f64) {
     // Nearest integer by the 1.5·2⁵² shift (ties to even), without a libm call.
     let j = (x * std::f64::consts::FRAC_2_PI + ROUND) - ROUND;
     let r = ((x - j * P1) - j * P2) - j * P3;
