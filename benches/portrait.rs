@@ -44,7 +44,9 @@ fn portrait(c: &mut Criterion) {
     let station = sweep("station", 100, false);
     for threads in [1, 2] {
         let workers = Workers::new(Some(threads)).expect("threads");
-        for (label, s) in [("geo_comsat_1000", &geo), ("geo_comsat_1000_tracked", &geo_tracked), ("station_100", &station)] {
+        for (label, s) in
+            [("geo_comsat_1000", &geo), ("geo_comsat_1000_tracked", &geo_tracked), ("station_100", &station)]
+        {
             c.bench_function(&format!("portrait/{label}/threads_{threads}"), |b| {
                 b.iter(|| {
                     let n = s.n_points();

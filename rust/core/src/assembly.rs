@@ -33,17 +33,33 @@ pub trait Blocks {
 }
 
 impl Blocks for ElementBlocks {
-    fn m_rr(&self) -> &Matrix6<f64> { &self.m_rr }
-    fn m_re(&self) -> &DMatrix<f64> { &self.m_re }
-    fn m_ee(&self) -> &DMatrix<f64> { &self.m_ee }
-    fn k_ee(&self) -> &DMatrix<f64> { &self.k_ee }
+    fn m_rr(&self) -> &Matrix6<f64> {
+        &self.m_rr
+    }
+    fn m_re(&self) -> &DMatrix<f64> {
+        &self.m_re
+    }
+    fn m_ee(&self) -> &DMatrix<f64> {
+        &self.m_ee
+    }
+    fn k_ee(&self) -> &DMatrix<f64> {
+        &self.k_ee
+    }
 }
 
 impl Blocks for Condensed {
-    fn m_rr(&self) -> &Matrix6<f64> { &self.m_rr }
-    fn m_re(&self) -> &DMatrix<f64> { &self.m_re }
-    fn m_ee(&self) -> &DMatrix<f64> { &self.m_ee }
-    fn k_ee(&self) -> &DMatrix<f64> { &self.k_ee }
+    fn m_rr(&self) -> &Matrix6<f64> {
+        &self.m_rr
+    }
+    fn m_re(&self) -> &DMatrix<f64> {
+        &self.m_re
+    }
+    fn m_ee(&self) -> &DMatrix<f64> {
+        &self.m_ee
+    }
+    fn k_ee(&self) -> &DMatrix<f64> {
+        &self.k_ee
+    }
 }
 
 /// Scatter element blocks into global (M, K): rigid blocks add up, elastic

@@ -30,11 +30,19 @@ pub enum AxisLaw {
 }
 
 fn positive(path: &str, v: f64) -> Result<()> {
-    if v.is_finite() && v > 0.0 { Ok(()) } else { Err(CoreError::invalid(path, format!("must be finite and > 0, got {v}"))) }
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(CoreError::invalid(path, format!("must be finite and > 0, got {v}")))
+    }
 }
 
 fn non_negative(path: &str, v: f64) -> Result<()> {
-    if v.is_finite() && v >= 0.0 { Ok(()) } else { Err(CoreError::invalid(path, format!("must be finite and ≥ 0, got {v}"))) }
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err(CoreError::invalid(path, format!("must be finite and ≥ 0, got {v}")))
+    }
 }
 
 impl AxisLaw {
@@ -51,8 +59,12 @@ impl AxisLaw {
                 non_negative("lead", lead)?;
                 non_negative("min_on", min_on)?;
                 if hysteresis > deadband {
-                    return Err(CoreError::invalid("hysteresis", format!(
-                        "must be ≤ deadband ({deadband}) so the thrusters stop on the same side, got {hysteresis}")));
+                    return Err(CoreError::invalid(
+                        "hysteresis",
+                        format!(
+                            "must be ≤ deadband ({deadband}) so the thrusters stop on the same side, got {hysteresis}"
+                        ),
+                    ));
                 }
             }
             AxisLaw::Pwpf { torque, kp, kd, gain, time_constant, on, off } => {
@@ -166,7 +178,8 @@ pub fn run(plant: &Plant, laws: &[AxisLaw], x0: &[f64], t_end: f64, opts: &RunOp
     let mut filter = vec![0.0f64; m];
     let mut t = 0.0;
     let mut search = EventSearch::default();
-    let mut out = Run { bounds: vec![0.0], torques: Vec::new(), switches: Vec::new(), state: Vec::new(), filter: Vec::new() };
+    let mut out =
+        Run { bounds: vec![0.0], torques: Vec::new(), switches: Vec::new(), state: Vec::new(), filter: Vec::new() };
     let gains: Vec<(f64, f64)> = laws
         .iter()
         .map(|l| match *l {
@@ -246,8 +259,10 @@ pub fn run(plant: &Plant, laws: &[AxisLaw], x0: &[f64], t_end: f64, opts: &RunOp
             out.switches.push(Switch { time: t, axis: c.axis, state: c.state });
             if out.switches.len() > opts.max_switches {
                 return Err(CoreError::NoConvergence {
-                    what: format!("closed loop chatters (more than {} switches): add hysteresis or a minimum on-time",
-                        opts.max_switches),
+                    what: format!(
+                        "closed loop chatters (more than {} switches): add hysteresis or a minimum on-time",
+                        opts.max_switches
+                    ),
                     iterations: out.switches.len(),
                 });
             }
@@ -341,7 +356,8 @@ fn settling_time(plant: &Plant, x0: &[f64], run: &Run, settle: &Settle) -> Resul
     }
     let (t0, t1) = (run.bounds[0], run.bounds[run.bounds.len() - 1]);
     let n = settle.samples;
-    let times: Vec<f64> = (0..n).map(|j| if j + 1 == n { t1 } else { t0 + (t1 - t0) * j as f64 / (n - 1) as f64 }).collect();
+    let times: Vec<f64> =
+        (0..n).map(|j| if j + 1 == n { t1 } else { t0 + (t1 - t0) * j as f64 / (n - 1) as f64 }).collect();
     let states = sample(plant, x0, &run.bounds, &run.torques, &times)?;
     let width = plant.state_len();
     let inside = |j: usize| plant.sensor(&states[j * width..(j + 1) * width]).0.iter().all(|a| a.abs() <= settle.band);
@@ -357,11 +373,19 @@ fn settling_time(plant: &Plant, x0: &[f64], run: &Run, settle: &Settle) -> Resul
 ///
 /// # Errors
 /// `InvalidParameter` when `x0` does not hold one state per plant.
-pub fn run_many(plants: &[Plant], laws: &[AxisLaw], x0: &[Vec<f64>], t_end: f64, opts: &RunOptions,
-    settle: Option<&Settle>) -> Result<Vec<Result<Summary>>>
-{
+pub fn run_many(
+    plants: &[Plant],
+    laws: &[AxisLaw],
+    x0: &[Vec<f64>],
+    t_end: f64,
+    opts: &RunOptions,
+    settle: Option<&Settle>,
+) -> Result<Vec<Result<Summary>>> {
     if plants.len() != x0.len() {
-        return Err(CoreError::invalid("x0", format!("needs one state per plant ({}), got {}", plants.len(), x0.len())));
+        return Err(CoreError::invalid(
+            "x0",
+            format!("needs one state per plant ({}), got {}", plants.len(), x0.len()),
+        ));
     }
     Ok(plants
         .par_iter()
@@ -389,10 +413,16 @@ pub fn axis_plant(model: &AxisModel, damping: f64) -> Result<Plant> {
 ///
 /// # Errors
 /// What [`Sweep::new`] rejects (targets, grid, axis).
-pub fn grid_plants(base: &Description, targets: &[Target], grid: &Grid, axis: usize, damping: f64,
-    modal: &ModalOptions) -> Result<Vec<Result<Plant>>>
-{
-    let solve = |desc: &Description| ModalSolution::compute(desc, modal).and_then(|s| axis_plant(&s.axis(axis), damping));
+pub fn grid_plants(
+    base: &Description,
+    targets: &[Target],
+    grid: &Grid,
+    axis: usize,
+    damping: f64,
+    modal: &ModalOptions,
+) -> Result<Vec<Result<Plant>>> {
+    let solve =
+        |desc: &Description| ModalSolution::compute(desc, modal).and_then(|s| axis_plant(&s.axis(axis), damping));
     if targets.is_empty() {
         if axis > 2 {
             return Err(CoreError::invalid("axis", format!("must be 0, 1 or 2, got {axis}")));

@@ -280,10 +280,7 @@ impl Description {
                 } else {
                     kind.n_params(0).to_string()
                 };
-                return Err(CoreError::description(format!(
-                    "{} needs {need} parameters, got {got}",
-                    desc.path(j)
-                )));
+                return Err(CoreError::description(format!("{} needs {need} parameters, got {got}", desc.path(j))));
             }
             if let Some(i) = desc.params[lo..hi].iter().position(|v| !v.is_finite()) {
                 return Err(CoreError::invalid(
@@ -296,11 +293,7 @@ impl Description {
     }
 
     /// Build from per-element parameter slices (tests, examples).
-    pub fn from_parts(
-        translation: Translation,
-        kinds: Vec<ElementKind>,
-        parts: &[&[f64]],
-    ) -> Result<Self> {
+    pub fn from_parts(translation: Translation, kinds: Vec<ElementKind>, parts: &[&[f64]]) -> Result<Self> {
         let mut offsets = vec![0];
         let mut params = Vec::new();
         for p in parts {
@@ -337,10 +330,7 @@ impl Description {
             .locate(index)
             .ok_or_else(|| CoreError::description(format!("parameter index {index} out of range")))?;
         if !value.is_finite() {
-            return Err(CoreError::invalid(
-                self.slot_path(j, slot),
-                format!("must be a finite number, got {value}"),
-            ));
+            return Err(CoreError::invalid(self.slot_path(j, slot), format!("must be a finite number, got {value}")));
         }
         self.params[index] = value;
         Ok(())
@@ -395,8 +385,7 @@ mod tests {
         assert!(matches!(err, Err(CoreError::InvalidDescription { .. })));
         let mut bad = hub;
         bad[3] = f64::NAN;
-        let err = Description::from_parts(Translation::Free, vec![ElementKind::Hub], &[&bad[..]])
-            .unwrap_err();
+        let err = Description::from_parts(Translation::Free, vec![ElementKind::Hub], &[&bad[..]]).unwrap_err();
         assert_eq!(err.to_string(), "hub.inertia[0][2]: must be a finite number, got NaN");
     }
 

@@ -32,9 +32,9 @@ pub mod elements;
 pub mod error;
 pub mod linalg;
 pub mod modal;
-pub mod structured;
-pub mod portrait;
 pub mod phase;
+pub mod portrait;
+pub mod structured;
 pub mod transfer;
 
 pub use description::{Description, ElementKind, Translation};

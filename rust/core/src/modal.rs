@@ -175,11 +175,7 @@ impl ModalSolution {
 
     /// Solve from already condensed elements (in description order), so that a
     /// parameter sweep rebuilds only the elements whose parameters change.
-    pub fn compute_condensed(
-        translation: Translation,
-        elems: &[&Condensed],
-        opts: &ModalOptions,
-    ) -> Result<Self> {
+    pub fn compute_condensed(translation: Translation, elems: &[&Condensed], opts: &ModalOptions) -> Result<Self> {
         Self::compute_condensed_with(translation, elems, opts, true)
     }
 
@@ -252,11 +248,7 @@ impl ModalSolution {
         let inertia_inv = Matrix3::from_fn(|r, c| m_rr_inv[(r, c)]);
         let inertia = inverse_spd3(&DMatrix::from_fn(3, 3, |r, c| inertia_inv[(r, c)]), "J⁻¹")?;
 
-        let mechanisms = if n_m > 0 {
-            mechanism_modes(&p.a, &m_rr_inv, nr)?
-        } else {
-            DMatrix::zeros(nr, 0)
-        };
+        let mechanisms = if n_m > 0 { mechanism_modes(&p.a, &m_rr_inv, nr)? } else { DMatrix::zeros(nr, 0) };
         Ok(ModalSolution {
             translation,
             omega: lambda.iter().map(|l| l.sqrt()).collect(),

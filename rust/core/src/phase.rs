@@ -98,26 +98,41 @@ impl Plant {
     /// # Errors
     /// `InvalidParameter` naming the field: m not 1..=3, a length that does not
     /// match, ω ≤ 0, ζ outside [0, 1), or a non-finite value.
-    pub fn new(axes: usize, rigid: Vec<f64>, omega: Vec<f64>, zeta: Vec<f64>, input: Vec<f64>, output: Vec<f64>)
-        -> Result<Plant>
-    {
+    pub fn new(
+        axes: usize,
+        rigid: Vec<f64>,
+        omega: Vec<f64>,
+        zeta: Vec<f64>,
+        input: Vec<f64>,
+        output: Vec<f64>,
+    ) -> Result<Plant> {
         if !(1..=3).contains(&axes) {
             return Err(CoreError::invalid("axes", format!("must be 1, 2 or 3, got {axes}")));
         }
         let n = omega.len();
-        let lengths = [("rigid", rigid.len(), axes * axes), ("zeta", zeta.len(), n), ("input", input.len(), n * axes),
-            ("output", output.len(), n * axes)];
+        let lengths = [
+            ("rigid", rigid.len(), axes * axes),
+            ("zeta", zeta.len(), n),
+            ("input", input.len(), n * axes),
+            ("output", output.len(), n * axes),
+        ];
         for (name, got, want) in lengths {
             if got != want {
                 return Err(CoreError::invalid(name, format!("must have {want} values, got {got}")));
             }
         }
-        for (name, v) in [("rigid", &rigid), ("omega", &omega), ("zeta", &zeta), ("input", &input), ("output", &output)] {
+        for (name, v) in [("rigid", &rigid), ("omega", &omega), ("zeta", &zeta), ("input", &input), ("output", &output)]
+        {
             check_finite(name, v)?;
         }
         if let Some(i) = omega.iter().position(|&w| w <= 0.0) {
-            return Err(CoreError::invalid(format!("omega[{i}]"), format!(
-                "must be > 0 rad/s, got {} (zero-frequency mechanisms belong in the rigid compliance)", omega[i])));
+            return Err(CoreError::invalid(
+                format!("omega[{i}]"),
+                format!(
+                    "must be > 0 rad/s, got {} (zero-frequency mechanisms belong in the rigid compliance)",
+                    omega[i]
+                ),
+            ));
         }
         if let Some(i) = zeta.iter().position(|&z| !(0.0..1.0).contains(&z)) {
             return Err(CoreError::invalid(format!("zeta[{i}]"), format!("must be in [0, 1), got {}", zeta[i])));
@@ -156,15 +171,25 @@ impl Plant {
 
     fn check_state(&self, state: &[f64]) -> Result<()> {
         if state.len() != self.state_len() {
-            return Err(CoreError::invalid("x0", format!("must have {} values, got {}", self.state_len(), state.len())));
+            return Err(CoreError::invalid(
+                "x0",
+                format!("must have {} values, got {}", self.state_len(), state.len()),
+            ));
         }
         check_finite("x0", state)
     }
 
     fn check_torques(&self, torques: &[f64], n_int: usize) -> Result<()> {
         if torques.len() != n_int * self.axes {
-            return Err(CoreError::invalid("torque", format!(
-                "must have {} values ({n_int} intervals × {} axes), got {}", n_int * self.axes, self.axes, torques.len())));
+            return Err(CoreError::invalid(
+                "torque",
+                format!(
+                    "must have {} values ({n_int} intervals × {} axes), got {}",
+                    n_int * self.axes,
+                    self.axes,
+                    torques.len()
+                ),
+            ));
         }
         check_finite("torque", torques)
     }
@@ -329,7 +354,10 @@ fn check_overflow<'a>(mut values: impl Iterator<Item = &'a f64>) -> Result<()> {
 /// The first error of any plant, as [`propagate`].
 pub fn propagate_many(plants: &[Plant], x0: &[Vec<f64>], torques: &[f64], dt: &[f64]) -> Result<Vec<Propagation>> {
     if plants.len() != x0.len() {
-        return Err(CoreError::invalid("x0", format!("needs one state per plant ({}), got {}", plants.len(), x0.len())));
+        return Err(CoreError::invalid(
+            "x0",
+            format!("needs one state per plant ({}), got {}", plants.len(), x0.len()),
+        ));
     }
     plants.par_iter().zip(x0).map(|(p, x)| propagate(p, x, torques, dt)).collect()
 }
@@ -359,7 +387,10 @@ pub fn sample(plant: &Plant, x0: &[f64], bounds: &[f64], torques: &[f64], t_eval
     }
     let (t0, t1) = (bounds[0], bounds[bounds.len() - 1]);
     if let Some(i) = t_eval.iter().position(|&t| t < t0 || t > t1) {
-        return Err(CoreError::invalid(format!("t_eval[{i}]"), format!("must lie in [{t0}, {t1}] s, got {}", t_eval[i])));
+        return Err(CoreError::invalid(
+            format!("t_eval[{i}]"),
+            format!("must lie in [{t0}, {t1}] s, got {}", t_eval[i]),
+        ));
     }
     // Segment index of every sample: the last k with bounds[k] ≤ t (and k < n_seg).
     let n_seg = dt.len();

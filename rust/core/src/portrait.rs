@@ -174,7 +174,11 @@ impl Sweep {
         if targets.is_empty() || columns.len() != targets.len() {
             return Err(CoreError::invalid(
                 "sweeps",
-                format!("need one value list per swept parameter ({} parameters, {} lists)", targets.len(), columns.len()),
+                format!(
+                    "need one value list per swept parameter ({} parameters, {} lists)",
+                    targets.len(),
+                    columns.len()
+                ),
             ));
         }
         let shape: Vec<usize> = match &grid {
@@ -309,12 +313,20 @@ impl Sweep {
     fn at_point(&self, err: CoreError, g: usize) -> CoreError {
         let at = self.describe_point(g);
         match err {
-            CoreError::InvalidParameter { path, reason } => CoreError::InvalidParameter { path, reason: format!("{reason} {at}") },
+            CoreError::InvalidParameter { path, reason } => {
+                CoreError::InvalidParameter { path, reason: format!("{reason} {at}") }
+            }
             CoreError::Degenerate { path, reason } => CoreError::Degenerate { path, reason: format!("{reason} {at}") },
-            CoreError::InvalidDescription { reason } => CoreError::InvalidDescription { reason: format!("{reason} {at}") },
+            CoreError::InvalidDescription { reason } => {
+                CoreError::InvalidDescription { reason: format!("{reason} {at}") }
+            }
             CoreError::NotPositiveDefinite { what } => CoreError::NotPositiveDefinite { what: format!("{what} {at}") },
-            CoreError::NoConvergence { what, iterations } => CoreError::NoConvergence { what: format!("{what} {at}"), iterations },
-            CoreError::IllConditioned { what, reason } => CoreError::IllConditioned { what, reason: format!("{reason} {at}") },
+            CoreError::NoConvergence { what, iterations } => {
+                CoreError::NoConvergence { what: format!("{what} {at}"), iterations }
+            }
+            CoreError::IllConditioned { what, reason } => {
+                CoreError::IllConditioned { what, reason: format!("{reason} {at}") }
+            }
         }
     }
 

@@ -123,11 +123,7 @@ pub fn solve(
 /// # Errors
 /// As [`ModalSolution::compute`]: invalid parameters, a mass matrix that is not
 /// positive definite, or no convergence.
-pub fn compute(
-    desc: &Description,
-    opts: &StructuredOptions,
-    cache: &mut ElementCache,
-) -> Result<ModalSolution> {
+pub fn compute(desc: &Description, opts: &StructuredOptions, cache: &mut ElementCache) -> Result<ModalSolution> {
     let h = hybrid::Hybrid::assemble(desc, cache)?;
     let c2max = h.c_norm2()?;
     let (deflated, groups) = h.deflate()?;

@@ -62,7 +62,10 @@ pub fn polynomials(omega: &[f64], k: &[f64], rigid_gain: f64) -> Result<Polynomi
     if let Some(i) = omega.iter().position(|w| !(w.is_finite() && *w > 0.0)) {
         return Err(CoreError::invalid(
             format!("omega[{i}]"),
-            format!("must be finite and > 0 rad/s, got {} (zero-frequency mechanisms belong in the rigid gain)", omega[i]),
+            format!(
+                "must be finite and > 0 rad/s, got {} (zero-frequency mechanisms belong in the rigid gain)",
+                omega[i]
+            ),
         ));
     }
     if let Some(i) = k.iter().position(|x| !x.is_finite()) {
@@ -168,12 +171,21 @@ pub fn partial_fractions(c: &[f64], d: &[f64], opts: &Options) -> Result<Partial
     let mut d: Vec<f64> = d.iter().map(|x| x / lead).collect();
     d.resize(m + 1, 0.0);
     if c[0] == 0.0 {
-        return Err(CoreError::invalid("den", "C(0) = 0: more than the double integrator (a zero-frequency pole of C)"));
+        return Err(CoreError::invalid(
+            "den",
+            "C(0) = 0: more than the double integrator (a zero-frequency pole of C)",
+        ));
     }
     let rigid_gain = d[0] / c[0];
     let mut out = PartialFractions {
-        omega: vec![], k: vec![], multiplicity: vec![], spread: vec![], omega_error: vec![],
-        k_error: vec![], condition: vec![], rigid_gain,
+        omega: vec![],
+        k: vec![],
+        multiplicity: vec![],
+        spread: vec![],
+        omega_error: vec![],
+        k_error: vec![],
+        condition: vec![],
+        rigid_gain,
     };
     if m == 0 {
         return Ok(out);
@@ -190,7 +202,10 @@ pub fn partial_fractions(c: &[f64], d: &[f64], opts: &Options) -> Result<Partial
         if g.centre.im.abs() > 10.0 * g.errors[0] + 1e-12 * g.centre.norm() {
             return Err(CoreError::invalid(
                 "den",
-                format!("C(s²) has the complex root s² = {:.6e} {:+.6e}i: damped or unstable, not an undamped structure", u.re, u.im),
+                format!(
+                    "C(s²) has the complex root s² = {:.6e} {:+.6e}i: damped or unstable, not an undamped structure",
+                    u.re, u.im
+                ),
             ));
         }
     }

@@ -15,10 +15,13 @@ fn solve(d: &flexcraft_core::Description) -> ModalSolution {
 fn hinged_point_mass_matches_closed_form() {
     // Hub pinned at its CoM; point mass m on arm d from a hinge at a; R = a + d.
     let (j0, m, a, d, c) = (40.0, 3.0, 1.2, 0.8, 70.0);
-    let desc = build(Translation::Locked, vec![
-        hub(500.0, [50.0, 45.0, j0]),
-        hinged([a, 0.0, 0.0], [0.0, 0.0, 1.0], [d, 0.0, 0.0], m, diag(0.0, 0.0, 0.0), c),
-    ]);
+    let desc = build(
+        Translation::Locked,
+        vec![
+            hub(500.0, [50.0, 45.0, j0]),
+            hinged([a, 0.0, 0.0], [0.0, 0.0, 1.0], [d, 0.0, 0.0], m, diag(0.0, 0.0, 0.0), c),
+        ],
+    );
     let z = solve(&desc).axis(2);
     let r = a + d;
     assert_relative_eq!(z.omega[0].powi(2), c / (m * d * d) * (j0 + m * r * r) / j0, max_relative = 1e-12);
@@ -32,10 +35,13 @@ fn hinged_point_mass_matches_closed_form() {
 fn rigid_hinged_panel_with_own_inertia_matches_one_coordinate_formula() {
     // M = [[J, δ], [δ, μ]], K = diag(0, c): ω² = cJ/(Jμ − δ²), k = δ²/(Jμ − δ²).
     let (j0, m, a, d, i_zz, c) = (40.0, 3.0, 1.2, 0.8, 0.9, 70.0);
-    let desc = build(Translation::Locked, vec![
-        hub(500.0, [50.0, 45.0, j0]),
-        hinged([a, 0.0, 0.0], [0.0, 0.0, 1.0], [d, 0.0, 0.0], m, diag(0.2, 0.7, i_zz), c),
-    ]);
+    let desc = build(
+        Translation::Locked,
+        vec![
+            hub(500.0, [50.0, 45.0, j0]),
+            hinged([a, 0.0, 0.0], [0.0, 0.0, 1.0], [d, 0.0, 0.0], m, diag(0.2, 0.7, i_zz), c),
+        ],
+    );
     let r = a + d;
     let (jj, mu, delta) = (j0 + m * r * r + i_zz, m * d * d + i_zz, m * r * d + i_zz);
     let z = solve(&desc).axis(2);
@@ -68,11 +74,22 @@ fn point_masses_at_hub_centre_satisfy_the_papers_sum() {
     // Panel rooted at the hub centre along y, deflecting along x: about z every
     // mass can stay put while the hub turns, so J_hf = J0 and Σk = (J − J0)/J0.
     let j0 = 300.0;
-    let desc = build(Translation::Locked, vec![
-        hub(900.0, [350.0, 320.0, j0]),
-        panel([0.0; 3], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0], 0.0, [20.0, 20.0, 10.0, 10.0],
-            [2.5, 2.5, 1.0, -1.0], [2000.0, 2000.0, 500.0, 500.0], 300.0),
-    ]);
+    let desc = build(
+        Translation::Locked,
+        vec![
+            hub(900.0, [350.0, 320.0, j0]),
+            panel(
+                [0.0; 3],
+                [0.0, 1.0, 0.0],
+                [1.0, 0.0, 0.0],
+                0.0,
+                [20.0, 20.0, 10.0, 10.0],
+                [2.5, 2.5, 1.0, -1.0],
+                [2000.0, 2000.0, 500.0, 500.0],
+                300.0,
+            ),
+        ],
+    );
     let z = solve(&desc).axis(2);
     assert_relative_eq!(z.k.iter().sum::<f64>(), (z.inertia - j0) / j0, max_relative = 1e-11);
     assert_eq!(z.k.len(), 4, "five panel coordinates minus one massless combination");
@@ -85,8 +102,7 @@ fn identical_appendages_give_uncontrollable_clusters() {
     for i in 0..3 {
         let t = 2.0 * std::f64::consts::PI * i as f64 / 3.0;
         let (c, s) = (t.cos(), t.sin());
-        parts.push(hinged([c, s, 0.0], [0.0, 0.0, 1.0], [1.5 * c, 1.5 * s, 0.0], 30.0,
-            diag(3.0, 3.0, 5.0), 200.0));
+        parts.push(hinged([c, s, 0.0], [0.0, 0.0, 1.0], [1.5 * c, 1.5 * s, 0.0], 30.0, diag(3.0, 3.0, 5.0), 200.0));
     }
     let desc = build(Translation::Locked, parts);
     let sol = solve(&desc);
@@ -125,26 +141,35 @@ fn element_order_does_not_matter() {
 
 #[test]
 fn free_and_locked_differ_for_a_one_sided_appendage_only() {
-    let one_sided = |t| build(t, vec![
-        hub(500.0, [300.0, 300.0, 250.0]),
-        hinged([1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [1.5, 0.0, 0.0], 60.0, diag(3.0, 3.0, 5.0), 200.0),
-    ]);
+    let one_sided = |t| {
+        build(
+            t,
+            vec![
+                hub(500.0, [300.0, 300.0, 250.0]),
+                hinged([1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [1.5, 0.0, 0.0], 60.0, diag(3.0, 3.0, 5.0), 200.0),
+            ],
+        )
+    };
     let (f, l) = (solve(&one_sided(Translation::Free)).axis(2), solve(&one_sided(Translation::Locked)).axis(2));
     assert!((f.omega[0] / l.omega[0] - 1.0).abs() > 1e-3);
     assert!((f.k[0] / l.k[0] - 1.0).abs() > 1e-2);
 
     // Mirrored pair: the attitude transfer function is the same either way.
-    let pair = |t| build(t, vec![
-        hub(500.0, [300.0, 300.0, 250.0]),
-        hinged([1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [1.5, 0.0, 0.0], 60.0, diag(3.0, 3.0, 5.0), 200.0),
-        hinged([-1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [-1.5, 0.0, 0.0], 60.0, diag(3.0, 3.0, 5.0), 200.0),
-    ]);
+    let pair = |t| {
+        build(
+            t,
+            vec![
+                hub(500.0, [300.0, 300.0, 250.0]),
+                hinged([1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [1.5, 0.0, 0.0], 60.0, diag(3.0, 3.0, 5.0), 200.0),
+                hinged([-1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [-1.5, 0.0, 0.0], 60.0, diag(3.0, 3.0, 5.0), 200.0),
+            ],
+        )
+    };
     let (f, l) = (solve(&pair(Translation::Free)).axis(2), solve(&pair(Translation::Locked)).axis(2));
     assert_relative_eq!(f.inertia, l.inertia, max_relative = 1e-13);
     for s2 in [0.01, 0.5, 3.0, 40.0] {
-        let w = |m: &flexcraft_core::modal::AxisModel| {
-            m.k.iter().zip(&m.omega).map(|(k, w)| k / (s2 + w * w)).sum::<f64>()
-        };
+        let w =
+            |m: &flexcraft_core::modal::AxisModel| m.k.iter().zip(&m.omega).map(|(k, w)| k / (s2 + w * w)).sum::<f64>();
         assert_relative_eq!(w(&f), w(&l), max_relative = 1e-11);
     }
 }
@@ -153,13 +178,32 @@ fn free_and_locked_differ_for_a_one_sided_appendage_only() {
 fn rotating_the_craft_rotates_the_model() {
     // A quarter turn about z maps the x axis onto y.
     let rot = |v: [f64; 3]| [-v[1], v[0], v[2]];
-    let base = |r: &dyn Fn([f64; 3]) -> [f64; 3], j: [f64; 3], ip: [f64; 3]| build(Translation::Free, vec![
-        hub(800.0, j),
-        panel(r([0.1, 1.0, 0.0]), r([0.0, 1.0, 0.0]), r([1.0, 0.0, 0.0]), 30.0,
-            [20.0, 18.0, 9.0, 8.0], [2.5, 2.4, 1.0, -0.9], [2000.0, 1800.0, 500.0, 450.0], 300.0),
-        hinged(r([1.0, 0.0, -0.3]), r([0.0, 1.0, 0.0]), r([1.5, 0.0, 0.1]), 30.0,
-            diag(ip[0], ip[1], ip[2]), 300.0),
-    ]);
+    let base = |r: &dyn Fn([f64; 3]) -> [f64; 3], j: [f64; 3], ip: [f64; 3]| {
+        build(
+            Translation::Free,
+            vec![
+                hub(800.0, j),
+                panel(
+                    r([0.1, 1.0, 0.0]),
+                    r([0.0, 1.0, 0.0]),
+                    r([1.0, 0.0, 0.0]),
+                    30.0,
+                    [20.0, 18.0, 9.0, 8.0],
+                    [2.5, 2.4, 1.0, -0.9],
+                    [2000.0, 1800.0, 500.0, 450.0],
+                    300.0,
+                ),
+                hinged(
+                    r([1.0, 0.0, -0.3]),
+                    r([0.0, 1.0, 0.0]),
+                    r([1.5, 0.0, 0.1]),
+                    30.0,
+                    diag(ip[0], ip[1], ip[2]),
+                    300.0,
+                ),
+            ],
+        )
+    };
     let a = solve(&base(&|v| v, [600.0, 500.0, 450.0], [3.0, 7.0, 9.0]));
     let b = solve(&base(&rot, [500.0, 600.0, 450.0], [7.0, 3.0, 9.0]));
     let (ax, by) = (a.axis(0), b.axis(1));
@@ -172,11 +216,14 @@ fn rotating_the_craft_rotates_the_model() {
 
 #[test]
 fn zero_stiffness_hinge_is_a_reported_mechanism() {
-    let desc = build(Translation::Locked, vec![
-        hub(500.0, [300.0, 300.0, 250.0]),
-        hinged([1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [1.5, 0.0, 0.0], 60.0, diag(3.0, 3.0, 5.0), 0.0),
-        hinged([0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], 20.0, diag(1.0, 1.0, 1.0), 80.0),
-    ]);
+    let desc = build(
+        Translation::Locked,
+        vec![
+            hub(500.0, [300.0, 300.0, 250.0]),
+            hinged([1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [1.5, 0.0, 0.0], 60.0, diag(3.0, 3.0, 5.0), 0.0),
+            hinged([0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], 20.0, diag(1.0, 1.0, 1.0), 80.0),
+        ],
+    );
     let sol = solve(&desc);
     assert_eq!(sol.mechanisms.ncols(), 1);
     assert_eq!(sol.omega.len(), 1);
@@ -189,10 +236,13 @@ fn zero_stiffness_hinge_is_a_reported_mechanism() {
 
 #[test]
 fn massless_mechanism_is_an_error_naming_the_element() {
-    let desc = build(Translation::Free, vec![
-        hub(500.0, [300.0, 300.0, 250.0]),
-        platform([0.0, 0.0, 1.0], [0.0, 0.0, 1.0], 1.0, 100.0, 0.0, 10.0, diag(0.0, 0.0, 0.0), [0.0; 3]),
-    ]);
+    let desc = build(
+        Translation::Free,
+        vec![
+            hub(500.0, [300.0, 300.0, 250.0]),
+            platform([0.0, 0.0, 1.0], [0.0, 0.0, 1.0], 1.0, 100.0, 0.0, 10.0, diag(0.0, 0.0, 0.0), [0.0; 3]),
+        ],
+    );
     match ModalSolution::compute(&desc, &ModalOptions::default()) {
         Err(CoreError::Degenerate { path, .. }) => assert_eq!(path, "platform[0]"),
         other => panic!("expected a Degenerate error, got {other:?}"),
@@ -201,11 +251,22 @@ fn massless_mechanism_is_an_error_naming_the_element() {
 
 #[test]
 fn invalid_parameters_are_errors_with_paths() {
-    let desc = build(Translation::Free, vec![
-        hub(500.0, [300.0, 300.0, 250.0]),
-        panel([0.0; 3], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0], 0.0, [20.0, 20.0, -3.0, 10.0],
-            [2.5, 2.5, 1.0, -1.0], [2000.0, 2000.0, 500.0, 500.0], 300.0),
-    ]);
+    let desc = build(
+        Translation::Free,
+        vec![
+            hub(500.0, [300.0, 300.0, 250.0]),
+            panel(
+                [0.0; 3],
+                [0.0, 1.0, 0.0],
+                [1.0, 0.0, 0.0],
+                0.0,
+                [20.0, 20.0, -3.0, 10.0],
+                [2.5, 2.5, 1.0, -1.0],
+                [2000.0, 2000.0, 500.0, 500.0],
+                300.0,
+            ),
+        ],
+    );
     let err = ModalSolution::compute(&desc, &ModalOptions::default()).unwrap_err();
     assert_eq!(err.to_string(), "solar_panel[0].masses[2]: must be > 0, got -3");
     let desc = build(Translation::Free, vec![hub(500.0, [100.0, 100.0, 250.0])]);

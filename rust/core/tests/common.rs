@@ -15,9 +15,14 @@ pub fn hub_full(mass: f64, j: [[f64; 3]; 3]) -> (ElementKind, Vec<f64>) {
     (ElementKind::Hub, p)
 }
 
-pub fn hinged(hinge: [f64; 3], axis: [f64; 3], arm: [f64; 3], mass: f64, inertia: [[f64; 3]; 3], c: f64)
-    -> (ElementKind, Vec<f64>)
-{
+pub fn hinged(
+    hinge: [f64; 3],
+    axis: [f64; 3],
+    arm: [f64; 3],
+    mass: f64,
+    inertia: [[f64; 3]; 3],
+    c: f64,
+) -> (ElementKind, Vec<f64>) {
     let mut p = Vec::new();
     p.extend(hinge);
     p.extend(axis);
@@ -29,9 +34,16 @@ pub fn hinged(hinge: [f64; 3], axis: [f64; 3], arm: [f64; 3], mass: f64, inertia
 }
 
 #[allow(clippy::too_many_arguments)]
-pub fn panel(root: [f64; 3], axis: [f64; 3], normal: [f64; 3], drive_deg: f64, masses: [f64; 4],
-    lengths: [f64; 4], bending: [f64; 4], torsion: f64) -> (ElementKind, Vec<f64>)
-{
+pub fn panel(
+    root: [f64; 3],
+    axis: [f64; 3],
+    normal: [f64; 3],
+    drive_deg: f64,
+    masses: [f64; 4],
+    lengths: [f64; 4],
+    bending: [f64; 4],
+    torsion: f64,
+) -> (ElementKind, Vec<f64>) {
     let mut p = Vec::new();
     p.extend(root);
     p.extend(axis);
@@ -45,9 +57,16 @@ pub fn panel(root: [f64; 3], axis: [f64; 3], normal: [f64; 3], drive_deg: f64, m
 }
 
 #[allow(clippy::too_many_arguments)]
-pub fn platform(attach: [f64; 3], axis: [f64; 3], length: f64, ei: f64, gj: f64, mass: f64,
-    inertia: [[f64; 3]; 3], offset: [f64; 3]) -> (ElementKind, Vec<f64>)
-{
+pub fn platform(
+    attach: [f64; 3],
+    axis: [f64; 3],
+    length: f64,
+    ei: f64,
+    gj: f64,
+    mass: f64,
+    inertia: [[f64; 3]; 3],
+    offset: [f64; 3],
+) -> (ElementKind, Vec<f64>) {
     let mut p = Vec::new();
     p.extend(attach);
     p.extend(axis);
@@ -69,14 +88,32 @@ pub fn build(t: Translation, parts: Vec<(ElementKind, Vec<f64>)>) -> Description
 
 /// A lopsided craft using every element kind, with cross products of inertia.
 pub fn mixed(t: Translation) -> Description {
-    build(t, vec![
-        hub_full(800.0, [[600.0, 12.0, -5.0], [12.0, 500.0, 8.0], [-5.0, 8.0, 450.0]]),
-        panel([0.1, 1.0, 0.0], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0], 30.0, [20.0, 18.0, 9.0, 8.0],
-            [2.5, 2.4, 1.0, -0.9], [2000.0, 1800.0, 500.0, 450.0], 300.0),
-        panel([0.0, -1.1, 0.2], [0.0, -1.0, 0.1], [1.0, 0.0, 0.0], -15.0, [21.0, 17.0, 10.0, 9.0],
-            [2.6, 2.3, 0.9, -1.0], [2100.0, 1700.0, 480.0, 520.0], 280.0),
-        platform([0.2, 0.1, 1.0], [0.0, 0.2, 1.0], 1.5, 5000.0, 3000.0, 50.0, diag(5.0, 6.0, 8.0),
-            [0.1, 0.0, 0.3]),
-        hinged([1.0, 0.0, -0.3], [0.0, 1.0, 0.0], [1.5, 0.0, 0.1], 30.0, diag(3.0, 7.0, 9.0), 300.0),
-    ])
+    build(
+        t,
+        vec![
+            hub_full(800.0, [[600.0, 12.0, -5.0], [12.0, 500.0, 8.0], [-5.0, 8.0, 450.0]]),
+            panel(
+                [0.1, 1.0, 0.0],
+                [0.0, 1.0, 0.0],
+                [1.0, 0.0, 0.0],
+                30.0,
+                [20.0, 18.0, 9.0, 8.0],
+                [2.5, 2.4, 1.0, -0.9],
+                [2000.0, 1800.0, 500.0, 450.0],
+                300.0,
+            ),
+            panel(
+                [0.0, -1.1, 0.2],
+                [0.0, -1.0, 0.1],
+                [1.0, 0.0, 0.0],
+                -15.0,
+                [21.0, 17.0, 10.0, 9.0],
+                [2.6, 2.3, 0.9, -1.0],
+                [2100.0, 1700.0, 480.0, 520.0],
+                280.0,
+            ),
+            platform([0.2, 0.1, 1.0], [0.0, 0.2, 1.0], 1.5, 5000.0, 3000.0, 50.0, diag(5.0, 6.0, 8.0), [0.1, 0.0, 0.3]),
+            hinged([1.0, 0.0, -0.3], [0.0, 1.0, 0.0], [1.5, 0.0, 0.1], 30.0, diag(3.0, 7.0, 9.0), 300.0),
+        ],
+    )
 }

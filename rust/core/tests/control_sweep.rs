@@ -73,8 +73,15 @@ fn settling_is_the_first_sample_after_which_the_attitude_stays_in_the_band() {
     assert!(s[0].as_ref().unwrap().settling.is_nan());
     // A relay capture settles into its dead band.
     let flex = plant(100.0, &[(1.5, 0.5)]);
-    let cap = run_many(&[flex.clone()], &[relay(1.0, 0.01)], &[rest(&flex, 0.2, 0.0)], 200.0, &RunOptions::default(),
-        Some(&Settle { band: 0.012, samples: 2001 })).unwrap();
+    let cap = run_many(
+        &[flex.clone()],
+        &[relay(1.0, 0.01)],
+        &[rest(&flex, 0.2, 0.0)],
+        200.0,
+        &RunOptions::default(),
+        Some(&Settle { band: 0.012, samples: 2001 }),
+    )
+    .unwrap();
     let s = cap[0].as_ref().unwrap();
     assert!(s.settling > 5.0 && s.settling < 200.0, "settling {}", s.settling);
     let bad = Settle { band: 0.0, samples: 10 };
@@ -103,8 +110,12 @@ fn a_failing_point_does_not_stop_the_others_and_threads_do_not_matter() {
 fn hub_panel(j0: f64, kappa: f64) -> Description {
     let hub = [100.0, 10.0, 0.0, 0.0, 0.0, 10.0, 0.0, 0.0, 0.0, j0];
     let panel = [1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 0.0, 0.0, 2.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, kappa];
-    Description::from_parts(Translation::Locked, vec![ElementKind::Hub, ElementKind::HingedPanel], &[&hub[..], &panel[..]])
-        .unwrap()
+    Description::from_parts(
+        Translation::Locked,
+        vec![ElementKind::Hub, ElementKind::HingedPanel],
+        &[&hub[..], &panel[..]],
+    )
+    .unwrap()
 }
 
 #[test]
@@ -127,8 +138,9 @@ fn grid_plants_follow_the_portrait_grid_and_the_closed_form() {
         assert_relative_eq!(p.input[0].powi(2) * j, 8.0 / j0, max_relative = 1e-12);
         assert_eq!(p.input, p.output);
         // The same as the modal solution of the description built at that point.
-        let direct = axis_plant(&ModalSolution::compute(&hub_panel(j0, kappa), &ModalOptions::default()).unwrap().axis(2), 0.0)
-            .unwrap();
+        let direct =
+            axis_plant(&ModalSolution::compute(&hub_panel(j0, kappa), &ModalOptions::default()).unwrap().axis(2), 0.0)
+                .unwrap();
         assert_eq!(*p, direct);
     }
     // No target: the base alone; a bad axis and damping are errors.

@@ -31,16 +31,15 @@ fn base(kind: ElementKind) -> Vec<f64> {
     match kind {
         ElementKind::Hub => vec![1000.0, 900.0, 0.0, 0.0, 0.0, 800.0, 0.0, 0.0, 0.0, 600.0],
         ElementKind::SolarPanel => vec![
-            0.0, 1.0, 0.0, 0.0, 1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 20.0, 20.0, 10.0, 10.0, 2.5, 2.5, 1.0, -1.0,
-            2000.0, 2000.0, 500.0, 500.0, 300.0,
+            0.0, 1.0, 0.0, 0.0, 1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 20.0, 20.0, 10.0, 10.0, 2.5, 2.5, 1.0, -1.0, 2000.0,
+            2000.0, 500.0, 500.0, 300.0,
         ],
         ElementKind::Platform => vec![
-            0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 1.5, 5000.0, 3000.0, 50.0, 5.0, 0.0, 0.0, 0.0, 5.0, 0.0, 0.0, 0.0, 8.0,
-            0.0, 0.0, 0.0,
+            0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 1.5, 5000.0, 3000.0, 50.0, 5.0, 0.0, 0.0, 0.0, 5.0, 0.0, 0.0, 0.0, 8.0, 0.0,
+            0.0, 0.0,
         ],
         ElementKind::HingedPanel => vec![
-            1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 1.5, 0.0, 0.0, 100.0, 33.3, 0.0, 0.0, 0.0, 75.0, 0.0, 0.0, 0.0, 108.3,
-            300.0,
+            1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 1.5, 0.0, 0.0, 100.0, 33.3, 0.0, 0.0, 0.0, 75.0, 0.0, 0.0, 0.0, 108.3, 300.0,
         ],
         // Four elements, second plane and torsion, a tip body.
         ElementKind::Beam => vec![
@@ -49,9 +48,8 @@ fn base(kind: ElementKind) -> Vec<f64> {
         ],
         // Two cantilever modes (0.5 Hz and 2 Hz) of a 100 kg appendage.
         ElementKind::ModalAppendage => vec![
-            -1.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 100.0, -2.0, 0.0, 0.0, 50.0, 0.0, 0.0,
-            0.0, 50.0, 0.0, 0.0, 0.0, 10.0, 0.5, 2.0, 5.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 4.0, 0.0, 0.0, 0.0,
-            0.0,
+            -1.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 100.0, -2.0, 0.0, 0.0, 50.0, 0.0, 0.0, 0.0,
+            50.0, 0.0, 0.0, 0.0, 10.0, 0.5, 2.0, 5.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 4.0, 0.0, 0.0, 0.0, 0.0,
         ],
     }
 }
@@ -119,21 +117,22 @@ fn translation() -> impl Strategy<Value = Translation> {
 /// A spacecraft of up to six appendages with some parameters mutated, as
 /// (translation, kinds, per-element parameters).
 fn spacecraft() -> impl Strategy<Value = (Translation, Vec<ElementKind>, Vec<Vec<f64>>)> {
-    (translation(), prop::collection::vec(kind(), 0..6)).prop_flat_map(|(t, rest)| {
-        let mut kinds = vec![ElementKind::Hub];
-        kinds.extend(rest);
-        let sizes: Vec<usize> = kinds.iter().map(|&k| n_params(k)).collect();
-        let muts = sizes.iter().map(|&n| prop::collection::vec(mutation(), n)).collect::<Vec<_>>();
-        (Just(t), Just(kinds), muts)
-    })
-    .prop_map(|(t, kinds, muts)| {
-        let params = kinds
-            .iter()
-            .zip(&muts)
-            .map(|(k, m)| base(*k).iter().zip(m).map(|(&x, &(c, s, e, a))| mutate(x, c, s, e, a)).collect())
-            .collect();
-        (t, kinds, params)
-    })
+    (translation(), prop::collection::vec(kind(), 0..6))
+        .prop_flat_map(|(t, rest)| {
+            let mut kinds = vec![ElementKind::Hub];
+            kinds.extend(rest);
+            let sizes: Vec<usize> = kinds.iter().map(|&k| n_params(k)).collect();
+            let muts = sizes.iter().map(|&n| prop::collection::vec(mutation(), n)).collect::<Vec<_>>();
+            (Just(t), Just(kinds), muts)
+        })
+        .prop_map(|(t, kinds, muts)| {
+            let params = kinds
+                .iter()
+                .zip(&muts)
+                .map(|(k, m)| base(*k).iter().zip(m).map(|(&x, &(c, s, e, a))| mutate(x, c, s, e, a)).collect())
+                .collect();
+            (t, kinds, params)
+        })
 }
 
 fn description(t: Translation, kinds: &[ElementKind], params: &[Vec<f64>]) -> flexcraft_core::Result<Description> {
@@ -261,13 +260,7 @@ fn portrait_sweeps_take_hostile_targets_grids_and_options() {
         prop::collection::vec(prop_oneof![Just(1.0), Just(-1.0), hostile()], 0..3),
         prop::collection::vec(hostile(), 0..4),
     );
-    let opts = (
-        prop::collection::vec(0usize..4, 0..4),
-        hostile(),
-        hostile(),
-        prop::option::of(0usize..3),
-        hostile(),
-    );
+    let opts = (prop::collection::vec(0usize..4, 0..4), hostile(), hostile(), prop::option::of(0usize..3), hostile());
     let strategy = (spacecraft(), prop::collection::vec(target, 0..3), any::<bool>(), opts);
     fuzz(192, strategy, |((t, kinds, params), targets, points, (axes, f, t_ref, track, mac_min))| {
         let Ok(base) = description(t, &kinds, &params) else { return Ok(()) };
@@ -310,9 +303,8 @@ fn transfer_route_takes_hostile_coefficients() {
             let _ = from_transfer_function(&num, &den, 1e-12, &opts);
             let _ = partial_fractions(&p.c, &p.d, &Options::default());
         }
-        for pf in [partial_fractions(&a, &b, &opts), from_transfer_function(&a, &b, g.abs(), &opts)]
-            .into_iter()
-            .flatten()
+        for pf in
+            [partial_fractions(&a, &b, &opts), from_transfer_function(&a, &b, g.abs(), &opts)].into_iter().flatten()
         {
             finite("omega", pf.omega.iter().copied())?;
             finite("k", pf.k.iter().copied())?;
@@ -377,7 +369,9 @@ fn propagation_and_closed_loop_take_hostile_plants() {
                 let laws: Vec<AxisLaw> = laws
                     .iter()
                     .map(|(kind, p)| match kind {
-                        0 => AxisLaw::Relay { torque: p[0], deadband: p[1], hysteresis: p[2], lead: p[3], min_on: p[4] },
+                        0 => {
+                            AxisLaw::Relay { torque: p[0], deadband: p[1], hysteresis: p[2], lead: p[3], min_on: p[4] }
+                        }
                         _ => AxisLaw::Pwpf {
                             torque: p[0],
                             kp: p[1],
@@ -403,11 +397,15 @@ fn propagation_and_closed_loop_take_hostile_plants() {
 #[test]
 fn the_unmutated_spacecraft_solve() {
     // Otherwise the mutations above would explore nothing past the first check.
-    for kind in [ElementKind::SolarPanel, ElementKind::Platform, ElementKind::HingedPanel, ElementKind::Beam,
-        ElementKind::ModalAppendage]
-    {
-        let desc = description(Translation::Free, &[ElementKind::Hub, kind], &[base(ElementKind::Hub), base(kind)])
-            .unwrap();
+    for kind in [
+        ElementKind::SolarPanel,
+        ElementKind::Platform,
+        ElementKind::HingedPanel,
+        ElementKind::Beam,
+        ElementKind::ModalAppendage,
+    ] {
+        let desc =
+            description(Translation::Free, &[ElementKind::Hub, kind], &[base(ElementKind::Hub), base(kind)]).unwrap();
         let sol = ModalSolution::compute(&desc, &ModalOptions::default()).unwrap();
         assert!(sol.n_modes() > 0, "{kind:?}");
     }

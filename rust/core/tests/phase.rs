@@ -7,8 +7,8 @@ use flexcraft_core::phase::{first_event, propagate, sample, EventOptions, Oscill
 /// Single-axis plant with J, g = 1, modes (ω_i, k_i, ζ_i).
 fn axis_plant(j: f64, modes: &[(f64, f64, f64)]) -> Plant {
     let c: Vec<f64> = modes.iter().map(|m| (m.1 / j).sqrt()).collect();
-    Plant::new(1, vec![1.0 / j], modes.iter().map(|m| m.0).collect(), modes.iter().map(|m| m.2).collect(),
-        c.clone(), c).unwrap()
+    Plant::new(1, vec![1.0 / j], modes.iter().map(|m| m.0).collect(), modes.iter().map(|m| m.2).collect(), c.clone(), c)
+        .unwrap()
 }
 
 #[test]
@@ -103,8 +103,11 @@ fn event_search_finds_a_narrow_dip_first() {
     assert_eq!(idx, 0);
     assert_relative_eq!(t, want, max_relative = 1e-9);
     // A signal that stays positive has no event.
-    let far = Signal { poly: [0.51, 0.0, 0.0], osc: vec![Oscillation { a: 0.5, b: 0.0, sigma: 0.0, wd: 50.0 }],
-        ..Signal::default() };
+    let far = Signal {
+        poly: [0.51, 0.0, 0.0],
+        osc: vec![Oscillation { a: 0.5, b: 0.0, sigma: 0.0, wd: 50.0 }],
+        ..Signal::default()
+    };
     assert!(first_event(&[far], 10.0, &EventOptions::default()).unwrap().is_none());
     // The earlier of two signals wins: 1 − t² (root 1) and 2 − t (root 2).
     let a = Signal { poly: [1.0, 0.0, -1.0], ..Signal::default() };
@@ -151,6 +154,15 @@ fn minimum_impulse_limit_cycle_is_exact() {
         let cycle = (k / 2) as f64;
         let want = t1 + cycle * (tm + coast) + if k % 2 == 1 { tm } else { 0.0 };
         assert_relative_eq!(s.time, want, max_relative = 1e-10);
-        assert_eq!(s.state, if k % 2 == 1 { 0 } else if k % 4 == 0 { -1 } else { 1 });
+        assert_eq!(
+            s.state,
+            if k % 2 == 1 {
+                0
+            } else if k % 4 == 0 {
+                -1
+            } else {
+                1
+            }
+        );
     }
 }

@@ -11,11 +11,14 @@ use flexcraft_core::{CoreError, Description, Translation};
 /// Locked hub (J_x = J_z = 40) with point-mass hinged panels: panel 0 turns about
 /// x (arm along y), panel 1 about z (arm along x), both 3 kg on 1 m arms 1 m out.
 fn two_hinges(c1: f64) -> Description {
-    build(Translation::Locked, vec![
-        hub(500.0, [40.0, 45.0, 40.0]),
-        hinged([0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], 3.0, diag(0.0, 0.0, 0.0), 100.0),
-        hinged([1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [1.0, 0.0, 0.0], 3.0, diag(0.0, 0.0, 0.0), c1),
-    ])
+    build(
+        Translation::Locked,
+        vec![
+            hub(500.0, [40.0, 45.0, 40.0]),
+            hinged([0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], 3.0, diag(0.0, 0.0, 0.0), 100.0),
+            hinged([1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [1.0, 0.0, 0.0], 3.0, diag(0.0, 0.0, 0.0), c1),
+        ],
+    )
 }
 
 /// Flat index of hinged panel 1's stiffness (hub 10 + panel 20, last slot).
@@ -89,7 +92,8 @@ fn every_point_is_the_standalone_solution_whatever_threads_and_chunks() {
     let one = run_all(&sweep, &Workers::new(Some(1)).unwrap(), 1000);
     let two = run_all(&sweep, &Workers::new(Some(2)).unwrap(), 3);
     // Bit for bit (NaN MACs at line starts included).
-    let bits = |c: &Chunk| [&c.omega, &c.k, &c.alpha_c, &c.mac].map(|v| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>());
+    let bits =
+        |c: &Chunk| [&c.omega, &c.k, &c.alpha_c, &c.mac].map(|v| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>());
     assert_eq!(bits(&one), bits(&two));
     assert_eq!((&one.index, &one.lfs, &one.dominant), (&two.index, &two.lfs, &two.dominant));
     assert_eq!(one.mac.iter().filter(|m| m.is_nan()).count(), 4 * sweep.n_modes());
@@ -117,7 +121,11 @@ fn every_point_is_the_standalone_solution_whatever_threads_and_chunks() {
 
 fn sweep_targets(desc: &Description) -> Vec<Target> {
     assert_eq!(desc.slot_path(1, 9), "solar_panel[0].drive_angle_deg");
-    vec![Target { name: "solar_panel[*].drive_angle_deg".into(), indices: vec![10 + 9, 10 + 23 + 9], scales: vec![1.0; 2] }]
+    vec![Target {
+        name: "solar_panel[*].drive_angle_deg".into(),
+        indices: vec![10 + 9, 10 + 23 + 9],
+        scales: vec![1.0; 2],
+    }]
 }
 
 #[test]
@@ -155,8 +163,13 @@ fn bad_grid_values_are_errors_naming_the_point() {
     assert!(err.to_string().contains("number of flexure modes changes from 2 to 1"), "{err}");
     let dup = Target { name: "again".into(), indices: vec![C1], scales: vec![1.0] };
     let first = Target { name: "first".into(), indices: vec![C1], scales: vec![1.0] };
-    let err = Sweep::new(two_hinges(1.0), vec![first, dup], Grid::Product(vec![vec![1.0], vec![2.0]]),
-        PortraitOptions::default()).unwrap_err();
+    let err = Sweep::new(
+        two_hinges(1.0),
+        vec![first, dup],
+        Grid::Product(vec![vec![1.0], vec![2.0]]),
+        PortraitOptions::default(),
+    )
+    .unwrap_err();
     assert!(err.to_string().contains("sets the same parameter as first"), "{err}");
     let opts = PortraitOptions { track: Some(3), ..Default::default() };
     let t = Target { name: "c".into(), indices: vec![C1], scales: vec![1.0] };

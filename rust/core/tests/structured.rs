@@ -63,10 +63,13 @@ fn assert_agree(desc: &Description, tol_w: f64) {
 #[test]
 fn hinged_point_mass_matches_closed_form() {
     let (j0, m, a, d, c) = (40.0, 3.0, 1.2, 0.8, 70.0);
-    let desc = build(Translation::Locked, vec![
-        hub(500.0, [50.0, 45.0, j0]),
-        hinged([a, 0.0, 0.0], [0.0, 0.0, 1.0], [d, 0.0, 0.0], m, diag(0.0, 0.0, 0.0), c),
-    ]);
+    let desc = build(
+        Translation::Locked,
+        vec![
+            hub(500.0, [50.0, 45.0, j0]),
+            hinged([a, 0.0, 0.0], [0.0, 0.0, 1.0], [d, 0.0, 0.0], m, diag(0.0, 0.0, 0.0), c),
+        ],
+    );
     let z = structured(&desc).axis(2);
     let r = a + d;
     assert_relative_eq!(z.omega[0].powi(2), c / (m * d * d) * (j0 + m * r * r) / j0, max_relative = 1e-13);
@@ -91,8 +94,16 @@ fn ring_of_panels(n: usize, t: Translation) -> Description {
     for i in 0..n {
         let a = 2.0 * std::f64::consts::PI * i as f64 / n as f64;
         let (c, s) = (a.cos(), a.sin());
-        parts.push(panel([c, s, 0.0], [c, s, 0.0], [0.0, 0.0, 1.0], 20.0, [20.0, 18.0, 9.0, 8.0],
-            [2.5, 2.4, 1.0, -0.9], [2000.0, 1800.0, 500.0, 450.0], 300.0));
+        parts.push(panel(
+            [c, s, 0.0],
+            [c, s, 0.0],
+            [0.0, 0.0, 1.0],
+            20.0,
+            [20.0, 18.0, 9.0, 8.0],
+            [2.5, 2.4, 1.0, -0.9],
+            [2000.0, 1800.0, 500.0, 450.0],
+            300.0,
+        ));
     }
     build(t, parts)
 }
@@ -113,13 +124,24 @@ fn identical_appendages_deflate_into_zero_k_families() {
 #[test]
 fn zero_stiffness_hinge_is_an_extended_rigid_coordinate() {
     for t in [Translation::Free, Translation::Locked] {
-        let desc = build(t, vec![
-            hub(400.0, [50.0, 45.0, 40.0]),
-            hinged([1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [1.5, 0.0, 0.0], 60.0, diag(3.0, 3.0, 5.0), 0.0),
-            hinged([0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], 20.0, diag(1.0, 1.0, 1.0), 80.0),
-            panel([0.1, -1.0, 0.0], [0.0, -1.0, 0.0], [1.0, 0.0, 0.0], 10.0, [20.0, 18.0, 9.0, 8.0],
-                [2.5, 2.4, 1.0, -0.9], [2000.0, 1800.0, 500.0, 450.0], 0.0),
-        ]);
+        let desc = build(
+            t,
+            vec![
+                hub(400.0, [50.0, 45.0, 40.0]),
+                hinged([1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [1.5, 0.0, 0.0], 60.0, diag(3.0, 3.0, 5.0), 0.0),
+                hinged([0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], 20.0, diag(1.0, 1.0, 1.0), 80.0),
+                panel(
+                    [0.1, -1.0, 0.0],
+                    [0.0, -1.0, 0.0],
+                    [1.0, 0.0, 0.0],
+                    10.0,
+                    [20.0, 18.0, 9.0, 8.0],
+                    [2.5, 2.4, 1.0, -0.9],
+                    [2000.0, 1800.0, 500.0, 450.0],
+                    0.0,
+                ),
+            ],
+        );
         let s = structured(&desc);
         assert_eq!(s.mechanisms.ncols(), 2);
         assert_agree(&desc, 1e-10);
@@ -176,8 +198,16 @@ fn arb_element() -> impl Strategy<Value = (ElementKind, Vec<f64>)> {
             hinged(h, axis, [arm[0] + 0.5, arm[1], arm[2]], m, diag(i, 1.2 * i, 1.5 * i), c)
         }),
         (arb_vec(1.5), -90.0..90.0f64, 5.0..30.0f64, 300.0..3000.0f64).prop_map(|(root, drive, m, b)| {
-            panel(root, [0.0, 1.0, 0.0], [1.0, 0.0, 0.0], drive, [m, 0.9 * m, 0.5 * m, 0.4 * m],
-                [2.5, 2.0, 1.0, -0.8], [b, 0.9 * b, 0.3 * b, 0.25 * b], 0.2 * b)
+            panel(
+                root,
+                [0.0, 1.0, 0.0],
+                [1.0, 0.0, 0.0],
+                drive,
+                [m, 0.9 * m, 0.5 * m, 0.4 * m],
+                [2.5, 2.0, 1.0, -0.8],
+                [b, 0.9 * b, 0.3 * b, 0.25 * b],
+                0.2 * b,
+            )
         }),
         (arb_vec(1.0), 0.5..2.0f64, 1000.0..9000.0f64, 10.0..80.0f64).prop_map(|(at, l, ei, m)| {
             platform(at, [0.1, 0.2, 1.0], l, ei, 0.6 * ei, m, diag(3.0, 4.0, 6.0), [0.1, 0.0, 0.2])

@@ -139,7 +139,11 @@ fn round_trip_and_structure_route_agree_with_the_eigen_route() {
             for (i, &m) in st.multiplicity.iter().enumerate() {
                 let k_eig: f64 = am.k[at..at + m].iter().sum();
                 assert!(rel(st.omega[i], am.omega[at]) < 1e-8, "structure axis {axis} mode {i}");
-                assert!((st.k[i] - k_eig).abs() < 1e-6 * k_eig.max(1e-3 * k_scale), "structure axis {axis} mode {i}: {} vs {k_eig}", st.k[i]);
+                assert!(
+                    (st.k[i] - k_eig).abs() < 1e-6 * k_eig.max(1e-3 * k_scale),
+                    "structure axis {axis} mode {i}: {} vs {k_eig}",
+                    st.k[i]
+                );
                 at += m;
             }
         }

@@ -65,7 +65,10 @@ pub fn control_sweep<'py>(
     let laws = law_sets.iter().map(|(k, v)| axis_law(k, v)).collect::<PyResult<Vec<AxisLaw>>>()?;
     let opts = RunOptions { events: EventOptions { rel_tol, ..EventOptions::default() }, max_switches };
     if bands.len() != laws.len() {
-        return Err(ModelError::new_err(("band", format!("needs one settling band per law set ({}), got {}", laws.len(), bands.len()))));
+        return Err(ModelError::new_err((
+            "band",
+            format!("needs one settling band per law set ({}), got {}", laws.len(), bands.len()),
+        )));
     }
     let modal = ModalOptions { cluster_tol };
     let workers = Workers::new(threads).map_err(to_py_err)?;

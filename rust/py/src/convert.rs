@@ -15,19 +15,11 @@ pub fn description(
     params: PyReadonlyArray1<'_, f64>,
 ) -> PyResult<Description> {
     let translation = Translation::parse(translation).map_err(to_py_err)?;
-    let kinds = kinds
-        .iter()
-        .map(|k| ElementKind::parse(k))
-        .collect::<Result<Vec<_>, _>>()
-        .map_err(to_py_err)?;
-    let offsets = offsets
-        .as_array()
-        .iter()
-        .map(|&o| usize::try_from(o))
-        .collect::<Result<Vec<_>, _>>()
-        .map_err(|_| to_py_err(flexcraft_core::CoreError::InvalidDescription {
-            reason: "offsets must be non-negative".into(),
-        }))?;
+    let kinds = kinds.iter().map(|k| ElementKind::parse(k)).collect::<Result<Vec<_>, _>>().map_err(to_py_err)?;
+    let offsets =
+        offsets.as_array().iter().map(|&o| usize::try_from(o)).collect::<Result<Vec<_>, _>>().map_err(|_| {
+            to_py_err(flexcraft_core::CoreError::InvalidDescription { reason: "offsets must be non-negative".into() })
+        })?;
     let params = params.as_array().to_vec();
     Description::new(translation, kinds, offsets, params).map_err(to_py_err)
 }

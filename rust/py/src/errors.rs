@@ -16,9 +16,7 @@ pub fn to_py_err(err: CoreError) -> PyErr {
             ModelError::new_err((path, reason))
         }
         CoreError::InvalidDescription { .. } => ModelError::new_err((None::<String>, message)),
-        CoreError::NotPositiveDefinite { .. } | CoreError::NoConvergence { .. } => {
-            SolverError::new_err(message)
-        }
+        CoreError::NotPositiveDefinite { .. } | CoreError::NoConvergence { .. } => SolverError::new_err(message),
         CoreError::IllConditioned { .. } => ConditioningError::new_err(message),
     }
 }

@@ -20,8 +20,7 @@ use pyo3::types::PyDict;
 fn layout(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     let out = PyDict::new(py);
     for kind in ElementKind::ALL {
-        let fields: Vec<(&str, Vec<usize>)> =
-            kind.layout().iter().map(|f| (f.name, f.shape.to_vec())).collect();
+        let fields: Vec<(&str, Vec<usize>)> = kind.layout().iter().map(|f| (f.name, f.shape.to_vec())).collect();
         out.set_item(kind.name(), fields)?;
     }
     Ok(out)

@@ -77,7 +77,8 @@ pub fn phase_sample<'py>(
     t_eval: PyReadonlyArray1<'py, f64>,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let p = plant(&plant_arrays)?;
-    let (x0, b, tq, te) = (x0.as_array().to_vec(), bounds.as_array().to_vec(), flat2(&torques), t_eval.as_array().to_vec());
+    let (x0, b, tq, te) =
+        (x0.as_array().to_vec(), bounds.as_array().to_vec(), flat2(&torques), t_eval.as_array().to_vec());
     let out = py.detach(|| phase::sample(&p, &x0, &b, &tq, &te)).map_err(to_py_err)?;
     rows(py, out, p.state_len())
 }

@@ -2,8 +2,8 @@
 //! eigen-solver route, returned in the same dictionary as `modal`.
 
 use crate::convert::description;
-use crate::modal::solution_dict;
 use crate::errors::{to_py_err, ModelError};
+use crate::modal::solution_dict;
 use flexcraft_core::modal::ModalOptions;
 use flexcraft_core::structured::{self, ElementCache, Solver, StructuredOptions};
 use numpy::PyReadonlyArray1;
@@ -31,9 +31,7 @@ pub fn structured_modal<'py>(
     }
     let route = Solver::parse(solver).map_err(to_py_err)?.resolve(&desc);
     let opts = StructuredOptions { modal: ModalOptions { cluster_tol }, shapes };
-    let sol = py
-        .detach(|| structured::solve(&desc, &opts, route, &mut ElementCache::new()))
-        .map_err(to_py_err)?;
+    let sol = py.detach(|| structured::solve(&desc, &opts, route, &mut ElementCache::new())).map_err(to_py_err)?;
     let out = solution_dict(py, &sol)?;
     out.set_item("solver", if route == Solver::Dense { "dense" } else { "structured" })?;
     Ok(out)

@@ -38,10 +38,7 @@ const TORSION_SLOT: usize = 13;
 /// Hermite cubic element: ∫N_i dξ and ∫ξ N_i dξ over [0, h], DOFs (w₀, w₀', w₁, w₁').
 fn shape_integrals(h: f64) -> ([f64; 4], [f64; 4]) {
     let h2 = h * h;
-    (
-        [h / 2.0, h2 / 12.0, h / 2.0, -h2 / 12.0],
-        [3.0 * h2 / 20.0, h2 * h / 30.0, 7.0 * h2 / 20.0, -h2 * h / 20.0],
-    )
+    ([h / 2.0, h2 / 12.0, h / 2.0, -h2 / 12.0], [3.0 * h2 / 20.0, h2 * h / 30.0, 7.0 * h2 / 20.0, -h2 * h / 20.0])
 }
 
 /// Consistent mass (per unit μ) and stiffness (per unit EI) of one Hermite element.
@@ -129,10 +126,7 @@ impl Beam {
         let axis = r.unit("axis")?;
         let n0 = r.unit("normal")?;
         if n0.dot(&axis).abs() > 1e-6 {
-            return Err(r.error(
-                "normal",
-                format!("must be perpendicular to axis, cos(angle) = {:.3e}", n0.dot(&axis)),
-            ));
+            return Err(r.error("normal", format!("must be perpendicular to axis, cos(angle) = {:.3e}", n0.dot(&axis))));
         }
         let normal = (n0 - axis * n0.dot(&axis)).normalize();
         let length = r.positive("length")?;
@@ -299,8 +293,12 @@ mod tests {
         for e in 0..ne {
             for g in 0..4 {
                 let t: f64 = 0.5 * (x[g] + 1.0);
-                let shape = [1.0 - 3.0 * t * t + 2.0 * t.powi(3), h * (t - 2.0 * t * t + t.powi(3)),
-                    3.0 * t * t - 2.0 * t.powi(3), h * (t.powi(3) - t * t)];
+                let shape = [
+                    1.0 - 3.0 * t * t + 2.0 * t.powi(3),
+                    h * (t - 2.0 * t * t + t.powi(3)),
+                    3.0 * t * t - 2.0 * t.powi(3),
+                    h * (t.powi(3) - t * t),
+                ];
                 let mut s = Matrix3xX::zeros(nc);
                 for (plane, d) in [(0usize, b.normal), (1, bn)] {
                     for i in 0..4 {

@@ -80,12 +80,8 @@ fn build(desc: &Description, j: usize, path: &str) -> Result<ElementBlocks> {
         ElementKind::Hub => hub::Hub::from_params(p, path).map(|e| e.blocks()),
         ElementKind::SolarPanel => solar_panel::SolarPanel::from_params(p, path).map(|e| e.blocks()),
         ElementKind::Platform => platform::Platform::from_params(p, path).map(|e| e.blocks()),
-        ElementKind::HingedPanel => {
-            hinged_panel::HingedPanel::from_params(p, path).map(|e| e.blocks())
-        }
+        ElementKind::HingedPanel => hinged_panel::HingedPanel::from_params(p, path).map(|e| e.blocks()),
         ElementKind::Beam => beam::Beam::from_params(p, path).map(|e| e.blocks()),
-        ElementKind::ModalAppendage => {
-            modal_appendage::ModalAppendage::from_params(p, path).map(|e| e.blocks())
-        }
+        ElementKind::ModalAppendage => modal_appendage::ModalAppendage::from_params(p, path).map(|e| e.blocks()),
     }
 }

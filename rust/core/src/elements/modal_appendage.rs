@@ -106,9 +106,7 @@ impl ModalAppendage {
         let res = self.residual_mass();
         let d = self.rigid_mass.diagonal();
         let floor = d.max() * 1e-12;
-        let scale = DMatrix::from_fn(6, 6, |r, c| {
-            res[(r, c)] / (d[r].max(floor) * d[c].max(floor)).sqrt()
-        });
+        let scale = DMatrix::from_fn(6, 6, |r, c| res[(r, c)] / (d[r].max(floor) * d[c].max(floor)).sqrt());
         let (lam, vecs) = sym_eigen(&((&scale + scale.transpose()) * 0.5), &format!("{path}: residual mass"))?;
         if lam[0] < -RESIDUAL_TOL {
             let v = vecs.column(0);
@@ -121,8 +119,7 @@ impl ModalAppendage {
                      by {:.3e} of it): check that the factors are about the attachment point, in the \
                      appendage frame, for mass-normalised modes, and that mass, center_of_mass and \
                      inertia describe the same appendage",
-                    names[worst],
-                    -lam[0]
+                    names[worst], -lam[0]
                 ),
             ));
         }

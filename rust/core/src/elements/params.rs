@@ -106,29 +106,20 @@ pub fn check_inertia(m: &Matrix3<f64>, path: &str, definite: bool) -> Result<()>
         }
     }
     let sym = (m + m.transpose()) * 0.5;
-    let eig = SymmetricEigen::try_new(sym, f64::EPSILON, 1000).ok_or_else(|| {
-        CoreError::NoConvergence { what: format!("{path}: principal moments"), iterations: 1000 }
-    })?;
+    let eig = SymmetricEigen::try_new(sym, f64::EPSILON, 1000)
+        .ok_or_else(|| CoreError::NoConvergence { what: format!("{path}: principal moments"), iterations: 1000 })?;
     let mut p: Vec<f64> = eig.eigenvalues.iter().copied().collect();
     p.sort_by(|a, b| a.total_cmp(b));
     if definite && p[0] <= tol {
-        return Err(CoreError::invalid(
-            path,
-            format!("must be positive definite, principal moments {p:?}"),
-        ));
+        return Err(CoreError::invalid(path, format!("must be positive definite, principal moments {p:?}")));
     }
     if p[0] < -tol {
-        return Err(CoreError::invalid(
-            path,
-            format!("principal moments must be >= 0, got {p:?}"),
-        ));
+        return Err(CoreError::invalid(path, format!("principal moments must be >= 0, got {p:?}")));
     }
     if p[0] + p[1] < p[2] - tol {
         return Err(CoreError::invalid(
             path,
-            format!(
-                "not physically realizable: principal moments {p:?} violate the triangle inequality"
-            ),
+            format!("not physically realizable: principal moments {p:?} violate the triangle inequality"),
         ));
     }
     Ok(())

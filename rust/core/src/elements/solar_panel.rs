@@ -41,10 +41,7 @@ impl SolarPanel {
         let axis = r.unit("axis")?;
         let n0 = r.unit("normal")?;
         if n0.dot(&axis).abs() > 1e-6 {
-            return Err(r.error(
-                "normal",
-                format!("must be perpendicular to axis, cos(angle) = {:.3e}", n0.dot(&axis)),
-            ));
+            return Err(r.error("normal", format!("must be perpendicular to axis, cos(angle) = {:.3e}", n0.dot(&axis))));
         }
         // Remove the tolerated residual so n, w, a are exactly orthonormal.
         let n0 = (n0 - axis * n0.dot(&axis)).normalize();
@@ -59,10 +56,7 @@ impl SolarPanel {
             let ok = if i < 2 { lengths[i] > 0.0 } else { lengths[i] != 0.0 };
             if !ok {
                 let need = if i < 2 { "> 0" } else { "nonzero" };
-                return Err(r.error(
-                    &format!("lengths[{i}]"),
-                    format!("must be {need}, got {}", lengths[i]),
-                ));
+                return Err(r.error(&format!("lengths[{i}]"), format!("must be {need}, got {}", lengths[i])));
             }
         }
         let bending = r.array::<4>();
@@ -81,12 +75,8 @@ impl SolarPanel {
         let w = self.axis.cross(&self.normal);
         let tip = self.root + self.axis * l;
         let positions = [self.root + self.axis * r1, tip, tip + w * r3, tip + w * r4];
-        let rows: [[f64; 5]; 4] = [
-            [r1, 0.0, 0.0, 0.0, 0.0],
-            [l, r2, 0.0, 0.0, 0.0],
-            [l, r2, r3, 0.0, r3],
-            [l, r2, 0.0, r4, r4],
-        ];
+        let rows: [[f64; 5]; 4] =
+            [[r1, 0.0, 0.0, 0.0, 0.0], [l, r2, 0.0, 0.0, 0.0], [l, r2, r3, 0.0, r3], [l, r2, 0.0, r4, r4]];
         let bodies: Vec<Body> = (0..4)
             .map(|i| Body {
                 rho: positions[i],

@@ -41,9 +41,15 @@ fn dot4(w: &[f64], x: &[f64]) -> f64 {
 /// The flexure part of [`propagate`] for one axis: modes in fixed chunks of
 /// structure-of-arrays, the step a 2×2 map per mode (recomputed only when the
 /// step length changes), sensor sums added in chunk order.
-pub(super) fn single_axis_modes(plant: &Plant, x0: &[f64], torques: &[f64], dt: &[f64], attitude: &mut [f64], rate: &mut [f64],
-    state: &mut [f64])
-{
+pub(super) fn single_axis_modes(
+    plant: &Plant,
+    x0: &[f64],
+    torques: &[f64],
+    dt: &[f64],
+    attitude: &mut [f64],
+    rate: &mut [f64],
+    state: &mut [f64],
+) {
     let n = plant.n_modes();
     let rows = dt.len() + 1;
     let starts: Vec<usize> = (0..n).step_by(AXIS_CHUNK).collect();

@@ -124,7 +124,9 @@ impl Trig {
         self.decay.resize(n, 1.0);
         self.cos.resize(n, 0.0);
         self.sin.resize(n, 0.0);
-        for (o, ((dc, cs), sn)) in osc.iter().zip(self.decay.iter_mut().zip(self.cos.iter_mut()).zip(self.sin.iter_mut())) {
+        for (o, ((dc, cs), sn)) in
+            osc.iter().zip(self.decay.iter_mut().zip(self.cos.iter_mut()).zip(self.sin.iter_mut()))
+        {
             (*sn, *cs) = super::trig::sin_cos(o.wd * t);
             *dc = if o.sigma == 0.0 { 1.0 } else { (-o.sigma * t).exp() };
         }
@@ -245,7 +247,11 @@ impl EventSearch {
                 let step = if s.abs() <= zone {
                     // At zero and heading up (only at t = 0): step to where the lower
                     // bound s + S'h − Mh²/2 peaks.
-                    if ev.d2 > 0.0 { ds / ev.d2 } else { f64::INFINITY }
+                    if ev.d2 > 0.0 {
+                        ds / ev.d2
+                    } else {
+                        f64::INFINITY
+                    }
                 } else {
                     ev.safe_step(s, -ds)
                 };
@@ -292,7 +298,12 @@ pub fn sensor_signals(plant: &Plant, state: &[f64], torque: &[f64], gains: &[(f6
             }
             let (wp, wd) = gains[a];
             sig.poly[0] += wp * c * s;
-            sig.osc.push(Oscillation { a: c * (wp * y + wd * ra), b: c * (wp * b + wd * rb), sigma: md.sigma, wd: md.wd });
+            sig.osc.push(Oscillation {
+                a: c * (wp * y + wd * ra),
+                b: c * (wp * b + wd * rb),
+                sigma: md.sigma,
+                wd: md.wd,
+            });
         }
     }
     sigs

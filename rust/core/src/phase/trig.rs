@@ -33,7 +33,11 @@ const C6: f64 = -1.135_964_755_778_819_482_65e-11;
 /// (sin x, cos x).
 #[inline]
 pub fn sin_cos(x: f64) -> (f64, f64) {
-    if x.abs() <= FAST_MAX { reduced(x) } else { x.sin_cos() }
+    if x.abs() <= FAST_MAX {
+        reduced(x)
+    } else {
+        x.sin_cos()
+    }
 }
 
 /// (sin x, cos x) for |x| ≤ [`FAST_MAX`].
@@ -51,7 +55,11 @@ fn reduced(x: f64) -> (f64, f64) {
     // Quadrant j mod 4: (sin, cos) = (s, c), (c, −s), (−s, −c), (−c, s).
     let k = (j as i64) & 3;
     let (sn, cs) = if k & 1 == 0 { (s, c) } else { (c, -s) };
-    if k & 2 == 0 { (sn, cs) } else { (-sn, -cs) }
+    if k & 2 == 0 {
+        (sn, cs)
+    } else {
+        (-sn, -cs)
+    }
 }
 
 #[cfg(test)]

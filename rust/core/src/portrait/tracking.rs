@@ -54,8 +54,7 @@ pub fn match_modes(prev: &DMatrix<f64>, cur: &DMatrix<f64>, mac_min: f64) -> (Ve
             table.push((mac(prev, p, cur, c), p, c));
         }
     }
-    let mut candidates: Vec<(f64, usize, usize)> =
-        table.iter().copied().filter(|&(m, _, _)| m >= mac_min).collect();
+    let mut candidates: Vec<(f64, usize, usize)> = table.iter().copied().filter(|&(m, _, _)| m >= mac_min).collect();
     candidates.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
     let mut from = vec![usize::MAX; n];
     let mut taken = vec![false; n];

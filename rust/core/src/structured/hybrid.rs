@@ -51,8 +51,7 @@ impl Hybrid {
     /// Gather every element's modes (from `cache`) into hybrid coordinates.
     pub fn assemble(desc: &Description, cache: &mut ElementCache) -> Result<Self> {
         let nr = desc.translation.n_rigid();
-        let elements =
-            (0..desc.kinds().len()).map(|j| cache.modes(desc, j)).collect::<Result<Vec<_>>>()?;
+        let elements = (0..desc.kinds().len()).map(|j| cache.modes(desc, j)).collect::<Result<Vec<_>>>()?;
         let n_m: usize = elements.iter().map(|e| e.n_mech).sum();
         let n: usize = elements.iter().map(|e| e.n_elastic()).sum();
         let d = nr + n_m;
@@ -92,7 +91,7 @@ impl Hybrid {
         let c2 = s.last().copied().unwrap_or(0.0);
         if c2 >= 1.0 - 1e-13 {
             return Err(CoreError::NotPositiveDefinite {
-                what: format!("hub-free mass matrix M* (‖C‖² = {c2:.16})"),
+                what: format!("hub-free mass matrix M* (‖C‖² = {c2:.16})")
             });
         }
         Ok(c2.max(0.0))
@@ -128,7 +127,13 @@ impl Hybrid {
     }
 
     /// A lone pole: coupled (S = c cᵀ, rank 1) unless ‖c‖² ≤ [`DEFLATE_TOL`].
-    fn split_single(&self, j: usize, pole: f64, cg: &DMatrix<f64>, deflated: &mut Vec<Deflated>) -> (DMatrix<f64>, usize) {
+    fn split_single(
+        &self,
+        j: usize,
+        pole: f64,
+        cg: &DMatrix<f64>,
+        deflated: &mut Vec<Deflated>,
+    ) -> (DMatrix<f64>, usize) {
         if cg.norm_squared() <= DEFLATE_TOL {
             deflated.push(Deflated { lambda: pole, eta: vec![(j, 1.0)] });
             (DMatrix::zeros(0, 0), 0)

@@ -66,7 +66,9 @@ pub fn null_vectors(sec: &Secular, roots: Vec<Root>) -> Result<Vec<Coupled>> {
             if !(gs[0] > 0.0) {
                 return Err(not_pd("projected secular slope UᵀT'U"));
             }
-            let g_inv_half = &gv * DMatrix::from_diagonal(&DVector::from_iterator(m, gs.iter().map(|x| x.sqrt().recip()))) * gv.transpose();
+            let g_inv_half = &gv
+                * DMatrix::from_diagonal(&DVector::from_iterator(m, gs.iter().map(|x| x.sqrt().recip())))
+                * gv.transpose();
             let hs = &g_inv_half * (u.transpose() * &ev.t * &u) * &g_inv_half;
             let (_, z) = sym_eigen(&hs, "projected secular matrix")?;
             // T(μ) ≈ T(λ̄) + (μ − λ̄) T': roots ascend as the projected values descend.
@@ -104,8 +106,7 @@ pub fn solution(
     opts: &StructuredOptions,
 ) -> Result<ModalSolution> {
     let (nr, d) = (h.n_rigid, h.d());
-    let mut modes: Vec<Mode> =
-        coupled.iter().map(Mode::Coupled).chain(deflated.iter().map(Mode::Deflated)).collect();
+    let mut modes: Vec<Mode> = coupled.iter().map(Mode::Coupled).chain(deflated.iter().map(Mode::Deflated)).collect();
     modes.sort_by(|a, b| a.lambda().total_cmp(&b.lambda()));
     let n_modes = modes.len();
     let mut lambda: Vec<f64> = modes.iter().map(Mode::lambda).collect();

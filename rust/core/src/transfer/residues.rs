@@ -9,7 +9,7 @@
 //! periodic analytic integrand). The same contour yields the coefficient of
 //! 1/(v − v̄)², which must vanish: a double pole in s² is not a modal model.
 
-use super::eft::{abs_scale, derivative, horner_complex, horner_compensated, horner_with_derivative};
+use super::eft::{abs_scale, derivative, horner_compensated, horner_complex, horner_with_derivative};
 use super::roots::Group;
 use crate::error::{CoreError, Result};
 use nalgebra::Complex;

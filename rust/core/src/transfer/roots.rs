@@ -38,11 +38,8 @@ fn pow2(e: i32) -> f64 {
 
 /// p_j σ^(j − m) for the scaling σ = 2^e (exact unless it under- or overflows).
 pub fn scale_coeffs(p: &[f64], exp2: i32, m: usize, what: &str) -> Result<Vec<f64>> {
-    let out: Vec<f64> = p
-        .iter()
-        .enumerate()
-        .map(|(j, &a)| a * pow2(exp2.saturating_mul(j as i32 - m as i32)))
-        .collect();
+    let out: Vec<f64> =
+        p.iter().enumerate().map(|(j, &a)| a * pow2(exp2.saturating_mul(j as i32 - m as i32))).collect();
     if out.iter().any(|x| !x.is_finite()) {
         return Err(CoreError::IllConditioned {
             what: what.into(),

@@ -111,7 +111,11 @@ pub fn to_u_polynomials(num: &[f64], den: &[f64], odd_tol: f64) -> Result<(Vec<f
                     "the coefficient of s^{} is {value:e}, but W(s) = D(s)/(s² C(s)) must contain the rigid-body \
                      double integrator 1/s²: den must end in two zero coefficients (of s¹ and s⁰){}",
                     p - common,
-                    if common > 0 { format!(" after cancelling the factor s^{common} common to num and den") } else { String::new() }
+                    if common > 0 {
+                        format!(" after cancelling the factor s^{common} common to num and den")
+                    } else {
+                        String::new()
+                    }
                 ),
             ));
         }
