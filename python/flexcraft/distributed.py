@@ -36,6 +36,7 @@ import json
 import math
 import os
 import re
+import sys
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -451,6 +452,17 @@ def run(sc: Spacecraft, paths_: list[str], columns: list[np.ndarray], *, points:
         raise
 
 
+def _failing_point(err: FlexcraftError) -> int:
+    """The whole-grid point an engine error names (the largest index if none)."""
+    found = [int(m.group(1)) for a in err.args if isinstance(a, str) for m in [_POINT.search(a)] if m]
+    return found[0] if found else sys.maxsize
+
+
+def _start(job: _Job, b: tuple[int, ...]) -> int:
+    """Flat row-major index of block ``b``'s first point: no point of it comes earlier."""
+    return int(np.ravel_multi_index(tuple(s.start for s in job.slices(b)), job.shape))
+
+
 def _size(job: _Job, b: tuple[int, ...]) -> int:
     return math.prod(s.stop - s.start for s in job.slices(b))
 
@@ -469,13 +481,27 @@ def _gather(client: Any, job: _Job, task: Any, blocks: list[tuple[int, ...]], pr
     futures = client.map(task, [shipped] * len(blocks), blocks, pure=False,
                          key=[f"flexcraft-portrait-{token}-{'.'.join(map(str, b))}" for b in blocks])
     by_key = dict(zip((fut.key for fut in futures), blocks))
+    # On failure, report the error at the lowest grid point, as the local backend
+    # does: blocks that start beyond it are cancelled, the others still run.
+    first: tuple[int, FlexcraftError] | None = None
     try:
         for fut in distributed.as_completed(futures):
-            result = fut.result()
             b = by_key[fut.key]
-            receive(b, result)
-            fut.release()
+            if fut.cancelled():  # started beyond an earlier failure: not needed
+                continue
+            try:
+                result = fut.result()
+            except FlexcraftError as err:
+                point = _failing_point(err)
+                if first is None or point < first[0]:
+                    first = (point, err)
+                    client.cancel([f for f in futures if not f.done() and _start(job, by_key[f.key]) > point])
+                continue
+            receive(b, result)  # still valid: a Zarr store keeps it for the resumed run
             bar.update(_size(job, b))
+            fut.release()
+        if first is not None:
+            raise first[1]
     finally:
         client.cancel([fut for fut in futures if not fut.done()])
         shipped.release()
