@@ -13,20 +13,11 @@ fn solve(d: &flexcraft_core::Description) -> ModalSolution {
 
 #[test]
 fn hinged_point_mass_matches_closed_form() {
-    // Hub pinned at its CoM; point mass m on arm d from a hinge at a; R = a + d.
-    let (j0, m, a, d, c) = (40.0, 3.0, 1.2, 0.8, 70.0);
-    let desc = build(
-        Translation::Locked,
-        vec![
-            hub(500.0, [50.0, 45.0, j0]),
-            hinged([a, 0.0, 0.0], [0.0, 0.0, 1.0], [d, 0.0, 0.0], m, diag(0.0, 0.0, 0.0), c),
-        ],
-    );
+    let (desc, omega2, k, j) = hinged_point_mass();
     let z = solve(&desc).axis(2);
-    let r = a + d;
-    assert_relative_eq!(z.omega[0].powi(2), c / (m * d * d) * (j0 + m * r * r) / j0, max_relative = 1e-12);
-    assert_relative_eq!(z.k[0], m * r * r / j0, max_relative = 1e-12);
-    assert_relative_eq!(z.inertia, j0 + m * r * r, max_relative = 1e-14);
+    assert_relative_eq!(z.omega[0].powi(2), omega2, max_relative = 1e-12);
+    assert_relative_eq!(z.k[0], k, max_relative = 1e-12);
+    assert_relative_eq!(z.inertia, j, max_relative = 1e-14);
     // The hinge about z cannot be excited about x.
     assert!(solve(&desc).axis(0).k[0].abs() < 1e-15);
 }

@@ -117,3 +117,19 @@ pub fn mixed(t: Translation) -> Description {
         ],
     )
 }
+
+/// A point mass m on a torsion-spring hinge, hub pinned at its CoM: the closed
+/// form ω² = (c/md²)(J0 + mR²)/J0, k = mR²/J0 with R = a + d.
+/// Returns the description and the expected (ω², k, J_z).
+pub fn hinged_point_mass() -> (Description, f64, f64, f64) {
+    let (j0, m, a, d, c) = (40.0, 3.0, 1.2, 0.8, 70.0);
+    let desc = build(
+        Translation::Locked,
+        vec![
+            hub(500.0, [50.0, 45.0, j0]),
+            hinged([a, 0.0, 0.0], [0.0, 0.0, 1.0], [d, 0.0, 0.0], m, diag(0.0, 0.0, 0.0), c),
+        ],
+    );
+    let r = a + d;
+    (desc, c / (m * d * d) * (j0 + m * r * r) / j0, m * r * r / j0, j0 + m * r * r)
+}

@@ -62,18 +62,10 @@ fn assert_agree(desc: &Description, tol_w: f64) {
 
 #[test]
 fn hinged_point_mass_matches_closed_form() {
-    let (j0, m, a, d, c) = (40.0, 3.0, 1.2, 0.8, 70.0);
-    let desc = build(
-        Translation::Locked,
-        vec![
-            hub(500.0, [50.0, 45.0, j0]),
-            hinged([a, 0.0, 0.0], [0.0, 0.0, 1.0], [d, 0.0, 0.0], m, diag(0.0, 0.0, 0.0), c),
-        ],
-    );
+    let (desc, omega2, k, _) = hinged_point_mass();
     let z = structured(&desc).axis(2);
-    let r = a + d;
-    assert_relative_eq!(z.omega[0].powi(2), c / (m * d * d) * (j0 + m * r * r) / j0, max_relative = 1e-13);
-    assert_relative_eq!(z.k[0], m * r * r / j0, max_relative = 1e-13);
+    assert_relative_eq!(z.omega[0].powi(2), omega2, max_relative = 1e-13);
+    assert_relative_eq!(z.k[0], k, max_relative = 1e-13);
 }
 
 #[test]
