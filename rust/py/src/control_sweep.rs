@@ -2,13 +2,13 @@
 //! closed-loop runs over a portrait grid of the spacecraft (single axis) and a
 //! list of law parameter sets, with the GIL released.
 
-use crate::convert::description;
+use crate::convert::{description, sweep_grid};
 use crate::errors::{to_py_err, ModelError};
 use crate::phase::axis_law;
 use flexcraft_core::control::{grid_plants, run_many, AxisLaw, RunOptions, Settle};
 use flexcraft_core::modal::ModalOptions;
 use flexcraft_core::phase::EventOptions;
-use flexcraft_core::portrait::{Grid, Target, Workers};
+use flexcraft_core::portrait::Workers;
 use numpy::ndarray::{Array2, Array3};
 use numpy::{IntoPyArray, PyReadonlyArray1};
 use pyo3::prelude::*;
@@ -52,16 +52,7 @@ pub fn control_sweep<'py>(
     threads: Option<usize>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let desc = description(translation, kinds, offsets, params)?;
-    if names.len() != targets.len() || scales.len() != targets.len() {
-        return Err(ModelError::new_err(("sweeps", "one name and scale list per swept parameter")));
-    }
-    let targets: Vec<Target> = names
-        .into_iter()
-        .zip(targets)
-        .zip(scales)
-        .map(|((name, indices), scales)| Target { name, indices, scales })
-        .collect();
-    let grid = if points { Grid::Points(columns) } else { Grid::Product(columns) };
+    let (targets, grid) = sweep_grid(names, targets, scales, columns, points)?;
     let laws = law_sets.iter().map(|(k, v)| axis_law(k, v)).collect::<PyResult<Vec<AxisLaw>>>()?;
     let opts = RunOptions { events: EventOptions { rel_tol, ..EventOptions::default() }, max_switches };
     if bands.len() != laws.len() {

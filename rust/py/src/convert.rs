@@ -1,6 +1,7 @@
 //! Crossing the boundary: the flat description in, numpy arrays out.
 
 use crate::errors::to_py_err;
+use flexcraft_core::portrait::{Grid, Target};
 use flexcraft_core::{Description, ElementKind, Translation};
 use nalgebra::DMatrix;
 use numpy::ndarray::Array2;
@@ -27,4 +28,26 @@ pub fn description(
 /// A row-major numpy copy of a matrix.
 pub fn matrix<'py>(py: Python<'py>, m: &DMatrix<f64>) -> Bound<'py, PyArray2<f64>> {
     Array2::from_shape_fn((m.nrows(), m.ncols()), |(r, c)| m[(r, c)]).into_pyarray(py)
+}
+
+/// The swept parameters and their grid from the arrays `portrait.py` builds:
+/// per swept path its name, flat indices and scales, and its value column;
+/// `points` makes the columns explicit points instead of a product grid.
+pub fn sweep_grid(
+    names: Vec<String>,
+    targets: Vec<Vec<usize>>,
+    scales: Vec<Vec<f64>>,
+    columns: Vec<Vec<f64>>,
+    points: bool,
+) -> PyResult<(Vec<Target>, Grid)> {
+    if names.len() != targets.len() || scales.len() != targets.len() {
+        return Err(crate::errors::ModelError::new_err(("sweeps", "one name and scale list per swept parameter")));
+    }
+    let targets = names
+        .into_iter()
+        .zip(targets)
+        .zip(scales)
+        .map(|((name, indices), scales)| Target { name, indices, scales })
+        .collect();
+    Ok((targets, if points { Grid::Points(columns) } else { Grid::Product(columns) }))
 }

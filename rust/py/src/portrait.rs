@@ -2,10 +2,10 @@
 //! GIL released; between chunks the results go to a Python `sink(start, chunk)`
 //! (which stores them and reports progress) and Ctrl-C is checked.
 
-use crate::convert::description;
+use crate::convert::{description, sweep_grid};
 use crate::errors::to_py_err;
 use flexcraft_core::modal::ModalOptions;
-use flexcraft_core::portrait::{Carry, Chunk, Grid, PortraitOptions, Sweep, Target, Workers};
+use flexcraft_core::portrait::{Carry, Chunk, PortraitOptions, Sweep, Workers};
 use flexcraft_core::structured::Solver;
 use numpy::{IntoPyArray, PyArrayMethods, PyReadonlyArray1};
 use pyo3::prelude::*;
@@ -65,16 +65,7 @@ pub fn portrait<'py>(
     solver: &str,
 ) -> PyResult<(Vec<usize>, usize)> {
     let desc = description(translation, kinds, offsets, params)?;
-    if names.len() != targets.len() || scales.len() != targets.len() {
-        return Err(crate::errors::ModelError::new_err(("sweeps", "one name and scale list per swept parameter")));
-    }
-    let targets = names
-        .into_iter()
-        .zip(targets)
-        .zip(scales)
-        .map(|((name, indices), scales)| Target { name, indices, scales })
-        .collect();
-    let grid = if points { Grid::Points(columns) } else { Grid::Product(columns) };
+    let (targets, grid) = sweep_grid(names, targets, scales, columns, points)?;
     let n_axes = axes.len();
     let solver = Solver::parse(solver).map_err(to_py_err)?;
     let opts = PortraitOptions { axes, f, reference_time, track, mac_min, modal: ModalOptions { cluster_tol }, solver };
