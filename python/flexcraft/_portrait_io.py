@@ -64,9 +64,12 @@ class Store:
             out[name] = a
         return out
 
-    def finish(self, coords: dict[str, np.ndarray], meta: dict[str, Any], shapes: dict[str, tuple[int, ...]]) -> None:
-        """Pack the streamed arrays (reshaped to ``shapes``) into the ``.npz`` at ``out``."""
+    def finish(self, result: Any) -> None:
+        """Pack the streamed arrays of the finished portrait ``result`` (its
+        coordinates, metadata and array shapes) into the ``.npz`` at ``out``."""
         assert self.out is not None and self.dir is not None
+        coords, meta = result.coords, result._meta()
+        shapes = {name: getattr(result, name).shape for name in ARRAYS if getattr(result, name) is not None}
         for arr in self.data.values():
             if isinstance(arr, np.memmap):
                 arr.flush()

@@ -443,8 +443,7 @@ def run(sc: Spacecraft, paths_: list[str], columns: list[np.ndarray], *, points:
         _gather(client, job, _raw_block, job.blocks(), progress, lambda b, raw: store.write(raw), 0)
         result = job.portrait(store.arrays(axis))
         if out is not None:
-            store.finish(result.coords, result._meta(),
-                         {name: getattr(result, name).shape for name in ARRAYS if getattr(result, name) is not None})
+            store.finish(result)
             return load_portrait(out, mmap=True)
         return result
     except BaseException:

@@ -663,8 +663,7 @@ def portrait(
             translation=_inputs.translation(translation, sc.translation), **store.arrays(axis),
         )
         if out is not None:
-            store.finish(result.coords, result._meta(),
-                         {name: getattr(result, name).shape for name in _ARRAYS if getattr(result, name) is not None})
+            store.finish(result)
             return load_portrait(out, mmap=True)
         return result
     except BaseException:
