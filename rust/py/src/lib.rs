@@ -12,6 +12,12 @@ mod structured;
 mod transfer;
 
 use flexcraft_core::ElementKind;
+
+/// Sweeps allocate many small matrices per grid point on every thread; glibc's
+/// malloc cost about a quarter of the Rust time there (perf), mimalloc's
+/// thread-local heaps far less. Only Rust allocations use it.
+#[global_allocator]
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
