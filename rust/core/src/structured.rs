@@ -33,7 +33,9 @@
 pub mod element;
 mod hybrid;
 mod modes;
+mod roots;
 mod secular;
+mod small;
 
 pub use element::{ElementCache, ElementModes};
 

@@ -44,8 +44,15 @@ pub struct Deflated {
     pub eta: Vec<(usize, f64)>,
 }
 
-/// Poles that enter the secular matrix: (p_g, S_g, r_g), ascending.
-pub type Groups = Vec<(f64, DMatrix<f64>, usize)>;
+/// A pole that enters the secular matrix: p_g and a basis V_g (d × r_g) of its
+/// coupling, S_g = C_g C_gᵀ = V_g V_gᵀ.
+pub struct Group {
+    pub pole: f64,
+    pub basis: DMatrix<f64>,
+}
+
+/// The coupled poles, ascending.
+pub type Groups = Vec<Group>;
 
 impl Hybrid {
     /// Gather every element's modes (from `cache`) into hybrid coordinates.
@@ -112,33 +119,27 @@ impl Hybrid {
             }
             let members = &order[start..end];
             let pole = members.iter().map(|&j| self.lambda[j]).sum::<f64>() / members.len() as f64;
-            let cg = self.c.select_columns(members);
-            let (sg, rank) = if let [j] = members {
-                self.split_single(*j, pole, &cg, &mut deflated)
+            let basis = if let [j] = members {
+                self.split_single(*j, pole, &mut deflated)
             } else {
-                self.split_group(members, pole, &cg, &mut deflated)?
+                self.split_group(members, pole, &mut deflated)?
             };
-            if rank > 0 {
-                groups.push((pole, sg, rank));
+            if basis.ncols() > 0 {
+                groups.push(Group { pole, basis });
             }
             start = end;
         }
         Ok((deflated, groups))
     }
 
-    /// A lone pole: coupled (S = c cᵀ, rank 1) unless ‖c‖² ≤ [`DEFLATE_TOL`].
-    fn split_single(
-        &self,
-        j: usize,
-        pole: f64,
-        cg: &DMatrix<f64>,
-        deflated: &mut Vec<Deflated>,
-    ) -> (DMatrix<f64>, usize) {
-        if cg.norm_squared() <= DEFLATE_TOL {
+    /// A lone pole: coupled (basis c_j, S = c cᵀ, rank 1) unless ‖c‖² ≤ [`DEFLATE_TOL`].
+    fn split_single(&self, j: usize, pole: f64, deflated: &mut Vec<Deflated>) -> DMatrix<f64> {
+        let c = self.c.column(j);
+        if c.norm_squared() <= DEFLATE_TOL {
             deflated.push(Deflated { lambda: pole, eta: vec![(j, 1.0)] });
-            (DMatrix::zeros(0, 0), 0)
+            DMatrix::zeros(self.d(), 0)
         } else {
-            (cg * cg.transpose(), 1)
+            self.c.columns(j, 1).into_owned()
         }
     }
 
@@ -149,26 +150,22 @@ impl Hybrid {
     /// of V) have C_g v = 0: unconstrained modes at the pole with k = 0.
     /// Eigenvalues of S_g below the rounding of its entries, 8 m ε tr S_g (or
     /// [`DEFLATE_TOL`]), are zero: their combinations are deflated and dropped
-    /// from S_g, so the rank the root counts use and S_g itself agree.
-    fn split_group(
-        &self,
-        members: &[usize],
-        pole: f64,
-        cg: &DMatrix<f64>,
-        deflated: &mut Vec<Deflated>,
-    ) -> Result<(DMatrix<f64>, usize)> {
+    /// from S_g, so the rank the root counts use and S_g itself agree. Returns the
+    /// basis V_g = W σ^(1/2) over the kept eigenvalues (S_g = V_g V_gᵀ).
+    fn split_group(&self, members: &[usize], pole: f64, deflated: &mut Vec<Deflated>) -> Result<DMatrix<f64>> {
+        let cg = self.c.select_columns(members);
         let (m, d) = (members.len(), cg.nrows());
-        let sg = cg * cg.transpose();
+        let sg = &cg * cg.transpose();
         let (sigma, w) = sym_eigen(&sg, "pole group participation C_g C_gᵀ")?;
         let tol = DEFLATE_TOL.max(8.0 * m as f64 * f64::EPSILON * sg.trace());
         let keep: Vec<usize> = (0..d).filter(|&k| sigma[k] > tol).collect();
         let r = keep.len();
         let mut v = DMatrix::zeros(m, r);
-        let mut s_kept = DMatrix::zeros(d, d);
+        let mut basis = DMatrix::zeros(d, r);
         for (c, &k) in keep.iter().enumerate() {
             let wk = w.column(k);
             v.column_mut(c).copy_from(&(cg.tr_mul(&wk) / sigma[k].sqrt()));
-            s_kept.ger(sigma[k], &wk, &wk, 1.0);
+            basis.column_mut(c).copy_from(&(wk * sigma[k].sqrt()));
         }
         // Rows r.. of Qᵀ (full Householder Q of V) span the complement of V.
         let mut qt = DMatrix::identity(m, m);
@@ -179,6 +176,6 @@ impl Hybrid {
             let eta = members.iter().enumerate().map(|(c, &j)| (j, qt[(row, c)])).collect();
             deflated.push(Deflated { lambda: pole, eta });
         }
-        Ok((s_kept, r))
+        Ok(basis)
     }
 }
