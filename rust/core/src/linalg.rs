@@ -33,6 +33,27 @@ pub fn sym_eigen(m: &DMatrix<f64>, what: &str) -> Result<(Vec<f64>, DMatrix<f64>
 /// LAPACK's `dsteqr`; beyond that [`CoreError::NoConvergence`].
 pub fn sym_eigen_small(m: &DMatrix<f64>, what: &str) -> Result<(Vec<f64>, DMatrix<f64>)> {
     let n = m.nrows();
+    let (mut z, mut d, e) = householder(m);
+    accumulate_factor(&mut z, &mut d, n);
+    // Q column-major, so that the QL rotations run over contiguous columns.
+    small_ql(DMatrix::from_row_slice(n, n, &z), d, e, what)
+}
+
+/// As [`sym_eigen_small`], but returning `w` times the eigenvectors (p × n)
+/// instead of the eigenvectors: Q is never formed and the QL rotations update p
+/// rows instead of n, which is all a sweep that needs only the modes' rigid
+/// participation (p = 3..6 rows) pays for.
+pub fn sym_eigen_small_projected(m: &DMatrix<f64>, w: &DMatrix<f64>, what: &str) -> Result<(Vec<f64>, DMatrix<f64>)> {
+    let n = m.nrows();
+    let (z, mut d, e) = householder(m);
+    let mut wq = w.clone();
+    project_factor(&z, &mut d, n, &mut wq);
+    small_ql(wq, d, e, what)
+}
+
+/// [`householder_reduce`] of the lower triangle of `m`: (z, d, e).
+fn householder(m: &DMatrix<f64>) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+    let n = m.nrows();
     // z[i * n + j] = m[(i, j)] for j <= i: the lower triangle, row-major.
     let mut z = vec![0.0; n * n];
     for i in 0..n {
@@ -42,17 +63,24 @@ pub fn sym_eigen_small(m: &DMatrix<f64>, what: &str) -> Result<(Vec<f64>, DMatri
     }
     let mut d = vec![0.0; n];
     let mut e = vec![0.0; n];
-    tridiagonalise(&mut z, &mut d, &mut e, n);
-    // Q column-major, so that the QL rotations run over contiguous columns.
-    let mut q = DMatrix::from_row_slice(n, n, &z);
-    ql_implicit(q.as_mut_slice(), &mut d, &mut e, n)
+    householder_reduce(&mut z, &mut d, &mut e, n);
+    (z, d, e)
+}
+
+/// QL iteration on the tridiagonal (`d`, `e`), rotating the columns of `v` (any
+/// number of rows: Q itself or a projection of it); eigenvalues ascending with
+/// the columns of `v` in the same order.
+fn small_ql(mut v: DMatrix<f64>, mut d: Vec<f64>, mut e: Vec<f64>, what: &str) -> Result<(Vec<f64>, DMatrix<f64>)> {
+    let n = d.len();
+    let rows = v.nrows();
+    ql_implicit(v.as_mut_slice(), rows, &mut d, &mut e, n)
         .map_err(|iterations| CoreError::NoConvergence { what: what.to_string(), iterations })?;
     let mut order: Vec<usize> = (0..n).collect();
     order.sort_by(|&a, &b| d[a].total_cmp(&d[b]));
     let values = order.iter().map(|&i| d[i]).collect();
-    let mut vectors = DMatrix::zeros(n, n);
+    let mut vectors = DMatrix::zeros(rows, n);
     for (c, &o) in order.iter().enumerate() {
-        vectors.column_mut(c).copy_from(&q.column(o));
+        vectors.column_mut(c).copy_from(&v.column(o));
     }
     Ok((values, vectors))
 }
@@ -69,10 +97,12 @@ fn pythag(a: f64, b: f64) -> f64 {
 }
 
 /// Householder reduction of the symmetric matrix whose lower triangle is in `z`
-/// (n × n, row-major) to tridiagonal form: on return `d` holds the diagonal,
-/// `e[1..]` the subdiagonal (`e[0] = 0`) and `z` the orthogonal factor Q with
-/// A = Q T Qᵀ (Numerical Recipes' `tred2`).
-fn tridiagonalise(z: &mut [f64], d: &mut [f64], e: &mut [f64], n: usize) {
+/// (n × n, row-major) to tridiagonal form T = Qᵀ A Q, Q = P_{n−1} ⋯ P_1
+/// (Numerical Recipes' `tred2`): on return `e[1..]` holds the subdiagonal
+/// (`e[0] = 0`), row i of `z` the vector u_i of P_i = I − u_i u_iᵀ/h_i (over
+/// indices < i), column i of `z` below the diagonal u_i/h_i, `d[i]` = h_i (0: no
+/// reflection). [`accumulate_factor`] or [`project_factor`] finish it.
+fn householder_reduce(z: &mut [f64], d: &mut [f64], e: &mut [f64], n: usize) {
     for i in (1..n).rev() {
         let l = i - 1;
         let mut h = 0.0;
@@ -122,6 +152,10 @@ fn tridiagonalise(z: &mut [f64], d: &mut [f64], e: &mut [f64], n: usize) {
         d[0] = 0.0;
         e[0] = 0.0;
     }
+}
+
+/// After [`householder_reduce`]: `d` the diagonal of T and `z` the factor Q.
+fn accumulate_factor(z: &mut [f64], d: &mut [f64], n: usize) {
     for i in 0..n {
         if d[i] != 0.0 {
             for j in 0..i {
@@ -140,12 +174,30 @@ fn tridiagonalise(z: &mut [f64], d: &mut [f64], e: &mut [f64], n: usize) {
     }
 }
 
+/// After [`householder_reduce`]: `d` the diagonal of T and `w` (p × n) replaced
+/// by W Q = W P_{n−1} ⋯ P_1, O(p n²) instead of the O(n³) of forming Q.
+fn project_factor(z: &[f64], d: &mut [f64], n: usize, w: &mut DMatrix<f64>) {
+    for i in (1..n).rev() {
+        if d[i] != 0.0 {
+            for r in 0..w.nrows() {
+                let g: f64 = (0..i).map(|k| w[(r, k)] * z[i * n + k]).sum();
+                for k in 0..i {
+                    w[(r, k)] -= g * z[k * n + i];
+                }
+            }
+        }
+    }
+    for i in 0..n {
+        d[i] = z[i * n + i];
+    }
+}
+
 /// Implicit QL with shifts on the tridiagonal (`d`, `e` from
-/// [`tridiagonalise`]), rotating the orthogonal factor into eigenvectors
-/// (Numerical Recipes' `tqli`): `v[j * n..(j + 1) * n]` is column j of Q on
-/// entry and eigenvector j on return. Eigenvalues come back in `d`, unsorted.
+/// [`householder_reduce`]), rotating the orthogonal factor into eigenvectors
+/// (Numerical Recipes' `tqli`): `v[j * rows..(j + 1) * rows]` is column j of Q
+/// (or of a projection W Q) on entry and eigenvector j (W times it) on return. Eigenvalues come back in `d`, unsorted.
 /// `Err(limit)` if an eigenvalue needs more than 30 sweeps.
-fn ql_implicit(v: &mut [f64], d: &mut [f64], e: &mut [f64], n: usize) -> std::result::Result<(), usize> {
+fn ql_implicit(v: &mut [f64], rows: usize, d: &mut [f64], e: &mut [f64], n: usize) -> std::result::Result<(), usize> {
     const MAX_SWEEPS: usize = 30;
     for i in 1..n {
         e[i - 1] = e[i];
@@ -194,8 +246,8 @@ fn ql_implicit(v: &mut [f64], d: &mut [f64], e: &mut [f64], n: usize) -> std::re
                 p = s * r;
                 d[i + 1] = g + p;
                 g = c * r - b;
-                let (head, tail) = v.split_at_mut((i + 1) * n);
-                for (vi, vi1) in head[i * n..].iter_mut().zip(&mut tail[..n]) {
+                let (head, tail) = v.split_at_mut((i + 1) * rows);
+                for (vi, vi1) in head[i * rows..].iter_mut().zip(&mut tail[..rows]) {
                     let f = *vi1;
                     *vi1 = s * *vi + c * f;
                     *vi = c * *vi - s * f;
@@ -294,6 +346,22 @@ mod tests {
         assert!((v.transpose() * &v - DMatrix::identity(n, n)).amax() < 1e-13);
         let resid = m * &v - &v * DMatrix::from_diagonal(&nalgebra::DVector::from_column_slice(&b));
         assert!(resid.amax() <= tol * scale, "residual {}", resid.amax());
+    }
+
+    #[test]
+    fn projected_solver_gives_w_times_the_eigenvectors() {
+        // Same eigenvalues bit for bit (the QL iteration does not depend on the
+        // vectors), and W Q from the reflectors equal to W times the full vectors.
+        for (seed, n) in (1..30u64).zip((1..16).cycle()) {
+            let mut r = stream(seed);
+            let a = DMatrix::from_fn(n, n, |_, _| r());
+            let m = &a + a.transpose();
+            let w = DMatrix::from_fn(1 + (seed as usize) % 6, n, |_, _| r());
+            let (vals, vecs) = sym_eigen_small(&m, "t").unwrap();
+            let (pvals, wv) = sym_eigen_small_projected(&m, &w, "t").unwrap();
+            assert_eq!(vals, pvals);
+            assert!((&w * vecs - wv).amax() < 1e-13 * w.amax() * n as f64, "n = {n}");
+        }
     }
 
     #[test]

@@ -12,7 +12,7 @@ use crate::assembly::condensed_elements;
 use crate::condense::Condensed;
 use crate::description::{Description, Translation};
 use crate::error::{CoreError, Result};
-use crate::linalg::{cholesky, solve_lower_in_place, sym_eigen, sym_eigen_small};
+use crate::linalg::{cholesky, solve_lower_in_place, sym_eigen, sym_eigen_small, sym_eigen_small_projected};
 use nalgebra::{DMatrix, Matrix3};
 use std::ops::Range;
 
@@ -190,34 +190,11 @@ impl ModalSolution {
         let p = partition(translation, elems);
         let nr = p.n_rigid;
         let n_m = p.a.nrows() - nr;
-        let n_e = p.m_ee.nrows();
         let a_chol = cholesky(&p.a, "rigid-body mass matrix M_rr")?;
         let ab = a_chol.solve(&p.b);
         let m_star = &p.m_ee - p.b.transpose() * &ab;
 
-        // K φ = ω² M* φ via M* = L Lᵀ and the standard problem L⁻¹ K L⁻ᵀ y = ω² y.
-        let (mut lambda, mut phi) = if n_e > 0 {
-            // With L⁻¹ formed once the reduction and back-substitution are three
-            // small matrix products, much faster than triangular solves per column.
-            let l = cholesky(&m_star, "hub-free mass matrix M*")?.unpack();
-            let mut l_inv = DMatrix::identity(n_e, n_e);
-            solve_lower_in_place(&l, &mut l_inv);
-            let x = &l_inv * &p.k_ee * l_inv.transpose();
-            let c = (&x + x.transpose()) * 0.5;
-            // The small solver is the fast path; nalgebra's (iteration-limited
-            // too) takes over for large problems and whenever QL gives up.
-            let small = (n_e <= SMALL_EIGEN_MAX).then(|| sym_eigen_small(&c, "modal eigenproblem"));
-            let (lam, mut phi) = match small {
-                Some(Ok(sol)) => sol,
-                Some(Err(CoreError::NoConvergence { .. })) | None => sym_eigen(&c, "modal eigenproblem")?,
-                Some(Err(other)) => return Err(other),
-            };
-            phi = l_inv.transpose() * phi;
-            (lam, phi)
-        } else {
-            (Vec::new(), DMatrix::zeros(0, 0))
-        };
-        refine_soft_modes(&mut lambda, &mut phi, &m_star, &p.k_ee)?;
+        let (mut lambda, mut phi, mut full) = elastic_modes(&m_star, &p.k_ee, &ab, shapes)?;
         let lam_max = lambda.last().copied().unwrap_or(0.0);
         if let Some(&bad) = lambda.iter().find(|&&l| l < -1e-10 * lam_max.abs()) {
             return Err(CoreError::NotPositiveDefinite {
@@ -227,19 +204,23 @@ impl ModalSolution {
         for l in &mut lambda {
             *l = l.max(0.0);
         }
-        let mut full = &ab * &phi; // (nr + n_m) × n_e
 
         let clusters = find_clusters(&lambda, opts.cluster_tol);
         for cl in &clusters {
             let rot = canonical_rotation(&full.view((0, cl.start), (3, cl.len())).into_owned())?;
             let f = full.columns(cl.start, cl.len()) * &rot;
             full.columns_mut(cl.start, cl.len()).copy_from(&f);
-            let s = phi.columns(cl.start, cl.len()) * &rot;
-            phi.columns_mut(cl.start, cl.len()).copy_from(&s);
+            if let Some(phi) = phi.as_mut() {
+                let s = phi.columns(cl.start, cl.len()) * &rot;
+                phi.columns_mut(cl.start, cl.len()).copy_from(&s);
+            }
             let mean = lambda[cl.clone()].iter().sum::<f64>() / cl.len() as f64;
             lambda[cl.clone()].iter_mut().for_each(|l| *l = mean);
         }
-        let mut shapes = if shapes { raw_shapes(&p, &phi, &full) } else { DMatrix::zeros(0, 0) };
+        let mut shapes = match (&phi, shapes) {
+            (Some(phi), true) => raw_shapes(&p, phi, &full),
+            _ => DMatrix::zeros(0, 0),
+        };
         let mut participation = full.rows(0, nr).into_owned();
         normalise_signs(&mut participation, &mut shapes);
 
@@ -286,6 +267,51 @@ impl ModalSolution {
     }
 }
 
+/// K φ = ω² M* φ: (ω², φ if `shapes` or soft modes need it, the participation
+/// A⁻¹B φ over r'), with `ab` = A⁻¹B. Via M* = L Lᵀ and the standard problem
+/// C y = L⁻¹ K L⁻ᵀ y = ω² y, φ = L⁻ᵀ y; without shapes only W y with
+/// W = A⁻¹B L⁻ᵀ is formed, the QL rotations then touching p rows instead of n.
+fn elastic_modes(
+    m_star: &DMatrix<f64>,
+    k: &DMatrix<f64>,
+    ab: &DMatrix<f64>,
+    shapes: bool,
+) -> Result<(Vec<f64>, Option<DMatrix<f64>>, DMatrix<f64>)> {
+    let n_e = m_star.nrows();
+    if n_e == 0 {
+        return Ok((Vec::new(), Some(DMatrix::zeros(0, 0)), DMatrix::zeros(ab.nrows(), 0)));
+    }
+    // With L⁻¹ formed once the reduction and back-substitution are three small
+    // matrix products, much faster than triangular solves per column.
+    let l = cholesky(m_star, "hub-free mass matrix M*")?.unpack();
+    let mut l_inv = DMatrix::identity(n_e, n_e);
+    solve_lower_in_place(&l, &mut l_inv);
+    let x = &l_inv * k * l_inv.transpose();
+    let c = (&x + x.transpose()) * 0.5;
+    let small = n_e <= SMALL_EIGEN_MAX;
+    if small && !shapes {
+        let w = ab * l_inv.transpose();
+        match sym_eigen_small_projected(&c, &w, "modal eigenproblem") {
+            // Soft modes are refined in the original coordinates: they need φ.
+            Ok((lam, full)) if !has_soft_modes(&lam) => return Ok((lam, None, full)),
+            Ok(_) | Err(CoreError::NoConvergence { .. }) => {}
+            Err(other) => return Err(other),
+        }
+    }
+    // The small solver is the fast path; nalgebra's (iteration-limited too)
+    // takes over for large problems and whenever QL gives up.
+    let solved = small.then(|| sym_eigen_small(&c, "modal eigenproblem"));
+    let (mut lambda, y) = match solved {
+        Some(Ok(sol)) => sol,
+        Some(Err(CoreError::NoConvergence { .. })) | None => sym_eigen(&c, "modal eigenproblem")?,
+        Some(Err(other)) => return Err(other),
+    };
+    let mut phi = l_inv.transpose() * y;
+    refine_soft_modes(&mut lambda, &mut phi, m_star, k)?;
+    let full = ab * &phi;
+    Ok((lambda, Some(phi), full))
+}
+
 /// Largest elastic dimension solved with [`sym_eigen_small`] (the portraits of
 /// small craft); larger problems use nalgebra's solver: on a 400-coordinate craft
 /// of hundreds of identical elements the QL iteration's 30 sweeps per eigenvalue
@@ -328,6 +354,12 @@ fn refine_soft_modes(
     phi.columns_mut(0, n_soft).copy_from(&rotated);
     lambda[..n_soft].copy_from_slice(&mu);
     Ok(())
+}
+
+/// Whether ascending ω² start with modes below [`SOFT_MODE_RATIO`] of the largest.
+fn has_soft_modes(lambda: &[f64]) -> bool {
+    let lam_max = lambda.last().copied().unwrap_or(0.0);
+    lambda.first().is_some_and(|&l| l < SOFT_MODE_RATIO * lam_max)
 }
 
 fn singular() -> CoreError {
