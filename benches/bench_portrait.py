@@ -195,10 +195,14 @@ def run(name: str, n_pts: int, n_loop: int, n_batch: int, grid_2d: int | None) -
           f"(work ratio {cpu2 / cpu1:4.2f}); wall/CPU with 1 thread {t1 / cpu1:4.2f} (1.00 on an idle core)")
     if grid_2d:
         grid = {pb.key: np.linspace(0.0, 180.0, grid_2d), "hub.inertia[2][2]": np.linspace(0.8, 1.2, grid_2d) * sc.hub.inertia[2][2]}
-        t_2d, _ = timed(flexcraft.portrait, sc, grid, axis=None, progress=False, threads=2)
-        per2 = t_2d / grid_2d**2
-        print(f"  2-D {grid_2d}x{grid_2d}: {t_2d:.2f} s, {per2 * 1e6:.2f} µs/point (linearity vs 1-D: {per2 / best:4.2f}); "
+        t_2d, p_2d = timed(flexcraft.portrait, sc, grid, axis=None, progress=False, threads=2)
+        per2, cpu_per2 = t_2d / grid_2d**2, _CPU[id(p_2d)] / grid_2d**2
+        print(f"  2-D {grid_2d}x{grid_2d}: {t_2d:.2f} s, {per2 * 1e6:.2f} µs/point; "
               f"ratio vs (a): {per['(a) scipy loop'] / per2:6.1f}x   vs (b): {per['(b) batched numpy'] / per2:5.2f}x")
+        # Linearity in grid points: CPU time per point of the 2-D grid over the 1-D
+        # sweep's (wall time on a shared machine mostly measures the neighbours).
+        print(f"  linearity, {grid_2d**2} vs {n_pts} points: CPU per point {cpu_per2 / (cpu2 / n_pts):4.2f}, "
+              f"wall per point {per2 / best:4.2f}")
 
 
 def main() -> None:
