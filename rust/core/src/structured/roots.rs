@@ -4,13 +4,15 @@
 //! at the zero of a one-pole model, and all unconverged roots advance in
 //! lockstep: one matrix product evaluates T and T' at every iterate
 //! ([`Secular::eval_many`]), then each root takes one safeguarded step on a
-//! d × d matrix with no allocation (a warm-started Jacobi sweep names the branch
-//! and its slope). Each root is iterated in its offset τ = λ − p from the pole
+//! d × d matrix with no allocation: an LDLᵀ inertia count narrows its bracket
+//! and names the branch of T whose zero it is, one step of shifted inverse
+//! iteration from the previous iterate's eigenvector gives that branch's value
+//! and slope (checked by two more counts; a Jacobi decomposition otherwise). Each root is iterated in its offset τ = λ − p from the pole
 //! p its model starts from, so the distance to that pole, and the k that
 //! depends on it, keep relative precision however weakly the appendage couples.
 
 use super::secular::{Batch, Root, Secular, EPS, MAX_ITER, POLISH_FRACTION};
-use super::small::{congruence, jacobi, nonpositive_count, rational_step, solve};
+use super::small::{jacobi, nonpositive_count, rational_step, solve};
 use crate::error::{CoreError, Result};
 use crate::linalg::sym_eigen;
 use nalgebra::{DMatrix, DVector};
@@ -28,8 +30,10 @@ struct Iter {
     tau: f64,
     lo: f64,
     hi: f64,
-    /// Eigenvectors of T at the previous iterate, column-major d × d.
-    v: Vec<f64>,
+    /// Unit eigenvector of the branch followed, from the previous iterate (or
+    /// the one-pole model at the start), with the branch's predicted value here.
+    u: Vec<f64>,
+    guess: Option<(isize, f64)>,
     result: Option<Root>,
 }
 
@@ -37,14 +41,16 @@ struct Iter {
 struct Work {
     t: Vec<f64>,
     a: Vec<f64>,
-    tmp: Vec<f64>,
+    v: Vec<f64>,
+    y: Vec<f64>,
     order: Vec<usize>,
     w: Vec<f64>,
 }
 
 impl Work {
     fn new(d: usize) -> Self {
-        Work { t: vec![0.0; d * d], a: vec![0.0; d * d], tmp: vec![0.0; d * d], order: vec![0; d], w: Vec::new() }
+        let z = vec![0.0; d * d];
+        Work { t: z.clone(), a: z.clone(), v: z, y: vec![0.0; d], order: vec![0; d], w: Vec::new() }
     }
 }
 
@@ -52,8 +58,9 @@ impl Work {
 struct AtPole {
     /// N(p_g): the number of roots left of p_g.
     count: usize,
-    /// γ = cᵀR(p_g)⁻¹c for a rank-one pole (R: T(p_g) without its term).
-    gamma: Option<f64>,
+    /// γ = cᵀR(p_g)⁻¹c for a rank-one pole (R: T(p_g) without its term), and
+    /// R⁻¹c normalised: the null vector of the one-pole model.
+    gamma: Option<(f64, Vec<f64>)>,
 }
 
 impl Secular {
@@ -76,14 +83,16 @@ impl Secular {
             })
             .collect();
         let mut done: Vec<Option<Root>> = (0..n).map(|_| None).collect();
-        let mut pts = Vec::with_capacity(n);
+        let (mut origin, mut tau) = (Vec::with_capacity(n), Vec::with_capacity(n));
         for _ in 0..MAX_ITER {
             if active.is_empty() {
                 break;
             }
-            pts.clear();
-            pts.extend(active.iter().map(|s| (s.origin, s.tau)));
-            self.eval_many(&pts, &mut batch);
+            origin.clear();
+            origin.extend(active.iter().map(|s| s.origin));
+            tau.clear();
+            tau.extend(active.iter().map(|s| s.tau));
+            self.eval_many(&origin, &tau, &mut batch);
             for (r, s) in active.iter_mut().enumerate() {
                 self.advance(s, &batch, r, &mut ws)?;
             }
@@ -142,8 +151,12 @@ impl Secular {
             };
             let gamma = (r == 1).then(|| {
                 ws.a.copy_from_slice(&ws.t);
-                ws.tmp[..d].copy_from_slice(v);
-                solve(&mut ws.a, &mut ws.tmp[..d], d).then(|| v.iter().zip(&ws.tmp[..d]).map(|(a, b)| a * b).sum())
+                ws.y.copy_from_slice(v);
+                solve(&mut ws.a, &mut ws.y, d).then(|| {
+                    let gamma = v.iter().zip(&ws.y).map(|(a, b)| a * b).sum();
+                    let norm = ws.y.iter().map(|x| x * x).sum::<f64>().sqrt();
+                    (gamma, ws.y.iter().map(|x| x / norm).collect())
+                })
             });
             out.push(AtPole { count: self.cum[g] - nonpositive, gamma: gamma.flatten() });
         }
@@ -166,15 +179,15 @@ impl Secular {
         let m = at_poles.get(b).map_or(self.n_roots(), |p| p.count) - at_poles[a].count;
         let j = i - at_poles[a].count;
         let model = |g: usize, right: bool| {
-            let gamma = at_poles.get(g)?.gamma?;
+            let (gamma, u) = at_poles.get(g)?.gamma.as_ref()?;
             let p = self.poles[g];
             let tau = p * gamma / (1.0 - gamma);
-            let fits = gamma < 1.0 && (tau > 0.0) == right && tau != 0.0 && p + tau > lo && p + tau < hi;
-            fits.then_some((p, tau))
+            let fits = *gamma < 1.0 && (tau > 0.0) == right && tau != 0.0 && p + tau > lo && p + tau < hi;
+            fits.then_some((p, tau, Some(u)))
         };
         let left = if j == 0 { model(a, true) } else { None };
         let right = if j + 1 == m { model(b, false) } else { None };
-        let (origin, tau) = match (left, right) {
+        let (origin, tau, u) = match (left, right) {
             (Some(l), Some(r)) if (r.1 / r.0).abs() < (l.1 / l.0).abs() => r,
             (Some(l), _) => l,
             (None, Some(r)) => r,
@@ -184,13 +197,15 @@ impl Secular {
                     Some(&p) if p - x < x - self.poles[a] => p,
                     _ => self.poles[a],
                 };
-                (origin, x - origin)
+                (origin, x - origin, None)
             }
         };
-        let d = self.d;
-        let mut v = vec![0.0; d * d];
-        (0..d).for_each(|k| v[k * d + k] = 1.0);
-        Iter { i, a, origin, tau, lo: lo - origin, hi: hi - origin, v, result: None }
+        // The model's null vector belongs to the branch that vanishes at its root:
+        // the top nonpositive one (k = ν) approached from the left, else the
+        // lowest positive one; the count confirms or discards it.
+        let guess = u.map(|_| (0, 0.0));
+        let u = u.cloned().unwrap_or_else(|| vec![0.0; self.d]);
+        Iter { i, a, origin, tau, lo: lo - origin, hi: hi - origin, u, guess, result: None }
     }
 
     /// One step of root `s` from its evaluation, row `r` of `batch`: narrow the
@@ -200,17 +215,8 @@ impl Secular {
         let d = self.d;
         let x = s.origin + s.tau;
         unpack(batch, r, d, &mut ws.t);
-        congruence(&ws.t, &s.v, d, &mut ws.tmp, &mut ws.a);
-        if !jacobi(&mut ws.a, &mut s.v, d) {
-            let (vals, vecs) = sym_eigen(&DMatrix::from_column_slice(d, d, &ws.t), "secular matrix T(λ)")?;
-            s.v.copy_from_slice(vecs.as_slice());
-            ws.a.iter_mut().for_each(|e| *e = 0.0);
-            (0..d).for_each(|k| ws.a[k * d + k] = vals[k]);
-        }
-        let diag = |k: usize| ws.a[k * d + k];
-        (0..d).for_each(|k| ws.order[k] = k);
-        ws.order.sort_unstable_by(|&p, &q| diag(p).total_cmp(&diag(q)));
-        let nu = (0..d).filter(|&k| diag(k) <= 0.0).count() as isize;
+        ws.a.copy_from_slice(&ws.t);
+        let nu = nonpositive_count(&mut ws.a, d) as isize;
         let below = self.cum[s.a + 1] as isize - nu;
         let target = s.i as isize;
         let moving_right = below <= target;
@@ -224,18 +230,18 @@ impl Secular {
             nu + (below - target)
         };
         let collapsed = s.hi - s.lo <= 4.0 * EPS * s.lo.abs().max(s.hi.abs()) || s.hi - s.lo <= COLLAPSE_FRACTION * x;
+        let start = s.guess.take();
         if (1..=d as isize).contains(&k) {
-            let col = ws.order[(k - 1) as usize];
-            let u = &s.v[col * d..(col + 1) * d];
-            let t = diag(col);
-            let slope = packed_form(batch, r, d, u);
+            let shift = start.and_then(|(kp, sigma)| (kp == k || kp == 0).then_some(sigma));
+            let t = eigenpair(ws, d, k as usize, nu as usize, shift, &mut s.u)?;
+            let slope = packed_form(batch, r, d, &s.u);
             // Converged: τ at rounding level, a Newton step below 4 ulp of the
             // offset, or no room left.
             if t.abs() <= 8.0 * EPS * batch.scale[r]
                 || (slope > 0.0 && t.abs() <= 4.0 * EPS * s.tau.abs() * slope)
                 || collapsed
             {
-                let root = Root { lambda: x, u: DVector::from_column_slice(u), curvature: slope };
+                let root = Root { lambda: x, u: DVector::from_column_slice(&s.u), curvature: slope };
                 return self.finish(s, root, ws);
             }
             if slope > 0.0 {
@@ -250,20 +256,43 @@ impl Secular {
                 let tn = rational_step(s.tau, t, slope, pole.map(|p| p - s.origin), moving_right);
                 if tn > s.lo && tn < s.hi {
                     if (tn - s.tau).abs() <= 2.0 * EPS * s.tau.abs() {
-                        let root = Root { lambda: s.origin + tn, u: DVector::from_column_slice(u), curvature: slope };
+                        let root =
+                            Root { lambda: s.origin + tn, u: DVector::from_column_slice(&s.u), curvature: slope };
                         return self.finish(s, root, ws);
                     }
                     s.tau = tn;
+                    s.guess = Some((k, 0.0));
+                    self.reorigin(s);
                     return Ok(());
                 }
             }
+            let mid = 0.5 * (s.lo + s.hi);
+            s.guess = Some((k, t + slope.max(0.0) * (mid - s.tau)));
         }
         if collapsed {
             let root = self.settle(s.origin + 0.5 * (s.lo + s.hi), &mut ws.w)?;
             return self.finish(s, root, ws);
         }
         s.tau = 0.5 * (s.lo + s.hi);
+        self.reorigin(s);
         Ok(())
+    }
+
+    /// Move the origin to the interval's other pole when the iterate is nearer
+    /// to it, so the root ends up held in its offset from its nearest pole.
+    fn reorigin(&self, s: &mut Iter) {
+        let x = s.origin + s.tau;
+        let near = match self.poles.get(s.a + 1) {
+            Some(&p) if p - x < x - self.poles[s.a] => p,
+            _ => self.poles[s.a],
+        };
+        if near != s.origin {
+            let shift = s.origin - near;
+            s.origin = near;
+            s.tau += shift;
+            s.lo += shift;
+            s.hi += shift;
+        }
     }
 
     /// Store the converged `root`. Its offset from `s.origin` has relative
@@ -276,6 +305,69 @@ impl Secular {
             Some(if near_other { self.polish(root, s.origin + s.lo, s.origin + s.hi, &mut ws.w)? } else { root });
         Ok(())
     }
+}
+
+/// Eigenvalue k (1-based, ascending) of the symmetric `ws.t` (d × d), its unit
+/// eigenvector left in `u`. With `shift`, one step of inverse iteration
+/// (T − σI)y = u from the previous vector, accepted when the counts at θ ∓ ρ
+/// (ρ the residual ‖Tu − θu‖, so an eigenvalue lies within ρ of the Rayleigh
+/// quotient θ) isolate eigenvalue k there (ν = #{eigenvalues ≤ 0}); otherwise
+/// a Jacobi decomposition.
+fn eigenpair(ws: &mut Work, d: usize, k: usize, nu: usize, shift: Option<f64>, u: &mut [f64]) -> Result<f64> {
+    let Work { t, a, v, y, order, .. } = ws;
+    if let Some(sigma) = shift {
+        a.copy_from_slice(t);
+        (0..d).for_each(|c| a[c * d + c] -= sigma);
+        y.copy_from_slice(u);
+        if solve(a, y, d) {
+            let norm = y.iter().map(|x| x * x).sum::<f64>().sqrt();
+            y.iter_mut().for_each(|x| *x /= norm);
+            let (mut theta, mut t_norm) = (0.0, 0.0);
+            for c in 0..d {
+                let col = &t[c * d..(c + 1) * d];
+                theta += y[c] * col.iter().zip(y.iter()).map(|(p, q)| p * q).sum::<f64>();
+                t_norm += col.iter().map(|a| a * a).sum::<f64>();
+            }
+            let mut rho2 = 0.0;
+            for rr in 0..d {
+                let ty: f64 = (0..d).map(|c| t[rr + c * d] * y[c]).sum();
+                rho2 += (ty - theta * y[rr]).powi(2);
+            }
+            let rho = rho2.sqrt() + 16.0 * EPS * t_norm.sqrt();
+            let below = |at: f64, m: &mut [f64]| {
+                m.copy_from_slice(t);
+                (0..d).for_each(|c| m[c * d + c] -= at);
+                nonpositive_count(m, d)
+            };
+            // #{≤ 0} = ν bounds one side for free when [θ − ρ, θ + ρ] lies on
+            // the branch's side of 0 (k = ν below it, k = ν + 1 above).
+            let isolated = if k == nu && theta + rho <= 0.0 {
+                below(theta - rho, a) == k - 1
+            } else if k == nu + 1 && theta - rho > 0.0 {
+                below(theta + rho, a) == k
+            } else {
+                below(theta - rho, a) == k - 1 && below(theta + rho, a) == k
+            };
+            if isolated {
+                u.copy_from_slice(y);
+                return Ok(theta);
+            }
+        }
+    }
+    a.copy_from_slice(t);
+    v.iter_mut().for_each(|x| *x = 0.0);
+    (0..d).for_each(|c| v[c * d + c] = 1.0);
+    if !jacobi(a, v, d) {
+        let (vals, vecs) = sym_eigen(&DMatrix::from_column_slice(d, d, t), "secular matrix T(λ)")?;
+        u.copy_from_slice(vecs.column(k - 1).as_slice());
+        return Ok(vals[k - 1]);
+    }
+    (0..d).for_each(|c| order[c] = c);
+    let diag = |c: usize| a[c * d + c];
+    order.sort_unstable_by(|&p, &q| diag(p).total_cmp(&diag(q)));
+    let col = order[k - 1];
+    u.copy_from_slice(&v[col * d..(col + 1) * d]);
+    Ok(diag(col))
 }
 
 /// T(x_r) (d × d, column-major, both triangles) from row r of a batch.

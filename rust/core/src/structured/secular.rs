@@ -117,24 +117,25 @@ impl Secular {
         Secular { d, poles: groups.iter().map(|g| g.pole).collect(), cum, s, tr, basis, q, c2max }
     }
 
-    /// Packed T − I and T' at every x_r = origin_r + τ_r (`pts` = (origin_r, τ_r))
-    /// in one matrix product: the weights λ/(p_g − λ) and p_g/(p_g − λ)² (2R × G)
-    /// times the packed S_g (G × d(d+1)/2). The distances are formed as
-    /// (p_g − origin) − τ, so with the origin at a pole they keep relative
-    /// precision however close x is to it (as LAPACK's dlaed4 shifts its origin).
-    pub fn eval_many(&self, pts: &[(f64, f64)], b: &mut Batch) {
-        let (g_n, r_n) = (self.poles.len(), pts.len());
+    /// Packed T − I and T' at every x_r = origin_r + τ_r in one matrix product:
+    /// the weights λ/(p_g − λ) and p_g/(p_g − λ)² (2R × G) times the packed S_g
+    /// (G × d(d+1)/2). The distances are formed as (p_g − origin) − τ, so with the
+    /// origin at a pole they keep relative precision however close x is to it
+    /// (as LAPACK's dlaed4 shifts its origin).
+    pub fn eval_many(&self, origin: &[f64], tau: &[f64], b: &mut Batch) {
+        let (g_n, r_n) = (self.poles.len(), origin.len());
         b.w.clear();
         b.w.resize(2 * r_n * g_n, 0.0);
         b.scale.clear();
         b.scale.resize(r_n, 1.0);
         for (g, (&p, &tr)) in self.poles.iter().zip(&self.tr).enumerate() {
             let (wv, wd) = b.w[2 * r_n * g..2 * r_n * (g + 1)].split_at_mut(r_n);
-            for (((v, dv), sc), &(o, tau)) in wv.iter_mut().zip(wd.iter_mut()).zip(b.scale.iter_mut()).zip(pts) {
-                let inv = 1.0 / ((p - o) - tau);
-                *v = (o + tau) * inv;
-                *dv = p * inv * inv;
-                *sc += v.abs() * tr;
+            for r in 0..r_n {
+                let inv = 1.0 / ((p - origin[r]) - tau[r]);
+                let v = (origin[r] + tau[r]) * inv;
+                wv[r] = v;
+                wd[r] = p * inv * inv;
+                b.scale[r] += v.abs() * tr;
             }
         }
         self.product(b, r_n, 2 * r_n);

@@ -7,8 +7,7 @@ const EPS: f64 = f64::EPSILON;
 /// Cyclic Jacobi on the symmetric column-major `a` (d × d), accumulating the
 /// rotations into `v`; false when 30 sweeps do not diagonalise it (or on NaN).
 /// Converged when Σ_{p<q} a_pq² ≤ 1e-4 ε² Σ a_pp². A rotation is skipped when
-/// a_pq² ≤ 1e-4 ε² (a_pp² + a_qq²) / d² (then all skipped means converged): from
-/// a warm start (the previous iterate's basis) nearly every pair is skipped.
+/// a_pq² ≤ 1e-4 ε² (a_pp² + a_qq²) / d² (then all skipped means converged).
 pub fn jacobi(a: &mut [f64], v: &mut [f64], d: usize) -> bool {
     let tol = 1e-4 * EPS * EPS;
     let skip = tol / (d * d) as f64;
@@ -58,27 +57,6 @@ pub fn jacobi(a: &mut [f64], v: &mut [f64], d: usize) -> bool {
     false
 }
 
-/// out = vᵀ t v for column-major d × d `t` and `v`; `tmp` is d × d scratch.
-pub fn congruence(t: &[f64], v: &[f64], d: usize, tmp: &mut [f64], out: &mut [f64]) {
-    // tmp = t v
-    for c in 0..d {
-        let vc = &v[c * d..(c + 1) * d];
-        let col = &mut tmp[c * d..(c + 1) * d];
-        col.iter_mut().for_each(|x| *x = 0.0);
-        for (k, &vk) in vc.iter().enumerate() {
-            let tk = &t[k * d..(k + 1) * d];
-            col.iter_mut().zip(tk).for_each(|(x, &y)| *x += y * vk);
-        }
-    }
-    // out = vᵀ tmp
-    for c in 0..d {
-        let col = &tmp[c * d..(c + 1) * d];
-        for r in 0..d {
-            out[r + c * d] = v[r * d..(r + 1) * d].iter().zip(col).map(|(a, b)| a * b).sum();
-        }
-    }
-}
-
 /// Number of nonpositive eigenvalues of the symmetric column-major `a` (n × n,
 /// both triangles stored; overwritten) by Sylvester's law of inertia on a
 /// Bunch–Kaufman LDLᵀ factorisation (1 × 1 and 2 × 2 pivots, which stays stable
@@ -126,11 +104,13 @@ pub fn nonpositive_count(a: &mut [f64], n: usize) -> usize {
             };
             // A ← A − [a_ik a_i,k+1] E⁻¹ [a_kj; a_k+1,j] over i, j ≥ k + 2.
             for j in k + 2..n {
-                let (bj, cj) = (a[k + j * n], a[k + 1 + j * n]);
-                let y1 = (e22 * bj - e21 * cj) / det;
-                let y2 = (e11 * cj - e21 * bj) / det;
-                for i in k + 2..n {
-                    a[i + j * n] -= a[i + k * n] * y1 + a[i + (k + 1) * n] * y2;
+                let (left, right) = a.split_at_mut(j * n);
+                let (ck, ck1) = (&left[k * n..(k + 1) * n], &left[(k + 1) * n..(k + 2) * n]);
+                let cj = &mut right[..n];
+                let y1 = (e22 * cj[k] - e21 * cj[k + 1]) / det;
+                let y2 = (e11 * cj[k + 1] - e21 * cj[k]) / det;
+                for ((x, &p), &q) in cj[k + 2..].iter_mut().zip(&ck[k + 2..]).zip(&ck1[k + 2..]) {
+                    *x -= p * y1 + q * y2;
                 }
             }
             k += 2;
@@ -139,10 +119,11 @@ pub fn nonpositive_count(a: &mut [f64], n: usize) -> usize {
             count += usize::from(p <= 0.0);
             if p != 0.0 {
                 for j in k + 1..n {
-                    let f = a[k + j * n] / p;
-                    for i in k + 1..n {
-                        a[i + j * n] -= a[i + k * n] * f;
-                    }
+                    let (left, right) = a.split_at_mut(j * n);
+                    let ck = &left[k * n..(k + 1) * n];
+                    let cj = &mut right[..n];
+                    let f = cj[k] / p;
+                    cj[k + 1..].iter_mut().zip(&ck[k + 1..]).for_each(|(x, &y)| *x -= y * f);
                 }
             }
             k += 1;
@@ -254,9 +235,11 @@ mod tests {
         for (g, e) in got.iter().zip(vals) {
             assert!((g - e).abs() < 1e-13 * 9.0);
         }
-        let mut out = vec![0.0; 16];
-        congruence(&a0, &v, 4, &mut vec![0.0; 16], &mut out);
-        assert!((0..4).all(|i| (out[i * 5] - a[i * 5]).abs() < 1e-12));
+        // V diagonalises the original: (VᵀA₀V)_ii = a_ii.
+        let (a0m, vm) =
+            (nalgebra::DMatrix::from_column_slice(4, 4, &a0), nalgebra::DMatrix::from_column_slice(4, 4, &v));
+        let out = vm.transpose() * a0m * &vm;
+        assert!((0..4).all(|i| (out[(i, i)] - a[i * 5]).abs() < 1e-12));
         let (mut m, mut b) = (a0.clone(), vec![1.0, 2.0, 3.0, 4.0]);
         assert!(solve(&mut m, &mut b, 4));
         for r in 0..4 {
