@@ -47,6 +47,8 @@ def _param(value: Any, name: str, *, low: float | None = 0.0, strict: bool = Fal
 
 def per_axis(value: np.ndarray, m: int, name: str) -> np.ndarray:
     """Broadcast a law parameter to the model's m axes."""
+    if m == 1 and isinstance(value, (float, int)):  # the common scalar case, without numpy overhead
+        return np.array([float(value)])
     arr = np.asarray(value, dtype=float)
     if arr.ndim == 1 and m == 1:
         raise ModelError(name, "a (3,) value needs the three-axis model (modal_model(sc, axis=None))")

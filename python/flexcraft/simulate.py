@@ -5,13 +5,24 @@ the model, exactly: between switches the torque is constant and the response
 is the closed form of eq. 16–17; relay and PWPF switches are located on that
 closed form by a search that cannot step over one (Rust core); sampled laws
 switch only at their samples; the PD law is propagated exactly through the
-eigen-decomposition of the closed loop (see :mod:`flexcraft._pd`).
+matrix exponential of the closed loop (see :mod:`flexcraft._pd`).
 ``truth=`` flies the law designed on one model (e.g. a reduced one) on
 another (the full one): the spillover check.
+
+Long runs are safe: the core runs a relay or PWPF loop in chunks of
+``chunk`` constant-torque segments, continuing each chunk exactly where the
+last stopped (the result is the same, to the bit, for any chunk size); between
+chunks (and between PD arcs or sampled-law samples, in Python) it reports
+progress and Ctrl-C raises ``KeyboardInterrupt``; nothing is written anywhere.
+Memory: the output, O(n_t·(2m + 2n)) for the states at ``t_eval`` plus
+O(n_seg·m) for the segment boundaries and torques; no state is stored per
+segment.
 """
 
 from __future__ import annotations
 
+import sys
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -122,6 +133,8 @@ def simulate(
     truth: Any = None,
     damping: Any = 0.0,
     max_switches: int = 1_000_000,
+    progress: Any = True,
+    chunk: int = 65536,
 ) -> Simulation:
     """Fly a control law on the modal physical model, exactly.
 
@@ -145,6 +158,15 @@ def simulate(
         Modal damping ratios ζ_i of the model flown.
     max_switches : int, default 1_000_000
         Chattering guard of on-off laws.
+    progress : bool or callable, default True
+        True: a progress bar (tqdm when installed, else a line on stderr) once
+        a run takes more than one chunk; a callable receives ``(t, t_end)``
+        (simulated seconds reached, s) after every chunk and may raise
+        ``KeyboardInterrupt`` to stop the run; False: silent.
+    chunk : int, default 65536
+        Constant-torque segments (relay, PWPF), arcs (PD) or samples (sampled
+        law) per chunk of work, between progress reports and Ctrl-C checks.
+        The result does not depend on it.
 
     Returns
     -------
@@ -177,24 +199,101 @@ def simulate(
     t_eval = np.linspace(0.0, t_end, 2001) if t_eval is None else finite_array(t_eval, "t_eval", ndim=1)
     if t_eval.size and (np.any(np.diff(t_eval) < 0) or t_eval[0] < 0 or t_eval[-1] > t_end):
         raise ModelError("t_eval", f"must be sorted within [0, {t_end}] s")
+    if isinstance(chunk, bool) or not isinstance(chunk, (int, np.integer)) or chunk < 1:
+        raise ModelError("chunk", f"must be an integer ≥ 1, got {chunk!r}")
     pl = plant(flown, damping)
     state0 = pl.state_from_user(x0)
-    if isinstance(law, (Relay, PWPF)):
-        raw = _core.control_run(pl.arrays, law.native(pl.axes), state0, t_end, max_switches=int(max_switches))
-        bounds, seg = raw["bounds"], raw["torques"]
-        switches = raw["switch_time"]
-        firings = int(np.count_nonzero(raw["switch_state"]))
-    elif isinstance(law, PD):
-        return run_pd(pl, law, state0, t_end, t_eval, getattr(flown, "name", ""))
-    elif isinstance(law, OpenLoop):
-        bounds, seg = _open_loop(law, pl.axes, t_end)
-        switches, firings = _changes(bounds, seg), 0
-    elif isinstance(law, Sampled):
-        bounds, seg = _sampled(law, pl, state0, t_end)
-        switches, firings = _changes(bounds, seg), 0
-    else:
-        raise ModelError("law", f"must be OpenLoop, Relay, PWPF, PD or Sampled from flexcraft.control, got {type(law).__name__}")
-    return assemble(pl, state0, bounds, seg, t_eval, switches, firings, getattr(flown, "name", ""))
+    name = getattr(flown, "name", "")
+    bar = Progress(progress, t_end, "simulate", "s")
+    try:
+        if isinstance(law, (Relay, PWPF)):
+            return _native(pl, law, state0, t_end, t_eval, int(max_switches), int(chunk), bar, name)
+        if isinstance(law, PD):
+            from ._pd import run_pd
+
+            return run_pd(pl, law, state0, t_end, t_eval, name, int(chunk), bar)
+        if isinstance(law, OpenLoop):
+            bounds, seg = _open_loop(law, pl.axes, t_end)
+            switches, firings = _changes(bounds, seg), 0
+        elif isinstance(law, Sampled):
+            bounds, seg = _sampled(law, pl, state0, t_end, int(chunk), bar)
+            switches, firings = _changes(bounds, seg), 0
+        else:
+            raise ModelError("law", f"must be OpenLoop, Relay, PWPF, PD or Sampled from flexcraft.control, "
+                                    f"got {type(law).__name__}")
+        return assemble(pl, state0, bounds, seg, t_eval, switches, firings, name)
+    finally:
+        bar.close()
+
+
+class Progress:
+    """Progress of long work: a callable gets ``(done, total)`` after every
+    chunk; True shows tqdm (or one line on stderr) from the second chunk on,
+    so that short work stays silent; False nothing."""
+
+    def __init__(self, progress: Any, total: float, desc: str, unit: str) -> None:
+        self.total, self.desc, self.unit = total, desc, unit
+        self.callback: Callable[[Any, Any], Any] | None = progress if callable(progress) else None
+        self.show = bool(progress) and self.callback is None
+        self.chunks, self.done = 0, 0.0
+        self.bar: Any = None
+        self.line = False
+
+    def update(self, done: float) -> None:
+        """Report ``done`` (of ``total``) after a chunk."""
+        self.chunks += 1
+        if self.callback is not None:
+            self.callback(done, self.total)
+        elif self.show and self.chunks >= 2 and done < self.total:
+            if self.bar is None and not self.line:
+                try:
+                    from tqdm.auto import tqdm
+
+                    self.bar = tqdm(total=self.total, unit=self.unit, desc=self.desc)
+                except ImportError:
+                    self.line = True
+            if self.bar is not None:
+                self.bar.update(done - self.done)
+            else:
+                print(f"\r{self.desc}: {done:,.6g}/{self.total:,.6g} {self.unit} ({100 * done / self.total:.0f} %)",
+                      end="", file=sys.stderr, flush=True)
+        self.done = done
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+        elif self.line:
+            print(file=sys.stderr, flush=True)
+
+
+def _native(pl: Plant, law: Relay | PWPF, state0: np.ndarray, t_end: float, t_eval: np.ndarray, max_switches: int,
+            chunk: int, bar: Progress, name: str) -> Simulation:
+    """A relay or PWPF run by the core, in chunks of ``chunk`` segments, each continued from the last's carry."""
+    native = law.native(pl.axes)
+    parts = []
+    carry = None
+    taken = 0
+    while True:
+        raw = _core.control_run(pl.arrays, native, state0, t_end, t_eval[taken:], carry=carry, max_segments=chunk,
+                                max_switches=max_switches)
+        parts.append(raw)
+        taken += len(raw["samples"])
+        carry = raw["carry"]
+        bar.update(min(carry[0], t_end))
+        if carry[0] >= t_end:
+            break
+    if len(parts) == 1:
+        raw = parts[0]
+        bounds, att_b = raw["bounds"], raw["attitude"]
+        seg, states = raw["torques"], raw["samples"]
+        switches, switch_state = raw["switch_time"], raw["switch_state"]
+    else:  # each span starts at the last one's final bound
+        bounds = np.concatenate([parts[0]["bounds"]] + [p["bounds"][1:] for p in parts[1:]])
+        att_b = np.concatenate([parts[0]["attitude"]] + [p["attitude"][1:] for p in parts[1:]])
+        seg, states, switches, switch_state = (np.concatenate([p[k] for p in parts])
+                                               for k in ("torques", "samples", "switch_time", "switch_state"))
+    firings = int(np.count_nonzero(switch_state))
+    return _finish(pl, states, att_b, parts[-1]["state"], bounds, seg, t_eval, switches, firings, name)
 
 
 def _changes(bounds: np.ndarray, seg: np.ndarray) -> np.ndarray:
@@ -236,13 +335,16 @@ def _torque_value(value: Any, m: int, name: str) -> np.ndarray:
     return arr
 
 
-def _sampled(law: Sampled, pl: Plant, state0: np.ndarray, t_end: float) -> tuple[np.ndarray, np.ndarray]:
+def _sampled(law: Sampled, pl: Plant, state0: np.ndarray, t_end: float, chunk: int,
+             bar: Progress) -> tuple[np.ndarray, np.ndarray]:
     period = float(law.period)
     starts = np.arange(0.0, t_end, period)
     bounds = np.append(starts, t_end)
     values = np.zeros((len(starts), pl.axes))
     state = state0
     for j, t in enumerate(starts):
+        if j and j % chunk == 0:
+            bar.update(float(t))
         att, rate = pl.sensor(state[None, :])
         meas = np.array([att[0, 0], rate[0, 0]]) if pl.axes == 1 else np.vstack([att[0], rate[0]])
         values[j] = _torque_value(law.fn(float(t), meas), pl.axes, f"fn({t:g}, ...)")
@@ -270,27 +372,35 @@ def assemble(
     sampled = np.empty((len(times), 2 * pl.axes + 2 * pl.n))
     sampled[order] = _core.phase_sample(pl.arrays, state0, bounds, seg, times[order])
     states, at_bounds = sampled[: len(t_eval)], sampled[len(t_eval) :]
-    k = np.clip(np.searchsorted(bounds, t_eval, side="right") - 1, 0, len(seg) - 1)
-    torque = seg[k]
     att_b, _ = pl.sensor(at_bounds)
+    return _finish(pl, states, att_b, at_bounds[-1], bounds, seg, t_eval, switches, firings, name)
+
+
+def _finish(pl: Plant, states: np.ndarray, att_b: np.ndarray, final: np.ndarray, bounds: np.ndarray, seg: np.ndarray,
+            t_eval: np.ndarray, switches: np.ndarray, firings: int, name: str) -> Simulation:
+    """The :class:`Simulation` from the states at t_eval (n_t, 2m + 2n), the sensor
+    attitude at the segment bounds (n_seg + 1, m) and the final state."""
+    m = pl.axes
+    # Segment of every sample (t_eval ≥ 0 = bounds[0]; right-continuous).
+    k = np.minimum(bounds.searchsorted(t_eval, side="right") - 1, len(seg) - 1)
+    torque = seg[k]
     att, rate = pl.sensor(states)
     # Work ∫Γ·α̇ dt: exact per segment, Γ_k·Δα.
-    seg_work = np.sum(seg * np.diff(att_b, axis=0), axis=1)
-    cum = np.concatenate([[0.0], np.cumsum(seg_work)])
-    work = cum[k] + np.sum(torque * (att - att_b[k]), axis=1)
+    cum = np.zeros(len(bounds))
+    np.cumsum((seg * (att_b[1:] - att_b[:-1])).sum(axis=1), out=cum[1:])
+    work = cum[k] + (torque * (att - att_b[k])).sum(axis=1)
+    eta, deta = final[2 * m :: 2], final[2 * m + 1 :: 2]
+    impulse = (np.abs(seg) * (bounds[1:] - bounds[:-1])[:, None]).sum(axis=0)
     modal, modal_rate = pl.modal(states)
-    final = at_bounds[-1]
-    eta, deta = final[2 * pl.axes :: 2], final[2 * pl.axes + 1 :: 2]
-    impulse = np.sum(np.abs(seg) * np.diff(bounds)[:, None], axis=0)
-    one = pl.axes == 1
+    one = m == 1
     sq = (lambda a: a[:, 0]) if one else (lambda a: a)
     return Simulation(
         t=t_eval,
         alpha=sq(att),
         rate=sq(rate),
         torque=sq(torque),
-        rigid=sq(states[:, : pl.axes]),
-        rigid_rate=sq(states[:, pl.axes : 2 * pl.axes]),
+        rigid=sq(states[:, :m]),
+        rigid_rate=sq(states[:, m : 2 * m]),
         modal=modal,
         modal_rate=modal_rate,
         switch_times=np.asarray(switches, dtype=float),
@@ -304,268 +414,3 @@ def assemble(
         model_name=name,
         state=final,
     )
-
-
-# --- PD: exact arcs of the closed loop (single axis) -------------------------------
-
-
-@dataclass
-class _Expo:
-    """S(t) = p₀ + p₁t + p₂t² + Re Σ a_j e^{λ_j t} over one arc (local time t)."""
-
-    poly: np.ndarray
-    amp: np.ndarray
-    lam: np.ndarray
-
-    def value(self, t: float) -> float:
-        p = self.poly
-        return float(p[0] + t * (p[1] + t * p[2]) + np.real(np.sum(self.amp * np.exp(self.lam * t))))
-
-    def slope(self, t: float) -> float:
-        return float(self.poly[1] + 2 * self.poly[2] * t + np.real(np.sum(self.amp * self.lam * np.exp(self.lam * t))))
-
-    def bound2(self, t: float, t_max: float) -> float:
-        """|S''| ≤ 2|p₂| + Σ|a||λ|² e^{Re λ τ} for τ in [t, t_max]."""
-        grow = np.where(self.lam.real > 0, t_max, t)
-        return float(2 * abs(self.poly[2]) + np.sum(np.abs(self.amp) * np.abs(self.lam) ** 2 * np.exp(self.lam.real * grow)))
-
-    def scale(self, t: float) -> float:
-        return float(np.sum(np.abs(self.poly) * [1, t, t * t]) + np.sum(np.abs(self.amp * np.exp(self.lam * t))))
-
-
-def _first_root(signals: list[_Expo], t_max: float, rel_tol: float = 1e-12) -> tuple[float, int] | None:
-    """First zero of any positive signal in [0, t_max] (the safe-step rule of the core's ``first_event``)."""
-    t = 0.0
-    for _ in range(1_000_000):
-        h = np.inf
-        for idx, s in enumerate(signals):
-            v, d = s.value(t), s.slope(t)
-            tol = rel_tol * s.scale(t)
-            zone = tol if t > 0 else 1e3 * tol
-            if v <= -zone or (abs(v) <= zone and (d <= 0 or t > 0)):
-                return t, idx
-            m2 = s.bound2(t, t_max)
-            if abs(v) <= zone:
-                h = min(h, d / m2 if m2 > 0 else np.inf)
-                continue
-            den = -d + np.sqrt(d * d + 2 * m2 * v)
-            h = min(h, 2 * v / den if den > 0 else np.inf)
-        if t >= t_max:
-            return None
-        t = min(t + h, t_max)
-    from .errors import SolverError
-
-    raise SolverError("PD saturation-event search: no convergence after 1000000 steps")
-
-
-def _closed_loop(pl: Plant, kp: float, kd: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Eigen-decomposition of the linear closed loop z' = (A − B g) z, g = kp C_α + kd C_α̇."""
-    n = pl.n
-    size = 2 + 2 * n
-    a = np.zeros((size, size))
-    a[0, 1] = 1.0
-    for i, (w, z) in enumerate(zip(pl.omega, pl.zeta)):
-        a[2 + 2 * i, 3 + 2 * i] = 1.0
-        a[3 + 2 * i, 2 + 2 * i] = -(w**2)
-        a[3 + 2 * i, 3 + 2 * i] = -2 * z * w
-    b = np.zeros(size)
-    b[1] = pl.rigid[0, 0]
-    b[3::2] = pl.gain[:, 0]
-    c_att = np.zeros(size)
-    c_att[0] = 1.0
-    c_att[2::2] = pl.gain[:, 0]
-    c_rate = np.zeros(size)
-    c_rate[1] = 1.0
-    c_rate[3::2] = pl.gain[:, 0]
-    g = kp * c_att + kd * c_rate
-    lam, vec = np.linalg.eig(a - np.outer(b, g))
-    return lam, vec, np.linalg.inv(vec), g
-
-
-def _open_signal(pl: Plant, state: np.ndarray, torque: float, wp: float, wd: float) -> _Expo:
-    """wp α(t) + wd α̇(t) over an arc of constant torque (closed form of eq. 16–17)."""
-    acc = pl.rigid[0, 0] * torque
-    th, om = state[0], state[1]
-    poly = np.array([wp * th + wd * om, wp * om + wd * acc, 0.5 * wp * acc])
-    c = pl.gain[:, 0]
-    w, zeta = pl.omega, pl.zeta
-    sg, wdm = zeta * w, w * np.sqrt(1 - zeta**2)
-    s = c * torque / w**2
-    x, v = state[2::2], state[3::2]
-    y = x - s
-    bb = (v + sg * y) / wdm
-    ra, rb = v, -(sg * v + w**2 * y) / wdm
-    poly[0] += wp * np.sum(c * s)
-    amp = c * ((wp * y + wd * ra) - 1j * (wp * bb + wd * rb))
-    return _Expo(poly, amp.astype(complex), (-sg + 1j * wdm).astype(complex))
-
-
-def run_pd(pl: Plant, law: PD, state0: np.ndarray, t_end: float, t_eval: np.ndarray, name: str) -> Simulation:
-    """Exact single-axis PD with torque saturation and a wheel momentum limit.
-
-    The loop is a sequence of arcs: *linear* (Γ = −kp α − kd α̇, solved through
-    the eigen-decomposition of the closed loop), *saturated* (Γ = ±limit) and
-    *blocked* (the wheel is full, Γ = 0); each is a closed form, and the arc
-    ends are located by the same safe-step search as the relay's switches.
-    """
-    if pl.axes != 1:
-        raise ModelError("law", "PD runs on a single-axis model; for three axes use Sampled with a PD callable")
-    kp, kd = float(law.kp), float(law.kd)
-    lim = float(law.torque_limit)
-    hmax = np.inf if law.momentum_limit is None else float(law.momentum_limit)
-    lam, vec, inv, g = _closed_loop(pl, kp, kd)
-    arcs: list[tuple[float, float, str, float, np.ndarray, float]] = []  # (t0, t1, kind, torque, state, h0)
-    t, state, h = 0.0, state0.astype(float), 0.0
-    demand0 = -float(g @ state)
-    kind, tq = _arc_kind(demand0, lim)
-    switches: list[float] = []
-    while t < t_end:
-        horizon = t_end - t
-        if kind == "linear":
-            w = inv @ state
-            amp = (-(g @ vec) * w).astype(complex)  # demand d(t) = Re Σ amp e^{λt}
-            dem = _Expo(np.zeros(3), amp, lam)
-            wheel = _wheel(h, amp, lam, t_end)
-            # The wheel levels carry a 1e-9 margin: an arc that resumes at a full
-            # wheel then starts off its level instead of tangent to it.
-            full = hmax * (1 + 1e-9)
-            sigs = [_shift(dem, -1, lim), _shift(dem, 1, lim), _shift(wheel, -1, full), _shift(wheel, 1, full)]
-            nxt = ["sat+", "sat-", "block+", "block-"]
-        else:
-            dem = _open_signal(pl, state, tq, -kp, -kd)
-            hs = _Expo(np.array([h, -tq, 0.0]), np.zeros(0, complex), np.zeros(0, complex))
-            # Γ > 0 empties the wheel towards −H (ḣ = −Γ), Γ < 0 fills it towards +H.
-            if kind == "sat+":
-                sigs, nxt = [_shift(dem, 1, -lim), _shift(hs, 1, hmax)], ["linear", "block-"]
-            elif kind == "sat-":
-                sigs, nxt = [_shift(dem, -1, -lim), _shift(hs, -1, hmax)], ["linear", "block+"]
-            else:
-                # Blocked at +H (a demand < 0 would fill it more) or −H: resume when
-                # the demand has turned by a hair (1e-9 of its scale), so the new
-                # linear arc starts moving away from the full wheel, not tangent to it.
-                eps = 1e-9 * dem.scale(0.0)
-                sigs, nxt = [_shift(dem, -1 if kind == "block+" else 1, eps)], ["resume"]
-        keep = [bool(np.isfinite(s.poly[0])) for s in sigs]
-        sigs = [s for s, k in zip(sigs, keep) if k]
-        nxt = [n for n, k in zip(nxt, keep) if k]
-        ev = _first_root(sigs, horizon)
-        dt = horizon if ev is None else ev[0]
-        arcs.append((t, t + dt, kind, tq, state.copy(), h))
-        state, h = _advance(pl, kind, tq, state, h, dt, lam, vec, inv, g)
-        t = t_end if ev is None else t + dt
-        if ev is not None:
-            switches.append(t)
-            kind, tq = _arc_kind(-float(g @ state), lim, hint=nxt[ev[1]])
-        if len(switches) > 1_000_000:
-            from .errors import SolverError
-
-            raise SolverError("PD arcs chatter (more than 1000000 arc changes)")
-    return _pd_result(pl, arcs, state, t_eval, np.array(switches), lam, vec, inv, g, name)
-
-
-# Below this |λ|·t_end a closed-loop pole is treated by its Taylor limit: the
-# truncation error (|λ|t)²/6 is then below the rounding of the exact form.
-_SLOW_POLE = 1e-8
-
-
-def _wheel(h: float, amp: np.ndarray, lam: np.ndarray, t_end: float) -> _Expo:
-    """Wheel momentum h(t) = h₀ − ∫₀ᵗ Re Σ amp e^{λτ} dτ over a linear arc.
-
-    A pole with |λ|·t_end ≥ 1e-8 contributes (amp/λ)(1 − e^{λt}); a slower one
-    (λ → 0, e.g. a negligible kp) its limit −amp(t + λt²/2), which avoids the
-    0/0 and the cancellation of two huge terms.
-    """
-    slow = np.abs(lam) * t_end < _SLOW_POLE
-    fast_amp = amp[~slow] / lam[~slow]
-    poly = np.array([h + float(np.real(np.sum(fast_amp))), -float(np.real(np.sum(amp[slow]))),
-                     -0.5 * float(np.real(np.sum(amp[slow] * lam[slow])))])
-    return _Expo(poly, -fast_amp, lam[~slow])
-
-
-def _phi1(lam: np.ndarray, t: float) -> np.ndarray:
-    """(e^{λt} − 1)/λ elementwise, with its limit t at λ = 0 (expm1: no cancellation)."""
-    zero = lam == 0
-    return np.where(zero, t, np.expm1(lam * t) / np.where(zero, 1.0, lam))
-
-
-def _shift(s: _Expo, sign: float, level: float) -> _Expo:
-    poly = sign * s.poly
-    poly[0] += level
-    return _Expo(poly, sign * s.amp, s.lam)
-
-
-def _arc_kind(demand: float, lim: float, hint: str = "") -> tuple[str, float]:
-    """The arc that starts with torque demand ``demand`` after the event ``hint``."""
-    if hint in ("block+", "block-"):
-        return hint, 0.0
-    if hint in ("sat+", "sat-"):
-        return hint, (lim if hint == "sat+" else -lim)
-    if hint != "linear" and abs(demand) > lim:  # the start, or leaving a full wheel
-        return ("sat+", lim) if demand > 0 else ("sat-", -lim)
-    return "linear", 0.0
-
-
-def _advance(pl: Plant, kind: str, tq: float, state: np.ndarray, h: float, dt: float, lam, vec, inv, g):
-    if kind == "linear":
-        w = inv @ state
-        new = np.real(vec @ (np.exp(lam * dt) * w))
-        amp = -(g @ vec) * w
-        # h = −∫Γ dt with Γ = Re Σ amp e^{λt}.
-        return new, h - float(np.real(np.sum(amp * _phi1(lam, dt))))
-    out = _core.phase_propagate(pl.arrays, state, np.array([[tq]]), np.array([dt]))["state"]
-    return out, h - tq * dt
-
-
-def _pd_result(pl: Plant, arcs: list, final: np.ndarray, t_eval: np.ndarray, switches: np.ndarray,
-               lam: np.ndarray, vec: np.ndarray, inv: np.ndarray, g: np.ndarray, name: str) -> Simulation:
-    """Sample the PD arcs at t_eval; exact work ∫Γ α̇ dt per arc."""
-    size = 2 + 2 * pl.n
-    c_rate = np.zeros(size)
-    c_rate[1] = 1.0
-    c_rate[3::2] = pl.gain[:, 0]
-    states = np.zeros((len(t_eval), size))
-    torque = np.zeros(len(t_eval))
-    work = np.zeros(len(t_eval))
-    bounds = np.array([a[0] for a in arcs] + [arcs[-1][1]])
-    idx = np.clip(np.searchsorted(bounds, t_eval, side="right") - 1, 0, len(arcs) - 1)
-    done = 0.0
-    impulse = 0.0
-    seg_torque = np.zeros(len(arcs))
-    for j, (t0, t1, kind, tq, z0, _h) in enumerate(arcs):
-        sel = np.nonzero(idx == j)[0]
-        taus = np.append(t_eval[sel] - t0, t1 - t0)
-        if kind == "linear":
-            w = inv @ z0
-            zs = np.real((vec[None, :, :] * (np.exp(np.outer(taus, lam)) * w)[:, None, :]).sum(axis=2))
-            p, q = -(g @ vec) * w, (c_rate @ vec) * w
-            lsum = lam[:, None] + lam[None, :]
-            pq = p[:, None] * q[None, :]
-            works = np.array([np.real(np.sum(pq * _phi1(lsum, tau))) for tau in taus])
-            tqs = -(zs @ g)
-            impulse += _abs_integral(p, lam, t1 - t0)
-        else:
-            zs = _core.phase_sample(pl.arrays, z0, np.array([t0, t1]), np.array([[tq]]), np.append(t_eval[sel], t1))
-            att = zs[:, 0] + zs[:, 2::2] @ pl.gain[:, 0]
-            att0 = z0[0] + z0[2::2] @ pl.gain[:, 0]
-            works = tq * (att - att0)
-            tqs = np.full(len(taus), tq)
-            impulse += abs(tq) * (t1 - t0)
-            seg_torque[j] = tq
-        states[sel], torque[sel], work[sel] = zs[:-1], tqs[:-1], done + works[:-1]
-        done += works[-1]
-    att, rate = pl.sensor(states)
-    modal, modal_rate = pl.modal(states)
-    eta, deta = final[2::2], final[3::2]
-    return Simulation(
-        t=t_eval, alpha=att[:, 0], rate=rate[:, 0], torque=torque, rigid=states[:, 0], rigid_rate=states[:, 1],
-        modal=modal, modal_rate=modal_rate, switch_times=switches, firings=0, impulse=float(impulse),
-        bounds=bounds, segment_torque=seg_torque, energy=pl.energy(states), work=work,
-        modal_energy=0.5 * (deta**2 + (pl.omega * eta) ** 2), model_name=name, state=final,
-    )
-
-
-def _abs_integral(p: np.ndarray, lam: np.ndarray, length: float, n: int = 2048) -> float:
-    """∫|Γ| dt over a linear arc, Γ = Re Σ p e^{λt} (Simpson on a fine grid of the closed form)."""
-    tau = np.linspace(0.0, length, 2 * n + 1)
-    y = np.abs(np.real(np.exp(np.outer(tau, lam)) @ p))
-    return float(length / (6 * n) * (y[0] + y[-1] + 4 * y[1:-1:2].sum() + 2 * y[2:-1:2].sum()))

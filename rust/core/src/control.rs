@@ -16,7 +16,7 @@
 use crate::description::Description;
 use crate::error::{CoreError, Result};
 use crate::modal::{AxisModel, ModalOptions, ModalSolution};
-use crate::phase::{sample, sensor_signals, EventOptions, EventSearch, Oscillation, Plant, Signal};
+use crate::phase::{sample, sensor_signals_into, EventOptions, EventSearch, Oscillation, Plant, Signal};
 use crate::portrait::{Grid, PortraitOptions, Sweep, Target};
 use rayon::prelude::*;
 
@@ -157,29 +157,131 @@ struct Candidate {
     state: i8,
 }
 
+/// Where a closed-loop run stands between two of its segments: everything the
+/// loop carries from one segment to the next, so that a run continued from a
+/// carry (see [`run_span`]) is the same, to the bit, as a run that never stopped.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Carry {
+    /// Time reached (s).
+    pub t: f64,
+    /// State at `t`.
+    pub state: Vec<f64>,
+    /// Thruster state of every axis ∈ {−1, 0, 1}.
+    pub thrust: Vec<i8>,
+    /// Time of every axis's last switch (s).
+    pub since: Vec<f64>,
+    /// PWPF filter outputs at `t` (0 for relay axes).
+    pub filter: Vec<f64>,
+    /// Switches so far (the chattering guard counts over the whole run).
+    pub switches: usize,
+}
+
+impl Carry {
+    /// The start of a run from `x0` at t = 0, thrusters off.
+    ///
+    /// # Errors
+    /// `InvalidParameter` for a state of the wrong length or a non-finite value.
+    pub fn start(plant: &Plant, x0: &[f64]) -> Result<Carry> {
+        if x0.len() != plant.state_len() || x0.iter().any(|v| !v.is_finite()) {
+            return Err(CoreError::invalid("x0", format!("must be {} finite values", plant.state_len())));
+        }
+        let m = plant.axes;
+        Ok(Carry {
+            t: 0.0,
+            state: x0.to_vec(),
+            thrust: vec![0; m],
+            since: vec![0.0; m],
+            filter: vec![0.0; m],
+            switches: 0,
+        })
+    }
+
+    fn check(&self, plant: &Plant) -> Result<()> {
+        let m = plant.axes;
+        if self.state.len() != plant.state_len() || self.state.iter().any(|v| !v.is_finite()) {
+            return Err(CoreError::invalid("carry.state", format!("must be {} finite values", plant.state_len())));
+        }
+        if self.thrust.len() != m || self.thrust.iter().any(|u| !(-1..=1).contains(u)) {
+            return Err(CoreError::invalid("carry.thrust", format!("must be {m} values in {{-1, 0, 1}}")));
+        }
+        if self.since.len() != m || self.filter.len() != m || !self.t.is_finite() || self.t < 0.0 {
+            return Err(CoreError::invalid("carry", format!("since and filter need {m} values and t ≥ 0")));
+        }
+        Ok(())
+    }
+}
+
+/// One span of a closed-loop run: its segments, switches, and the states at
+/// the sample times it covers.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Span {
+    /// Segment boundaries from the carry's time on (n_seg + 1 values, s).
+    pub bounds: Vec<f64>,
+    /// Torque of every segment, n_seg × m row-major (N·m).
+    pub torques: Vec<f64>,
+    pub switches: Vec<Switch>,
+    /// Sensor attitude at every boundary, (n_seg + 1) × m row-major (rad).
+    pub attitude: Vec<f64>,
+    /// Full states at the leading sample times that fall in the span, row-major.
+    pub samples: Vec<f64>,
+}
+
 /// Run the laws (one per axis) in closed loop from `x0` over [0, t_end].
 ///
 /// # Errors
 /// `InvalidParameter` for bad laws, state or horizon; `NoConvergence` when an
 /// event search does not settle or the law chatters past `max_switches`.
 pub fn run(plant: &Plant, laws: &[AxisLaw], x0: &[f64], t_end: f64, opts: &RunOptions) -> Result<Run> {
+    let mut carry = Carry::start(plant, x0)?;
+    let span = run_span(plant, laws, &mut carry, t_end, opts, usize::MAX, &[])?;
+    Ok(Run {
+        bounds: span.bounds,
+        torques: span.torques,
+        switches: span.switches,
+        state: carry.state,
+        filter: carry.filter,
+    })
+}
+
+/// Continue a closed-loop run from `carry` for at most `max_segments`
+/// segments or up to `t_end`, updating `carry`; the full states at the
+/// leading times of the sorted `t_eval` (≥ `carry.t`) that the span covers
+/// (before its last boundary, or up to `t_end` once reached) are sampled on
+/// the way, from the closed form of their segment.
+///
+/// Spans chained through their carry give the same run, bit for bit, as one
+/// span: the loop carries nothing else from one segment to the next.
+///
+/// # Errors
+/// As [`run`]; `InvalidParameter` for a bad carry, `max_segments` = 0 or `t_eval`
+/// unsorted or outside [carry.t, t_end].
+pub fn run_span(
+    plant: &Plant,
+    laws: &[AxisLaw],
+    carry: &mut Carry,
+    t_end: f64,
+    opts: &RunOptions,
+    max_segments: usize,
+    t_eval: &[f64],
+) -> Result<Span> {
     let m = plant.axes;
     if laws.len() != m {
         return Err(CoreError::invalid("law", format!("needs one law per axis ({m}), got {}", laws.len())));
     }
     laws.iter().try_for_each(AxisLaw::check)?;
     positive("t_end", t_end)?;
-    if x0.len() != plant.state_len() || x0.iter().any(|v| !v.is_finite()) {
-        return Err(CoreError::invalid("x0", format!("must be {} finite values", plant.state_len())));
+    carry.check(plant)?;
+    if max_segments == 0 {
+        return Err(CoreError::invalid("max_segments", "must be ≥ 1"));
     }
-    let mut state = x0.to_vec();
-    let mut u = vec![0i8; m];
-    let mut since = vec![0.0f64; m];
-    let mut filter = vec![0.0f64; m];
-    let mut t = 0.0;
+    if t_eval.iter().any(|t| !(t.is_finite() && *t >= carry.t && *t <= t_end)) || t_eval.windows(2).any(|w| w[1] < w[0])
+    {
+        return Err(CoreError::invalid("t_eval", format!("must be sorted within [{}, {t_end}] s", carry.t)));
+    }
+    let Carry { t, state, thrust: u, since, filter, switches: n_switches } = carry;
     let mut search = EventSearch::default();
-    let mut out =
-        Run { bounds: vec![0.0], torques: Vec::new(), switches: Vec::new(), state: Vec::new(), filter: Vec::new() };
+    let mut out = Span { bounds: vec![*t], ..Span::default() };
+    plant.push_attitude(state, &mut out.attitude);
     let gains: Vec<(f64, f64)> = laws
         .iter()
         .map(|l| match *l {
@@ -188,21 +290,31 @@ pub fn run(plant: &Plant, laws: &[AxisLaw], x0: &[f64], t_end: f64, opts: &RunOp
         })
         .collect();
     let mut torque = vec![0.0; m];
+    // Buffers reused from segment to segment: the sensors, and the event signals
+    // (the first `used` of `signals`).
+    let mut sensors: Vec<Signal> = Vec::new();
     let mut signals: Vec<Signal> = Vec::new();
     let mut cands: Vec<Candidate> = Vec::new();
     let mut filters: Vec<Option<Signal>> = vec![None; m];
-    while t < t_end {
+    let mut scratch = vec![0.0; state.len()];
+    let mut next = 0;
+    let mut segments = 0;
+    while *t < t_end && segments < max_segments {
         for (a, tq) in torque.iter_mut().enumerate() {
             *tq = f64::from(u[a]) * laws[a].torque();
         }
-        let sensors = sensor_signals(plant, &state, &torque, &gains);
-        let mut horizon = t_end - t;
-        signals.clear();
+        sensor_signals_into(plant, state, &torque, &gains, &mut sensors);
+        let mut horizon = t_end - *t;
+        let mut used = 0;
         cands.clear();
         filters.iter_mut().for_each(|f| *f = None);
-        for (a, (law, sigma)) in laws.iter().zip(sensors).enumerate() {
-            let mut push = |s: Signal, state: i8| {
-                signals.push(s);
+        for (a, (law, sigma)) in laws.iter().zip(&sensors).enumerate() {
+            let mut push = |s: &Signal, sign: f64, level: f64, state: i8| {
+                if signals.len() == used {
+                    signals.push(Signal::default());
+                }
+                shift_into(&mut signals[used], s, sign, level);
+                used += 1;
                 cands.push(Candidate { axis: a, state });
             };
             match *law {
@@ -210,42 +322,56 @@ pub fn run(plant: &Plant, laws: &[AxisLaw], x0: &[f64], t_end: f64, opts: &RunOp
                     let release = deadband - hysteresis;
                     match u[a] {
                         0 => {
-                            push(shift(sigma.clone(), -1.0, deadband), -1);
-                            push(shift(sigma, 1.0, deadband), 1);
+                            push(sigma, -1.0, deadband, -1);
+                            push(sigma, 1.0, deadband, 1);
                         }
                         s => {
-                            let wait = since[a] + min_on - t;
+                            let wait = since[a] + min_on - *t;
                             if wait > 0.0 {
                                 horizon = horizon.min(wait);
                             } else {
                                 // u = −1 fired on σ > δ: stays on while σ − (δ − h) > 0.
-                                push(shift(sigma, -f64::from(s), -release), 0);
+                                push(sigma, -f64::from(s), -release, 0);
                             }
                         }
                     }
                 }
                 AxisLaw::Pwpf { gain, time_constant, on, off, .. } => {
-                    let mut x = sigma;
+                    let mut x = sigma.clone();
                     x.poly[0] -= gain * f64::from(u[a]);
                     let y = filter_signal(&x, filter[a], time_constant);
                     match u[a] {
                         0 => {
-                            push(shift(y.clone(), -1.0, on), 1);
-                            push(shift(y.clone(), 1.0, on), -1);
+                            push(&y, -1.0, on, 1);
+                            push(&y, 1.0, on, -1);
                         }
-                        s => push(shift(y.clone(), f64::from(s), -off), 0),
+                        s => push(&y, f64::from(s), -off, 0),
                     }
                     filters[a] = Some(y);
                 }
             }
         }
-        let event = search.first_event(&signals, horizon, &opts.events)?;
+        let event = search.first_event(&signals[..used], horizon, &opts.events)?;
         let h = event.map_or(horizon, |(h, _)| h);
         if h > 0.0 {
-            plant.step(&mut state, &torque, h);
-            t = if event.is_none() && horizon == t_end - t { t_end } else { t + h };
-            out.bounds.push(t);
+            let t_next = if event.is_none() && horizon == t_end - *t { t_end } else { *t + h };
+            // Samples of this segment: before its end, or up to t_end at the last one.
+            while next < t_eval.len() && (t_eval[next] < t_next || t_next == t_end) {
+                scratch.copy_from_slice(state);
+                plant.step(&mut scratch, &torque, t_eval[next] - *t);
+                out.samples.extend_from_slice(&scratch);
+                next += 1;
+            }
+            // The search's last phases are those of the step when they cover every mode.
+            match search.phases_at(h) {
+                Some(ph) if m == 1 && ph.1.len() == plant.n_modes() => plant.step_with(state, &torque, h, ph),
+                _ => plant.step(state, &torque, h),
+            }
+            *t = t_next;
+            out.bounds.push(*t);
             out.torques.extend(&torque);
+            plant.push_attitude(state, &mut out.attitude);
+            segments += 1;
         }
         for (a, f) in filters.iter().enumerate() {
             if let Some(y) = f {
@@ -255,36 +381,31 @@ pub fn run(plant: &Plant, laws: &[AxisLaw], x0: &[f64], t_end: f64, opts: &RunOp
         if let Some((_, idx)) = event {
             let c = cands[idx];
             u[c.axis] = c.state;
-            since[c.axis] = t;
-            out.switches.push(Switch { time: t, axis: c.axis, state: c.state });
-            if out.switches.len() > opts.max_switches {
+            since[c.axis] = *t;
+            out.switches.push(Switch { time: *t, axis: c.axis, state: c.state });
+            *n_switches += 1;
+            if *n_switches > opts.max_switches {
                 return Err(CoreError::NoConvergence {
                     what: format!(
                         "closed loop chatters (more than {} switches): add hysteresis or a minimum on-time",
                         opts.max_switches
                     ),
-                    iterations: out.switches.len(),
+                    iterations: *n_switches,
                 });
             }
         }
     }
-    out.state = state;
-    out.filter = filter;
     Ok(out)
 }
 
-/// `sign·S + level`: positive while nothing happens.
-fn shift(mut out: Signal, sign: f64, level: f64) -> Signal {
-    for p in &mut out.poly {
-        *p *= sign;
-    }
+/// `out` = `sign·S + level`: positive while nothing happens (reusing `out`'s buffer).
+fn shift_into(out: &mut Signal, s: &Signal, sign: f64, level: f64) {
+    out.poly = s.poly.map(|p| sign * p);
     out.poly[0] += level;
-    out.lag *= sign;
-    for o in &mut out.osc {
-        o.a *= sign;
-        o.b *= sign;
-    }
-    out
+    out.lag = sign * s.lag;
+    out.lag_rate = s.lag_rate;
+    out.osc.clear();
+    out.osc.extend(s.osc.iter().map(|o| Oscillation { a: sign * o.a, b: sign * o.b, ..*o }));
 }
 
 /// When a run has settled: the sensor attitude of every axis stays within

@@ -22,7 +22,7 @@ mod axis;
 mod events;
 mod trig;
 
-pub use events::{first_event, sensor_signals, EventOptions, EventSearch, Oscillation, Signal};
+pub use events::{first_event, sensor_signals, sensor_signals_into, EventOptions, EventSearch, Oscillation, Signal};
 
 use crate::error::{CoreError, Result};
 use rayon::prelude::*;
@@ -163,10 +163,14 @@ impl Plant {
         (0..m).map(|a| self.input[i * m + a] * torque[a]).sum()
     }
 
-    /// Rigid angular acceleration R Γ.
-    fn rigid_accel(&self, torque: &[f64]) -> Vec<f64> {
+    /// Rigid angular acceleration R Γ (the first m of 3 values; m ≤ 3 by [`Plant::new`]).
+    fn rigid_accel(&self, torque: &[f64]) -> [f64; 3] {
         let m = self.axes;
-        (0..m).map(|r| (0..m).map(|c| self.rigid[r * m + c] * torque[c]).sum()).collect()
+        let mut acc = [0.0; 3];
+        for (r, a) in acc.iter_mut().enumerate().take(m) {
+            *a = (0..m).map(|c| self.rigid[r * m + c] * torque[c]).sum();
+        }
+        acc
     }
 
     fn check_state(&self, state: &[f64]) -> Result<()> {
@@ -207,6 +211,36 @@ impl Plant {
             let s = self.forcing(i, torque) / (md.omega * md.omega);
             let j = 2 * m + 2 * i;
             let (x, v) = md.advance(&md.transition(h), s, state[j], state[j + 1]);
+            state[j] = x;
+            state[j + 1] = v;
+        }
+    }
+
+    /// Append the sensor attitude θ (m values) of a state to `out`, without allocating.
+    pub fn push_attitude(&self, state: &[f64], out: &mut Vec<f64>) {
+        let m = self.axes;
+        for a in 0..m {
+            let att = (0..self.n_modes()).fold(state[a], |s, i| s + self.output[i * m + a] * state[2 * m + 2 * i]);
+            out.push(att);
+        }
+    }
+
+    /// [`Plant::step`] given the modes' decays e^{−σ_i h}, cos ω_{d,i} h and
+    /// sin ω_{d,i} h (one per mode, in order), e.g. from the event search.
+    pub fn step_with(&self, state: &mut [f64], torque: &[f64], h: f64, phases: (&[f64], &[f64], &[f64])) {
+        let m = self.axes;
+        let acc = self.rigid_accel(torque);
+        for a in 0..m {
+            state[a] += state[m + a] * h + 0.5 * acc[a] * h * h;
+            state[m + a] += acc[a] * h;
+        }
+        let (decay, cos, sin) = phases;
+        for i in 0..self.n_modes() {
+            let md = self.mode(i);
+            let s = self.forcing(i, torque) / (md.omega * md.omega);
+            let j = 2 * m + 2 * i;
+            let tr = Transition { h, decay: decay[i], cos: cos[i], sin: sin[i] };
+            let (x, v) = md.advance(&tr, s, state[j], state[j + 1]);
             state[j] = x;
             state[j + 1] = v;
         }
@@ -409,7 +443,7 @@ pub fn sample(plant: &Plant, x0: &[f64], bounds: &[f64], torques: &[f64], t_eval
     let (mut th, mut om) = (x0[..m].to_vec(), x0[m..2 * m].to_vec());
     let mut j = 0;
     for k in 0..n_seg.max(1) {
-        let acc = if n_seg == 0 { vec![0.0; m] } else { plant.rigid_accel(&torques[k * m..(k + 1) * m]) };
+        let acc = if n_seg == 0 { [0.0; 3] } else { plant.rigid_accel(&torques[k * m..(k + 1) * m]) };
         while j < t_eval.len() && (n_seg == 0 || seg[j] == k) {
             let h = t_eval[j] - bounds[k.min(bounds.len() - 1)];
             for a in 0..m {

@@ -5,7 +5,7 @@
 //! output (n, m))`; laws as a list of `(kind, params)` per axis.
 
 use crate::errors::{to_py_err, ModelError};
-use flexcraft_core::control::{self, AxisLaw, RunOptions};
+use flexcraft_core::control::{self, AxisLaw, Carry, RunOptions};
 use flexcraft_core::phase::{self, EventOptions, Plant};
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
@@ -104,15 +104,26 @@ pub(crate) fn axis_law(kind: &str, v: &[f64]) -> PyResult<AxisLaw> {
     }
 }
 
-/// Closed-loop run of native laws (one `(kind, params)` per axis) from `x0` to `t_end`.
+/// A closed-loop run's carry across the boundary: (t, state, thrust, since, filter, switches).
+type CarryTuple = (f64, Vec<f64>, Vec<i8>, Vec<f64>, Vec<f64>, usize);
+
+/// Closed-loop run of native laws (one `(kind, params)` per axis) from `x0`
+/// (or from `carry`, where a previous span stopped) to `t_end`, for at most
+/// `max_segments` segments, sampling the full state at the leading `t_eval`
+/// times the span covers (rows of `samples`).
 #[pyfunction]
-#[pyo3(signature = (plant_arrays, laws, x0, t_end, rel_tol = 1e-12, max_switches = 1_000_000, max_iter = 1_000_000))]
+#[pyo3(signature = (plant_arrays, laws, x0, t_end, t_eval = None, *, carry = None, max_segments = usize::MAX,
+    rel_tol = 1e-12, max_switches = 1_000_000, max_iter = 1_000_000))]
+#[allow(clippy::too_many_arguments)]
 pub fn control_run<'py>(
     py: Python<'py>,
     plant_arrays: PlantArrays<'py>,
     laws: Vec<(String, Vec<f64>)>,
     x0: PyReadonlyArray1<'py, f64>,
     t_end: f64,
+    t_eval: Option<PyReadonlyArray1<'py, f64>>,
+    carry: Option<CarryTuple>,
+    max_segments: usize,
     rel_tol: f64,
     max_switches: usize,
     max_iter: usize,
@@ -120,15 +131,23 @@ pub fn control_run<'py>(
     let p = plant(&plant_arrays)?;
     let laws = laws.iter().map(|(k, v)| axis_law(k, v)).collect::<PyResult<Vec<_>>>()?;
     let opts = RunOptions { events: EventOptions { rel_tol, max_iter }, max_switches };
-    let x0 = x0.as_array().to_vec();
-    let r = py.detach(|| control::run(&p, &laws, &x0, t_end, &opts)).map_err(to_py_err)?;
+    let mut c = match carry {
+        Some((t, state, thrust, since, filter, switches)) => Carry { t, state, thrust, since, filter, switches },
+        None => Carry::start(&p, &x0.as_array().to_vec()).map_err(to_py_err)?,
+    };
+    let te = t_eval.as_ref().map(|a| a.as_array().to_vec()).unwrap_or_default();
+    let span =
+        py.detach(|| control::run_span(&p, &laws, &mut c, t_end, &opts, max_segments, &te)).map_err(to_py_err)?;
     let d = PyDict::new(py);
-    d.set_item("bounds", r.bounds.into_pyarray(py))?;
-    d.set_item("torques", rows(py, r.torques, p.axes)?)?;
-    d.set_item("switch_time", r.switches.iter().map(|s| s.time).collect::<Vec<_>>().into_pyarray(py))?;
-    d.set_item("switch_axis", r.switches.iter().map(|s| s.axis as i64).collect::<Vec<_>>().into_pyarray(py))?;
-    d.set_item("switch_state", r.switches.iter().map(|s| i64::from(s.state)).collect::<Vec<_>>().into_pyarray(py))?;
-    d.set_item("state", r.state.into_pyarray(py))?;
-    d.set_item("filter", r.filter.into_pyarray(py))?;
+    d.set_item("bounds", span.bounds.into_pyarray(py))?;
+    d.set_item("torques", rows(py, span.torques, p.axes)?)?;
+    d.set_item("attitude", rows(py, span.attitude, p.axes)?)?;
+    d.set_item("samples", rows(py, span.samples, p.state_len())?)?;
+    d.set_item("switch_time", span.switches.iter().map(|s| s.time).collect::<Vec<_>>().into_pyarray(py))?;
+    d.set_item("switch_axis", span.switches.iter().map(|s| s.axis as i64).collect::<Vec<_>>().into_pyarray(py))?;
+    d.set_item("switch_state", span.switches.iter().map(|s| i64::from(s.state)).collect::<Vec<_>>().into_pyarray(py))?;
+    d.set_item("state", c.state.clone().into_pyarray(py))?;
+    d.set_item("filter", c.filter.clone().into_pyarray(py))?;
+    d.set_item("carry", (c.t, c.state, c.thrust, c.since, c.filter, c.switches))?;
     Ok(d)
 }

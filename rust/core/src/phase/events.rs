@@ -48,65 +48,149 @@ impl Signal {
         s
     }
 
-    /// Value, slope, scale and the bounds L ≥ |S'|, M ≥ |S''| over [t, t_max],
-    /// from the sums `osc` of the oscillations at t ([`Signal::oscillations`]).
+    /// Value, slope, curvature, scale and the bounds L ≥ |S'|, M ≥ |S''|,
+    /// M₃ ≥ |S'''| over [t, t_max], from the sums `osc` of the oscillations at
+    /// t ([`Coeffs::sums`]).
     fn evaluate(&self, t: f64, t_max: f64, osc: &Eval) -> Eval {
         let p = &self.poly;
-        let lag_now = if self.lag == 0.0 { 0.0 } else { self.lag * (-self.lag_rate * t).exp() };
+        let r = self.lag_rate;
+        let lag_now = if self.lag == 0.0 { 0.0 } else { self.lag * (-r * t).exp() };
         let lag = lag_now.abs();
         Eval {
             value: p[0] + t * (p[1] + t * p[2]) + lag_now + osc.value,
-            slope: p[1] + 2.0 * p[2] * t - lag_now * self.lag_rate + osc.slope,
+            slope: p[1] + 2.0 * p[2] * t - lag_now * r + osc.slope,
+            curv: 2.0 * p[2] + lag_now * r * r + osc.curv,
             scale: p[0].abs() + (p[1] * t).abs() + (p[2] * t * t).abs() + lag + osc.scale,
-            d1: (p[1] + 2.0 * p[2] * t).abs().max((p[1] + 2.0 * p[2] * t_max).abs()) + lag * self.lag_rate + osc.d1,
-            d2: 2.0 * p[2].abs() + lag * self.lag_rate * self.lag_rate + osc.d2,
+            d1: (p[1] + 2.0 * p[2] * t).abs().max((p[1] + 2.0 * p[2] * t_max).abs()) + lag * r + osc.d1,
+            d2: 2.0 * p[2].abs() + lag * r * r + osc.d2,
+            d3: lag * r * r * r + osc.d3,
         }
-    }
-
-    /// The oscillations' part of [`Signal::evaluate`] in one pass, from their
-    /// decays and phases `trig` at t and their precomputed amplitudes and
-    /// rates `amp`, `rate`.
-    ///
-    /// Each oscillation contributes amplitude·ω (resp. ω²) times its decay at t
-    /// to the bounds; the scale is the size of the terms at t, the scale of the
-    /// root tolerance.
-    fn oscillations(&self, trig: &Trig, amp: &[f64], rate: &[f64]) -> Eval {
-        let mut e = Eval { value: 0.0, slope: 0.0, scale: 0.0, d1: 0.0, d2: 0.0 };
-        for (j, o) in self.osc.iter().enumerate() {
-            let (dc, cs, sn) = (trig.decay[j], trig.cos[j], trig.sin[j]);
-            e.value += dc * (o.a * cs + o.b * sn);
-            e.slope += dc * ((o.wd * o.b - o.sigma * o.a) * cs - (o.sigma * o.b + o.wd * o.a) * sn);
-            let size = amp[j] * dc;
-            e.scale += size;
-            e.d1 += size * rate[j];
-            e.d2 += size * rate[j] * rate[j];
-        }
-        e
     }
 }
 
-/// A signal's value, slope, scale and derivative bounds at one time.
+/// The per-search constants of one signal's oscillations, as arrays: the
+/// cos and sin coefficients of the value, slope and curvature, and the
+/// amplitudes √(a² + b²).
+///
+/// Term j contributes e^{−σt}(a cos ω_d t + b sin ω_d t) to S; its slope has
+/// coefficients (ω_d b − σa, −(σb + ω_d a)) and applying that map again gives
+/// the curvature's. Its k-th derivative is at most amplitude·|σ + iω_d|^k
+/// times its decay at t, for every later time.
+#[derive(Debug, Clone, Default)]
+struct Coeffs {
+    c: [Vec<f64>; 6],
+    amp: Vec<f64>,
+    /// Σ amp·|λ|^k, k = 0..3, when no term decays (the bounds are then constant).
+    constant: Option<[f64; 4]>,
+}
+
+impl Coeffs {
+    fn set(&mut self, osc: &[Oscillation], rates: &[f64]) {
+        for v in &mut self.c {
+            v.clear();
+        }
+        self.amp.clear();
+        for o in osc {
+            let (a1, b1) = (o.wd * o.b - o.sigma * o.a, -(o.sigma * o.b + o.wd * o.a));
+            let (a2, b2) = (o.wd * b1 - o.sigma * a1, -(o.sigma * b1 + o.wd * a1));
+            for (v, x) in self.c.iter_mut().zip([o.a, o.b, a1, b1, a2, b2]) {
+                v.push(x);
+            }
+            self.amp.push((o.a * o.a + o.b * o.b).sqrt());
+        }
+        self.constant = osc.iter().all(|o| o.sigma == 0.0).then(|| {
+            let mut k = [0.0; 4];
+            for (&a, &r) in self.amp.iter().zip(rates) {
+                k[0] += a;
+                k[1] += a * r;
+                k[2] += a * r * r;
+                k[3] += a * r * r * r;
+            }
+            k
+        });
+    }
+
+    /// The oscillations' part of [`Signal::evaluate`] in one pass, from their
+    /// decays and phases `trig` at t and their rates |σ + iω_d|.
+    fn sums(&self, trig: &Trig, rates: &[f64]) -> Eval {
+        let [a, b, a1, b1, a2, b2] = &self.c;
+        let (mut value, mut slope, mut curv) = (0.0, 0.0, 0.0);
+        let n = a.len();
+        let (dc, cs, sn) = (&trig.decay[..n], &trig.cos[..n], &trig.sin[..n]);
+        for j in 0..n {
+            value += dc[j] * (a[j] * cs[j] + b[j] * sn[j]);
+            slope += dc[j] * (a1[j] * cs[j] + b1[j] * sn[j]);
+            curv += dc[j] * (a2[j] * cs[j] + b2[j] * sn[j]);
+        }
+        let k = self.constant.unwrap_or_else(|| {
+            let mut k = [0.0; 4];
+            for j in 0..n {
+                let size = self.amp[j] * dc[j];
+                k[0] += size;
+                k[1] += size * rates[j];
+                k[2] += size * rates[j] * rates[j];
+                k[3] += size * rates[j] * rates[j] * rates[j];
+            }
+            k
+        });
+        Eval { value, slope, curv, scale: k[0], d1: k[1], d2: k[2], d3: k[3] }
+    }
+}
+
+/// A signal's value, slope, curvature, scale and derivative bounds at one time.
 #[derive(Debug, Clone, Copy)]
 struct Eval {
     value: f64,
     slope: f64,
+    curv: f64,
     scale: f64,
     d1: f64,
     d2: f64,
+    d3: f64,
+}
+
+/// The first positive root of s − vh + ch²/2 (s > 0), ∞ if none.
+fn first_root(s: f64, v: f64, c: f64) -> f64 {
+    let d = v * v - 2.0 * c * s;
+    if d < 0.0 {
+        return f64::INFINITY;
+    }
+    let den = v + d.sqrt();
+    if den > 0.0 {
+        2.0 * s / den
+    } else {
+        f64::INFINITY
+    }
 }
 
 impl Eval {
-    /// The largest step from t that provably keeps S away from 0 (S(t) ≠ 0).
+    /// A step from t that provably keeps S > 0, given s = S(t) > 0.
     ///
-    /// With s = |S(t)|, v = −sign(S)·S'(t) (the speed towards zero), L ≥ |S'|
-    /// and M ≥ |S''| over the rest of the interval, both
-    /// |S(t+h)| ≥ s − Lh and |S(t+h)| ≥ s − vh − Mh²/2 hold, so no root lies
-    /// in (t, t + max(s/L, h_M)) with h_M the positive root of s − vh − Mh²/2.
-    fn safe_step(&self, s: f64, v: f64) -> f64 {
+    /// With v = −S'(t) (the speed towards zero), q = S''(t), and L, M, M₃
+    /// bounding |S'|, |S''|, |S'''| over the rest of the interval, each of
+    /// S(t+h) ≥ s − Lh, S(t+h) ≥ s − vh − Mh²/2 and, for h ≤ H,
+    /// S(t+h) ≥ s − vh + (q − M₃H/3)h²/2 (Taylor with the cubic remainder)
+    /// holds, so no root lies before the first root of any of these lower
+    /// bounds (the last capped at H). H is the first root of s − vh + qh²/2,
+    /// so near a transversal root the step converges cubically.
+    ///
+    /// A bound that already reaches `enough` is returned at once (the caller
+    /// takes the smallest step over the signals, capped at the end).
+    fn safe_step(&self, s: f64, v: f64, enough: f64) -> f64 {
         let h_lin = if self.d1 > 0.0 { s / self.d1 } else { f64::INFINITY };
-        let den = v + (v * v + 2.0 * self.d2 * s).sqrt();
-        let h_quad = if den > 0.0 { 2.0 * s / den } else { f64::INFINITY };
-        h_lin.max(h_quad)
+        if h_lin >= enough {
+            return h_lin;
+        }
+        let base = h_lin.max(first_root(s, v, -self.d2));
+        if base >= enough {
+            return base;
+        }
+        let trial = first_root(s, v, self.curv);
+        let cap = if trial.is_finite() { trial } else { 4.0 * base };
+        if !cap.is_finite() {
+            return base;
+        }
+        base.max(cap.min(first_root(s, v, self.curv - self.d3 * cap / 3.0)))
     }
 }
 
@@ -119,16 +203,35 @@ struct Trig {
 }
 
 impl Trig {
-    fn fill(&mut self, osc: &[Oscillation], t: f64) {
+    /// Fill at time t; `damped`: some σ ≠ 0 (else every decay is 1).
+    fn fill(&mut self, osc: &[Oscillation], t: f64, damped: bool) {
         let n = osc.len();
         self.decay.resize(n, 1.0);
         self.cos.resize(n, 0.0);
         self.sin.resize(n, 0.0);
-        for (o, ((dc, cs), sn)) in
-            osc.iter().zip(self.decay.iter_mut().zip(self.cos.iter_mut()).zip(self.sin.iter_mut()))
-        {
-            (*sn, *cs) = super::trig::sin_cos(o.wd * t);
-            *dc = if o.sigma == 0.0 { 1.0 } else { (-o.sigma * t).exp() };
+        if t == 0.0 {
+            // The start of every search: no trigonometry needed.
+            self.decay.fill(1.0);
+            self.cos.fill(1.0);
+            self.sin.fill(0.0);
+            return;
+        }
+        if osc.iter().all(|o| super::trig::in_fast_range(o.wd * t)) {
+            // Branch-free kernel over all oscillations: the loop vectorises.
+            for (o, (cs, sn)) in osc.iter().zip(self.cos.iter_mut().zip(self.sin.iter_mut())) {
+                (*sn, *cs) = super::trig::reduced(o.wd * t);
+            }
+        } else {
+            for (o, (cs, sn)) in osc.iter().zip(self.cos.iter_mut().zip(self.sin.iter_mut())) {
+                (*sn, *cs) = super::trig::sin_cos(o.wd * t);
+            }
+        }
+        if damped {
+            for (o, dc) in osc.iter().zip(self.decay.iter_mut()) {
+                *dc = if o.sigma == 0.0 { 1.0 } else { (-o.sigma * t).exp() };
+            }
+        } else {
+            self.decay.fill(1.0);
         }
     }
 }
@@ -166,8 +269,8 @@ impl Default for EventOptions {
 /// positive while nothing happens) reaches zero, and which one.
 ///
 /// Steps are lower bounds on the distance to the nearest root
-/// (`Eval::safe_step`), so a switch is never stepped over; near a transversal root the step is
-/// Newton's, so convergence is quadratic. A signal already ≤ 0 at t = 0, or at
+/// (`Eval::safe_step`), so a switch is never stepped over; near a transversal
+/// root they come from the Taylor cubic, so convergence is cubic. A signal already ≤ 0 at t = 0, or at
 /// zero and heading down, fires at once; one at zero heading up is left first.
 ///
 /// # Errors
@@ -180,15 +283,20 @@ pub fn first_event(signals: &[Signal], t_max: f64, opts: &EventOptions) -> Resul
 /// run does not allocate per switch.
 #[derive(Debug, Clone, Default)]
 pub struct EventSearch {
-    /// Per signal: amplitudes and rates of its oscillations, and whether its
-    /// phases are those of the first signal (computed once per step then).
-    amps: Vec<Vec<f64>>,
+    /// Per signal: the constants of its oscillations, their rates |σ + iω_d|
+    /// (empty when shared), and whether its phases are those of the first
+    /// signal (computed once per step then).
+    coeffs: Vec<Coeffs>,
     rates: Vec<Vec<f64>>,
     shared: Vec<bool>,
     /// Per signal: its oscillations are the first signal's negated.
     mirror: Vec<bool>,
+    /// Per signal: some oscillation decays (σ ≠ 0).
+    damped: Vec<bool>,
     first: Trig,
     own: Trig,
+    /// The time of the last search's final step, where `first` holds the phases.
+    last: f64,
 }
 
 impl EventSearch {
@@ -199,41 +307,52 @@ impl EventSearch {
     pub fn first_event(&mut self, signals: &[Signal], t_max: f64, opts: &EventOptions) -> Result<Option<(f64, usize)>> {
         // (Plain square roots: amplitudes and rates of physical signals are far from overflow.)
         let n_sig = signals.len();
-        self.amps.resize_with(n_sig, Vec::new);
-        self.rates.resize_with(n_sig, Vec::new);
+        // Grown, never shrunk: a signal's buffers are reused by the next searches.
+        if self.coeffs.len() < n_sig {
+            self.coeffs.resize_with(n_sig, Coeffs::default);
+            self.rates.resize_with(n_sig, Vec::new);
+        }
         self.shared.clear();
         self.mirror.clear();
+        self.damped.clear();
         for (i, s) in signals.iter().enumerate() {
+            self.damped.push(s.osc.iter().any(|o| o.sigma != 0.0));
             let sh = same_rates(&s.osc, &signals[0].osc);
+            let mirror = i > 0 && mirrored(&s.osc, &signals[0].osc);
             self.shared.push(sh);
-            self.mirror.push(i > 0 && mirrored(&s.osc, &signals[0].osc));
-            self.amps[i].clear();
-            self.amps[i].extend(s.osc.iter().map(|o| (o.a * o.a + o.b * o.b).sqrt()));
+            self.mirror.push(mirror);
             self.rates[i].clear();
             if !(sh && i > 0) {
-                self.rates[i].extend(s.osc.iter().map(|o| o.sigma.hypot(o.wd)));
+                self.rates[i].extend(s.osc.iter().map(|o| (o.sigma * o.sigma + o.wd * o.wd).sqrt()));
+            }
+            if !mirror {
+                // (A mirrored signal's sums are the first's negated: no constants needed.)
+                let rates = if sh { &self.rates[0] } else { &self.rates[i] };
+                self.coeffs[i].set(&s.osc, rates);
             }
         }
-        let EventSearch { amps, rates, shared, mirror, first, own } = self;
-        let zero = Eval { value: 0.0, slope: 0.0, scale: 0.0, d1: 0.0, d2: 0.0 };
+        let EventSearch { coeffs, rates, shared, mirror, damped, first, own, last } = self;
+        let zero = Eval { value: 0.0, slope: 0.0, curv: 0.0, scale: 0.0, d1: 0.0, d2: 0.0, d3: 0.0 };
+        *last = f64::NAN;
         let mut t = 0.0;
         for _ in 0..opts.max_iter {
             let mut h = f64::INFINITY;
             let mut osc0 = zero;
             if let Some(s0) = signals.first() {
-                first.fill(&s0.osc, t);
-                osc0 = s0.oscillations(first, &amps[0], &rates[0]);
+                first.fill(&s0.osc, t, damped[0]);
+                *last = t;
+                osc0 = coeffs[0].sums(first, &rates[0]);
             }
             for (idx, sig) in signals.iter().enumerate() {
                 let osc = if idx == 0 {
                     osc0
                 } else if mirror[idx] {
-                    Eval { value: -osc0.value, slope: -osc0.slope, ..osc0 }
+                    Eval { value: -osc0.value, slope: -osc0.slope, curv: -osc0.curv, ..osc0 }
                 } else if shared[idx] {
-                    sig.oscillations(first, &amps[idx], &rates[0])
+                    coeffs[idx].sums(first, &rates[0])
                 } else {
-                    own.fill(&sig.osc, t);
-                    sig.oscillations(own, &amps[idx], &rates[idx])
+                    own.fill(&sig.osc, t, damped[idx]);
+                    coeffs[idx].sums(own, &rates[idx])
                 };
                 let ev = sig.evaluate(t, t_max, &osc);
                 let (s, ds) = (ev.value, ev.slope);
@@ -253,7 +372,7 @@ impl EventSearch {
                         f64::INFINITY
                     }
                 } else {
-                    ev.safe_step(s, -ds)
+                    ev.safe_step(s, -ds, h.min(t_max - t))
                 };
                 h = h.min(step);
             }
@@ -266,23 +385,37 @@ impl EventSearch {
     }
 }
 
+impl EventSearch {
+    /// The decays e^{−σh}, cos ω_d h and sin ω_d h of the first signal's
+    /// oscillations at the time h where the last search stopped, if that was h
+    /// (a closed-loop step to the event reuses them instead of recomputing).
+    pub fn phases_at(&self, h: f64) -> Option<(&[f64], &[f64], &[f64])> {
+        (self.last == h && !self.first.cos.is_empty()).then_some((&self.first.decay, &self.first.cos, &self.first.sin))
+    }
+}
+
 /// The sensor signals w_a θ_a(t) + w'_a θ̇_a(t) (one per axis, weights
 /// `(w, w')` = `gains[a]`) over an interval that starts in `state` with
 /// constant `torque`.
 pub fn sensor_signals(plant: &Plant, state: &[f64], torque: &[f64], gains: &[(f64, f64)]) -> Vec<Signal> {
+    let mut out = Vec::new();
+    sensor_signals_into(plant, state, torque, gains, &mut out);
+    out
+}
+
+/// [`sensor_signals`] written into `out` (m signals), reusing its buffers.
+pub fn sensor_signals_into(plant: &Plant, state: &[f64], torque: &[f64], gains: &[(f64, f64)], out: &mut Vec<Signal>) {
     let m = plant.axes;
     let acc = plant.rigid_accel(torque);
-    let mut sigs: Vec<Signal> = (0..m)
-        .map(|a| {
-            let (th, om) = (state[a], state[m + a]);
-            let (wp, wd) = gains[a];
-            Signal {
-                poly: [wp * th + wd * om, wp * om + wd * acc[a], 0.5 * wp * acc[a]],
-                osc: Vec::with_capacity(plant.n_modes()),
-                ..Signal::default()
-            }
-        })
-        .collect();
+    out.resize_with(m, Signal::default);
+    for (a, sig) in out.iter_mut().enumerate() {
+        let (th, om) = (state[a], state[m + a]);
+        let (wp, wd) = gains[a];
+        sig.poly = [wp * th + wd * om, wp * om + wd * acc[a], 0.5 * wp * acc[a]];
+        sig.lag = 0.0;
+        sig.lag_rate = 0.0;
+        sig.osc.clear();
+    }
     for i in 0..plant.n_modes() {
         let md = plant.mode(i);
         let s = plant.forcing(i, torque) / (md.omega * md.omega);
@@ -291,7 +424,7 @@ pub fn sensor_signals(plant: &Plant, state: &[f64], torque: &[f64], gains: &[(f6
         let b = (v + md.sigma * y) / md.wd;
         // d/dt of e^{−σt}(y cos + b sin) has cos coefficient v and sin coefficient −(σv + ω²y)/ω_d.
         let (ra, rb) = (v, -(md.sigma * v + md.omega * md.omega * y) / md.wd);
-        for (a, sig) in sigs.iter_mut().enumerate() {
+        for (a, sig) in out.iter_mut().enumerate() {
             let c = plant.output[i * m + a];
             if c == 0.0 {
                 continue;
@@ -306,5 +439,4 @@ pub fn sensor_signals(plant: &Plant, state: &[f64], torque: &[f64], gains: &[(f6
             });
         }
     }
-    sigs
 }

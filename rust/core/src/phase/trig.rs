@@ -40,9 +40,15 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     }
 }
 
-/// (sin x, cos x) for |x| ≤ [`FAST_MAX`].
+/// |x| within the range of [`reduced`].
 #[inline(always)]
-fn reduced(x: f64) -> (f64, f64) {
+pub fn in_fast_range(x: f64) -> bool {
+    x.abs() <= FAST_MAX
+}
+
+/// (sin x, cos x) for |x| ≤ [`FAST_MAX`] (outside it, or NaN, the result is wrong: check with [`in_fast_range`]).
+#[inline(always)]
+pub fn reduced(x: f64) -> (f64, f64) {
     // Nearest integer by the 1.5·2⁵² shift (ties to even), without a libm call.
     let j = (x * std::f64::consts::FRAC_2_PI + ROUND) - ROUND;
     let r = ((x - j * P1) - j * P2) - j * P3;
