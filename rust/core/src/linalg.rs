@@ -5,14 +5,29 @@
 use crate::error::{CoreError, Result};
 use nalgebra::{Cholesky, DMatrix, Dyn, SymmetricEigen};
 
+/// Largest dimension [`sym_eigen`] hands to [`sym_eigen_small`] (element
+/// condensation, secular matrices, the modal problems of small craft); larger
+/// problems use nalgebra's solver: on a 400-coordinate craft of hundreds of
+/// identical elements the QL iteration's 30 sweeps per eigenvalue did not
+/// converge.
+pub const SMALL_EIGEN_MAX: usize = 48;
+
 /// Symmetric eigen-decomposition of `(m + mᵀ)/2`, eigenvalues ascending with
-/// their eigenvectors as columns in the same order.
+/// their eigenvectors as columns in the same order. Up to [`SMALL_EIGEN_MAX`]
+/// rows by [`sym_eigen_small`] (several times faster there), falling back to
+/// nalgebra's solver if its QL iteration gives up.
 pub fn sym_eigen(m: &DMatrix<f64>, what: &str) -> Result<(Vec<f64>, DMatrix<f64>)> {
     let n = m.nrows();
     if n == 0 {
         return Ok((Vec::new(), DMatrix::zeros(0, 0)));
     }
     let sym = (m + m.transpose()) * 0.5;
+    if n <= SMALL_EIGEN_MAX {
+        match sym_eigen_small(&sym, what) {
+            Err(CoreError::NoConvergence { .. }) => {}
+            done => return done,
+        }
+    }
     // LAPACK's dsteqr allows 30 sweeps per eigenvalue; be a little more generous.
     let max_niter = 64 * n + 64;
     let eig = SymmetricEigen::try_new(sym, f64::EPSILON, max_niter)
@@ -337,7 +352,8 @@ mod tests {
     /// orthonormal eigenvectors with small residuals ‖A v − λ v‖.
     fn agree_with_nalgebra(m: &DMatrix<f64>, tol: f64) {
         let n = m.nrows();
-        let (a, _) = sym_eigen(m, "t").unwrap();
+        let mut a: Vec<f64> = SymmetricEigen::new(m.clone()).eigenvalues.iter().copied().collect();
+        a.sort_by(f64::total_cmp);
         let (b, v) = sym_eigen_small(m, "t").unwrap();
         let scale = a.iter().fold(0.0f64, |s, x| s.max(x.abs())).max(f64::MIN_POSITIVE);
         for (x, y) in a.iter().zip(&b) {

@@ -12,7 +12,7 @@ use crate::assembly::condensed_elements;
 use crate::condense::Condensed;
 use crate::description::{Description, Translation};
 use crate::error::{CoreError, Result};
-use crate::linalg::{cholesky, solve_lower_in_place, sym_eigen, sym_eigen_small, sym_eigen_small_projected};
+use crate::linalg::{cholesky, solve_lower_in_place, sym_eigen, sym_eigen_small_projected, SMALL_EIGEN_MAX};
 use nalgebra::{DMatrix, Matrix3};
 use std::ops::Range;
 
@@ -288,8 +288,7 @@ fn elastic_modes(
     solve_lower_in_place(&l, &mut l_inv);
     let x = &l_inv * k * l_inv.transpose();
     let c = (&x + x.transpose()) * 0.5;
-    let small = n_e <= SMALL_EIGEN_MAX;
-    if small && !shapes {
+    if n_e <= SMALL_EIGEN_MAX && !shapes {
         let w = ab * l_inv.transpose();
         match sym_eigen_small_projected(&c, &w, "modal eigenproblem") {
             // Soft modes are refined in the original coordinates: they need φ.
@@ -298,25 +297,12 @@ fn elastic_modes(
             Err(other) => return Err(other),
         }
     }
-    // The small solver is the fast path; nalgebra's (iteration-limited too)
-    // takes over for large problems and whenever QL gives up.
-    let solved = small.then(|| sym_eigen_small(&c, "modal eigenproblem"));
-    let (mut lambda, y) = match solved {
-        Some(Ok(sol)) => sol,
-        Some(Err(CoreError::NoConvergence { .. })) | None => sym_eigen(&c, "modal eigenproblem")?,
-        Some(Err(other)) => return Err(other),
-    };
+    let (mut lambda, y) = sym_eigen(&c, "modal eigenproblem")?;
     let mut phi = l_inv.transpose() * y;
     refine_soft_modes(&mut lambda, &mut phi, m_star, k)?;
     let full = ab * &phi;
     Ok((lambda, Some(phi), full))
 }
-
-/// Largest elastic dimension solved with [`sym_eigen_small`] (the portraits of
-/// small craft); larger problems use nalgebra's solver: on a 400-coordinate craft
-/// of hundreds of identical elements the QL iteration's 30 sweeps per eigenvalue
-/// did not converge.
-const SMALL_EIGEN_MAX: usize = 48;
 
 /// Below this fraction of the largest ω², the modes from the dense route are
 /// refined (see [`refine_soft_modes`]): there its absolute error ~ε·ω²_max
