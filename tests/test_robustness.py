@@ -326,17 +326,25 @@ def test_pd_with_a_negligible_kp_is_a_pure_rate_damper():
     np.testing.assert_allclose(sim.work, sim.energy - sim.energy[0], rtol=0, atol=1e-12 * sim.energy[0])
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="simulate.run_pd diagonalises the closed loop with numpy.linalg.eig: for kp tiny but not "
-    "underflowing (1e-30 here, pole ~1e-33 1/s) the eigenvectors lose accuracy (2.5e-8 rad on 0.01 rad; "
-    "3.5e-11 at kp = 1e-20, 8e-15 at 1e-12). Fix: treat the slow pole analytically, or propagate linear "
-    "arcs by a Schur form / matrix exponential.",
-)
 def test_pd_with_a_tiny_kp_matches_the_matrix_exponential():
+    # kp = 1e-30: the closed loop is graded (its θ̄ column is ~1e-33), eig's
+    # eigenpairs are refined and the slow/fast rigid pair is propagated by expm.
     x0, t = (0.01, 1e-3), np.linspace(0.0, 10.0, 11)
     sim = flexcraft.simulate(LIGHT, PD(1e-30, 1.0, torque_limit=1.0), t_end=10.0, x0=x0, t_eval=t)
     np.testing.assert_allclose(sim.alpha, _closed_loop_reference(LIGHT, 1e-30, 1.0, x0, t), rtol=0, atol=1e-12)
+
+
+@settings(max_examples=25, deadline=None)
+@given(log_kp=st.floats(-30.0, 6.0), log_kd=st.floats(-8.0, 4.0), rate=st.floats(-1e-2, 1e-2))
+def test_pd_over_many_orders_of_kp_and_kd_matches_the_matrix_exponential(log_kp, log_kd, rate):
+    # Linear (unsaturated) PD from kp ~ 0 (a rate damper) to stiff loops, kd from a
+    # nearly defective double integrator (both rigid poles ~ 0) to an overdamped one.
+    kp, kd = 10.0**log_kp, 10.0**log_kd
+    x0, t = (0.01, rate), np.linspace(0.0, 10.0, 6)
+    sim = flexcraft.simulate(LIGHT, PD(kp, kd), t_end=10.0, x0=x0, t_eval=t, progress=False)
+    ref = _closed_loop_reference(LIGHT, kp, kd, x0, t)
+    scale = 0.01 + 10.0 * abs(rate)  # the attitude the initial state can reach over 10 s
+    np.testing.assert_allclose(sim.alpha, ref, rtol=0, atol=1e-10 * scale)
 
 
 @FUZZ

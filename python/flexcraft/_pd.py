@@ -8,6 +8,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.linalg import expm
 
 from . import _core
 from .control import PD
@@ -62,8 +63,9 @@ def _first_root(signals: list[_Expo], t_max: float, rel_tol: float = 1e-12) -> t
     raise SolverError("PD saturation-event search: no convergence after 1000000 steps")
 
 
-def _closed_loop(pl: Plant, kp: float, kd: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Eigen-decomposition of the linear closed loop z' = (A − B g) z, g = kp C_α + kd C_α̇."""
+def _closed_loop(pl: Plant, kp: float, kd: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Eigen-decomposition (λ, V, V⁻¹) of the linear closed loop z' = F z, F = A − B g,
+    g = kp C_α + kd C_α̇, and F itself."""
     n = pl.n
     size = 2 + 2 * n
     a = np.zeros((size, size))
@@ -82,8 +84,70 @@ def _closed_loop(pl: Plant, kp: float, kd: float) -> tuple[np.ndarray, np.ndarra
     c_rate[1] = 1.0
     c_rate[3::2] = pl.gain[:, 0]
     g = kp * c_att + kd * c_rate
-    lam, vec = np.linalg.eig(a - np.outer(b, g))
-    return lam, vec, np.linalg.inv(vec), g
+    closed = a - np.outer(b, g)
+    lam, vec = np.linalg.eig(closed)
+    _refine(closed, lam, vec)
+    return lam, vec, np.linalg.inv(vec), g, closed
+
+
+#: A linear arc whose modal amplitudes w = V⁻¹z₀ (unit eigenvectors) exceed
+#: this multiple of its state (‖w‖₁ > 10‖z₀‖₁) is propagated by the matrix
+#: exponential: V e^{Λt} w would lose ‖w‖₁·cond(V)·ε of it to cancellation
+#: (a nearly defective loop, e.g. both rigid poles near 0 for a tiny kd, or a
+#: slow pole and a fast one sharing a large rigid rate for a tiny kp).
+_CANCEL = 10.0
+
+
+def _states(lam: np.ndarray, vec: np.ndarray, inv: np.ndarray, f: np.ndarray, z0: np.ndarray, taus: np.ndarray,
+            batch: int = 256) -> np.ndarray:
+    """States (n_τ, size) of a linear arc from z0 at local times ``taus``: V e^{Λτ} V⁻¹ z0,
+    or e^{Fτ} z0 (batched matrix exponentials) when the modal form would cancel (``_CANCEL``)."""
+    w = inv @ z0
+    if np.sum(np.abs(w)) <= _CANCEL * np.sum(np.abs(z0)):
+        return np.real((vec[None, :, :] * (np.exp(np.outer(taus, lam)) * w)[:, None, :]).sum(axis=2))
+    out = np.empty((len(taus), len(z0)))
+    for lo in range(0, len(taus), batch):
+        out[lo : lo + batch] = expm(taus[lo : lo + batch, None, None] * f) @ z0
+    return out
+
+
+#: Eigenpairs are refined when |λ| or the residual ‖(F − λ)x‖ (unit x) is below,
+#: respectively above, these fractions of ‖F‖.
+_SLOW, _RESIDUAL = 1e-6, 1e-13
+
+
+def _refine(f: np.ndarray, lam: np.ndarray, vec: np.ndarray, steps: int = 3) -> None:
+    """Newton-refine, in place, the eigenpairs (λ, x) of F that ``eig`` got wrong.
+
+    For a tiny kp the closed loop is graded (the θ̄ column is of order kp):
+    LAPACK's balancing then returns eigenvectors of the flexible poles with
+    residuals of 1e-3 of ‖F‖, and the slow pole λ ≈ −kp/kd with only the
+    absolute accuracy ε‖F‖ (its eigenvector no longer matches it, which
+    spoils the rigid attitude through the 1/λ of its integral). Newton's
+    iteration on (F − λ)x = 0, x_p = 1 (p: the largest component) restores
+    both: the slow pair is graded like F, so its residual is computed at the
+    scale of λ and it converges to full relative accuracy.
+    """
+    size = f.shape[0]
+    norm = np.linalg.norm(f, 1)
+    unit = vec / np.linalg.norm(vec, axis=0)
+    resid = np.linalg.norm(f @ unit - unit * lam, axis=0)
+    for j in np.nonzero((np.abs(lam) < _SLOW * norm) | (resid > _RESIDUAL * norm))[0]:
+        x, mu = vec[:, j].astype(complex), complex(lam[j])
+        p = int(np.argmax(np.abs(x)))
+        x = x / x[p]
+        jac = np.zeros((size + 1, size + 1), complex)
+        jac[size, p] = 1.0
+        for _ in range(steps):
+            jac[:size, :size] = f - mu * np.eye(size)
+            jac[:size, size] = -x
+            try:
+                d = np.linalg.solve(jac, np.append(mu * x - f @ x, 0.0))
+            except np.linalg.LinAlgError:  # a defective pair: keep eig's
+                break
+            x, mu = x + d[:size], mu + d[size]
+        vec[:, j] = x / np.linalg.norm(x)
+        lam[j] = mu
 
 
 def _open_signal(pl: Plant, state: np.ndarray, torque: float, wp: float, wd: float) -> _Expo:
@@ -109,7 +173,8 @@ def run_pd(pl: Plant, law: PD, state0: np.ndarray, t_end: float, t_eval: np.ndar
     """Exact single-axis PD with torque saturation and a wheel momentum limit.
 
     The loop is a sequence of arcs: *linear* (Γ = −kp α − kd α̇, solved through
-    the eigen-decomposition of the closed loop), *saturated* (Γ = ±limit) and
+    the refined eigen-decomposition of the closed loop, or its matrix
+    exponential when that is nearly defective), *saturated* (Γ = ±limit) and
     *blocked* (the wheel is full, Γ = 0); each is a closed form, and the arc
     ends are located by the same safe-step search as the relay's switches.
     """
@@ -118,7 +183,7 @@ def run_pd(pl: Plant, law: PD, state0: np.ndarray, t_end: float, t_eval: np.ndar
     kp, kd = float(law.kp), float(law.kd)
     lim = float(law.torque_limit)
     hmax = np.inf if law.momentum_limit is None else float(law.momentum_limit)
-    lam, vec, inv, g = _closed_loop(pl, kp, kd)
+    lam, vec, inv, g, f = _closed_loop(pl, kp, kd)
     arcs: list[tuple[float, float, str, float, np.ndarray, float]] = []  # (t0, t1, kind, torque, state, h0)
     t, state, h = 0.0, state0.astype(float), 0.0
     demand0 = -float(g @ state)
@@ -156,7 +221,7 @@ def run_pd(pl: Plant, law: PD, state0: np.ndarray, t_end: float, t_eval: np.ndar
         ev = _first_root(sigs, horizon)
         dt = horizon if ev is None else ev[0]
         arcs.append((t, t + dt, kind, tq, state.copy(), h))
-        state, h = _advance(pl, kind, tq, state, h, dt, lam, vec, inv, g)
+        state, h = _advance(pl, kind, tq, state, h, dt, (lam, vec, inv, g, f))
         t = t_end if ev is None else t + dt
         if ev is not None:
             switches.append(t)
@@ -165,7 +230,7 @@ def run_pd(pl: Plant, law: PD, state0: np.ndarray, t_end: float, t_eval: np.ndar
             bar.update(t)
         if len(switches) > 1_000_000:
             raise SolverError("PD arcs chatter (more than 1000000 arc changes)")
-    return _pd_result(pl, arcs, state, t_eval, np.array(switches), lam, vec, inv, g, name)
+    return _pd_result(pl, arcs, state, t_eval, np.array(switches), (lam, vec, inv, g, f), name)
 
 
 # Below this |λ|·t_end a closed-loop pole is treated by its Taylor limit: the
@@ -210,10 +275,11 @@ def _arc_kind(demand: float, lim: float, hint: str = "") -> tuple[str, float]:
     return "linear", 0.0
 
 
-def _advance(pl: Plant, kind: str, tq: float, state: np.ndarray, h: float, dt: float, lam, vec, inv, g):
+def _advance(pl: Plant, kind: str, tq: float, state: np.ndarray, h: float, dt: float, loop: tuple):
     if kind == "linear":
+        lam, vec, inv, g, f = loop
         w = inv @ state
-        new = np.real(vec @ (np.exp(lam * dt) * w))
+        new = _states(lam, vec, inv, f, state, np.array([dt]))[0]
         amp = -(g @ vec) * w
         # h = −∫Γ dt with Γ = Re Σ amp e^{λt}.
         return new, h - float(np.real(np.sum(amp * _phi1(lam, dt))))
@@ -221,9 +287,10 @@ def _advance(pl: Plant, kind: str, tq: float, state: np.ndarray, h: float, dt: f
     return out, h - tq * dt
 
 
-def _pd_result(pl: Plant, arcs: list, final: np.ndarray, t_eval: np.ndarray, switches: np.ndarray,
-               lam: np.ndarray, vec: np.ndarray, inv: np.ndarray, g: np.ndarray, name: str) -> Simulation:
+def _pd_result(pl: Plant, arcs: list, final: np.ndarray, t_eval: np.ndarray, switches: np.ndarray, loop: tuple,
+               name: str) -> Simulation:
     """Sample the PD arcs at t_eval; exact work ∫Γ α̇ dt per arc."""
+    lam, vec, inv, g, f = loop
     size = 2 + 2 * pl.n
     c_rate = np.zeros(size)
     c_rate[1] = 1.0
@@ -241,7 +308,7 @@ def _pd_result(pl: Plant, arcs: list, final: np.ndarray, t_eval: np.ndarray, swi
         taus = np.append(t_eval[sel] - t0, t1 - t0)
         if kind == "linear":
             w = inv @ z0
-            zs = np.real((vec[None, :, :] * (np.exp(np.outer(taus, lam)) * w)[:, None, :]).sum(axis=2))
+            zs = _states(lam, vec, inv, f, z0, taus)
             p, q = -(g @ vec) * w, (c_rate @ vec) * w
             lsum = lam[:, None] + lam[None, :]
             pq = p[:, None] * q[None, :]
