@@ -88,6 +88,30 @@ def test_law_only_sweep_runs_the_base_spacecraft():
     assert res.firings[1] == sim.firings and res.impulse[1] == pytest.approx(sim.impulse, rel=1e-9)
 
 
+def test_a_chunked_sweep_equals_one_call_and_ctrl_c_stops_it():
+    sweeps = {BOOM: [240.0, 480.0, 960.0], "law.deadband": [1e-3, 2e-3]}
+    kw = dict(axis="z", t_end=20.0, x0=X0, samples=101)
+    whole = sweep_closed_loop(SC, sweeps, LAW, progress=False, **kw)
+    seen = []
+    for chunk in (1, 3, 5):
+        parts = sweep_closed_loop(SC, sweeps, LAW, chunk=chunk, progress=lambda d, n: seen.append((d, n)), **kw)
+        for name in ("impulse", "firings", "settling_time", "last_switch", "modal_energy", "error"):
+            np.testing.assert_array_equal(getattr(parts, name), getattr(whole, name), err_msg=name)
+    # Six runs: one per chunk of one point × two laws (chunk 1, 3), three points at once (chunk 5 → 2 per call).
+    assert seen == [(2, 6), (4, 6), (6, 6)] * 2 + [(4, 6), (6, 6)]
+    laws_only = sweep_closed_loop(SC, {"law.torque": [0.05, 0.1, 0.2]}, LAW, chunk=2, progress=False, **kw)
+    np.testing.assert_array_equal(
+        laws_only.impulse, sweep_closed_loop(SC, {"law.torque": [0.05, 0.1, 0.2]}, LAW, progress=False, **kw).impulse)
+
+    def stop(done, total):
+        raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        sweep_closed_loop(SC, sweeps, LAW, chunk=2, progress=stop, **kw)
+    with pytest.raises(ModelError, match="chunk"):
+        sweep_closed_loop(SC, sweeps, LAW, chunk=0, **kw)
+
+
 def test_bad_arguments():
     with pytest.raises(ModelError, match="law.dead_band"):
         sweep_closed_loop(SC, {"law.dead_band": [1e-3]}, LAW, axis="z", t_end=10.0)

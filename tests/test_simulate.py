@@ -192,3 +192,71 @@ def test_bad_arguments():
         simulate(FLEX, "relay", t_end=1.0)
     with pytest.raises(ModelError, match="x0"):
         simulate(FLEX, OpenLoop(1.0), t_end=1.0, x0=[1.0, 2.0, 3.0])
+
+
+# -- long runs: chunks, progress, Ctrl-C ---------------------------------------------------
+
+SIM_FIELDS = ("t", "alpha", "rate", "torque", "rigid", "rigid_rate", "modal", "modal_rate", "switch_times", "bounds",
+              "segment_torque", "energy", "work", "modal_energy", "state")
+
+
+@pytest.mark.parametrize("law", [Relay(0.8, 0.005, hysteresis=0.002, lead=3.0, min_on=0.05),
+                                 PWPF(0.8, 20.0, 60.0, time_constant=0.3, on=0.4, off=0.1)])
+def test_a_chunked_run_equals_the_unchunked_one_to_the_bit(law):
+    t_eval = np.linspace(0.0, 120.0, 1201)
+    whole = simulate(FLEX, law, t_end=120.0, t_eval=t_eval, x0=(0.03, 0.0), progress=False)
+    seen = []
+    for chunk in (1, 7, 64):
+        parts = simulate(FLEX, law, t_end=120.0, t_eval=t_eval, x0=(0.03, 0.0), chunk=chunk,
+                         progress=lambda t, total: seen.append((t, total)))
+        for name in SIM_FIELDS:
+            np.testing.assert_array_equal(getattr(parts, name), getattr(whole, name), err_msg=name)
+        assert (parts.firings, parts.impulse) == (whole.firings, whole.impulse)
+    # One report per chunk, in simulated seconds, ending at t_end.
+    n_seg = len(whole.bounds) - 1
+    assert len(seen) == n_seg + -(-n_seg // 7) + -(-n_seg // 64)
+    assert seen[n_seg - 1] == (120.0, 120.0) and all(b[0] >= a[0] for a, b in zip(seen[:n_seg - 1], seen[1:n_seg]))
+
+
+def stop_after(n):
+    calls = []
+
+    def progress(done, total):
+        calls.append(done)
+        if len(calls) == n:
+            raise KeyboardInterrupt
+
+    return progress, calls
+
+
+@pytest.mark.parametrize("law, chunk", [(Relay(0.8, 0.005, hysteresis=0.002, lead=3.0), 5),
+                                        (PD(20.0, 200.0, torque_limit=0.1, momentum_limit=0.3), 1),
+                                        (Sampled(lambda t, y: -0.5 * y[0] - 5 * y[1], 0.5), 10)])
+def test_ctrl_c_between_chunks_stops_the_run(law, chunk):
+    # A progress callback raising KeyboardInterrupt stands for Ctrl-C between two
+    # chunks: it propagates at once, and there is no result (nothing half made).
+    progress, calls = stop_after(2)
+    with pytest.raises(KeyboardInterrupt):
+        simulate(FLEX, law, t_end=200.0, x0=(0.05, 0.0), chunk=chunk, progress=progress)
+    assert len(calls) == 2 and 0 < calls[0] <= calls[1] < 200.0
+
+
+def test_progress_line_on_stderr_only_for_long_runs(monkeypatch, capsys):
+    import builtins
+
+    real_import = builtins.__import__
+
+    def no_tqdm(name, *args, **kwargs):
+        if name.startswith("tqdm"):
+            raise ImportError(name)
+        return real_import(name, *args, **kwargs)
+
+    monkeypatch.setattr(builtins, "__import__", no_tqdm)
+    law = Relay(0.8, 0.005, hysteresis=0.002, lead=3.0)
+    simulate(FLEX, law, t_end=100.0, x0=(0.03, 0.0))  # one chunk: silent
+    assert capsys.readouterr().err == ""
+    simulate(FLEX, law, t_end=100.0, x0=(0.03, 0.0), chunk=3)
+    err = capsys.readouterr().err
+    assert "simulate:" in err and "/100 s" in err and err.endswith("\n")
+    with pytest.raises(ModelError, match="chunk"):
+        simulate(FLEX, law, t_end=1.0, chunk=0)

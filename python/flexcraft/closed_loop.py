@@ -34,6 +34,7 @@ from . import _core, _inputs
 from .control import PWPF, Relay
 from .errors import ModelError
 from .portrait import _label, _sweeps, _target
+from .simulate import Progress
 
 __all__ = ["ClosedLoopSweep", "sweep_closed_loop"]
 
@@ -140,6 +141,8 @@ def sweep_closed_loop(
     translation: str | None = None,
     max_switches: int = 1_000_000,
     threads: int | None = None,
+    progress: Any = True,
+    chunk: int = 256,
 ) -> ClosedLoopSweep:
     """Fly a native on-off law over a grid of structural and law parameters.
 
@@ -169,6 +172,16 @@ def sweep_closed_loop(
         Chattering guard of every run.
     threads : int, optional
         Worker threads (default one per core).
+    progress : bool or callable, default True
+        True: a progress bar (tqdm when installed, else a line on stderr) once
+        the sweep takes more than one chunk; a callable receives
+        ``(done, total)`` runs after every chunk and may raise
+        ``KeyboardInterrupt`` to stop; False: silent.
+    chunk : int, default 256
+        Runs (grid points × law sets) per chunk of the core's work, between
+        progress reports and Ctrl-C checks; the result does not depend on it.
+        Memory: the figures of merit of the grid, O(n_runs·n_modes), and one
+        chunk's plants.
 
     Returns
     -------
@@ -219,15 +232,37 @@ def sweep_closed_loop(
             raise ModelError("band", "give the settling band (rad) for a PWPF law")
     if bands and bands[0] <= 0:
         raise ModelError("band", f"must be > 0 rad, got {bands[0]}")
+    if isinstance(chunk, bool) or not isinstance(chunk, (int, np.integer)) or chunk < 1:
+        raise ModelError("chunk", f"must be an integer ≥ 1, got {chunk!r}")
     flat = sc.flatten()
     groups = [_target(sc, p) for p in paths_]
-    raw = _core.control_sweep(
-        _inputs.translation(translation, flat.translation), list(flat.kinds), flat.offsets, flat.params,
-        [g[0] for g in groups], [g[1] for g in groups], list(paths_),
-        [np.asarray(c, dtype=float).tolist() for c in columns], points, ax, laws,
-        (float(start[0]), float(start[1])), t_end, bands, damping=damping, samples=int(samples),
-        max_switches=int(max_switches), threads=threads,
-    )
+    # The structural grid as explicit points (the core's row-major order), so that it
+    # runs in chunks: every run is independent, so the chunks give the same numbers.
+    pts = np.array(list(itertools.product(*columns)) if not points else list(zip(*columns)), dtype=float)
+    n_pts = len(pts) if paths_ else 1
+    per = max(1, chunk // len(laws)) if n_pts > 1 else n_pts
+    law_per = len(laws) if n_pts > 1 else chunk
+    bar = Progress(progress, n_pts * len(laws), "closed-loop sweep", "run")
+    parts: dict[str, list[Any]] = {}
+    try:
+        for lo in range(0, n_pts, per):
+            rows: dict[str, list[Any]] = {}
+            for l0 in range(0, len(laws), law_per):
+                cols = [pts[lo : lo + per, j].tolist() for j in range(len(paths_))]
+                raw = _core.control_sweep(
+                    _inputs.translation(translation, flat.translation), list(flat.kinds), flat.offsets,
+                    flat.params, [g[0] for g in groups], [g[1] for g in groups], list(paths_), cols, True, ax,
+                    laws[l0 : l0 + law_per], (float(start[0]), float(start[1])), t_end, bands[l0 : l0 + law_per],
+                    damping=damping, samples=int(samples), max_switches=int(max_switches), threads=threads,
+                )
+                for k, v in raw.items():
+                    rows.setdefault(k, []).append(np.array(v, dtype=object) if k == "error" else v)
+                bar.update(min(lo + per, n_pts) * len(laws) if n_pts > 1 else min(l0 + law_per, len(laws)))
+            for k, v in rows.items():  # law sets on axis 0
+                parts.setdefault(k, []).append(np.concatenate(v, axis=0))
+    finally:
+        bar.close()
+    raw = {k: np.concatenate(v, axis=1) for k, v in parts.items()}  # grid points on axis 1
     struct_shape = (len(columns[0]),) if points else tuple(len(c) for c in columns)
     law_shape = tuple(len(c) for c in law_cols)
     # The core's order is (law grid, structural grid); the sweeps' order interleaves them.

@@ -5,7 +5,8 @@ the model, exactly: between switches the torque is constant and the response
 is the closed form of eq. 16–17; relay and PWPF switches are located on that
 closed form by a search that cannot step over one (Rust core); sampled laws
 switch only at their samples; the PD law is propagated exactly through the
-matrix exponential of the closed loop (see :mod:`flexcraft._pd`).
+refined eigen-decomposition of the closed loop, or its matrix exponential
+where that would cancel (see :mod:`flexcraft._pd`).
 ``truth=`` flies the law designed on one model (e.g. a reduced one) on
 another (the full one): the spillover check.
 
