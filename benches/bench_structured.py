@@ -4,6 +4,12 @@ route and ``scipy.linalg.eigh(K, M)`` on the condensed Lagrange model, all
 measured in this run. Prints µs per point, the ratios and the growth exponent
 fitted over n = 50, 100, 200, 400 (cost ∝ n^p).
 
+Two structured columns: one ``modal`` call (which solves every element's
+constrained modes afresh) and one point of a portrait sweeping the hub mass
+(elements cached, as in any sweep that leaves them alone), next to the dense
+route in the same portrait. Everything runs on one thread: BLAS is pinned to one
+(set before numpy loads), as the Rust routes are per point.
+
 The craft: a hub with n/4 different solar panels (four condensed coordinates
 each) around it, so no constrained frequency repeats and the secular equation
 has n roots (the same craft as ``benches/structured.rs``).
@@ -13,12 +19,26 @@ Run: ``python benches/bench_structured.py``.
 
 from __future__ import annotations
 
-import numpy as np
-import scipy.linalg
+import os
 
-import flexcraft
-from flexcraft import _core
-from timing import median_time
+for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
+import numpy as np  # noqa: E402  (after the thread pinning)
+import scipy.linalg  # noqa: E402
+
+import flexcraft  # noqa: E402
+from flexcraft import _core  # noqa: E402
+from timing import median_time  # noqa: E402
+
+SWEEP_POINTS = 16
+
+
+def sweep_point(sc: flexcraft.Spacecraft, solver: str) -> float:
+    """Seconds per grid point of a one-thread portrait over the hub mass."""
+    masses = np.linspace(1900.0, 2100.0, SWEEP_POINTS)
+    return median_time(lambda: flexcraft.portrait(sc, {"hub.mass": masses}, axis=None, progress=False,
+                                                  solver=solver, threads=1), repeat=3) / SWEEP_POINTS
 
 
 def craft(n_panels: int) -> flexcraft.Spacecraft:
@@ -45,7 +65,8 @@ def main() -> None:
     sizes = [50, 100, 200, 400]
     rows = []
     print(f"{'n':>4s} {'structured µs':>14s} {'dense Rust µs':>14s} {'scipy eigh µs':>14s} "
-          f"{'dense/struct':>12s} {'scipy/struct':>12s}")
+          f"{'dense/struct':>12s} {'scipy/struct':>12s} {'sweep struct':>12s} {'sweep dense':>12s} "
+          f"{'scipy/sweep':>11s}")
     for n in sizes:
         sc = craft(n // 4)
         flat = sc.flatten()
@@ -57,10 +78,13 @@ def main() -> None:
         t_s = median_time(lambda: _core.structured_modal(*args, "structured", False))
         t_d = median_time(lambda: _core.modal(*args))
         t_p = median_time(lambda: scipy.linalg.eigh(lag.stiffness, lag.mass))
-        rows.append((n, t_s, t_d, t_p))
-        print(f"{n:4d} {t_s * 1e6:14.0f} {t_d * 1e6:14.0f} {t_p * 1e6:14.0f} {t_d / t_s:12.2f} {t_p / t_s:12.2f}")
+        w_s, w_d = sweep_point(sc, "structured"), sweep_point(sc, "dense")
+        rows.append((n, t_s, t_d, t_p, w_s, w_d))
+        print(f"{n:4d} {t_s * 1e6:14.0f} {t_d * 1e6:14.0f} {t_p * 1e6:14.0f} {t_d / t_s:12.2f} {t_p / t_s:12.2f} "
+              f"{w_s * 1e6:12.0f} {w_d * 1e6:12.0f} {t_p / w_s:11.2f}")
     logn = np.log([r[0] for r in rows])
-    for label, col in (("structured", 1), ("dense Rust", 2), ("scipy eigh", 3)):
+    for label, col in (("structured", 1), ("dense Rust", 2), ("scipy eigh", 3), ("sweep struct", 4),
+                       ("sweep dense", 5)):
         p = np.polyfit(logn, np.log([r[col] for r in rows]), 1)[0]
         print(f"growth exponent {label:10s}: {p:.2f}")
 

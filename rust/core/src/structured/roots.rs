@@ -309,49 +309,63 @@ impl Secular {
 
 /// Eigenvalue k (1-based, ascending) of the symmetric `ws.t` (d × d), its unit
 /// eigenvector left in `u`. With `shift`, one step of inverse iteration
-/// (T − σI)y = u from the previous vector, accepted when the counts at θ ∓ ρ
+/// (T − σI)y = u from the previous vector (without, two at σ = 0 from a fixed
+/// one), accepted when the counts at θ ∓ ρ
 /// (ρ the residual ‖Tu − θu‖, so an eigenvalue lies within ρ of the Rayleigh
 /// quotient θ) isolate eigenvalue k there (ν = #{eigenvalues ≤ 0}); otherwise
 /// a Jacobi decomposition.
 fn eigenpair(ws: &mut Work, d: usize, k: usize, nu: usize, shift: Option<f64>, u: &mut [f64]) -> Result<f64> {
     let Work { t, a, v, y, order, .. } = ws;
-    if let Some(sigma) = shift {
+    // Without a previous vector: two steps at σ = 0 from a fixed vector with no
+    // special direction (the branch is the one nearest 0 on its side).
+    let (sigma, steps) = match shift {
+        Some(sigma) => {
+            y.copy_from_slice(u);
+            (sigma, 1)
+        }
+        None => {
+            y.iter_mut().enumerate().for_each(|(c, x)| *x = 1.0 + 0.1 * c as f64);
+            (0.0, 2)
+        }
+    };
+    let iterated = (0..steps).all(|_| {
         a.copy_from_slice(t);
         (0..d).for_each(|c| a[c * d + c] -= sigma);
-        y.copy_from_slice(u);
-        if solve(a, y, d) {
-            let norm = y.iter().map(|x| x * x).sum::<f64>().sqrt();
-            y.iter_mut().for_each(|x| *x /= norm);
-            let (mut theta, mut t_norm) = (0.0, 0.0);
-            for c in 0..d {
-                let col = &t[c * d..(c + 1) * d];
-                theta += y[c] * col.iter().zip(y.iter()).map(|(p, q)| p * q).sum::<f64>();
-                t_norm += col.iter().map(|a| a * a).sum::<f64>();
-            }
-            let mut rho2 = 0.0;
-            for rr in 0..d {
-                let ty: f64 = (0..d).map(|c| t[rr + c * d] * y[c]).sum();
-                rho2 += (ty - theta * y[rr]).powi(2);
-            }
-            let rho = rho2.sqrt() + 16.0 * EPS * t_norm.sqrt();
-            let below = |at: f64, m: &mut [f64]| {
-                m.copy_from_slice(t);
-                (0..d).for_each(|c| m[c * d + c] -= at);
-                nonpositive_count(m, d)
-            };
-            // #{≤ 0} = ν bounds one side for free when [θ − ρ, θ + ρ] lies on
-            // the branch's side of 0 (k = ν below it, k = ν + 1 above).
-            let isolated = if k == nu && theta + rho <= 0.0 {
-                below(theta - rho, a) == k - 1
-            } else if k == nu + 1 && theta - rho > 0.0 {
-                below(theta + rho, a) == k
-            } else {
-                below(theta - rho, a) == k - 1 && below(theta + rho, a) == k
-            };
-            if isolated {
-                u.copy_from_slice(y);
-                return Ok(theta);
-            }
+        let solved = solve(a, y, d);
+        let norm = y.iter().map(|x| x * x).sum::<f64>().sqrt();
+        y.iter_mut().for_each(|x| *x /= norm);
+        solved && norm > 0.0
+    });
+    if iterated {
+        let (mut theta, mut t_norm) = (0.0, 0.0);
+        for c in 0..d {
+            let col = &t[c * d..(c + 1) * d];
+            theta += y[c] * col.iter().zip(y.iter()).map(|(p, q)| p * q).sum::<f64>();
+            t_norm += col.iter().map(|a| a * a).sum::<f64>();
+        }
+        let mut rho2 = 0.0;
+        for rr in 0..d {
+            let ty: f64 = (0..d).map(|c| t[rr + c * d] * y[c]).sum();
+            rho2 += (ty - theta * y[rr]).powi(2);
+        }
+        let rho = rho2.sqrt() + 16.0 * EPS * t_norm.sqrt();
+        let below = |at: f64, m: &mut [f64]| {
+            m.copy_from_slice(t);
+            (0..d).for_each(|c| m[c * d + c] -= at);
+            nonpositive_count(m, d)
+        };
+        // #{≤ 0} = ν bounds one side for free when [θ − ρ, θ + ρ] lies on
+        // the branch's side of 0 (k = ν below it, k = ν + 1 above).
+        let isolated = if k == nu && theta + rho <= 0.0 {
+            below(theta - rho, a) == k - 1
+        } else if k == nu + 1 && theta - rho > 0.0 {
+            below(theta + rho, a) == k
+        } else {
+            below(theta - rho, a) == k - 1 && below(theta + rho, a) == k
+        };
+        if isolated {
+            u.copy_from_slice(y);
+            return Ok(theta);
         }
     }
     a.copy_from_slice(t);

@@ -51,6 +51,9 @@ pub fn jacobi(a: &mut [f64], v: &mut [f64], d: usize) -> bool {
                     v[k + p * d] = c * x - s * y;
                     v[k + q * d] = s * x + c * y;
                 }
+                // The rotation annihilates a_pq; its rounding would stall the test.
+                a[p + q * d] = 0.0;
+                a[q + p * d] = 0.0;
             }
         }
     }
