@@ -297,13 +297,14 @@ pub fn run_span(
     let mut cands: Vec<Candidate> = Vec::new();
     let mut filters: Vec<Option<Signal>> = vec![None; m];
     let mut scratch = vec![0.0; state.len()];
+    let modes = plant.modes();
     let mut next = 0;
     let mut segments = 0;
     while *t < t_end && segments < max_segments {
         for (a, tq) in torque.iter_mut().enumerate() {
             *tq = f64::from(u[a]) * laws[a].torque();
         }
-        sensor_signals_into(plant, state, &torque, &gains, &mut sensors);
+        sensor_signals_into(plant, &modes, state, &torque, &gains, &mut sensors);
         let mut horizon = t_end - *t;
         let mut used = 0;
         cands.clear();
@@ -364,7 +365,7 @@ pub fn run_span(
             }
             // The search's last phases are those of the step when they cover every mode.
             match search.phases_at(h) {
-                Some(ph) if m == 1 && ph.1.len() == plant.n_modes() => plant.step_with(state, &torque, h, ph),
+                Some(ph) if m == 1 && ph.1.len() == plant.n_modes() => plant.step_with(&modes, state, &torque, h, ph),
                 _ => plant.step(state, &torque, h),
             }
             *t = t_next;

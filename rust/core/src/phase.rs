@@ -58,6 +58,11 @@ struct Mode {
     inv_wd: f64,
 }
 
+/// The per-mode constants of a plant, computed once for the many steps and
+/// event searches of a closed-loop run.
+#[derive(Debug, Clone)]
+pub struct Modes(Vec<Mode>);
+
 /// The transition of one mode over a fixed step: e^{−σh}, cos ω_d h, sin ω_d h.
 #[derive(Debug, Clone, Copy)]
 struct Transition {
@@ -150,6 +155,11 @@ impl Plant {
         2 * self.axes + 2 * self.n_modes()
     }
 
+    /// The per-mode constants, for [`Plant::step_with`] and [`sensor_signals_into`].
+    pub fn modes(&self) -> Modes {
+        Modes((0..self.n_modes()).map(|i| self.mode(i)).collect())
+    }
+
     fn mode(&self, i: usize) -> Mode {
         let (w, z) = (self.omega[i], self.zeta[i]);
         let wd = w * (1.0 - z * z).sqrt();
@@ -227,7 +237,14 @@ impl Plant {
 
     /// [`Plant::step`] given the modes' decays e^{−σ_i h}, cos ω_{d,i} h and
     /// sin ω_{d,i} h (one per mode, in order), e.g. from the event search.
-    pub fn step_with(&self, state: &mut [f64], torque: &[f64], h: f64, phases: (&[f64], &[f64], &[f64])) {
+    pub fn step_with(
+        &self,
+        modes: &Modes,
+        state: &mut [f64],
+        torque: &[f64],
+        h: f64,
+        phases: (&[f64], &[f64], &[f64]),
+    ) {
         let m = self.axes;
         let acc = self.rigid_accel(torque);
         for a in 0..m {
@@ -235,8 +252,7 @@ impl Plant {
             state[m + a] += acc[a] * h;
         }
         let (decay, cos, sin) = phases;
-        for i in 0..self.n_modes() {
-            let md = self.mode(i);
+        for (i, md) in modes.0.iter().enumerate() {
             let s = self.forcing(i, torque) / (md.omega * md.omega);
             let j = 2 * m + 2 * i;
             let tr = Transition { h, decay: decay[i], cos: cos[i], sin: sin[i] };

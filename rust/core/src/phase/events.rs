@@ -1,7 +1,7 @@
 //! Closed-form signals over one constant-input interval and the search for
 //! the first switching event on them (a step rule that cannot step over a root).
 
-use super::Plant;
+use super::{Modes, Plant};
 use crate::error::{CoreError, Result};
 
 /// One damped oscillatory term e^{−σt}(a cos ω_d t + b sin ω_d t).
@@ -399,12 +399,20 @@ impl EventSearch {
 /// constant `torque`.
 pub fn sensor_signals(plant: &Plant, state: &[f64], torque: &[f64], gains: &[(f64, f64)]) -> Vec<Signal> {
     let mut out = Vec::new();
-    sensor_signals_into(plant, state, torque, gains, &mut out);
+    sensor_signals_into(plant, &plant.modes(), state, torque, gains, &mut out);
     out
 }
 
-/// [`sensor_signals`] written into `out` (m signals), reusing its buffers.
-pub fn sensor_signals_into(plant: &Plant, state: &[f64], torque: &[f64], gains: &[(f64, f64)], out: &mut Vec<Signal>) {
+/// [`sensor_signals`] written into `out` (m signals), reusing its buffers;
+/// `modes` are the plant's [`Plant::modes`].
+pub fn sensor_signals_into(
+    plant: &Plant,
+    modes: &Modes,
+    state: &[f64],
+    torque: &[f64],
+    gains: &[(f64, f64)],
+    out: &mut Vec<Signal>,
+) {
     let m = plant.axes;
     let acc = plant.rigid_accel(torque);
     out.resize_with(m, Signal::default);
@@ -416,14 +424,13 @@ pub fn sensor_signals_into(plant: &Plant, state: &[f64], torque: &[f64], gains: 
         sig.lag_rate = 0.0;
         sig.osc.clear();
     }
-    for i in 0..plant.n_modes() {
-        let md = plant.mode(i);
-        let s = plant.forcing(i, torque) / (md.omega * md.omega);
+    for (i, md) in modes.0.iter().enumerate() {
+        let s = plant.forcing(i, torque) / md.w2;
         let (x, v) = (state[2 * m + 2 * i], state[2 * m + 2 * i + 1]);
         let y = x - s;
-        let b = (v + md.sigma * y) / md.wd;
+        let b = (v + md.sigma * y) * md.inv_wd;
         // d/dt of e^{−σt}(y cos + b sin) has cos coefficient v and sin coefficient −(σv + ω²y)/ω_d.
-        let (ra, rb) = (v, -(md.sigma * v + md.omega * md.omega * y) / md.wd);
+        let (ra, rb) = (v, -(md.sigma * v + md.w2 * y) * md.inv_wd);
         for (a, sig) in out.iter_mut().enumerate() {
             let c = plant.output[i * m + a];
             if c == 0.0 {
