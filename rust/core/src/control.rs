@@ -444,9 +444,9 @@ impl Summary {
     pub fn of(plant: &Plant, x0: &[f64], run: &Run, settle: Option<&Settle>) -> Result<Summary> {
         let m = plant.axes;
         let mut impulse = vec![0.0; m];
-        for (k, w) in run.bounds.windows(2).enumerate() {
-            for a in 0..m {
-                impulse[a] += run.torques[k * m + a].abs() * (w[1] - w[0]);
+        for (w, tq) in run.bounds.windows(2).zip(run.torques.chunks_exact(m)) {
+            for (total, t) in impulse.iter_mut().zip(tq) {
+                *total += t.abs() * (w[1] - w[0]);
             }
         }
         let modal_energy = (0..plant.n_modes())

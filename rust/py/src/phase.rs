@@ -39,7 +39,7 @@ fn plant(p: &PlantArrays<'_>) -> PyResult<Plant> {
 }
 
 fn rows<'py>(py: Python<'py>, values: Vec<f64>, width: usize) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let n = if width == 0 { 0 } else { values.len() / width };
+    let n = values.len().checked_div(width).unwrap_or(0);
     Array2::from_shape_vec((n, width), values)
         .map(|a| a.into_pyarray(py))
         .map_err(|e| ModelError::new_err((None::<String>, e.to_string())))
