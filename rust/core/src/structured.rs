@@ -45,11 +45,12 @@ use crate::modal::{ModalOptions, ModalSolution};
 
 /// Raw elastic coordinate count from which [`Solver::Auto`] takes the
 /// structured route; below it the dense route is as fast or faster. Measured by
-/// `benches/structured.rs` and `benches/bench_structured.py` (solar panels of 5
-/// raw, 4 condensed coordinates): equal cost at 143 condensed coordinates in
-/// criterion and in one Python run, 234 in another (a shared, loaded machine),
-/// i.e. 180–290 raw; 240 is the middle of that range on a log scale.
-pub const AUTO_THRESHOLD: usize = 240;
+/// `benches/bench_structured.py` on hubs with 4..20 solar panels (5 raw, 4
+/// condensed coordinates each), one thread: equal cost at 60 raw coordinates for
+/// a `modal` call (each element's constrained modes solved afresh) and at 80 for
+/// a cached portrait point; the bundled station (116 raw) is 2.3× faster
+/// structured. 80 is the upper end, so neither use loses.
+pub const AUTO_THRESHOLD: usize = 80;
 
 /// Options of the structured solver.
 #[derive(Debug, Clone, Copy, PartialEq)]
