@@ -447,3 +447,53 @@ pub fn sensor_signals_into(
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(200))]
+        /// The cubic safe step never passes a root: densely sampled, every signal
+        /// stays positive before the event found (a random sum of a drift and
+        /// damped oscillations, some nearly grazing zero).
+        #[test]
+        fn no_root_is_stepped_over(
+            p0 in 0.05f64..1.0, p1 in -0.5f64..0.2, p2 in -0.05f64..0.05,
+            terms in proptest::collection::vec((-0.3f64..0.3, -0.3f64..0.3, 0.0f64..0.2, 0.1f64..8.0), 1..6),
+            lag in -0.2f64..0.2, lag_rate in 0.1f64..3.0,
+        ) {
+            let osc = terms.iter().map(|&(a, b, sigma, wd)| Oscillation { a, b, sigma, wd }).collect();
+            // level ± X(t), both positive at t = 0: the two lines of a relay at rest.
+            let level = p0 + lag.abs() + terms.iter().map(|t| t.0.abs()).sum::<f64>();
+            let sig = Signal { poly: [level, p1, p2], lag, lag_rate, osc };
+            let mirror = mirrored_line(&sig);
+            let t_max = 30.0;
+            let found = first_event(&[sig.clone(), mirror.clone()], t_max, &EventOptions::default()).unwrap();
+            let end = found.map_or(t_max, |(t, _)| t);
+            let n = 30_000;
+            for j in 0..n {
+                let t = end * j as f64 / n as f64;
+                let tol = 1e-9 * (1.0 + sig.value(t).abs());
+                prop_assert!(sig.value(t) > -tol && mirror.value(t) > -tol, "root before {end} at {t}");
+            }
+            if let Some((t, i)) = found {
+                let s = if i == 0 { &sig } else { &mirror };
+                prop_assert!(s.value(t).abs() <= 1e-9, "S({t}) = {}", s.value(t));
+            }
+        }
+    }
+
+    /// p₀ − (S − p₀): the other line of a relay (mirrored oscillations).
+    fn mirrored_line(s: &Signal) -> Signal {
+        let mut m = s.clone();
+        m.poly = [s.poly[0], -s.poly[1], -s.poly[2]];
+        m.lag = -s.lag;
+        for o in &mut m.osc {
+            o.a = -o.a;
+            o.b = -o.b;
+        }
+        m
+    }
+}
