@@ -204,8 +204,9 @@ impl Carry {
         if self.thrust.len() != m || self.thrust.iter().any(|u| !(-1..=1).contains(u)) {
             return Err(CoreError::invalid("carry.thrust", format!("must be {m} values in {{-1, 0, 1}}")));
         }
-        if self.since.len() != m || self.filter.len() != m || !self.t.is_finite() || self.t < 0.0 {
-            return Err(CoreError::invalid("carry", format!("since and filter need {m} values and t ≥ 0")));
+        let finite = self.since.iter().chain(&self.filter).all(|v| v.is_finite());
+        if self.since.len() != m || self.filter.len() != m || !finite || !self.t.is_finite() || self.t < 0.0 {
+            return Err(CoreError::invalid("carry", format!("since and filter need {m} finite values and t ≥ 0")));
         }
         Ok(())
     }
