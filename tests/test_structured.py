@@ -79,6 +79,34 @@ def test_identical_appendages_give_a_zero_k_family(translation):
     assert np.any(np.isclose(m.omega**2, omega_c2, rtol=1e-12))
 
 
+@pytest.mark.parametrize("split", [1e-6, 1e-4, 1e-2])
+def test_nearly_identical_appendages_agree_with_the_dense_route(split):
+    # Stiffnesses a relative `split` apart: distinct rank-one poles (not merged,
+    # not deflated) with their roots packed between them, where the branch counts
+    # and the inverse-iteration eigenpairs of T are hardest to tell apart. (Below
+    # ~1e-7 the modes themselves are ill-determined in any solver: a split of 1e-9
+    # gives a pair 1.4e-9 apart whose individual k differ by 1e-7 between routes.)
+    sc = ring(8)
+    doc = sc.to_dict()
+    for i, panel in enumerate(doc["hinged_panel"]):
+        panel["stiffness"] = panel["stiffness"] * (1.0 + split * i)
+    assert_same(Spacecraft.from_dict(doc))
+
+
+def test_many_distinct_panels_agree_with_the_dense_route():
+    # The benchmark's craft (benches/bench_structured.py): 24 different solar
+    # panels around a free hub, 96 roots started from one-pole models.
+    panels = []
+    for i in range(24):
+        a = 2 * np.pi * (i + 0.37 * (i % 3)) / 24
+        c, s, f = float(np.cos(a)), float(np.sin(a)), 1.0 + 0.3 * ((i * 7919) % 101) / 101
+        panels.append(solar_panel(root=(c, s, 0.1 * (i % 5)), axis=(c, s, 0.0), normal=(0.0, 0.0, 1.0),
+                                  drive=10.0 * (i % 7), masses=[20 * f, 18.0, 9 / f, 8.0],
+                                  lengths=[2.5 * f, 2.4, 1.0, -0.9 * f], bending=[2000.0, 1800 * f, 500.0, 450.0],
+                                  torsion=300 / f))
+    assert_same(Spacecraft.from_dict({"spacecraft": {"translation": "free"}, "hub": hub(), "solar_panel": panels}))
+
+
 def test_shapes_match_the_dense_route_for_separated_modes():
     sc = flexcraft.examples.load("geo_comsat")
     a, b = _raw(sc, "structured", shapes=True), _raw(sc, "dense", shapes=True)
