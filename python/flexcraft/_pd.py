@@ -16,6 +16,7 @@ from .errors import ModelError, SolverError
 from .phase import Plant
 from .simulate import Progress, Simulation
 
+
 @dataclass
 class _Expo:
     """S(t) = p₀ + p₁t + p₂t² + Re Σ a_j e^{λ_j t} over one arc (local time t)."""
