@@ -210,7 +210,8 @@ fn project_factor(z: &[f64], d: &mut [f64], n: usize, w: &mut DMatrix<f64>) {
 /// Implicit QL with shifts on the tridiagonal (`d`, `e` from
 /// [`householder_reduce`]), rotating the orthogonal factor into eigenvectors
 /// (Numerical Recipes' `tqli`): `v[j * rows..(j + 1) * rows]` is column j of Q
-/// (or of a projection W Q) on entry and eigenvector j (W times it) on return. Eigenvalues come back in `d`, unsorted.
+/// (or of a projection W Q) on entry and eigenvector j (W times it) on return.
+/// Eigenvalues come back in `d`, unsorted.
 /// `Err(limit)` if an eigenvalue needs more than 30 sweeps.
 fn ql_implicit(v: &mut [f64], rows: usize, d: &mut [f64], e: &mut [f64], n: usize) -> std::result::Result<(), usize> {
     const MAX_SWEEPS: usize = 30;
