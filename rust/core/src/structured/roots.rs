@@ -7,9 +7,10 @@
 //! d × d matrix with no allocation: an LDLᵀ inertia count narrows its bracket
 //! and names the branch of T whose zero it is, one step of shifted inverse
 //! iteration from the previous iterate's eigenvector gives that branch's value
-//! and slope (checked by two more counts; a Jacobi decomposition otherwise). Each root is iterated in its offset τ = λ − p from the pole
-//! p its model starts from, so the distance to that pole, and the k that
-//! depends on it, keep relative precision however weakly the appendage couples.
+//! and slope (checked by two more counts; a Jacobi decomposition otherwise).
+//! Each root is iterated in its offset τ = λ − p from the pole p its model
+//! starts from, so the distance to that pole, and the k that depends on it,
+//! keep relative precision however weakly the appendage couples.
 
 use super::secular::{Batch, Root, Secular, EPS, MAX_ITER, POLISH_FRACTION};
 use super::small::{jacobi, nonpositive_count, rational_step, solve};
