@@ -1,7 +1,8 @@
 //! sin and cos together for the moderate arguments of the event search and the
 //! step maps (|x| ≤ 2¹⁶ rad): Cody–Waite reduction by π/2 in three 33-bit
 //! parts and fdlibm's minimax kernels on [−π/4, π/4], inlined, with no libm
-//! call. Larger or non-finite arguments go to the standard library. Absolute error ≲ 2 ulp of 1 (checked against `f64::sin_cos`).
+//! call. Larger or non-finite arguments go to the standard library. Absolute
+//! error ≲ 2 ulp of 1 (checked against `f64::sin_cos`).
 
 #![allow(clippy::excessive_precision)] // fdlibm's constants, as published
 
