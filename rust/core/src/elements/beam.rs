@@ -124,11 +124,7 @@ impl Beam {
         let mut r = Reader::new(p, path);
         let root = r.vec3();
         let axis = r.unit("axis")?;
-        let n0 = r.unit("normal")?;
-        if n0.dot(&axis).abs() > 1e-6 {
-            return Err(r.error("normal", format!("must be perpendicular to axis, cos(angle) = {:.3e}", n0.dot(&axis))));
-        }
-        let normal = (n0 - axis * n0.dot(&axis)).normalize();
+        let normal = r.normal_to("normal", &axis)?;
         let length = r.positive("length")?;
         let mass_per_length = r.positive("mass_per_length")?;
         let bending = r.positive("bending")?;

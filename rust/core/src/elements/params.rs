@@ -79,6 +79,18 @@ impl<'a> Reader<'a> {
         }
     }
 
+    /// A direction perpendicular to `axis` (to 1e-6 in cos(angle)), normalised
+    /// with the tolerated residual along `axis` removed, so that it and `axis`
+    /// are exactly orthonormal.
+    pub fn normal_to(&mut self, name: &str, axis: &Vector3<f64>) -> Result<Vector3<f64>> {
+        let n0 = self.unit(name)?;
+        let cos = n0.dot(axis);
+        if cos.abs() > 1e-6 {
+            return Err(self.error(name, format!("must be perpendicular to axis, cos(angle) = {cos:.3e}")));
+        }
+        Ok((n0 - axis * cos).normalize())
+    }
+
     /// An inertia tensor: symmetric, positive (semi)definite, triangle inequality.
     pub fn inertia(&mut self, name: &str, definite: bool) -> Result<Matrix3<f64>> {
         let m = self.mat3();

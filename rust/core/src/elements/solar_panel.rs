@@ -39,12 +39,7 @@ impl SolarPanel {
         let mut r = Reader::new(p, path);
         let root = r.vec3();
         let axis = r.unit("axis")?;
-        let n0 = r.unit("normal")?;
-        if n0.dot(&axis).abs() > 1e-6 {
-            return Err(r.error("normal", format!("must be perpendicular to axis, cos(angle) = {:.3e}", n0.dot(&axis))));
-        }
-        // Remove the tolerated residual so n, w, a are exactly orthonormal.
-        let n0 = (n0 - axis * n0.dot(&axis)).normalize();
+        let n0 = r.normal_to("normal", &axis)?;
         let gamma = r.scalar().to_radians();
         let normal = n0 * gamma.cos() + axis.cross(&n0) * gamma.sin();
         let masses = r.array::<4>();
