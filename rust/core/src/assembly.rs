@@ -32,35 +32,26 @@ pub trait Blocks {
     fn k_ee(&self) -> &DMatrix<f64>;
 }
 
-impl Blocks for ElementBlocks {
-    fn m_rr(&self) -> &Matrix6<f64> {
-        &self.m_rr
-    }
-    fn m_re(&self) -> &DMatrix<f64> {
-        &self.m_re
-    }
-    fn m_ee(&self) -> &DMatrix<f64> {
-        &self.m_ee
-    }
-    fn k_ee(&self) -> &DMatrix<f64> {
-        &self.k_ee
-    }
+/// Both block types carry the four blocks as fields of the same names.
+macro_rules! impl_blocks {
+    ($($t:ty),*) => {$(
+        impl Blocks for $t {
+            fn m_rr(&self) -> &Matrix6<f64> {
+                &self.m_rr
+            }
+            fn m_re(&self) -> &DMatrix<f64> {
+                &self.m_re
+            }
+            fn m_ee(&self) -> &DMatrix<f64> {
+                &self.m_ee
+            }
+            fn k_ee(&self) -> &DMatrix<f64> {
+                &self.k_ee
+            }
+        }
+    )*};
 }
-
-impl Blocks for Condensed {
-    fn m_rr(&self) -> &Matrix6<f64> {
-        &self.m_rr
-    }
-    fn m_re(&self) -> &DMatrix<f64> {
-        &self.m_re
-    }
-    fn m_ee(&self) -> &DMatrix<f64> {
-        &self.m_ee
-    }
-    fn k_ee(&self) -> &DMatrix<f64> {
-        &self.k_ee
-    }
-}
+impl_blocks!(ElementBlocks, Condensed);
 
 /// Scatter element blocks into global (M, K): rigid blocks add up, elastic
 /// blocks sit on the diagonal, couplings in the rigid rows and columns.
