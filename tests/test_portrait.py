@@ -164,6 +164,16 @@ def test_minima_locate_the_decoupling_drive_angle_beyond_the_grid():
     assert [m.grid_index for m in k_min] == [(9,)] and not k_min[0].refined  # 93°, the grid's nearest
 
 
+@pytest.mark.parametrize("tol", [-1e-9, 1.0, 2.0, float("nan")])
+def test_a_cluster_tolerance_outside_zero_one_is_refused_as_by_modal_model(tol):
+    # The portrait's modal options are checked as modal_model's (they were accepted silently).
+    sc = _isotropic_wing()
+    for call in (lambda: modal_model(sc, cluster_tol=tol),
+                 lambda: portrait(sc, {"solar_panel[0].drive_angle_deg": [0.0, 45.0]}, progress=False, cluster_tol=tol)):
+        with pytest.raises(ModelError, match=r"cluster_tol.*\[0, 1\)"):
+            call()
+
+
 def test_minima_need_tracked_order_and_valid_arguments():
     sc = _isotropic_wing()
     p = portrait(sc, {"solar_panel[0].drive_angle_deg": [0.0, 45.0, 90.0]}, axis=None, progress=False)

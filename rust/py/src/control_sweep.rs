@@ -2,11 +2,10 @@
 //! closed-loop runs over a portrait grid of the spacecraft (single axis) and a
 //! list of law parameter sets, with the GIL released.
 
-use crate::convert::{description, sweep_grid};
+use crate::convert::{description, modal_options, sweep_grid};
 use crate::errors::{to_py_err, ModelError};
 use crate::phase::axis_law;
 use flexcraft_core::control::{grid_plants, run_many, AxisLaw, RunOptions, Settle};
-use flexcraft_core::modal::ModalOptions;
 use flexcraft_core::phase::EventOptions;
 use flexcraft_core::portrait::Workers;
 use numpy::ndarray::{Array2, Array3};
@@ -61,7 +60,7 @@ pub fn control_sweep<'py>(
             format!("needs one settling band per law set ({}), got {}", laws.len(), bands.len()),
         )));
     }
-    let modal = ModalOptions { cluster_tol };
+    let modal = modal_options(cluster_tol)?;
     let workers = Workers::new(threads).map_err(to_py_err)?;
     let runs = py
         .detach(|| {

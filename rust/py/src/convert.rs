@@ -1,6 +1,7 @@
 //! Crossing the boundary: the flat description in, numpy arrays out.
 
-use crate::errors::to_py_err;
+use crate::errors::{to_py_err, ModelError};
+use flexcraft_core::modal::ModalOptions;
 use flexcraft_core::portrait::{Grid, Target};
 use flexcraft_core::{Description, ElementKind, Translation};
 use nalgebra::DMatrix;
@@ -23,6 +24,14 @@ pub fn description(
         })?;
     let params = params.as_array().to_vec();
     Description::new(translation, kinds, offsets, params).map_err(to_py_err)
+}
+
+/// The modal options of every binding that solves modes, `cluster_tol` checked.
+pub fn modal_options(cluster_tol: f64) -> PyResult<ModalOptions> {
+    if !(cluster_tol >= 0.0 && cluster_tol < 1.0) {
+        return Err(ModelError::new_err(("cluster_tol", format!("must be in [0, 1), got {cluster_tol}"))));
+    }
+    Ok(ModalOptions { cluster_tol })
 }
 
 /// A row-major numpy copy of a matrix.

@@ -1,9 +1,9 @@
 //! Binding of `flexcraft_core::modal` and `flexcraft_core::assembly`.
 
-use crate::convert::{description, matrix};
+use crate::convert::{description, matrix, modal_options};
 use crate::errors::to_py_err;
 use flexcraft_core::assembly;
-use flexcraft_core::modal::{ModalOptions, ModalSolution};
+use flexcraft_core::modal::ModalSolution;
 use nalgebra::DMatrix;
 use numpy::{IntoPyArray, PyReadonlyArray1};
 use pyo3::prelude::*;
@@ -45,13 +45,7 @@ pub fn modal<'py>(
     cluster_tol: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
     let desc = description(translation, kinds, offsets, params)?;
-    if !(cluster_tol >= 0.0 && cluster_tol < 1.0) {
-        return Err(crate::errors::ModelError::new_err((
-            "cluster_tol",
-            format!("must be in [0, 1), got {cluster_tol}"),
-        )));
-    }
-    let opts = ModalOptions { cluster_tol };
+    let opts = modal_options(cluster_tol)?;
     let sol = py.detach(|| ModalSolution::compute(&desc, &opts)).map_err(to_py_err)?;
     solution_dict(py, &sol)
 }

@@ -2,9 +2,8 @@
 //! GIL released; between chunks the results go to a Python `sink(start, chunk)`
 //! (which stores them and reports progress) and Ctrl-C is checked.
 
-use crate::convert::{description, sweep_grid};
+use crate::convert::{description, modal_options, sweep_grid};
 use crate::errors::to_py_err;
-use flexcraft_core::modal::ModalOptions;
 use flexcraft_core::portrait::{Carry, Chunk, PortraitOptions, Sweep, Workers};
 use flexcraft_core::structured::Solver;
 use numpy::{IntoPyArray, PyArrayMethods, PyReadonlyArray1};
@@ -68,7 +67,7 @@ pub fn portrait<'py>(
     let (targets, grid) = sweep_grid(names, targets, scales, columns, points)?;
     let n_axes = axes.len();
     let solver = Solver::parse(solver).map_err(to_py_err)?;
-    let opts = PortraitOptions { axes, f, reference_time, track, mac_min, modal: ModalOptions { cluster_tol }, solver };
+    let opts = PortraitOptions { axes, f, reference_time, track, mac_min, modal: modal_options(cluster_tol)?, solver };
     let workers = Workers::new(threads).map_err(to_py_err)?;
     let sweep = py.detach(|| workers.install(|| Sweep::new(desc, targets, grid, opts))).map_err(to_py_err)?;
     let (n, n_modes) = (sweep.n_points(), sweep.n_modes());

@@ -1,10 +1,9 @@
 //! Binding of `flexcraft_core::structured`: the modal solution by a chosen
 //! eigen-solver route, returned in the same dictionary as `modal`.
 
-use crate::convert::description;
-use crate::errors::{to_py_err, ModelError};
+use crate::convert::{description, modal_options};
+use crate::errors::to_py_err;
 use crate::modal::solution_dict;
-use flexcraft_core::modal::ModalOptions;
 use flexcraft_core::structured::{self, ElementCache, Solver, StructuredOptions};
 use numpy::PyReadonlyArray1;
 use pyo3::prelude::*;
@@ -26,11 +25,8 @@ pub fn structured_modal<'py>(
     shapes: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     let desc = description(translation, kinds, offsets, params)?;
-    if !(cluster_tol >= 0.0 && cluster_tol < 1.0) {
-        return Err(ModelError::new_err(("cluster_tol", format!("must be in [0, 1), got {cluster_tol}"))));
-    }
     let route = Solver::parse(solver).map_err(to_py_err)?.resolve(&desc);
-    let opts = StructuredOptions { modal: ModalOptions { cluster_tol }, shapes };
+    let opts = StructuredOptions { modal: modal_options(cluster_tol)?, shapes };
     let sol = py.detach(|| structured::solve(&desc, &opts, route, &mut ElementCache::new())).map_err(to_py_err)?;
     let out = solution_dict(py, &sol)?;
     out.set_item("solver", if route == Solver::Dense { "dense" } else { "structured" })?;
