@@ -204,6 +204,23 @@ def test_results_identical_for_any_thread_count_and_chunk_size():
         np.testing.assert_array_equal(np.nan_to_num(runs[0].mac), np.nan_to_num(other.mac))
 
 
+def test_tracking_across_the_grid_order_puts_every_point_in_its_place():
+    # Tracking along the first of two axes visits the grid out of row-major order
+    # (the core writes through a scatter): each point still holds its own modes,
+    # the frequency-order values permuted.
+    sc = _mixed()
+    sweeps = {"solar_panel[*].drive_angle_deg": np.linspace(-60, 60, 6), "hinged_panel[0].stiffness": np.linspace(100, 500, 5)}
+    plain = portrait(sc, sweeps, axis=None, progress=False, chunk=4)
+    tracked = portrait(sc, sweeps, axis=None, order="tracked", track="solar_panel[*].drive_angle_deg",
+                       progress=False, chunk=4)
+    # (k from the shapes a tracked run computes: equal to rounding.)
+    np.testing.assert_array_equal(np.sort(tracked.omega, axis=-1), plain.omega)
+    order = np.argsort(tracked.omega, axis=-1, kind="stable")
+    k = np.take_along_axis(tracked.k, order[..., None], axis=-2)
+    np.testing.assert_allclose(k, plain.k, rtol=1e-10, atol=1e-14 * plain.k.max())
+    assert np.isnan(tracked.mac[0]).all() and not np.isnan(tracked.mac[1:]).any()
+
+
 def test_progress_callback_sees_every_chunk():
     seen = []
     portrait(_mixed(), {"hub.mass": np.linspace(700, 900, 10)}, chunk=3, progress=lambda d, n: seen.append((d, n)))

@@ -1,7 +1,7 @@
 """Type stubs of the native module flexcraft._core (Rust, pyo3). Private: use the
 typed Python API of the flexcraft package."""
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from typing import Any
 
 import numpy as np
@@ -73,7 +73,8 @@ def portrait(
     columns: list[list[float]],
     points: bool,
     axes: list[int],
-    sink: Callable[[int, dict[str, Any]], Any],
+    allocate: Callable[[int], Mapping[str, npt.NDArray[Any]]],
+    done: Callable[[int, int], Any],
     *,
     f: float = 1.0,
     reference_time: float = 1.0,

@@ -34,17 +34,28 @@ class Store:
         self.data: dict[str, np.ndarray] = {}
 
     def _alloc(self, name: str, shape: tuple[int, ...], dtype: Any) -> np.ndarray:
+        # No fill: every point is written before the arrays are read.
         if self.dir is None:
-            return np.full(shape, np.nan) if dtype == float else np.zeros(shape, dtype=dtype)
+            return np.empty(shape, dtype=dtype)
         if not os.path.isdir(self.dir):
             os.mkdir(self.dir)
-        arr = np.lib.format.open_memmap(os.path.join(self.dir, f"{name}.npy"), mode="w+", dtype=dtype, shape=shape)
-        if dtype == float:
-            arr[...] = np.nan
-        return arr
+        return np.lib.format.open_memmap(os.path.join(self.dir, f"{name}.npy"), mode="w+", dtype=dtype, shape=shape)
+
+    def allocate(self, n_modes: int, n_axes: int, tracked: bool) -> dict[str, np.ndarray]:
+        """The output arrays, flat over the grid (row-major), for the core to write
+        into: ``omega`` (n, n_modes), ``k``, ``alpha_c``, ``lfs`` (n, n_modes,
+        n_axes), ``dominant`` (n, n_axes) and, when ``tracked``, ``mac`` (n, n_modes)."""
+        n = int(np.prod(self.shape))
+        per = (n, n_modes, n_axes)
+        layout = {"omega": ((n, n_modes), float), "k": (per, float), "alpha_c": (per, float), "lfs": (per, bool),
+                  "dominant": ((n, n_axes), np.int64)}
+        if tracked:
+            layout["mac"] = ((n, n_modes), float)
+        self.data = {name: self._alloc(name, shape, dtype) for name, (shape, dtype) in layout.items()}
+        return self.data
 
     def write(self, c: dict[str, Any]) -> None:
-        """Store one chunk from the core at its grid indices."""
+        """Store one chunk of results at its grid indices ``c["index"]``."""
         n = int(np.prod(self.shape))
         if not self.data:
             for name in ARRAYS:

@@ -431,25 +431,27 @@ class _Progress:
 
 
 def _solve(sc: Spacecraft, paths_: list[str], columns: list[Any], *, points: bool, axis: str | None, f: float,
-           reference_time: float, track: int | None, translation: str | None, sink: Any = None,
-           chunk: int = 4096, threads: int | None = None, mac_min: float = 0.8,
+           reference_time: float, track: int | None, translation: str | None, store: Store | None = None,
+           done: Any = None, chunk: int = 4096, threads: int | None = None, mac_min: float = 0.8,
            cluster_tol: float = 1e-9, solver: str = "auto") -> dict[str, np.ndarray]:
-    """Run the core over a grid; with no ``sink``, return the stacked results in visiting order."""
+    """Run the core over a grid into ``store`` (a new in-memory one by default),
+    calling ``done(start, count)`` after every chunk; return the store's arrays,
+    flat in grid order, with ``index`` = 0..n_points."""
     flat = sc.flatten()
     trans = _inputs.translation(translation, flat.translation)
     groups = [_target(sc, p) for p in paths_]
     ax = _inputs.axis_index(axis)
     axes = [0, 1, 2] if ax is None else [ax]
-    chunks: list[dict[str, Any]] = []
-    store = sink if sink is not None else (lambda start, c: chunks.append(c))
+    shape = (len(columns[0]),) if points else tuple(len(c) for c in columns)
+    store = Store(None, shape) if store is None else store
     _core.portrait(trans, list(flat.kinds), flat.offsets, flat.params, [g[0] for g in groups],
                    [g[1] for g in groups], list(paths_),
-                   [np.asarray(c, dtype=float).tolist() for c in columns], points, axes, store,
+                   [np.asarray(c, dtype=float).tolist() for c in columns], points, axes,
+                   lambda n_modes: store.allocate(n_modes, len(axes), track is not None),
+                   done if done is not None else (lambda start, count: None),
                    f=f, reference_time=reference_time, track=track, mac_min=mac_min,
                    cluster_tol=cluster_tol, chunk=chunk, threads=threads, solver=solver)
-    if sink is not None:
-        return {}
-    return {k: np.concatenate([c[k] for c in chunks]) for k in chunks[0] if chunks[0][k] is not None}
+    return {"index": np.arange(int(np.prod(shape))), **store.data}
 
 
 def _label(key: Any) -> str:
@@ -650,13 +652,9 @@ def portrait(
     bar = _Progress(progress, total, total > chunk)
     store = Store(out, shape)
     try:
-        def sink(start: int, c: dict[str, Any]) -> None:
-            store.write(c)
-            bar.update(len(c["index"]))
-
         _solve(sc, paths_, columns, points=points, axis=axis, f=f, reference_time=reference_time,
-               track=t_axis, translation=translation, sink=sink, chunk=chunk, threads=threads,
-               mac_min=mac_min, cluster_tol=cluster_tol, solver=solver)
+               track=t_axis, translation=translation, store=store, done=lambda start, count: bar.update(count),
+               chunk=chunk, threads=threads, mac_min=mac_min, cluster_tol=cluster_tol, solver=solver)
         coords = {p: np.asarray(c) for p, c in zip(paths_, columns)}
         result = Portrait(
             dims=dims, coords=coords, axis=axis, f=f, reference_time=reference_time, order=order,

@@ -86,9 +86,9 @@ impl Default for PortraitOptions {
 
 /// The results of a chunk of points, in visiting order. Per point: `omega`
 /// n_modes values (rad/s); `k`, `alpha_c` (rad) and `lfs` n_modes × n_axes values
-/// (mode-major); `dominant` n_axes mode indices (largest α_c); `mac` n_modes
-/// values when tracking (MAC with the previous point of the line, NaN at a
-/// line's first point), else empty.
+/// (mode-major); `dominant` n_axes mode indices (largest α_c; i64, numpy's index
+/// type); `mac` n_modes values when tracking (MAC with the previous point of the
+/// line, NaN at a line's first point), else empty.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Chunk {
     /// Flat row-major grid index of each point.
@@ -97,8 +97,59 @@ pub struct Chunk {
     pub k: Vec<f64>,
     pub alpha_c: Vec<f64>,
     pub lfs: Vec<bool>,
-    pub dominant: Vec<usize>,
+    pub dominant: Vec<i64>,
     pub mac: Vec<f64>,
+}
+
+impl Chunk {
+    /// Room for `len` points of `n_modes` modes on `n_axes` axes (`mac` only when `tracked`).
+    pub fn with_points(len: usize, n_modes: usize, n_axes: usize, tracked: bool) -> Self {
+        let per = n_modes * n_axes;
+        Chunk {
+            index: vec![0; len],
+            omega: vec![0.0; len * n_modes],
+            k: vec![0.0; len * per],
+            alpha_c: vec![0.0; len * per],
+            lfs: vec![false; len * per],
+            dominant: vec![0; len * n_axes],
+            mac: if tracked { vec![0.0; len * n_modes] } else { Vec::new() },
+        }
+    }
+
+    /// All points as output rows.
+    pub fn rows(&mut self) -> Rows<'_> {
+        Rows {
+            omega: &mut self.omega,
+            k: &mut self.k,
+            alpha_c: &mut self.alpha_c,
+            lfs: &mut self.lfs,
+            dominant: &mut self.dominant,
+            mac: &mut self.mac,
+        }
+    }
+}
+
+/// Output rows of consecutive visited points, written in place by
+/// [`Sweep::run_into`], with the per-point layout of [`Chunk`] (`mac` empty
+/// unless tracking). The slices may be views of the caller's final arrays, so a
+/// sweep in grid order writes its results where they belong, from the workers.
+#[derive(Debug)]
+pub struct Rows<'a> {
+    pub omega: &'a mut [f64],
+    pub k: &'a mut [f64],
+    pub alpha_c: &'a mut [f64],
+    pub lfs: &'a mut [bool],
+    pub dominant: &'a mut [i64],
+    pub mac: &'a mut [f64],
+}
+
+/// One point's rows (the same fields, one point long).
+struct Row<'a> {
+    omega: &'a mut [f64],
+    k: &'a mut [f64],
+    alpha_c: &'a mut [f64],
+    lfs: &'a mut [bool],
+    dominant: &'a mut [i64],
 }
 
 /// Tracking state carried from one chunk to the next: the last point's shapes
@@ -383,38 +434,97 @@ impl Sweep {
         ModalSolution::compute_condensed_with(ws.translation, &refs, &self.opts.modal, self.opts.track.is_some())
     }
 
+    /// Whether points are visited in row-major grid order (no tracking, or
+    /// tracking along the last grid axis): visit position `i` is grid point `i`.
+    pub fn visits_in_grid_order(&self) -> bool {
+        self.order.windows(2).all(|w| w[0] < w[1])
+    }
+
     /// Compute the points visited at positions `range` (a sub-range of
     /// `0..n_points()`), in parallel. Chunks must be run in order with the same
     /// `carry` when tracking.
+    ///
+    /// # Errors
+    /// As [`Sweep::run_into`].
     pub fn run(&self, range: Range<usize>, carry: &mut Carry) -> Result<Chunk> {
+        self.check_range(&range)?;
+        let mut out = Chunk::with_points(range.len(), self.n_modes, self.opts.axes.len(), self.opts.track.is_some());
+        self.run_into(range.clone(), carry, out.rows())?;
+        for (slot, i) in out.index.iter_mut().zip(range) {
+            *slot = self.grid_index(i);
+        }
+        Ok(out)
+    }
+
+    /// [`Sweep::run`] into `rows`, sized for `range.len()` points: each point is
+    /// written by the worker that computed it.
+    ///
+    /// # Errors
+    /// A range outside `0..n_points()`, rows of the wrong length, or the error of
+    /// the first failing point in visiting order.
+    pub fn run_into(&self, range: Range<usize>, carry: &mut Carry, rows: Rows<'_>) -> Result<()> {
+        self.check_range(&range)?;
+        let (len, n, na) = (range.len(), self.n_modes, self.opts.axes.len());
+        let tracked = self.opts.track.is_some();
+        let sizes = [rows.omega.len(), rows.k.len(), rows.alpha_c.len(), rows.lfs.len(), rows.dominant.len()];
+        if sizes != [len * n, len * n * na, len * n * na, len * n * na, len * na]
+            || rows.mac.len() != if tracked { len * n } else { 0 }
+        {
+            return Err(CoreError::description(format!("output rows do not fit {len} points of {n} modes")));
+        }
+        let Rows { omega, k, alpha_c, lfs, dominant, mac } = rows;
+        let point_rows: Vec<Row<'_>> = split(omega, n)
+            .zip(split(k, n * na))
+            .zip(split(alpha_c, n * na))
+            .zip(split(lfs, n * na))
+            .zip(split(dominant, na))
+            .take(len)
+            .map(|((((omega, k), alpha_c), lfs), dominant)| Row { omega, k, alpha_c, lfs, dominant })
+            .collect();
+        let init = || (self.base.clone(), ElementCache::new());
+        let Some(t) = self.opts.track else {
+            let failed = point_rows
+                .into_par_iter()
+                .zip(range)
+                .map_init(init, |(ws, cache), (row, i)| {
+                    let g = self.grid_index(i);
+                    match self.solve(ws, cache, g) {
+                        Ok(raw) => {
+                            self.extract(&raw, None, row);
+                            None
+                        }
+                        Err(e) => Some((i, self.at_point(e, g))),
+                    }
+                })
+                .filter_map(|e| e)
+                .min_by_key(|(i, _)| *i);
+            return failed.map_or(Ok(()), |(_, e)| Err(e));
+        };
+        let start = range.start;
+        let raws: Vec<Result<Raw>> = range
+            .into_par_iter()
+            .map_init(init, |(ws, cache), i| {
+                let g = self.grid_index(i);
+                self.solve(ws, cache, g).map_err(|e| self.at_point(e, g))
+            })
+            .collect();
+        let raws = raws.into_iter().collect::<Result<Vec<Raw>>>()?;
+        let labels = self.track(start, &raws, carry, self.shape[t]);
+        let mac_rows: Vec<&mut [f64]> = split(mac, n).take(len).collect();
+        point_rows.into_par_iter().zip(raws.par_iter()).zip(labels).zip(mac_rows).for_each(
+            |(((row, raw), (label, macs)), mac_row)| {
+                self.extract(raw, Some(&label), row);
+                mac_row.copy_from_slice(&macs);
+            },
+        );
+        Ok(())
+    }
+
+    fn check_range(&self, range: &Range<usize>) -> Result<()> {
         if range.end > self.n_points() || range.start > range.end {
             return Err(CoreError::description(format!("chunk {range:?} outside 0..{}", self.n_points())));
         }
-        let start = range.start;
-        let raws: Vec<Result<Raw>> = range
-            .clone()
-            .into_par_iter()
-            .map_init(
-                || (self.base.clone(), ElementCache::new()),
-                |(ws, cache), i| {
-                    let g = self.grid_index(i);
-                    self.solve(ws, cache, g).map_err(|e| self.at_point(e, g))
-                },
-            )
-            .collect();
-        let raws = raws.into_iter().collect::<Result<Vec<Raw>>>()?;
-        let n = self.n_modes;
-        let labels = match self.opts.track {
-            None => vec![((0..n).collect::<Vec<_>>(), Vec::new()); raws.len()],
-            Some(t) => self.track(start, &raws, carry, self.shape[t]),
-        };
-        let mut out = Chunk::default();
-        for (offset, (raw, (label, mac))) in raws.iter().zip(labels).enumerate() {
-            out.index.push(self.grid_index(start + offset));
-            self.extract(raw, &label, &mut out);
-            out.mac.extend(mac);
-        }
-        Ok(out)
+        Ok(())
     }
 
     /// For each point: the tracked label of each mode (frequency order), and the
@@ -455,32 +565,40 @@ impl Sweep {
         out
     }
 
-    fn extract(&self, raw: &Raw, label: &[usize], out: &mut Chunk) {
+    /// One point's rows from its results in frequency order; mode `j` goes to
+    /// slot `label[j]` (no label: frequency order).
+    fn extract(&self, raw: &Raw, label: Option<&[usize]>, row: Row<'_>) {
         let (n, na) = (self.n_modes, self.opts.axes.len());
-        let mut omega = vec![0.0; n];
-        let mut k = vec![0.0; n * na];
-        for (j, &l) in label.iter().enumerate() {
-            omega[l] = raw.omega[j];
-            k[l * na..(l + 1) * na].copy_from_slice(&raw.k[j * na..(j + 1) * na]);
+        for j in 0..n {
+            let l = label.map_or(j, |lab| lab[j]);
+            row.omega[l] = raw.omega[j];
+            row.k[l * na..(l + 1) * na].copy_from_slice(&raw.k[j * na..(j + 1) * na]);
         }
         let t2 = self.opts.reference_time * self.opts.reference_time;
-        let mut best = vec![(f64::NEG_INFINITY, 0usize); na];
-        for i in 0..n {
-            let w2 = omega[i] * omega[i];
-            for a in 0..na {
-                let ki = k[i * na + a];
+        for a in 0..na {
+            let mut best = (f64::NEG_INFINITY, 0usize);
+            for i in 0..n {
+                let (w2, ki) = (row.omega[i] * row.omega[i], row.k[i * na + a]);
                 let ac = self.opts.f * ki / w2;
-                out.alpha_c.push(ac);
-                out.lfs.push(ki >= PI * PI / 4.0 && w2 * t2 <= 2.0 * ki);
-                if ac.abs() > best[a].0 {
-                    best[a] = (ac.abs(), i);
+                row.alpha_c[i * na + a] = ac;
+                row.lfs[i * na + a] = ki >= PI * PI / 4.0 && w2 * t2 <= 2.0 * ki;
+                if ac.abs() > best.0 {
+                    best = (ac.abs(), i);
                 }
             }
+            row.dominant[a] = best.1 as i64;
         }
-        out.omega.extend(omega);
-        out.k.extend(k);
-        out.dominant.extend(best.iter().map(|b| b.1));
     }
+}
+
+/// `slice` as consecutive pieces of `width` (endless empty pieces when `width` is 0).
+fn split<T>(slice: &mut [T], width: usize) -> impl Iterator<Item = &mut [T]> {
+    let mut rest = Some(slice);
+    std::iter::from_fn(move || {
+        let (piece, tail) = rest.take()?.split_at_mut(width);
+        rest = Some(tail);
+        Some(piece)
+    })
 }
 
 /// Relative size below which two element blocks count as the same matrix: a

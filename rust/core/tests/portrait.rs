@@ -5,7 +5,7 @@ mod common;
 use approx::assert_relative_eq;
 use common::*;
 use flexcraft_core::modal::{ModalOptions, ModalSolution};
-use flexcraft_core::portrait::{Carry, Chunk, Grid, PortraitOptions, Sweep, Target, Workers};
+use flexcraft_core::portrait::{Carry, Chunk, Grid, PortraitOptions, Rows, Sweep, Target, Workers};
 use flexcraft_core::{CoreError, Description, Translation};
 
 /// Locked hub (J_x = J_z = 40) with point-mass hinged panels: panel 0 turns about
@@ -129,6 +129,50 @@ fn sweep_targets(desc: &Description) -> Vec<Target> {
 }
 
 #[test]
+fn rows_written_in_place_equal_the_chunks_and_wrong_sizes_are_errors() {
+    // Untracked (and tracked along the last axis) sweeps visit in grid order, so
+    // a caller can hand run_into views of its final arrays chunk by chunk.
+    let values: Vec<f64> = (0..23).map(|i| 40.0 + 9.0 * i as f64).collect();
+    for track in [None, Some(0)] {
+        let sweep = stiffness_sweep(values.clone(), track, vec![0, 1, 2]);
+        assert!(sweep.visits_in_grid_order());
+        let workers = Workers::new(Some(2)).unwrap();
+        let reference = run_all(&sweep, &workers, 5);
+        assert_eq!(reference.index, (0..23).collect::<Vec<_>>());
+        let mut whole = Chunk::with_points(23, sweep.n_modes(), 3, track.is_some());
+        let (n, per) = (sweep.n_modes(), 3 * sweep.n_modes());
+        let mut carry = Carry::default();
+        for start in (0..23).step_by(4) {
+            let r = start..(start + 4).min(23);
+            let all = whole.rows();
+            let rows = Rows {
+                omega: &mut all.omega[r.start * n..r.end * n],
+                k: &mut all.k[r.start * per..r.end * per],
+                alpha_c: &mut all.alpha_c[r.start * per..r.end * per],
+                lfs: &mut all.lfs[r.start * per..r.end * per],
+                dominant: &mut all.dominant[r.start * 3..r.end * 3],
+                mac: if track.is_some() { &mut all.mac[r.start * n..r.end * n] } else { &mut [] },
+            };
+            workers.install(|| sweep.run_into(r, &mut carry, rows)).unwrap();
+        }
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&whole.omega), bits(&reference.omega));
+        assert_eq!(bits(&whole.k), bits(&reference.k));
+        assert_eq!(bits(&whole.alpha_c), bits(&reference.alpha_c));
+        assert_eq!(bits(&whole.mac), bits(&reference.mac));
+        assert_eq!((&whole.lfs, &whole.dominant), (&reference.lfs, &reference.dominant));
+        // Rows for 22 points handed a 23-point range: an error, not a panic.
+        let mut short = Chunk::with_points(22, sweep.n_modes(), 3, track.is_some());
+        assert!(sweep.run_into(0..23, &mut Carry::default(), short.rows()).is_err());
+    }
+    let grid = Grid::Product(vec![vec![1.0, 2.0], vec![3.0, 4.0]]);
+    let t = |i| Target { name: "c".into(), indices: vec![i], scales: vec![1.0] };
+    let opts = PortraitOptions { track: Some(0), ..Default::default() };
+    let across = Sweep::new(two_hinges(50.0), vec![t(C1), t(C1 - 20)], grid, opts).unwrap();
+    assert!(!across.visits_in_grid_order());
+}
+
+#[test]
 fn alpha_c_lfs_and_dominant_follow_their_definitions() {
     let sweep = stiffness_sweep(vec![1.0, 80.0], None, vec![2]);
     let opts_f = 1.0;
@@ -144,7 +188,7 @@ fn alpha_c_lfs_and_dominant_follow_their_definitions() {
                 best = (out.alpha_c[2 * p + i], i);
             }
         }
-        assert_eq!(out.dominant[p], best.1);
+        assert_eq!(out.dominant[p], best.1 as i64);
     }
 }
 
