@@ -23,7 +23,8 @@ Both baselines are checked against flexcraft before timing (max relative
 difference of ω and of the largest k printed). The 2-D workload (drive angle ×
 hub yaw inertia, 500 × 500) is timed for flexcraft only: its per-point cost is
 compared with the baselines' per-point cost (the baselines' cost per point does
-not depend on which parameters move). Speed-up 1 → 2 threads and linearity
+not depend on which parameters move). Speed-up 1 → 2 threads (medians of five
+alternating runs) and linearity
 (10,000 vs 250,000 points) are flexcraft's own.
 
 Run: ``python benches/bench_portrait.py`` (``--quick`` for a smaller run).
@@ -154,6 +155,7 @@ def baseline_batched(pb: Problem, gammas: np.ndarray, chunk: int = 2000) -> tupl
 
 
 _CPU: dict[int, float] = {}
+PAIRS = 5
 
 
 def timed(fn, *args, **kw):
@@ -175,9 +177,16 @@ def run(name: str, n_pts: int, n_loop: int, n_batch: int, grid_2d: int | None) -
         w, kk = fn(pb, check)
         dk = np.max(np.abs(kk - ref.k)) / np.max(ref.k)
         print(f"  check {label}: max |Δω|/ω = {np.max(np.abs(w - ref.omega) / ref.omega):.1e}, max |Δk|/k_max = {dk:.1e}")
-    t1, p1 = timed(flexcraft.portrait, sc, {pb.key: gammas}, axis=None, progress=False, threads=1)
-    t2, p2 = timed(flexcraft.portrait, sc, {pb.key: gammas}, axis=None, progress=False, threads=2)
-    cpu1, cpu2 = _CPU[id(p1)], _CPU[id(p2)]
+    # 1 and 2 threads alternately, PAIRS times: medians, and the spread of the
+    # pairwise ratios (a neighbour's burst on the shared host hits one run of a pair).
+    runs: dict[int, list[tuple[float, float]]] = {1: [], 2: []}
+    for _ in range(PAIRS):
+        for th in (1, 2):
+            t, p = timed(flexcraft.portrait, sc, {pb.key: gammas}, axis=None, progress=False, threads=th)
+            runs[th].append((t, _CPU[id(p)]))
+    t1, cpu1 = np.median(runs[1], axis=0)
+    t2, cpu2 = np.median(runs[2], axis=0)
+    pair_ratios = [a[0] / b[0] for a, b in zip(runs[1], runs[2])]
     ta, _ = timed(baseline_loop, pb, gammas[:n_loop])
     tb, _ = timed(baseline_batched, pb, gammas[:n_batch])
     per = {"flexcraft 1 thread": t1 / n_pts, "flexcraft 2 threads": t2 / n_pts, "(a) scipy loop": ta / n_loop,
@@ -188,7 +197,7 @@ def run(name: str, n_pts: int, n_loop: int, n_batch: int, grid_2d: int | None) -
         print(f"  {label:20s} {t * 1e6:9.2f} µs/point")
     best = per["flexcraft 2 threads"]
     print(f"  ratio vs (a): {per['(a) scipy loop'] / best:6.1f}x   vs (b): {per['(b) batched numpy'] / best:5.2f}x   "
-          f"1→2 threads: {t1 / t2:4.2f}x")
+          f"1→2 threads: {t1 / t2:4.2f}x (median of {PAIRS}; pairs {min(pair_ratios):4.2f}–{max(pair_ratios):4.2f})")
     # On a shared machine wall time depends on the load; CPU time does not. Equal
     # CPU time for 1 and 2 threads means no parallel overhead: 2x on two idle cores.
     print(f"  CPU time: {cpu1 / n_pts * 1e6:.2f} µs/point with 1 thread, {cpu2 / n_pts * 1e6:.2f} with 2 "
