@@ -387,13 +387,11 @@ fn eigenpair(ws: &mut Work, d: usize, k: usize, nu: usize, shift: Option<f64>, u
 
 /// T(x_r) (d × d, column-major, both triangles) from row r of a batch.
 fn unpack(batch: &Batch, r: usize, d: usize, t: &mut [f64]) {
-    let mut k = 0;
+    let mut packed = batch.t(r).iter();
     for c in 0..d {
-        for rr in 0..=c {
-            let v = batch.t(r, k);
+        for (rr, &v) in (0..=c).zip(&mut packed) {
             t[rr + c * d] = v;
             t[c + rr * d] = v;
-            k += 1;
         }
         t[c + c * d] += 1.0;
     }
@@ -401,15 +399,13 @@ fn unpack(batch: &Batch, r: usize, d: usize, t: &mut [f64]) {
 
 /// uᵀT'(x_r)u from row r of a batch.
 fn packed_form(batch: &Batch, r: usize, d: usize, u: &[f64]) -> f64 {
-    let mut k = 0;
+    let mut packed = batch.tp(r).iter();
     let mut sum = 0.0;
     for c in 0..d {
-        for rr in 0..c {
-            sum += 2.0 * batch.tp(r, k) * u[rr] * u[c];
-            k += 1;
+        for (rr, &v) in (0..c).zip(&mut packed) {
+            sum += 2.0 * v * u[rr] * u[c];
         }
-        sum += batch.tp(r, k) * u[c] * u[c];
-        k += 1;
+        sum += packed.next().map_or(0.0, |&v| v * u[c] * u[c]);
     }
     sum
 }

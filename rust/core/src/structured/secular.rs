@@ -38,7 +38,8 @@ pub struct Secular {
     pub(super) poles: Vec<f64>,
     /// cum[g] = Σ_{h<g} r_h (length G + 1).
     pub(super) cum: Vec<usize>,
-    /// Packed upper triangles of S_g, column-major G × d(d+1)/2: s[k * G + g].
+    /// Packed upper triangles of S_g (d(d+1)/2 entries each, column by column),
+    /// group after group: s[g d(d+1)/2 + k].
     s: Vec<f64>,
     /// tr S_g, for the rounding bound of T.
     tr: Vec<f64>,
@@ -60,18 +61,19 @@ pub struct Batch {
     /// Rounding scale of T at each point: 1 + Σ_g |λ/(p_g − λ)| tr S_g.
     pub scale: Vec<f64>,
     rows: usize,
-    stride: usize,
+    np: usize,
 }
 
 impl Batch {
-    /// Packed entry k of T(x_r) − I (upper triangle, column by column).
-    pub fn t(&self, r: usize, k: usize) -> f64 {
-        self.out[k * self.stride + r]
+    /// Packed T(x_r) − I (upper triangle, column by column: d(d+1)/2 entries).
+    pub fn t(&self, r: usize) -> &[f64] {
+        &self.out[r * self.np..(r + 1) * self.np]
     }
 
-    /// Packed entry k of T'(x_r).
-    pub fn tp(&self, r: usize, k: usize) -> f64 {
-        self.out[k * self.stride + self.rows + r]
+    /// Packed T'(x_r).
+    pub fn tp(&self, r: usize) -> &[f64] {
+        let r = self.rows + r;
+        &self.out[r * self.np..(r + 1) * self.np]
     }
 }
 
@@ -104,7 +106,7 @@ impl Secular {
             let mut k = 0;
             for c in 0..d {
                 for rr in 0..=c {
-                    s[k * g_n + g] = sg[(rr, c)];
+                    s[g * np + k] = sg[(rr, c)];
                     k += 1;
                 }
             }
@@ -124,21 +126,40 @@ impl Secular {
     /// (as LAPACK's dlaed4 shifts its origin).
     pub fn eval_many(&self, origin: &[f64], tau: &[f64], b: &mut Batch) {
         let (g_n, r_n) = (self.poles.len(), origin.len());
-        b.w.clear();
+        // Every entry is written below: resize without clearing. Row j of the
+        // weights is contiguous (b.w[j G + g]): T's rows 0..R, then T''s.
         b.w.resize(2 * r_n * g_n, 0.0);
         b.scale.clear();
-        b.scale.resize(r_n, 1.0);
-        for (g, (&p, &tr)) in self.poles.iter().zip(&self.tr).enumerate() {
-            let (wv, wd) = b.w[2 * r_n * g..2 * r_n * (g + 1)].split_at_mut(r_n);
-            for r in 0..r_n {
-                let inv = 1.0 / ((p - origin[r]) - tau[r]);
-                let v = (origin[r] + tau[r]) * inv;
-                wv[r] = v;
-                wd[r] = p * inv * inv;
-                b.scale[r] += v.abs() * tr;
-            }
+        let (wv_all, wd_all) = b.w.split_at_mut(r_n * g_n);
+        let rows = wv_all.chunks_exact_mut(g_n).zip(wd_all.chunks_exact_mut(g_n));
+        for ((wv, wd), (&o, &t)) in rows.zip(origin.iter().zip(tau)) {
+            b.scale.push(1.0 + self.weights(o, t, wv, wd));
         }
         self.product(b, r_n, 2 * r_n);
+    }
+
+    /// The weights of x = o + t, wv_g = x/(p_g − x) and wd_g = p_g/(p_g − x)²,
+    /// and Σ_g |wv_g| tr S_g (four independent lanes, so the loop vectorises).
+    fn weights(&self, o: f64, t: f64, wv: &mut [f64], wd: &mut [f64]) -> f64 {
+        let x = o + t;
+        let mut acc = [0.0; 4];
+        let lanes = |p: &[f64], tr: &[f64], wv: &mut [f64], wd: &mut [f64], acc: &mut [f64]| {
+            for ((((&p, &tr), v), dv), a) in p.iter().zip(tr).zip(wv.iter_mut()).zip(wd.iter_mut()).zip(acc.iter_mut())
+            {
+                let inv = 1.0 / ((p - o) - t);
+                *v = x * inv;
+                *dv = p * inv * inv;
+                *a += v.abs() * tr;
+            }
+        };
+        let (pc, trc) = (self.poles.chunks_exact(4), self.tr.chunks_exact(4));
+        let (pr, trr) = (pc.remainder(), trc.remainder());
+        let (mut wvc, mut wdc) = (wv.chunks_exact_mut(4), wd.chunks_exact_mut(4));
+        for (((p, tr), v), dv) in pc.zip(trc).zip(&mut wvc).zip(&mut wdc) {
+            lanes(p, tr, v, dv, &mut acc);
+        }
+        lanes(pr, trr, wvc.into_remainder(), wdc.into_remainder(), &mut acc);
+        (acc[0] + acc[1]) + (acc[2] + acc[3])
     }
 
     /// Packed R_g − I at every pole: T(p_g) with the term of pole g left out.
@@ -146,10 +167,9 @@ impl Secular {
         let g_n = self.poles.len();
         b.w.clear();
         b.w.resize(g_n * g_n, 0.0);
-        for (h, &p) in self.poles.iter().enumerate() {
-            let col = &mut b.w[g_n * h..g_n * (h + 1)];
-            for (g, (v, &x)) in col.iter_mut().zip(&self.poles).enumerate() {
-                if g != h {
+        for ((g, &x), row) in self.poles.iter().enumerate().zip(b.w.chunks_exact_mut(g_n)) {
+            for (h, (v, &p)) in row.iter_mut().zip(&self.poles).enumerate() {
+                if h != g {
                     *v = x / (p - x);
                 }
             }
@@ -157,17 +177,21 @@ impl Secular {
         self.product(b, g_n, g_n);
     }
 
-    /// b.out = b.w (stride × G) · S (G × d(d+1)/2), at matrix-product speed.
+    /// b.out = b.w · S, at matrix-product speed: the weights (`stride` × G, row
+    /// j contiguous) times the packed S_g (G × d(d+1)/2), each output row's
+    /// d(d+1)/2 entries contiguous (b.out[j np + k]). Computed as the
+    /// column-major transpose, outᵀ (np × stride) = Sᵀ (np × G) · wᵀ (G × stride),
+    /// so every operand is contiguous.
     fn product(&self, b: &mut Batch, rows: usize, stride: usize) {
         let (g_n, np) = (self.poles.len(), self.d * (self.d + 1) / 2);
         b.rows = rows;
-        b.stride = stride;
-        b.out.clear();
+        b.np = np;
+        // gemm with β = 0 never reads the output: resize without clearing.
         b.out.resize(stride * np, 0.0);
-        let w = DMatrixView::from_slice(&b.w, stride, g_n);
-        let s = DMatrixView::from_slice(&self.s, g_n, np);
-        let mut out = DMatrixViewMut::from_slice(&mut b.out, stride, np);
-        out.gemm(1.0, &w, &s, 0.0);
+        let w = DMatrixView::from_slice(&b.w, g_n, stride);
+        let s = DMatrixView::from_slice(&self.s, np, g_n);
+        let mut out = DMatrixViewMut::from_slice(&mut b.out, np, stride);
+        out.gemm(1.0, &s, &w, 0.0);
     }
 
     /// Number of coupled roots (Σ r_g).
@@ -185,27 +209,28 @@ impl Secular {
     /// pole nearest to x they keep relative precision however close x is to it
     /// (as LAPACK's dlaed4 shifts its origin), and so do T' and the k from it.
     fn eval_about(&self, origin: f64, tau: f64, w: &mut Vec<f64>) -> Eval {
-        let g_n = self.poles.len();
+        let np = self.d * (self.d + 1) / 2;
         let x = origin + tau;
         w.clear();
-        w.resize(2 * g_n, 0.0);
-        for (g, &p) in self.poles.iter().enumerate() {
+        w.resize(2 * np, 0.0);
+        let (pt, ptp) = w.split_at_mut(np);
+        for (&p, sg) in self.poles.iter().zip(self.s.chunks_exact(np)) {
             let inv = 1.0 / ((p - origin) - tau);
-            w[g] = x * inv;
-            w[g_n + g] = p * inv * inv;
+            let (wv, wd) = (x * inv, p * inv * inv);
+            for ((a, b), &s) in pt.iter_mut().zip(ptp.iter_mut()).zip(sg) {
+                *a += wv * s;
+                *b += wd * s;
+            }
         }
-        let (wv, wd) = w.split_at(g_n);
         let mut t = DMatrix::zeros(self.d, self.d);
         let mut tp = DMatrix::zeros(self.d, self.d);
         let mut k = 0;
         for c in 0..self.d {
             for r in 0..=c {
-                let row = &self.s[k * g_n..(k + 1) * g_n];
-                let (a, b) = dot2(row, wv, wd);
-                t[(r, c)] = a;
-                t[(c, r)] = a;
-                tp[(r, c)] = b;
-                tp[(c, r)] = b;
+                t[(r, c)] = pt[k];
+                t[(c, r)] = pt[k];
+                tp[(r, c)] = ptp[k];
+                tp[(c, r)] = ptp[k];
                 k += 1;
             }
             t[(c, c)] += 1.0;
@@ -282,25 +307,6 @@ impl Secular {
         let slope = (u.transpose() * &ev.tp * &u)[0];
         Ok(Root { lambda: x, u, curvature: slope })
     }
-}
-
-/// (Σ a·b, Σ a·c) with four independent lanes so the compiler can vectorise.
-fn dot2(a: &[f64], b: &[f64], c: &[f64]) -> (f64, f64) {
-    let mut s = [0.0; 4];
-    let mut t = [0.0; 4];
-    let n4 = a.len() / 4 * 4;
-    for i in (0..n4).step_by(4) {
-        for l in 0..4 {
-            s[l] += a[i + l] * b[i + l];
-            t[l] += a[i + l] * c[i + l];
-        }
-    }
-    let (mut x, mut y) = ((s[0] + s[1]) + (s[2] + s[3]), (t[0] + t[1]) + (t[2] + t[3]));
-    for i in n4..a.len() {
-        x += a[i] * b[i];
-        y += a[i] * c[i];
-    }
-    (x, y)
 }
 
 #[cfg(test)]
