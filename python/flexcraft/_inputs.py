@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import os
 from typing import Any
 
@@ -48,6 +49,7 @@ def finite_array(value: Any, name: str, *, ndim: int | None = None) -> np.ndarra
         raise ModelError(name, f"must be numeric (and within the float range), got {value!r}") from None
     if ndim is not None and arr.ndim != ndim:
         raise ModelError(name, f"must be {ndim}-dimensional, got shape {arr.shape}")
-    if not np.all(np.isfinite(arr)):
+    # (A scalar is checked without the array machinery: it is the common case.)
+    if not (math.isfinite(arr) if arr.ndim == 0 else np.isfinite(arr).all()):
         raise ModelError(name, "must be finite (found NaN or inf)")
     return arr

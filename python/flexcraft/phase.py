@@ -111,7 +111,10 @@ class Plant:
         """Kinetic + strain energy (J) of states (n_t, size): ½θ̄̇ᵀR⁻¹θ̄̇ + Σ ½(η̇² + ω²η²)."""
         m = self.axes
         rate = states[:, m : 2 * m]
-        rigid = 0.5 * np.einsum("ti,ij,tj->t", rate, np.linalg.inv(self.rigid), rate)
+        if m == 1:  # R⁻¹ = J/g: a scalar, no inversion
+            rigid = 0.5 * rate[:, 0] ** 2 / self.rigid[0, 0]
+        else:
+            rigid = 0.5 * np.einsum("ti,ij,tj->t", rate, np.linalg.inv(self.rigid), rate)
         eta, deta = states[:, 2 * m :: 2], states[:, 2 * m + 1 :: 2]
         return rigid + 0.5 * np.sum(deta**2 + (self.omega * eta) ** 2, axis=1)
 
@@ -128,8 +131,8 @@ def plant(model: Any, damping: Any = 0.0) -> Plant:
     zeta = finite_array(damping, "damping")
     if zeta.ndim > 1 or zeta.size not in (1, n):
         raise ModelError("damping", f"must be one ratio or one per mode ({n}), got shape {zeta.shape}")
-    zeta = np.broadcast_to(zeta, (n,)).astype(float)
-    if np.any((zeta < 0) | (zeta >= 1)):
+    zeta = np.full(n, zeta.item()) if zeta.size == 1 else zeta.astype(float)
+    if not ((zeta >= 0) & (zeta < 1)).all():
         raise ModelError("damping", f"modal damping ratios must be in [0, 1), got {damping!r}")
     omega = np.asarray(model.omega, dtype=float)
     if model.axis is None:
@@ -138,7 +141,7 @@ def plant(model: Any, damping: Any = 0.0) -> Plant:
         return Plant(3, np.ascontiguousarray(rigid), omega, zeta, np.ascontiguousarray(gain))
     j = float(model.inertia)
     k = np.asarray(model.k, dtype=float)
-    if np.any(k < 0):
+    if (k < 0).any():
         raise ModelError("model.k", "excitability coefficients must be ≥ 0")
     gain = np.sqrt(k / j).reshape(n, 1)
     return Plant(1, np.array([[float(model.rigid_gain) / j]]), omega, zeta, gain)

@@ -198,7 +198,7 @@ def simulate(
     if t_end <= 0:
         raise ModelError("t_end", f"must be > 0 s, got {t_end}")
     t_eval = np.linspace(0.0, t_end, 2001) if t_eval is None else finite_array(t_eval, "t_eval", ndim=1)
-    if t_eval.size and (np.any(np.diff(t_eval) < 0) or t_eval[0] < 0 or t_eval[-1] > t_end):
+    if t_eval.size and ((t_eval[1:] < t_eval[:-1]).any() or t_eval[0] < 0 or t_eval[-1] > t_end):
         raise ModelError("t_eval", f"must be sorted within [0, {t_end}] s")
     if isinstance(chunk, bool) or not isinstance(chunk, (int, np.integer)) or chunk < 1:
         raise ModelError("chunk", f"must be an integer ≥ 1, got {chunk!r}")

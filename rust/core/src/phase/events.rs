@@ -68,6 +68,40 @@ impl Signal {
     }
 }
 
+/// The frequencies ω_d, decay rates σ and rates |σ + iω_d| of one signal's
+/// oscillations, as arrays (the phase kernel vectorises over them).
+#[derive(Debug, Clone, Default)]
+struct Rates {
+    wd: Vec<f64>,
+    sigma: Vec<f64>,
+    norm: Vec<f64>,
+    /// max |ω_d|: the phases at t stay in the fast range while it times t does.
+    wd_max: f64,
+    /// Some σ ≠ 0.
+    damped: bool,
+}
+
+impl Rates {
+    /// The rates of `osc`, kept as they are when unchanged (a closed-loop run
+    /// searches the same modes at every switch: no square roots then).
+    fn set(&mut self, osc: &[Oscillation]) {
+        let same = self.wd.len() == osc.len()
+            && osc.iter().zip(self.wd.iter().zip(&self.sigma)).all(|(o, (&w, &s))| o.wd == w && o.sigma == s);
+        if same {
+            return;
+        }
+        self.wd.clear();
+        self.wd.extend(osc.iter().map(|o| o.wd));
+        self.sigma.clear();
+        self.sigma.extend(osc.iter().map(|o| o.sigma));
+        self.norm.clear();
+        self.norm.extend(osc.iter().map(|o| (o.sigma * o.sigma + o.wd * o.wd).sqrt()));
+        // (A NaN frequency keeps wd_max NaN: the phases then take the checked path.)
+        self.wd_max = self.wd.iter().fold(0.0, |m, w| if w.abs() <= m || m.is_nan() { m } else { w.abs() });
+        self.damped = self.sigma.iter().any(|&s| s != 0.0);
+    }
+}
+
 /// The per-search constants of one signal's oscillations, as arrays: the
 /// cos and sin coefficients of the value, slope and curvature, and the
 /// amplitudes √(a² + b²).
@@ -85,22 +119,26 @@ struct Coeffs {
 }
 
 impl Coeffs {
-    fn set(&mut self, osc: &[Oscillation], rates: &[f64]) {
+    fn set(&mut self, osc: &[Oscillation], rates: &Rates) {
+        let n = osc.len();
         for v in &mut self.c {
-            v.clear();
+            v.resize(n, 0.0);
         }
-        self.amp.clear();
-        for o in osc {
-            let (a1, b1) = (o.wd * o.b - o.sigma * o.a, -(o.sigma * o.b + o.wd * o.a));
-            let (a2, b2) = (o.wd * b1 - o.sigma * a1, -(o.sigma * b1 + o.wd * a1));
-            for (v, x) in self.c.iter_mut().zip([o.a, o.b, a1, b1, a2, b2]) {
-                v.push(x);
-            }
-            self.amp.push((o.a * o.a + o.b * o.b).sqrt());
+        self.amp.resize(n, 0.0);
+        let [a, b, a1, b1, a2, b2] = &mut self.c;
+        for (j, o) in osc.iter().enumerate() {
+            let (p, q) = (o.wd * o.b - o.sigma * o.a, -(o.sigma * o.b + o.wd * o.a));
+            a[j] = o.a;
+            b[j] = o.b;
+            a1[j] = p;
+            b1[j] = q;
+            a2[j] = o.wd * q - o.sigma * p;
+            b2[j] = -(o.sigma * q + o.wd * p);
+            self.amp[j] = (o.a * o.a + o.b * o.b).sqrt();
         }
-        self.constant = osc.iter().all(|o| o.sigma == 0.0).then(|| {
+        self.constant = (!rates.damped).then(|| {
             let mut k = [0.0; 4];
-            for (&a, &r) in self.amp.iter().zip(rates) {
+            for (&a, &r) in self.amp.iter().zip(&rates.norm) {
                 k[0] += a;
                 k[1] += a * r;
                 k[2] += a * r * r;
@@ -116,6 +154,8 @@ impl Coeffs {
         let [a, b, a1, b1, a2, b2] = &self.c;
         let (mut value, mut slope, mut curv) = (0.0, 0.0, 0.0);
         let n = a.len();
+        // (All sliced to n: the loop runs without bounds checks.)
+        let (b, a1, b1, a2, b2) = (&b[..n], &a1[..n], &b1[..n], &a2[..n], &b2[..n]);
         let (dc, cs, sn) = (&trig.decay[..n], &trig.cos[..n], &trig.sin[..n]);
         for j in 0..n {
             value += dc[j] * (a[j] * cs[j] + b[j] * sn[j]);
@@ -203,9 +243,9 @@ struct Trig {
 }
 
 impl Trig {
-    /// Fill at time t; `damped`: some σ ≠ 0 (else every decay is 1).
-    fn fill(&mut self, osc: &[Oscillation], t: f64, damped: bool) {
-        let n = osc.len();
+    /// Fill at time t ≥ 0 for oscillations of these rates.
+    fn fill(&mut self, rates: &Rates, t: f64) {
+        let n = rates.wd.len();
         self.decay.resize(n, 1.0);
         self.cos.resize(n, 0.0);
         self.sin.resize(n, 0.0);
@@ -216,19 +256,20 @@ impl Trig {
             self.sin.fill(0.0);
             return;
         }
-        if osc.iter().all(|o| super::trig::in_fast_range(o.wd * t)) {
-            // Branch-free kernel over all oscillations: the loop vectorises.
-            for (o, (cs, sn)) in osc.iter().zip(self.cos.iter_mut().zip(self.sin.iter_mut())) {
-                (*sn, *cs) = super::trig::reduced(o.wd * t);
+        let (cos, sin) = (&mut self.cos[..n], &mut self.sin[..n]);
+        if super::trig::in_fast_range(rates.wd_max * t) {
+            // Branch-free kernel over arrays: the loop vectorises.
+            for ((cs, sn), &w) in cos.iter_mut().zip(sin.iter_mut()).zip(&rates.wd) {
+                (*sn, *cs) = super::trig::reduced(w * t);
             }
         } else {
-            for (o, (cs, sn)) in osc.iter().zip(self.cos.iter_mut().zip(self.sin.iter_mut())) {
-                (*sn, *cs) = super::trig::sin_cos(o.wd * t);
+            for ((cs, sn), &w) in cos.iter_mut().zip(sin.iter_mut()).zip(&rates.wd) {
+                (*sn, *cs) = super::trig::sin_cos(w * t);
             }
         }
-        if damped {
-            for (o, dc) in osc.iter().zip(self.decay.iter_mut()) {
-                *dc = if o.sigma == 0.0 { 1.0 } else { (-o.sigma * t).exp() };
+        if rates.damped {
+            for (&s, dc) in rates.sigma.iter().zip(self.decay.iter_mut()) {
+                *dc = if s == 0.0 { 1.0 } else { (-s * t).exp() };
             }
         } else {
             self.decay.fill(1.0);
@@ -283,20 +324,43 @@ pub fn first_event(signals: &[Signal], t_max: f64, opts: &EventOptions) -> Resul
 /// run does not allocate per switch.
 #[derive(Debug, Clone, Default)]
 pub struct EventSearch {
-    /// Per signal: the constants of its oscillations, their rates |σ + iω_d|
-    /// (empty when shared), and whether its phases are those of the first
-    /// signal (computed once per step then).
+    /// Per signal: the constants of its oscillations, their rates (unused when
+    /// shared), and whether its phases are those of the first signal
+    /// (computed once per step then).
     coeffs: Vec<Coeffs>,
-    rates: Vec<Vec<f64>>,
+    rates: Vec<Rates>,
     shared: Vec<bool>,
     /// Per signal: its oscillations are the first signal's negated.
     mirror: Vec<bool>,
-    /// Per signal: some oscillation decays (σ ≠ 0).
-    damped: Vec<bool>,
+    /// Per signal at the current time: value, bound on |S'| and zero zone.
+    levels: Vec<(f64, f64, f64)>,
     first: Trig,
     own: Trig,
     /// The time of the last search's final step, where `first` holds the phases.
     last: f64,
+}
+
+/// The signal that limits a step, as evaluated at its start.
+#[derive(Debug, Clone, Copy)]
+struct Nearest {
+    idx: usize,
+    ev: Eval,
+    zone: f64,
+}
+
+impl Nearest {
+    /// Whether the step `h` (taken from t) provably ends on this signal's root
+    /// within half its zero zone, so that the event is known without
+    /// evaluating there: S(t + h) ≥ 0 by the step rule, and Taylor's cubic
+    /// bound S(t + h) ≤ S + S'h + S''h²/2 + M₃h³/6. The other signals must be
+    /// clearly positive at t + h (S_j − L_j h above their zone), so that the
+    /// event is this signal's alone, as an evaluation there would find.
+    fn lands(&self, h: f64, levels: &[(f64, f64, f64)]) -> bool {
+        let ev = &self.ev;
+        let upper = ev.value + h * (ev.slope + h * (0.5 * ev.curv + h * ev.d3 / 6.0));
+        upper <= 0.5 * self.zone
+            && levels.iter().enumerate().all(|(j, &(s, d1, zone))| j == self.idx || s - d1 * h > zone)
+    }
 }
 
 impl EventSearch {
@@ -310,38 +374,38 @@ impl EventSearch {
         // Grown, never shrunk: a signal's buffers are reused by the next searches.
         if self.coeffs.len() < n_sig {
             self.coeffs.resize_with(n_sig, Coeffs::default);
-            self.rates.resize_with(n_sig, Vec::new);
+            self.rates.resize_with(n_sig, Rates::default);
         }
         self.shared.clear();
         self.mirror.clear();
-        self.damped.clear();
+        self.levels.clear();
+        self.levels.resize(n_sig, (0.0, 0.0, 0.0));
         for (i, s) in signals.iter().enumerate() {
-            self.damped.push(s.osc.iter().any(|o| o.sigma != 0.0));
-            let sh = same_rates(&s.osc, &signals[0].osc);
+            let sh = i == 0 || same_rates(&s.osc, &signals[0].osc);
             let mirror = i > 0 && mirrored(&s.osc, &signals[0].osc);
             self.shared.push(sh);
             self.mirror.push(mirror);
-            self.rates[i].clear();
             if !(sh && i > 0) {
-                self.rates[i].extend(s.osc.iter().map(|o| (o.sigma * o.sigma + o.wd * o.wd).sqrt()));
+                self.rates[i].set(&s.osc);
             }
             if !mirror {
                 // (A mirrored signal's sums are the first's negated: no constants needed.)
-                let rates = if sh { &self.rates[0] } else { &self.rates[i] };
-                self.coeffs[i].set(&s.osc, rates);
+                let (coeffs, rates) = (&mut self.coeffs[i], &self.rates[if sh { 0 } else { i }]);
+                coeffs.set(&s.osc, rates);
             }
         }
-        let EventSearch { coeffs, rates, shared, mirror, damped, first, own, last } = self;
+        let EventSearch { coeffs, rates, shared, mirror, levels, first, own, last } = self;
         let zero = Eval { value: 0.0, slope: 0.0, curv: 0.0, scale: 0.0, d1: 0.0, d2: 0.0, d3: 0.0 };
         *last = f64::NAN;
         let mut t = 0.0;
         for _ in 0..opts.max_iter {
             let mut h = f64::INFINITY;
+            let mut nearest = None;
             let mut osc0 = zero;
-            if let Some(s0) = signals.first() {
-                first.fill(&s0.osc, t, damped[0]);
+            if !signals.is_empty() {
+                first.fill(&rates[0], t);
                 *last = t;
-                osc0 = coeffs[0].sums(first, &rates[0]);
+                osc0 = coeffs[0].sums(first, &rates[0].norm);
             }
             for (idx, sig) in signals.iter().enumerate() {
                 let osc = if idx == 0 {
@@ -349,10 +413,10 @@ impl EventSearch {
                 } else if mirror[idx] {
                     Eval { value: -osc0.value, slope: -osc0.slope, curv: -osc0.curv, ..osc0 }
                 } else if shared[idx] {
-                    coeffs[idx].sums(first, &rates[0])
+                    coeffs[idx].sums(first, &rates[0].norm)
                 } else {
-                    own.fill(&sig.osc, t, damped[idx]);
-                    coeffs[idx].sums(own, &rates[idx])
+                    own.fill(&rates[idx], t);
+                    coeffs[idx].sums(own, &rates[idx].norm)
                 };
                 let ev = sig.evaluate(t, t_max, &osc);
                 let (s, ds) = (ev.value, ev.slope);
@@ -374,10 +438,22 @@ impl EventSearch {
                 } else {
                     ev.safe_step(s, -ds, h.min(t_max - t))
                 };
-                h = h.min(step);
+                levels[idx] = (s, ev.d1, zone);
+                if step < h {
+                    h = step;
+                    nearest = Some(Nearest { idx, ev, zone });
+                }
             }
             if t >= t_max {
                 return Ok(None);
+            }
+            // A step that lands on the root ends the search without a last evaluation
+            // (the same event as that evaluation would find); only the phases are needed.
+            if let Some(near) = nearest.filter(|n| t > 0.0 && t + h < t_max && n.lands(h, levels)) {
+                t += h;
+                first.fill(&rates[0], t);
+                *last = t;
+                return Ok(Some((t, near.idx)));
             }
             t = (t + h).min(t_max);
         }
@@ -482,6 +558,30 @@ mod tests {
                 let s = if i == 0 { &sig } else { &mirror };
                 prop_assert!(s.value(t).abs() <= 1e-9, "S({t}) = {}", s.value(t));
             }
+        }
+    }
+
+    /// A search that ends by landing on the root (no evaluation there) leaves
+    /// the phases of the event time, as a step to it needs, and the event is
+    /// on the zero zone.
+    #[test]
+    fn a_landing_search_leaves_the_phases_of_the_event() {
+        let osc = vec![
+            Oscillation { a: 3e-4, b: -1e-4, sigma: 0.0, wd: 0.7 },
+            Oscillation { a: -2e-4, b: 2e-4, sigma: 0.0, wd: 2.9 },
+        ];
+        let sig = Signal { poly: [1.5e-3, -2e-3, 1e-4], osc, ..Signal::default() };
+        let mirror = mirrored_line(&sig);
+        let mut search = EventSearch::default();
+        let (t, idx) = search.first_event(&[sig.clone(), mirror], 10.0, &EventOptions::default()).unwrap().unwrap();
+        assert_eq!(idx, 0);
+        let scale = 1.5e-3 + 2e-3 * t + 1e-4 * t * t + 3e-4f64.hypot(1e-4) + 2e-4f64.hypot(2e-4);
+        assert!(sig.value(t).abs() <= 1e-12 * scale, "S({t}) = {}", sig.value(t));
+        let (decay, cos, sin) = search.phases_at(t).expect("phases at the event");
+        for (j, o) in sig.osc.iter().enumerate() {
+            let (s, c) = (o.wd * t).sin_cos();
+            assert_eq!(decay[j], 1.0);
+            assert!((cos[j] - c).abs() <= 1e-15 && (sin[j] - s).abs() <= 1e-15);
         }
     }
 

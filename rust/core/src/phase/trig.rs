@@ -11,6 +11,8 @@
 const FAST_MAX: f64 = 65536.0;
 /// 1.5·2⁵²: adding and subtracting it rounds |y| < 2⁵¹ to an integer.
 const ROUND: f64 = 6_755_399_441_055_744.0;
+/// The sign bit of an f64.
+const SIGN: u64 = 1 << 63;
 
 // π/2 = P1 + P2 + P3 + O(1e-31): fdlibm's pio2_1, pio2_2, pio2_3 (33 bits each).
 const P1: f64 = 1.570_796_326_734_125_614_17e+00;
@@ -51,7 +53,8 @@ pub fn in_fast_range(x: f64) -> bool {
 #[inline(always)]
 pub fn reduced(x: f64) -> (f64, f64) {
     // Nearest integer by the 1.5·2⁵² shift (ties to even), without a libm call.
-    let j = (x * std::f64::consts::FRAC_2_PI + ROUND) - ROUND;
+    let shifted = x * std::f64::consts::FRAC_2_PI + ROUND;
+    let j = shifted - ROUND;
     let r = ((x - j * P1) - j * P2) - j * P3;
     let z = r * r;
     let s = r + z * r * (S1 + z * (S2 + z * (S3 + z * (S4 + z * (S5 + z * S6)))));
@@ -59,14 +62,16 @@ pub fn reduced(x: f64) -> (f64, f64) {
     let hz = 0.5 * z;
     let w = 1.0 - hz;
     let c = w + (((1.0 - w) - hz) + q);
-    // Quadrant j mod 4: (sin, cos) = (s, c), (c, −s), (−s, −c), (−c, s).
-    let k = (j as i64) & 3;
-    let (sn, cs) = if k & 1 == 0 { (s, c) } else { (c, -s) };
-    if k & 2 == 0 {
-        (sn, cs)
-    } else {
-        (-sn, -cs)
-    }
+    // Quadrant j mod 4: (sin, cos) = (s, c), (c, −s), (−s, −c), (−c, s), selected
+    // with bit masks so that a loop over many arguments vectorises. The shifted
+    // sum holds 2⁵¹ + j in its mantissa, so its low bits are j mod 4.
+    let k = shifted.to_bits();
+    let swap = (k & 1).wrapping_neg();
+    let flip = (k & 2) << 62;
+    let (sb, cb) = (s.to_bits(), c.to_bits());
+    let sn = (sb & !swap) | (cb & swap);
+    let cs = (cb & !swap) | ((sb ^ SIGN) & swap);
+    (f64::from_bits(sn ^ flip), f64::from_bits(cs ^ flip))
 }
 
 #[cfg(test)]
