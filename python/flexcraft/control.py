@@ -142,7 +142,11 @@ class Relay:
 
     def native(self, m: int) -> list[tuple[str, list[float]]]:
         """The per-axis parameters of the Rust law."""
-        cols = [per_axis(getattr(self, f), m, f) for f in ("torque", "deadband", "hysteresis", "lead", "min_on")]
+        fields = ("torque", "deadband", "hysteresis", "lead", "min_on")
+        values = [getattr(self, f) for f in fields]
+        if m == 1 and all(isinstance(v, (float, int)) for v in values):  # the common case, without numpy
+            return [("relay", [float(v) for v in values])]
+        cols = [per_axis(v, m, f) for v, f in zip(values, fields)]
         return [("relay", [float(c[a]) for c in cols]) for a in range(m)]
 
 
