@@ -13,7 +13,7 @@
 //! keep relative precision however weakly the appendage couples.
 
 use super::secular::{Batch, Root, Secular, EPS, MAX_ITER, POLISH_FRACTION};
-use super::small::{jacobi, nonpositive_count, rational_step, solve};
+use super::small::{jacobi, ldl, ldl_solve, nonpositive_count, rational_step, Pivot};
 use crate::error::{CoreError, Result};
 use crate::linalg::sym_eigen;
 use nalgebra::{DMatrix, DVector};
@@ -41,7 +41,14 @@ struct Iter {
 /// Per-call d × d scratch.
 struct Work {
     t: Vec<f64>,
+    /// The LDLᵀ factors of T at the iterate (and their pivots), kept for the
+    /// inverse-iteration solve at σ = 0.
+    f: Vec<f64>,
+    piv: Vec<Pivot>,
+    /// Whether `f` is regular (a solve may use it).
+    regular: bool,
     a: Vec<f64>,
+    apiv: Vec<Pivot>,
     v: Vec<f64>,
     y: Vec<f64>,
     order: Vec<usize>,
@@ -51,7 +58,18 @@ struct Work {
 impl Work {
     fn new(d: usize) -> Self {
         let z = vec![0.0; d * d];
-        Work { t: z.clone(), a: z.clone(), v: z, y: vec![0.0; d], order: vec![0; d], w: Vec::new() }
+        Work {
+            t: z.clone(),
+            f: z.clone(),
+            piv: Vec::with_capacity(d),
+            regular: false,
+            a: z.clone(),
+            apiv: Vec::with_capacity(d),
+            v: z,
+            y: vec![0.0; d],
+            order: vec![0; d],
+            w: Vec::new(),
+        }
     }
 }
 
@@ -145,15 +163,18 @@ impl Secular {
                         bordered[d + j + i * m] = x / norm;
                     }
                 }
-                nonpositive_count(&mut bordered, m).checked_sub(r).ok_or_else(|| CoreError::NoConvergence {
-                    what: format!("inertia of the secular matrix at pole {g}"),
-                    iterations: 1,
+                nonpositive_count(&mut bordered, m, &mut ws.apiv).checked_sub(r).ok_or_else(|| {
+                    CoreError::NoConvergence {
+                        what: format!("inertia of the secular matrix at pole {g}"),
+                        iterations: 1,
+                    }
                 })?
             };
             let gamma = (r == 1).then(|| {
                 ws.a.copy_from_slice(&ws.t);
                 ws.y.copy_from_slice(v);
-                solve(&mut ws.a, &mut ws.y, d).then(|| {
+                let (_, regular) = ldl(&mut ws.a, d, &mut ws.apiv);
+                (regular && ldl_solve(&ws.a, d, &ws.apiv, &mut ws.y)).then(|| {
                     let gamma = v.iter().zip(&ws.y).map(|(a, b)| a * b).sum();
                     let norm = ws.y.iter().map(|x| x * x).sum::<f64>().sqrt();
                     (gamma, ws.y.iter().map(|x| x / norm).collect())
@@ -216,8 +237,10 @@ impl Secular {
         let d = self.d;
         let x = s.origin + s.tau;
         unpack(batch, r, d, &mut ws.t);
-        ws.a.copy_from_slice(&ws.t);
-        let nu = nonpositive_count(&mut ws.a, d) as isize;
+        ws.f.copy_from_slice(&ws.t);
+        let (nu, regular) = ldl(&mut ws.f, d, &mut ws.piv);
+        ws.regular = regular;
+        let nu = nu as isize;
         let below = self.cum[s.a + 1] as isize - nu;
         let target = s.i as isize;
         let moving_right = below <= target;
@@ -316,7 +339,7 @@ impl Secular {
 /// quotient θ) isolate eigenvalue k there (ν = #{eigenvalues ≤ 0}); otherwise
 /// a Jacobi decomposition.
 fn eigenpair(ws: &mut Work, d: usize, k: usize, nu: usize, shift: Option<f64>, u: &mut [f64]) -> Result<f64> {
-    let Work { t, a, v, y, order, .. } = ws;
+    let Work { t, f, piv, regular, a, apiv, v, y, order, .. } = ws;
     // Without a previous vector: two steps at σ = 0 from a fixed vector with no
     // special direction (the branch is the one nearest 0 on its side).
     let (sigma, steps) = match shift {
@@ -329,14 +352,22 @@ fn eigenpair(ws: &mut Work, d: usize, k: usize, nu: usize, shift: Option<f64>, u
             (0.0, 2)
         }
     };
-    let iterated = (0..steps).all(|_| {
+    // At σ = 0 the factors of T from the count serve; otherwise factor T − σI.
+    let (factors, pivots, solvable) = if sigma == 0.0 {
+        (&f[..], &piv[..], *regular)
+    } else {
         a.copy_from_slice(t);
         (0..d).for_each(|c| a[c * d + c] -= sigma);
-        let solved = solve(a, y, d);
-        let norm = y.iter().map(|x| x * x).sum::<f64>().sqrt();
-        y.iter_mut().for_each(|x| *x /= norm);
-        solved && norm > 0.0
-    });
+        let (_, reg) = ldl(a, d, apiv);
+        (&a[..], &apiv[..], reg)
+    };
+    let iterated = solvable
+        && (0..steps).all(|_| {
+            let solved = ldl_solve(factors, d, pivots, y);
+            let norm = y.iter().map(|x| x * x).sum::<f64>().sqrt();
+            y.iter_mut().for_each(|x| *x /= norm);
+            solved && norm > 0.0
+        });
     if iterated {
         let (mut theta, mut t_norm) = (0.0, 0.0);
         for c in 0..d {
@@ -350,10 +381,10 @@ fn eigenpair(ws: &mut Work, d: usize, k: usize, nu: usize, shift: Option<f64>, u
             rho2 += (ty - theta * y[rr]).powi(2);
         }
         let rho = rho2.sqrt() + 16.0 * EPS * t_norm.sqrt();
-        let below = |at: f64, m: &mut [f64]| {
+        let mut below = |at: f64, m: &mut [f64]| {
             m.copy_from_slice(t);
             (0..d).for_each(|c| m[c * d + c] -= at);
-            nonpositive_count(m, d)
+            nonpositive_count(m, d, apiv)
         };
         // #{≤ 0} = ν bounds one side for free when [θ − ρ, θ + ρ] lies on
         // the branch's side of 0 (k = ν below it, k = ν + 1 above).
@@ -387,11 +418,13 @@ fn eigenpair(ws: &mut Work, d: usize, k: usize, nu: usize, shift: Option<f64>, u
 
 /// T(x_r) (d × d, column-major, both triangles) from row r of a batch.
 fn unpack(batch: &Batch, r: usize, d: usize, t: &mut [f64]) {
-    let mut packed = batch.t(r).iter();
+    let mut k = 0;
     for c in 0..d {
-        for (rr, &v) in (0..=c).zip(&mut packed) {
+        for rr in 0..=c {
+            let v = batch.t(r, k);
             t[rr + c * d] = v;
             t[c + rr * d] = v;
+            k += 1;
         }
         t[c + c * d] += 1.0;
     }
@@ -399,13 +432,15 @@ fn unpack(batch: &Batch, r: usize, d: usize, t: &mut [f64]) {
 
 /// uᵀT'(x_r)u from row r of a batch.
 fn packed_form(batch: &Batch, r: usize, d: usize, u: &[f64]) -> f64 {
-    let mut packed = batch.tp(r).iter();
+    let mut k = 0;
     let mut sum = 0.0;
     for c in 0..d {
-        for (rr, &v) in (0..c).zip(&mut packed) {
-            sum += 2.0 * v * u[rr] * u[c];
+        for rr in 0..c {
+            sum += 2.0 * batch.tp(r, k) * u[rr] * u[c];
+            k += 1;
         }
-        sum += packed.next().map_or(0.0, |&v| v * u[c] * u[c]);
+        sum += batch.tp(r, k) * u[c] * u[c];
+        k += 1;
     }
     sum
 }

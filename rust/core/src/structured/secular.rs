@@ -38,8 +38,8 @@ pub struct Secular {
     pub(super) poles: Vec<f64>,
     /// cum[g] = Σ_{h<g} r_h (length G + 1).
     pub(super) cum: Vec<usize>,
-    /// Packed upper triangles of S_g (d(d+1)/2 entries each, column by column),
-    /// group after group: s[g d(d+1)/2 + k].
+    /// Packed upper triangles of S_g (column by column), column-major
+    /// G × d(d+1)/2: s[k G + g].
     s: Vec<f64>,
     /// tr S_g, for the rounding bound of T.
     tr: Vec<f64>,
@@ -61,19 +61,18 @@ pub struct Batch {
     /// Rounding scale of T at each point: 1 + Σ_g |λ/(p_g − λ)| tr S_g.
     pub scale: Vec<f64>,
     rows: usize,
-    np: usize,
+    stride: usize,
 }
 
 impl Batch {
-    /// Packed T(x_r) − I (upper triangle, column by column: d(d+1)/2 entries).
-    pub fn t(&self, r: usize) -> &[f64] {
-        &self.out[r * self.np..(r + 1) * self.np]
+    /// Packed entry k of T(x_r) − I (upper triangle, column by column).
+    pub fn t(&self, r: usize, k: usize) -> f64 {
+        self.out[k * self.stride + r]
     }
 
-    /// Packed T'(x_r).
-    pub fn tp(&self, r: usize) -> &[f64] {
-        let r = self.rows + r;
-        &self.out[r * self.np..(r + 1) * self.np]
+    /// Packed entry k of T'(x_r).
+    pub fn tp(&self, r: usize, k: usize) -> f64 {
+        self.out[k * self.stride + self.rows + r]
     }
 }
 
@@ -106,7 +105,7 @@ impl Secular {
             let mut k = 0;
             for c in 0..d {
                 for rr in 0..=c {
-                    s[g * np + k] = sg[(rr, c)];
+                    s[k * g_n + g] = sg[(rr, c)];
                     k += 1;
                 }
             }
@@ -126,40 +125,16 @@ impl Secular {
     /// (as LAPACK's dlaed4 shifts its origin).
     pub fn eval_many(&self, origin: &[f64], tau: &[f64], b: &mut Batch) {
         let (g_n, r_n) = (self.poles.len(), origin.len());
-        // Every entry is written below: resize without clearing. Row j of the
-        // weights is contiguous (b.w[j G + g]): T's rows 0..R, then T''s.
+        // Every entry is written below: resize without clearing. Column g of
+        // the weights (2R × G, column-major) holds T's rows 0..R, then T''s.
         b.w.resize(2 * r_n * g_n, 0.0);
         b.scale.clear();
-        let (wv_all, wd_all) = b.w.split_at_mut(r_n * g_n);
-        let rows = wv_all.chunks_exact_mut(g_n).zip(wd_all.chunks_exact_mut(g_n));
-        for ((wv, wd), (&o, &t)) in rows.zip(origin.iter().zip(tau)) {
-            b.scale.push(1.0 + self.weights(o, t, wv, wd));
+        b.scale.resize(r_n, 1.0);
+        for ((&p, &tr), col) in self.poles.iter().zip(&self.tr).zip(b.w.chunks_exact_mut(2 * r_n)) {
+            let (wv, wd) = col.split_at_mut(r_n);
+            weights(p, tr, origin, tau, wv, wd, &mut b.scale);
         }
         self.product(b, r_n, 2 * r_n);
-    }
-
-    /// The weights of x = o + t, wv_g = x/(p_g − x) and wd_g = p_g/(p_g − x)²,
-    /// and Σ_g |wv_g| tr S_g (four independent lanes, so the loop vectorises).
-    fn weights(&self, o: f64, t: f64, wv: &mut [f64], wd: &mut [f64]) -> f64 {
-        let x = o + t;
-        let mut acc = [0.0; 4];
-        let lanes = |p: &[f64], tr: &[f64], wv: &mut [f64], wd: &mut [f64], acc: &mut [f64]| {
-            for ((((&p, &tr), v), dv), a) in p.iter().zip(tr).zip(wv.iter_mut()).zip(wd.iter_mut()).zip(acc.iter_mut())
-            {
-                let inv = 1.0 / ((p - o) - t);
-                *v = x * inv;
-                *dv = p * inv * inv;
-                *a += v.abs() * tr;
-            }
-        };
-        let (pc, trc) = (self.poles.chunks_exact(4), self.tr.chunks_exact(4));
-        let (pr, trr) = (pc.remainder(), trc.remainder());
-        let (mut wvc, mut wdc) = (wv.chunks_exact_mut(4), wd.chunks_exact_mut(4));
-        for (((p, tr), v), dv) in pc.zip(trc).zip(&mut wvc).zip(&mut wdc) {
-            lanes(p, tr, v, dv, &mut acc);
-        }
-        lanes(pr, trr, wvc.into_remainder(), wdc.into_remainder(), &mut acc);
-        (acc[0] + acc[1]) + (acc[2] + acc[3])
     }
 
     /// Packed R_g − I at every pole: T(p_g) with the term of pole g left out.
@@ -167,9 +142,9 @@ impl Secular {
         let g_n = self.poles.len();
         b.w.clear();
         b.w.resize(g_n * g_n, 0.0);
-        for ((g, &x), row) in self.poles.iter().enumerate().zip(b.w.chunks_exact_mut(g_n)) {
-            for (h, (v, &p)) in row.iter_mut().zip(&self.poles).enumerate() {
-                if h != g {
+        for (h, (&p, col)) in self.poles.iter().zip(b.w.chunks_exact_mut(g_n)).enumerate() {
+            for (g, (v, &x)) in col.iter_mut().zip(&self.poles).enumerate() {
+                if g != h {
                     *v = x / (p - x);
                 }
             }
@@ -177,21 +152,17 @@ impl Secular {
         self.product(b, g_n, g_n);
     }
 
-    /// b.out = b.w · S, at matrix-product speed: the weights (`stride` × G, row
-    /// j contiguous) times the packed S_g (G × d(d+1)/2), each output row's
-    /// d(d+1)/2 entries contiguous (b.out[j np + k]). Computed as the
-    /// column-major transpose, outᵀ (np × stride) = Sᵀ (np × G) · wᵀ (G × stride),
-    /// so every operand is contiguous.
+    /// b.out = b.w (stride × G) · S (G × d(d+1)/2), at matrix-product speed.
     fn product(&self, b: &mut Batch, rows: usize, stride: usize) {
         let (g_n, np) = (self.poles.len(), self.d * (self.d + 1) / 2);
         b.rows = rows;
-        b.np = np;
+        b.stride = stride;
         // gemm with β = 0 never reads the output: resize without clearing.
         b.out.resize(stride * np, 0.0);
-        let w = DMatrixView::from_slice(&b.w, g_n, stride);
-        let s = DMatrixView::from_slice(&self.s, np, g_n);
-        let mut out = DMatrixViewMut::from_slice(&mut b.out, np, stride);
-        out.gemm(1.0, &s, &w, 0.0);
+        let w = DMatrixView::from_slice(&b.w, stride, g_n);
+        let s = DMatrixView::from_slice(&self.s, g_n, np);
+        let mut out = DMatrixViewMut::from_slice(&mut b.out, stride, np);
+        out.gemm(1.0, &w, &s, 0.0);
     }
 
     /// Number of coupled roots (Σ r_g).
@@ -209,17 +180,17 @@ impl Secular {
     /// pole nearest to x they keep relative precision however close x is to it
     /// (as LAPACK's dlaed4 shifts its origin), and so do T' and the k from it.
     fn eval_about(&self, origin: f64, tau: f64, w: &mut Vec<f64>) -> Eval {
-        let np = self.d * (self.d + 1) / 2;
+        let (g_n, np) = (self.poles.len(), self.d * (self.d + 1) / 2);
         let x = origin + tau;
         w.clear();
         w.resize(2 * np, 0.0);
         let (pt, ptp) = w.split_at_mut(np);
-        for (&p, sg) in self.poles.iter().zip(self.s.chunks_exact(np)) {
+        for (g, &p) in self.poles.iter().enumerate() {
             let inv = 1.0 / ((p - origin) - tau);
             let (wv, wd) = (x * inv, p * inv * inv);
-            for ((a, b), &s) in pt.iter_mut().zip(ptp.iter_mut()).zip(sg) {
-                *a += wv * s;
-                *b += wd * s;
+            for ((a, b), sk) in pt.iter_mut().zip(ptp.iter_mut()).zip(self.s.chunks_exact(g_n)) {
+                *a += wv * sk[g];
+                *b += wd * sk[g];
             }
         }
         let mut t = DMatrix::zeros(self.d, self.d);
@@ -307,6 +278,27 @@ impl Secular {
         let slope = (u.transpose() * &ev.tp * &u)[0];
         Ok(Root { lambda: x, u, curvature: slope })
     }
+}
+
+/// One pole's weights at every x_r = o_r + t_r: wv_r = x_r/(p − x_r),
+/// wd_r = p/(p − x_r)², and scale_r += |wv_r| tr S_g, four roots at a time so
+/// the loop vectorises.
+fn weights(p: f64, tr: f64, o: &[f64], t: &[f64], wv: &mut [f64], wd: &mut [f64], scale: &mut [f64]) {
+    let lanes = |o: &[f64], t: &[f64], wv: &mut [f64], wd: &mut [f64], sc: &mut [f64]| {
+        for ((((&o, &t), v), dv), sc) in o.iter().zip(t).zip(wv.iter_mut()).zip(wd.iter_mut()).zip(sc.iter_mut()) {
+            let inv = 1.0 / ((p - o) - t);
+            *v = (o + t) * inv;
+            *dv = p * inv * inv;
+            *sc += v.abs() * tr;
+        }
+    };
+    let (oc, tc) = (o.chunks_exact(4), t.chunks_exact(4));
+    let (orm, trm) = (oc.remainder(), tc.remainder());
+    let (mut wvc, mut wdc, mut scc) = (wv.chunks_exact_mut(4), wd.chunks_exact_mut(4), scale.chunks_exact_mut(4));
+    for ((((o, t), v), dv), sc) in oc.zip(tc).zip(&mut wvc).zip(&mut wdc).zip(&mut scc) {
+        lanes(o, t, v, dv, sc);
+    }
+    lanes(orm, trm, wvc.into_remainder(), wdc.into_remainder(), scc.into_remainder());
 }
 
 #[cfg(test)]

@@ -60,13 +60,28 @@ pub fn jacobi(a: &mut [f64], v: &mut [f64], d: usize) -> bool {
     false
 }
 
-/// Number of nonpositive eigenvalues of the symmetric column-major `a` (n × n,
-/// both triangles stored; overwritten) by Sylvester's law of inertia on a
-/// Bunch–Kaufman LDLᵀ factorisation (1 × 1 and 2 × 2 pivots, which stays stable
-/// for indefinite and singular matrices). A zero pivot counts as nonpositive.
-pub fn nonpositive_count(a: &mut [f64], n: usize) -> usize {
+/// One pivot of a Bunch–Kaufman factorisation: at step `k` rows and columns
+/// `swapped` (k, or k + 1 for a 2 × 2 pivot) and `with` were interchanged.
+#[derive(Debug, Clone, Copy)]
+pub struct Pivot {
+    k: usize,
+    swapped: usize,
+    with: usize,
+    two: bool,
+}
+
+/// Factor the symmetric column-major `a` (n × n, both triangles stored) in
+/// place as P A Pᵀ = L D Lᵀ by Bunch–Kaufman (1 × 1 and 2 × 2 pivots, stable for
+/// indefinite and singular matrices; each interchange also reaches the columns
+/// of L already formed, so P is one permutation). L's multipliers overwrite the strict lower
+/// triangle, D the diagonal (and the subdiagonal of a 2 × 2 pivot); `piv` receives
+/// the pivots. Returns the number of nonpositive eigenvalues of `a` (Sylvester's
+/// law of inertia on D; a zero pivot counts as nonpositive) and whether D is
+/// nonsingular, so that [`ldl_solve`] may use the factors.
+pub fn ldl(a: &mut [f64], n: usize, piv: &mut Vec<Pivot>) -> (usize, bool) {
     let alpha = (1.0 + 17f64.sqrt()) / 8.0;
-    let mut count = 0;
+    let (mut count, mut regular) = (0, true);
+    piv.clear();
     let mut k = 0;
     while k < n {
         let akk = a[k + k * n].abs();
@@ -77,34 +92,26 @@ pub fn nonpositive_count(a: &mut [f64], n: usize) -> usize {
                 r = i;
             }
         }
-        let two = if lambda == 0.0 || akk >= alpha * lambda {
-            false
+        let (two, swapped, with) = if lambda == 0.0 || akk >= alpha * lambda {
+            (false, k, k)
         } else {
             let sigma = (k..n).filter(|&i| i != r).map(|i| a[i + r * n].abs()).fold(0.0, f64::max);
             if akk * sigma >= alpha * lambda * lambda {
-                false
+                (false, k, k)
             } else if a[r + r * n].abs() >= alpha * sigma {
-                swap_sym(a, n, k, r);
-                false
+                (false, k, r)
             } else {
-                swap_sym(a, n, k + 1, r);
-                true
+                (true, k + 1, r)
             }
         };
+        swap_sym(a, n, swapped, with);
+        piv.push(Pivot { k, swapped, with, two });
         if two {
             let (e11, e21, e22) = (a[k + k * n], a[k + 1 + k * n], a[k + 1 + (k + 1) * n]);
+            // The pivot test gives |e11 e22| < α² e21² with α² < 1/2, so
+            // det < −e21²/2: one negative and one positive eigenvalue, E regular.
             let det = e11 * e22 - e21 * e21;
-            count += if det < 0.0 {
-                1
-            } else if det > 0.0 {
-                if e11 + e22 < 0.0 {
-                    2
-                } else {
-                    0
-                }
-            } else {
-                1 + usize::from(e11 + e22 <= 0.0)
-            };
+            count += 1;
             // A ← A − [a_ik a_i,k+1] E⁻¹ [a_kj; a_k+1,j] over i, j ≥ k + 2.
             for j in k + 2..n {
                 let (left, right) = a.split_at_mut(j * n);
@@ -116,11 +123,19 @@ pub fn nonpositive_count(a: &mut [f64], n: usize) -> usize {
                     *x -= p * y1 + q * y2;
                 }
             }
+            // L's rows j ≥ k + 2: [a_jk a_j,k+1] E⁻¹, from the (untouched) upper entries.
+            for j in k + 2..n {
+                let (x1, x2) = (a[k + j * n], a[k + 1 + j * n]);
+                a[j + k * n] = (e22 * x1 - e21 * x2) / det;
+                a[j + (k + 1) * n] = (e11 * x2 - e21 * x1) / det;
+            }
             k += 2;
         } else {
             let p = a[k + k * n];
             count += usize::from(p <= 0.0);
-            if p != 0.0 {
+            if p == 0.0 {
+                regular = false;
+            } else {
                 for j in k + 1..n {
                     let (left, right) = a.split_at_mut(j * n);
                     let ck = &left[k * n..(k + 1) * n];
@@ -128,11 +143,54 @@ pub fn nonpositive_count(a: &mut [f64], n: usize) -> usize {
                     let f = cj[k] / p;
                     cj[k + 1..].iter_mut().zip(&ck[k + 1..]).for_each(|(x, &y)| *x -= y * f);
                 }
+                for j in k + 1..n {
+                    a[j + k * n] = a[k + j * n] / p;
+                }
             }
             k += 1;
         }
     }
-    count
+    (count, regular)
+}
+
+/// Number of nonpositive eigenvalues of the symmetric column-major `a` (n × n,
+/// both triangles; overwritten by its factors), by [`ldl`].
+pub fn nonpositive_count(a: &mut [f64], n: usize, piv: &mut Vec<Pivot>) -> usize {
+    ldl(a, n, piv).0
+}
+
+/// Solve A x = b in place from the factors of a regular [`ldl`] (`a`, `piv`):
+/// P b, then L, D and Lᵀ, then Pᵀ (the interchanges reached the columns of L
+/// formed before them, so P applies as a whole, not interleaved as in LAPACK's
+/// dsytrs). False when the solution is not finite.
+pub fn ldl_solve(a: &[f64], n: usize, piv: &[Pivot], b: &mut [f64]) -> bool {
+    piv.iter().for_each(|p| b.swap(p.swapped, p.with));
+    for p in piv {
+        let k = p.k;
+        let w = if p.two { 2 } else { 1 };
+        for c in k..k + w {
+            let x = b[c];
+            b[k + w..].iter_mut().zip(&a[c * n + k + w..(c + 1) * n]).for_each(|(y, &l)| *y -= l * x);
+        }
+        if p.two {
+            let (e11, e21, e22) = (a[k + k * n], a[k + 1 + k * n], a[k + 1 + (k + 1) * n]);
+            let det = e11 * e22 - e21 * e21;
+            let (x1, x2) = (b[k], b[k + 1]);
+            b[k] = (e22 * x1 - e21 * x2) / det;
+            b[k + 1] = (e11 * x2 - e21 * x1) / det;
+        } else {
+            b[k] /= a[k + k * n];
+        }
+    }
+    for p in piv.iter().rev() {
+        let (k, w) = (p.k, if p.two { 2 } else { 1 });
+        for c in k..k + w {
+            let (head, tail) = b.split_at_mut(k + w);
+            head[c] -= tail.iter().zip(&a[c * n + k + w..(c + 1) * n]).map(|(y, &l)| y * l).sum::<f64>();
+        }
+    }
+    piv.iter().rev().for_each(|p| b.swap(p.swapped, p.with));
+    b.iter().all(|x| x.is_finite())
 }
 
 /// Swap index i and j of the symmetric column-major `a` (rows and columns).
@@ -146,38 +204,6 @@ fn swap_sym(a: &mut [f64], n: usize, i: usize, j: usize) {
     for r in 0..n {
         a.swap(r + i * n, r + j * n);
     }
-}
-
-/// Solve a x = b in place (`a` column-major n × n, overwritten) by Gaussian
-/// elimination with partial pivoting; false when a pivot vanishes.
-pub fn solve(a: &mut [f64], b: &mut [f64], n: usize) -> bool {
-    for k in 0..n {
-        let p = (k..n).max_by(|&i, &j| a[i + k * n].abs().total_cmp(&a[j + k * n].abs())).unwrap_or(k);
-        if !(a[p + k * n].abs() > 0.0) {
-            return false;
-        }
-        if p != k {
-            for c in 0..n {
-                a.swap(p + c * n, k + c * n);
-            }
-            b.swap(p, k);
-        }
-        let piv = a[k + k * n];
-        for i in k + 1..n {
-            let f = a[i + k * n] / piv;
-            if f != 0.0 {
-                for c in k + 1..n {
-                    a[i + c * n] -= f * a[k + c * n];
-                }
-                b[i] -= f * b[k];
-            }
-        }
-    }
-    for k in (0..n).rev() {
-        let s: f64 = (k + 1..n).map(|c| a[k + c * n] * b[c]).sum();
-        b[k] = (b[k] - s) / a[k + k * n];
-    }
-    b.iter().all(|x| x.is_finite())
 }
 
 /// Zero of the model τ(y) = α + β/(p − y) matching τ and τ' at x, with p the
@@ -219,15 +245,15 @@ mod tests {
             let n = vals.len();
             let expect = vals.iter().filter(|&&v| v <= 0.0).count();
             let mut a = with_eigenvalues(&vals);
-            assert_eq!(nonpositive_count(&mut a, n), expect, "{vals:?}");
+            assert_eq!(nonpositive_count(&mut a, n, &mut Vec::new()), expect, "{vals:?}");
         }
         // A zero diagonal forces the 2 × 2 pivot: [[0, 1], [1, 0]] has ±1.
         let mut a = vec![0.0, 1.0, 1.0, 0.0];
-        assert_eq!(nonpositive_count(&mut a, 2), 1);
+        assert_eq!(nonpositive_count(&mut a, 2, &mut Vec::new()), 1);
     }
 
     #[test]
-    fn jacobi_diagonalises_and_solve_inverts() {
+    fn jacobi_diagonalises() {
         let vals = [-2.0, 0.5, 3.0, 9.0];
         let a0 = with_eigenvalues(&vals);
         let (mut a, mut v) = (a0.clone(), vec![0.0; 16]);
@@ -243,11 +269,52 @@ mod tests {
             (nalgebra::DMatrix::from_column_slice(4, 4, &a0), nalgebra::DMatrix::from_column_slice(4, 4, &v));
         let out = vm.transpose() * a0m * &vm;
         assert!((0..4).all(|i| (out[(i, i)] - a[i * 5]).abs() < 1e-12));
-        let (mut m, mut b) = (a0.clone(), vec![1.0, 2.0, 3.0, 4.0]);
-        assert!(solve(&mut m, &mut b, 4));
-        for r in 0..4 {
-            let y: f64 = (0..4).map(|c| a0[r + c * 4] * b[c]).sum();
-            assert!((y - (r + 1) as f64).abs() < 1e-12);
+    }
+
+    #[test]
+    fn ldl_solve_inverts_with_one_and_two_by_two_pivots() {
+        // Indefinite spectra (2 × 2 pivots), a zero diagonal (forced 2 × 2) and
+        // a definite one (1 × 1 only, with interchanges).
+        let zero_diag = vec![0.0, 1.0, 2.0, 1.0, 0.0, 3.0, 2.0, 3.0, 0.0];
+        for a0 in [
+            with_eigenvalues(&[-2.0, 0.5, 3.0, 9.0]),
+            with_eigenvalues(&[-1.0, 2.0, -3.0, 4.0, 0.5, -0.25]),
+            with_eigenvalues(&[1.0, 2.0, 3.0, 4.0, 5.0]),
+            zero_diag,
+        ] {
+            let n = (a0.len() as f64).sqrt() as usize;
+            let (mut f, mut piv) = (a0.clone(), Vec::new());
+            let (_, regular) = ldl(&mut f, n, &mut piv);
+            assert!(regular);
+            let mut b: Vec<f64> = (0..n).map(|r| (r + 1) as f64).collect();
+            assert!(ldl_solve(&f, n, &piv, &mut b));
+            for r in 0..n {
+                let y: f64 = (0..n).map(|c| a0[r + c * n] * b[c]).sum();
+                assert!((y - (r + 1) as f64).abs() < 1e-12, "{a0:?}: row {r}");
+            }
         }
+        // Symmetric matrices with no structure, n = 2..7: interchanges at later
+        // steps, after columns of L exist, of both pivot sizes.
+        for seed in 0..60u32 {
+            let n = 2 + (seed % 6) as usize;
+            let x = |i: usize| ((i as f64 + 1.0) * (seed as f64 * 0.7 + 1.3)).sin() * 3.0;
+            let a0: Vec<f64> = (0..n * n).map(|e| x((e % n).min(e / n) * n + (e % n).max(e / n))).collect();
+            let (mut f, mut piv) = (a0.clone(), Vec::new());
+            let (count, regular) = ldl(&mut f, n, &mut piv);
+            let (vals, _) = crate::linalg::sym_eigen(&nalgebra::DMatrix::from_column_slice(n, n, &a0), "test").unwrap();
+            assert_eq!(count, vals.iter().filter(|&&v| v <= 0.0).count(), "seed {seed}");
+            assert!(regular);
+            let mut b: Vec<f64> = (0..n).map(|r| (r + 1) as f64).collect();
+            assert!(ldl_solve(&f, n, &piv, &mut b));
+            let cond = vals.iter().map(|v| v.abs()).fold(0.0, f64::max)
+                / vals.iter().map(|v| v.abs()).fold(f64::INFINITY, f64::min);
+            for r in 0..n {
+                let y: f64 = (0..n).map(|c| a0[r + c * n] * b[c]).sum();
+                assert!((y - (r + 1) as f64).abs() < 1e-13 * cond * n as f64, "seed {seed}: row {r}");
+            }
+        }
+        // A singular matrix is reported.
+        let (mut f, mut piv) = (vec![1.0, 1.0, 1.0, 1.0], Vec::new());
+        assert!(!ldl(&mut f, 2, &mut piv).1);
     }
 }
