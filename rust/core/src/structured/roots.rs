@@ -112,8 +112,12 @@ impl Secular {
             tau.clear();
             tau.extend(active.iter().map(|s| s.tau));
             self.eval_many(&origin, &tau, &mut batch);
-            for (r, s) in active.iter_mut().enumerate() {
-                self.advance(s, &batch, r, &mut ws)?;
+            // The d × d step compiled for the common sizes (locked or free hub,
+            // no mechanism), so its loops unroll; any other d at run time.
+            match self.d {
+                3 => self.advance_all::<3>(&mut active, &batch, &mut ws)?,
+                6 => self.advance_all::<6>(&mut active, &batch, &mut ws)?,
+                _ => self.advance_all::<0>(&mut active, &batch, &mut ws)?,
             }
             active.retain_mut(|s| match s.result.take() {
                 Some(root) => {
@@ -230,11 +234,21 @@ impl Secular {
         Iter { i, a, origin, tau, lo: lo - origin, hi: hi - origin, u, guess, result: None }
     }
 
+    /// One step of every active root (row r of `batch` is root r's evaluation),
+    /// with d = `D`, or `self.d` when `D` = 0.
+    fn advance_all<const D: usize>(&self, active: &mut [Iter], batch: &Batch, ws: &mut Work) -> Result<()> {
+        for (r, s) in active.iter_mut().enumerate() {
+            self.advance::<D>(s, batch, r, ws)?;
+        }
+        Ok(())
+    }
+
     /// One step of root `s` from its evaluation, row `r` of `batch`: narrow the
     /// bracket by the count, then a rational or Newton step on the branch the
     /// count names, or a bisection; sets `s.result` when converged.
-    fn advance(&self, s: &mut Iter, batch: &Batch, r: usize, ws: &mut Work) -> Result<()> {
-        let d = self.d;
+    #[inline(always)]
+    fn advance<const D: usize>(&self, s: &mut Iter, batch: &Batch, r: usize, ws: &mut Work) -> Result<()> {
+        let d = if D == 0 { self.d } else { D };
         let x = s.origin + s.tau;
         unpack(batch, r, d, &mut ws.t);
         ws.f.copy_from_slice(&ws.t);
@@ -338,6 +352,7 @@ impl Secular {
 /// (ρ the residual ‖Tu − θu‖, so an eigenvalue lies within ρ of the Rayleigh
 /// quotient θ) isolate eigenvalue k there (ν = #{eigenvalues ≤ 0}); otherwise
 /// a Jacobi decomposition.
+#[inline(always)]
 fn eigenpair(ws: &mut Work, d: usize, k: usize, nu: usize, shift: Option<f64>, u: &mut [f64]) -> Result<f64> {
     let Work { t, f, piv, regular, a, apiv, v, y, order, .. } = ws;
     // Without a previous vector: two steps at σ = 0 from a fixed vector with no
@@ -417,6 +432,7 @@ fn eigenpair(ws: &mut Work, d: usize, k: usize, nu: usize, shift: Option<f64>, u
 }
 
 /// T(x_r) (d × d, column-major, both triangles) from row r of a batch.
+#[inline(always)]
 fn unpack(batch: &Batch, r: usize, d: usize, t: &mut [f64]) {
     let mut k = 0;
     for c in 0..d {
@@ -431,6 +447,7 @@ fn unpack(batch: &Batch, r: usize, d: usize, t: &mut [f64]) {
 }
 
 /// uᵀT'(x_r)u from row r of a batch.
+#[inline(always)]
 fn packed_form(batch: &Batch, r: usize, d: usize, u: &[f64]) -> f64 {
     let mut k = 0;
     let mut sum = 0.0;

@@ -78,6 +78,7 @@ pub struct Pivot {
 /// the pivots. Returns the number of nonpositive eigenvalues of `a` (Sylvester's
 /// law of inertia on D; a zero pivot counts as nonpositive) and whether D is
 /// nonsingular, so that [`ldl_solve`] may use the factors.
+#[inline(always)]
 pub fn ldl(a: &mut [f64], n: usize, piv: &mut Vec<Pivot>) -> (usize, bool) {
     let alpha = (1.0 + 17f64.sqrt()) / 8.0;
     let (mut count, mut regular) = (0, true);
@@ -155,6 +156,7 @@ pub fn ldl(a: &mut [f64], n: usize, piv: &mut Vec<Pivot>) -> (usize, bool) {
 
 /// Number of nonpositive eigenvalues of the symmetric column-major `a` (n × n,
 /// both triangles; overwritten by its factors), by [`ldl`].
+#[inline(always)]
 pub fn nonpositive_count(a: &mut [f64], n: usize, piv: &mut Vec<Pivot>) -> usize {
     ldl(a, n, piv).0
 }
@@ -163,6 +165,7 @@ pub fn nonpositive_count(a: &mut [f64], n: usize, piv: &mut Vec<Pivot>) -> usize
 /// P b, then L, D and Lᵀ, then Pᵀ (the interchanges reached the columns of L
 /// formed before them, so P applies as a whole, not interleaved as in LAPACK's
 /// dsytrs). False when the solution is not finite.
+#[inline(always)]
 pub fn ldl_solve(a: &[f64], n: usize, piv: &[Pivot], b: &mut [f64]) -> bool {
     piv.iter().for_each(|p| b.swap(p.swapped, p.with));
     for p in piv {
@@ -194,6 +197,7 @@ pub fn ldl_solve(a: &[f64], n: usize, piv: &[Pivot], b: &mut [f64]) -> bool {
 }
 
 /// Swap index i and j of the symmetric column-major `a` (rows and columns).
+#[inline(always)]
 fn swap_sym(a: &mut [f64], n: usize, i: usize, j: usize) {
     if i == j {
         return;
