@@ -152,12 +152,23 @@ impl Coeffs {
     /// decays and phases `trig` at t and their rates |σ + iω_d|.
     fn sums(&self, trig: &Trig, rates: &[f64]) -> Eval {
         let [a, b, a1, b1, a2, b2] = &self.c;
-        let (mut value, mut slope, mut curv) = (0.0, 0.0, 0.0);
         let n = a.len();
-        // (All sliced to n: the loop runs without bounds checks.)
+        // (All sliced to n: the loops run without bounds checks.)
         let (b, a1, b1, a2, b2) = (&b[..n], &a1[..n], &b1[..n], &a2[..n], &b2[..n]);
         let (dc, cs, sn) = (&trig.decay[..n], &trig.cos[..n], &trig.sin[..n]);
-        for j in 0..n {
+        // Sums in LANES interleaved partial sums (fixed order), so the loop vectorises.
+        let mut acc = [[0.0; LANES]; 3];
+        let split = n - n % LANES;
+        for lo in (0..split).step_by(LANES) {
+            for l in 0..LANES {
+                let j = lo + l;
+                acc[0][l] += dc[j] * (a[j] * cs[j] + b[j] * sn[j]);
+                acc[1][l] += dc[j] * (a1[j] * cs[j] + b1[j] * sn[j]);
+                acc[2][l] += dc[j] * (a2[j] * cs[j] + b2[j] * sn[j]);
+            }
+        }
+        let [mut value, mut slope, mut curv] = acc.map(|v| (v[0] + v[1]) + (v[2] + v[3]));
+        for j in split..n {
             value += dc[j] * (a[j] * cs[j] + b[j] * sn[j]);
             slope += dc[j] * (a1[j] * cs[j] + b1[j] * sn[j]);
             curv += dc[j] * (a2[j] * cs[j] + b2[j] * sn[j]);
@@ -176,6 +187,9 @@ impl Coeffs {
         Eval { value, slope, curv, scale: k[0], d1: k[1], d2: k[2], d3: k[3] }
     }
 }
+
+/// Partial sums of [`Coeffs::sums`].
+const LANES: usize = 4;
 
 /// A signal's value, slope, curvature, scale and derivative bounds at one time.
 #[derive(Debug, Clone, Copy)]
@@ -242,6 +256,10 @@ struct Trig {
     sin: Vec<f64>,
 }
 
+/// Largest angle ω_d·h of a step by rotation (see [`Trig::advance`]): there
+/// the series x − x³/6 + x⁵/120 and 1 − x²/2 + x⁴/24 are exact to 2e-21.
+const SMALL_ANGLE: f64 = 1.0 / 1024.0;
+
 impl Trig {
     /// Fill at time t ≥ 0 for oscillations of these rates.
     fn fill(&mut self, rates: &Rates, t: f64) {
@@ -273,6 +291,27 @@ impl Trig {
             }
         } else {
             self.decay.fill(1.0);
+        }
+    }
+
+    /// From the phases at `from` (filled for these rates) to those at t ≥ `from`:
+    /// a short step of undamped oscillations is a rotation by ω_d(t − from),
+    /// its sine and cosine from their series (no range reduction); anything
+    /// else is filled afresh. A search takes few steps from its exact start
+    /// at t = 0, so the rotations add a few ulps at most.
+    fn advance(&mut self, rates: &Rates, from: f64, t: f64) {
+        let h = t - from;
+        if rates.damped || self.cos.len() != rates.wd.len() || !(h >= 0.0 && rates.wd_max * h <= SMALL_ANGLE) {
+            self.fill(rates, t);
+            return;
+        }
+        let n = rates.wd.len();
+        let (cos, sin) = (&mut self.cos[..n], &mut self.sin[..n]);
+        for ((cs, sn), &w) in cos.iter_mut().zip(sin.iter_mut()).zip(&rates.wd) {
+            let x = w * h;
+            let z = x * x;
+            let (s, c) = (x + x * z * (-1.0 / 6.0 + z * (1.0 / 120.0)), 1.0 + z * (-0.5 + z * (1.0 / 24.0)));
+            (*cs, *sn) = (*cs * c - *sn * s, *sn * c + *cs * s);
         }
     }
 }
@@ -357,7 +396,7 @@ impl Nearest {
     /// event is this signal's alone, as an evaluation there would find.
     fn lands(&self, h: f64, levels: &[(f64, f64, f64)]) -> bool {
         let ev = &self.ev;
-        let upper = ev.value + h * (ev.slope + h * (0.5 * ev.curv + h * ev.d3 / 6.0));
+        let upper = ev.value + h * (ev.slope + h * (0.5 * ev.curv + h * ev.d3 * (1.0 / 6.0)));
         upper <= 0.5 * self.zone
             && levels.iter().enumerate().all(|(j, &(s, d1, zone))| j == self.idx || s - d1 * h > zone)
     }
@@ -403,7 +442,11 @@ impl EventSearch {
             let mut nearest = None;
             let mut osc0 = zero;
             if !signals.is_empty() {
-                first.fill(&rates[0], t);
+                if last.is_nan() {
+                    first.fill(&rates[0], t);
+                } else {
+                    first.advance(&rates[0], *last, t);
+                }
                 *last = t;
                 osc0 = coeffs[0].sums(first, &rates[0].norm);
             }
@@ -450,8 +493,8 @@ impl EventSearch {
             // A step that lands on the root ends the search without a last evaluation
             // (the same event as that evaluation would find); only the phases are needed.
             if let Some(near) = nearest.filter(|n| t > 0.0 && t + h < t_max && n.lands(h, levels)) {
+                first.advance(&rates[0], t, t + h);
                 t += h;
-                first.fill(&rates[0], t);
                 *last = t;
                 return Ok(Some((t, near.idx)));
             }
@@ -583,6 +626,34 @@ mod tests {
             assert_eq!(decay[j], 1.0);
             assert!((cos[j] - c).abs() <= 1e-15 && (sin[j] - s).abs() <= 1e-15);
         }
+    }
+
+    /// Short steps by rotation stay on the directly computed phases (to a few
+    /// ulps), a long or damped step is filled afresh.
+    #[test]
+    fn rotations_follow_the_phases() {
+        let osc: Vec<Oscillation> =
+            [0.3, 1.7, 4.1, 25.0].iter().map(|&wd| Oscillation { a: 1.0, b: 0.0, sigma: 0.0, wd }).collect();
+        let mut rates = Rates::default();
+        rates.set(&osc);
+        let mut trig = Trig::default();
+        let mut t = 0.123;
+        trig.fill(&rates, t);
+        for h in [3e-5, 1e-11, 3.9e-5, 0.25, 2e-6] {
+            trig.advance(&rates, t, t + h);
+            t += h;
+            for (j, o) in osc.iter().enumerate() {
+                // (Up to the rounding of the argument ω_d·t itself, a few ulps of it.)
+                let tol = 4.0 * f64::EPSILON * (o.wd * t).max(1.0);
+                let (s, c) = (o.wd * t).sin_cos();
+                assert!((trig.cos[j] - c).abs() <= tol && (trig.sin[j] - s).abs() <= tol, "mode {j} at {t}");
+            }
+        }
+        let damped = [Oscillation { a: 1.0, b: 0.0, sigma: 0.2, wd: 2.0 }];
+        rates.set(&damped);
+        trig.fill(&rates, 1.0);
+        trig.advance(&rates, 1.0, 1.0 + 1e-6);
+        assert_eq!(trig.decay[0], (-0.2f64 * (1.0 + 1e-6)).exp());
     }
 
     /// p₀ − (S − p₀): the other line of a relay (mirrored oscillations).
