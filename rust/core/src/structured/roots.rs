@@ -140,7 +140,8 @@ impl Secular {
     /// eigenvalues of T along S_g go to +∞ and the others tend to those of
     /// ZᵀR(p_g)Z, with Z spanning the null space of S_g = V_g V_gᵀ; their
     /// nonpositive count is that of the bordered [[R, V_g], [V_gᵀ, 0]] less r_g
-    /// (its inertia is ZᵀRZ's plus (r_g, r_g, 0)), from an LDLᵀ factorisation.
+    /// (its inertia is ZᵀRZ's plus (r_g, r_g, 0)), from an LDLᵀ factorisation;
+    /// for a rank-one pole with R regular, from R's own LDLᵀ and the sign of γ.
     fn at_poles(&self, batch: &mut Batch, ws: &mut Work) -> Result<Vec<AtPole>> {
         let d = self.d;
         self.eval_at_poles(batch);
@@ -150,8 +151,25 @@ impl Secular {
             let r = self.cum[g + 1] - self.cum[g];
             unpack(batch, g, d, &mut ws.t);
             let v = &self.basis[self.cum[g] * d..self.cum[g + 1] * d];
+            // A rank-one pole: the LDLᵀ of R gives γ = vᵀR⁻¹v, and with it the
+            // count (Haynsworth: In[[R, v], [vᵀ, 0]] = In(R) + In(−γ)).
+            let single = (r == 1).then(|| {
+                ws.a.copy_from_slice(&ws.t);
+                ws.y.copy_from_slice(v);
+                let (np, regular) = ldl(&mut ws.a, d, &mut ws.apiv);
+                (regular && ldl_solve(&ws.a, d, &ws.apiv, &mut ws.y)).then(|| {
+                    let gamma: f64 = v.iter().zip(&ws.y).map(|(a, b)| a * b).sum();
+                    let norm = ws.y.iter().map(|x| x * x).sum::<f64>().sqrt();
+                    (np, gamma, ws.y.iter().map(|x| x / norm).collect::<Vec<f64>>())
+                })
+            });
+            let single = single.flatten();
+            let from_gamma =
+                single.as_ref().and_then(|(np, gamma, _)| (np + usize::from(*gamma >= 0.0)).checked_sub(1));
             let nonpositive = if r == d {
                 0
+            } else if let Some(c) = from_gamma {
+                c
             } else {
                 let m = d + r;
                 bordered.clear();
@@ -174,17 +192,8 @@ impl Secular {
                     }
                 })?
             };
-            let gamma = (r == 1).then(|| {
-                ws.a.copy_from_slice(&ws.t);
-                ws.y.copy_from_slice(v);
-                let (_, regular) = ldl(&mut ws.a, d, &mut ws.apiv);
-                (regular && ldl_solve(&ws.a, d, &ws.apiv, &mut ws.y)).then(|| {
-                    let gamma = v.iter().zip(&ws.y).map(|(a, b)| a * b).sum();
-                    let norm = ws.y.iter().map(|x| x * x).sum::<f64>().sqrt();
-                    (gamma, ws.y.iter().map(|x| x / norm).collect())
-                })
-            });
-            out.push(AtPole { count: self.cum[g] - nonpositive, gamma: gamma.flatten() });
+            let gamma = single.map(|(_, gamma, u)| (gamma, u));
+            out.push(AtPole { count: self.cum[g] - nonpositive, gamma });
         }
         Ok(out)
     }

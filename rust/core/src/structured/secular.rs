@@ -140,14 +140,11 @@ impl Secular {
     /// Packed R_g − I at every pole: T(p_g) with the term of pole g left out.
     pub fn eval_at_poles(&self, b: &mut Batch) {
         let g_n = self.poles.len();
-        b.w.clear();
         b.w.resize(g_n * g_n, 0.0);
         for (h, (&p, col)) in self.poles.iter().zip(b.w.chunks_exact_mut(g_n)).enumerate() {
-            for (g, (v, &x)) in col.iter_mut().zip(&self.poles).enumerate() {
-                if g != h {
-                    *v = x / (p - x);
-                }
-            }
+            // Branch-free so it vectorises; the term of pole h itself is then dropped.
+            col.iter_mut().zip(&self.poles).for_each(|(v, &x)| *v = x / (p - x));
+            col[h] = 0.0;
         }
         self.product(b, g_n, g_n);
     }
