@@ -206,3 +206,32 @@ def test_equivalent_process_bad_inputs():
         equivalent_process(m, 1.0, duration=-1.0)
     with pytest.raises(ModelError, match="components"):
         equivalent_process(m, 1.0, components=0)
+
+
+def test_core_outputs_match_numpy_on_three_axes_and_reject_bad_shapes():
+    """phase_outputs (the one pass behind every Simulation) against numpy: the
+    sensor θ̄ + Lᵀη, α̃ = L η per mode and axis, and ½θ̄̇ᵀJθ̄̇ + Σ½(η̇² + ω²η²)
+    with a non-diagonal inertia (R = J⁻¹ inverted back)."""
+    from flexcraft import _core
+    from flexcraft.phase import Plant
+
+    rng = np.random.default_rng(3)
+    inertia = np.array([[300.0, 20.0, -5.0], [20.0, 250.0, 8.0], [-5.0, 8.0, 400.0]])
+    gain = rng.normal(0.0, 0.02, (4, 3))
+    omega = np.array([0.5, 1.2, 2.0, 3.3])
+    pl = Plant(3, np.linalg.inv(inertia), omega, np.zeros(4), gain)
+    states = rng.normal(size=(5, 14))
+    out = _core.phase_outputs(pl.arrays, states)
+    eta, deta = states[:, 6::2], states[:, 7::2]
+    np.testing.assert_allclose(out["alpha"], states[:, :3] + eta @ gain, rtol=1e-14, atol=1e-15)
+    np.testing.assert_allclose(out["rate"], states[:, 3:6] + deta @ gain, rtol=1e-14, atol=1e-15)
+    np.testing.assert_allclose(out["modal"], eta[:, :, None] * gain[None], rtol=1e-15)
+    rate = states[:, 3:6]
+    energy = 0.5 * np.einsum("ti,ij,tj->t", rate, inertia, rate) + 0.5 * np.sum(deta**2 + (omega * eta) ** 2, axis=1)
+    np.testing.assert_allclose(out["energy"], energy, rtol=1e-12)
+    assert "work" not in out
+    with pytest.raises(ModelError, match="states"):
+        _core.phase_outputs(pl.arrays, states[:, :10])
+    seg = (np.array([0.0, 1.0]), np.ones((1, 3)), np.zeros((3, 3)), np.array([0.0, 0.5, 1.0, 1.0, 1.0]))
+    with pytest.raises(ModelError, match="bound_attitude"):
+        _core.phase_outputs(pl.arrays, states, seg)

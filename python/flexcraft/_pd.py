@@ -326,13 +326,13 @@ def _pd_result(pl: Plant, arcs: list, final: np.ndarray, t_eval: np.ndarray, swi
             seg_torque[j] = tq
         states[sel], torque[sel], work[sel] = zs[:-1], tqs[:-1], done + works[:-1]
         done += works[-1]
-    att, rate = pl.sensor(states)
-    modal, modal_rate = pl.modal(states)
+    out = _core.phase_outputs(pl.arrays, states)
     eta, deta = final[2::2], final[3::2]
     return Simulation(
-        t=t_eval, alpha=att[:, 0], rate=rate[:, 0], torque=torque, rigid=states[:, 0], rigid_rate=states[:, 1],
-        modal=modal, modal_rate=modal_rate, switch_times=switches, firings=0, impulse=float(impulse),
-        bounds=bounds, segment_torque=seg_torque, energy=pl.energy(states), work=work,
+        t=t_eval, alpha=out["alpha"][:, 0], rate=out["rate"][:, 0], torque=torque, rigid=states[:, 0],
+        rigid_rate=states[:, 1], modal=out["modal"][:, :, 0], modal_rate=out["modal_rate"][:, :, 0],
+        switch_times=switches, firings=0, impulse=float(impulse),
+        bounds=bounds, segment_torque=seg_torque, energy=out["energy"], work=work,
         modal_energy=0.5 * (deta**2 + (pl.omega * eta) ** 2), model_name=name, state=final,
     )
 

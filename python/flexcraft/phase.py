@@ -97,27 +97,6 @@ class Plant:
             out[2:] = np.where(c[:, None] != 0, modal / np.where(c == 0, 1, c)[:, None], 0.0).ravel()
         return out
 
-    def modal(self, states: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """α̃_i and α̃̇_i of states (n_t, size): (n_t, n) or (n_t, n, 3), rad and rad/s."""
-        m = self.axes
-        eta = states[:, 2 * m :: 2]
-        deta = states[:, 2 * m + 1 :: 2]
-        if m == 1:
-            c = self.gain[:, 0]
-            return eta * c, deta * c
-        return eta[:, :, None] * self.gain[None], deta[:, :, None] * self.gain[None]
-
-    def energy(self, states: np.ndarray) -> np.ndarray:
-        """Kinetic + strain energy (J) of states (n_t, size): ½θ̄̇ᵀR⁻¹θ̄̇ + Σ ½(η̇² + ω²η²)."""
-        m = self.axes
-        rate = states[:, m : 2 * m]
-        if m == 1:  # R⁻¹ = J/g: a scalar, no inversion
-            rigid = 0.5 * rate[:, 0] ** 2 / self.rigid[0, 0]
-        else:
-            rigid = 0.5 * np.einsum("ti,ij,tj->t", rate, np.linalg.inv(self.rigid), rate)
-        eta, deta = states[:, 2 * m :: 2], states[:, 2 * m + 1 :: 2]
-        return rigid + 0.5 * np.sum(deta**2 + (self.omega * eta) ** 2, axis=1)
-
     def sensor(self, states: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Sensor attitude and rate, (n_t, m) each."""
         m = self.axes

@@ -380,37 +380,32 @@ def assemble(
 def _finish(pl: Plant, states: np.ndarray, att_b: np.ndarray, final: np.ndarray, bounds: np.ndarray, seg: np.ndarray,
             t_eval: np.ndarray, switches: np.ndarray, firings: int, name: str) -> Simulation:
     """The :class:`Simulation` from the states at t_eval (n_t, 2m + 2n), the sensor
-    attitude at the segment bounds (n_seg + 1, m) and the final state."""
+    attitude at the segment bounds (n_seg + 1, m) and the final state.
+
+    The sensor, modal deflections, energy, torque held, work (∫Γ·α̇ dt, exact per
+    segment: Γ_k·Δα) and impulse come from one pass of the core."""
     m = pl.axes
-    # Segment of every sample (t_eval ≥ 0 = bounds[0]; right-continuous).
-    k = np.minimum(bounds.searchsorted(t_eval, side="right") - 1, len(seg) - 1)
-    torque = seg[k]
-    att, rate = pl.sensor(states)
-    # Work ∫Γ·α̇ dt: exact per segment, Γ_k·Δα.
-    cum = np.zeros(len(bounds))
-    np.cumsum((seg * (att_b[1:] - att_b[:-1])).sum(axis=1), out=cum[1:])
-    work = cum[k] + (torque * (att - att_b[k])).sum(axis=1)
+    out = _core.phase_outputs(pl.arrays, states, (bounds, seg, att_b, t_eval))
     eta, deta = final[2 * m :: 2], final[2 * m + 1 :: 2]
-    impulse = (np.abs(seg) * (bounds[1:] - bounds[:-1])[:, None]).sum(axis=0)
-    modal, modal_rate = pl.modal(states)
     one = m == 1
     sq = (lambda a: a[:, 0]) if one else (lambda a: a)
+    modal, modal_rate = (out["modal"][:, :, 0], out["modal_rate"][:, :, 0]) if one else (out["modal"], out["modal_rate"])
     return Simulation(
         t=t_eval,
-        alpha=sq(att),
-        rate=sq(rate),
-        torque=sq(torque),
+        alpha=sq(out["alpha"]),
+        rate=sq(out["rate"]),
+        torque=sq(out["torque"]),
         rigid=sq(states[:, :m]),
         rigid_rate=sq(states[:, m : 2 * m]),
         modal=modal,
         modal_rate=modal_rate,
         switch_times=np.asarray(switches, dtype=float),
         firings=firings,
-        impulse=float(impulse[0]) if one else impulse,
+        impulse=float(out["impulse"][0]) if one else out["impulse"],
         bounds=bounds,
         segment_torque=sq(seg),
-        energy=pl.energy(states),
-        work=work,
+        energy=out["energy"],
+        work=out["work"],
         modal_energy=0.5 * (deta**2 + (pl.omega * eta) ** 2),
         model_name=name,
         state=final,

@@ -20,9 +20,11 @@
 
 mod axis;
 mod events;
+mod outputs;
 mod trig;
 
 pub use events::{first_event, sensor_signals, sensor_signals_into, EventOptions, EventSearch, Oscillation, Signal};
+pub use outputs::{sample_outputs, segment_work, Outputs, Work};
 
 use crate::error::{CoreError, Result};
 use rayon::prelude::*;

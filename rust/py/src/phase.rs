@@ -7,7 +7,7 @@
 use crate::errors::{to_py_err, ModelError};
 use flexcraft_core::control::{self, AxisLaw, Carry, RunOptions};
 use flexcraft_core::phase::{self, EventOptions, Plant};
-use numpy::ndarray::Array2;
+use numpy::ndarray::{Array2, Array3};
 use numpy::{IntoPyArray, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -81,6 +81,55 @@ pub fn phase_sample<'py>(
         (x0.as_array().to_vec(), bounds.as_array().to_vec(), flat2(&torques), t_eval.as_array().to_vec());
     let out = py.detach(|| phase::sample(&p, &x0, &b, &tq, &te)).map_err(to_py_err)?;
     rows(py, out, p.state_len())
+}
+
+/// A piecewise-constant torque history: `(bounds (n_seg + 1,), torques (n_seg, m),
+/// sensor attitude at the bounds (n_seg + 1, m), sample times (n_t,))`.
+type Segments<'py> =
+    (PyReadonlyArray1<'py, f64>, PyReadonlyArray2<'py, f64>, PyReadonlyArray2<'py, f64>, PyReadonlyArray1<'py, f64>);
+
+/// What a simulation reports at the full `states` (n_t, 2m + 2n): `alpha`,
+/// `rate` (n_t, m), `modal`, `modal_rate` (n_t, n, m), `energy` (n_t,); with
+/// `segments`, also `torque` (n_t, m), `work` (n_t,) and `impulse` (m,).
+#[pyfunction]
+#[pyo3(signature = (plant_arrays, states, segments = None))]
+pub fn phase_outputs<'py>(
+    py: Python<'py>,
+    plant_arrays: PlantArrays<'py>,
+    states: PyReadonlyArray2<'py, f64>,
+    segments: Option<Segments<'py>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let p = plant(&plant_arrays)?;
+    let (m, n) = (p.axes, p.n_modes());
+    if states.as_array().ncols() != p.state_len() {
+        return Err(ModelError::new_err((
+            "states",
+            format!("must have {} columns, got {}", p.state_len(), states.as_array().ncols()),
+        )));
+    }
+    let x = flat2(&states);
+    let out = py.detach(|| phase::sample_outputs(&p, &x)).map_err(to_py_err)?;
+    let rows_n = out.energy.len();
+    let cube = |v: Vec<f64>| {
+        Array3::from_shape_vec((rows_n, n, m), v)
+            .map(|a| a.into_pyarray(py))
+            .map_err(|e| ModelError::new_err((None::<String>, e.to_string())))
+    };
+    let d = PyDict::new(py);
+    if let Some((bounds, torques, bound_att, t_eval)) = segments {
+        let (b, tq, ab, te) =
+            (bounds.as_array().to_vec(), flat2(&torques), flat2(&bound_att), t_eval.as_array().to_vec());
+        let w = py.detach(|| phase::segment_work(m, &b, &tq, &ab, &te, &out.attitude)).map_err(to_py_err)?;
+        d.set_item("torque", rows(py, w.torque, m)?)?;
+        d.set_item("work", w.work.into_pyarray(py))?;
+        d.set_item("impulse", w.impulse.into_pyarray(py))?;
+    }
+    d.set_item("alpha", rows(py, out.attitude, m)?)?;
+    d.set_item("rate", rows(py, out.rate, m)?)?;
+    d.set_item("modal", cube(out.modal)?)?;
+    d.set_item("modal_rate", cube(out.modal_rate)?)?;
+    d.set_item("energy", out.energy.into_pyarray(py))?;
+    Ok(d)
 }
 
 pub(crate) fn axis_law(kind: &str, v: &[f64]) -> PyResult<AxisLaw> {
