@@ -104,6 +104,13 @@ def phase_sample(
     torques: npt.NDArray[np.float64],
     t_eval: npt.NDArray[np.float64],
 ) -> npt.NDArray[np.float64]: ...
+def phase_outputs(
+    plant_arrays: _Plant,
+    states: npt.NDArray[np.float64],
+    segments: tuple[
+        npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64]
+    ] | None = None,
+) -> dict[str, npt.NDArray[np.float64]]: ...
 def control_run(
     plant_arrays: _Plant,
     laws: list[tuple[str, list[float]]],

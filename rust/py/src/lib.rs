@@ -39,6 +39,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(modal::modal, m)?)?;
     m.add_function(wrap_pyfunction!(phase::phase_propagate, m)?)?;
     m.add_function(wrap_pyfunction!(phase::phase_sample, m)?)?;
+    m.add_function(wrap_pyfunction!(phase::phase_outputs, m)?)?;
     m.add_function(wrap_pyfunction!(phase::control_run, m)?)?;
     m.add_function(wrap_pyfunction!(control_sweep::control_sweep, m)?)?;
     m.add_function(wrap_pyfunction!(portrait::portrait, m)?)?;
