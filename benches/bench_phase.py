@@ -6,7 +6,9 @@
    (DOP853 with terminal events, restarted at every switch), at the accuracy
    flexcraft reaches (switch times to 1e-8 s).
 
-Medians of repeated calls. Run: python benches/bench_phase.py
+Medians of repeated calls; the closed loop's two sides are timed in alternation
+(rounds of 101 flexcraft calls and one solve_ivp run) so that both see the same
+load of a shared machine. Run: python benches/bench_phase.py
 """
 
 from __future__ import annotations
@@ -38,6 +40,24 @@ def median(fn, repeat=5):
         out = fn()
         times.append(time.perf_counter() - t0)
     return float(np.median(times)), out
+
+
+def interleaved(fast, slow, rounds=3, per_round=101):
+    """Medians of ``fast`` and ``slow`` measured in alternation: each round times
+    ``per_round`` calls of ``fast`` (after one warm-up call) then one of ``slow``,
+    so that both see the same load of a shared machine. Returns the two medians
+    (s) and the last results."""
+    fast()
+    t_fast, t_slow = [], []
+    for _ in range(rounds):
+        for _ in range(per_round):
+            t0 = time.perf_counter()
+            out_fast = fast()
+            t_fast.append(time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        out_slow = slow()
+        t_slow.append(time.perf_counter() - t0)
+    return float(np.median(t_fast)), out_fast, float(np.median(t_slow)), out_slow
 
 
 def numpy_closed_form(m, torque, dt):
@@ -120,8 +140,8 @@ def main():
     m10 = ModalModel(**{**m10.__dict__, "omega": m10.omega / 4, "k": m10.k / 4, "participation": np.sqrt(m10.k / 4 / 500)})
     law = Relay(5.0, 2e-3, hysteresis=5e-4, lead=2.0)
     t_end = 100.0
-    t_fc, sim = median(lambda: simulate(m10, law, t_end=t_end, t_eval=np.array([0.0, t_end]), x0=(0.02, 0.0)), repeat=21)
-    t_ivp, sw = median(lambda: relay_ivp(m10, law, (0.02, 0.0), t_end), repeat=3)
+    t_fc, sim, t_ivp, sw = interleaved(lambda: simulate(m10, law, t_end=t_end, t_eval=np.array([0.0, t_end]), x0=(0.02, 0.0)),
+                                       lambda: relay_ivp(m10, law, (0.02, 0.0), t_end))
     n_cmp = min(len(sw), len(sim.switch_times))
     dev = np.max(np.abs(sw[:n_cmp] - sim.switch_times[:n_cmp])) if n_cmp else np.nan
     print(f"10-mode relay, {t_end:g} s, {len(sim.switch_times)} switches: flexcraft {t_fc * 1e3:.2f} ms, "

@@ -92,6 +92,12 @@ impl Mode {
     }
 }
 
+/// b·Γ for one mode's input row b (m values).
+#[inline]
+fn forcing(b: &[f64], torque: &[f64]) -> f64 {
+    b.iter().zip(torque).map(|(b, t)| b * t).sum()
+}
+
 fn check_finite(path: &str, values: &[f64]) -> Result<()> {
     match values.iter().position(|v| !v.is_finite()) {
         Some(i) => Err(CoreError::invalid(format!("{path}[{i}]"), "must be finite")),
@@ -172,7 +178,7 @@ impl Plant {
     #[inline]
     fn forcing(&self, i: usize, torque: &[f64]) -> f64 {
         let m = self.axes;
-        (0..m).map(|a| self.input[i * m + a] * torque[a]).sum()
+        forcing(&self.input[i * m..(i + 1) * m], torque)
     }
 
     /// Rigid angular acceleration R Γ (the first m of 3 values; m ≤ 3 by [`Plant::new`]).
@@ -254,13 +260,15 @@ impl Plant {
             state[m + a] += acc[a] * h;
         }
         let (decay, cos, sin) = phases;
-        for (i, md) in modes.0.iter().enumerate() {
-            let s = self.forcing(i, torque) / (md.omega * md.omega);
-            let j = 2 * m + 2 * i;
-            let tr = Transition { h, decay: decay[i], cos: cos[i], sin: sin[i] };
-            let (x, v) = md.advance(&tr, s, state[j], state[j + 1]);
-            state[j] = x;
-            state[j + 1] = v;
+        // (Zipped slices: the loop over modes runs without bounds checks.)
+        let phases = decay.iter().zip(cos).zip(sin);
+        let rows = self.input.chunks_exact(m);
+        for (((md, b), x), ((&decay, &cos), &sin)) in
+            modes.0.iter().zip(rows).zip(state[2 * m..].chunks_exact_mut(2)).zip(phases)
+        {
+            let s = forcing(b, torque) / (md.omega * md.omega);
+            let tr = Transition { h, decay, cos, sin };
+            (x[0], x[1]) = md.advance(&tr, s, x[0], x[1]);
         }
     }
 

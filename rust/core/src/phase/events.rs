@@ -543,19 +543,22 @@ pub fn sensor_signals_into(
         sig.lag_rate = 0.0;
         sig.osc.clear();
     }
-    for (i, md) in modes.0.iter().enumerate() {
-        let s = plant.forcing(i, torque) / md.w2;
-        let (x, v) = (state[2 * m + 2 * i], state[2 * m + 2 * i + 1]);
+    for sig in out.iter_mut() {
+        sig.osc.reserve(modes.0.len());
+    }
+    // (Zipped slices: the loops run without bounds checks.)
+    let rows = plant.input.chunks_exact(m).zip(plant.output.chunks_exact(m));
+    for ((md, (input, output)), xv) in modes.0.iter().zip(rows).zip(state[2 * m..].chunks_exact(2)) {
+        let s = super::forcing(input, torque) / md.w2;
+        let (x, v) = (xv[0], xv[1]);
         let y = x - s;
         let b = (v + md.sigma * y) * md.inv_wd;
         // d/dt of e^{−σt}(y cos + b sin) has cos coefficient v and sin coefficient −(σv + ω²y)/ω_d.
         let (ra, rb) = (v, -(md.sigma * v + md.w2 * y) * md.inv_wd);
-        for (a, sig) in out.iter_mut().enumerate() {
-            let c = plant.output[i * m + a];
+        for ((sig, &c), &(wp, wd)) in out.iter_mut().zip(output).zip(gains) {
             if c == 0.0 {
                 continue;
             }
-            let (wp, wd) = gains[a];
             sig.poly[0] += wp * c * s;
             sig.osc.push(Oscillation {
                 a: c * (wp * y + wd * ra),
