@@ -151,28 +151,11 @@ impl Coeffs {
     /// The oscillations' part of [`Signal::evaluate`] in one pass, from their
     /// decays and phases `trig` at t and their rates |σ + iω_d|.
     fn sums(&self, trig: &Trig, rates: &[f64]) -> Eval {
-        let [a, b, a1, b1, a2, b2] = &self.c;
-        let n = a.len();
-        // (All sliced to n: the loops run without bounds checks.)
-        let (b, a1, b1, a2, b2) = (&b[..n], &a1[..n], &b1[..n], &a2[..n], &b2[..n]);
-        let (dc, cs, sn) = (&trig.decay[..n], &trig.cos[..n], &trig.sin[..n]);
-        // Sums in LANES interleaved partial sums (fixed order), so the loop vectorises.
-        let mut acc = [[0.0; LANES]; 3];
-        let split = n - n % LANES;
-        for lo in (0..split).step_by(LANES) {
-            for l in 0..LANES {
-                let j = lo + l;
-                acc[0][l] += dc[j] * (a[j] * cs[j] + b[j] * sn[j]);
-                acc[1][l] += dc[j] * (a1[j] * cs[j] + b1[j] * sn[j]);
-                acc[2][l] += dc[j] * (a2[j] * cs[j] + b2[j] * sn[j]);
-            }
-        }
-        let [mut value, mut slope, mut curv] = acc.map(|v| (v[0] + v[1]) + (v[2] + v[3]));
-        for j in split..n {
-            value += dc[j] * (a[j] * cs[j] + b[j] * sn[j]);
-            slope += dc[j] * (a1[j] * cs[j] + b1[j] * sn[j]);
-            curv += dc[j] * (a2[j] * cs[j] + b2[j] * sn[j]);
-        }
+        let n = self.amp.len();
+        let dc = &trig.decay[..n];
+        // (Undamped, every decay is 1: the products by it are left out, same sums.)
+        let [value, slope, curv] =
+            if self.constant.is_some() { self.lanes::<false>(trig) } else { self.lanes::<true>(trig) };
         let k = self.constant.unwrap_or_else(|| {
             let mut k = [0.0; 4];
             for j in 0..n {
@@ -185,6 +168,42 @@ impl Coeffs {
             k
         });
         Eval { value, slope, curv, scale: k[0], d1: k[1], d2: k[2], d3: k[3] }
+    }
+
+    /// Σ decay·(a cos + b sin) for the value, slope and curvature, in LANES
+    /// interleaved partial sums (fixed order) so that the loop vectorises.
+    #[inline(always)]
+    fn lanes<const DAMPED: bool>(&self, trig: &Trig) -> [f64; 3] {
+        let [a, b, a1, b1, a2, b2] = &self.c;
+        let n = a.len();
+        // (All sliced to n: the loops run without bounds checks.)
+        let (b, a1, b1, a2, b2) = (&b[..n], &a1[..n], &b1[..n], &a2[..n], &b2[..n]);
+        let (dc, cs, sn) = (&trig.decay[..n], &trig.cos[..n], &trig.sin[..n]);
+        let term = |j: usize| {
+            let t = [a[j] * cs[j] + b[j] * sn[j], a1[j] * cs[j] + b1[j] * sn[j], a2[j] * cs[j] + b2[j] * sn[j]];
+            if DAMPED {
+                t.map(|x| dc[j] * x)
+            } else {
+                t
+            }
+        };
+        let mut acc = [[0.0; LANES]; 3];
+        let split = n - n % LANES;
+        for lo in (0..split).step_by(LANES) {
+            for l in 0..LANES {
+                let t = term(lo + l);
+                for (sum, x) in acc.iter_mut().zip(t) {
+                    sum[l] += x;
+                }
+            }
+        }
+        let mut out = acc.map(|v| (v[0] + v[1]) + (v[2] + v[3]));
+        for j in split..n {
+            for (sum, x) in out.iter_mut().zip(term(j)) {
+                *sum += x;
+            }
+        }
+        out
     }
 }
 
