@@ -20,6 +20,7 @@
 
 mod axis;
 mod events;
+mod kernel;
 mod outputs;
 mod trig;
 
