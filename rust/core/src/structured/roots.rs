@@ -470,3 +470,51 @@ fn packed_form(batch: &Batch, r: usize, d: usize, u: &[f64]) -> f64 {
     }
     sum
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::structured::hybrid::Group;
+
+    /// d × n couplings with no structure, ‖C‖² ≈ `strength`, and n distinct poles.
+    fn secular(d: usize, n: usize, strength: f64) -> (Secular, DMatrix<f64>, Vec<f64>) {
+        let c = DMatrix::from_fn(d, n, |r, j| ((r * 31 + j * 7) as f64 * 0.71 + 0.3).sin() / (n as f64).sqrt());
+        let (s, _) = sym_eigen(&(&c * c.transpose()), "test").unwrap();
+        let c = c * (strength / s[d - 1]).sqrt();
+        let poles: Vec<f64> = (0..n).map(|j| 1.0 + 0.37 * j as f64 + 0.1 * (j as f64).sin()).collect();
+        let groups: Vec<Group> =
+            (0..n).map(|j| Group { pole: poles[j], basis: c.columns(j, 1).into_owned() }).collect();
+        (Secular::new(d, &groups, strength), c, poles)
+    }
+
+    /// The eigenvalues of Λη = μ(I − CᵀC)η, dense.
+    fn dense(c: &DMatrix<f64>, poles: &[f64]) -> Vec<f64> {
+        let n = poles.len();
+        let m = DMatrix::identity(n, n) - c.transpose() * c;
+        let l = m.cholesky().unwrap().l();
+        let x = l.solve_lower_triangular(&DMatrix::from_diagonal(&DVector::from_column_slice(poles))).unwrap();
+        let k = l.solve_lower_triangular(&x.transpose()).unwrap();
+        sym_eigen(&k, "test").unwrap().0
+    }
+
+    #[test]
+    fn pole_counts_and_roots_match_the_dense_spectrum() {
+        // d = 3 and 6 take the compiled step, 4 the run-time one; strong coupling
+        // makes R(p_g) indefinite, so the sign of γ decides the counts.
+        for (d, n, strength) in [(3, 12, 0.5), (4, 20, 0.8), (6, 30, 0.6), (6, 30, 0.95)] {
+            let (sec, c, poles) = secular(d, n, strength);
+            let mu = dense(&c, &poles);
+            let mut ws = Work::new(d);
+            let at = sec.at_poles(&mut Batch::default(), &mut ws).unwrap();
+            for (g, p) in at.iter().enumerate() {
+                let expect = mu.iter().filter(|&&m| m < poles[g]).count();
+                assert_eq!(p.count, expect, "d {d}, ‖C‖² {strength}: N(p_{g})");
+            }
+            let roots = sec.roots().unwrap();
+            assert_eq!(roots.len(), n);
+            for (r, m) in roots.iter().zip(&mu) {
+                assert!((r.lambda - m).abs() <= 1e-12 * m, "d {d}: {} vs {m}", r.lambda);
+            }
+        }
+    }
+}
