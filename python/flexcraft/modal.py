@@ -269,7 +269,7 @@ def modal_model(
         Eigen-solver of the ``"eigen"`` method, same results to 1e-10:
         ``"dense"`` (Cholesky of the hub-free mass, O(n³)), ``"structured"``
         (constrained modes and the secular equation, O(n²); see
-        ``docs/structured_solver.md``), ``"auto"`` structured from 80 raw
+        ``docs/structured_solver.md``), ``"auto"`` structured from 90 raw
         elastic coordinates (where ``benches/bench_structured.py`` measures
         it faster), dense below.
 

@@ -583,7 +583,7 @@ def portrait(
         Worker threads (default: one per core, or ``RAYON_NUM_THREADS``).
     solver : {"auto", "dense", "structured"}, default "auto"
         Eigen-solver route of every point: the structured (secular-equation)
-        solver from 80 raw elastic coordinates up (``structured.AUTO_THRESHOLD``,
+        solver from 90 raw elastic coordinates up (``structured.AUTO_THRESHOLD``,
         where it becomes the faster one), the dense one below.
     backend : {"local", "dask"}, default "local"
         ``"dask"`` computes the grid in chunks on a Dask cluster

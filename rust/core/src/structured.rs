@@ -46,11 +46,11 @@ use crate::modal::{ModalOptions, ModalSolution};
 /// Raw elastic coordinate count from which [`Solver::Auto`] takes the
 /// structured route; below it the dense route is as fast or faster. Measured by
 /// `benches/bench_structured.py` on hubs with 4..20 solar panels (5 raw, 4
-/// condensed coordinates each), one thread: equal cost at 60 raw coordinates for
-/// a `modal` call (each element's constrained modes solved afresh) and at 80 for
-/// a cached portrait point; the bundled station (116 raw) is 2.3× faster
-/// structured. 80 is the upper end, so neither use loses.
-pub const AUTO_THRESHOLD: usize = 80;
+/// condensed coordinates each), one thread: equal cost near 90 raw coordinates
+/// for both a `modal` call (each element's constrained modes solved afresh) and a
+/// cached portrait point (dense/structured 0.90–1.17 at 90, 0.82–0.89 at 80); the
+/// bundled station (116 raw) is faster structured.
+pub const AUTO_THRESHOLD: usize = 90;
 
 /// Options of the structured solver.
 #[derive(Debug, Clone, Copy, PartialEq)]
