@@ -59,6 +59,8 @@ struct Mode {
     /// ω², 1/ω_d: kept so that a step multiplies instead of divides.
     w2: f64,
     inv_wd: f64,
+    /// 1/ω², so that a static deflection b·Γ/ω² multiplies instead of divides.
+    inv_w2: f64,
 }
 
 /// The per-mode constants of a plant, computed once for the many steps and
@@ -172,7 +174,7 @@ impl Plant {
     fn mode(&self, i: usize) -> Mode {
         let (w, z) = (self.omega[i], self.zeta[i]);
         let wd = w * (1.0 - z * z).sqrt();
-        Mode { omega: w, sigma: z * w, wd, w2: w * w, inv_wd: 1.0 / wd }
+        Mode { omega: w, sigma: z * w, wd, w2: w * w, inv_wd: 1.0 / wd, inv_w2: 1.0 / (w * w) }
     }
 
     /// b_i·Γ for mode i.
@@ -267,7 +269,7 @@ impl Plant {
         for (((md, b), x), ((&decay, &cos), &sin)) in
             modes.0.iter().zip(rows).zip(state[2 * m..].chunks_exact_mut(2)).zip(phases)
         {
-            let s = forcing(b, torque) / (md.omega * md.omega);
+            let s = forcing(b, torque) * md.inv_w2;
             let tr = Transition { h, decay, cos, sin };
             (x[0], x[1]) = md.advance(&tr, s, x[0], x[1]);
         }

@@ -347,7 +347,7 @@ pub fn sensor_signals_into(
     // (Zipped slices: the loops run without bounds checks.)
     let rows = plant.input.chunks_exact(m).zip(plant.output.chunks_exact(m));
     for ((md, (input, output)), xv) in modes.0.iter().zip(rows).zip(state[2 * m..].chunks_exact(2)) {
-        let s = super::forcing(input, torque) / md.w2;
+        let s = super::forcing(input, torque) * md.inv_w2;
         let (x, v) = (xv[0], xv[1]);
         let y = x - s;
         let b = (v + md.sigma * y) * md.inv_wd;
