@@ -71,7 +71,10 @@ impl Coeffs {
             b1[j] = q;
             a2[j] = o.wd * q - o.sigma * p;
             b2[j] = -(o.sigma * q + o.wd * p);
-            self.amp[j] = (o.a * o.a + o.b * o.b).sqrt();
+        }
+        // (Over the arrays: the square roots vectorise.)
+        for ((amp, &a), &b) in self.amp.iter_mut().zip(&*a).zip(&*b) {
+            *amp = (a * a + b * b).sqrt();
         }
         self.constant = (!rates.damped).then(|| {
             let mut k = [0.0; 4];
