@@ -241,7 +241,9 @@ impl Plant {
     pub fn push_attitude(&self, state: &[f64], out: &mut Vec<f64>) {
         let m = self.axes;
         for a in 0..m {
-            let att = (0..self.n_modes()).fold(state[a], |s, i| s + self.output[i * m + a] * state[2 * m + 2 * i]);
+            // (Iterators over the column and the η's: no bounds checks, same order.)
+            let column = self.output[a..].iter().step_by(m);
+            let att = column.zip(state[2 * m..].iter().step_by(2)).fold(state[a], |s, (c, x)| s + c * x);
             out.push(att);
         }
     }
@@ -265,13 +267,20 @@ impl Plant {
         let (decay, cos, sin) = phases;
         // (Zipped slices: the loop over modes runs without bounds checks.)
         let phases = decay.iter().zip(cos).zip(sin);
-        let rows = self.input.chunks_exact(m);
-        for (((md, b), x), ((&decay, &cos), &sin)) in
-            modes.0.iter().zip(rows).zip(state[2 * m..].chunks_exact_mut(2)).zip(phases)
-        {
-            let s = forcing(b, torque) * md.inv_w2;
+        let modal = modes.0.iter().zip(state[2 * m..].chunks_exact_mut(2)).zip(phases);
+        let step = |md: &Mode, x: &mut [f64], force: f64, (decay, cos, sin)| {
             let tr = Transition { h, decay, cos, sin };
-            (x[0], x[1]) = md.advance(&tr, s, x[0], x[1]);
+            (x[0], x[1]) = md.advance(&tr, force * md.inv_w2, x[0], x[1]);
+        };
+        if m == 1 {
+            // One axis: the forcing without a loop over axes.
+            for (((md, x), ((&decay, &cos), &sin)), &b) in modal.zip(&self.input) {
+                step(md, x, b * torque[0], (decay, cos, sin));
+            }
+        } else {
+            for (((md, x), ((&decay, &cos), &sin)), b) in modal.zip(self.input.chunks_exact(m)) {
+                step(md, x, forcing(b, torque), (decay, cos, sin));
+            }
         }
     }
 

@@ -2,7 +2,7 @@
 //! the first switching event on them (a step rule that cannot step over a root).
 
 use super::kernel::{Coeffs, Eval, Rates, Trig};
-use super::{Modes, Plant};
+use super::{Mode, Modes, Plant};
 use crate::error::{CoreError, Result};
 
 /// One damped oscillatory term e^{−σt}(a cos ω_d t + b sin ω_d t).
@@ -345,14 +345,27 @@ pub fn sensor_signals_into(
         sig.osc.reserve(modes.0.len());
     }
     // (Zipped slices: the loops run without bounds checks.)
+    if m == 1 {
+        // One axis: no loop over axes per mode.
+        let (sig, (wp, wd), tq) = (&mut out[0], gains[0], torque[0]);
+        let rows = plant.input.iter().zip(&plant.output);
+        for ((md, (&input, &c)), xv) in modes.0.iter().zip(rows).zip(state[2..].chunks_exact(2)) {
+            if c != 0.0 {
+                let (s, y, b, ra, rb) = mode_terms(md, input * tq, xv[0], xv[1]);
+                sig.poly[0] += wp * c * s;
+                sig.osc.push(Oscillation {
+                    a: c * (wp * y + wd * ra),
+                    b: c * (wp * b + wd * rb),
+                    sigma: md.sigma,
+                    wd: md.wd,
+                });
+            }
+        }
+        return;
+    }
     let rows = plant.input.chunks_exact(m).zip(plant.output.chunks_exact(m));
     for ((md, (input, output)), xv) in modes.0.iter().zip(rows).zip(state[2 * m..].chunks_exact(2)) {
-        let s = super::forcing(input, torque) * md.inv_w2;
-        let (x, v) = (xv[0], xv[1]);
-        let y = x - s;
-        let b = (v + md.sigma * y) * md.inv_wd;
-        // d/dt of e^{−σt}(y cos + b sin) has cos coefficient v and sin coefficient −(σv + ω²y)/ω_d.
-        let (ra, rb) = (v, -(md.sigma * v + md.w2 * y) * md.inv_wd);
+        let (s, y, b, ra, rb) = mode_terms(md, super::forcing(input, torque), xv[0], xv[1]);
         for ((sig, &c), &(wp, wd)) in out.iter_mut().zip(output).zip(gains) {
             if c == 0.0 {
                 continue;
@@ -366,6 +379,18 @@ pub fn sensor_signals_into(
             });
         }
     }
+}
+
+/// Of one mode with forcing b·Γ = `force` starting at (η, η̇) = (x, v): the
+/// static deflection s, the cos and sin coefficients (y, b) of η − s and
+/// (ra, rb) of η̇ (times e^{−σt}).
+#[inline(always)]
+fn mode_terms(md: &Mode, force: f64, x: f64, v: f64) -> (f64, f64, f64, f64, f64) {
+    let s = force * md.inv_w2;
+    let y = x - s;
+    let b = (v + md.sigma * y) * md.inv_wd;
+    // d/dt of e^{−σt}(y cos + b sin) has cos coefficient v and sin coefficient −(σv + ω²y)/ω_d.
+    (s, y, b, v, -(md.sigma * v + md.w2 * y) * md.inv_wd)
 }
 
 #[cfg(test)]
