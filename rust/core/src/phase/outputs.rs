@@ -32,7 +32,7 @@ pub struct Outputs {
 /// rigid compliance R is singular (no energy then).
 pub fn sample_outputs(plant: &Plant, states: &[f64]) -> Result<Outputs> {
     let (m, n, width) = (plant.axes, plant.n_modes(), plant.state_len());
-    if states.len() % width != 0 {
+    if !states.len().is_multiple_of(width) {
         return Err(CoreError::invalid("states", format!("must be rows of {width} values, got {}", states.len())));
     }
     let inertia = DMatrix::from_row_slice(m, m, &plant.rigid).try_inverse().ok_or_else(|| {
