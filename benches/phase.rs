@@ -26,6 +26,39 @@ fn benches(cr: &mut Criterion) {
     cr.bench_function("relay 10 modes 100 s", |b| {
         b.iter(|| run(&p10, &[law], &x10, 100.0, &RunOptions::default()).expect("runs"))
     });
+    // The model of benches/bench_phase.py (numpy seed 2, ω and k quartered; 416 switches),
+    // so that the core's share of that comparison is measured alone.
+    let omega = vec![
+        0.3229758052986875,
+        0.5049839135687297,
+        0.9801103131646871,
+        1.3449800645341163,
+        1.4110983711348888,
+        1.5275311598999104,
+        3.020497603529987,
+        3.304293423634183,
+        3.656374607718383,
+        4.080417415941688,
+    ];
+    let k = [
+        0.14166075153815594,
+        0.03964041016807069,
+        0.10957612072418482,
+        0.16815108139719376,
+        0.10713920663435664,
+        0.15921313882034382,
+        0.24194039824218497,
+        0.17155854352163225,
+        0.09942714618730647,
+        0.04884501100572428,
+    ];
+    let c: Vec<f64> = k.iter().map(|k| (k / 500.0f64).sqrt()).collect();
+    let pb = Plant::new(1, vec![1.0 / 500.0], omega, vec![0.0; 10], c.clone(), c).expect("valid plant");
+    let mut xb = vec![0.0; pb.state_len()];
+    xb[0] = 0.02;
+    cr.bench_function("relay 10 modes 100 s (bench_phase.py model)", |b| {
+        b.iter(|| run(&pb, &[law], &xb, 100.0, &RunOptions::default()).expect("runs"))
+    });
 }
 
 criterion_group! { name = phase; config = Criterion::default().sample_size(20); targets = benches }
