@@ -24,6 +24,9 @@
 //! assert!((z.k[0] - 0.8).abs() < 1e-12);
 //! ```
 
+// `!(x > 0.0)` is how a check here rejects NaN along with the out-of-range values.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod assembly;
 pub mod condense;
 pub mod control;

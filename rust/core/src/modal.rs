@@ -267,16 +267,14 @@ impl ModalSolution {
     }
 }
 
+/// ω², the shapes φ (when asked for or needed) and the participation A⁻¹B φ over r'.
+type ElasticModes = (Vec<f64>, Option<DMatrix<f64>>, DMatrix<f64>);
+
 /// K φ = ω² M* φ: (ω², φ if `shapes` or soft modes need it, the participation
 /// A⁻¹B φ over r'), with `ab` = A⁻¹B. Via M* = L Lᵀ and the standard problem
 /// C y = L⁻¹ K L⁻ᵀ y = ω² y, φ = L⁻ᵀ y; without shapes only W y with
 /// W = A⁻¹B L⁻ᵀ is formed, the QL rotations then touching p rows instead of n.
-fn elastic_modes(
-    m_star: &DMatrix<f64>,
-    k: &DMatrix<f64>,
-    ab: &DMatrix<f64>,
-    shapes: bool,
-) -> Result<(Vec<f64>, Option<DMatrix<f64>>, DMatrix<f64>)> {
+fn elastic_modes(m_star: &DMatrix<f64>, k: &DMatrix<f64>, ab: &DMatrix<f64>, shapes: bool) -> Result<ElasticModes> {
     let n_e = m_star.nrows();
     if n_e == 0 {
         return Ok((Vec::new(), Some(DMatrix::zeros(0, 0)), DMatrix::zeros(ab.nrows(), 0)));
@@ -377,7 +375,7 @@ pub(crate) fn mechanism_modes(a: &DMatrix<f64>, m_rr_inv: &DMatrix<f64>, nr: usi
     let psi = DMatrix::from_fn(n_m, n_m, |r, c| u[(r, c)] / d[c].sqrt());
     let mut ell = coupling * psi;
     let rot = canonical_rotation(&ell.rows(0, 3).into_owned())?;
-    ell = ell * rot;
+    ell *= rot;
     let mut none = DMatrix::zeros(0, 0);
     normalise_signs(&mut ell, &mut none);
     Ok(ell)

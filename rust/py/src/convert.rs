@@ -28,7 +28,7 @@ pub fn description(
 
 /// The modal options of every binding that solves modes, `cluster_tol` checked.
 pub fn modal_options(cluster_tol: f64) -> PyResult<ModalOptions> {
-    if !(cluster_tol >= 0.0 && cluster_tol < 1.0) {
+    if !(0.0..1.0).contains(&cluster_tol) {
         return Err(ModelError::new_err(("cluster_tol", format!("must be in [0, 1), got {cluster_tol}"))));
     }
     Ok(ModalOptions { cluster_tol })

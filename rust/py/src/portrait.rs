@@ -22,9 +22,14 @@ struct Outputs<'py> {
 }
 
 /// `name` of `arrays`: a writable C-contiguous array of `len` elements.
-fn output<'py, T: numpy::Element>(arrays: &Bound<'py, PyAny>, name: &str, len: usize) -> PyResult<PyReadwriteArrayDyn<'py, T>> {
+fn output<'py, T: numpy::Element>(
+    arrays: &Bound<'py, PyAny>,
+    name: &str,
+    len: usize,
+) -> PyResult<PyReadwriteArrayDyn<'py, T>> {
     let mut arr: PyReadwriteArrayDyn<'py, T> = arrays.get_item(name)?.extract()?;
-    let got = arr.as_slice_mut().map_err(|_| PyValueError::new_err(format!("output {name:?} is not C-contiguous")))?.len();
+    let got =
+        arr.as_slice_mut().map_err(|_| PyValueError::new_err(format!("output {name:?} is not C-contiguous")))?.len();
     if got != len {
         return Err(PyValueError::new_err(format!("output {name:?} has {got} elements, expected {len}")));
     }

@@ -9,6 +9,8 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 type Pair<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
+/// C(u), D(u) and J_α (kg·m²).
+type WithInertia<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, f64);
 
 fn pair(py: Python<'_>, p: Polynomials) -> Pair<'_> {
     (p.c.into_pyarray(py), p.d.into_pyarray(py))
@@ -49,7 +51,7 @@ pub fn structure_polynomials<'py>(
     offsets: PyReadonlyArray1<'py, i64>,
     params: PyReadonlyArray1<'py, f64>,
     axis: usize,
-) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, f64)> {
+) -> PyResult<WithInertia<'py>> {
     let desc = description(translation, kinds, offsets, params)?;
     let (p, inertia) = py.detach(|| structure::structure_polynomials(&desc, axis)).map_err(to_py_err)?;
     let (c, d) = pair(py, p);

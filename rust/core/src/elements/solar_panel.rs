@@ -47,11 +47,11 @@ impl SolarPanel {
             return Err(r.error(&format!("masses[{i}]"), format!("must be > 0, got {}", masses[i])));
         }
         let lengths = r.array::<4>();
-        for i in 0..4 {
-            let ok = if i < 2 { lengths[i] > 0.0 } else { lengths[i] != 0.0 };
+        for (i, &len) in lengths.iter().enumerate() {
+            let ok = if i < 2 { len > 0.0 } else { len != 0.0 };
             if !ok {
                 let need = if i < 2 { "> 0" } else { "nonzero" };
-                return Err(r.error(&format!("lengths[{i}]"), format!("must be {need}, got {}", lengths[i])));
+                return Err(r.error(&format!("lengths[{i}]"), format!("must be {need}, got {len}")));
             }
         }
         let bending = r.array::<4>();

@@ -111,7 +111,7 @@ impl Secular {
             }
             let r = grp.basis.ncols();
             cum[g + 1] = cum[g] + r;
-            q.extend(std::iter::repeat(grp.pole).take(r));
+            q.extend(std::iter::repeat_n(grp.pole, r));
             tr.push(sg.trace());
             basis.extend_from_slice(grp.basis.as_slice());
         }
