@@ -159,7 +159,9 @@ type CarryTuple = (f64, Vec<f64>, Vec<i8>, Vec<f64>, Vec<f64>, usize);
 /// Closed-loop run of native laws (one `(kind, params)` per axis) from `x0`
 /// (or from `carry`, where a previous span stopped) to `t_end`, for at most
 /// `max_segments` segments, sampling the full state at the leading `t_eval`
-/// times the span covers (rows of `samples`).
+/// times the span covers (rows of `samples`). Returns `bounds`, `torques`,
+/// `attitude`, `samples`, `switch_time`, `switch_state` (thrust after each
+/// switch), the final `state` and the `carry` to resume from.
 #[pyfunction]
 #[pyo3(signature = (plant_arrays, laws, x0, t_end, t_eval = None, *, carry = None, max_segments = usize::MAX,
     rel_tol = 1e-12, max_switches = 1_000_000, max_iter = 1_000_000))]
@@ -193,10 +195,8 @@ pub fn control_run<'py>(
     d.set_item("attitude", rows(py, span.attitude, p.axes)?)?;
     d.set_item("samples", rows(py, span.samples, p.state_len())?)?;
     d.set_item("switch_time", span.switches.iter().map(|s| s.time).collect::<Vec<_>>().into_pyarray(py))?;
-    d.set_item("switch_axis", span.switches.iter().map(|s| s.axis as i64).collect::<Vec<_>>().into_pyarray(py))?;
     d.set_item("switch_state", span.switches.iter().map(|s| i64::from(s.state)).collect::<Vec<_>>().into_pyarray(py))?;
     d.set_item("state", c.state.clone().into_pyarray(py))?;
-    d.set_item("filter", c.filter.clone().into_pyarray(py))?;
     d.set_item("carry", (c.t, c.state, c.thrust, c.since, c.filter, c.switches))?;
     Ok(d)
 }
