@@ -18,7 +18,10 @@
 //! reported in tracked order: mode `i` of a line is the mode that was `i`-th in
 //! frequency at the line's first point.
 
+mod rows;
 pub mod tracking;
+
+pub use rows::{Chunk, Rows};
 
 use crate::condense::{condense, Condensed};
 use crate::description::Description;
@@ -28,6 +31,7 @@ use crate::modal::{ModalOptions, ModalSolution};
 use crate::structured::{self, ElementCache, Solver, StructuredOptions};
 use nalgebra::DMatrix;
 use rayon::prelude::*;
+use rows::{split, Row};
 use std::f64::consts::PI;
 use std::ops::Range;
 
@@ -82,74 +86,6 @@ impl Default for PortraitOptions {
             solver: Solver::Auto,
         }
     }
-}
-
-/// The results of a chunk of points, in visiting order. Per point: `omega`
-/// n_modes values (rad/s); `k`, `alpha_c` (rad) and `lfs` n_modes × n_axes values
-/// (mode-major); `dominant` n_axes mode indices (largest α_c; i64, numpy's index
-/// type); `mac` n_modes values when tracking (MAC with the previous point of the
-/// line, NaN at a line's first point), else empty.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct Chunk {
-    /// Flat row-major grid index of each point.
-    pub index: Vec<usize>,
-    pub omega: Vec<f64>,
-    pub k: Vec<f64>,
-    pub alpha_c: Vec<f64>,
-    pub lfs: Vec<bool>,
-    pub dominant: Vec<i64>,
-    pub mac: Vec<f64>,
-}
-
-impl Chunk {
-    /// Room for `len` points of `n_modes` modes on `n_axes` axes (`mac` only when `tracked`).
-    pub fn with_points(len: usize, n_modes: usize, n_axes: usize, tracked: bool) -> Self {
-        let per = n_modes * n_axes;
-        Chunk {
-            index: vec![0; len],
-            omega: vec![0.0; len * n_modes],
-            k: vec![0.0; len * per],
-            alpha_c: vec![0.0; len * per],
-            lfs: vec![false; len * per],
-            dominant: vec![0; len * n_axes],
-            mac: if tracked { vec![0.0; len * n_modes] } else { Vec::new() },
-        }
-    }
-
-    /// All points as output rows.
-    pub fn rows(&mut self) -> Rows<'_> {
-        Rows {
-            omega: &mut self.omega,
-            k: &mut self.k,
-            alpha_c: &mut self.alpha_c,
-            lfs: &mut self.lfs,
-            dominant: &mut self.dominant,
-            mac: &mut self.mac,
-        }
-    }
-}
-
-/// Output rows of consecutive visited points, written in place by
-/// [`Sweep::run_into`], with the per-point layout of [`Chunk`] (`mac` empty
-/// unless tracking). The slices may be views of the caller's final arrays, so a
-/// sweep in grid order writes its results where they belong, from the workers.
-#[derive(Debug)]
-pub struct Rows<'a> {
-    pub omega: &'a mut [f64],
-    pub k: &'a mut [f64],
-    pub alpha_c: &'a mut [f64],
-    pub lfs: &'a mut [bool],
-    pub dominant: &'a mut [i64],
-    pub mac: &'a mut [f64],
-}
-
-/// One point's rows (the same fields, one point long).
-struct Row<'a> {
-    omega: &'a mut [f64],
-    k: &'a mut [f64],
-    alpha_c: &'a mut [f64],
-    lfs: &'a mut [bool],
-    dominant: &'a mut [i64],
 }
 
 /// Tracking state carried from one chunk to the next: the last point's shapes
@@ -589,16 +525,6 @@ impl Sweep {
             row.dominant[a] = best.1 as i64;
         }
     }
-}
-
-/// `slice` as consecutive pieces of `width` (endless empty pieces when `width` is 0).
-fn split<T>(slice: &mut [T], width: usize) -> impl Iterator<Item = &mut [T]> {
-    let mut rest = Some(slice);
-    std::iter::from_fn(move || {
-        let (piece, tail) = rest.take()?.split_at_mut(width);
-        rest = Some(tail);
-        Some(piece)
-    })
 }
 
 /// Relative size below which two element blocks count as the same matrix: a
