@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 ARRAYS = ("omega", "k", "alpha_c", "lfs", "dominant", "mac")
+DTYPES = {"omega": float, "k": float, "alpha_c": float, "lfs": bool, "dominant": np.int64, "mac": float}
 
 
 def tmp_name(path: str, suffix: str) -> str:
@@ -47,11 +48,10 @@ class Store:
         n_axes), ``dominant`` (n, n_axes) and, when ``tracked``, ``mac`` (n, n_modes)."""
         n = int(np.prod(self.shape))
         per = (n, n_modes, n_axes)
-        layout = {"omega": ((n, n_modes), float), "k": (per, float), "alpha_c": (per, float), "lfs": (per, bool),
-                  "dominant": ((n, n_axes), np.int64)}
+        shapes = {"omega": (n, n_modes), "k": per, "alpha_c": per, "lfs": per, "dominant": (n, n_axes)}
         if tracked:
-            layout["mac"] = ((n, n_modes), float)
-        self.data = {name: self._alloc(name, shape, dtype) for name, (shape, dtype) in layout.items()}
+            shapes["mac"] = (n, n_modes)
+        self.data = {name: self._alloc(name, shape, DTYPES[name]) for name, shape in shapes.items()}
         return self.data
 
     def write(self, c: dict[str, Any]) -> None:
@@ -60,8 +60,7 @@ class Store:
         if not self.data:
             for name in ARRAYS:
                 if c[name] is not None:
-                    dtype = bool if name == "lfs" else (np.int64 if name == "dominant" else float)
-                    self.data[name] = self._alloc(name, (n, *c[name].shape[1:]), dtype)
+                    self.data[name] = self._alloc(name, (n, *c[name].shape[1:]), DTYPES[name])
         for name, arr in self.data.items():
             arr[c["index"]] = c[name]
 

@@ -5,7 +5,7 @@ mod common;
 use approx::assert_relative_eq;
 use common::*;
 use flexcraft_core::modal::{ModalOptions, ModalSolution};
-use flexcraft_core::portrait::{Carry, Chunk, Grid, PortraitOptions, Rows, Sweep, Target, Workers};
+use flexcraft_core::portrait::{Carry, Chunk, Grid, PortraitOptions, Sweep, Target, Workers};
 use flexcraft_core::{CoreError, Description, Translation};
 
 /// Locked hub (J_x = J_z = 40) with point-mass hinged panels: panel 0 turns about
@@ -140,19 +140,11 @@ fn rows_written_in_place_equal_the_chunks_and_wrong_sizes_are_errors() {
         let reference = run_all(&sweep, &workers, 5);
         assert_eq!(reference.index, (0..23).collect::<Vec<_>>());
         let mut whole = Chunk::with_points(23, sweep.n_modes(), 3, track.is_some());
-        let (n, per) = (sweep.n_modes(), 3 * sweep.n_modes());
         let mut carry = Carry::default();
         for start in (0..23).step_by(4) {
             let r = start..(start + 4).min(23);
-            let all = whole.rows();
-            let rows = Rows {
-                omega: &mut all.omega[r.start * n..r.end * n],
-                k: &mut all.k[r.start * per..r.end * per],
-                alpha_c: &mut all.alpha_c[r.start * per..r.end * per],
-                lfs: &mut all.lfs[r.start * per..r.end * per],
-                dominant: &mut all.dominant[r.start * 3..r.end * 3],
-                mac: if track.is_some() { &mut all.mac[r.start * n..r.end * n] } else { &mut [] },
-            };
+            let mut all = whole.rows();
+            let rows = all.points(r.clone(), sweep.n_modes(), 3);
             workers.install(|| sweep.run_into(r, &mut carry, rows)).unwrap();
         }
         let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();

@@ -21,81 +21,68 @@ struct Outputs<'py> {
     mac: Option<PyReadwriteArrayDyn<'py, f64>>,
 }
 
-/// `name` of `arrays`: a writable C-contiguous array of `len` elements.
-fn output<'py, T: numpy::Element>(
-    arrays: &Bound<'py, PyAny>,
-    name: &str,
-    len: usize,
-) -> PyResult<PyReadwriteArrayDyn<'py, T>> {
-    let mut arr: PyReadwriteArrayDyn<'py, T> = arrays.get_item(name)?.extract()?;
-    let got =
-        arr.as_slice_mut().map_err(|_| PyValueError::new_err(format!("output {name:?} is not C-contiguous")))?.len();
-    if got != len {
-        return Err(PyValueError::new_err(format!("output {name:?} has {got} elements, expected {len}")));
-    }
-    Ok(arr)
-}
-
 impl<'py> Outputs<'py> {
-    fn new(arrays: &Bound<'py, PyAny>, n: usize, n_modes: usize, n_axes: usize, tracked: bool) -> PyResult<Self> {
-        let per = n * n_modes * n_axes;
+    fn new(arrays: &Bound<'py, PyAny>, tracked: bool) -> PyResult<Self> {
+        let get = |name: &str| arrays.get_item(name);
         Ok(Outputs {
-            omega: output(arrays, "omega", n * n_modes)?,
-            k: output(arrays, "k", per)?,
-            alpha_c: output(arrays, "alpha_c", per)?,
-            lfs: output(arrays, "lfs", per)?,
-            dominant: output(arrays, "dominant", n * n_axes)?,
-            mac: if tracked { Some(output(arrays, "mac", n * n_modes)?) } else { None },
+            omega: get("omega")?.extract()?,
+            k: get("k")?.extract()?,
+            alpha_c: get("alpha_c")?.extract()?,
+            lfs: get("lfs")?.extract()?,
+            dominant: get("dominant")?.extract()?,
+            mac: if tracked { Some(get("mac")?.extract()?) } else { None },
         })
     }
 
-    /// The whole arrays as rows.
-    fn all(&mut self) -> PyResult<Rows<'_>> {
+    /// The whole arrays as rows of `n` points, each array checked to be
+    /// C-contiguous with the length the layout asks for.
+    fn all(&mut self, n: usize, n_modes: usize, n_axes: usize) -> PyResult<Rows<'_>> {
+        let per = n * n_modes * n_axes;
         Ok(Rows {
-            omega: whole(&mut self.omega)?,
-            k: whole(&mut self.k)?,
-            alpha_c: whole(&mut self.alpha_c)?,
-            lfs: whole(&mut self.lfs)?,
-            dominant: whole(&mut self.dominant)?,
+            omega: whole(&mut self.omega, "omega", n * n_modes)?,
+            k: whole(&mut self.k, "k", per)?,
+            alpha_c: whole(&mut self.alpha_c, "alpha_c", per)?,
+            lfs: whole(&mut self.lfs, "lfs", per)?,
+            dominant: whole(&mut self.dominant, "dominant", n * n_axes)?,
             mac: match &mut self.mac {
-                Some(m) => whole(m)?,
+                Some(m) => whole(m, "mac", n * n_modes)?,
                 None => &mut [],
             },
         })
     }
 }
 
-fn whole<'a, T: numpy::Element>(a: &'a mut PyReadwriteArrayDyn<'_, T>) -> PyResult<&'a mut [T]> {
-    a.as_slice_mut().map_err(|e| PyValueError::new_err(format!("output array: {e}")))
-}
-
-/// The rows of grid points `range` within `all`.
-fn rows_of<'a>(all: &'a mut Rows<'_>, range: std::ops::Range<usize>, n_modes: usize, n_axes: usize) -> Rows<'a> {
-    let per = n_modes * n_axes;
-    let at = |w: usize| range.start * w..range.end * w;
-    Rows {
-        omega: &mut all.omega[at(n_modes)],
-        k: &mut all.k[at(per)],
-        alpha_c: &mut all.alpha_c[at(per)],
-        lfs: &mut all.lfs[at(per)],
-        dominant: &mut all.dominant[at(n_axes)],
-        mac: if all.mac.is_empty() { &mut [] } else { &mut all.mac[at(n_modes)] },
+/// Output array `name` as a slice of `len` elements.
+fn whole<'a, T: numpy::Element>(
+    a: &'a mut PyReadwriteArrayDyn<'_, T>,
+    name: &str,
+    len: usize,
+) -> PyResult<&'a mut [T]> {
+    let slice = a.as_slice_mut().map_err(|_| PyValueError::new_err(format!("output {name:?} is not C-contiguous")))?;
+    if slice.len() != len {
+        return Err(PyValueError::new_err(format!("output {name:?} has {} elements, expected {len}", slice.len())));
     }
+    Ok(slice)
 }
 
 /// Copy the rows of `chunk` to its grid points in `to` (a sweep visiting out of grid order).
 fn scatter(chunk: &Chunk, to: &mut Rows<'_>, n_modes: usize, n_axes: usize) {
     let per = n_modes * n_axes;
     for (p, &g) in chunk.index.iter().enumerate() {
-        to.omega[g * n_modes..(g + 1) * n_modes].copy_from_slice(&chunk.omega[p * n_modes..(p + 1) * n_modes]);
-        to.k[g * per..(g + 1) * per].copy_from_slice(&chunk.k[p * per..(p + 1) * per]);
-        to.alpha_c[g * per..(g + 1) * per].copy_from_slice(&chunk.alpha_c[p * per..(p + 1) * per]);
-        to.lfs[g * per..(g + 1) * per].copy_from_slice(&chunk.lfs[p * per..(p + 1) * per]);
-        to.dominant[g * n_axes..(g + 1) * n_axes].copy_from_slice(&chunk.dominant[p * n_axes..(p + 1) * n_axes]);
+        copy_row(to.omega, &chunk.omega, g, p, n_modes);
+        copy_row(to.k, &chunk.k, g, p, per);
+        copy_row(to.alpha_c, &chunk.alpha_c, g, p, per);
+        copy_row(to.lfs, &chunk.lfs, g, p, per);
+        copy_row(to.dominant, &chunk.dominant, g, p, n_axes);
         if !chunk.mac.is_empty() {
-            to.mac[g * n_modes..(g + 1) * n_modes].copy_from_slice(&chunk.mac[p * n_modes..(p + 1) * n_modes]);
+            copy_row(to.mac, &chunk.mac, g, p, n_modes);
         }
     }
+}
+
+/// Row `p` (of `width`) of `from` to row `g` of `to`.
+fn copy_row<T: Copy>(to: &mut [T], from: &[T], g: usize, p: usize, width: usize) {
+    to[g * width..(g + 1) * width].copy_from_slice(&from[p * width..(p + 1) * width]);
 }
 
 /// Sweep a spacecraft over a parameter grid into the arrays of `allocate(n_modes)`.
@@ -143,8 +130,8 @@ pub fn portrait<'py>(
     let workers = Workers::new(threads).map_err(to_py_err)?;
     let sweep = py.detach(|| workers.install(|| Sweep::new(desc, targets, grid, opts))).map_err(to_py_err)?;
     let (n, n_modes) = (sweep.n_points(), sweep.n_modes());
-    let mut outputs = Outputs::new(&allocate.call1((n_modes,))?, n, n_modes, n_axes, track.is_some())?;
-    let mut all = outputs.all()?;
+    let mut outputs = Outputs::new(&allocate.call1((n_modes,))?, track.is_some())?;
+    let mut all = outputs.all(n, n_modes, n_axes)?;
     let chunk = chunk.max(1);
     let mut carry = Carry::default();
     let mut start = 0;
@@ -152,7 +139,7 @@ pub fn portrait<'py>(
         let range = start..(start + chunk).min(n);
         let count = range.len();
         if sweep.visits_in_grid_order() {
-            let rows = rows_of(&mut all, range.clone(), n_modes, n_axes);
+            let rows = all.points(range.clone(), n_modes, n_axes);
             py.detach(|| workers.install(|| sweep.run_into(range, &mut carry, rows))).map_err(to_py_err)?;
         } else {
             let to = &mut all;

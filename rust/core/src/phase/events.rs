@@ -351,34 +351,28 @@ pub fn sensor_signals_into(
         let rows = plant.input.iter().zip(&plant.output);
         for ((md, (&input, &c)), xv) in modes.0.iter().zip(rows).zip(state[2..].chunks_exact(2)) {
             if c != 0.0 {
-                let (s, y, b, ra, rb) = mode_terms(md, input * tq, xv[0], xv[1]);
-                sig.poly[0] += wp * c * s;
-                sig.osc.push(Oscillation {
-                    a: c * (wp * y + wd * ra),
-                    b: c * (wp * b + wd * rb),
-                    sigma: md.sigma,
-                    wd: md.wd,
-                });
+                add_mode(sig, (wp, wd), c, md, mode_terms(md, input * tq, xv[0], xv[1]));
             }
         }
         return;
     }
     let rows = plant.input.chunks_exact(m).zip(plant.output.chunks_exact(m));
     for ((md, (input, output)), xv) in modes.0.iter().zip(rows).zip(state[2 * m..].chunks_exact(2)) {
-        let (s, y, b, ra, rb) = mode_terms(md, super::forcing(input, torque), xv[0], xv[1]);
-        for ((sig, &c), &(wp, wd)) in out.iter_mut().zip(output).zip(gains) {
-            if c == 0.0 {
-                continue;
+        let terms = mode_terms(md, super::forcing(input, torque), xv[0], xv[1]);
+        for ((sig, &c), &gain) in out.iter_mut().zip(output).zip(gains) {
+            if c != 0.0 {
+                add_mode(sig, gain, c, md, terms);
             }
-            sig.poly[0] += wp * c * s;
-            sig.osc.push(Oscillation {
-                a: c * (wp * y + wd * ra),
-                b: c * (wp * b + wd * rb),
-                sigma: md.sigma,
-                wd: md.wd,
-            });
         }
     }
+}
+
+/// Add mode `md`, seen with output coefficient `c` through the gains `(w, w')`,
+/// to `sig`: its static deflection to the constant term, its oscillation.
+#[inline(always)]
+fn add_mode(sig: &mut Signal, (wp, wd): (f64, f64), c: f64, md: &Mode, (s, y, b, ra, rb): (f64, f64, f64, f64, f64)) {
+    sig.poly[0] += wp * c * s;
+    sig.osc.push(Oscillation { a: c * (wp * y + wd * ra), b: c * (wp * b + wd * rb), sigma: md.sigma, wd: md.wd });
 }
 
 /// Of one mode with forcing b·Γ = `force` starting at (η, η̇) = (x, v): the

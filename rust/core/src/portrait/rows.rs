@@ -2,6 +2,8 @@
 //! ([`Chunk`]) or as mutable rows of the caller's arrays ([`Rows`]), and the
 //! split of those rows into one [`Row`] per point.
 
+use std::ops::Range;
+
 /// The results of a chunk of points, in visiting order. Per point: `omega`
 /// n_modes values (rad/s); `k`, `alpha_c` (rad) and `lfs` n_modes × n_axes values
 /// (mode-major); `dominant` n_axes mode indices (largest α_c; i64, numpy's index
@@ -59,6 +61,26 @@ pub struct Rows<'a> {
     pub lfs: &'a mut [bool],
     pub dominant: &'a mut [i64],
     pub mac: &'a mut [f64],
+}
+
+impl Rows<'_> {
+    /// The rows of points `range` (positions within these rows) of `n_modes`
+    /// modes on `n_axes` axes.
+    ///
+    /// # Panics
+    /// If `range` reaches past these rows.
+    pub fn points(&mut self, range: Range<usize>, n_modes: usize, n_axes: usize) -> Rows<'_> {
+        let per = n_modes * n_axes;
+        let at = |w: usize| range.start * w..range.end * w;
+        Rows {
+            omega: &mut self.omega[at(n_modes)],
+            k: &mut self.k[at(per)],
+            alpha_c: &mut self.alpha_c[at(per)],
+            lfs: &mut self.lfs[at(per)],
+            dominant: &mut self.dominant[at(n_axes)],
+            mac: if self.mac.is_empty() { &mut [] } else { &mut self.mac[at(n_modes)] },
+        }
+    }
 }
 
 /// One point's rows (the same fields, one point long).
