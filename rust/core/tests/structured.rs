@@ -61,6 +61,25 @@ fn assert_agree(desc: &Description, tol_w: f64) {
 }
 
 #[test]
+fn an_axis_coupled_by_a_tiny_component_agrees_with_the_dense_route() {
+    // A hinge axis off z by 1e-100 couples the panel to hub x/y rotation by
+    // about that much: the inverse-iteration solve against the nearly singular
+    // T then has entries near 1e200, whose squares overflowed to ∞ and left a
+    // zero null vector ("secular slope is not positive definite"; found by the
+    // Python property test). Exactly 0 and 1e-60 always worked.
+    for tiny in [0.0, 1e-60, 1e-100, 2.2724612753161116e-108, 1e-150] {
+        let desc = build(
+            Translation::Locked,
+            vec![
+                hub(50.0, [50.0, 50.0, 50.0]),
+                hinged([1.75, 0.0, 0.0], [0.0, tiny, 1.0], [0.0, 0.0, 1.75], 0.5, diag(3.0, 7.0, 9.0), 1.0),
+            ],
+        );
+        assert_agree(&desc, 1e-10);
+    }
+}
+
+#[test]
 fn hinged_point_mass_matches_closed_form() {
     let (desc, omega2, k, _) = hinged_point_mass();
     let z = structured(&desc).axis(2);

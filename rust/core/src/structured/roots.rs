@@ -159,11 +159,10 @@ impl Secular {
                 let (np, regular) = ldl(&mut ws.a, d, &mut ws.apiv);
                 (regular && ldl_solve(&ws.a, d, &ws.apiv, &mut ws.y)).then(|| {
                     let gamma: f64 = v.iter().zip(&ws.y).map(|(a, b)| a * b).sum();
-                    let norm = ws.y.iter().map(|x| x * x).sum::<f64>().sqrt();
-                    (np, gamma, ws.y.iter().map(|x| x / norm).collect::<Vec<f64>>())
+                    normalise(&mut ws.y).then(|| (np, gamma, ws.y.clone()))
                 })
             });
-            let single = single.flatten();
+            let single = single.flatten().flatten();
             let from_gamma =
                 single.as_ref().and_then(|(np, gamma, _)| (np + usize::from(*gamma >= 0.0)).checked_sub(1));
             let nonpositive = if r == d {
@@ -178,11 +177,11 @@ impl Secular {
                     bordered[c * m..c * m + d].copy_from_slice(&ws.t[c * d..(c + 1) * d]);
                 }
                 for j in 0..r {
-                    let col = &v[j * d..(j + 1) * d];
-                    let norm = col.iter().map(|x| x * x).sum::<f64>().sqrt();
-                    for (i, &x) in col.iter().enumerate() {
-                        bordered[i + (d + j) * m] = x / norm;
-                        bordered[d + j + i * m] = x / norm;
+                    ws.y.copy_from_slice(&v[j * d..(j + 1) * d]);
+                    normalise(&mut ws.y);
+                    for (i, &x) in ws.y.iter().enumerate() {
+                        bordered[i + (d + j) * m] = x;
+                        bordered[d + j + i * m] = x;
                     }
                 }
                 nonpositive_count(&mut bordered, m, &mut ws.apiv).checked_sub(r).ok_or_else(|| {
@@ -388,9 +387,7 @@ fn eigenpair(ws: &mut Work, d: usize, k: usize, nu: usize, shift: Option<f64>, u
     let iterated = solvable
         && (0..steps).all(|_| {
             let solved = ldl_solve(factors, d, pivots, y);
-            let norm = y.iter().map(|x| x * x).sum::<f64>().sqrt();
-            y.iter_mut().for_each(|x| *x /= norm);
-            solved && norm > 0.0
+            normalise(y) && solved
         });
     if iterated {
         let (mut theta, mut t_norm) = (0.0, 0.0);
@@ -469,6 +466,21 @@ fn packed_form(batch: &Batch, r: usize, d: usize, u: &[f64]) -> f64 {
         k += 1;
     }
     sum
+}
+
+/// Scale `y` to unit length, by its largest entry first: a solve against a
+/// nearly singular T returns entries near 1/ε² (an appendage coupled by 1e-100
+/// to an axis), whose squares would overflow to ∞ and leave y = 0. False when y
+/// is zero or not finite.
+fn normalise(y: &mut [f64]) -> bool {
+    let big = y.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    if !(big > 0.0 && y.iter().all(|x| x.is_finite())) {
+        return false;
+    }
+    y.iter_mut().for_each(|x| *x /= big);
+    let norm = y.iter().map(|x| x * x).sum::<f64>().sqrt();
+    y.iter_mut().for_each(|x| *x /= norm);
+    true
 }
 
 #[cfg(test)]
