@@ -51,8 +51,15 @@ def test_dynamic_portrait_stacks_omega_k_alpha_with_tracked_colours_and_minima(t
     assert "(deg)" in alpha_ax.get_xlabel() and alpha_ax.get_yscale() == "log"
     diamonds = [ln for ln in alpha_ax.get_lines() if ln.get_marker() == "D"]
     assert len(diamonds) == len(minima) > 0
+    floor = 1e-9 * np.nanmax(tracked.alpha_c)
     for d, m in zip(diamonds, minima):
         assert abs(d.get_xdata()[0] - 90.0) < 1e-5
+        # A minimum below the drawn range sits hollow on the floor, not at a made-up value.
+        below = not m.value > floor
+        assert (d.get_markerfacecolor() == "none") == below
+        assert d.get_ydata()[0] == (floor if below else m.value)
+    labels = [t.get_text() for t in alpha_ax.get_legend().get_texts()]
+    assert set(labels) <= {"minimum", "minimum below the scale"} and labels
     assert not [ln for ln in k_ax.get_lines() if ln.get_marker() == "D"]
 
 

@@ -92,7 +92,9 @@ def portrait_lines(
     control_axis : {"x", "y", "z"}, optional
         For a three-axis portrait.
     minima : sequence of Minimum, optional
-        Marked with a black diamond where their quantity is this one.
+        Marked with a black diamond where their quantity is this one; hollow,
+        on the lower edge, when the minimum lies below the drawn range (the
+        mode is not excited there: α_c ≈ 0).
     legend : bool, default True
     **style
         Passed to every line.
@@ -118,10 +120,15 @@ def portrait_lines(
         ax.plot(x, yi, color=colour, label=f"mode {i + 1}", **style)
         if lfs[:, i].any():
             ax.plot(x, np.where(lfs[:, i], yi, np.nan), color=colour, linewidth=4.5, alpha=0.5, solid_capstyle="butt")
-    for m in minima or ():
-        if m.quantity == quantity and dim in m.coords:
-            ax.plot([m.coords[dim]], [max(m.value, floor) if log else m.value], marker="D", color="k",
-                    markersize=6, linestyle="none")
+    # A minimum below the floor (α_c ≈ 0: the mode decouples from the axis
+    # there) is drawn hollow on the floor, so it is not read as a value.
+    shown = [m for m in minima or () if m.quantity == quantity and dim in m.coords]
+    for kind, group in (("minimum", [m for m in shown if m.value > floor]),
+                        ("minimum below the scale", [m for m in shown if not m.value > floor])):
+        for j, m in enumerate(group):
+            ax.plot([m.coords[dim]], [m.value if m.value > floor else floor], marker="D", markersize=6,
+                    linestyle="none", color="k", markerfacecolor="k" if kind == "minimum" else "none",
+                    label=kind if j == 0 else "_nolegend_")
     ax.set_yscale("log")
     ax.set_xlabel(_x_label(result, dim))
     axis = result.axis or control_axis
@@ -129,6 +136,9 @@ def portrait_lines(
     ax.grid(True, alpha=0.3)
     if legend and quantity == "omega":
         ax.legend(fontsize="x-small", ncol=2)
+    elif shown:
+        marks = [ln for ln in ax.get_lines() if ln.get_label().startswith("minimum")]
+        ax.legend(handles=marks, fontsize="x-small")
     return ax
 
 
