@@ -35,8 +35,9 @@ from flexcraft.control import PD, PWPF, OpenLoop, Relay
 
 FUZZ = settings(max_examples=60, derandomize=True, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
-#: Result fields that are NaN by contract: the MAC at a line's first point.
-NAN_ALLOWED = {"mac"}
+#: Result fields that are NaN by contract: the MAC at a line's first point, the
+#: settling time of a closed-loop run still outside its band at t_end.
+NAN_ALLOWED = {"mac", "settling_time"}
 
 HOSTILE = [
     math.nan, math.inf, -math.inf, 0, -0.0, -1, -3.5, 1e300, -1e300, 1e-300, 10**400, True, None, "x", "1",

@@ -3,13 +3,18 @@
 from __future__ import annotations
 
 import math
+import numbers
 import os
 from typing import Any
 
 import numpy as np
 
+from ._validate import choice, number, show
 from .errors import ModelError
 from .spacecraft import TRANSLATIONS, Spacecraft, load
+
+#: The solver options of the modal routes (``"auto"`` picks by size).
+SOLVERS = ("auto", "dense", "structured")
 
 AXES = ("x", "y", "z")
 
@@ -48,8 +53,66 @@ def finite_array(value: Any, name: str, *, ndim: int | None = None) -> np.ndarra
     except (TypeError, ValueError, OverflowError):
         raise ModelError(name, f"must be numeric (and within the float range), got {value!r}") from None
     if ndim is not None and arr.ndim != ndim:
-        raise ModelError(name, f"must be {ndim}-dimensional, got shape {arr.shape}")
+        what = "a single number" if ndim == 0 else f"{ndim}-dimensional"
+        raise ModelError(name, f"must be {what}, got shape {arr.shape}")
     # (A scalar is checked without the array machinery: it is the common case.)
     if not (math.isfinite(arr) if arr.ndim == 0 else np.isfinite(arr).all()):
         raise ModelError(name, "must be finite (found NaN or inf)")
     return arr
+
+
+def fraction(value: Any, name: str, *, below_one: bool = False) -> float:
+    """A real number in [0, 1] (or [0, 1) with ``below_one``), or a ModelError naming ``name``."""
+    interval = "[0, 1)" if below_one else "[0, 1]"
+    try:
+        x = number(value, name)
+    except ModelError:
+        if isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_)):  # NaN, ±inf, 10**400
+            raise ModelError(name, f"must be in {interval}, got {show(value)}") from None
+        raise
+    if not (0.0 <= x < 1.0 if below_one else 0.0 <= x <= 1.0):
+        raise ModelError(name, f"must be in {interval}, got {show(value)}")
+    return x
+
+
+def whole(value: Any, name: str, low: int = 1, high: int | None = None) -> int:
+    """An integer ≥ ``low`` (and ≤ ``high``), or a ModelError naming ``name``.
+
+    Floats (even integral ones), booleans and strings are rejected: a count of
+    chunks, threads or switches is never fractional.
+    """
+    ok = isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_))
+    if not ok or value < low or (high is not None and value > high):
+        bound = f"from {low} to {high}" if high is not None else f"≥ {low}"
+        raise ModelError(name, f"must be an integer {bound}, got {show(value)}")
+    return int(value)
+
+
+def threads(value: Any) -> int | None:
+    """``None`` (all cores) or a thread count from 1 to 1024."""
+    return None if value is None else whole(value, "threads", 1, 1024)
+
+
+def solver(value: Any) -> str:
+    """One of :data:`SOLVERS`."""
+    return choice(value, "solver", SOLVERS)
+
+
+def mode_indices(value: Any, name: str, n: int) -> np.ndarray:
+    """0-based mode indices (one integer or an iterable of them) in 0..n-1, sorted, unique."""
+    if isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_)):
+        value = [value]
+    if isinstance(value, (str, bytes)):
+        raise ModelError(name, f"must be mode indices (0-based integers), got {value!r}")
+    try:
+        items = list(value)
+    except TypeError:
+        raise ModelError(name, f"must be an iterable of mode indices, got {value!r}") from None
+    out = []
+    for j, i in enumerate(items):
+        if isinstance(i, (bool, np.bool_)) or not isinstance(i, (int, np.integer)):
+            raise ModelError(f"{name}[{j}]", f"must be a 0-based mode index (int), got {i!r}")
+        if not 0 <= int(i) < n:
+            raise ModelError(f"{name}[{j}]", f"must be a mode index in 0..{n - 1}, got {int(i)}")
+        out.append(int(i))
+    return np.unique(np.array(out, dtype=np.int64))

@@ -217,8 +217,10 @@ def sweep_closed_loop(
     damping = float(_inputs.finite_array(damping, "damping", ndim=0))
     if not 0 <= damping < 1:
         raise ModelError("damping", f"must be in [0, 1), got {damping}")
-    if int(samples) < 2:
-        raise ModelError("samples", f"must be ≥ 2, got {samples}")
+    # usize in the core; samples are stored per run, so they are bounded by memory first.
+    samples = _inputs.whole(samples, "samples", 2, 2**31)
+    max_switches = _inputs.whole(max_switches, "max_switches", 1, 2**62)
+    threads = _inputs.threads(threads)
     paths_, columns, points, fields, law_cols, keys = _split(sc, sweeps, law)
     laws, bands = [], []
     for values in itertools.product(*law_cols):
@@ -232,8 +234,7 @@ def sweep_closed_loop(
             raise ModelError("band", "give the settling band (rad) for a PWPF law")
     if bands and bands[0] <= 0:
         raise ModelError("band", f"must be > 0 rad, got {bands[0]}")
-    if isinstance(chunk, bool) or not isinstance(chunk, (int, np.integer)) or chunk < 1:
-        raise ModelError("chunk", f"must be an integer ≥ 1, got {chunk!r}")
+    chunk = _inputs.whole(chunk, "chunk")
     flat = sc.flatten()
     groups = [_target(sc, p) for p in paths_]
     # The structural grid as explicit points (the core's row-major order), so that it
@@ -253,7 +254,7 @@ def sweep_closed_loop(
                     _inputs.translation(translation, flat.translation), list(flat.kinds), flat.offsets,
                     flat.params, [g[0] for g in groups], [g[1] for g in groups], list(paths_), cols, True, ax,
                     laws[l0 : l0 + law_per], (float(start[0]), float(start[1])), t_end, bands[l0 : l0 + law_per],
-                    damping=damping, samples=int(samples), max_switches=int(max_switches), threads=threads,
+                    damping=damping, samples=samples, max_switches=max_switches, threads=threads,
                 )
                 for k, v in raw.items():
                     rows.setdefault(k, []).append(np.array(v, dtype=object) if k == "error" else v)

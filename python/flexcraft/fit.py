@@ -25,6 +25,7 @@ in :func:`flexcraft.modal_model` exactly as fitted.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -32,6 +33,7 @@ import numpy as np
 import scipy.linalg
 import scipy.optimize
 
+from flexcraft import _inputs
 from flexcraft.errors import ModelError, SolverError
 from flexcraft.lagrange import lagrange_model
 from flexcraft.spacecraft import Hub, SolarPanel, Spacecraft
@@ -166,6 +168,8 @@ def panel_frequencies(masses: Any, lengths: Any, bending: Any, torsion: float) -
 
 def _fixed_indices(fixed: Any) -> set[int]:
     out: set[int] = set()
+    if not isinstance(fixed, (str, list, tuple, set, frozenset)):
+        raise ModelError("fixed", f"must be a parameter name or a list of them, got {fixed!r}")
     for item in (fixed,) if isinstance(fixed, str) else fixed:
         if not isinstance(item, str):
             raise ModelError("fixed", f"names parameters as strings, got {item!r}")
@@ -187,12 +191,14 @@ def _initial(mass: float, inertia: np.ndarray, omega: np.ndarray, given: Any) ->
     span = np.sqrt(3.0 * inertia[1] / mass)  # a uniform panel: J_w = m L²/3
     chord = np.sqrt(3.0 * inertia[0] / mass)  # J_a = m c²/3 for a chord of ±c
     x = np.array([mass / 4] * 4 + [span / 2, span / 2, chord, -chord] + [1.0] * 5)
+    if given is not None and not isinstance(given, Mapping):
+        raise ModelError("initial", f"must map masses, lengths, bending, torsion to values, got {given!r}")
     given = {} if given is None else dict(given)
     for key, sl in (("masses", slice(0, 4)), ("lengths", slice(4, 8)), ("bending", slice(8, 12)),
                     ("torsion", slice(12, 13))):
         if key in given:
-            value = np.ravel(np.asarray(given.pop(key), dtype=float))
-            if value.shape != x[sl].shape or not np.all(np.isfinite(value)):
+            value = np.ravel(_inputs.finite_array(given.pop(key), f"initial.{key}"))
+            if value.shape != x[sl].shape:
                 raise ModelError(f"initial.{key}", f"must be {x[sl].size} finite numbers, got {value.tolist()}")
             x[sl] = value
         elif key in ("bending", "torsion"):
@@ -253,21 +259,21 @@ def fit_solar_panel(mass: float, inertia: Any, frequencies: Any, *, initial: Any
     >>> fit.success, bool(abs(fit.frequency_residual).max() < 1e-5)
     (True, True)
     """
-    if not (np.isfinite(mass) and mass > 0):
-        raise ModelError("mass", f"must be > 0, got {mass!r}")
-    target_j = np.asarray(inertia, dtype=float)
-    if target_j.shape != (3,) or not np.all(np.isfinite(target_j)) or np.any(target_j <= 0):
+    mass = _inputs.number(mass, "mass", "> 0")
+    tol = _inputs.number(tol, "tol", "> 0")
+    target_j = _inputs.finite_array(inertia, "inertia")
+    if target_j.shape != (3,) or np.any(target_j <= 0):
         raise ModelError("inertia", f"must be 3 moments (J_a, J_w, J_n) > 0, kg·m², got {inertia!r}")
-    omega = np.asarray(frequencies, dtype=float)
-    if omega.ndim != 1 or not 1 <= omega.size <= 4 or not np.all(np.isfinite(omega)) or np.any(omega <= 0):
+    omega = _inputs.finite_array(frequencies, "frequencies")
+    if omega.ndim != 1 or not 1 <= omega.size <= 4 or np.any(omega <= 0):
         raise ModelError("frequencies", f"must be 1 to 4 frequencies > 0, rad/s, got {frequencies!r}")
     if np.any(np.diff(omega) <= 0):
         raise ModelError("frequencies", "must be strictly ascending")
     r = omega.size
-    w = np.ones(4 + r) if weights is None else np.asarray(weights, dtype=float)
+    w = np.ones(4 + r) if weights is None else _inputs.finite_array(weights, "weights")
     if w.shape != (4 + r,) or np.any(w < 0):
         raise ModelError("weights", f"must be {4 + r} non-negative numbers (C1, C2 x 3, C3 x {r})")
-    x0 = _initial(float(mass), target_j, omega, initial)
+    x0 = _initial(mass, target_j, omega, initial)
     held = _fixed_indices(fixed)
     free = [i for i in range(13) if i not in held]
     if not free:
@@ -301,8 +307,12 @@ def fit_solar_panel(mass: float, inertia: Any, frequencies: Any, *, initial: Any
 
     z0 = np.log(np.abs(x0[free]))
     try:
-        sol = scipy.optimize.least_squares(residuals, z0, method="trf", x_scale=1.0, xtol=1e-14,
-                                           ftol=1e-14, gtol=1e-14, max_nfev=2000)
+        # Trial steps far outside any physical range overflow (exp, the trust
+        # region's powers and ratios); residuals() rejects them and the result
+        # says whether the fit converged, so the warnings are noise.
+        with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
+            sol = scipy.optimize.least_squares(residuals, z0, method="trf", x_scale=1.0, xtol=1e-14,
+                                               ftol=1e-14, gtol=1e-14, max_nfev=2000)
     except (ValueError, ModelError) as err:
         raise SolverError(f"fit_solar_panel: the optimiser failed: {err}") from err
     x = unpack(sol.x)

@@ -276,10 +276,8 @@ def dominant_mode(alpha_c: np.ndarray) -> int | None:
 
 def positive_time(value: Any, name: str) -> float:
     """A finite time > 0 in s, or a ModelError naming ``name``."""
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise ModelError(name, f"must be a number of seconds, got {value!r}")
-    t = float(value)
-    if not math.isfinite(t) or t <= 0:
+    t = _inputs.number(value, name)
+    if t <= 0:
         raise ModelError(name, f"must be a finite time > 0 s, got {value!r}")
     return t
 

@@ -116,6 +116,9 @@ class ModalModel:
         (n_modes,) or (n_modes, 3) ndarray, rad
         """
         f = _inputs.finite_array(f, "f")
+        if f.shape not in ((), (3,) if self.axis is None else ()):
+            raise ModelError("f", f"must be a number{' or 3 numbers (x, y, z)' if self.axis is None else ''} "
+                                  f"(rad/s²), got shape {f.shape}")
         return f * self.k / (self.omega**2)[:, None] if self.axis is None else f * self.k / self.omega**2
 
     def step_response(self, t: Any, f: Any = 1.0, *, torque: Any = None) -> StepResponse:
@@ -148,8 +151,8 @@ class ModalModel:
             modal = (1 - np.cos(np.outer(t, self.omega)))[:, :, None] * static[None, :, :]
         else:
             if torque is not None:
-                f = _inputs.finite_array(torque, "torque") / self.inertia
-            f = float(_inputs.finite_array(f, "f"))
+                f = _inputs.finite_array(torque, "torque", ndim=0) / self.inertia
+            f = float(_inputs.finite_array(f, "f", ndim=0))
             rigid = self.rigid_gain * f * t**2 / 2
             modal = (1 - np.cos(np.outer(t, self.omega))) * self.alpha_c(f)
         return StepResponse(t=t, rigid=rigid, modal=modal, total=rigid + modal.sum(axis=1))
@@ -295,6 +298,8 @@ def modal_model(
     ax = _inputs.axis_index(axis)
     flat = sc.flatten()
     trans = _inputs.translation(translation, flat.translation)
+    cluster_tol = _inputs.fraction(cluster_tol, "cluster_tol", below_one=True)
+    solver = _inputs.solver(solver)
     if method == "partial_fraction":
         if ax is None:
             raise ModelError("method", "the partial-fraction route is per axis: give axis='x', 'y' or 'z'")

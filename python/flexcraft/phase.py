@@ -27,7 +27,7 @@ import numpy as np
 from scipy.special import ndtr, ndtri
 
 from . import _core
-from ._inputs import finite_array
+from ._inputs import finite_array, whole
 from .errors import ModelError
 
 __all__ = [
@@ -235,8 +235,9 @@ def alpha_star(model: Any, f: float = 1.0, *, mode: int = 0) -> float:
 def _mode(model: Any, mode: int) -> tuple[float, float]:
     if model.axis is None:
         raise ModelError("model", "the double phase plane is per axis: use modal_model(sc, axis=...)")
-    if not 0 <= int(mode) < model.n_modes:
-        raise ModelError("mode", f"must be in [0, {model.n_modes}), got {mode}")
+    if model.n_modes == 0:
+        raise ModelError("model", "has no flexible mode")
+    mode = whole(mode, "mode", 0, model.n_modes - 1)
     return float(model.omega[mode]), float(model.k[mode])
 
 
@@ -343,7 +344,7 @@ def double_phase_plane(sim: Any, model: Any, *, mode: int | None = None) -> Doub
     DoublePhasePlane
     """
     ring = washout(model)
-    d = ring["dominant"] if mode is None else int(mode)
+    d = ring["dominant"] if mode is None else mode
     w, k = _mode(model, d)
     if sim.modal.ndim != 2 or sim.modal.shape[1] != model.n_modes:
         raise ModelError("sim", f"must be a single-axis simulation of this model ({model.n_modes} modes)")

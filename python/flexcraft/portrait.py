@@ -634,6 +634,10 @@ def portrait(
     elif track is not None:
         raise ModelError("track", "only used with order='tracked'")
     f = float(_inputs.finite_array(f, "f", ndim=0))
+    reference_time = _inputs.number(reference_time, "reference_time", "> 0")
+    mac_min = _inputs.fraction(mac_min, "mac_min")
+    cluster_tol = _inputs.fraction(cluster_tol, "cluster_tol", below_one=True)
+    solver, threads = _inputs.solver(solver), _inputs.threads(threads)
     shape = (len(columns[0]),) if points else tuple(len(c) for c in columns)
     total = int(np.prod(shape))
     # -- backend hook: the Dask backend lives in flexcraft.distributed ------------------
@@ -647,8 +651,7 @@ def portrait(
     # -- end of the backend hook ---------------------------------------------------------
     if chunk is None:
         chunk = int(np.clip(2_000_000 // (sc.n_elastic**2 + 1), 32, 4096))
-    if chunk < 1:
-        raise ModelError("chunk", f"must be >= 1, got {chunk}")
+    chunk = _inputs.whole(chunk, "chunk", 1, 2**31)
     bar = _Progress(progress, total, total > chunk)
     store = Store(out, shape)
     try:

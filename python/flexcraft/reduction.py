@@ -219,8 +219,8 @@ def reduce(
     _single_axis(model, "reduce")
     if model.n_modes == 0:
         raise ModelError("model", "has no flexure modes: nothing to reduce (the rigid model is already minimal)")
-    threshold = _nonnegative(threshold, "threshold")
-    f = _positive(f, "f")
+    threshold = _inputs.number(threshold, "threshold", ">= 0")
+    f = _inputs.number(f, "f", "> 0")
     if method not in METHODS:
         raise ModelError("method", f"must be one of {', '.join(map(repr, METHODS))}, got {method!r}")
     omega = np.asarray(model.omega, dtype=float)
@@ -234,7 +234,7 @@ def reduce(
     else:
         count = int(by_excitability.sum()) if n_modes is None else _count(n_modes, model.n_modes)
         chosen = _frequency_selection(model.k, count)
-    forced = _indices(keep, model.n_modes)
+    forced = _inputs.mode_indices(keep, "keep", model.n_modes)
     chosen[forced] = True
     kept = np.flatnonzero(chosen)
     dropped = np.flatnonzero(~chosen)
@@ -458,47 +458,7 @@ def _subset(model: ModalModel, kept: np.ndarray) -> ModalModel:
     )
 
 
-def _indices(keep: Iterable[int], n: int) -> np.ndarray:
-    if isinstance(keep, (str, bytes)):
-        raise ModelError("keep", f"must be mode indices (0-based integers), got {keep!r}")
-    try:
-        items = list(keep)
-    except TypeError:
-        raise ModelError("keep", f"must be an iterable of mode indices, got {keep!r}") from None
-    out = []
-    for j, i in enumerate(items):
-        if isinstance(i, bool) or not isinstance(i, (int, np.integer)):
-            raise ModelError(f"keep[{j}]", f"must be a 0-based mode index (int), got {i!r}")
-        if not 0 <= int(i) < n:
-            raise ModelError(f"keep[{j}]", f"must be a mode index in 0..{n - 1}, got {int(i)}")
-        out.append(int(i))
-    return np.unique(np.array(out, dtype=np.int64))
-
-
 def _count(n_modes: Any, n: int) -> int:
-    if isinstance(n_modes, bool) or not isinstance(n_modes, (int, np.integer)) or n_modes < 0:
-        raise ModelError("n_modes", f"must be an integer >= 0, got {n_modes!r}")
-    return min(int(n_modes), n)
+    return min(_inputs.whole(n_modes, "n_modes", 0), n)
 
 
-def _number(value: Any, name: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise ModelError(name, f"must be a number, got {value!r}")
-    x = float(value)
-    if not math.isfinite(x):
-        raise ModelError(name, f"must be finite, got {value!r}")
-    return x
-
-
-def _nonnegative(value: Any, name: str) -> float:
-    x = _number(value, name)
-    if x < 0:
-        raise ModelError(name, f"must be >= 0, got {value!r}")
-    return x
-
-
-def _positive(value: Any, name: str) -> float:
-    x = _number(value, name)
-    if x <= 0:
-        raise ModelError(name, f"must be > 0 (the magnitude of the control acceleration), got {value!r}")
-    return x

@@ -30,7 +30,7 @@ from typing import Any
 import numpy as np
 
 from . import _core
-from ._inputs import finite_array
+from ._inputs import finite_array, whole
 from .control import PD, PWPF, OpenLoop, Relay, Sampled
 from .errors import ModelError
 from .phase import Plant, plant
@@ -200,24 +200,25 @@ def simulate(
     t_eval = np.linspace(0.0, t_end, 2001) if t_eval is None else finite_array(t_eval, "t_eval", ndim=1)
     if t_eval.size and ((t_eval[1:] < t_eval[:-1]).any() or t_eval[0] < 0 or t_eval[-1] > t_end):
         raise ModelError("t_eval", f"must be sorted within [0, {t_end}] s")
-    if isinstance(chunk, bool) or not isinstance(chunk, (int, np.integer)) or chunk < 1:
-        raise ModelError("chunk", f"must be an integer ≥ 1, got {chunk!r}")
+    # usize in the core: 2⁶² bounds both far beyond any run.
+    chunk = whole(chunk, "chunk", 1, 2**62)
+    max_switches = whole(max_switches, "max_switches", 1, 2**62)
     pl = plant(flown, damping)
     state0 = pl.state_from_user(x0)
     name = getattr(flown, "name", "")
     bar = Progress(progress, t_end, "simulate", "s")
     try:
         if isinstance(law, (Relay, PWPF)):
-            return _native(pl, law, state0, t_end, t_eval, int(max_switches), int(chunk), bar, name)
+            return _native(pl, law, state0, t_end, t_eval, max_switches, chunk, bar, name)
         if isinstance(law, PD):
             from ._pd import run_pd
 
-            return run_pd(pl, law, state0, t_end, t_eval, name, int(chunk), bar)
+            return run_pd(pl, law, state0, t_end, t_eval, name, chunk, bar)
         if isinstance(law, OpenLoop):
             bounds, seg = _open_loop(law, pl.axes, t_end)
             switches, firings = _changes(bounds, seg), 0
         elif isinstance(law, Sampled):
-            bounds, seg = _sampled(law, pl, state0, t_end, int(chunk), bar)
+            bounds, seg = _sampled(law, pl, state0, t_end, chunk, bar)
             switches, firings = _changes(bounds, seg), 0
         else:
             raise ModelError("law", f"must be OpenLoop, Relay, PWPF, PD or Sampled from flexcraft.control, "

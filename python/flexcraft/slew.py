@@ -53,7 +53,7 @@ from typing import Any
 
 import numpy as np
 
-from ._inputs import finite_array
+from ._inputs import finite_array, mode_indices, whole
 from .errors import ModelError, SolverError
 
 __all__ = ["SlewFlight", "SlewPlan", "bang_bang", "fly_slew", "plan_slew", "residual_amplitude"]
@@ -420,12 +420,11 @@ def plan_slew(
 
         kept = np.asarray(reduce(model, threshold=threshold, f=f).kept, dtype=int) if model.n_modes else np.zeros(0, int)
     else:
-        kept = np.unique(np.asarray(modes, dtype=int).reshape(-1))
-        if kept.size and (kept.min() < 0 or kept.max() >= model.n_modes):
-            raise ModelError("modes", f"indices must be in [0, {model.n_modes}), got {list(kept)}")
+        kept = mode_indices(modes, "modes", model.n_modes)
     omega = np.asarray(model.omega, dtype=float)[kept]
     n = len(kept)
-    p = int(np.ceil((n + 1) / 2)) if pulses is None else int(pulses)
+    # Each pulse adds two switch times to the solve: 1000 is far beyond any plan.
+    p = int(np.ceil((n + 1) / 2)) if pulses is None else whole(pulses, "pulses", 1, 1000)
     if 2 * p < n + 1 or p < 1:
         raise ModelError("pulses", f"{n} modes need at least {max(1, int(np.ceil((n + 1) / 2)))} pulses, got {pulses}")
     if objective == "propellant" and t_max is None:
@@ -439,10 +438,9 @@ def plan_slew(
     on_min = float(finite_array(min_pulse, "min_pulse", ndim=0)) / tau0
     if on_min < 0:
         raise ModelError("min_pulse", f"must be ≥ 0 s, got {min_pulse}")
-    if int(starts) < 1:
-        raise ModelError("starts", f"must be ≥ 1, got {starts}")
+    starts, seed = whole(starts, "starts", 1, 100_000), whole(seed, "seed", 0)
     prob = _Problem(nu=omega * tau0, pulses=p, on_min=on_min, eta_max=eta_max)
-    x = _solve(prob, objective, int(starts), int(seed))
+    x = _solve(prob, objective, starts, seed)
     if x is None:
         raise SolverError(f"no vibration-free plan found for {n} modes with {p} pulses from {starts} starts: "
                           "allow more pulses, a longer t_max or more starts")

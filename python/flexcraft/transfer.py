@@ -53,6 +53,7 @@ from typing import Any
 import numpy as np
 
 from . import _core, _inputs
+from ._validate import string
 from .errors import ModelError
 from .modal import ModalModel
 
@@ -371,11 +372,11 @@ def modal_from_transfer_function(
         raise ModelError("input", f"must be 'acceleration' or 'torque', got {input!r}")
     if inertia is not None and not (_inputs.finite_array(inertia, "inertia", ndim=0) > 0):
         raise ModelError("inertia", f"must be finite and > 0 kg·m², got {inertia!r}")
-    raw = _core.transfer_function_modes(
-        _coefficients(num, "num"), _coefficients(den, "den"),
-        odd_tol=float(odd_tol), cluster_tol=float(cluster_tol), precision=float(precision),
-        rtol=float(rtol), k_tol=float(k_tol),
-    )
+    name = string(name, "name")
+    tols = {key: _inputs.number(value, key) for key, value in
+            (("odd_tol", odd_tol), ("cluster_tol", cluster_tol), ("precision", precision), ("rtol", rtol),
+             ("k_tol", k_tol))}
+    raw = _core.transfer_function_modes(_coefficients(num, "num"), _coefficients(den, "den"), **tols)
     gain = float(raw["rigid_gain"])
     if input == "torque":
         j = 1.0 / gain if inertia is None else float(inertia)
@@ -384,7 +385,7 @@ def modal_from_transfer_function(
         gain *= j
     else:
         j = 1.0 if inertia is None else float(inertia)
-    return _model(raw, gain, j, name=name, axis=None, translation="unknown", precision=float(precision))
+    return _model(raw, gain, j, name=name, axis=None, translation="unknown", precision=tols["precision"])
 
 
 def _model(raw: dict, gain: float, inertia: float, *, name: str, axis: str | None, translation: str,
