@@ -345,6 +345,7 @@ LOG = st.floats(-3.0, 6.0)
 
 @st.composite
 def graded_craft(draw):
+    """The document of a hub with 1–4 point panels drawn over nine decades of mass and stiffness."""
     panels = []
     for _ in range(draw(st.integers(1, 4))):
         u = np.array(draw(st.lists(st.floats(-1, 1), min_size=3, max_size=3)))
@@ -353,16 +354,135 @@ def graded_craft(draw):
         h = np.cross(u, [0.3, -0.5, 0.8])
         panels.append(point_panel(u, h, 0.7 * u, 10 ** draw(LOG), 10 ** draw(LOG)))
     j0 = 10 ** draw(st.floats(0.0, 6.0))
-    return Spacecraft.from_dict(craft(panels, translation=draw(st.sampled_from(["free", "locked"])),
-                                      j0=(j0, 0.9 * j0, 0.8 * j0)))
+    return craft(panels, translation=draw(st.sampled_from(["free", "locked"])), j0=(j0, 0.9 * j0, 0.8 * j0))
+
+
+def _cross(a, b):
+    return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+
+
+def mp_point_craft(doc):
+    """ω, k (3 × n) and J of a hub with point panels, 60 digits from the parameters.
+
+    Coordinates (θ, x if free, β): a point mass m at r = hinge + arm moves with
+    v = ẋ + θ̇ × r + β̇ (a × arm), so M = hub + Σ m GᵀG, K = diag(0, κ); k_i =
+    J φ_iα² over mass-normalised free-free modes, 1/J = (M⁻¹)_αα − Σ_i φ_iα².
+    """
+    mpmath.mp.dps = 60
+    f = mpmath.mpf
+    free = doc["spacecraft"]["translation"] == "free"
+    panels = doc["hinged_panel"]
+    nr = 6 if free else 3
+    n = nr + len(panels)
+    mass, stiff = mpmath.zeros(n, n), mpmath.zeros(n, n)
+    for i in range(3):
+        mass[i, i] = f(doc["hub"]["inertia"][i][i])
+        if free:
+            mass[3 + i, 3 + i] = f(doc["hub"]["mass"])
+    for p, panel in enumerate(panels):
+        hinge, arm = [f(x) for x in panel["hinge"]], [f(x) for x in panel["arm"]]
+        a = [f(x) for x in panel["hinge_axis"]]
+        a = [x / mpmath.sqrt(sum(y * y for y in a)) for x in a]
+        r = [hinge[i] + arm[i] for i in range(3)]
+        g = mpmath.zeros(3, n)
+        for c in range(3):
+            e = [f(0)] * 3
+            e[c] = f(1)
+            g[0, c], g[1, c], g[2, c] = _cross(e, r)
+            if free:
+                g[c, 3 + c] = f(1)
+        g[0, nr + p], g[1, nr + p], g[2, nr + p] = _cross(a, arm)
+        mass += f(panel["mass"]) * g.T * g
+        stiff[nr + p, nr + p] = f(panel["stiffness"])
+    li = mpmath.inverse(mpmath.cholesky(mass))
+    lam, y = mpmath.eigsy(li * stiff * li.T)
+    phi, minv = li.T * y, mpmath.inverse(mass)
+    elastic = sorted(range(n), key=lambda i: lam[i])[nr:]
+    omega = np.array([float(mpmath.sqrt(lam[i])) for i in elastic])
+    j = [1 / (minv[a, a] - sum(phi[a, i] ** 2 for i in elastic)) for a in range(3)]
+    k = np.array([[float(j[a] * phi[a, i] ** 2) for i in elastic] for a in range(3)])
+    return omega, k, np.array([float(x) for x in j])
+
+
+def inertia_ratio(doc):
+    """ρ: the largest of the panels' mass moments Σ m |r|² and masses over the hub's own.
+
+    Eliminating the hub's rigid coordinates subtracts numbers of order ρ to leave
+    the hub-free mass, so ω and k carry a relative error of about ε ρ from the
+    rounding of the mass matrix alone (docs/robustness.md).
+    """
+    moment = sum(p["mass"] * np.sum((np.add(p["hinge"], p["arm"])) ** 2) for p in doc["hinged_panel"])
+    rho = moment / min(np.diag(doc["hub"]["inertia"]))
+    if doc["spacecraft"]["translation"] == "free":
+        rho = max(rho, sum(p["mass"] for p in doc["hinged_panel"]) / doc["hub"]["mass"])
+    return max(rho, 1.0)
+
+
+#: Relative accuracy of ω and k (k relative to the largest on any axis) on the graded
+#: craft: 2e-10, or 100 ε ρ where the inertia ratio ρ costs digits (measured up to
+#: 12 ε ρ, docs/robustness.md). 2e-10: the dense route refines the modes below
+#: 1e-6 ω²_max (modal.rs SOFT_MODE_RATIO); one just above keeps ε ω²_max/ω² ≤ 2e-10
+#: in ω² (measured 1.4e-11 in ω at ω²/ω²_max = 1.3e-5).
+def graded_tolerance(doc):
+    return max(2e-10, 100 * np.finfo(float).eps * inertia_ratio(doc))
 
 
 @settings(max_examples=30, derandomize=True, deadline=None)
 @given(graded_craft())
-def test_random_graded_craft_satisfy_the_identity_and_the_direct_route(sc):
-    mc_inv = np.linalg.inv(flexcraft.lagrange_model(sc, condensed=True).mass)
-    for i, axis in enumerate("xyz"):
-        m = flexcraft.modal_model(sc, axis)
-        assert np.all(np.isfinite(m.omega)) and np.all(m.k >= 0)
-        assert 1 + m.k.sum() == pytest.approx(m.inertia * mc_inv[i, i], rel=1e-9)
-    assert_routes_agree(sc, rtol=1e-9)
+def test_random_graded_craft_match_60_digits_within_their_conditioning(doc):
+    sc = Spacecraft.from_dict(doc)
+    omega, k, j = mp_point_craft(doc)
+    rtol = graded_tolerance(doc)
+    for solver in SOLVERS:
+        for i, axis in enumerate("xyz"):
+            m = flexcraft.modal_model(sc, axis, solver=solver)
+            assert np.all(np.isfinite(m.omega)) and np.all(m.k >= 0)
+            np.testing.assert_allclose(m.omega, omega, rtol=rtol)
+            np.testing.assert_allclose(m.k, k[i], rtol=0, atol=rtol * k.max())
+            assert m.inertia == pytest.approx(j[i], rel=rtol)
+    assert_routes_agree(sc, rtol=max(1e-9, rtol))
+
+
+def test_a_panel_a_million_times_the_hub_costs_the_digits_its_inertia_ratio_predicts():
+    # Found by a long hypothesis run: a 1e6 kg point panel on a hub of 1 kg·m²
+    # (ρ ≈ 3e6). The answer is well conditioned in the parameters (60-digit
+    # solutions with every parameter moved by an ulp agree to 4e-15), but
+    # the hub-free mass is what is left after subtracting terms of order ρ, so
+    # both routes are off by about ε ρ (dense: ω 2e-9, k 6e-9; structured 2e-10,
+    # 7e-10), beyond the 1e-9 that a fixed tolerance had promised.
+    point = [[0.0] * 3 for _ in range(3)]
+    doc = craft([
+        {"hinge": [-0.8125, 0.5, 0.0], "hinge_axis": [0.4, 0.65, 0.25625], "arm": [-0.56875, 0.35, 0.0],
+         "mass": 1e6, "inertia": point, "stiffness": 1.0},
+        {"hinge": [1.0, 0.0, 0.0], "hinge_axis": [0.0, -0.8, -0.5], "arm": [0.7, 0.0, 0.0],
+         "mass": 1.0, "inertia": point, "stiffness": 1.0},
+        {"hinge": [-0.75, 0.5, 0.0], "hinge_axis": [0.4, 0.6, 0.225], "arm": [-0.525, 0.35, 0.0],
+         "mass": 1000.0, "inertia": point, "stiffness": 1.0},
+    ], translation="free", j0=(1.0, 0.9, 0.8))
+    assert 3e6 < inertia_ratio(doc) < 4e6
+    omega, k, _ = mp_point_craft(doc)
+    sc = Spacecraft.from_dict(doc)
+    for solver in SOLVERS:
+        for i, axis in enumerate("xyz"):
+            m = flexcraft.modal_model(sc, axis, solver=solver)
+            np.testing.assert_allclose(m.omega, omega, rtol=graded_tolerance(doc))
+            np.testing.assert_allclose(m.k, k[i], rtol=0, atol=graded_tolerance(doc) * k.max())
+
+
+def test_a_weak_lone_panel_keeps_its_tiny_k_to_relative_precision_on_both_routes():
+    # Found by a long hypothesis run: a 17 g panel on a 3e5 kg·m² hub (k ≈ 1e-7).
+    # Its root sits exactly on the interlacing bound p/(1 − ‖C‖²), the bracket
+    # collapsed there, and the structured route took T and T' at the absolute λ,
+    # whose ulp is a 1e-9 relative error in the offset λ − p and so in k; it now
+    # evaluates them about the pole, as everywhere else.
+    j0 = 316227.7660168379
+    doc = craft([point_panel((1.0, 0.0, 0.0), (0.0, -0.8, -0.5), (0.7, 0.0, 0.0), 0.016622759633871387, 1e5)],
+                translation="locked", j0=(j0, 0.9 * j0, 0.8 * j0))
+    omega, k, _ = mp_point_craft(doc)
+    assert 1e-8 < k.max() < 1e-6
+    sc = Spacecraft.from_dict(doc)
+    for solver in SOLVERS:
+        for i, axis in enumerate("xyz"):
+            m = flexcraft.modal_model(sc, axis, solver=solver)
+            np.testing.assert_allclose(m.omega, omega, rtol=1e-14)
+            np.testing.assert_allclose(m.k, k[i], rtol=1e-13, atol=0)

@@ -205,18 +205,22 @@ impl Secular {
     /// where neither fits, the j-th of the m roots starts at its share of the bracket.
     fn start(&self, i: usize, a: usize, at_poles: &[AtPole]) -> Iter {
         let b = a + 1;
-        let (lo0, mut hi) = self.bracket(i);
-        let lo = lo0.max(self.poles[a]);
-        if let Some(&p) = self.poles.get(b) {
-            hi = hi.min(p);
-        }
+        let (q, width) = self.bracket(i);
+        // The bracket in offsets from an origin o (a pole): the upper bound
+        // q + width is never formed as a float, so its offset keeps relative precision.
+        let bounds = |o: f64| {
+            let lo = q.max(self.poles[a]) - o;
+            let hi = self.poles.get(b).map_or(f64::INFINITY, |p| p - o).min((q - o) + width);
+            (lo, hi.max(lo))
+        };
         let m = at_poles.get(b).map_or(self.n_roots(), |p| p.count) - at_poles[a].count;
         let j = i - at_poles[a].count;
         let model = |g: usize, right: bool| {
             let (gamma, u) = at_poles.get(g)?.gamma.as_ref()?;
             let p = self.poles[g];
             let tau = p * gamma / (1.0 - gamma);
-            let fits = *gamma < 1.0 && (tau > 0.0) == right && tau != 0.0 && p + tau > lo && p + tau < hi;
+            let (lo, hi) = bounds(p);
+            let fits = *gamma < 1.0 && (tau > 0.0) == right && tau != 0.0 && tau > lo && tau < hi;
             fits.then_some((p, tau, Some(u)))
         };
         let left = if j == 0 { model(a, true) } else { None };
@@ -226,7 +230,8 @@ impl Secular {
             (Some(l), _) => l,
             (None, Some(r)) => r,
             (None, None) => {
-                let x = lo + (hi - lo) * (j + 1) as f64 / (m + 1) as f64;
+                let (lo, hi) = bounds(self.poles[a]);
+                let x = self.poles[a] + lo + (hi - lo) * (j + 1) as f64 / (m + 1) as f64;
                 let origin = match self.poles.get(b) {
                     Some(&p) if p - x < x - self.poles[a] => p,
                     _ => self.poles[a],
@@ -239,7 +244,8 @@ impl Secular {
         // lowest positive one; the count confirms or discards it.
         let guess = u.map(|_| (0, 0.0));
         let u = u.cloned().unwrap_or_else(|| vec![0.0; self.d]);
-        Iter { i, a, origin, tau, lo: lo - origin, hi: hi - origin, u, guess, result: None }
+        let (lo, hi) = bounds(origin);
+        Iter { i, a, origin, tau, lo, hi, u, guess, result: None }
     }
 
     /// One step of every active root (row r of `batch` is root r's evaluation),
@@ -316,7 +322,7 @@ impl Secular {
             s.guess = Some((k, t + slope.max(0.0) * (mid - s.tau)));
         }
         if collapsed {
-            let root = self.settle(s.origin + 0.5 * (s.lo + s.hi), &mut ws.w)?;
+            let root = self.settle(s.origin, 0.5 * (s.lo + s.hi), &mut ws.w)?;
             return self.finish(s, root, ws);
         }
         s.tau = 0.5 * (s.lo + s.hi);
@@ -527,6 +533,28 @@ mod tests {
             for (r, m) in roots.iter().zip(&mu) {
                 assert!((r.lambda - m).abs() <= 1e-12 * m, "d {d}: {} vs {m}", r.lambda);
             }
+        }
+    }
+
+    #[test]
+    fn a_lone_weak_pole_keeps_its_slope_to_relative_precision() {
+        // One appendage: the root λ = p/(1 − γ) lies on the interlacing bound,
+        // γ p/(1 − γ) above the pole; T'(λ)'s form is p γ/(λ − p)². With the bound
+        // formed as the float p/(1 − γ) its ulp cut the bracket short of the
+        // root (slope off by 5e-5 at γ = 1e-12, k by 1e-9 at γ = 1e-7).
+        let p = 1.2277e7_f64;
+        for gamma in [1e-3_f64, 1.2e-7, 1e-12, 1e-14] {
+            let c = DMatrix::from_column_slice(3, 1, &[0.0, 0.8 * gamma.sqrt(), 0.6 * gamma.sqrt()]);
+            let g2 = c.norm_squared();
+            let sec = Secular::new(3, &[Group { pole: p, basis: c }], g2);
+            let roots = sec.roots().unwrap();
+            let offset = p * g2 / (1.0 - g2);
+            let slope = p * g2 / (offset * offset);
+            assert!(
+                (roots[0].curvature / slope - 1.0).abs() < 1e-14,
+                "γ {gamma:e}: {}",
+                roots[0].curvature / slope - 1.0
+            );
         }
     }
 }

@@ -214,14 +214,18 @@ impl Secular {
         right.min(left)
     }
 
-    /// Interlacing bounds q_i ≤ μ_i ≤ min(q_{i+d}, q_i / (1 − ‖C‖²)).
+    /// Interlacing bounds q_i ≤ μ_i ≤ min(q_{i+d}, q_i / (1 − ‖C‖²)), as q_i and
+    /// the width of the bracket above it. A lone appendage's root lies on the
+    /// upper bound, q_i ‖C‖²/(1 − ‖C‖²) above its pole: formed as an offset
+    /// (q_i/(1 − ‖C‖²) − q_i would carry the ulp of λ, 1e-9 of an offset of 1e-7 λ,
+    /// into the root and its k) and widened by the rounding of ‖C‖².
     pub(super) fn bracket(&self, i: usize) -> (f64, f64) {
         let lo = self.q[i];
-        let mut hi = lo / (1.0 - self.c2max);
+        let mut width = lo * self.c2max / (1.0 - self.c2max) * (1.0 + 16.0 * EPS);
         if let Some(&q) = self.q.get(i + self.d) {
-            hi = hi.min(q);
+            width = width.min(q - lo);
         }
-        (lo, hi.max(lo))
+        (lo, width.max(0.0))
     }
 
     /// A root `r` converged in λ (to a few ulp of λ, in the bracket [lo, hi])
@@ -266,11 +270,14 @@ impl Secular {
         Ok(r)
     }
 
-    /// A root pinned by a collapsed bracket: the eigenvector nearest to zero at x.
-    pub(super) fn settle(&self, x: f64, w: &mut Vec<f64>) -> Result<Root> {
-        let ev = self.eval(x, w);
-        let (tau, vecs) = sym_eigen(&ev.t, "secular matrix T(λ)")?;
-        let kk = (0..tau.len()).min_by(|&a, &b| tau[a].abs().total_cmp(&tau[b].abs())).unwrap_or(0);
+    /// A root pinned by a collapsed bracket at x = origin + τ: the eigenvector
+    /// nearest to zero there, T and T' evaluated about the origin so that the
+    /// offset (and the k that depends on it) keeps its relative precision.
+    pub(super) fn settle(&self, origin: f64, tau: f64, w: &mut Vec<f64>) -> Result<Root> {
+        let x = origin + tau;
+        let ev = self.eval_about(origin, tau, w);
+        let (theta, vecs) = sym_eigen(&ev.t, "secular matrix T(λ)")?;
+        let kk = (0..theta.len()).min_by(|&a, &b| theta[a].abs().total_cmp(&theta[b].abs())).unwrap_or(0);
         let u = vecs.column(kk).into_owned();
         let slope = (u.transpose() * &ev.tp * &u)[0];
         Ok(Root { lambda: x, u, curvature: slope })
