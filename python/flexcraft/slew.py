@@ -425,7 +425,7 @@ def plan_slew(
     n = len(kept)
     # Each pulse adds two switch times to the solve: 1000 is far beyond any plan.
     p = int(np.ceil((n + 1) / 2)) if pulses is None else whole(pulses, "pulses", 1, 1000)
-    if 2 * p < n + 1 or p < 1:
+    if 2 * p < n + 1:
         raise ModelError("pulses", f"{n} modes need at least {max(1, int(np.ceil((n + 1) / 2)))} pulses, got {pulses}")
     if objective == "propellant" and t_max is None:
         raise ModelError("t_max", "minimum propellant needs a duration limit (s): ever longer coasts use ever less")
