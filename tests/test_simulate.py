@@ -8,6 +8,7 @@ from hypothesis import given, settings, strategies as st
 from scipy.integrate import solve_ivp
 from scipy.linalg import expm
 
+import flexcraft
 from flexcraft.control import PD, PWPF, OpenLoop, Relay, Sampled
 from flexcraft.errors import ModelError
 from flexcraft.modal import ModalModel
@@ -260,3 +261,18 @@ def test_progress_line_on_stderr_only_for_long_runs(monkeypatch, capsys):
     assert "simulate:" in err and "/100 s" in err and err.endswith("\n")
     with pytest.raises(ModelError, match="chunk"):
         simulate(FLEX, law, t_end=1.0, chunk=0)
+
+
+def test_a_rigid_craft_on_three_axes_flies_as_its_three_single_axes():
+    # A hub with no appendage has no flexible mode: the three-axis relay loop
+    # panicked on it (the sensor read an empty output matrix column by column).
+    sc = flexcraft.Spacecraft.from_dict({"hub": {"mass": 100.0, "inertia": [[10.0, 0, 0], [0, 14.0, 0], [0, 0, 7.0]]}})
+    law = Relay(0.1, 1e-3, hysteresis=2e-4)
+    x0 = np.array([[0.01, -0.02, 0.005], [0.0, 1e-3, 0.0]])
+    t = np.linspace(0.0, 60.0, 601)
+    three = flexcraft.simulate(flexcraft.modal_model(sc, axis=None), law, t_end=60.0, x0=x0, t_eval=t, progress=False)
+    for a, axis in enumerate("xyz"):
+        one = flexcraft.simulate(flexcraft.modal_model(sc, axis), law, t_end=60.0, x0=x0[:, a], t_eval=t,
+                                 progress=False)
+        assert one.switch_times.size > 2
+        np.testing.assert_allclose(three.alpha[:, a], one.alpha, rtol=0, atol=1e-12)

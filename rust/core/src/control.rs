@@ -397,6 +397,9 @@ pub fn run_span(
             }
         }
     }
+    // A law torque of 1e308 N·m or an initial rate near f64::MAX is finite but
+    // leaves the closed form's range: an error, not inf in the result.
+    crate::phase::check_overflow(state.iter().chain(&out.attitude).chain(&out.samples))?;
     Ok(out)
 }
 

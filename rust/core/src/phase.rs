@@ -241,8 +241,9 @@ impl Plant {
     pub fn push_attitude(&self, state: &[f64], out: &mut Vec<f64>) {
         let m = self.axes;
         for a in 0..m {
-            // (Iterators over the column and the η's: no bounds checks, same order.)
-            let column = self.output[a..].iter().step_by(m);
+            // (Iterators over the column and the η's: no bounds checks, same order;
+            // `skip`, not a slice from a, for a craft with no mode and m > 1.)
+            let column = self.output.iter().skip(a).step_by(m);
             let att = column.zip(state[2 * m..].iter().step_by(2)).fold(state[a], |s, (c, x)| s + c * x);
             out.push(att);
         }
@@ -409,7 +410,7 @@ pub fn propagate(plant: &Plant, x0: &[f64], torques: &[f64], dt: &[f64]) -> Resu
 }
 
 /// Finite inputs can still overflow the response (1e300 N·m over 1e5 s).
-fn check_overflow<'a>(mut values: impl Iterator<Item = &'a f64>) -> Result<()> {
+pub(crate) fn check_overflow<'a>(mut values: impl Iterator<Item = &'a f64>) -> Result<()> {
     if values.any(|v| !v.is_finite()) {
         return Err(CoreError::invalid(
             "torques",

@@ -177,6 +177,14 @@ pub fn partial_fractions(c: &[f64], d: &[f64], opts: &Options) -> Result<Partial
         ));
     }
     let rigid_gain = d[0] / c[0];
+    // Finite coefficients whose ratios overflow (1e9 over a leading 1e-300).
+    if d.iter().chain(&c).any(|x| !x.is_finite()) || !rigid_gain.is_finite() {
+        return Err(CoreError::invalid(
+            "C, D",
+            "the ratios of the coefficients overflow double precision: they span more than \
+             the float range (check the units, or scale num and den alike)",
+        ));
+    }
     let mut out = PartialFractions {
         omega: vec![],
         k: vec![],

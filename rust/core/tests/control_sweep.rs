@@ -60,21 +60,21 @@ fn settling_is_the_first_sample_after_which_the_attitude_stays_in_the_band() {
     let law = [relay(1.0, 1.0)];
     let x0 = vec![rest(&p, -0.5, 0.01)];
     let settle = Settle { band: 0.2035, samples: 81 };
-    let s = run_many(&[p.clone()], &law, &x0, 40.0, &RunOptions::default(), Some(&settle)).unwrap();
+    let s = run_many(std::slice::from_ref(&p), &law, &x0, 40.0, &RunOptions::default(), Some(&settle)).unwrap();
     let s = s.into_iter().next().unwrap().unwrap();
     assert_eq!(s.firings, 0);
     assert_relative_eq!(s.settling, 30.0, max_relative = 1e-14);
     // Already inside: 0; never inside by the end: NaN.
     let inside = Settle { band: 0.6, samples: 81 };
-    let s = run_many(&[p.clone()], &law, &x0, 40.0, &RunOptions::default(), Some(&inside)).unwrap();
+    let s = run_many(std::slice::from_ref(&p), &law, &x0, 40.0, &RunOptions::default(), Some(&inside)).unwrap();
     assert_eq!(s[0].as_ref().unwrap().settling, 0.0);
     let never = Settle { band: 0.05, samples: 81 };
-    let s = run_many(&[p.clone()], &law, &x0, 40.0, &RunOptions::default(), Some(&never)).unwrap();
+    let s = run_many(std::slice::from_ref(&p), &law, &x0, 40.0, &RunOptions::default(), Some(&never)).unwrap();
     assert!(s[0].as_ref().unwrap().settling.is_nan());
     // A relay capture settles into its dead band.
     let flex = plant(100.0, &[(1.5, 0.5)]);
     let cap = run_many(
-        &[flex.clone()],
+        std::slice::from_ref(&flex),
         &[relay(1.0, 0.01)],
         &[rest(&flex, 0.2, 0.0)],
         200.0,

@@ -10,7 +10,9 @@
 //! Inputs are valid spacecraft with a few parameters replaced by hostile
 //! values, so that most cases get past the first check and reach the solvers.
 //! The seed is fixed and the case counts small: the whole file runs in
-//! seconds and is part of the ordinary `cargo test`.
+//! seconds and is part of the ordinary `cargo test`. For a long run,
+//! `FLEXCRAFT_FUZZ_SCALE=k` multiplies every case count by k and
+//! `FLEXCRAFT_FUZZ_SEED=n` draws from another seed.
 
 use flexcraft_core::assembly::{condensed_model, lagrange_model};
 use flexcraft_core::control::{run, AxisLaw, RunOptions};
@@ -149,13 +151,31 @@ fn finite(what: &str, values: impl IntoIterator<Item = f64>) -> Result<(), TestC
     Ok(())
 }
 
-/// Run `cases` cases of `strategy` through `test` from a fixed seed.
+/// A positive integer from the environment variable `name`.
+fn env_number(name: &str) -> Option<u64> {
+    std::env::var(name)
+        .ok()
+        .map(|v| v.trim().parse().unwrap_or_else(|_| panic!("{name} must be an integer, got {v:?}")))
+}
+
+/// Run `cases` cases of `strategy` through `test` from a fixed seed (see the
+/// module notes for a longer run).
 fn fuzz<S: Strategy>(cases: u32, strategy: S, test: impl Fn(S::Value) -> Result<(), TestCaseError>)
 where
     S::Value: std::fmt::Debug,
 {
+    let scale = env_number("FLEXCRAFT_FUZZ_SCALE").unwrap_or(1);
+    let cases = u32::try_from(u64::from(cases) * scale).unwrap_or(u32::MAX);
+    let rng = match env_number("FLEXCRAFT_FUZZ_SEED") {
+        Some(seed) => {
+            let mut bytes = [0u8; 32];
+            bytes[..8].copy_from_slice(&seed.to_le_bytes());
+            TestRng::from_seed(RngAlgorithm::ChaCha, &bytes)
+        }
+        None => TestRng::deterministic_rng(RngAlgorithm::ChaCha),
+    };
     let config = Config { cases, failure_persistence: None, max_shrink_iters: 2000, ..Config::default() };
-    let mut runner = TestRunner::new_with_rng(config, TestRng::deterministic_rng(RngAlgorithm::ChaCha));
+    let mut runner = TestRunner::new_with_rng(config, rng);
     if let Err(e) = runner.run(&strategy, test) {
         panic!("{e}");
     }

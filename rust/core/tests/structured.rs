@@ -55,7 +55,7 @@ fn assert_agree(desc: &Description, tol_w: f64) {
     for c in &d.clusters {
         let ps = s.participation.columns(c.start, c.len());
         let pd = d.participation.columns(c.start, c.len());
-        let diff = (&ps * ps.transpose() - &pd * pd.transpose()).amax();
+        let diff = (ps * ps.transpose() - pd * pd.transpose()).amax();
         assert!(diff <= 1e-9 * scale * scale, "cluster {c:?}: {diff:e}");
     }
 }

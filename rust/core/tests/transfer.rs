@@ -149,3 +149,10 @@ fn round_trip_and_structure_route_agree_with_the_eigen_route() {
         }
     }
 }
+
+#[test]
+fn coefficient_ratios_beyond_the_float_range_are_an_error_not_inf() {
+    // Found by a long fuzz run: C = 1e-300, D = 1e9 made the rigid gain 1e309 = inf inside Ok.
+    let err = partial_fractions(&[1e-300], &[1e9], &Options::default()).unwrap_err();
+    assert!(err.to_string().contains("overflow double precision"), "{err}");
+}

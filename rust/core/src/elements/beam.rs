@@ -297,9 +297,9 @@ mod tests {
                 ];
                 let mut s = Matrix3xX::zeros(nc);
                 for (plane, d) in [(0usize, b.normal), (1, bn)] {
-                    for i in 0..4 {
+                    for (i, &n) in shape.iter().enumerate() {
                         if let Some(gi) = (2 * e + i).checked_sub(2) {
-                            s.column_mut(plane * 2 * ne + gi).axpy(shape[i], &d, 1.0);
+                            s.column_mut(plane * 2 * ne + gi).axpy(n, &d, 1.0);
                         }
                     }
                 }
