@@ -233,6 +233,11 @@ def test_a_mode_neither_end_resolves_is_a_conditioning_error_on_the_dense_route(
     m = flexcraft.modal_model(Spacecraft.from_dict(doc), "z", solver="structured")
     np.testing.assert_allclose(m.omega, omega, rtol=1e-14)
     np.testing.assert_allclose(m.k, k[2], rtol=0, atol=1e-14 * k.max())
+    # solver="auto" picks the dense route for so small a craft, and falls back
+    # to the structured one when the dense route cannot resolve it.
+    auto = flexcraft.modal_model(Spacecraft.from_dict(doc), "z")
+    np.testing.assert_array_equal(auto.omega, m.omega)
+    np.testing.assert_array_equal(auto.k, m.k)
 
 
 @pytest.mark.parametrize("name", flexcraft.examples.names())

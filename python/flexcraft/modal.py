@@ -274,7 +274,10 @@ def modal_model(
         (constrained modes and the secular equation, O(n²); see
         ``docs/structured_solver.md``), ``"auto"`` structured from 90 raw
         elastic coordinates (where ``benches/bench_structured.py`` measures
-        it faster), dense below.
+        it faster), dense below, and structured again when the dense route
+        cannot resolve a stiffness spread (ω² over more than 1e36, a
+        :class:`~flexcraft.errors.ConditioningError` on ``"dense"``;
+        ``docs/robustness.md``).
 
     Returns
     -------

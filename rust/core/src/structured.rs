@@ -107,16 +107,25 @@ pub fn n_raw_elastic(desc: &Description) -> usize {
     desc.kinds().iter().enumerate().map(|(j, k)| k.n_coords(desc.element_params(j))).sum()
 }
 
-/// Modal solution by the chosen route (`cache` serves the structured one).
+/// Modal solution by the chosen route (`cache` serves the structured one), with
+/// the route taken. Under [`Solver::Auto`] a small craft whose stiffness spread
+/// the dense route cannot resolve ([`CoreError::IllConditioned`]: ω² over more
+/// than 1e36) is solved by the structured route, which resolves each element's
+/// modes on their own.
 pub fn solve(
     desc: &Description,
     opts: &StructuredOptions,
     solver: Solver,
     cache: &mut ElementCache,
-) -> Result<ModalSolution> {
+) -> Result<(ModalSolution, Solver)> {
     match solver.resolve(desc) {
-        Solver::Dense => ModalSolution::compute(desc, &opts.modal),
-        _ => compute(desc, opts, cache),
+        Solver::Dense => match ModalSolution::compute(desc, &opts.modal) {
+            Err(CoreError::IllConditioned { .. }) if solver == Solver::Auto => {
+                Ok((compute(desc, opts, cache)?, Solver::Structured))
+            }
+            other => Ok((other?, Solver::Dense)),
+        },
+        route => Ok((compute(desc, opts, cache)?, route)),
     }
 }
 

@@ -25,9 +25,10 @@ pub fn structured_modal<'py>(
     shapes: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     let desc = description(translation, kinds, offsets, params)?;
-    let route = Solver::parse(solver).map_err(to_py_err)?.resolve(&desc);
+    let solver = Solver::parse(solver).map_err(to_py_err)?;
     let opts = StructuredOptions { modal: modal_options(cluster_tol)?, shapes };
-    let sol = py.detach(|| structured::solve(&desc, &opts, route, &mut ElementCache::new())).map_err(to_py_err)?;
+    let (sol, route) =
+        py.detach(|| structured::solve(&desc, &opts, solver, &mut ElementCache::new())).map_err(to_py_err)?;
     let out = solution_dict(py, &sol)?;
     out.set_item("solver", if route == Solver::Dense { "dense" } else { "structured" })?;
     Ok(out)
