@@ -131,7 +131,11 @@ def mutate(doc, path, action, value):
     elif action == "add" and isinstance(parent[last], dict):
         parent[last][str(value)[:8] or "key"] = 1.0
     elif action == "scale" and isinstance(parent[last], (int, float)) and not isinstance(parent[last], bool):
-        parent[last] = parent[last] * (value if isinstance(value, (int, float)) and not isinstance(value, bool) else 1e12)
+        factor = value if isinstance(value, (int, float)) and not isinstance(value, bool) else 1e12
+        try:
+            parent[last] = parent[last] * factor
+        except OverflowError:  # a float times an integer beyond the float range: ±inf (0 stays 0)
+            parent[last] = parent[last] * math.copysign(math.inf, factor) if parent[last] else 0.0
     return out
 
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import example, given, settings, strategies as st
 from scipy.linalg import expm
 
 import flexcraft
@@ -152,6 +152,7 @@ def test_minimum_pulse_is_respected():
 
 @settings(max_examples=6, deadline=None)
 @given(w1=st.floats(0.3, 2.0), ratio=st.floats(1.5, 4.0), theta=st.floats(0.02, 0.5))
+@example(w1=1.79296875, ratio=3.0, theta=0.25)  # a pulse of zero width: found by a long run
 def test_two_mode_plans_cancel_both_modes(w1, ratio, theta):
     m = axis_model([w1, w1 * ratio], [2.0, 0.8])
     plan = plan_slew(m, theta, 1.0, modes=[0, 1], starts=16)

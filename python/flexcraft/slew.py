@@ -276,9 +276,14 @@ def _solve(prob: _Problem, objective: str, starts: int, seed: int) -> np.ndarray
 
 
 def _solved(prob: _Problem, x: np.ndarray) -> bool:
-    """Every equation holds and the switches are in order (pulses ≥ the minimum)."""
+    """Every equation holds and the switches are in order (pulses ≥ the minimum).
+
+    Order to rounding only: the profile sorts the switches, so a pulse of
+    width −1e-10 that the equations counted would leave that much residual
+    (modes at ω and exactly 3ω: 1.4e-9 of α_c when −1e-9 was accepted).
+    """
     return bool(np.all(np.isfinite(x)) and np.max(np.abs(prob.equations(x))) <= _SOLVED
-                and np.min(prob.order(x)) >= -1e-9)
+                and np.min(prob.order(x)) >= -1e-13)
 
 
 def _profile(s: np.ndarray, eta: float) -> tuple[np.ndarray, np.ndarray]:
