@@ -27,6 +27,7 @@ from hypothesis import strategies as st
 
 import flexcraft
 from craft import hinged_panel, hub, rotated, rotation, solar_panel
+from mp_reference import mp_point_craft
 from flexcraft import Spacecraft
 
 #: k that is zero by symmetry comes back below this fraction of the axis's
@@ -355,53 +356,6 @@ def graded_craft(draw):
         panels.append(point_panel(u, h, 0.7 * u, 10 ** draw(LOG), 10 ** draw(LOG)))
     j0 = 10 ** draw(st.floats(0.0, 6.0))
     return craft(panels, translation=draw(st.sampled_from(["free", "locked"])), j0=(j0, 0.9 * j0, 0.8 * j0))
-
-
-def _cross(a, b):
-    return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
-
-
-def mp_point_craft(doc):
-    """ω, k (3 × n) and J of a hub with point panels, 60 digits from the parameters.
-
-    Coordinates (θ, x if free, β): a point mass m at r = hinge + arm moves with
-    v = ẋ + θ̇ × r + β̇ (a × arm), so M = hub + Σ m GᵀG, K = diag(0, κ); k_i =
-    J φ_iα² over mass-normalised free-free modes, 1/J = (M⁻¹)_αα − Σ_i φ_iα².
-    """
-    mpmath.mp.dps = 60
-    f = mpmath.mpf
-    free = doc["spacecraft"]["translation"] == "free"
-    panels = doc["hinged_panel"]
-    nr = 6 if free else 3
-    n = nr + len(panels)
-    mass, stiff = mpmath.zeros(n, n), mpmath.zeros(n, n)
-    for i in range(3):
-        mass[i, i] = f(doc["hub"]["inertia"][i][i])
-        if free:
-            mass[3 + i, 3 + i] = f(doc["hub"]["mass"])
-    for p, panel in enumerate(panels):
-        hinge, arm = [f(x) for x in panel["hinge"]], [f(x) for x in panel["arm"]]
-        a = [f(x) for x in panel["hinge_axis"]]
-        a = [x / mpmath.sqrt(sum(y * y for y in a)) for x in a]
-        r = [hinge[i] + arm[i] for i in range(3)]
-        g = mpmath.zeros(3, n)
-        for c in range(3):
-            e = [f(0)] * 3
-            e[c] = f(1)
-            g[0, c], g[1, c], g[2, c] = _cross(e, r)
-            if free:
-                g[c, 3 + c] = f(1)
-        g[0, nr + p], g[1, nr + p], g[2, nr + p] = _cross(a, arm)
-        mass += f(panel["mass"]) * g.T * g
-        stiff[nr + p, nr + p] = f(panel["stiffness"])
-    li = mpmath.inverse(mpmath.cholesky(mass))
-    lam, y = mpmath.eigsy(li * stiff * li.T)
-    phi, minv = li.T * y, mpmath.inverse(mass)
-    elastic = sorted(range(n), key=lambda i: lam[i])[nr:]
-    omega = np.array([float(mpmath.sqrt(lam[i])) for i in elastic])
-    j = [1 / (minv[a, a] - sum(phi[a, i] ** 2 for i in elastic)) for a in range(3)]
-    k = np.array([[float(j[a] * phi[a, i] ** 2) for i in elastic] for a in range(3)])
-    return omega, k, np.array([float(x) for x in j])
 
 
 def inertia_ratio(doc):

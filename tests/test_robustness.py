@@ -29,7 +29,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import flexcraft
-from craft import hinged_panel, hub, mixed, platform, solar_panel
+from craft import hinged_panel, hub, mixed, platform
 from flexcraft import Spacecraft, errors
 from flexcraft.control import PD, PWPF, OpenLoop, Relay
 

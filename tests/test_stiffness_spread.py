@@ -14,12 +14,12 @@ from __future__ import annotations
 
 import dataclasses
 
-import mpmath
 import numpy as np
 import pytest
 
 import flexcraft
 from craft import hinged_panel, hub, mixed
+from mp_reference import mp_point_craft
 from flexcraft import Spacecraft
 from flexcraft.errors import ConditioningError
 
@@ -46,57 +46,6 @@ def panels_doc(stiffnesses, translation="free"):
     }
 
 
-def _cross(a, b):
-    return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
-
-
-def mp_reference(doc, welded=()):
-    """ω, k (3 × n) and J from the parameters, with panels ``welded`` rigid.
-
-    Coordinates (θ, x if free, β): a point mass m at r = hinge + arm moves with
-    v = ẋ + θ̇ × r + β̇ (a × arm); M = hub + Σ m GᵀG, K = diag(0, c).
-    """
-    panels = doc["hinged_panel"]
-    c = [p["stiffness"] for p in panels]
-    mpmath.mp.dps = int(60 + np.log10(max(c) / min(c)))
-    f = mpmath.mpf
-    free = doc["spacecraft"]["translation"] == "free"
-    nr = 6 if free else 3
-    elastic = [i for i in range(len(panels)) if i not in welded]
-    n = nr + len(elastic)
-    mass, stiff = mpmath.zeros(n, n), mpmath.zeros(n, n)
-    for a in range(3):
-        for b in range(3):
-            mass[a, b] = f(doc["hub"]["inertia"][a][b])
-        if free:
-            mass[3 + a, 3 + a] = f(doc["hub"]["mass"])
-    for p, panel in enumerate(panels):
-        hinge, arm = [f(x) for x in panel["hinge"]], [f(x) for x in panel["arm"]]
-        axis = [f(x) for x in panel["hinge_axis"]]
-        axis = [x / mpmath.sqrt(sum(y * y for y in axis)) for x in axis]
-        r = [hinge[i] + arm[i] for i in range(3)]
-        g = mpmath.zeros(3, n)
-        for col in range(3):
-            e = [f(0)] * 3
-            e[col] = f(1)
-            g[0, col], g[1, col], g[2, col] = _cross(e, r)
-            if free:
-                g[col, 3 + col] = f(1)
-        if p in elastic:
-            q = nr + elastic.index(p)
-            g[0, q], g[1, q], g[2, q] = _cross(axis, arm)
-            stiff[q, q] = f(panel["stiffness"])
-        mass += f(panel["mass"]) * g.T * g
-    li = mpmath.inverse(mpmath.cholesky(mass))
-    lam, y = mpmath.eigsy(li * stiff * li.T)
-    phi, minv = li.T * y, mpmath.inverse(mass)
-    modes = sorted(range(n), key=lambda i: lam[i])[nr:]
-    j = [1 / (minv[a, a] - sum(phi[a, i] ** 2 for i in modes)) for a in range(3)]
-    omega = np.array([float(mpmath.sqrt(lam[i])) for i in modes])
-    k = np.array([[float(j[a] * phi[a, i] ** 2) for i in modes] for a in range(3)])
-    return omega, k, np.array([float(x) for x in j])
-
-
 @pytest.mark.parametrize("translation", ["free", "locked"])
 @pytest.mark.parametrize("spread", SPREADS)
 def test_soft_and_stiff_panels_match_the_parameters_to_full_precision(spread, translation):
@@ -104,7 +53,7 @@ def test_soft_and_stiff_panels_match_the_parameters_to_full_precision(spread, tr
     # Measured, both routes, every spread: ω within 4e-16, k within 2e-15 of the
     # largest, J within 3e-16.
     doc = panels_doc([1.0, 2.5, spread, 1.7 * spread], translation)
-    omega, k, j = mp_reference(doc)
+    omega, k, j = mp_point_craft(doc)
     sc = Spacecraft.from_dict(doc)
     for solver in SOLVERS:
         for i, axis in enumerate("xyz"):
@@ -121,7 +70,7 @@ def test_a_mode_between_the_soft_and_the_stiff_end_keeps_full_precision(stiffnes
     # problem, where it is K-orthogonal to the softest only to ~ε: 1e-12 in its k
     # before the M*-Gram–Schmidt, and 5e-11 in ω before its Rayleigh quotient.
     doc = panels_doc(stiffnesses)
-    omega, k, _ = mp_reference(doc)
+    omega, k, _ = mp_point_craft(doc)
     sc = Spacecraft.from_dict(doc)
     for solver in SOLVERS:
         for i, axis in enumerate("xyz"):
@@ -133,7 +82,7 @@ def test_a_mode_between_the_soft_and_the_stiff_end_keeps_full_precision(stiffnes
 @pytest.mark.parametrize("spread", SPREADS)
 def test_the_soft_modes_approach_those_with_the_stiff_panels_welded_on(spread):
     doc = panels_doc([1.0, 2.5, spread, 1.7 * spread])
-    omega, k, _ = mp_reference(doc, welded=(2, 3))
+    omega, k, _ = mp_point_craft(doc, welded=(2, 3))
     sc = Spacecraft.from_dict(doc)
     # The stiff hinges' finite stiffness moves the soft modes by O(1/spread)
     # (measured 7e-15 at 1e12).
@@ -229,7 +178,7 @@ def test_a_mode_neither_end_resolves_is_a_conditioning_error_on_the_dense_route(
     doc = panels_doc([1.0, 1e50, 1e100])
     with pytest.raises(ConditioningError, match="structured"):
         flexcraft.modal_model(Spacecraft.from_dict(doc), "z", solver="dense")
-    omega, k, _ = mp_reference(doc)
+    omega, k, _ = mp_point_craft(doc)
     m = flexcraft.modal_model(Spacecraft.from_dict(doc), "z", solver="structured")
     np.testing.assert_allclose(m.omega, omega, rtol=1e-14)
     np.testing.assert_allclose(m.k, k[2], rtol=0, atol=1e-14 * k.max())

@@ -88,6 +88,11 @@ pub fn build(t: Translation, parts: Vec<(ElementKind, Vec<f64>)>) -> Description
 
 /// A lopsided craft using every element kind, with cross products of inertia.
 pub fn mixed(t: Translation) -> Description {
+    mixed_with_link(t, 5000.0, 3000.0)
+}
+
+/// [`mixed`] with its platform link's bending and torsion stiffness.
+pub fn mixed_with_link(t: Translation, bending: f64, torsion: f64) -> Description {
     build(
         t,
         vec![
@@ -112,7 +117,16 @@ pub fn mixed(t: Translation) -> Description {
                 [2100.0, 1700.0, 480.0, 520.0],
                 280.0,
             ),
-            platform([0.2, 0.1, 1.0], [0.0, 0.2, 1.0], 1.5, 5000.0, 3000.0, 50.0, diag(5.0, 6.0, 8.0), [0.1, 0.0, 0.3]),
+            platform(
+                [0.2, 0.1, 1.0],
+                [0.0, 0.2, 1.0],
+                1.5,
+                bending,
+                torsion,
+                50.0,
+                diag(5.0, 6.0, 8.0),
+                [0.1, 0.0, 0.3],
+            ),
             hinged([1.0, 0.0, -0.3], [0.0, 1.0, 0.0], [1.5, 0.0, 0.1], 30.0, diag(3.0, 7.0, 9.0), 300.0),
         ],
     )

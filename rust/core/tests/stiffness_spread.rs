@@ -62,48 +62,19 @@ fn a_soft_hinge_next_to_stiff_ones_matches_the_welded_closed_form_on_both_routes
     }
 }
 
-/// The lopsided craft of `common::mixed` with platform bending and torsion
-/// both `b` (both, so that no link coordinate turns into a mechanism).
-fn mixed_with_link(b: f64) -> Description {
-    build(
-        Translation::Free,
-        vec![
-            hub_full(800.0, [[600.0, 12.0, -5.0], [12.0, 500.0, 8.0], [-5.0, 8.0, 450.0]]),
-            panel(
-                [0.1, 1.0, 0.0],
-                [0.0, 1.0, 0.0],
-                [1.0, 0.0, 0.0],
-                30.0,
-                [20.0, 18.0, 9.0, 8.0],
-                [2.5, 2.4, 1.0, -0.9],
-                [2000.0, 1800.0, 500.0, 450.0],
-                300.0,
-            ),
-            panel(
-                [0.0, -1.1, 0.2],
-                [0.0, -1.0, 0.1],
-                [1.0, 0.0, 0.0],
-                -15.0,
-                [21.0, 17.0, 10.0, 9.0],
-                [2.6, 2.3, 0.9, -1.0],
-                [2100.0, 1700.0, 480.0, 520.0],
-                280.0,
-            ),
-            platform([0.2, 0.1, 1.0], [0.0, 0.2, 1.0], 1.5, b, b, 50.0, diag(5.0, 6.0, 8.0), [0.1, 0.0, 0.3]),
-            hinged([1.0, 0.0, -0.3], [0.0, 1.0, 0.0], [1.5, 0.0, 0.1], 30.0, diag(3.0, 7.0, 9.0), 300.0),
-        ],
-    )
-}
-
 #[test]
 fn a_rigid_platform_link_gives_the_limit_of_stiffening_links_on_both_routes() {
+    // Bending and torsion both b, so that no link coordinate turns into a mechanism.
     // Reference: the dense route where Rayleigh–Ritz still resolves everything
     // (link 1e10 and 1e12, ω² spread ~1e12), extrapolated in 1/b to b → ∞.
-    let at = |b: f64| dense(&mixed_with_link(b)).unwrap();
+    let at = |b: f64| dense(&mixed_with_link(Translation::Free, b, b)).unwrap();
     let (s10, s12) = (at(1e10), at(1e12));
     let n_soft = 9; // the panels' modes; the platform's five are ≥ 1e54 rad/s at 2e108
     for b in [1e20, 1e40, 2.1256172587704526e108] {
-        for (name, sol) in [("dense", dense(&mixed_with_link(b))), ("structured", structured(&mixed_with_link(b)))] {
+        for (name, sol) in [
+            ("dense", dense(&mixed_with_link(Translation::Free, b, b))),
+            ("structured", structured(&mixed_with_link(Translation::Free, b, b))),
+        ] {
             let sol = sol.unwrap_or_else(|e| panic!("{name} at {b:e}: {e}"));
             assert_eq!(sol.omega.len(), s12.omega.len());
             for ax in 0..3 {
