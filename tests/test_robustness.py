@@ -135,7 +135,7 @@ def mutate(doc, path, action, value):
         try:
             parent[last] = parent[last] * factor
         except OverflowError:  # a float times an integer beyond the float range: ±inf (0 stays 0)
-            parent[last] = parent[last] * math.copysign(math.inf, factor) if parent[last] else 0.0
+            parent[last] = parent[last] * (math.inf if factor > 0 else -math.inf) if parent[last] else 0.0
     return out
 
 
@@ -380,8 +380,9 @@ def test_a_recovered_model_is_right_or_the_call_says_it_cannot_be(omega, k):
     assert tf is not None
     back = call(flexcraft.modal_from_transfer_function, tf.num, tf.den)
     if back is not None:
-        # Frequencies closer than the clustering tolerance merge, with their k summed.
-        if back.n_modes == w.size:
+        # Frequencies closer than the clustering tolerance merge, with their k summed
+        # (a cluster keeps its members, the first carrying the sum: compare the sums).
+        if back.n_modes == w.size and np.all(np.diff(w) > 1e-6 * w[1:]):
             np.testing.assert_allclose(back.omega, w, rtol=1e-6)
             np.testing.assert_allclose(back.k, kk, rtol=1e-6, atol=1e-6 * (1 + kk.sum()))
         assert back.k.sum() == pytest.approx(kk.sum(), rel=1e-6)
