@@ -15,10 +15,13 @@ import pytest
 from test_robustness import HOSTILE, LIGHT, MODEL, SC, SMALL, call
 
 import flexcraft
+from flexcraft import phase, slew
 from flexcraft.control import Relay
 
 RELAY = Relay(0.1, 1e-3)
 SIM = flexcraft.simulate(LIGHT, RELAY, t_end=5.0, progress=False)
+PLAN = flexcraft.plan_slew(LIGHT, 0.1, 1.0, starts=2)
+TRACKED = flexcraft.portrait(SMALL, {"hub.mass": [800.0, 900.0, 1000.0]}, axis="z", order="tracked", progress=False)
 
 #: (name, call with one keyword replaced, the keywords to try).
 CASES = [
@@ -46,6 +49,15 @@ CASES = [
      ["axis", "t_end", "x0", "damping", "band", "samples", "translation", "max_switches", "threads", "chunk"]),
     ("plan_slew", lambda **kw: flexcraft.plan_slew(LIGHT, **({"angle": 0.1, "torque": 1.0, "starts": 2} | kw)),
      ["angle", "torque", "modes", "threshold", "objective", "t_max", "pulses", "min_pulse", "starts", "seed"]),
+    ("alpha_star", lambda **kw: phase.alpha_star(LIGHT, **kw), ["f", "mode"]),
+    ("washout", lambda **kw: phase.washout(LIGHT, **kw), ["f"]),
+    ("propagate", lambda **kw: phase.propagate(LIGHT, **({"torque": [0.1, 0.0], "dt": [1.0, 2.0]} | kw)),
+     ["torque", "dt", "x0", "damping"]),
+    ("equivalent_process", lambda **kw: phase.equivalent_process(MODEL, **({"n_samples": 256} | kw)),
+     ["f", "seed", "n_samples", "duration", "components"]),
+    ("bang_bang", lambda **kw: slew.bang_bang(LIGHT, **({"angle": 0.1, "torque": 1.0} | kw)), ["angle", "torque"]),
+    ("fly_slew", lambda **kw: slew.fly_slew(PLAN, LIGHT, **kw), ["t_end", "t_eval", "damping", "period"]),
+    ("minima", lambda **kw: TRACKED.minima(**kw), ["quantity", "mode", "control_axis", "refine", "rel_tol"]),
     ("fit_solar_panel",
      lambda **kw: flexcraft.fit_solar_panel(**({"mass": 60.0, "inertia": [300.0, 20.0, 300.0],
                                                 "frequencies": [1.0, 2.0]} | kw)),

@@ -27,7 +27,7 @@ import numpy as np
 from scipy.special import ndtr, ndtri
 
 from . import _core
-from ._inputs import finite_array, whole
+from ._inputs import finite_array, number, whole
 from .errors import ModelError
 
 __all__ = [
@@ -184,9 +184,10 @@ def propagate(model: Any, torque: Any, dt: Any, *, x0: Any = None, damping: Any 
     """
     pl = plant(model, damping)
     dt = finite_array(dt, "dt", ndim=1)
-    tq = finite_array(torque, "torque").reshape(len(dt), -1) if len(dt) else np.zeros((0, pl.axes))
-    if tq.shape != (len(dt), pl.axes):
+    tq = finite_array(torque, "torque") if len(dt) else np.zeros((0, pl.axes))
+    if tq.size != len(dt) * pl.axes or tq.ndim > 2:
         raise ModelError("torque", f"must have shape ({len(dt)},{' 3' if pl.axes == 3 else ''}) for {len(dt)} intervals")
+    tq = tq.reshape(len(dt), pl.axes)
     out = _core.phase_propagate(pl.arrays, pl.state_from_user(x0), np.ascontiguousarray(tq), dt)
     squeeze = (lambda a: a[:, 0]) if pl.axes == 1 else (lambda a: a)
     t = np.concatenate([[0.0], np.cumsum(dt)])
@@ -229,7 +230,7 @@ def alpha_star(model: Any, f: float = 1.0, *, mode: int = 0) -> float:
     0.16
     """
     w, k = _mode(model, mode)
-    return 2.0 * float(f) * (k - 1.0) / w**2
+    return 2.0 * float(finite_array(f, "f", ndim=0)) * (k - 1.0) / w**2
 
 
 def _mode(model: Any, mode: int) -> tuple[float, float]:
@@ -539,15 +540,16 @@ def equivalent_process(model: Any, f: float = 1.0, *, seed: Any = None, n_sample
     ring = washout(model, f)
     if model.n_modes < 2:
         raise ModelError("model", "has one flexure mode: there are no non-dominant modes to replace")
-    if int(n_samples) < 2:
-        raise ModelError("n_samples", f"must be ≥ 2, got {n_samples}")
-    if int(components) < 1:
-        raise ModelError("components", f"must be ≥ 1, got {components}")
+    n_samples = whole(n_samples, "n_samples", 2, 10**8)
+    n_c = whole(components, "components", 1, 10**6)
     d = ring["dominant"]
     keep = np.delete(np.arange(model.n_modes), d)
     a = ring["alpha_c"][keep]
     w = np.asarray(model.omega, dtype=float)[keep]
-    power = a**2
+    with np.errstate(over="ignore"):
+        power = a**2
+    if not np.all(np.isfinite(power)) or not np.isfinite(power.sum()):
+        raise ModelError("f", f"is too large: α̃_c² overflows double precision (f = {f!r} rad/s²)")
     if not np.sum(power) > 0:
         raise ModelError("model", "the non-dominant modes have α̃_c = 0 (k = 0 or f = 0): nothing to replace")
     weights = power / power.sum()
@@ -557,11 +559,11 @@ def equivalent_process(model: Any, f: float = 1.0, *, seed: Any = None, n_sample
     sigma = float(np.sqrt(var))
     if duration is None:
         duration = 200 * 2 * np.pi / (spread if spread > 0 else mean)
-    duration = float(duration)
-    if not (np.isfinite(duration) and duration > 0):
-        raise ModelError("duration", f"must be finite and > 0, got {duration}")
-    rng = np.random.default_rng(seed)
-    n_c = int(components)
+    duration = number(duration, "duration", "> 0")
+    try:
+        rng = np.random.default_rng(seed)
+    except (TypeError, ValueError):
+        raise ModelError("seed", f"must be an integer ≥ 0 or a numpy.random.Generator, got {seed!r}") from None
     # Stratified draws of the normal truncated to ν > 0: one uniform draw in
     # each of K equal-probability strata, mapped through the inverse CDF.
     lo = float(ndtr(-mean / spread)) if spread > 0 else 0.0
@@ -569,7 +571,7 @@ def equivalent_process(model: Any, f: float = 1.0, *, seed: Any = None, n_sample
     nu = mean + spread * ndtri(u) if spread > 0 else np.full(n_c, mean)
     th = rng.uniform(0.0, 2 * np.pi, n_c)
     c = sigma * np.sqrt(2.0 / n_c)
-    t = np.linspace(0.0, duration, int(n_samples))
+    t = np.linspace(0.0, duration, n_samples)
     z, dz = _rice((c, nu, th), t)
     env = np.abs(z)
     with np.errstate(divide="ignore", invalid="ignore"):

@@ -327,10 +327,7 @@ class Portrait:
         if self.order != "tracked" or self.track is None:
             raise ModelError("order", "minima follow tracked modes: compute the portrait with order='tracked'")
         q = self._quantity(quantity, control_axis)
-        modes = range(self.n_modes) if mode is None else ([mode] if np.ndim(mode) == 0 else list(mode))
-        for m in modes:
-            if not 0 <= int(m) < self.n_modes:
-                raise ModelError("mode", f"must be in 0..{self.n_modes - 1}, got {m}")
+        modes = range(self.n_modes) if mode is None else _inputs.mode_indices(mode, "mode", self.n_modes).tolist()
         t = self.dims.index(self.track)
         qt = np.moveaxis(q, t, -2)  # (..., n_track, n_modes)
         out: list[Minimum] = []

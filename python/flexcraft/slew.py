@@ -61,6 +61,8 @@ __all__ = ["SlewFlight", "SlewPlan", "bang_bang", "fly_slew", "plan_slew", "resi
 OBJECTIVES = ("time", "propellant")
 # A candidate counts as solved when every equation holds to this (dimensionless).
 _SOLVED = 1e-12
+# Thruster-clock ticks a flown slew may hold (one torque sample each).
+_MAX_TICKS = 10_000_000
 
 
 @dataclass(frozen=True)
@@ -549,8 +551,9 @@ def fly_slew(
                        sw[sw < t_end], plan.firings, getattr(model, "name", ""))
     else:
         period = float(finite_array(period, "period", ndim=0))
-        if period <= 0:
-            raise ModelError("period", f"must be > 0 s, got {period}")
+        if not period * _MAX_TICKS >= t_end:
+            raise ModelError("period", f"must be ≥ t_end/{_MAX_TICKS:.0e} = {t_end / _MAX_TICKS:.3g} s "
+                                       f"(one torque sample per tick), got {period}")
         ticks = np.arange(0.0, t_end, period)
         # Each tick holds the level the plan has at the tick's mid-point: switches round to the nearest tick.
         samples = plan.torque_at(ticks + period / 2)
