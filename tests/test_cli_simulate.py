@@ -37,3 +37,10 @@ def test_bad_input_exits_2(capsys):
     assert main(["simulate", "eo_smallsat", "--law", "relay", "--deadband", "-1", "--t-end", "10"]) == 2
     err = capsys.readouterr().err
     assert "deadband" in err and len(err.strip().splitlines()) == 1
+
+
+def test_a_horizon_beyond_the_float_range_is_one_line_without_a_warning(capsys):
+    # linspace(0, inf) used to print a numpy RuntimeWarning before the error.
+    assert main(["simulate", "eo_smallsat", "--law", "relay", "--t-end", "1e400"]) == 2
+    err = capsys.readouterr().err
+    assert "--t-end: must be a finite time > 0 s, got inf" in err and len(err.strip().splitlines()) == 1

@@ -57,6 +57,8 @@ def run(args: argparse.Namespace) -> int:
 
     if args.samples < 2:
         raise ModelError("--samples", f"must be ≥ 2, got {args.samples}")
+    if not 0 < args.t_end < float("inf"):  # before linspace, which would warn on inf
+        raise ModelError("--t-end", f"must be a finite time > 0 s, got {args.t_end}")
     sc = load_spacecraft(args.file)
     model = modal_model(sc, args.axis, translation=args.translation)
     law = make_law(args, model)
