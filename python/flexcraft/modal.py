@@ -116,7 +116,7 @@ class ModalModel:
         (n_modes,) or (n_modes, 3) ndarray, rad
         """
         f = _inputs.finite_array(f, "f")
-        if f.shape not in ((), (3,) if self.axis is None else ()):
+        if f.shape not in (((), (3,)) if self.axis is None else ((),)):
             raise ModelError("f", f"must be a number{' or 3 numbers (x, y, z)' if self.axis is None else ''} "
                                   f"(rad/s²), got shape {f.shape}")
         return f * self.k / (self.omega**2)[:, None] if self.axis is None else f * self.k / self.omega**2
