@@ -597,6 +597,12 @@ def _track_axis(paths_: list[str], points: bool, order: str, track: str | None) 
     return paths_.index(dim)
 
 
+#: Seconds to wait for a scheduler to answer before giving up.
+SCHEDULER_TIMEOUT = 10
+#: Most worker processes of a local cluster (``client_for(workers=...)``).
+MAX_LOCAL_WORKERS = 256
+
+
 @contextlib.contextmanager
 def client_for(*, scheduler: str | None = None, workers: int | None = None) -> Iterator[Any]:
     """A Dask client for the duration of a ``with`` block.
@@ -616,18 +622,25 @@ def client_for(*, scheduler: str | None = None, workers: int | None = None) -> I
     Raises
     ------
     ModelError
-        When both or neither are given, or ``workers < 1``.
+        When both or neither are given, ``workers`` is not an integer from 1
+        to ``MAX_LOCAL_WORKERS``, or no scheduler
+        answers at ``scheduler`` within ``SCHEDULER_TIMEOUT`` seconds.
     """
     distributed = _require()
     if (scheduler is None) == (workers is None):
         raise ModelError("scheduler", "give a scheduler address or a number of local workers (one of the two)")
     if scheduler is not None:
-        with distributed.Client(scheduler) as client:
+        try:
+            client = distributed.Client(scheduler, timeout=f"{SCHEDULER_TIMEOUT}s")
+        except (ValueError, OSError) as err:  # a malformed address; no scheduler there
+            raise ModelError("scheduler", f"cannot connect to {scheduler!r} ({err}); give the address of a running "
+                                          "`dask scheduler`, such as tcp://host:8786") from None
+        with client:
             yield client
         return
     assert workers is not None
-    if workers < 1:
-        raise ModelError("workers", f"must be >= 1, got {workers}")
+    # Each worker is a process of its own: more than a few per core only costs memory.
+    workers = _inputs.whole(workers, "workers", 1, MAX_LOCAL_WORKERS)
     with distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                                   dashboard_address=None) as cluster, distributed.Client(cluster) as client:
         yield client

@@ -10,6 +10,8 @@ from typing import Any
 
 import numpy as np
 
+from ..errors import ModelError
+
 
 def add_file(parser: argparse.ArgumentParser) -> None:
     """The spacecraft FILE argument: a TOML path or a bundled example's name."""
@@ -84,13 +86,18 @@ def table(headers: list[str], rows: list[list[Any]]) -> str:
 def save_figure(fig: Any, path: Any, *, dpi: int = 130) -> None:
     """Write ``fig`` to ``path`` atomically: into a temporary file in the same
     directory, renamed at the end, so an interrupted run leaves no half-written
-    figure (the format follows the extension)."""
+    figure (the format follows the extension, which must be one matplotlib
+    writes)."""
     import os
     import tempfile
 
     path = os.fspath(path)
     folder, name = os.path.split(os.path.abspath(path))
     stem, ext = os.path.splitext(name)
+    formats = fig.canvas.get_supported_filetypes()
+    if ext.lstrip(".").lower() not in formats:
+        what = f"unsupported figure format {ext!r}" if ext else "no file extension to name the figure format"
+        raise ModelError(path, f"{what}; end the name in one of " + ", ".join(f".{f}" for f in sorted(formats)))
     fd, tmp = tempfile.mkstemp(prefix=f".{stem}.", suffix=ext, dir=folder)
     os.close(fd)
     try:

@@ -8,6 +8,9 @@ import numpy as np
 
 from .common import add_file, add_json, add_translation, load_spacecraft, print_json, save_figure
 
+#: Most output samples of one run (each holds the full modal state).
+MAX_SAMPLES = 10_000_000
+
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("simulate", help="fly a control law on the modal model (exact switching)")
@@ -55,8 +58,8 @@ def run(args: argparse.Namespace) -> int:
     from ..modal import modal_model
     from ..simulate import simulate
 
-    if args.samples < 2:
-        raise ModelError("--samples", f"must be ≥ 2, got {args.samples}")
+    if not 2 <= args.samples <= MAX_SAMPLES:
+        raise ModelError("--samples", f"must be from 2 to {MAX_SAMPLES:.0e}, got {args.samples}")
     if not 0 < args.t_end < float("inf"):  # before linspace, which would warn on inf
         raise ModelError("--t-end", f"must be a finite time > 0 s, got {args.t_end}")
     sc = load_spacecraft(args.file)
