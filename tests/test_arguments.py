@@ -91,3 +91,39 @@ def test_ints_beyond_the_float_range_name_the_argument():
         flexcraft.portrait(SMALL, {"hub.mass": [900.0]}, progress=False, chunk=2.5)
     with pytest.raises(flexcraft.ModelError, match=r"^f: must be a number \(rad/s²\), got shape \(2,\)"):
         MODEL.alpha_c(np.array([1.0, 2.0]))
+
+
+def _plots():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from flexcraft import plot
+
+    red = flexcraft.reduce(MODEL)
+    grid = flexcraft.portrait(SMALL, {"hub.mass": [800.0, 900.0], "hinged_panel[0].stiffness": [200.0, 300.0]},
+                              axis="z", progress=False)
+    dpp = flexcraft.double_phase_plane(SIM, LIGHT)
+    flight = slew.fly_slew(PLAN, LIGHT)
+    return [
+        ("portrait_lines", lambda **kw: plot.portrait_lines(TRACKED, **kw),
+         ["quantity", "modes", "at", "control_axis", "minima", "legend"]),
+        ("dynamic_portrait", lambda **kw: plot.dynamic_portrait(TRACKED, **kw), ["quantities", "minima", "ax"]),
+        ("portrait_map", lambda **kw: plot.portrait_map(grid, **kw), ["quantity", "mode", "control_axis", "lfs_boundary"]),
+        ("lfs_phase", lambda **kw: plot.lfs_phase(LIGHT, **kw), ["f", "mode"]),
+        ("reduction_response", lambda **kw: plot.reduction_response(red, **kw), ["t", "part"]),
+        ("rigid_vs_flexible", lambda **kw: plot.rigid_vs_flexible(flexcraft.classify(MODEL), **kw), ["mode", "f"]),
+        ("slew_plane", lambda **kw: plot.slew_plane(flight, **kw), ["reference", "mode"]),
+        ("time_history", lambda **kw: plot.time_history(SIM, **kw), ["quantity"]),
+        ("washout_plane", lambda **kw: plot.washout_plane(dpp, **kw), ["equivalent"]),
+    ]
+
+
+def test_one_hostile_plot_argument_gives_a_figure_or_a_flexcraft_error():
+    from matplotlib import pyplot
+
+    for name, fn, arguments in _plots():
+        assert call(fn, nan_check=False) is not None, f"{name}: the valid call raised"
+        for argument in arguments:
+            for value in HOSTILE:
+                call(fn, nan_check=False, **{argument: value})
+            pyplot.close("all")

@@ -13,3 +13,32 @@ def axes(ax: Any = None) -> Any:
 
     return Figure(figsize=(7.0, 4.2), layout="constrained").add_subplot()
 
+
+
+def option(value: Any, name: str, options: Any) -> str:
+    """One of ``options`` (strings), or a ModelError naming ``name``."""
+    from ..errors import ModelError
+
+    if not isinstance(value, str) or value not in options:
+        raise ModelError(name, f"must be one of {', '.join(map(repr, options))}, got {value!r}")
+    return value
+
+
+def instance(value: Any, name: str, cls: type, what: str) -> Any:
+    """``value`` if it is a ``cls`` (or None), else a ModelError naming ``name`` and ``what`` to pass."""
+    from ..errors import ModelError
+
+    if value is not None and not isinstance(value, cls):
+        raise ModelError(name, f"must be {what}, got {type(value).__name__}")
+    return value
+
+
+def minima_list(value: Any) -> list[Any]:
+    """The ``minima`` of a figure: None or a sequence of :class:`~flexcraft.portrait.Minimum`."""
+    from ..errors import ModelError
+    from ..portrait import Minimum
+
+    items = [] if value is None else value
+    if not isinstance(items, (list, tuple)) or not all(isinstance(m, Minimum) for m in items):
+        raise ModelError("minima", f"must be a list of Minimum (from Portrait.minima()), got {value!r}")
+    return list(items)

@@ -6,6 +6,7 @@ from typing import Any
 
 import numpy as np
 
+from .._inputs import finite_array, whole
 from ..errors import ModelError
 from ..lfs import K_THRESHOLD
 from .base import axes
@@ -178,14 +179,16 @@ def rigid_vs_flexible(result: Any, *, mode: int | None = None, f: float = 1.0, a
     ModelError
         No mode is excited on this axis, or ``mode`` is out of range.
     """
-    ax = axes(ax)
+    f = float(finite_array(f, "f", ndim=0))
     i = result.dominant if mode is None else mode
     if i is None:
         raise ModelError("result.dominant", "no mode is excited on this axis (all k = 0): pass mode=")
-    if not isinstance(i, (int, np.integer)) or not 0 <= i < result.n_modes:
-        raise ModelError("mode", f"must be a mode index in 0..{result.n_modes - 1}, got {i!r}")
+    i = whole(i, "mode", 0, result.n_modes - 1)
     omega, k = float(result.omega[i]), float(result.k[i])
     tau = np.pi / omega
+    if not np.isfinite(f * tau**2 * max(1.0, k)):
+        raise ModelError("f", f"is too large to draw: f τ² overflows ({f!r} rad/s², τ = {tau:.3g} s)")
+    ax = axes(ax)
     t = np.linspace(0.0, 2.5 * tau, 600)
     rigid = f * t**2 / 2
     alpha_c = f * k / omega**2

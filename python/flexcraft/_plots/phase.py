@@ -6,7 +6,10 @@ from typing import Any
 
 import numpy as np
 
-from .base import axes
+from .._inputs import finite_array
+from ..errors import ModelError
+from ..phase import EquivalentProcess
+from .base import axes, instance, option
 
 _QUANTITIES = {
     "alpha": ("alpha", "attitude α (rad)"),
@@ -78,10 +81,8 @@ def washout_plane(dpp: Any, *, equivalent: Any = None, ax: Any = None, **style: 
     ax.plot(r * np.cos(th), r * np.sin(th), "k--", linewidth=1, label=f"mean radius ρ̄ = {r:.3g} rad")
     for edge in (r - dpp.width / 2, r + dpp.width / 2):
         ax.plot(edge * np.cos(th), edge * np.sin(th), color="0.5", linewidth=0.8)
-    if equivalent is not None:
+    if instance(equivalent, "equivalent", EquivalentProcess, "an EquivalentProcess (phase.equivalent_process) or None"):
         if abs(equivalent.omega_d - dpp.omega_d) > 1e-12 * dpp.omega_d:
-            from ..errors import ModelError
-
             raise ModelError("equivalent", f"scales β by ω_d = {equivalent.omega_d:.6g} rad/s, the plane by "
                                            f"{dpp.omega_d:.6g} rad/s: build both from the same model")
         alpha_r, beta_r = equivalent.at(dpp.t)
@@ -118,11 +119,14 @@ def lfs_phase(model: Any, f: float = 1.0, *, mode: int = 0, ax: Any = None, **st
     matplotlib Axes
         The axes drawn on.
     """
-    from ..phase import alpha_star
+    from ..phase import _mode, alpha_star
 
-    ax = axes(ax)
-    w, k = float(model.omega[mode]), float(model.k[mode])
+    f = float(finite_array(f, "f", ndim=0))
+    w, k = _mode(model, mode)
     ac = f * k / w**2
+    if not np.isfinite(2 * abs(f) * max(2.2 * abs(ac), abs(f))):  # the parabola's α̇² = 2fα at its far end
+        raise ModelError("f", f"is too large to draw: {f!r} rad/s² (α̃_c = {ac:.3g} rad)")
+    ax = axes(ax)
     th = np.linspace(0, 2 * np.pi, 361)
     ax.plot(ac + ac * np.cos(th), ac * np.sin(th), color="C3", label=f"mode {mode + 1}: ellipse (27)", **style)
     amax = max(2.2 * ac, f)
@@ -165,10 +169,7 @@ def time_history(sim: Any, *, quantity: str = "alpha", ax: Any = None, **style: 
     ModelError
         An unknown ``quantity``.
     """
-    if quantity not in _QUANTITIES:
-        from ..errors import ModelError
-
-        raise ModelError("quantity", f"must be one of {sorted(_QUANTITIES)}, got {quantity!r}")
+    option(quantity, "quantity", tuple(sorted(_QUANTITIES)))
     ax = axes(ax)
     field, label = _QUANTITIES[quantity]
     y = getattr(sim, field)

@@ -6,8 +6,9 @@ from typing import Any
 
 import numpy as np
 
+from .._inputs import mode_indices, whole
 from ..errors import ModelError
-from .base import axes
+from .base import axes, minima_list, option
 
 _LABELS = {
     "omega": "ω_i (rad/s)",
@@ -103,13 +104,15 @@ def portrait_lines(
     -------
     matplotlib Axes
     """
-    if quantity not in _LABELS:
-        raise ModelError("quantity", f"must be one of {', '.join(_LABELS)}, got {quantity!r}")
+    option(quantity, "quantity", tuple(_LABELS))
+    minima = minima_list(minima)
     ax = axes(ax)
     dim, x, index = _line(result, at)
     y = _values(result, quantity, control_axis)[index]
     lfs = _values(result, "lfs", control_axis)[index]
-    modes = range(result.n_modes) if modes is None else modes
+    modes = range(result.n_modes) if modes is None else mode_indices(modes, "modes", result.n_modes).tolist()
+    if not modes:
+        raise ModelError("modes", "must name at least one mode to draw")
     log = quantity != "omega"
     floor = _FLOOR * float(np.nanmax(np.abs(y))) if log and y.size else -np.inf
     for i in modes:
@@ -122,7 +125,7 @@ def portrait_lines(
             ax.plot(x, np.where(lfs[:, i], yi, np.nan), color=colour, linewidth=4.5, alpha=0.5, solid_capstyle="butt")
     # A minimum below the floor (α_c ≈ 0: the mode decouples from the axis
     # there) is drawn hollow on the floor, so it is not read as a value.
-    shown = [m for m in minima or () if m.quantity == quantity and dim in m.coords]
+    shown = [m for m in minima if m.quantity == quantity and dim in m.coords]
     for kind, group in (("minimum", [m for m in shown if m.value > floor]),
                         ("minimum below the scale", [m for m in shown if not m.value > floor])):
         for j, m in enumerate(group):
@@ -168,6 +171,10 @@ def dynamic_portrait(
     ndarray of matplotlib Axes
         One per quantity, top to bottom.
     """
+    if isinstance(quantities, str) or not isinstance(quantities, (list, tuple)) or not quantities:
+        raise ModelError("quantities", f"must be a tuple of {', '.join(map(repr, _LABELS))}, got {quantities!r}")
+    for q in quantities:
+        option(q, "quantities", tuple(_LABELS))
     if ax is None:
         from matplotlib.figure import Figure
 
@@ -219,11 +226,11 @@ def portrait_map(
     """
     if len(result.dims) != 2 or result.dims == ("point",):
         raise ModelError("result", f"portrait_map needs a 2-D product grid, got dims {result.dims}")
-    if quantity not in _LABELS:
-        raise ModelError("quantity", f"must be one of {', '.join(_LABELS)}, got {quantity!r}")
+    option(quantity, "quantity", tuple(_LABELS))
+    mode = None if mode is None else whole(mode, "mode", 0, result.n_modes - 1)
     ax = axes(ax)
     v = _values(result, quantity, control_axis)
-    z = v.max(axis=-1) if mode is None else v[..., int(mode)]
+    z = v.max(axis=-1) if mode is None else v[..., mode]
     y_dim, x_dim = result.dims
     x, y = np.asarray(result.coords[x_dim]), np.asarray(result.coords[y_dim])
     mesh = ax.pcolormesh(x, y, z, shading="nearest", **style)

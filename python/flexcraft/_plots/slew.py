@@ -7,18 +7,15 @@ from typing import Any
 
 import numpy as np
 
-from .base import axes
+from .._inputs import whole
+from ..slew import SlewFlight
+from .base import axes, instance
 
 
 def _mode(flight: Any, mode: int | None) -> int:
     plan = flight.plan
     if mode is not None:
-        n = flight.simulation.modal.shape[1]
-        if not 0 <= int(mode) < n:
-            from ..errors import ModelError
-
-            raise ModelError("mode", f"must be in [0, {n}), got {mode}")
-        return int(mode)
+        return whole(mode, "mode", 0, flight.simulation.modal.shape[1] - 1)
     if len(plan.modes):
         return int(plan.modes[int(np.argmax(plan.alpha_c))])
     return int(np.argmax(flight.alpha_c))
@@ -49,6 +46,7 @@ def slew_plane(flight: Any, *, reference: Any = None, mode: int | None = None, a
     -------
     matplotlib Axes
     """
+    instance(reference, "reference", SlewFlight, "a SlewFlight (fly_slew of another plan) or None")
     ax = axes(ax)
     d = _mode(flight, mode)
     sim = flight.simulation
