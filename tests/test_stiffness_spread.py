@@ -195,3 +195,19 @@ def test_no_bundled_example_comes_near_the_flexibility_route(name):
     # spread over more than 1e18; the examples stay below 1e12.
     m = flexcraft.modal_model(flexcraft.examples.load(name), None, solver="dense")
     assert m.omega[-1] ** 2 / m.omega[0] ** 2 < 1e12
+
+
+@pytest.mark.parametrize("bending", [1e9, 1e11, 1e13])
+def test_an_element_stiff_in_bending_and_soft_in_torsion_agrees_on_both_routes(bending):
+    # The spread inside one element: the structured route solves each element's
+    # constrained modes on its own, and left the soft ones unrefined (6e-10 in ω
+    # at 1e9, 4e-6 at 1e13, against the dense route); now refined as the dense
+    # route refines the craft's.
+    doc = mixed()
+    doc["platform"][0]["bending"] = bending
+    sc = Spacecraft.from_dict(doc)
+    for axis in "xyz":
+        d = flexcraft.modal_model(sc, axis, solver="dense")
+        s = flexcraft.modal_model(sc, axis, solver="structured")
+        np.testing.assert_allclose(s.omega, d.omega, rtol=1e-12)
+        np.testing.assert_allclose(s.k, d.k, rtol=0, atol=1e-12 * d.k.max())

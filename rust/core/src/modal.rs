@@ -297,10 +297,7 @@ fn elastic_modes(m_star: &DMatrix<f64>, k: &DMatrix<f64>, ab: &DMatrix<f64>, sha
     }
     let (mut lambda, y) = sym_eigen(&c, "modal eigenproblem")?;
     let mut phi = l_inv.transpose() * y;
-    refine_soft_modes(&mut lambda, &mut phi, m_star, k)?;
-    if beyond_ritz(&lambda) {
-        soft_modes_from_flexibility(&mut lambda, &mut phi, m_star, k)?;
-    }
+    refine_spread(&mut lambda, &mut phi, m_star, k)?;
     let full = ab * &phi;
     Ok((lambda, Some(phi), full))
 }
@@ -444,6 +441,23 @@ fn soft_modes_from_flexibility(
         *lam = (col.transpose() * k * col)[0] / (col.transpose() * m_star * col)[0];
     }
     phi.columns_mut(0, split).copy_from(&ortho);
+    Ok(())
+}
+
+/// The soft end of a dense solution of K φ = λ M φ (ascending λ, M-normalised φ)
+/// refined in place: Rayleigh–Ritz on the soft span, and the reciprocal problem
+/// beyond its reach. Serves the dense route and each element's constrained
+/// modes (an element stiff in bending and soft in torsion spreads as widely).
+pub(crate) fn refine_spread(
+    lambda: &mut [f64],
+    phi: &mut DMatrix<f64>,
+    m: &DMatrix<f64>,
+    k: &DMatrix<f64>,
+) -> Result<()> {
+    refine_soft_modes(lambda, phi, m, k)?;
+    if beyond_ritz(lambda) {
+        soft_modes_from_flexibility(lambda, phi, m, k)?;
+    }
     Ok(())
 }
 

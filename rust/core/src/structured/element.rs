@@ -11,6 +11,7 @@ use crate::description::{Description, ElementKind};
 use crate::elements::element_blocks;
 use crate::error::{CoreError, Result};
 use crate::linalg::{cholesky, sym_eigen};
+use crate::modal::refine_spread;
 use nalgebra::{DMatrix, Matrix6};
 use std::collections::HashMap;
 use std::sync::Arc;
@@ -57,8 +58,11 @@ impl ElementModes {
             let l = cholesky(&m_e, &format!("{path}: elastic mass"))?.unpack();
             let x = l.solve_lower_triangular(&k_e).ok_or_else(|| singular(&path))?;
             let s = l.solve_lower_triangular(&x.transpose()).ok_or_else(|| singular(&path))?;
-            let (lam, y) = sym_eigen(&s, &format!("{path}: constrained modes"))?;
-            let psi = l.transpose().solve_upper_triangular(&y).ok_or_else(|| singular(&path))?;
+            let (mut lam, y) = sym_eigen(&s, &format!("{path}: constrained modes"))?;
+            let mut psi = l.transpose().solve_upper_triangular(&y).ok_or_else(|| singular(&path))?;
+            // The soft modes of an element spread like the craft's (bending 1e9
+            // N·m² next to torsion 3000: 6e-10 in ω unrefined): refined alike.
+            refine_spread(&mut lam, &mut psi, &m_e, &k_e)?;
             (lam, psi)
         } else {
             (Vec::new(), DMatrix::zeros(0, 0))
