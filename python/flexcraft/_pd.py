@@ -254,9 +254,12 @@ def _wheel(h: float, amp: np.ndarray, lam: np.ndarray, t_end: float) -> _Expo:
 
 
 def _phi1(lam: np.ndarray, t: float) -> np.ndarray:
-    """(e^{λt} − 1)/λ elementwise, with its limit t at λ = 0 (expm1: no cancellation)."""
-    zero = lam == 0
-    return np.where(zero, t, np.expm1(lam * t) / np.where(zero, 1.0, lam))
+    """(e^{λt} − 1)/λ elementwise (expm1: no cancellation), and its series
+    t (1 + λt/2) where |λt| < 1e-8 (error below (λt)²/6 ≤ 2e-17): at λ = 0, and
+    at a subnormal λ (kd = 1e-308), whose complex division overflowed to NaN."""
+    x = lam * t
+    small = np.abs(x) < 1e-8
+    return np.where(small, t * (1 + x / 2), np.expm1(x) / np.where(small, 1.0, lam))
 
 
 def _shift(s: _Expo, sign: float, level: float) -> _Expo:
