@@ -9,6 +9,7 @@ from scipy.integrate import solve_ivp
 from scipy.linalg import expm
 
 import flexcraft
+from craft import hinged_panel, hub
 from flexcraft.control import PD, PWPF, OpenLoop, Relay, Sampled
 from flexcraft.errors import ModelError
 from flexcraft.modal import ModalModel
@@ -281,11 +282,7 @@ def test_a_rigid_craft_on_three_axes_flies_as_its_three_single_axes():
 def test_pd_with_a_subnormal_kd_keeps_its_energy_bookkeeping():
     # Found by a long hypothesis run: kd = 2.2e-308 made the work integral's
     # (e^{λt} − 1)/λ divide by a subnormal complex λ, and the work came out NaN.
-    sc = flexcraft.Spacecraft.from_dict({
-        "hub": {"mass": 800.0, "inertia": [[600.0, 0, 0], [0, 500.0, 0], [0, 0, 450.0]]},
-        "hinged_panel": [{"hinge": [1.0, 0.0, -0.3], "hinge_axis": [0.0, 1.0, 0.0], "arm": [1.5, 0.0, 0.1],
-                          "mass": 30.0, "inertia": [[3.0, 0, 0], [0, 7.0, 0], [0, 0, 9.0]], "stiffness": 300.0}],
-    })
+    sc = flexcraft.Spacecraft.from_dict({"hub": hub(), "hinged_panel": [hinged_panel()]})
     model = flexcraft.modal_model(sc, "y")
     for kd in (2.2250738585072014e-308, 1e-3):
         sim = simulate(model, PD(1.0, kd, torque_limit=1.0), t_end=10.0, x0=(0.01, 1e-3), progress=False)
