@@ -15,15 +15,6 @@ def axes(ax: Any = None) -> Any:
 
 
 
-def option(value: Any, name: str, options: Any) -> str:
-    """One of ``options`` (strings), or a ModelError naming ``name``."""
-    from ..errors import ModelError
-
-    if not isinstance(value, str) or value not in options:
-        raise ModelError(name, f"must be one of {', '.join(map(repr, options))}, got {value!r}")
-    return value
-
-
 def instance(value: Any, name: str, cls: type, what: str) -> Any:
     """``value`` if it is a ``cls`` (or None), else a ModelError naming ``name`` and ``what`` to pass."""
     from ..errors import ModelError

@@ -7,9 +7,10 @@ from typing import Any
 import numpy as np
 
 from .._inputs import finite_array
+from .._validate import choice
 from ..errors import ModelError
 from ..phase import EquivalentProcess
-from .base import axes, instance, option
+from .base import axes, instance
 
 _QUANTITIES = {
     "alpha": ("alpha", "attitude α (rad)"),
@@ -169,7 +170,7 @@ def time_history(sim: Any, *, quantity: str = "alpha", ax: Any = None, **style: 
     ModelError
         An unknown ``quantity``.
     """
-    option(quantity, "quantity", tuple(sorted(_QUANTITIES)))
+    choice(quantity, "quantity", tuple(sorted(_QUANTITIES)))
     ax = axes(ax)
     field, label = _QUANTITIES[quantity]
     y = getattr(sim, field)

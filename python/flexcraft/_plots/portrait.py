@@ -7,8 +7,9 @@ from typing import Any
 import numpy as np
 
 from .._inputs import mode_indices, whole
+from .._validate import choice
 from ..errors import ModelError
-from .base import axes, minima_list, option
+from .base import axes, minima_list
 
 _LABELS = {
     "omega": "ω_i (rad/s)",
@@ -104,7 +105,7 @@ def portrait_lines(
     -------
     matplotlib Axes
     """
-    option(quantity, "quantity", tuple(_LABELS))
+    choice(quantity, "quantity", tuple(_LABELS))
     minima = minima_list(minima)
     ax = axes(ax)
     dim, x, index = _line(result, at)
@@ -174,7 +175,7 @@ def dynamic_portrait(
     if isinstance(quantities, str) or not isinstance(quantities, (list, tuple)) or not quantities:
         raise ModelError("quantities", f"must be a tuple of {', '.join(map(repr, _LABELS))}, got {quantities!r}")
     for q in quantities:
-        option(q, "quantities", tuple(_LABELS))
+        choice(q, "quantities", tuple(_LABELS))
     if ax is None:
         from matplotlib.figure import Figure
 
@@ -226,7 +227,7 @@ def portrait_map(
     """
     if len(result.dims) != 2 or result.dims == ("point",):
         raise ModelError("result", f"portrait_map needs a 2-D product grid, got dims {result.dims}")
-    option(quantity, "quantity", tuple(_LABELS))
+    choice(quantity, "quantity", tuple(_LABELS))
     mode = None if mode is None else whole(mode, "mode", 0, result.n_modes - 1)
     ax = axes(ax)
     v = _values(result, quantity, control_axis)
