@@ -131,6 +131,29 @@ def test_a_free_hinge_is_an_extra_rigid_mode_with_the_closed_form_gain():
     assert_routes_agree(sc, axes="z")
 
 
+@pytest.mark.parametrize("bending", [1e3, 1e9, 1e14, 1e30])
+@pytest.mark.parametrize("solver", ["dense", "structured"])
+def test_a_soft_link_torsion_next_to_a_stiff_bending_stays_a_mode(bending, solver):
+    # The link runs along z through the hub centre and the tip body sits on it,
+    # so the torsion couples with θz alone, a two-inertia system whatever the
+    # bending: ω² = (GJ/L)(J + I)/(J I), k = I/J. Mechanisms were once found by
+    # a stiffness eigenvalue below 1e-11 of the largest, and bending 1e14
+    # (3.6e14 N/m against 2000 N·m/rad) turned this mode into a mechanism.
+    plat = {
+        "attach": [0.0, 0.0, 1.0], "axis": [0.0, 0.0, 1.0], "length": 1.5, "bending": bending,
+        "torsion": 3000.0, "mass": 50.0, "inertia": [[5.0, 0, 0], [0, 6.0, 0], [0, 0, 8.0]],
+        "offset": [0.0, 0.0, 0.0],
+    }
+    doc = craft([], j0=(900.0, 900.0, 600.0))
+    doc["platform"] = [plat]
+    m = flexcraft.modal_model(Spacecraft.from_dict(doc), "z", solver=solver)
+    assert m.mechanism_k.shape == (0,) and m.n_modes == 5
+    i = int(np.argmax(m.k))
+    assert m.omega[i] ** 2 == pytest.approx(2000.0 * (600.0 + 8.0) / (600.0 * 8.0), rel=1e-14)
+    assert m.k[i] == pytest.approx(8.0 / 600.0, rel=1e-14)
+    assert np.all(np.delete(m.k, i) <= 1e-20 * m.k[i])
+
+
 def test_a_platform_with_no_link_stiffness_has_five_mechanisms():
     plat = {
         "attach": [0.2, 0.1, 1.0], "axis": [0.0, 0.2, 1.0], "length": 1.5, "bending": 0.0, "torsion": 0.0,

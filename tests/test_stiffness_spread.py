@@ -102,9 +102,8 @@ def _reported_craft():
 
 def test_the_reported_craft_agrees_on_both_routes_with_no_zero_frequency_and_no_nan():
     # Found by hypothesis: the dense route returned ω = 0 for the three softest
-    # modes and classify then divided k by ω² = 0. (The platform's torsion,
-    # 3000 next to a bending of 2e108, is below the element's mechanism
-    # tolerance: it is a free mechanism on both routes.)
+    # modes and classify then divided k by ω² = 0. The platform's torsion,
+    # 3000 next to a bending of 2e108, is a mode (15.4 rad/s), not a mechanism.
     sc = Spacecraft.from_dict(_reported_craft())
     for axis in "xyz":
         dense, structured = (flexcraft.modal_model(sc, axis, solver=s) for s in SOLVERS)
@@ -123,28 +122,28 @@ def test_the_reported_craft_agrees_on_both_routes_with_no_zero_frequency_and_no_
 
 def test_the_reported_craft_is_the_limit_of_a_stiffening_link():
     # Reference where Rayleigh–Ritz resolves everything: bending 1e15 and 1e16
-    # (ω² spread ~1e16; the torsion is already a mechanism there, as at 2e108),
-    # extrapolated in 1/b.
+    # (ω² spread ~1e16), extrapolated in 1/b.
     def at(b):
         doc = mixed()
         doc["platform"][0]["bending"] = b
         return Spacecraft.from_dict(doc)
 
-    n_soft = 9  # the panels' modes; the platform's four bending modes are far above
+    n_soft = 10  # the panels' nine and the link's torsion; its four bending modes are far above
     for axis in "xyz":
         lo, hi = (flexcraft.modal_model(at(b), axis, solver="dense") for b in (1e15, 1e16))
-        assert len(lo.mechanism_k) == len(hi.mechanism_k) == 1
+        assert len(lo.mechanism_k) == len(hi.mechanism_k) == 0
         omega = hi.omega[:n_soft] + (hi.omega[:n_soft] - lo.omega[:n_soft]) / 9
         k = hi.k[:n_soft] + (hi.k[:n_soft] - lo.k[:n_soft]) / 9
         for solver in SOLVERS:
             m = flexcraft.modal_model(Spacecraft.from_dict(_reported_craft()), axis, solver=solver)
+            assert len(m.mechanism_k) == 0
             np.testing.assert_allclose(m.omega[:n_soft], omega, rtol=1e-12)
             np.testing.assert_allclose(m.k[:n_soft], k, rtol=0, atol=1e-12 * k.max())
 
 
 def _stiff_link(b):
     doc = mixed()
-    doc["platform"][0].update(bending=b, torsion=b)  # both, so no link coordinate is a mechanism
+    doc["platform"][0].update(bending=b, torsion=b)  # the whole link stiffens
     return Spacecraft.from_dict(doc)
 
 

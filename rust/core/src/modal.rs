@@ -361,8 +361,8 @@ fn beyond_ritz(lambda: &[f64]) -> bool {
 ///
 /// The reciprocal (flexibility) problem M* φ = μ K φ, μ = 1/ω², is the mirror
 /// image of the direct one: K (positive definite: the mechanisms are in r', and
-/// each element's remaining stiffness is within 1/MECHANISM_TOL of its
-/// largest) is scaled to unit diagonal and factored, the eigensolver leaves μ
+/// each element's stiffness over its other coordinates is positive definite)
+/// is scaled to unit diagonal and factored, the eigensolver leaves μ
 /// with an absolute error ~ε·μ_max, i.e. full precision at the soft end, and
 /// [`refine_soft_modes`] with the matrices swapped refines its small-μ end.
 /// With the same rule on both sides, the direct route resolves the modes with

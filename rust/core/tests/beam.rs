@@ -28,7 +28,8 @@ use common::{build, hub};
 use flexcraft_core::elements::beam::Beam;
 use flexcraft_core::elements::element_blocks;
 use flexcraft_core::linalg::{cholesky, sym_eigen};
-use flexcraft_core::modal::ModalSolution;
+use flexcraft_core::modal::{ModalOptions, ModalSolution};
+use flexcraft_core::structured::{self, ElementCache, StructuredOptions};
 use flexcraft_core::{Description, ElementKind, Translation};
 use nalgebra::{Matrix4, Matrix5, Vector3, Vector4};
 
@@ -351,6 +352,44 @@ fn second_plane_and_torsion_have_their_own_closed_forms() {
     let axis = Vector3::new(1.0, 0.0, 0.0);
     let m_rr = blocks.m_rr.fixed_view::<3, 3>(0, 0);
     assert!(((axis.transpose() * m_rr * axis)[(0, 0)] - 0.5 * L).abs() < 1e-12);
+}
+
+#[test]
+fn a_second_plane_far_stiffer_leaves_the_soft_plane_elastic_on_both_routes() {
+    // Two beams on a locked hub bend tangentially (coupled to θz) with EI and
+    // out of plane with EI₂ = s·EI; the planes share no mass, so the z-axis
+    // modes are those of the same craft without the second plane, whatever s.
+    // An element stiffness spread s·(mesh spread ~1e4) once turned the soft
+    // plane into mechanisms beyond 1e-11 (s = 1e13 lost all of it). The
+    // tolerance is the dense eigensolver's ε·ω²_max/ω² for modes just above
+    // the refined soft end (docs/robustness.md); measured 2e-11.
+    let with_ei2 = |s: f64| {
+        let desc = craft(Translation::Locked, 2, 4.0, 0.5, 8);
+        let mut parts: Vec<(ElementKind, Vec<f64>)> =
+            (0..3).map(|j| (desc.kinds()[j], desc.element_params(j).to_vec())).collect();
+        for part in &mut parts[1..] {
+            part.1[12] = s * EI;
+        }
+        build(Translation::Locked, parts)
+    };
+    let reference =
+        ModalSolution::compute(&craft(Translation::Locked, 2, 4.0, 0.5, 8), &ModalOptions::default()).unwrap().axis(2);
+    let k_max = reference.k.iter().fold(0.0f64, |m, k| m.max(*k));
+    for s in [1e3, 1e13, 1e20] {
+        let desc = with_ei2(s);
+        let dense = ModalSolution::compute(&desc, &ModalOptions::default()).unwrap();
+        let fast = structured::compute(&desc, &StructuredOptions::default(), &mut ElementCache::new()).unwrap();
+        for (name, sol) in [("dense", dense), ("structured", fast)] {
+            assert!(sol.mechanisms.ncols() == 0, "{name} at s = {s:e}: {} mechanisms", sol.mechanisms.ncols());
+            let z = sol.axis(2);
+            assert_eq!(z.omega.len(), 2 * reference.omega.len(), "{name} at s = {s:e}");
+            for (w, k) in reference.omega.iter().zip(&reference.k) {
+                let i = z.omega.iter().position(|x| (x / w - 1.0).abs() < 1e-10);
+                let i = i.unwrap_or_else(|| panic!("{name} at s = {s:e}: no mode at {w}"));
+                assert!((z.k[i] - k).abs() < 1e-10 * k_max, "{name} at s = {s:e}: k {} vs {k}", z.k[i]);
+            }
+        }
+    }
 }
 
 #[test]

@@ -64,7 +64,7 @@ fn a_soft_hinge_next_to_stiff_ones_matches_the_welded_closed_form_on_both_routes
 
 #[test]
 fn a_rigid_platform_link_gives_the_limit_of_stiffening_links_on_both_routes() {
-    // Bending and torsion both b, so that no link coordinate turns into a mechanism.
+    // Bending and torsion both b: the whole link stiffens.
     // Reference: the dense route where Rayleigh–Ritz still resolves everything
     // (link 1e10 and 1e12, ω² spread ~1e12), extrapolated in 1/b to b → ∞.
     let at = |b: f64| dense(&mixed_with_link(Translation::Free, b, b)).unwrap();

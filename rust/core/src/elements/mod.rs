@@ -31,6 +31,10 @@ pub struct ElementBlocks {
     /// Elastic mass, n_e × n_e.
     pub m_ee: DMatrix<f64>,
     /// Elastic stiffness, n_e × n_e (the element's potential energy Hessian).
+    /// A coordinate no spring holds (a zero rigidity) has an exactly zero row
+    /// and column, and the stiffness over the other coordinates is positive
+    /// definite: that is how the condensation finds mechanisms, whatever the
+    /// spread of the element's stiffnesses ([`crate::condense`]).
     pub k_ee: DMatrix<f64>,
 }
 
