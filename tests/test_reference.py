@@ -356,9 +356,17 @@ def test_hub_free_route_equals_unconstrained_route(doc, translation):
     k_free = modes.inertia[None, :] * psi[:3, elastic].T ** 2
     w2 = np.maximum(modes.cluster_omega() ** 2, 1e-300)
     rtol = 1e-9 + 1e-12 * modes.omega.max() ** 2 / w2
+    # Two close modes i, j mix by ~ε ω²_max/|ω_i² − ω_j²| in any dense solution,
+    # moving k_i by ~2 √(k_i k_j) times that (3.79164 and 3.79168 rad/s moved a
+    # k ~ 1e-4 by 1.1e-10).
+    gaps = np.abs(w2[:, None] - w2[None, :])
+    np.fill_diagonal(gaps, np.inf)
+    mixing = 1e-15 * modes.omega.max() ** 2 / gaps
     for axis in range(3):
         sums = np.array([k_free[c, axis].sum() for c in modes.clusters])
-        np.testing.assert_array_less(np.abs(sums - modes.cluster_k(axis)), rtol * sums + 1e-10)
+        k = modes.cluster_k(axis)
+        atol = 2 * (np.sqrt(np.outer(k, k)) * mixing).sum(axis=1) + 1e-10
+        np.testing.assert_array_less(np.abs(sums - k), rtol * sums + atol)
 
 
 @pytest.mark.parametrize("translation", ["free", "locked"])

@@ -35,6 +35,7 @@ from typing import Any
 import numpy as np
 
 from . import _inputs
+from ._display import Displayed, Report
 from .errors import ModelError
 from .modal import ModalModel, modal_model
 from .spacecraft import Spacecraft
@@ -46,7 +47,7 @@ K_THRESHOLD = math.pi**2 / 4
 
 
 @dataclass(frozen=True, eq=False)
-class Classification:
+class Classification(Displayed):
     """The LFS report of one control axis: both conditions of every flexure mode.
 
     Attributes
@@ -120,6 +121,17 @@ class Classification:
         """√(2 k_i)/t_ref, rad/s, (n_modes,): the highest ω_i meeting eq. 29."""
         return np.sqrt(2.0 * self.k) / self.reference_time
 
+    def _report(self) -> Report:
+        title = [f"{self.name}, axis {self.axis}: {'LFS' if self.is_lfs else 'not LFS'}, {self.n_modes} modes, "
+                 + (f"dominant mode {self.dominant + 1}" if self.dominant is not None else "no excited mode")]
+        if self.mechanism_k.size:
+            title.append(f"  {self.mechanism_k.size} zero-stiffness mechanism(s), not classified; "
+                         f"rigid gain g = {self.rigid_gain:.6g}")
+        rows = [[i + 1, self.omega[i], self.k[i], self.alpha_c[i], self.k_margin[i], self.frequency_margin[i],
+                 "yes" if self.significant[i] else "no"] for i in range(self.n_modes)]
+        headers = ["mode", "ω (rad/s)", "k", "α_c (s²)", "k − π²/4", "2k − ω²t²", "significant"]
+        return Report(title, headers, rows)
+
 
 def classify(model: ModalModel, *, reference_time: float = 1.0) -> Classification:
     """Classify the flexure modes of one control axis against the LFS definition.
@@ -188,7 +200,7 @@ def classify(model: ModalModel, *, reference_time: float = 1.0) -> Classificatio
 
 
 @dataclass(frozen=True, eq=False)
-class SpacecraftClassification:
+class SpacecraftClassification(Displayed):
     """The LFS report of a spacecraft: one :class:`Classification` per axis.
 
     Attributes
@@ -224,6 +236,11 @@ class SpacecraftClassification:
     def lfs_axes(self) -> tuple[str, ...]:
         """The axes with at least one significant mode."""
         return tuple(c.axis for c in self.axes if c.is_lfs)
+
+    def _report(self) -> Report:
+        verdict = "a Large Flexible Spacecraft" if self.is_lfs else "not an LFS"
+        title = [f"{self.name}: {verdict} (t_ref = {self.reference_time:g} s)"]
+        return Report(title, [], [], parts=[c._report() for c in self.axes])
 
 
 def classify_spacecraft(

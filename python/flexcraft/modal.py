@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from . import _core, _inputs
+from ._display import Displayed, Report
 from .errors import ModelError
 
 __all__ = ["ModalModel", "StepResponse", "modal_model"]
@@ -50,7 +51,7 @@ class StepResponse:
 
 
 @dataclass(frozen=True, eq=False)
-class ModalModel:
+class ModalModel(Displayed):
     """Modal physical model of one axis, or of all three coupled axes.
 
     Attributes
@@ -120,6 +121,27 @@ class ModalModel:
             raise ModelError("f", f"must be a number{' or 3 numbers (x, y, z)' if self.axis is None else ''} "
                                   f"(rad/s²), got shape {f.shape}")
         return f * self.k / (self.omega**2)[:, None] if self.axis is None else f * self.k / self.omega**2
+
+    def _mode_rows(self, f: float = 1.0) -> list[list[Any]]:
+        """Table rows: mode number, ω, f (Hz), then k and α_c(f) (one axis) or k per axis."""
+        hz = self.omega / (2 * np.pi)
+        if self.axis is None:
+            return [[i + 1, w, h, *k] for i, (w, h, k) in enumerate(zip(self.omega, hz, self.k))]
+        return [[i + 1, w, h, k, a] for i, (w, h, k, a) in enumerate(zip(self.omega, hz, self.k, self.alpha_c(f)))]
+
+    def _report(self) -> Report:
+        if self.axis is None:
+            title = [f"{self.name}, three axes: {self.n_modes} flexure modes, translation {self.translation}"]
+            headers = ["mode", "ω (rad/s)", "f (Hz)", "k_x", "k_y", "k_z"]
+            gain = ", ".join(f"{g:.6g}" for g in self.rigid_gain)
+        else:
+            title = [f"{self.name}, axis {self.axis}: {self.n_modes} flexure modes, J = {self.inertia:.6g} kg·m², "
+                     f"translation {self.translation}"]
+            headers = ["mode", "ω (rad/s)", "f (Hz)", "k", "α_c (rad, f=1)"]
+            gain = f"{self.rigid_gain:.6g}"
+        if self.mechanism_k.size:
+            title.append(f"  {self.mechanism_k.shape[0]} zero-stiffness mechanism(s), rigid gain g = {gain}")
+        return Report(title, headers, self._mode_rows())
 
     def step_response(self, t: Any, f: Any = 1.0, *, torque: Any = None) -> StepResponse:
         """Exact response to a constant input applied at t = 0 from rest.

@@ -47,6 +47,7 @@ from typing import Any
 import numpy as np
 
 from . import _core, _inputs, paths
+from ._display import Displayed, Report
 from ._portrait_io import ARRAYS as _ARRAYS
 from ._portrait_io import Store, mmap_member, tmp_name, write_npz
 from .errors import ModelError
@@ -94,7 +95,7 @@ class Minimum:
 
 
 @dataclass(frozen=True, eq=False)
-class Portrait:
+class Portrait(Displayed):
     """The modal physical model over a parameter grid.
 
     Attributes
@@ -147,6 +148,24 @@ class Portrait:
     name: str
     spacecraft: Spacecraft | None = field(repr=False)
     translation: str = "free"
+
+    def _report(self) -> Report:
+        shape = self.shape
+        axis = "three axes" if self.axis is None else f"axis {self.axis}"
+        grid = f"{' × '.join(map(str, shape))} = {int(np.prod(shape))}" if len(shape) > 1 else f"{shape[0]}"
+        title = [f"{self.name}: portrait over {' × '.join(self.dims)}, {grid} points, {self.n_modes} modes, "
+                 f"{axis}, {self.order} order"]
+        title += [f"  {path}: {float(np.min(x)):.6g} … {float(np.max(x)):.6g} ({x.size} values)"
+                  for path, x in self.coords.items()]
+        rows = []
+        for i in range(self.n_modes):
+            w = self.omega[..., i]
+            # Per point: the largest α_c and whether the mode is LFS, over the axes for a three-axis portrait.
+            a, lfs = (self.alpha_c[..., i], self.lfs[..., i]) if self.axis is not None else \
+                (self.alpha_c[..., i, :].max(axis=-1), self.lfs[..., i, :].any(axis=-1))
+            rows.append([i + 1, float(w.min()), float(w.max()), float(a.max()), f"{100 * float(lfs.mean()):.3g} %"])
+        headers = ["mode", "ω min (rad/s)", "ω max (rad/s)", f"max α_c (rad, f={self.f:g})", "LFS at"]
+        return Report(title, headers, rows)
 
     @property
     def shape(self) -> tuple[int, ...]:

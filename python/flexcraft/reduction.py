@@ -35,6 +35,7 @@ from typing import Any
 import numpy as np
 
 from . import _inputs
+from ._display import Displayed, Report
 from .errors import ModelError
 from .lfs import _single_axis, dominant_mode, positive_time
 from .modal import ModalModel
@@ -55,7 +56,7 @@ _BUDGET = 2_000_000
 
 
 @dataclass(frozen=True, eq=False)
-class Reduction:
+class Reduction(Displayed):
     """A reduced single-axis model, what was dropped, and its error against the full one.
 
     Attributes
@@ -128,6 +129,24 @@ class Reduction:
     def alpha_c(self) -> np.ndarray:
         """α̃_ci = f k_i/ω_i² of every mode of the full model, (n_modes,), rad."""
         return self.full.alpha_c(self.f)
+
+    def _report(self) -> Report:
+        full = self.full
+        title = [f"{full.name}, axis {full.axis}: {self.method} reduction keeps {self.kept.size} of "
+                 f"{full.n_modes} modes"
+                 + (f" (dominant: mode {self.dominant + 1})" if self.dominant is not None else " (no mode excited)")]
+        kept = set(self.kept.tolist())
+        rows = [[i + 1, full.omega[i], full.k[i], self.alpha_c[i], "kept" if i in kept else "dropped"]
+                for i in range(full.n_modes)]
+        notes = [
+            f"\nthreshold {self.threshold:g}·α_cd = {self.threshold_value:.6g} rad",
+            f"static deflection left out  Σ α_c(dropped) = {self.static_error:.6g} rad",
+            f"worst step-response error over [0, {self.horizon:.6g} s] = {self.worst_error:.6g} rad "
+            f"at t = {self.worst_time:.6g} s",
+            f"bound for all t (2 Σ α_c(dropped)) = {self.error_bound:.6g} rad",
+            f"wash-out ratio χ (eq. 20): full {self.chi:.6g}, reduced {self.chi_reduced:.6g}",
+        ]
+        return Report(title, ["mode", "ω (rad/s)", "k", f"α_c (rad, f={self.f:g})", ""], rows, notes)
 
     @property
     def threshold_value(self) -> float:

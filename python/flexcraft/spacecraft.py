@@ -38,6 +38,7 @@ import numpy as np
 import tomli_w
 
 from flexcraft import _modal_table
+from flexcraft._display import Displayed, Report
 from flexcraft import _validate as v
 from flexcraft.errors import ModelError
 
@@ -510,7 +511,7 @@ class FlatDescription:
 
 
 @dataclass(frozen=True, kw_only=True)
-class Spacecraft:
+class Spacecraft(Displayed):
     """A validated spacecraft: a hub and its appendages.
 
     Construction validates and normalises every value (ints and arrays become
@@ -674,6 +675,20 @@ class Spacecraft:
         element and bending plane (+1 in torsion), 1 per modal appendage mode.
         """
         return sum(el.n_elastic for _, el in self.elements())
+
+    def _report(self) -> Report:
+        def mass(el: _Element) -> float:
+            if isinstance(el, SolarPanel):
+                return sum(el.masses)
+            if isinstance(el, Beam):
+                return el.mass_per_length * el.length + el.tip_mass
+            return el.mass  # type: ignore[attr-defined]
+
+        parts = self.elements()
+        title = [f"{self.name}: {len(parts) - 1} appendages, {self.n_elastic} elastic coordinates, "
+                 f"{sum(mass(el) for _, el in parts):.6g} kg, translation {self.translation}"]
+        rows = [[getattr(el, "name", "hub"), kind, mass(el), el.n_elastic] for kind, el in parts]
+        return Report(title, ["element", "kind", "mass (kg)", "coordinates"], rows)
 
     def flatten(self) -> FlatDescription:
         """The flat description handed to the Rust core, laid out as :data:`LAYOUT`.

@@ -11,7 +11,7 @@ import os
 from collections.abc import Callable
 from typing import Any
 
-from .common import add_file, add_json, add_translation, load_spacecraft, print_json, table, save_figure
+from .common import add_file, add_json, add_translation, load_spacecraft, print_json, save_figure
 
 # The demo's step torque, N·m (as the modal section's: a pair of 10 N thrusters on a 1 m arm).
 _DEMO_TORQUE = 10.0
@@ -49,21 +49,6 @@ def record(c: Any) -> dict[str, Any]:
     }
 
 
-def describe(c: Any) -> str:
-    """A few lines of text for one axis: verdict, dominant mode, mode table."""
-    lines = [f"axis {c.axis}: {'LFS' if c.is_lfs else 'not LFS'}, {c.n_modes} modes, "
-             + (f"dominant mode {c.dominant + 1}" if c.dominant is not None else "no excited mode")]
-    if c.mechanism_k.size:
-        lines.append(f"  {c.mechanism_k.size} zero-stiffness mechanism(s), not classified; rigid gain g = {c.rigid_gain:.6g}")
-    rows = [
-        [i + 1, c.omega[i], c.k[i], c.alpha_c[i], c.k_margin[i], c.frequency_margin[i],
-         "yes" if c.significant[i] else "no"]
-        for i in range(c.n_modes)
-    ]
-    lines.append(table(["mode", "ω (rad/s)", "k", "α_c (s²)", "k − π²/4", "2k − ω²t²", "significant"], rows))
-    return "\n".join(lines)
-
-
 def run(args: argparse.Namespace) -> int:
     from ..lfs import classify, classify_spacecraft
     from ..modal import modal_model
@@ -90,7 +75,7 @@ def run(args: argparse.Namespace) -> int:
     print(f"{sc.name}: {'a Large Flexible Spacecraft' if verdict else 'not an LFS'} "
           f"(t_ref = {args.reference_time:g} s)")
     for c in reports:
-        print("\n" + describe(c))
+        print(f"\n{c}")
     if args.plot:
         print(f"\nwrote {args.plot}")
     return 0
@@ -124,7 +109,7 @@ def lfs_section(sc: Any, out_dir: str, say: Callable[[str], None]) -> dict[str, 
     say(f"{sc.name}: {'LFS on axes ' + ', '.join(report.lfs_axes) if report.is_lfs else 'not an LFS'}")
     figures = []
     for c in report.axes:
-        say("\n" + describe(c))
+        say(f"\n{c}")
         ax = plot.classification_chart(c)
         figures.append(_save(ax, out_dir, f"classification_{c.axis}.png"))
     excited = [c for c in report.axes if c.dominant is not None]

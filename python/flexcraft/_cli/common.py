@@ -67,22 +67,6 @@ def print_json(obj: dict[str, Any]) -> None:
     sys.stdout.write("\n")
 
 
-def table(headers: list[str], rows: list[list[Any]]) -> str:
-    """A plain aligned text table; floats in compact engineering format."""
-
-    def fmt(v: Any) -> str:
-        if isinstance(v, (float, np.floating)):
-            return f"{v:.6g}"
-        return str(v)
-
-    cells = [[fmt(v) for v in r] for r in rows]
-    widths = [max(len(h), *(len(r[i]) for r in cells)) if cells else len(h) for i, h in enumerate(headers)]
-    lines = ["  ".join(h.rjust(w) for h, w in zip(headers, widths))]
-    lines.append("  ".join("-" * w for w in widths))
-    lines += ["  ".join(c.rjust(w) for c, w in zip(r, widths)) for r in cells]
-    return "\n".join(lines)
-
-
 def save_figure(fig: Any, path: Any, *, dpi: int = 130) -> None:
     """Write ``fig`` to ``path`` atomically: into a temporary file in the same
     directory, renamed at the end, so an interrupted run leaves no half-written

@@ -15,7 +15,8 @@ import numpy as np
 
 from .classify import lfs_section
 from .portrait import portrait_section
-from .common import add_json, print_json, table, save_figure
+from .._display import text_table as table
+from .common import add_json, print_json, save_figure
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -34,9 +35,8 @@ def modal_section(sc: Any, out_dir: str, say: Callable[[str], None]) -> dict[str
     report: dict[str, Any] = {}
     for axis in "xyz":
         m = modal_model(sc, axis)
-        rows = [[i + 1, w, w / (2 * np.pi), k, a] for i, (w, k, a) in enumerate(zip(m.omega, m.k, m.alpha_c()))]
         say(f"\naxis {axis}: J = {m.inertia:.6g} kg·m², {m.n_modes} modes")
-        say(table(["mode", "ω (rad/s)", "f (Hz)", "k", "α_c (rad, f=1)"], rows[:8]))
+        say(table(["mode", "ω (rad/s)", "f (Hz)", "k", "α_c (rad, f=1)"], m._mode_rows()[:8]))
         report[axis] = {"inertia": m.inertia, "omega": m.omega, "k": m.k}
     m = modal_model(sc, "z")
     d = int(np.argmax(m.alpha_c()))

@@ -6,7 +6,8 @@ import argparse
 from typing import Any
 
 from ..errors import ModelError
-from .common import add_json, print_json, table
+from .._display import text_table as table
+from .common import add_json, print_json
 
 
 def _numbers(text: str, option: str) -> list[float]:

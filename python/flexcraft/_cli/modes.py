@@ -5,7 +5,8 @@ from __future__ import annotations
 import argparse
 
 from ..errors import ModelError
-from .common import add_json, add_translation, load_spacecraft, print_json, table
+from .._display import text_table as table
+from .common import add_json, add_translation, load_spacecraft, print_json
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -57,9 +58,5 @@ def run(args: argparse.Namespace) -> int:
         print(f"\naxis {m.axis}: J = {m.inertia:.6g} kg·m²")
         if m.mechanism_k.size:
             print(f"  {m.mechanism_k.size} zero-stiffness mechanism(s), rigid gain g = {m.rigid_gain:.6g}")
-        rows = [
-            [i + 1, w, w / (2 * 3.141592653589793), k, a]
-            for i, (w, k, a) in enumerate(zip(m.omega, m.k, m.alpha_c(args.force)))
-        ]
-        print(table(["mode", "ω (rad/s)", "f (Hz)", "k", f"α_c (rad, f={args.force:g})"], rows))
+        print(table(["mode", "ω (rad/s)", "f (Hz)", "k", f"α_c (rad, f={args.force:g})"], m._mode_rows(args.force)))
     return 0

@@ -15,7 +15,8 @@ from typing import Any
 import numpy as np
 
 from ..errors import ModelError
-from .common import add_file, add_json, add_translation, load_spacecraft, print_json, table, save_figure
+from .._display import text_table as table
+from .common import add_file, add_json, add_translation, load_spacecraft, print_json, save_figure
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:

@@ -6,7 +6,7 @@ import argparse
 from typing import Any
 
 from ..errors import ModelError
-from .common import add_file, add_json, add_translation, load_spacecraft, print_json, table, save_figure
+from .common import add_file, add_json, add_translation, load_spacecraft, print_json, save_figure
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -75,17 +75,7 @@ def run(args: argparse.Namespace) -> int:
             out["figures"] = [args.plot]
         print_json(out)
         return 0
-    kept = set(r.kept.tolist())
-    print(f"{sc.name}, axis {args.axis}: {r.method} reduction keeps {r.kept.size} of {model.n_modes} modes"
-          + (f" (dominant: mode {r.dominant + 1})" if r.dominant is not None else " (no mode excited)"))
-    rows = [[i + 1, model.omega[i], model.k[i], r.alpha_c[i], "kept" if i in kept else "dropped"]
-            for i in range(model.n_modes)]
-    print(table(["mode", "ω (rad/s)", "k", f"α_c (rad, f={r.f:g})", ""], rows))
-    print(f"\nthreshold {r.threshold:g}·α_cd = {r.threshold_value:.6g} rad")
-    print(f"static deflection left out  Σ α_c(dropped) = {r.static_error:.6g} rad")
-    print(f"worst step-response error over [0, {r.horizon:.6g} s] = {r.worst_error:.6g} rad at t = {r.worst_time:.6g} s")
-    print(f"bound for all t (2 Σ α_c(dropped)) = {r.error_bound:.6g} rad")
-    print(f"wash-out ratio χ (eq. 20): full {r.chi:.6g}, reduced {r.chi_reduced:.6g}")
+    print(r)
     if args.plot:
         print(f"\nwrote {args.plot}")
     return 0

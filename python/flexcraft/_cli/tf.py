@@ -73,7 +73,7 @@ def run(args: argparse.Namespace) -> int:
 def run_from_tf(args: argparse.Namespace) -> int:
     """``flexcraft modes --from-tf FILE.json``: modes of given coefficients."""
     from ..transfer import load_transfer_function, modal_from_transfer_function
-    from .common import table
+    from .._display import text_table as table
 
     model = modal_from_transfer_function(**load_transfer_function(args.from_tf))
     f = args.force
