@@ -16,7 +16,7 @@ from test_robustness import HOSTILE, LIGHT, MODEL, SC, SMALL, call
 
 import flexcraft
 from flexcraft import phase, slew
-from flexcraft.control import Relay
+from flexcraft.control import PD, PWPF, OpenLoop, Relay, Sampled
 
 RELAY = Relay(0.1, 1e-3)
 SIM = flexcraft.simulate(LIGHT, RELAY, t_end=5.0, progress=False)
@@ -58,6 +58,20 @@ CASES = [
     ("bang_bang", lambda **kw: slew.bang_bang(LIGHT, **({"angle": 0.1, "torque": 1.0} | kw)), ["angle", "torque"]),
     ("fly_slew", lambda **kw: slew.fly_slew(PLAN, LIGHT, **kw), ["t_end", "t_eval", "damping", "period"]),
     ("minima", lambda **kw: TRACKED.minima(**kw), ["quantity", "mode", "control_axis", "refine", "rel_tol"]),
+    # A law's constructor checks its own arguments; one it accepts must then run.
+    *[(law.__name__, (lambda law, base: lambda **kw: flexcraft.simulate(
+        LIGHT, law(**(base | kw)), t_end=2.0, progress=False))(law, base), list(keys))
+      for law, base, keys in [
+          (OpenLoop, {"torque": [0.1, -0.1, 0.0], "period": 0.5}, ["torque", "period"]),
+          (Relay, {"torque": 0.1, "deadband": 1e-3}, ["torque", "deadband", "hysteresis", "lead", "min_on"]),
+          (PWPF, {"torque": 0.1, "kp": 1.0, "kd": 2.0},
+           ["torque", "kp", "kd", "gain", "time_constant", "on", "off"]),
+          (PD, {"kp": 2.0, "kd": 1.0}, ["kp", "kd", "torque_limit", "momentum_limit"]),
+          (Sampled, {"fn": lambda t, y: -0.1 * y[0], "period": 0.1}, ["period"]),
+      ]],
+    # (``fn`` is also call()'s own first parameter: passed under another name.)
+    ("Sampled fn", lambda **kw: flexcraft.simulate(LIGHT, Sampled(kw.get("law_fn", lambda t, y: -0.1 * y[0]), 0.1), t_end=2.0, progress=False),
+     ["law_fn"]),
     ("fit_solar_panel",
      lambda **kw: flexcraft.fit_solar_panel(**({"mass": 60.0, "inertia": [300.0, 20.0, 300.0],
                                                 "frequencies": [1.0, 2.0]} | kw)),

@@ -11,7 +11,7 @@ import numpy as np
 from scipy.linalg import expm
 
 from . import _core
-from .control import PD
+from .control import PD, per_axis
 from .errors import ModelError, SolverError
 from .phase import Plant
 from .simulate import Progress, Simulation
@@ -181,9 +181,9 @@ def run_pd(pl: Plant, law: PD, state0: np.ndarray, t_end: float, t_eval: np.ndar
     """
     if pl.axes != 1:
         raise ModelError("law", "PD runs on a single-axis model; for three axes use Sampled with a PD callable")
-    kp, kd = float(law.kp), float(law.kd)
-    lim = float(law.torque_limit)
-    hmax = np.inf if law.momentum_limit is None else float(law.momentum_limit)
+    kp, kd, lim = (float(per_axis(v, 1, name)[0]) for v, name in
+                   ((law.kp, "kp"), (law.kd, "kd"), (law.torque_limit, "torque_limit")))
+    hmax = np.inf if law.momentum_limit is None else float(per_axis(law.momentum_limit, 1, "momentum_limit")[0])
     lam, vec, inv, g, f = _closed_loop(pl, kp, kd)
     arcs: list[tuple[float, float, str, float, np.ndarray, float]] = []  # (t0, t1, kind, torque, state, h0)
     t, state, h = 0.0, state0.astype(float), 0.0

@@ -25,23 +25,25 @@ from typing import Any
 
 import numpy as np
 
+from ._validate import show
 from .errors import ModelError
 
 __all__ = ["PD", "PWPF", "OpenLoop", "Relay", "Sampled"]
 
 
-def _param(value: Any, name: str, *, low: float | None = 0.0, strict: bool = False) -> np.ndarray:
-    """A float or (3,) array of finite values above ``low``."""
+def _param(value: Any, name: str, *, low: float | None = 0.0, strict: bool = False,
+           infinite: bool = False) -> np.ndarray:
+    """A float or (3,) array of finite values above ``low`` (+inf too when ``infinite``)."""
     try:
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError, OverflowError):
-        raise ModelError(name, f"must be numeric (and within the float range), got {value!r}") from None
+        raise ModelError(name, f"must be numeric (and within the float range), got {show(value)}") from None
     if arr.ndim > 1 or (arr.ndim == 1 and arr.shape != (3,)):
         raise ModelError(name, f"must be a scalar or a (3,) array (one value per axis), got shape {arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        raise ModelError(name, "must be finite (found NaN or inf)")
+    if not np.all(np.isfinite(arr) | (infinite & (arr == np.inf))):
+        raise ModelError(name, "must not be NaN (np.inf for no limit)" if infinite else "must be finite (found NaN or inf)")
     if low is not None and (np.any(arr <= low) if strict else np.any(arr < low)):
-        raise ModelError(name, f"must be {'>' if strict else '≥'} {low:g}, got {value!r}")
+        raise ModelError(name, f"must be {'>' if strict else '≥'} {low:g}, got {show(value)}")
     return arr
 
 
@@ -86,11 +88,13 @@ class OpenLoop:
             return
         arr = np.asarray(self.torque, dtype=float) if _numeric(self.torque) else None
         if arr is None or not np.all(np.isfinite(arr)):
-            raise ModelError("torque", f"must be finite numbers or a callable of t, got {self.torque!r}")
+            raise ModelError("torque", f"must be finite numbers or a callable of t, got {show(self.torque)}")
         if arr.ndim == 2 and arr.shape[1] != 3:
             raise ModelError("torque", f"samples must be (n_k,) or (n_k, 3), got shape {arr.shape}")
         if arr.ndim > 2:
             raise ModelError("torque", f"must be at most 2-dimensional, got shape {arr.shape}")
+        if arr.size == 0:
+            raise ModelError("torque", "no samples: give at least one torque (N·m) per hold period")
         if arr.ndim >= 1 and arr.shape != (3,) and self.period is None:
             raise ModelError("period", "samples of a torque history need the hold period (s)")
 
@@ -98,7 +102,7 @@ class OpenLoop:
 def _numeric(value: Any) -> bool:
     try:
         np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         return False
     return True
 
@@ -223,8 +227,7 @@ class PD:
     def __post_init__(self) -> None:
         _param(self.kp, "kp", strict=True)
         _param(self.kd, "kd")
-        if np.any(np.asarray(self.torque_limit, dtype=float) <= 0) or np.any(np.isnan(self.torque_limit)):
-            raise ModelError("torque_limit", f"must be > 0 N·m (np.inf for none), got {self.torque_limit!r}")
+        _param(self.torque_limit, "torque_limit", strict=True, infinite=True)
         if self.momentum_limit is not None:
             _param(self.momentum_limit, "momentum_limit", strict=True)
 

@@ -32,7 +32,7 @@ import numpy as np
 from . import _core
 from ._inputs import finite_array, whole
 from .control import PD, PWPF, OpenLoop, Relay, Sampled
-from .errors import ModelError
+from .errors import ModelError, SolverError
 from .phase import Plant, plant
 
 __all__ = ["Simulation", "simulate"]
@@ -208,24 +208,34 @@ def simulate(
     name = getattr(flown, "name", "")
     bar = Progress(progress, t_end, "simulate", "s")
     try:
-        if isinstance(law, (Relay, PWPF)):
-            return _native(pl, law, state0, t_end, t_eval, max_switches, chunk, bar, name)
-        if isinstance(law, PD):
-            from ._pd import run_pd
-
-            return run_pd(pl, law, state0, t_end, t_eval, name, chunk, bar)
-        if isinstance(law, OpenLoop):
-            bounds, seg = _open_loop(law, pl.axes, t_end)
-            switches, firings = _changes(bounds, seg), 0
-        elif isinstance(law, Sampled):
-            bounds, seg = _sampled(law, pl, state0, t_end, chunk, bar)
-            switches, firings = _changes(bounds, seg), 0
-        else:
-            raise ModelError("law", f"must be OpenLoop, Relay, PWPF, PD or Sampled from flexcraft.control, "
-                                    f"got {type(law).__name__}")
-        return assemble(pl, state0, bounds, seg, t_eval, switches, firings, name)
+        with np.errstate(over="raise"):
+            return _run(pl, law, state0, t_end, t_eval, max_switches, chunk, bar, name)
+    except FloatingPointError:
+        raise SolverError("the response overflows double precision: a torque, gain or initial state far beyond "
+                          "any physical range (check the units)") from None
     finally:
         bar.close()
+
+
+def _run(pl: Plant, law: Any, state0: np.ndarray, t_end: float, t_eval: np.ndarray, max_switches: int, chunk: int,
+         bar: Progress, name: str) -> Simulation:
+    """Dispatch on the law's kind."""
+    if isinstance(law, (Relay, PWPF)):
+        return _native(pl, law, state0, t_end, t_eval, max_switches, chunk, bar, name)
+    if isinstance(law, PD):
+        from ._pd import run_pd
+
+        return run_pd(pl, law, state0, t_end, t_eval, name, chunk, bar)
+    if isinstance(law, OpenLoop):
+        bounds, seg = _open_loop(law, pl.axes, t_end)
+        switches, firings = _changes(bounds, seg), 0
+    elif isinstance(law, Sampled):
+        bounds, seg = _sampled(law, pl, state0, t_end, chunk, bar)
+        switches, firings = _changes(bounds, seg), 0
+    else:
+        raise ModelError("law", f"must be OpenLoop, Relay, PWPF, PD or Sampled from flexcraft.control, "
+                                f"got {type(law).__name__}")
+    return assemble(pl, state0, bounds, seg, t_eval, switches, firings, name)
 
 
 class Progress:
@@ -298,6 +308,18 @@ def _native(pl: Plant, law: Relay | PWPF, state0: np.ndarray, t_end: float, t_ev
     return _finish(pl, states, att_b, parts[-1]["state"], bounds, seg, t_eval, switches, firings, name)
 
 
+#: Most hold periods one run takes (a period of 1e-300 s would allocate for ever).
+MAX_HOLDS = 10**7
+
+
+def _hold_starts(period: float, t_end: float) -> np.ndarray:
+    """Start times 0, T, 2T, … < t_end of the held intervals, at most MAX_HOLDS of them."""
+    if t_end / period > MAX_HOLDS:
+        raise ModelError("period", f"t_end/period = {t_end / period:.3g} hold periods, more than {MAX_HOLDS:.0e}: "
+                                   "lengthen the period or shorten t_end")
+    return np.arange(0.0, t_end, period)
+
+
 def _changes(bounds: np.ndarray, seg: np.ndarray) -> np.ndarray:
     """Times where the held torque changes value."""
     if len(seg) < 2:
@@ -311,8 +333,7 @@ def _open_loop(law: OpenLoop, m: int, t_end: float) -> tuple[np.ndarray, np.ndar
     if not callable(tq) and (np.ndim(tq) == 0 or (np.shape(tq) == (3,) and law.period is None)):
         value = _torque_value(tq, m, "torque")
         return np.array([0.0, t_end]), value[None, :]
-    period = float(law.period)  # type: ignore[arg-type]
-    starts = np.arange(0.0, t_end, period)
+    starts = _hold_starts(float(law.period), t_end)  # type: ignore[arg-type]
     if callable(tq):
         values = np.array([_torque_value(tq(float(t)), m, f"torque({t:g})") for t in starts])
     else:
@@ -340,7 +361,7 @@ def _torque_value(value: Any, m: int, name: str) -> np.ndarray:
 def _sampled(law: Sampled, pl: Plant, state0: np.ndarray, t_end: float, chunk: int,
              bar: Progress) -> tuple[np.ndarray, np.ndarray]:
     period = float(law.period)
-    starts = np.arange(0.0, t_end, period)
+    starts = _hold_starts(period, t_end)
     bounds = np.append(starts, t_end)
     values = np.zeros((len(starts), pl.axes))
     state = state0
