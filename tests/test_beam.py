@@ -143,3 +143,28 @@ def test_lfs_classification_accepts_beams():
     assert c.k[first] == pytest.approx(1.8201262316, rel=1e-5)
     assert not c.k_condition[first] and not c.significant.any()
     assert c.dominant == int(np.argmax(m.alpha_c()))
+
+
+def _boom(elements):
+    """A 10 m boom, bending both ways and twisting, with a tip mass, on a free hub."""
+    return Spacecraft.from_dict({
+        "hub": {"mass": 500.0, "inertia": [[400.0, 0, 0], [0, 400.0, 0], [0, 0, 300.0]]},
+        "beam": [{"root": [0.5, 0, 0], "axis": [1, 0, 0], "normal": [0, 0, 1], "length": 10.0,
+                  "mass_per_length": 2.0, "bending": 5e4, "bending_2": 4e4, "torsion": 1e4,
+                  "torsion_inertia": 0.01, "tip_mass": 3.0, "elements": elements}],
+    })
+
+
+def test_a_fine_mesh_converges_as_h4_on_both_routes():
+    # Hermite elements converge the first mode as h⁴: halving h divides the
+    # error by 16. From the assembled stiffness alone the 100-element mesh's
+    # rounding (ε·ω²_max, ω² spread 1e10) swamped its 3e-10 discretisation step
+    # and the ratio came out −0.09; the soft modes now come from the beam's
+    # closed-form flexibility.
+    for solver in ("dense", "structured"):
+        w = [flexcraft.modal_model(_boom(n), axis=None, solver=solver).omega[0] for n in (25, 50, 100)]
+        assert 15.0 < (w[0] - w[1]) / (w[1] - w[2]) < 17.0, (solver, w)
+    dense, fast = (flexcraft.modal_model(_boom(100), axis=None, solver=s) for s in ("dense", "structured"))
+    np.testing.assert_allclose(fast.omega, dense.omega, rtol=1e-10)
+    np.testing.assert_allclose(fast.k, dense.k, rtol=0, atol=1e-10 * dense.k.max())
+    assert fast.omega[0] == pytest.approx(dense.omega[0], rel=1e-13)

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 
 import flexcraft
 from craft import hinged_panel, hub, mixed, random_craft, solar_panel
@@ -134,7 +134,24 @@ def test_unknown_solver_is_a_model_error_naming_the_option():
         flexcraft.modal_model(flexcraft.examples.load("eo_smallsat"), "x", solver="fast")
 
 
+#: Found by a long run: its second mode (ω² 1.2e-6 of the largest) sat just
+#: above the dense route's refined range and kept 1.2e-10 in ω there.
+JUST_ABOVE_REFINED = {
+    "spacecraft": {"translation": "free"},
+    "hub": {"mass": 50.0, "inertia": [[50.0, 0.0, 0.0], [0.0, 50.0, 0.0], [0.0, 0.0, 50.0]]},
+    "hinged_panel": [
+        {"hinge": [0.0, 0.0, 0.0], "hinge_axis": axis, "arm": [0.0, 0.0, 1.0], "mass": 1.0,
+         "inertia": [[3.0, 0, 0], [0, 7.0, 0], [0, 0, 9.0]], "stiffness": 1.0}
+        for axis in ([0.0, 0.0, 1.0], [0.0, 1.0, 0.0])
+    ],
+    "platform": [{"attach": [0.0, 0.0, 0.0], "axis": [0.0, 0.0, 1.0], "length": 1.5, "bending": 20154.0,
+                  "torsion": 3000.0, "mass": 1.0, "inertia": [[5.0, 0, 0], [0, 6.0, 0], [0, 0, 8.0]],
+                  "offset": [0.0, 1.0, 1.0]}],
+}
+
+
 @settings(max_examples=30, deadline=None)
 @given(random_craft())
+@example(JUST_ABOVE_REFINED)
 def test_random_spacecraft_agree_with_the_dense_route(doc):
     assert_same(Spacecraft.from_dict(doc))

@@ -42,6 +42,9 @@ pub struct Condensed {
     pub n_mech: usize,
     /// Raw coordinates = `expand` · condensed coordinates (n_raw × n_c).
     pub expand: DMatrix<f64>,
+    /// The element's closed-form K⁻¹ over the condensed coordinates, when it
+    /// has one and condensation left its coordinates as they were.
+    pub flexibility: Option<DMatrix<f64>>,
 }
 
 impl Condensed {
@@ -76,6 +79,7 @@ pub fn condense(blocks: ElementBlocks, path: &str) -> Result<Condensed> {
             k_ee: blocks.k_ee,
             n_mech: 0,
             expand: DMatrix::zeros(0, 0),
+            flexibility: None,
         });
     }
     let k = &blocks.k_ee;
@@ -89,6 +93,8 @@ pub fn condense(blocks: ElementBlocks, path: &str) -> Result<Condensed> {
     }
     let free = free_coordinates(k);
     let n_null = mu.iter().take_while(|&&m| m <= MASSLESS_TOL * mu_max).count();
+    // With nothing condensed or moved, the coordinates are the raw ones.
+    let flexibility = if n_null == 0 && free.is_empty() { blocks.flexibility.clone() } else { None };
     let t = if n_null == 0 {
         // Mechanisms first, then the held coordinates: a permutation.
         let held = (0..n).filter(|i| !free.contains(i));
@@ -137,6 +143,7 @@ pub fn condense(blocks: ElementBlocks, path: &str) -> Result<Condensed> {
         k_ee: (&k_c + k_c.transpose()) * 0.5,
         n_mech: free.len(),
         expand: t,
+        flexibility,
     })
 }
 
@@ -151,6 +158,7 @@ mod tests {
             m_re: DMatrix::zeros(6, n),
             m_ee: DMatrix::from_row_slice(n, n, m),
             k_ee: DMatrix::from_row_slice(n, n, k),
+            flexibility: None,
         }
     }
 

@@ -29,6 +29,7 @@
 
 pub mod assembly;
 pub mod condense;
+pub mod constrained;
 pub mod control;
 pub mod description;
 pub mod elements;

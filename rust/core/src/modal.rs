@@ -10,6 +10,7 @@
 
 use crate::assembly::condensed_elements;
 use crate::condense::Condensed;
+use crate::constrained::in_constrained_modes;
 use crate::description::{Description, Translation};
 use crate::error::{CoreError, Result};
 use crate::linalg::{cholesky, solve_lower_in_place, sym_eigen, sym_eigen_small_projected, SMALL_EIGEN_MAX};
@@ -168,13 +169,18 @@ fn inverse_spd3(m: &DMatrix<f64>, what: &str) -> Result<Matrix3<f64>> {
 impl ModalSolution {
     /// Solve the modal physical model of a spacecraft description.
     pub fn compute(desc: &Description, opts: &ModalOptions) -> Result<Self> {
-        let elems = condensed_elements(desc)?;
+        let elems = condensed_elements(desc)?
+            .into_iter()
+            .enumerate()
+            .map(|(j, c)| in_constrained_modes(c, &desc.path(j)))
+            .collect::<Result<Vec<_>>>()?;
         let refs: Vec<&Condensed> = elems.iter().collect();
         Self::compute_condensed(desc.translation, &refs, opts)
     }
 
-    /// Solve from already condensed elements (in description order), so that a
-    /// parameter sweep rebuilds only the elements whose parameters change.
+    /// Solve from already condensed elements (in description order, each passed
+    /// through [`in_constrained_modes`]), so that a parameter sweep rebuilds
+    /// only the elements whose parameters change.
     pub fn compute_condensed(translation: Translation, elems: &[&Condensed], opts: &ModalOptions) -> Result<Self> {
         Self::compute_condensed_with(translation, elems, opts, true)
     }
@@ -304,8 +310,10 @@ fn elastic_modes(m_star: &DMatrix<f64>, k: &DMatrix<f64>, ab: &DMatrix<f64>, sha
 
 /// Below this fraction of the largest ω², the modes from the dense route are
 /// refined (see [`refine_soft_modes`]): there its absolute error ~ε·ω²_max
-/// would exceed ~1e-10 relative.
-const SOFT_MODE_RATIO: f64 = 1e-6;
+/// would exceed ~2e-11 relative (at 1e-6 a mode just above it kept 1.2e-10 in
+/// ω, beyond the routes' 1e-10 agreement; the bundled examples spread ω² over
+/// at most 5e4 and stay unrefined).
+const SOFT_MODE_RATIO: f64 = 1e-5;
 
 /// Rayleigh–Ritz on the soft modes, in the original coordinates.
 ///
@@ -462,7 +470,7 @@ pub(crate) fn refine_spread(
 }
 
 /// Whether ascending ω² start with modes below [`SOFT_MODE_RATIO`] of the largest.
-fn has_soft_modes(lambda: &[f64]) -> bool {
+pub(crate) fn has_soft_modes(lambda: &[f64]) -> bool {
     let lam_max = lambda.last().copied().unwrap_or(0.0);
     lambda.first().is_some_and(|&l| l < SOFT_MODE_RATIO * lam_max)
 }

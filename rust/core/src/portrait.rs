@@ -24,6 +24,7 @@ pub mod tracking;
 pub use rows::{Chunk, Rows};
 
 use crate::condense::{condense, Condensed};
+use crate::constrained::in_constrained_modes;
 use crate::description::Description;
 use crate::elements::element_blocks;
 use crate::error::{CoreError, Result};
@@ -229,7 +230,7 @@ impl Sweep {
             }
         }
         let cache = (0..n_el)
-            .map(|j| (!touched[j]).then(|| condense(element_blocks(&base, j)?, &base.path(j))).transpose())
+            .map(|j| (!touched[j]).then(|| condense_for_modes(element_blocks(&base, j)?, &base.path(j))).transpose())
             .collect::<Result<Vec<_>>>()?;
         let base_swept = (0..n_el)
             .map(|j| {
@@ -237,7 +238,7 @@ impl Sweep {
                     .then(|| {
                         let blocks = element_blocks(&base, j)?;
                         let (m, k) = (blocks.m_ee.clone(), blocks.k_ee.clone());
-                        Ok((m, k, condense(blocks, &base.path(j))?))
+                        Ok((m, k, condense_for_modes(blocks, &base.path(j))?))
                     })
                     .transpose()
             })
@@ -360,7 +361,7 @@ impl Sweep {
                     // the condensation depends on m_ee and k_ee alone.
                     Condensed { m_rr: blocks.m_rr, m_re: &blocks.m_re * &c.expand, ..c.clone() }
                 } else {
-                    condense(blocks, &ws.path(j))?
+                    condense_for_modes(blocks, &ws.path(j))?
                 });
             }
         }
@@ -534,4 +535,9 @@ const SAME_BLOCK_TOL: f64 = 1e-13;
 /// `a` equals `b` to [`SAME_BLOCK_TOL`] of `b`'s largest entry.
 fn same(a: &DMatrix<f64>, b: &DMatrix<f64>) -> bool {
     a.shape() == b.shape() && (a - b).amax() <= SAME_BLOCK_TOL * b.amax()
+}
+
+/// Condense an element for the dense route ([`in_constrained_modes`]).
+fn condense_for_modes(blocks: crate::elements::ElementBlocks, path: &str) -> Result<Condensed> {
+    in_constrained_modes(condense(blocks, path)?, path)
 }

@@ -250,7 +250,47 @@ impl Beam {
         let mut blocks = ElementBlocks::from_bodies(&[rod, tip], k);
         blocks.m_re += m_re;
         blocks.m_ee += m_ee;
+        blocks.flexibility = Some(self.flexibility());
         blocks
+    }
+
+    /// K⁻¹ in closed form: the cantilever's static response at the nodes to unit
+    /// nodal loads, which the Hermite (and, in torsion, linear) elements
+    /// reproduce exactly. Per plane, with s< = min(sᵢ, sⱼ), s> = max, over EI:
+    /// w by a force s<²(3s> − s<)/6; slope by a force at sⱼ sᵢ(2sⱼ − sᵢ)/2 when
+    /// sᵢ ≤ sⱼ, else sⱼ²/2 (w by a moment: the transpose); slope by a moment s<.
+    /// Torsion: s</GJ. No entry cancels, where K's do: a smooth mode's strain
+    /// energy is ~N⁴ below the sizes of K's entries, so K φ loses that many
+    /// digits and F never does (the soft modes come from F, see
+    /// [`crate::modal::constrained_modes`]).
+    pub fn flexibility(&self) -> DMatrix<f64> {
+        let ne = self.elements;
+        let h = self.length / ne as f64;
+        let s = |i: usize| (i + 1) as f64 * h;
+        let mut f = DMatrix::zeros(self.n_coords(), self.n_coords());
+        let mut offset = 0;
+        for (_, ei, _) in self.planes() {
+            for i in 0..ne {
+                for j in 0..ne {
+                    let (si, sj) = (s(i), s(j));
+                    let (lo, hi) = (si.min(sj), si.max(sj));
+                    let slope_by_force = if si <= sj { si * (2.0 * sj - si) / 2.0 } else { sj * sj / 2.0 };
+                    f[(offset + 2 * i, offset + 2 * j)] = lo * lo * (3.0 * hi - lo) / (6.0 * ei);
+                    f[(offset + 2 * i + 1, offset + 2 * j)] = slope_by_force / ei;
+                    f[(offset + 2 * j, offset + 2 * i + 1)] = slope_by_force / ei;
+                    f[(offset + 2 * i + 1, offset + 2 * j + 1)] = lo / ei;
+                }
+            }
+            offset += 2 * ne;
+        }
+        if self.torsion > 0.0 {
+            for i in 0..ne {
+                for j in 0..ne {
+                    f[(offset + i, offset + j)] = s(i.min(j)) / self.torsion;
+                }
+            }
+        }
+        f
     }
 }
 
@@ -272,6 +312,17 @@ mod tests {
             tip_mass: 0.7,
             tip_inertia: Matrix3::from_diagonal(&Vector3::new(0.01, 0.02, 0.03)),
             elements,
+        }
+    }
+
+    #[test]
+    fn flexibility_is_the_inverse_of_the_stiffness() {
+        for elements in [1, 3, 8] {
+            let b = beam(elements);
+            let blocks = b.blocks();
+            let product = blocks.flexibility.as_ref().unwrap() * &blocks.k_ee;
+            let err = (product - DMatrix::identity(b.n_coords(), b.n_coords())).amax();
+            assert!(err < 1e-12, "{elements} elements: ‖FK − I‖ = {err:e}");
         }
     }
 

@@ -28,6 +28,12 @@ impl Hub {
         let mut m_rr = Matrix6::zeros();
         m_rr.fixed_view_mut::<3, 3>(0, 0).copy_from(&((self.inertia + self.inertia.transpose()) * 0.5));
         m_rr.fixed_view_mut::<3, 3>(3, 3).copy_from(&(Matrix3::identity() * self.mass));
-        ElementBlocks { m_rr, m_re: DMatrix::zeros(6, 0), m_ee: DMatrix::zeros(0, 0), k_ee: DMatrix::zeros(0, 0) }
+        ElementBlocks {
+            m_rr,
+            m_re: DMatrix::zeros(6, 0),
+            m_ee: DMatrix::zeros(0, 0),
+            k_ee: DMatrix::zeros(0, 0),
+            flexibility: None,
+        }
     }
 }

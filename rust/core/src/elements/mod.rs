@@ -36,6 +36,10 @@ pub struct ElementBlocks {
     /// definite: that is how the condensation finds mechanisms, whatever the
     /// spread of the element's stiffnesses ([`crate::condense`]).
     pub k_ee: DMatrix<f64>,
+    /// K_ee⁻¹ in closed form, from elements whose stiffness comes from a mesh
+    /// (beams): their soft modes are resolved from it (see
+    /// [`crate::modal::constrained_modes`]); `None` for the others.
+    pub flexibility: Option<DMatrix<f64>>,
 }
 
 impl ElementBlocks {
@@ -54,7 +58,7 @@ impl ElementBlocks {
         for b in bodies {
             b.add_mass_to(&mut m_rr, &mut m_re, &mut m_ee);
         }
-        ElementBlocks { m_rr, m_re, m_ee, k_ee }
+        ElementBlocks { m_rr, m_re, m_ee, k_ee, flexibility: None }
     }
 }
 

@@ -147,6 +147,7 @@ impl ModalAppendage {
             m_re: tt * &self.participation,
             m_ee: DMatrix::identity(m, m),
             k_ee: DMatrix::from_diagonal(&nalgebra::DVector::from_iterator(m, self.omega.iter().map(|w| w * w))),
+            flexibility: None,
         }
     }
 }

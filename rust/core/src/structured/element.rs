@@ -7,11 +7,10 @@
 //! participation P = M_r'e Ψ in the extended rigid set r' = (θ, x, mechanisms).
 
 use crate::condense::condense;
+use crate::constrained::constrained_modes;
 use crate::description::{Description, ElementKind};
 use crate::elements::element_blocks;
 use crate::error::{CoreError, Result};
-use crate::linalg::{cholesky, sym_eigen};
-use crate::modal::refine_spread;
 use nalgebra::{DMatrix, Matrix6};
 use std::collections::HashMap;
 use std::sync::Arc;
@@ -55,15 +54,7 @@ impl ElementModes {
         let (lambda, psi) = if ne > 0 {
             let m_e = c.m_ee.view((nm, nm), (ne, ne)).into_owned();
             let k_e = c.k_ee.view((nm, nm), (ne, ne)).into_owned();
-            let l = cholesky(&m_e, &format!("{path}: elastic mass"))?.unpack();
-            let x = l.solve_lower_triangular(&k_e).ok_or_else(|| singular(&path))?;
-            let s = l.solve_lower_triangular(&x.transpose()).ok_or_else(|| singular(&path))?;
-            let (mut lam, y) = sym_eigen(&s, &format!("{path}: constrained modes"))?;
-            let mut psi = l.transpose().solve_upper_triangular(&y).ok_or_else(|| singular(&path))?;
-            // The soft modes of an element spread like the craft's (bending 1e9
-            // N·m² next to torsion 3000: 6e-10 in ω unrefined): refined alike.
-            refine_spread(&mut lam, &mut psi, &m_e, &k_e)?;
-            (lam, psi)
+            constrained_modes(&m_e, &k_e, c.flexibility.as_ref(), &path)?
         } else {
             (Vec::new(), DMatrix::zeros(0, 0))
         };
@@ -90,10 +81,6 @@ impl ElementModes {
             raw_mech,
         })
     }
-}
-
-fn singular(path: &str) -> CoreError {
-    CoreError::NotPositiveDefinite { what: format!("{path}: elastic mass (singular factor)") }
 }
 
 /// Entries kept before the cache starts over (a long sweep of one element
