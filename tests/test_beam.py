@@ -168,3 +168,18 @@ def test_a_fine_mesh_converges_as_h4_on_both_routes():
     np.testing.assert_allclose(fast.omega, dense.omega, rtol=1e-10)
     np.testing.assert_allclose(fast.k, dense.k, rtol=0, atol=1e-10 * dense.k.max())
     assert fast.omega[0] == pytest.approx(dense.omega[0], rel=1e-13)
+
+
+def test_a_very_fine_mesh_agrees_on_both_routes():
+    # 400 elements spread ω² over ~1e13, and so do the soft modes among
+    # themselves: one Rayleigh–Ritz pass left the first mode 2.6e-10 off on the
+    # dense route; the refinement now repeats on the soft end of the soft span.
+    sc = Spacecraft.from_dict({
+        "spacecraft": {"translation": "locked"},
+        "hub": {"mass": 500.0, "inertia": [[400.0, 0, 0], [0, 400.0, 0], [0, 0, 300.0]]},
+        "beam": [{"root": [0.5, 0, 0], "axis": [1, 0, 0], "normal": [0, 0, 1], "length": 10.0,
+                  "mass_per_length": 2.0, "bending": 5e4, "elements": 400}],
+    })
+    dense, fast = (flexcraft.modal_model(sc, axis=None, solver=s) for s in ("dense", "structured"))
+    np.testing.assert_allclose(dense.omega, fast.omega, rtol=1e-10)
+    assert dense.omega[0] == pytest.approx(fast.omega[0], rel=1e-12)

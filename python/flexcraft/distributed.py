@@ -31,6 +31,7 @@ client and all workers share.
 from __future__ import annotations
 
 import contextlib
+import gc
 import hashlib
 import json
 import math
@@ -633,8 +634,16 @@ def client_for(*, scheduler: str | None = None, workers: int | None = None) -> I
         try:
             client = distributed.Client(scheduler, timeout=f"{SCHEDULER_TIMEOUT}s")
         except (ValueError, OSError) as err:  # a malformed address; no scheduler there
-            raise ModelError("scheduler", f"cannot connect to {scheduler!r} ({err}); give the address of a running "
-                                          "`dask scheduler`, such as tcp://host:8786") from None
+            failure = str(err)
+        else:
+            failure = None
+        if failure is not None:
+            # The half-built Client closes itself when collected; left to a later
+            # collection, that can fall inside the next Client's start and
+            # deadlock on distributed's loop lock (a test run hung there).
+            gc.collect()
+            raise ModelError("scheduler", f"cannot connect to {scheduler!r} ({failure}); give the address of a "
+                                          "running `dask scheduler`, such as tcp://host:8786")
         with client:
             yield client
         return

@@ -336,21 +336,29 @@ fn refine_soft_modes(
     m_star: &DMatrix<f64>,
     k: &DMatrix<f64>,
 ) -> Result<()> {
-    let lam_max = lambda.last().copied().unwrap_or(0.0);
-    let n_soft = lambda.iter().take_while(|&&l| l < SOFT_MODE_RATIO * lam_max).count();
-    if n_soft == 0 {
-        return Ok(());
+    // The soft span's own problem has the same absolute error ~ε·(its largest
+    // ω²): when the soft modes themselves spread beyond 1/SOFT_MODE_RATIO (a
+    // fine beam mesh: ω² over 1e13), the softest of them are refined again,
+    // over a smaller span each time.
+    let mut top = lambda.len();
+    while top > 0 {
+        let lam_max = lambda[top - 1];
+        let n_soft = lambda[..top].iter().take_while(|&&l| l < SOFT_MODE_RATIO * lam_max).count();
+        if n_soft == 0 {
+            break;
+        }
+        let soft = phi.columns(0, n_soft).into_owned();
+        let k_s = soft.transpose() * k * &soft;
+        let m_s = soft.transpose() * m_star * &soft;
+        let l = cholesky(&m_s, "hub-free mass matrix M* on the soft modes")?.unpack();
+        let x = l.solve_lower_triangular(&k_s).ok_or_else(singular)?;
+        let c = l.solve_lower_triangular(&x.transpose()).ok_or_else(singular)?;
+        let (mu, y) = sym_eigen(&c, "soft-mode eigenproblem")?;
+        let rotated = soft * l.transpose().solve_upper_triangular(&y).ok_or_else(singular)?;
+        phi.columns_mut(0, n_soft).copy_from(&rotated);
+        lambda[..n_soft].copy_from_slice(&mu);
+        top = n_soft;
     }
-    let soft = phi.columns(0, n_soft).into_owned();
-    let k_s = soft.transpose() * k * &soft;
-    let m_s = soft.transpose() * m_star * &soft;
-    let l = cholesky(&m_s, "hub-free mass matrix M* on the soft modes")?.unpack();
-    let x = l.solve_lower_triangular(&k_s).ok_or_else(singular)?;
-    let c = l.solve_lower_triangular(&x.transpose()).ok_or_else(singular)?;
-    let (mu, y) = sym_eigen(&c, "soft-mode eigenproblem")?;
-    let rotated = soft * l.transpose().solve_upper_triangular(&y).ok_or_else(singular)?;
-    phi.columns_mut(0, n_soft).copy_from(&rotated);
-    lambda[..n_soft].copy_from_slice(&mu);
     Ok(())
 }
 
