@@ -344,7 +344,8 @@ fn refine_soft_modes(
     while top > 0 {
         let lam_max = lambda[top - 1];
         let n_soft = lambda[..top].iter().take_while(|&&l| l < SOFT_MODE_RATIO * lam_max).count();
-        if n_soft == 0 {
+        // (A rounding-negative largest ω² would count itself: no refinement then.)
+        if n_soft == 0 || n_soft == top || !(lam_max > 0.0) {
             break;
         }
         let soft = phi.columns(0, n_soft).into_owned();
@@ -535,4 +536,20 @@ fn raw_shapes(p: &Partitioned, phi: &DMatrix<f64>, full: &DMatrix<f64>) -> DMatr
         at += t.nrows();
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn refinement_stops_on_rounding_negative_frequencies() {
+        // All ω² below zero by rounding: each counts as "soft" next to the
+        // largest, which once kept the repeated refinement going for ever.
+        let mut lambda = [-1e-20, -1e-30];
+        let mut phi = DMatrix::identity(2, 2);
+        let (m, k) = (DMatrix::identity(2, 2), DMatrix::from_diagonal(&nalgebra::DVector::from_vec(lambda.to_vec())));
+        refine_soft_modes(&mut lambda, &mut phi, &m, &k).unwrap();
+        assert_eq!(lambda, [-1e-20, -1e-30]);
+    }
 }
