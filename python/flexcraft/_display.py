@@ -8,6 +8,7 @@ pretty form and a Jupyter notebook the HTML table, all from the same rows.
 from __future__ import annotations
 
 import html
+from collections.abc import Sequence
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -20,8 +21,8 @@ class Report(NamedTuple):
     title: list[str]
     headers: list[str]
     rows: list[list[Any]]
-    notes: list[str] = []
-    parts: list[Report] = []
+    notes: Sequence[str] = ()
+    parts: Sequence[Report] = ()
 
 
 def cell(value: Any) -> str:
