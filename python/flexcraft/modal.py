@@ -129,7 +129,7 @@ class ModalModel(Displayed):
             return [[i + 1, w, h, *k] for i, (w, h, k) in enumerate(zip(self.omega, hz, self.k))]
         return [[i + 1, w, h, k, a] for i, (w, h, k, a) in enumerate(zip(self.omega, hz, self.k, self.alpha_c(f)))]
 
-    def _report(self) -> Report:
+    def _report(self, f: float = 1.0) -> Report:
         if self.axis is None:
             title = [f"{self.name}, three axes: {self.n_modes} flexure modes, translation {self.translation}"]
             headers = ["mode", "ω (rad/s)", "f (Hz)", "k_x", "k_y", "k_z"]
@@ -137,11 +137,11 @@ class ModalModel(Displayed):
         else:
             title = [f"{self.name}, axis {self.axis}: {self.n_modes} flexure modes, J = {self.inertia:.6g} kg·m², "
                      f"translation {self.translation}"]
-            headers = ["mode", "ω (rad/s)", "f (Hz)", "k", "α_c (rad, f=1)"]
+            headers = ["mode", "ω (rad/s)", "f (Hz)", "k", f"α_c (rad, f={f:g})"]
             gain = f"{self.rigid_gain:.6g}"
         if self.mechanism_k.size:
             title.append(f"  {self.mechanism_k.shape[0]} zero-stiffness mechanism(s), rigid gain g = {gain}")
-        return Report(title, headers, self._mode_rows())
+        return Report(title, headers, self._mode_rows(f))
 
     def step_response(self, t: Any, f: Any = 1.0, *, torque: Any = None) -> StepResponse:
         """Exact response to a constant input applied at t = 0 from rest.

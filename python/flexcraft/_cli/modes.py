@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 
 from ..errors import ModelError
-from .._display import text_table as table
+from .._display import text
 from .common import add_json, add_translation, load_spacecraft, print_json
 
 
@@ -55,8 +55,5 @@ def run(args: argparse.Namespace) -> int:
         return 0
     print(f"{sc.name}: {models[0].n_modes} flexure modes, translation {models[0].translation}")
     for m in models:
-        print(f"\naxis {m.axis}: J = {m.inertia:.6g} kg·m²")
-        if m.mechanism_k.size:
-            print(f"  {m.mechanism_k.size} zero-stiffness mechanism(s), rigid gain g = {m.rigid_gain:.6g}")
-        print(table(["mode", "ω (rad/s)", "f (Hz)", "k", f"α_c (rad, f={args.force:g})"], m._mode_rows(args.force)))
+        print(f"\n{text(m._report(args.force))}")
     return 0

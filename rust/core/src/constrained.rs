@@ -18,7 +18,7 @@
 
 use crate::condense::Condensed;
 use crate::error::{CoreError, Result};
-use crate::linalg::{cholesky, sym_eigen};
+use crate::linalg::{from_standard, sym_eigen, sym_eigen_generalized};
 use crate::modal::{has_soft_modes, refine_spread};
 use nalgebra::{DMatrix, DVector};
 
@@ -30,13 +30,10 @@ pub fn constrained_modes(
     flexibility: Option<&DMatrix<f64>>,
     path: &str,
 ) -> Result<(Vec<f64>, DMatrix<f64>)> {
-    let l = cholesky(m, &format!("{path}: elastic mass"))?.unpack();
-    let x = l.solve_lower_triangular(k).ok_or_else(|| singular(path))?;
-    let s = l.solve_lower_triangular(&x.transpose()).ok_or_else(|| singular(path))?;
-    let (mut lam, y) = sym_eigen(&s, &format!("{path}: constrained modes"))?;
-    let mut psi = l.transpose().solve_upper_triangular(&y).ok_or_else(|| singular(path))?;
+    let mass = format!("{path}: elastic mass");
+    let (mut lam, mut psi, l) = sym_eigen_generalized(k, m, &mass, &format!("{path}: constrained modes"))?;
     match flexibility {
-        Some(f) if has_soft_modes(&lam) => soft_modes_from(f, &l, &mut lam, &mut psi, path)?,
+        Some(f) if has_soft_modes(&lam) => soft_modes_from(f, &l, &mut lam, &mut psi, path, &mass)?,
         // An element whose own stiffnesses spread widely (bending 1e9 N·m² next
         // to torsion 3000: 6e-10 in ω unrefined) is refined as the craft is.
         _ => refine_spread(&mut lam, &mut psi, m, k)?,
@@ -54,6 +51,7 @@ fn soft_modes_from(
     lam: &mut [f64],
     psi: &mut DMatrix<f64>,
     path: &str,
+    mass: &str,
 ) -> Result<()> {
     let n = lam.len();
     let a = l.transpose() * f * l;
@@ -61,7 +59,7 @@ fn soft_modes_from(
     if !(mu[0] > 0.0 && mu[n - 1].is_finite()) {
         return Err(CoreError::NotPositiveDefinite { what: format!("{path}: flexibility") });
     }
-    let soft = l.transpose().solve_upper_triangular(&y).ok_or_else(|| singular(path))?;
+    let soft = from_standard(l, &y, mass)?;
     let middle = (lam[n - 1] / mu[n - 1]).sqrt();
     let split = (1..n)
         .filter(|&s| lam[s - 1] >= middle / 4.0 && lam[s] <= middle * 4.0)
@@ -92,8 +90,4 @@ pub fn in_constrained_modes(c: Condensed, path: &str) -> Result<Condensed> {
         expand: &c.expand * &psi,
         flexibility: None,
     })
-}
-
-fn singular(path: &str) -> CoreError {
-    CoreError::NotPositiveDefinite { what: format!("{path}: elastic mass (singular factor)") }
 }

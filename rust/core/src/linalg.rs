@@ -312,6 +312,39 @@ pub fn spd_solve(a: &DMatrix<f64>, b: &DMatrix<f64>, what: &str) -> Result<DMatr
     Ok(cholesky(a, what)?.solve(b))
 }
 
+/// The standard form S = L⁻¹ K L⁻ᵀ of K φ = λ M φ and the factor L of
+/// M = L Lᵀ (`mass` names M in errors).
+pub fn standard_form(k: &DMatrix<f64>, m: &DMatrix<f64>, mass: &str) -> Result<(DMatrix<f64>, DMatrix<f64>)> {
+    let l = cholesky(m, mass)?.unpack();
+    let x = l.solve_lower_triangular(k).ok_or_else(|| singular_factor(mass))?;
+    let s = l.solve_lower_triangular(&x.transpose()).ok_or_else(|| singular_factor(mass))?;
+    Ok((s, l))
+}
+
+/// φ = L⁻ᵀ y: eigenvectors y of a standard form back in the original
+/// coordinates, M-normalised when y is orthonormal.
+pub fn from_standard(l: &DMatrix<f64>, y: &DMatrix<f64>, mass: &str) -> Result<DMatrix<f64>> {
+    l.transpose().solve_upper_triangular(y).ok_or_else(|| singular_factor(mass))
+}
+
+/// K φ = λ M φ through its standard form: ascending λ, M-normalised φ, and
+/// the factor L of M (`mass` names M, `problem` the eigenproblem in errors).
+pub fn sym_eigen_generalized(
+    k: &DMatrix<f64>,
+    m: &DMatrix<f64>,
+    mass: &str,
+    problem: &str,
+) -> Result<(Vec<f64>, DMatrix<f64>, DMatrix<f64>)> {
+    let (s, l) = standard_form(k, m, mass)?;
+    let (lambda, y) = sym_eigen(&s, problem)?;
+    let phi = from_standard(&l, &y, mass)?;
+    Ok((lambda, phi, l))
+}
+
+fn singular_factor(mass: &str) -> CoreError {
+    CoreError::NotPositiveDefinite { what: format!("{mass} (singular factor)") }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

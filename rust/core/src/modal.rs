@@ -13,7 +13,9 @@ use crate::condense::Condensed;
 use crate::constrained::in_constrained_modes;
 use crate::description::{Description, Translation};
 use crate::error::{CoreError, Result};
-use crate::linalg::{cholesky, solve_lower_in_place, sym_eigen, sym_eigen_small_projected, SMALL_EIGEN_MAX};
+use crate::linalg::{
+    cholesky, solve_lower_in_place, sym_eigen, sym_eigen_generalized, sym_eigen_small_projected, SMALL_EIGEN_MAX,
+};
 use nalgebra::{DMatrix, Matrix3};
 use std::ops::Range;
 
@@ -351,12 +353,9 @@ fn refine_soft_modes(
         let soft = phi.columns(0, n_soft).into_owned();
         let k_s = soft.transpose() * k * &soft;
         let m_s = soft.transpose() * m_star * &soft;
-        let l = cholesky(&m_s, "hub-free mass matrix M* on the soft modes")?.unpack();
-        let x = l.solve_lower_triangular(&k_s).ok_or_else(singular)?;
-        let c = l.solve_lower_triangular(&x.transpose()).ok_or_else(singular)?;
-        let (mu, y) = sym_eigen(&c, "soft-mode eigenproblem")?;
-        let rotated = soft * l.transpose().solve_upper_triangular(&y).ok_or_else(singular)?;
-        phi.columns_mut(0, n_soft).copy_from(&rotated);
+        let (mu, rotation, _) =
+            sym_eigen_generalized(&k_s, &m_s, "hub-free mass matrix M* on the soft modes", "soft-mode eigenproblem")?;
+        phi.columns_mut(0, n_soft).copy_from(&(soft * rotation));
         lambda[..n_soft].copy_from_slice(&mu);
         top = n_soft;
     }

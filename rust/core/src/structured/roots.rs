@@ -492,6 +492,7 @@ fn normalise(y: &mut [f64]) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::linalg::standard_form;
     use crate::structured::hybrid::Group;
 
     /// d × n couplings with no structure, ‖C‖² ≈ `strength`, and n distinct poles.
@@ -509,9 +510,7 @@ mod tests {
     fn dense(c: &DMatrix<f64>, poles: &[f64]) -> Vec<f64> {
         let n = poles.len();
         let m = DMatrix::identity(n, n) - c.transpose() * c;
-        let l = m.cholesky().unwrap().l();
-        let x = l.solve_lower_triangular(&DMatrix::from_diagonal(&DVector::from_column_slice(poles))).unwrap();
-        let k = l.solve_lower_triangular(&x.transpose()).unwrap();
+        let (k, _) = standard_form(&DMatrix::from_diagonal(&DVector::from_column_slice(poles)), &m, "test").unwrap();
         sym_eigen(&k, "test").unwrap().0
     }
 

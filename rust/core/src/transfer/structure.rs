@@ -15,7 +15,7 @@ use super::Polynomials;
 use crate::assembly::condensed_model;
 use crate::description::Description;
 use crate::error::{CoreError, Result};
-use crate::linalg::cholesky;
+use crate::linalg::{cholesky, standard_form};
 use nalgebra::{DMatrix, SymmetricTridiagonal};
 
 fn sub(m: &DMatrix<f64>, rows: &[usize], cols: &[usize]) -> DMatrix<f64> {
@@ -28,10 +28,7 @@ fn char_poly(k: &DMatrix<f64>, m_star: &DMatrix<f64>, what: &str) -> Result<Vec<
     if n == 0 {
         return Ok(vec![1.0]);
     }
-    let l = cholesky(m_star, what)?.unpack();
-    let singular = || CoreError::NotPositiveDefinite { what: format!("{what} (singular factor)") };
-    let x = l.solve_lower_triangular(k).ok_or_else(singular)?;
-    let s = l.solve_lower_triangular(&x.transpose()).ok_or_else(singular)?;
+    let (s, _) = standard_form(k, m_star, what)?;
     let tri = SymmetricTridiagonal::new((&s + s.transpose()) * 0.5);
     let (a, b) = (tri.diagonal(), tri.off_diagonal());
     let mut prev: Vec<f64> = vec![1.0];
