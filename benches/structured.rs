@@ -5,10 +5,14 @@
 //! The craft: a hub with n/4 solar panels (four condensed coordinates each, so
 //! n elastic), all different (lengths, masses and drive angles vary), spread
 //! around the hub: no pole deflates, the secular equation has n roots.
+//!
+//! `structured_continued` is one point of a fine portrait line over the hub
+//! mass (1000 points over ±5 %, elements cached, roots started from the line's
+//! previous points): the per-point cost of a high-resolution sweep.
 
 use criterion::{black_box, criterion_group, criterion_main, BenchmarkId, Criterion};
 use flexcraft_core::modal::{ModalOptions, ModalSolution};
-use flexcraft_core::structured::{self, ElementCache, StructuredOptions};
+use flexcraft_core::structured::{self, Continuation, ElementCache, StructuredOptions};
 use flexcraft_core::{Description, ElementKind, Translation};
 
 /// A hub with `n_panels` distinct solar panels.
@@ -38,6 +42,20 @@ fn per_point(c: &mut Criterion) {
         let mut cache = ElementCache::new();
         group.bench_with_input(BenchmarkId::new("structured_cached", n), &desc, |b, d| {
             b.iter(|| structured::compute(black_box(d), &omega_k, &mut cache).expect("structured"))
+        });
+        let (mut line, mut cont, mut at) = (desc.clone(), Continuation::new(), 0usize);
+        group.bench_function(BenchmarkId::new("structured_continued", n), |b| {
+            b.iter(|| {
+                // The hub mass is the description's first parameter.
+                let mass = 1900.0 + 0.2 * at as f64;
+                line.set(0, mass).expect("hub mass");
+                let sol = structured::compute_continued(&line, &omega_k, &mut cache, &mut cont, &[mass]);
+                at = (at + 1) % 1000;
+                if at == 0 {
+                    cont.clear();
+                }
+                sol.expect("structured")
+            })
         });
         group.bench_with_input(BenchmarkId::new("structured_cold", n), &desc, |b, d| {
             b.iter(|| structured::compute(black_box(d), &omega_k, &mut ElementCache::new()).expect("structured"))

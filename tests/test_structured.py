@@ -4,9 +4,12 @@ random spacecraft and on rings of identical appendages."""
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 import pytest
 from hypothesis import example, given, settings
+from hypothesis import strategies as st
 
 import flexcraft
 from craft import hinged_panel, hub, mixed, random_craft, solar_panel
@@ -155,3 +158,38 @@ JUST_ABOVE_REFINED = {
 @example(JUST_ABOVE_REFINED)
 def test_random_spacecraft_agree_with_the_dense_route(doc):
     assert_same(Spacecraft.from_dict(doc))
+
+
+def _swept(doc):
+    """A portrait line through `doc` that moves its poles when it can: a
+    platform's bending over a decade, else the hub's (isotropic) inertia."""
+    if doc["platform"]:
+        b = doc["platform"][0]["bending"]
+        return "platform[0].bending", b * np.logspace(-0.5, 0.5, 21)
+    return "hub.inertia[0][0]|hub.inertia[1][1]|hub.inertia[2][2]", np.linspace(55.0, 95.0, 21)
+
+
+@settings(max_examples=25, deadline=None)
+@given(random_craft(), st.booleans())
+def test_portrait_roots_continued_along_grid_lines_are_each_points_own(doc, grid):
+    """The structured portrait starts each point's roots from the previous
+    points of its grid line; every point must still be the solution of its own
+    spacecraft (cold start), on a line and on a 2-D grid whose lines restart."""
+    sc = Spacecraft.from_dict(doc)
+    key, values = _swept(doc)
+    sweeps = {"hub.mass": [0.7 * doc["hub"]["mass"], doc["hub"]["mass"]], key: values} if grid else {key: values}
+    p = flexcraft.portrait(sc, sweeps, axis=None, solver="structured", progress=False)
+    points = [dict(zip(sweeps, v)) for v in itertools.product(*sweeps.values())]
+    omega, k = p.omega.reshape(len(points), p.n_modes), p.k.reshape(len(points), p.n_modes, 3)
+    for g, point in enumerate(points):
+        values = {path: v for key, v in point.items() for path in key.split("|")}
+        alone = flexcraft.modal_model(sc.with_values(values), None, solver="structured")
+        np.testing.assert_allclose(omega[g], alone.omega, rtol=1e-12, atol=0)
+        # Per mode where it is well separated; inside near-equal pairs only
+        # the basis-free sum is determined.
+        gaps = np.diff(alone.omega) > 1e-6 * alone.omega[1:]
+        lone = np.ones(p.n_modes, dtype=bool)
+        lone[1:] &= gaps
+        lone[:-1] &= gaps
+        np.testing.assert_allclose(k[g][lone], alone.k[lone], rtol=1e-10, atol=1e-12)
+        np.testing.assert_allclose(k[g].sum(axis=0), alone.k.sum(axis=0), rtol=1e-10, atol=1e-12)

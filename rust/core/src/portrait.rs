@@ -29,7 +29,7 @@ use crate::description::Description;
 use crate::elements::element_blocks;
 use crate::error::{CoreError, Result};
 use crate::modal::{ModalOptions, ModalSolution};
-use crate::structured::{self, ElementCache, Solver, StructuredOptions};
+use crate::structured::{self, Continuation, ElementCache, Solver, StructuredOptions};
 use nalgebra::DMatrix;
 use rayon::prelude::*;
 use rows::{split, Row};
@@ -145,6 +145,16 @@ pub struct Sweep {
 /// A swept element at the base values: raw m_ee, k_ee and their condensation.
 type BaseElement = (DMatrix<f64>, DMatrix<f64>, Condensed);
 
+/// One worker's state: its copy of the description, its element cache, and
+/// the roots of the points it visited last (each new grid line starts afresh).
+struct Worker {
+    ws: Description,
+    cache: ElementCache,
+    cont: Continuation,
+    /// Visiting position of the worker's last point.
+    last: Option<usize>,
+}
+
 struct Raw {
     omega: Vec<f64>,
     k: Vec<f64>,
@@ -246,7 +256,7 @@ impl Sweep {
         let route = opts.solver.resolve(&base);
         let mut sweep = Sweep { base, targets, grid, opts, shape, order, cache, base_swept, route, n_modes: 0 };
         let base = sweep.base.clone();
-        sweep.n_modes = sweep.modal(&base, &mut ElementCache::new())?.n_modes();
+        sweep.n_modes = sweep.modal(&base, &mut ElementCache::new(), None)?.n_modes();
         Ok(sweep)
     }
 
@@ -318,13 +328,21 @@ impl Sweep {
         }
     }
 
-    fn solve(&self, ws: &mut Description, cache: &mut ElementCache, g: usize) -> Result<Raw> {
-        for (target, v) in self.targets.iter().zip(self.values(g)) {
-            for (&i, &s) in target.indices.iter().zip(&target.scales) {
-                ws.set(i, s * v)?;
+    /// The point visited at position `i`, grid point `g`.
+    fn solve(&self, w: &mut Worker, i: usize, g: usize) -> Result<Raw> {
+        let values = self.values(g);
+        for (target, &v) in self.targets.iter().zip(&values) {
+            for (&j, &s) in target.indices.iter().zip(&target.scales) {
+                w.ws.set(j, s * v)?;
             }
         }
-        let sol = self.modal(ws, cache)?;
+        // Points continue the worker's previous one along a grid line.
+        let line = self.shape[*self.order.last().unwrap_or(&0)];
+        if w.last.is_none_or(|l| l + 1 != i) || i.is_multiple_of(line) {
+            w.cont.clear();
+        }
+        w.last = Some(i);
+        let sol = self.modal(&w.ws, &mut w.cache, Some((&mut w.cont, &values)))?;
         if sol.n_modes() != self.n_modes {
             return Err(CoreError::Degenerate {
                 path: "sweeps".into(),
@@ -346,11 +364,20 @@ impl Sweep {
     }
 
     /// The modal solution of `ws`: structured route with the worker's element
-    /// cache, or the dense route reusing the elements no target touches.
-    fn modal(&self, ws: &Description, cache: &mut ElementCache) -> Result<ModalSolution> {
+    /// cache (and its roots started from `cont`'s prediction at the swept values),
+    /// or the dense route reusing the elements no target touches.
+    fn modal(
+        &self,
+        ws: &Description,
+        cache: &mut ElementCache,
+        cont: Option<(&mut Continuation, &[f64])>,
+    ) -> Result<ModalSolution> {
         if self.route == Solver::Structured {
             let opts = StructuredOptions { modal: self.opts.modal, shapes: self.opts.track.is_some() };
-            return structured::compute(ws, &opts, cache);
+            return match cont {
+                Some((cont, at)) => structured::compute_continued(ws, &opts, cache, cont, at),
+                None => structured::compute(ws, &opts, cache),
+            };
         }
         let mut fresh = Vec::new();
         for (j, base) in self.base_swept.iter().enumerate() {
@@ -418,14 +445,15 @@ impl Sweep {
             .take(len)
             .map(|((((omega, k), alpha_c), lfs), dominant)| Row { omega, k, alpha_c, lfs, dominant })
             .collect();
-        let init = || (self.base.clone(), ElementCache::new());
+        let init =
+            || Worker { ws: self.base.clone(), cache: ElementCache::new(), cont: Continuation::new(), last: None };
         let Some(t) = self.opts.track else {
             let failed = point_rows
                 .into_par_iter()
                 .zip(range)
-                .map_init(init, |(ws, cache), (row, i)| {
+                .map_init(init, |w, (row, i)| {
                     let g = self.grid_index(i);
-                    match self.solve(ws, cache, g) {
+                    match self.solve(w, i, g) {
                         Ok(raw) => {
                             self.extract(&raw, None, row);
                             None
@@ -440,9 +468,9 @@ impl Sweep {
         let start = range.start;
         let raws: Vec<Result<Raw>> = range
             .into_par_iter()
-            .map_init(init, |(ws, cache), i| {
+            .map_init(init, |w, i| {
                 let g = self.grid_index(i);
-                self.solve(ws, cache, g).map_err(|e| self.at_point(e, g))
+                self.solve(w, i, g).map_err(|e| self.at_point(e, g))
             })
             .collect();
         let raws = raws.into_iter().collect::<Result<Vec<Raw>>>()?;

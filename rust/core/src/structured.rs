@@ -30,6 +30,7 @@
 //! assert!((sol.axis(2).k[0] - 0.8).abs() < 1e-12);
 //! ```
 
+mod continuation;
 pub mod element;
 mod hybrid;
 mod modes;
@@ -37,6 +38,7 @@ mod roots;
 mod secular;
 mod small;
 
+pub use continuation::Continuation;
 pub use element::{ElementCache, ElementModes};
 
 use crate::description::Description;
@@ -136,11 +138,43 @@ pub fn solve(
 /// As [`ModalSolution::compute`]: invalid parameters, a mass matrix that is not
 /// positive definite, or no convergence.
 pub fn compute(desc: &Description, opts: &StructuredOptions, cache: &mut ElementCache) -> Result<ModalSolution> {
+    solve_roots(desc, opts, cache, |sec| sec.roots())
+}
+
+/// [`compute`] at the sweep point `at` (the swept values), its roots started
+/// from their prediction by `cont` (the sweep's previous points), which then
+/// records this point. The same solution as [`compute`]; in a fine sweep most
+/// roots converge in two evaluations instead of four or five.
+///
+/// # Errors
+/// As [`compute`].
+pub fn compute_continued(
+    desc: &Description,
+    opts: &StructuredOptions,
+    cache: &mut ElementCache,
+    cont: &mut Continuation,
+    at: &[f64],
+) -> Result<ModalSolution> {
+    solve_roots(desc, opts, cache, |sec| {
+        let predicted = cont.predict(at);
+        let roots = sec.roots_from(predicted.as_deref(), &mut cont.scratch)?;
+        cont.push(at, &roots);
+        Ok(roots)
+    })
+}
+
+/// The solution of `desc` with the secular roots found by `roots`.
+fn solve_roots(
+    desc: &Description,
+    opts: &StructuredOptions,
+    cache: &mut ElementCache,
+    roots: impl FnOnce(&secular::Secular) -> Result<Vec<secular::Root>>,
+) -> Result<ModalSolution> {
     let h = hybrid::Hybrid::assemble(desc, cache)?;
     let c2max = h.c_norm2()?;
     let (deflated, groups) = h.deflate()?;
     let sec = secular::Secular::new(h.d(), &groups, c2max);
-    let roots = sec.roots()?;
+    let roots = roots(&sec)?;
     let coupled = modes::null_vectors(&sec, roots)?;
     modes::solution(desc, &h, coupled, deflated, opts)
 }

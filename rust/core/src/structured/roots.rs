@@ -1,7 +1,8 @@
 //! The roots of the secular matrix, all at once.
 //!
 //! Every root starts in its pole-free interval (from the counts at the poles)
-//! at the zero of a one-pole model, and all unconverged roots advance in
+//! at the zero of a one-pole model, or, in a sweep, at its prediction from the
+//! previous points ([`Secular::roots_from`]), and all unconverged roots advance in
 //! lockstep: one matrix product evaluates T and T' at every iterate
 //! ([`Secular::eval_many`]), then each root takes one safeguarded step on a
 //! d × d matrix with no allocation: an LDLᵀ inertia count narrows its bracket
@@ -21,6 +22,9 @@ use nalgebra::{DMatrix, DVector};
 /// A bracket narrower than this fraction of λ is collapsed even when it does not
 /// contain the origin's rounding (a root whose offset underflows the model).
 const COLLAPSE_FRACTION: f64 = 1e-30;
+/// Rounds a root started from a prediction may take before it is started
+/// afresh from the counts at the poles (a good prediction converges in two).
+const PREDICTED_ROUNDS: usize = 12;
 
 /// One root being iterated: x = origin + τ, bracket [lo, hi] in τ.
 struct Iter {
@@ -35,10 +39,27 @@ struct Iter {
     /// the one-pole model at the start), with the branch's predicted value here.
     u: Vec<f64>,
     guess: Option<(isize, f64)>,
+    /// Started from a prediction: the interval is the prediction's, not proved
+    /// by the counts at its poles, so only counts at evaluated points bound the
+    /// root (`seen`: lo, hi come from such counts).
+    predicted: bool,
+    seen: (bool, bool),
+    /// A predicted root that its interval does not hold, or that did not
+    /// converge in [`PREDICTED_ROUNDS`]: to be started afresh.
+    failed: bool,
     result: Option<Root>,
 }
 
-/// Per-call d × d scratch.
+/// Buffers of the root iteration, reusable across solutions (a sweep's worker
+/// keeps one in its [`super::Continuation`]): the batch of one round's
+/// evaluations (2 × roots × poles weights) and the d × d scratch.
+#[derive(Default)]
+pub struct Scratch {
+    batch: Batch,
+    work: Option<Work>,
+}
+
+/// d × d scratch.
 struct Work {
     t: Vec<f64>,
     /// The LDLᵀ factors of T at the iterate (and their pivots), kept for the
@@ -85,25 +106,76 @@ struct AtPole {
 impl Secular {
     /// Every coupled root, ascending, with its null vector.
     pub fn roots(&self) -> Result<Vec<Root>> {
+        self.roots_from(None, &mut Scratch::default())
+    }
+
+    /// Every coupled root, each started from `predicted[i]` (λ and a null
+    /// vector: a sweep's previous points) when one of the right size is given.
+    /// A prediction is only a start: the root is the one the counts at its own
+    /// iterates prove to be root i, and a root its prediction's interval does
+    /// not hold (or that converges slowly) is started afresh from the counts at
+    /// the poles, which are then formed (they cost ≈ 10 % of a solution).
+    pub fn roots_from(&self, predicted: Option<&[Root]>, scratch: &mut Scratch) -> Result<Vec<Root>> {
         let n = self.n_roots();
         if n == 0 {
             return Ok(Vec::new());
         }
-        let mut batch = Batch::default();
-        let mut ws = Work::new(self.d);
-        let at_poles = self.at_poles(&mut batch, &mut ws)?;
-        let counts: Vec<usize> = at_poles.iter().map(|p| p.count).collect();
-        let mut active: Vec<Iter> = (0..n)
-            .map(|i| {
-                // Root i lies between the last pole with N(p) ≤ i and the next one
-                // (N(p_0) = 0 by interlacing, so there is always a last one).
-                let b = counts.partition_point(|&c| c <= i);
-                self.start(i, b.saturating_sub(1), &at_poles)
-            })
-            .collect();
-        let mut done: Vec<Option<Root>> = (0..n).map(|_| None).collect();
-        let (mut origin, mut tau) = (Vec::with_capacity(n), Vec::with_capacity(n));
-        for _ in 0..MAX_ITER {
+        let Scratch { batch, work } = scratch;
+        if work.as_ref().is_none_or(|w| w.y.len() != self.d) {
+            *work = Some(Work::new(self.d));
+        }
+        let ws = work.as_mut().expect("scratch sized above");
+        let mut done: Vec<Option<Root>> = vec![None; n];
+        let usable = predicted.filter(|p| p.len() == n && p.iter().all(|r| r.u.len() == self.d));
+        let afresh = match usable {
+            Some(p) => {
+                let (mut active, mut afresh) = (Vec::with_capacity(n), Vec::new());
+                for (i, guess) in p.iter().enumerate() {
+                    match self.start_near(i, guess) {
+                        Some(s) => active.push(s),
+                        None => afresh.push(i),
+                    }
+                }
+                afresh.extend(self.iterate(active, &mut done, PREDICTED_ROUNDS, batch, ws)?);
+                afresh
+            }
+            None => (0..n).collect(),
+        };
+        if !afresh.is_empty() {
+            let at_poles = self.at_poles(batch, ws)?;
+            let counts: Vec<usize> = at_poles.iter().map(|p| p.count).collect();
+            let active = afresh
+                .iter()
+                .map(|&i| {
+                    // Root i lies between the last pole with N(p) ≤ i and the next one
+                    // (N(p_0) = 0 by interlacing, so there is always a last one).
+                    let b = counts.partition_point(|&c| c <= i);
+                    self.start(i, b.saturating_sub(1), &at_poles)
+                })
+                .collect();
+            if let Some(&i) = self.iterate(active, &mut done, MAX_ITER, batch, ws)?.first() {
+                return Err(CoreError::NoConvergence {
+                    what: format!("secular equation, root {i}"),
+                    iterations: MAX_ITER,
+                });
+            }
+        }
+        Ok(done.into_iter().flatten().collect())
+    }
+
+    /// Advance `active` in lockstep for at most `rounds` rounds, converged roots
+    /// into `done`; returns the roots that failed or did not converge.
+    fn iterate(
+        &self,
+        mut active: Vec<Iter>,
+        done: &mut [Option<Root>],
+        rounds: usize,
+        batch: &mut Batch,
+        ws: &mut Work,
+    ) -> Result<Vec<usize>> {
+        let mut failed = Vec::new();
+        let (mut origin, mut tau) = (Vec::with_capacity(active.len()), Vec::with_capacity(active.len()));
+        for _ in 0..rounds {
             if active.is_empty() {
                 break;
             }
@@ -111,29 +183,66 @@ impl Secular {
             origin.extend(active.iter().map(|s| s.origin));
             tau.clear();
             tau.extend(active.iter().map(|s| s.tau));
-            self.eval_many(&origin, &tau, &mut batch);
+            self.eval_many(&origin, &tau, batch);
             // The d × d step compiled for the common sizes (locked or free hub,
             // no mechanism), so its loops unroll; any other d at run time.
             match self.d {
-                3 => self.advance_all::<3>(&mut active, &batch, &mut ws)?,
-                6 => self.advance_all::<6>(&mut active, &batch, &mut ws)?,
-                _ => self.advance_all::<0>(&mut active, &batch, &mut ws)?,
+                3 => self.advance_all::<3>(&mut active, batch, ws)?,
+                6 => self.advance_all::<6>(&mut active, batch, ws)?,
+                _ => self.advance_all::<0>(&mut active, batch, ws)?,
             }
             active.retain_mut(|s| match s.result.take() {
                 Some(root) => {
                     done[s.i] = Some(root);
                     false
                 }
+                None if s.failed => {
+                    failed.push(s.i);
+                    false
+                }
                 None => true,
             });
         }
-        if let Some(s) = active.first() {
-            return Err(CoreError::NoConvergence {
-                what: format!("secular equation, root {}", s.i),
-                iterations: MAX_ITER,
-            });
-        }
-        Ok(done.into_iter().flatten().collect())
+        failed.extend(active.iter().map(|s| s.i));
+        Ok(failed)
+    }
+
+    /// The bracket of root i in (p_a, p_{a+1}) as offsets from an origin o (a
+    /// pole): the upper interlacing bound q + width is never formed as a float,
+    /// so its offset keeps relative precision.
+    fn bounds(&self, i: usize, a: usize, o: f64) -> (f64, f64) {
+        let (q, width) = self.bracket(i);
+        let lo = q.max(self.poles[a]) - o;
+        let hi = self.poles.get(a + 1).map_or(f64::INFINITY, |p| p - o).min((q - o) + width);
+        (lo, hi.max(lo))
+    }
+
+    /// Root i started at its prediction `p`, iterated from the pole of the
+    /// prediction's interval nearer to it; None when the prediction lies
+    /// outside the interlacing bracket of root i or on a pole.
+    fn start_near(&self, i: usize, p: &Root) -> Option<Iter> {
+        let x = p.lambda;
+        let a = self.poles.partition_point(|&q| q < x).checked_sub(1)?;
+        let origin = match self.poles.get(a + 1) {
+            Some(&q) if q - x < x - self.poles[a] => q,
+            _ => self.poles[a],
+        };
+        let (lo, hi) = self.bounds(i, a, origin);
+        let tau = x - origin;
+        (tau > lo && tau < hi).then(|| Iter {
+            i,
+            a,
+            origin,
+            tau,
+            lo,
+            hi,
+            u: p.u.as_slice().to_vec(),
+            guess: Some((0, 0.0)),
+            predicted: true,
+            seen: (false, false),
+            failed: false,
+            result: None,
+        })
     }
 
     /// N(p_g) for every pole, and the one-pole model's γ. As σ → p_g⁻ the r_g
@@ -205,14 +314,7 @@ impl Secular {
     /// where neither fits, the j-th of the m roots starts at its share of the bracket.
     fn start(&self, i: usize, a: usize, at_poles: &[AtPole]) -> Iter {
         let b = a + 1;
-        let (q, width) = self.bracket(i);
-        // The bracket in offsets from an origin o (a pole): the upper bound
-        // q + width is never formed as a float, so its offset keeps relative precision.
-        let bounds = |o: f64| {
-            let lo = q.max(self.poles[a]) - o;
-            let hi = self.poles.get(b).map_or(f64::INFINITY, |p| p - o).min((q - o) + width);
-            (lo, hi.max(lo))
-        };
+        let bounds = |o: f64| self.bounds(i, a, o);
         let m = at_poles.get(b).map_or(self.n_roots(), |p| p.count) - at_poles[a].count;
         let j = i - at_poles[a].count;
         let model = |g: usize, right: bool| {
@@ -245,7 +347,7 @@ impl Secular {
         let guess = u.map(|_| (0, 0.0));
         let u = u.cloned().unwrap_or_else(|| vec![0.0; self.d]);
         let (lo, hi) = bounds(origin);
-        Iter { i, a, origin, tau, lo, hi, u, guess, result: None }
+        Iter { i, a, origin, tau, lo, hi, u, guess, predicted: false, seen: (true, true), failed: false, result: None }
     }
 
     /// One step of every active root (row r of `batch` is root r's evaluation),
@@ -276,12 +378,20 @@ impl Secular {
         // where the (i − N(x))-th nonpositive eigenvalue from the top crosses 0.
         let k = if moving_right {
             s.lo = s.tau;
+            s.seen.0 = true;
             nu - (target - below)
         } else {
             s.hi = s.tau;
+            s.seen.1 = true;
             nu + (below - target)
         };
         let collapsed = s.hi - s.lo <= 4.0 * EPS * s.lo.abs().max(s.hi.abs()) || s.hi - s.lo <= COLLAPSE_FRACTION * x;
+        // A predicted root whose interval cannot hold it (no branch of T to
+        // follow, or a bracket that closed on a pole never evaluated).
+        if s.predicted && (!(1..=d as isize).contains(&k) || (collapsed && !(s.seen.0 && s.seen.1))) {
+            s.failed = true;
+            return Ok(());
+        }
         let start = s.guess.take();
         if (1..=d as isize).contains(&k) {
             let shift = start.and_then(|(kp, sigma)| (kp == k || kp == 0).then_some(sigma));
@@ -531,6 +641,45 @@ mod tests {
             assert_eq!(roots.len(), n);
             for (r, m) in roots.iter().zip(&mu) {
                 assert!((r.lambda - m).abs() <= 1e-12 * m, "d {d}: {} vs {m}", r.lambda);
+            }
+        }
+    }
+
+    #[test]
+    fn predicted_starts_give_the_roots_of_cold_starts_however_poor() {
+        for (d, n, strength) in [(3, 12, 0.5), (4, 20, 0.8), (6, 40, 0.6), (6, 30, 0.95)] {
+            let (sec, _, _) = secular(d, n, strength);
+            let cold = sec.roots().unwrap();
+            let shifted = |by: usize| -> Vec<Root> { (0..n).map(|i| cold[(i + by) % n].clone()).collect() };
+            let with_lambda = |f: &dyn Fn(usize, f64) -> f64| -> Vec<Root> {
+                cold.iter().enumerate().map(|(i, r)| Root { lambda: f(i, r.lambda), ..r.clone() }).collect()
+            };
+            let cases: Vec<(&str, Vec<Root>)> = vec![
+                ("exact", cold.clone()),
+                ("1e-6 off", with_lambda(&|_, l| l * (1.0 + 1e-6))),
+                ("neighbour's root", shifted(1)),
+                ("three roots on", shifted(3)),
+                ("all at the first root", with_lambda(&|_, _| cold[0].lambda)),
+                ("on a pole", with_lambda(&|i, _| sec.poles[i.min(sec.poles.len() - 1)])),
+                ("beyond every pole", with_lambda(&|_, l| 1e3 * l)),
+                ("not a number", with_lambda(&|_, _| f64::NAN)),
+            ];
+            let mut scratch = Scratch::default();
+            for (what, guess) in cases {
+                let warm = sec.roots_from(Some(&guess), &mut scratch).unwrap();
+                assert_eq!(warm.len(), n, "{what}");
+                for (w, c) in warm.iter().zip(&cold) {
+                    // Both are zeros of T to its rounding (ε · scale / slope: 3e-14 λ for
+                    // the root far above the poles at ‖C‖² = 0.95, whose slope is small).
+                    assert!(
+                        (w.lambda - c.lambda).abs() <= 1e-13 * c.lambda,
+                        "d {d}, {what}: {} vs {}",
+                        w.lambda,
+                        c.lambda
+                    );
+                    assert!((w.curvature / c.curvature - 1.0).abs() < 1e-11, "d {d}, {what}: slope");
+                    assert!((w.u.dot(&c.u).abs() - 1.0).abs() < 1e-11, "d {d}, {what}: null vector");
+                }
             }
         }
     }

@@ -76,6 +76,16 @@ impl Batch {
     }
 }
 
+/// The first `n` entries of `v`, grown (never shrunk) to hold them: a buffer
+/// reused across rounds and solutions is zero-filled only the first time it
+/// reaches a size, not every time a round needs it again.
+fn grow(v: &mut Vec<f64>, n: usize) -> &mut [f64] {
+    if v.len() < n {
+        v.resize(n, 0.0);
+    }
+    &mut v[..n]
+}
+
 /// T(λ) and T'(λ) at one point.
 pub struct Eval {
     pub t: DMatrix<f64>,
@@ -125,12 +135,13 @@ impl Secular {
     /// (as LAPACK's dlaed4 shifts its origin).
     pub fn eval_many(&self, origin: &[f64], tau: &[f64], b: &mut Batch) {
         let (g_n, r_n) = (self.poles.len(), origin.len());
-        // Every entry is written below: resize without clearing. Column g of
-        // the weights (2R × G, column-major) holds T's rows 0..R, then T''s.
-        b.w.resize(2 * r_n * g_n, 0.0);
+        // Column g of the weights (2R × G, column-major) holds T's rows 0..R,
+        // then T''s; every entry is written below.
         b.scale.clear();
         b.scale.resize(r_n, 1.0);
-        for ((&p, &tr), col) in self.poles.iter().zip(&self.tr).zip(b.w.chunks_exact_mut(2 * r_n)) {
+        for ((&p, &tr), col) in
+            self.poles.iter().zip(&self.tr).zip(grow(&mut b.w, 2 * r_n * g_n).chunks_exact_mut(2 * r_n))
+        {
             let (wv, wd) = col.split_at_mut(r_n);
             weights(p, tr, origin, tau, wv, wd, &mut b.scale);
         }
@@ -140,8 +151,7 @@ impl Secular {
     /// Packed R_g − I at every pole: T(p_g) with the term of pole g left out.
     pub fn eval_at_poles(&self, b: &mut Batch) {
         let g_n = self.poles.len();
-        b.w.resize(g_n * g_n, 0.0);
-        for (h, (&p, col)) in self.poles.iter().zip(b.w.chunks_exact_mut(g_n)).enumerate() {
+        for (h, (&p, col)) in self.poles.iter().zip(grow(&mut b.w, g_n * g_n).chunks_exact_mut(g_n)).enumerate() {
             // Branch-free so it vectorises; the term of pole h itself is then dropped.
             col.iter_mut().zip(&self.poles).for_each(|(v, &x)| *v = x / (p - x));
             col[h] = 0.0;
@@ -154,11 +164,11 @@ impl Secular {
         let (g_n, np) = (self.poles.len(), self.d * (self.d + 1) / 2);
         b.rows = rows;
         b.stride = stride;
-        // gemm with β = 0 never reads the output: resize without clearing.
-        b.out.resize(stride * np, 0.0);
-        let w = DMatrixView::from_slice(&b.w, stride, g_n);
+        // gemm with β = 0 never reads the output.
+        let out = grow(&mut b.out, stride * np);
+        let w = DMatrixView::from_slice(&b.w[..stride * g_n], stride, g_n);
         let s = DMatrixView::from_slice(&self.s, g_n, np);
-        let mut out = DMatrixViewMut::from_slice(&mut b.out, stride, np);
+        let mut out = DMatrixViewMut::from_slice(out, stride, np);
         out.gemm(1.0, &w, &s, 0.0);
     }
 
@@ -285,25 +295,37 @@ impl Secular {
 }
 
 /// One pole's weights at every x_r = o_r + t_r: wv_r = x_r/(p − x_r),
-/// wd_r = p/(p − x_r)², and scale_r += |wv_r| tr S_g, four roots at a time so
-/// the loop vectorises.
+/// wd_r = p/(p − x_r)², and scale_r += |wv_r| tr S_g, [`LANES`] roots at a time
+/// in fixed-size arrays, so the divisions vectorise (a loop over zipped slices
+/// compiled to scalar divisions: a third of a continued solution's time).
 fn weights(p: f64, tr: f64, o: &[f64], t: &[f64], wv: &mut [f64], wd: &mut [f64], scale: &mut [f64]) {
-    let lanes = |o: &[f64], t: &[f64], wv: &mut [f64], wd: &mut [f64], sc: &mut [f64]| {
-        for ((((&o, &t), v), dv), sc) in o.iter().zip(t).zip(wv.iter_mut()).zip(wd.iter_mut()).zip(sc.iter_mut()) {
-            let inv = 1.0 / ((p - o) - t);
-            *v = (o + t) * inv;
-            *dv = p * inv * inv;
-            *sc += v.abs() * tr;
+    #[inline(always)]
+    fn lanes<const L: usize>(p: f64, tr: f64, o: &[f64], t: &[f64], wv: &mut [f64], wd: &mut [f64], sc: &mut [f64]) {
+        let mut inv = [0.0; L];
+        for j in 0..L {
+            inv[j] = 1.0 / ((p - o[j]) - t[j]);
         }
-    };
-    let (oc, tc) = (o.chunks_exact(4), t.chunks_exact(4));
-    let (orm, trm) = (oc.remainder(), tc.remainder());
-    let (mut wvc, mut wdc, mut scc) = (wv.chunks_exact_mut(4), wd.chunks_exact_mut(4), scale.chunks_exact_mut(4));
-    for ((((o, t), v), dv), sc) in oc.zip(tc).zip(&mut wvc).zip(&mut wdc).zip(&mut scc) {
-        lanes(o, t, v, dv, sc);
+        for j in 0..L {
+            let v = (o[j] + t[j]) * inv[j];
+            wv[j] = v;
+            wd[j] = p * inv[j] * inv[j];
+            sc[j] += v.abs() * tr;
+        }
     }
-    lanes(orm, trm, wvc.into_remainder(), wdc.into_remainder(), scc.into_remainder());
+    let n = o.len();
+    let body = n - n % LANES;
+    for i in (0..body).step_by(LANES) {
+        let r = i..i + LANES;
+        lanes::<LANES>(p, tr, &o[r.clone()], &t[r.clone()], &mut wv[r.clone()], &mut wd[r.clone()], &mut scale[r]);
+    }
+    for i in body..n {
+        let r = i..i + 1;
+        lanes::<1>(p, tr, &o[r.clone()], &t[r.clone()], &mut wv[r.clone()], &mut wd[r.clone()], &mut scale[r]);
+    }
 }
+
+/// Roots per step of [`weights`].
+const LANES: usize = 4;
 
 #[cfg(test)]
 mod tests {
