@@ -35,6 +35,7 @@ pub mod element;
 mod hybrid;
 mod modes;
 mod roots;
+mod scalar;
 mod secular;
 mod small;
 

@@ -52,7 +52,15 @@ impl Continuation {
                 .zip(before)
                 .map(|(r1, r0)| {
                     let x = r1.lambda + t * (r1.lambda - r0.lambda);
-                    Root { lambda: if x.is_finite() && x > 0.0 { x } else { r1.lambda }, ..r1.clone() }
+                    // Null vectors have no sign: extrapolate from the one nearer r1's.
+                    let side = if r1.u.dot(&r0.u) < 0.0 { -1.0 } else { 1.0 };
+                    let u = &r1.u * (1.0 + t) - &r0.u * (side * t);
+                    let norm = u.norm();
+                    Root {
+                        lambda: if x.is_finite() && x > 0.0 { x } else { r1.lambda },
+                        u: if norm > 0.0 && norm.is_finite() { u / norm } else { r1.u.clone() },
+                        curvature: r1.curvature,
+                    }
                 })
                 .collect(),
         )

@@ -13,6 +13,7 @@
 //! starts from, so the distance to that pole, and the k that depends on it,
 //! keep relative precision however weakly the appendage couples.
 
+use super::scalar::ScalarScratch;
 use super::secular::{Batch, Root, Secular, EPS, MAX_ITER, POLISH_FRACTION};
 use super::small::{jacobi, ldl, ldl_solve, nonpositive_count, rational_step, Pivot};
 use crate::error::{CoreError, Result};
@@ -74,6 +75,8 @@ struct Work {
     y: Vec<f64>,
     order: Vec<usize>,
     w: Vec<f64>,
+    /// The scalar refinement of predictions.
+    scalar: ScalarScratch,
 }
 
 impl Work {
@@ -90,6 +93,7 @@ impl Work {
             y: vec![0.0; d],
             order: vec![0; d],
             w: Vec::new(),
+            scalar: ScalarScratch::default(),
         }
     }
 }
@@ -136,6 +140,7 @@ impl Secular {
                         None => afresh.push(i),
                     }
                 }
+                self.refine_starts(&mut active, ws);
                 afresh.extend(self.iterate(active, &mut done, PREDICTED_ROUNDS, batch, ws)?);
                 afresh
             }
@@ -217,9 +222,10 @@ impl Secular {
         (lo, hi.max(lo))
     }
 
-    /// Root i started at its prediction `p`, iterated from the pole of the
-    /// prediction's interval nearer to it; None when the prediction lies
-    /// outside the interlacing bracket of root i or on a pole.
+    /// Root i started at its prediction `p`, refined on the scalar secular
+    /// function of its predicted null vector (`scalar.rs`) and iterated from the
+    /// pole of the prediction's interval nearer to it; None when the prediction
+    /// lies outside the interlacing bracket of root i or on a pole.
     fn start_near(&self, i: usize, p: &Root) -> Option<Iter> {
         let x = p.lambda;
         let a = self.poles.partition_point(|&q| q < x).checked_sub(1)?;
@@ -243,6 +249,28 @@ impl Secular {
             failed: false,
             result: None,
         })
+    }
+
+    /// Refine the starts of predicted roots on their scalar secular functions
+    /// (`scalar.rs`), all at once, each within its bracket.
+    fn refine_starts(&self, active: &mut [Iter], ws: &mut Work) {
+        let (r_n, d) = (active.len(), self.d);
+        let sc = &mut ws.scalar;
+        sc.u.resize(r_n * d, 0.0);
+        for (r, s) in active.iter().enumerate() {
+            for c in 0..d {
+                sc.u[r + c * r_n] = s.u[c];
+            }
+        }
+        let origin: Vec<f64> = active.iter().map(|s| s.origin).collect();
+        let mut tau: Vec<f64> = active.iter().map(|s| s.tau).collect();
+        let lo: Vec<f64> = active.iter().map(|s| s.lo).collect();
+        let hi: Vec<f64> = active.iter().map(|s| s.hi).collect();
+        self.refine_on_vectors(&origin, &mut tau, &lo, &hi, sc);
+        for (s, t) in active.iter_mut().zip(tau) {
+            s.tau = t;
+            self.reorigin(s);
+        }
     }
 
     /// N(p_g) for every pole, and the one-pole model's γ. As σ → p_g⁻ the r_g

@@ -57,22 +57,27 @@ pub struct Secular {
 #[derive(Debug, Default)]
 pub struct Batch {
     w: Vec<f64>,
+    /// The products, column-major with `stride` rows: the points in blocks of
+    /// `block`, each block's T rows followed by its T' rows.
     out: Vec<f64>,
     /// Rounding scale of T at each point: 1 + Σ_g |λ/(p_g − λ)| tr S_g.
     pub scale: Vec<f64>,
     rows: usize,
     stride: usize,
+    block: usize,
 }
 
 impl Batch {
     /// Packed entry k of T(x_r) − I (upper triangle, column by column).
     pub fn t(&self, r: usize, k: usize) -> f64 {
-        self.out[k * self.stride + r]
+        let r0 = r - r % self.block;
+        self.out[k * self.stride + r + r0]
     }
 
     /// Packed entry k of T'(x_r).
     pub fn tp(&self, r: usize, k: usize) -> f64 {
-        self.out[k * self.stride + self.rows + r]
+        let r0 = r - r % self.block;
+        self.out[k * self.stride + r + r0 + self.block.min(self.rows - r0)]
     }
 }
 
@@ -128,24 +133,36 @@ impl Secular {
         Secular { d, poles: groups.iter().map(|g| g.pole).collect(), cum, s, tr, basis, q, c2max }
     }
 
-    /// Packed T − I and T' at every x_r = origin_r + τ_r in one matrix product:
+    /// Packed T − I and T' at every x_r = origin_r + τ_r, as matrix products:
     /// the weights λ/(p_g − λ) and p_g/(p_g − λ)² (2R × G) times the packed S_g
-    /// (G × d(d+1)/2). The distances are formed as (p_g − origin) − τ, so with the
-    /// origin at a pole they keep relative precision however close x is to it
-    /// (as LAPACK's dlaed4 shifts its origin).
+    /// (G × d(d+1)/2), in blocks of roots whose weights fit [`BLOCK_BYTES`], so
+    /// that they are still in cache when the product reads them. The distances are formed
+    /// as (p_g − origin) − τ, so with the origin at a pole they keep relative
+    /// precision however close x is to it (as LAPACK's dlaed4 shifts its origin).
     pub fn eval_many(&self, origin: &[f64], tau: &[f64], b: &mut Batch) {
-        let (g_n, r_n) = (self.poles.len(), origin.len());
-        // Column g of the weights (2R × G, column-major) holds T's rows 0..R,
-        // then T''s; every entry is written below.
+        let (g_n, r_n, np) = (self.poles.len(), origin.len(), self.d * (self.d + 1) / 2);
+        let most = (BLOCK_BYTES / (16 * g_n.max(1))).max(16);
+        let block = r_n.div_ceil(r_n.div_ceil(most).max(1)).max(1);
+        *b = Batch { rows: r_n, stride: 2 * r_n, block, ..std::mem::take(b) };
         b.scale.clear();
         b.scale.resize(r_n, 1.0);
-        for ((&p, &tr), col) in
-            self.poles.iter().zip(&self.tr).zip(grow(&mut b.w, 2 * r_n * g_n).chunks_exact_mut(2 * r_n))
-        {
-            let (wv, wd) = col.split_at_mut(r_n);
-            weights(p, tr, origin, tau, wv, wd, &mut b.scale);
+        let s = DMatrixView::from_slice(&self.s, g_n, np);
+        // gemm with β = 0 never reads the output.
+        let out = grow(&mut b.out, 2 * r_n * np);
+        for r0 in (0..r_n).step_by(block) {
+            let m = block.min(r_n - r0);
+            // Column g of the block's weights (2m × G, column-major) holds T's
+            // rows 0..m, then T''s; every entry is written below.
+            let w = grow(&mut b.w, 2 * m * g_n);
+            for ((&p, &tr), col) in self.poles.iter().zip(&self.tr).zip(w.chunks_exact_mut(2 * m)) {
+                let (wv, wd) = col.split_at_mut(m);
+                let rows = r0..r0 + m;
+                weights(p, tr, &origin[rows.clone()], &tau[rows.clone()], wv, wd, &mut b.scale[rows]);
+            }
+            let w = DMatrixView::from_slice(w, 2 * m, g_n);
+            DMatrixViewMut::from_slice_with_strides_mut(&mut out[2 * r0..], 2 * m, np, 1, 2 * r_n)
+                .gemm(1.0, &w, &s, 0.0);
         }
-        self.product(b, r_n, 2 * r_n);
     }
 
     /// Packed R_g − I at every pole: T(p_g) with the term of pole g left out.
@@ -156,14 +173,14 @@ impl Secular {
             col.iter_mut().zip(&self.poles).for_each(|(v, &x)| *v = x / (p - x));
             col[h] = 0.0;
         }
-        self.product(b, g_n, g_n);
+        self.product(b, g_n);
     }
 
-    /// b.out = b.w (stride × G) · S (G × d(d+1)/2), at matrix-product speed.
-    fn product(&self, b: &mut Batch, rows: usize, stride: usize) {
-        let (g_n, np) = (self.poles.len(), self.d * (self.d + 1) / 2);
-        b.rows = rows;
-        b.stride = stride;
+    /// b.out = b.w (rows × G) · S (G × d(d+1)/2), at matrix-product speed: T at
+    /// `rows` points (no T').
+    fn product(&self, b: &mut Batch, rows: usize) {
+        let (g_n, np, stride) = (self.poles.len(), self.d * (self.d + 1) / 2, rows);
+        *b = Batch { rows, stride, block: rows.max(1), ..std::mem::take(b) };
         // gemm with β = 0 never reads the output.
         let out = grow(&mut b.out, stride * np);
         let w = DMatrixView::from_slice(&b.w[..stride * g_n], stride, g_n);
@@ -323,6 +340,13 @@ fn weights(p: f64, tr: f64, o: &[f64], t: &[f64], wv: &mut [f64], wd: &mut [f64]
         lanes::<1>(p, tr, &o[r.clone()], &t[r.clone()], &mut wv[r.clone()], &mut wd[r.clone()], &mut scale[r]);
     }
 }
+
+/// Bytes of weights (2 × roots × poles) per matrix product of
+/// [`Secular::eval_many`]: about half a core's L2 cache, so that they stay in
+/// it between being written and read. One product for all roots at 200 poles;
+/// at 400 poles three, 10 % faster than one (the weights of 400 roots, 2.6 MB,
+/// spilled out of the 2 MB L2); smaller blocks at 200 poles cost 7 % more.
+const BLOCK_BYTES: usize = 1 << 20;
 
 /// Roots per step of [`weights`].
 const LANES: usize = 4;
