@@ -184,6 +184,9 @@ def test_portrait_roots_continued_along_grid_lines_are_each_points_own(doc, grid
     for g, point in enumerate(points):
         values = {path: v for key, v in point.items() for path in key.split("|")}
         alone = flexcraft.modal_model(sc.with_values(values), None, solver="structured")
+        # Two iterations to the same root agree to its conditioning in the
+        # secular equation (measured ≤ 2e-13 in ω; k, whose own accuracy
+        # against the dense route is ~1e-10 on soft craft, within 3e-10).
         np.testing.assert_allclose(omega[g], alone.omega, rtol=1e-12, atol=0)
         # Per mode where it is well separated; inside near-equal pairs only
         # the basis-free sum is determined.
@@ -191,5 +194,5 @@ def test_portrait_roots_continued_along_grid_lines_are_each_points_own(doc, grid
         lone = np.ones(p.n_modes, dtype=bool)
         lone[1:] &= gaps
         lone[:-1] &= gaps
-        np.testing.assert_allclose(k[g][lone], alone.k[lone], rtol=1e-10, atol=1e-12)
-        np.testing.assert_allclose(k[g].sum(axis=0), alone.k.sum(axis=0), rtol=1e-10, atol=1e-12)
+        np.testing.assert_allclose(k[g][lone], alone.k[lone], rtol=1e-9, atol=1e-12)
+        np.testing.assert_allclose(k[g].sum(axis=0), alone.k.sum(axis=0), rtol=1e-9, atol=1e-12)

@@ -23,6 +23,13 @@ use nalgebra::{DMatrix, DVector};
 /// A bracket narrower than this fraction of λ is collapsed even when it does not
 /// contain the origin's rounding (a root whose offset underflows the model).
 const COLLAPSE_FRACTION: f64 = 1e-30;
+/// Largest Newton step (relative to the offset) with which an iterate whose T
+/// is at its rounding bound is accepted at once: λ (after that step) and the
+/// k of u and T' there (∝ 1/(p − λ)²) then within 1e-12 and 2e-12.
+const FINE_STEP: f64 = 1e-12;
+/// Relative precision of the offset below which T's rounding counts as
+/// cancellation ([`Secular::finish`]).
+const CANCELLATION: f64 = 1e-13;
 /// Rounds a root started from a prediction may take before it is started
 /// afresh from the counts at the poles (a good prediction converges in two).
 const PREDICTED_ROUNDS: usize = 12;
@@ -45,6 +52,9 @@ struct Iter {
     /// root (`seen`: lo, hi come from such counts).
     predicted: bool,
     seen: (bool, bool),
+    /// Moved by one Newton step from an iterate whose T was at its rounding
+    /// bound: accepted here at that bound, whatever its step.
+    settling: bool,
     /// A predicted root that its interval does not hold, or that did not
     /// converge in [`PREDICTED_ROUNDS`]: to be started afresh.
     failed: bool,
@@ -246,6 +256,7 @@ impl Secular {
             guess: Some((0, 0.0)),
             predicted: true,
             seen: (false, false),
+            settling: false,
             failed: false,
             result: None,
         })
@@ -375,7 +386,21 @@ impl Secular {
         let guess = u.map(|_| (0, 0.0));
         let u = u.cloned().unwrap_or_else(|| vec![0.0; self.d]);
         let (lo, hi) = bounds(origin);
-        Iter { i, a, origin, tau, lo, hi, u, guess, predicted: false, seen: (true, true), failed: false, result: None }
+        Iter {
+            i,
+            a,
+            origin,
+            tau,
+            lo,
+            hi,
+            u,
+            guess,
+            predicted: false,
+            seen: (true, true),
+            settling: false,
+            failed: false,
+            result: None,
+        }
     }
 
     /// One step of every active root (row r of `batch` is root r's evaluation),
@@ -421,18 +446,33 @@ impl Secular {
             return Ok(());
         }
         let start = s.guess.take();
+        let settling = std::mem::take(&mut s.settling);
         if (1..=d as isize).contains(&k) {
             let shift = start.and_then(|(kp, sigma)| (kp == k || kp == 0).then_some(sigma));
             let t = eigenpair(ws, d, k as usize, nu as usize, shift, &mut s.u)?;
             let slope = packed_form(batch, r, d, &s.u);
-            // Converged: τ at rounding level, a Newton step below 4 ulp of the
-            // offset, or no room left.
-            if t.abs() <= 8.0 * EPS * batch.scale[r]
-                || (slope > 0.0 && t.abs() <= 4.0 * EPS * s.tau.abs() * slope)
-                || collapsed
-            {
-                let root = Root { lambda: x, u: DVector::from_column_slice(&s.u), curvature: slope };
-                return self.finish(s, root, ws);
+            // Converged: a Newton step below 4 ulp of the offset, no room left,
+            // or T at its rounding bound. That bound overstates T's actual
+            // rounding where T's slope is small: an iterate there could be
+            // 2e-10 of its offset off the root (2e-12 of λ, k off by 2e-9), so
+            // unless its Newton step is below FINE_STEP it takes that step and
+            // is accepted at the next iterate, within T's actual rounding.
+            let newton = if slope > 0.0 { s.tau - t / slope } else { s.tau };
+            let in_bracket = newton > s.lo && newton < s.hi;
+            let at_rounding = t.abs() <= 8.0 * EPS * batch.scale[r];
+            let fine = slope > 0.0 && t.abs() <= FINE_STEP * s.tau.abs() * slope;
+            if at_rounding && !(fine || settling) && in_bracket {
+                s.tau = newton;
+                s.settling = true;
+                s.guess = Some((k, 0.0));
+                self.reorigin(s);
+                return Ok(());
+            }
+            if at_rounding || (slope > 0.0 && t.abs() <= 4.0 * EPS * s.tau.abs() * slope) || collapsed {
+                // The last Newton step still moves λ to within T's actual rounding.
+                let lambda = if in_bracket { s.origin + newton } else { x };
+                let root = Root { lambda, u: DVector::from_column_slice(&s.u), curvature: slope };
+                return self.finish(s, root, batch.scale[r], ws);
             }
             if slope > 0.0 {
                 // The top r_b branches run to +∞ at p_b, the bottom r_a to −∞ at p_a.
@@ -448,7 +488,7 @@ impl Secular {
                     if (tn - s.tau).abs() <= 2.0 * EPS * s.tau.abs() {
                         let root =
                             Root { lambda: s.origin + tn, u: DVector::from_column_slice(&s.u), curvature: slope };
-                        return self.finish(s, root, ws);
+                        return self.finish(s, root, batch.scale[r], ws);
                     }
                     s.tau = tn;
                     s.guess = Some((k, 0.0));
@@ -461,7 +501,7 @@ impl Secular {
         }
         if collapsed {
             let root = self.settle(s.origin, 0.5 * (s.lo + s.hi), &mut ws.w)?;
-            return self.finish(s, root, ws);
+            return self.finish(s, root, batch.scale[r], ws);
         }
         s.tau = 0.5 * (s.lo + s.hi);
         self.reorigin(s);
@@ -488,11 +528,31 @@ impl Secular {
     /// Store the converged `root`. Its offset from `s.origin` has relative
     /// precision; one that ended next to another pole is refined in its offset
     /// from that one ([`Secular::polish`]).
-    fn finish(&self, s: &mut Iter, root: Root, ws: &mut Work) -> Result<()> {
+    ///
+    /// T's entries carry the rounding of its largest terms (`scale`, e.g. a
+    /// strongly coupled pole next to a root whose null vector is nearly
+    /// orthogonal to that pole's coupling): where that bound is above
+    /// [`CANCELLATION`] of the offset times the slope, λ and uᵀT'u are taken
+    /// again from the scalar function of u (`scalar.rs`), whose terms
+    /// λ ‖V_gᵀu‖²/(p_g − λ) carry no such cancellation (a root 2.4e-5 λ from a
+    /// pole of ‖c‖² = 0.7 had k off by 2e-9 from the packed T').
+    fn finish(&self, s: &mut Iter, mut root: Root, scale: f64, ws: &mut Work) -> Result<()> {
         let near_other = (root.lambda - s.origin).abs() > self.pole_distance(root.lambda)
             && self.pole_distance(root.lambda) <= POLISH_FRACTION * root.lambda;
-        s.result =
-            Some(if near_other { self.polish(root, s.origin + s.lo, s.origin + s.hi, &mut ws.w)? } else { root });
+        if near_other {
+            s.result = Some(self.polish(root, s.origin + s.lo, s.origin + s.hi, &mut ws.w)?);
+            return Ok(());
+        }
+        let tau = root.lambda - s.origin;
+        if EPS * scale > CANCELLATION * tau.abs() * root.curvature.abs() {
+            let (t, slope) =
+                self.refine_on_own_vector(s.origin, tau, (s.lo, s.hi), root.u.as_slice(), &mut ws.scalar.q);
+            if slope > 0.0 {
+                root.lambda = s.origin + t;
+                root.curvature = slope;
+            }
+        }
+        s.result = Some(root);
         Ok(())
     }
 }

@@ -26,7 +26,7 @@ const LANES: usize = 4;
 pub struct ScalarScratch {
     /// The predicted null vectors, R × d column-major.
     pub u: Vec<f64>,
-    q: Vec<f64>,
+    pub q: Vec<f64>,
     sum: Vec<f64>,
     slope: Vec<f64>,
     bend: Vec<f64>,
@@ -104,6 +104,63 @@ impl Secular {
 
 /// Sums over the poles at each point, accumulated pole by pole.
 type Sums<'a> = (&'a mut [f64], &'a mut [f64], &'a mut [f64]);
+
+impl Secular {
+    /// A converged root's offset `tau` from `origin` and its slope uᵀT'u,
+    /// again from its own null vector u: Newton steps on φ_u in (lo, hi), then
+    /// φ_u' there. `q` is scratch.
+    pub(super) fn refine_on_own_vector(
+        &self,
+        origin: f64,
+        tau: f64,
+        (lo, hi): (f64, f64),
+        u: &[f64],
+        q: &mut Vec<f64>,
+    ) -> (f64, f64) {
+        let (g_n, d) = (self.poles.len(), self.d);
+        q.clear();
+        q.extend((0..g_n).map(|g| {
+            (self.cum[g]..self.cum[g + 1])
+                .map(|j| self.basis[j * d..(j + 1) * d].iter().zip(u).map(|(b, x)| b * x).sum::<f64>().powi(2))
+                .sum::<f64>()
+        }));
+        let mut tau = tau;
+        for step in 0..=OWN_STEPS {
+            let (sum, slope) = self.over_poles(origin, tau, q);
+            let next = tau - (1.0 + (origin + tau) * sum) / slope;
+            if step == OWN_STEPS || !(slope > 0.0 && next > lo && next < hi) || next == tau {
+                return (tau, slope);
+            }
+            tau = next;
+        }
+        unreachable!("the last step returns")
+    }
+
+    /// Σ_g q_g/(p_g − x) and Σ_g p_g q_g/(p_g − x)² at x = origin + τ, the poles
+    /// [`LANES`] at a time.
+    fn over_poles(&self, origin: f64, tau: f64, q: &[f64]) -> (f64, f64) {
+        let (mut sum, mut slope) = ([0.0; LANES], [0.0; LANES]);
+        let (pc, qc) = (self.poles.chunks_exact(LANES), q.chunks_exact(LANES));
+        let tail = pc.remainder().iter().zip(qc.remainder());
+        for (p, q) in pc.zip(qc) {
+            for j in 0..LANES {
+                let inv = 1.0 / ((p[j] - origin) - tau);
+                sum[j] += q[j] * inv;
+                slope[j] += p[j] * q[j] * inv * inv;
+            }
+        }
+        for (p, q) in tail {
+            let inv = 1.0 / ((p - origin) - tau);
+            sum[0] += q * inv;
+            slope[0] += p * q * inv * inv;
+        }
+        (sum.iter().sum(), slope.iter().sum())
+    }
+}
+
+/// Newton steps of [`Secular::refine_on_own_vector`] (from a root converged
+/// to T's rounding, each squares the offset's relative error).
+const OWN_STEPS: usize = 2;
 
 /// One pole's terms of φ_u/λ, φ_u' and φ_u''/2 at every x_r = o_r + t_r:
 /// q_r/(p − x_r), p q_r/(p − x_r)², p q_r/(p − x_r)³, [`LANES`] roots at a time
