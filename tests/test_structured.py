@@ -196,3 +196,61 @@ def test_portrait_roots_continued_along_grid_lines_are_each_points_own(doc, grid
         lone[:-1] &= gaps
         np.testing.assert_allclose(k[g][lone], alone.k[lone], rtol=1e-9, atol=1e-12)
         np.testing.assert_allclose(k[g].sum(axis=0), alone.k.sum(axis=0), rtol=1e-9, atol=1e-12)
+
+
+# A root 2.4e-5 λ above a pole whose coupling (‖c‖² ≈ 0.7) is nearly orthogonal
+# to the root's null vector: T's entries carry the rounding of that pole's large
+# term, which cancels in the root's own uᵀTu and uᵀT'u.
+CANCELLING = {'spacecraft': {'translation': 'free'},
+ 'hub': {'mass': 330.4, 'inertia': [[71.0, 0.0, 0.0], [0.0, 77.9765625, 0.0], [0.0, 0.0, 50.0]]},
+ 'hinged_panel': [{'hinge': [-1.03125, 0.5078125, 0.3125],
+                   'hinge_axis': [0.0, 2.0, -1.0],
+                   'arm': [1.48828125, 0.001953125, 0.78125],
+                   'mass': 67.90625,
+                   'inertia': [[3.0, 0, 0], [0, 7.0, 0], [0, 0, 9.0]],
+                   'stiffness': 4348.0},
+                  {'hinge': [-1.9765625, 0.84375, 0.685546875],
+                   'hinge_axis': [-0.75, -1.5, 1.0],
+                   'arm': [0.875, -0.90625, 0.0],
+                   'mass': 85.5,
+                   'inertia': [[3.0, 0, 0], [0, 7.0, 0], [0, 0, 9.0]],
+                   'stiffness': 2.0}],
+ 'platform': [{'attach': [1.0106713328765533, 0.0, 0.25],
+               'axis': [0.875, -0.875, 0.10546875],
+               'length': 1.5,
+               'bending': 272.60162910331155,
+               'torsion': 3000.0,
+               'mass': 64.25,
+               'inertia': [[5.0, 0, 0], [0, 6.0, 0], [0, 0, 8.0]],
+               'offset': [1.609375, 1.25, 0.0]},
+              {'attach': [0.0, 0.0, 1.3125],
+               'axis': [-1.0, 0.0, 0.0],
+               'length': 1.5,
+               'bending': 480.0,
+               'torsion': 3000.0,
+               'mass': 16.0,
+               'inertia': [[5.0, 0, 0], [0, 6.0, 0], [0, 0, 8.0]],
+               'offset': [0.0, -2.0, 0.875]}]}
+
+
+def test_a_root_under_a_cancelling_pole_term_matches_40_digit_arithmetic():
+    """k from the packed T' was off by 2e-9 (|L| by 1e-9) for mode 1 here."""
+    import mpmath
+
+    sc = Spacecraft.from_dict(CANCELLING)
+    lag = flexcraft.lagrange_model(sc, condensed=True)
+    nr = lag.n_rigid
+    mpmath.mp.dps = 40
+    m, kk = mpmath.matrix(lag.mass.tolist()), mpmath.matrix(lag.stiffness.tolist())
+    n = lag.mass.shape[0]
+    mrr, mre = m[0:nr, 0:nr], m[0:nr, nr:n]
+    mstar = m[nr:n, nr:n] - mre.T * mpmath.inverse(mrr) * mre
+    li = mpmath.inverse(mpmath.cholesky(mstar))
+    lam, y = mpmath.eigsy(li * kk[nr:n, nr:n] * li.T)
+    part = mpmath.inverse(mrr) * mre * (li.T * y)
+    order = sorted(range(n - nr), key=lambda i: lam[i])
+    omega = np.array([float(mpmath.sqrt(lam[i])) for i in order])
+    ref = np.array([[abs(float(part[r, i])) for r in range(3)] for i in order])
+    s = flexcraft.modal_model(sc, None, solver="structured")
+    np.testing.assert_allclose(s.omega, omega, rtol=1e-13)
+    np.testing.assert_allclose(np.abs(s.participation[:, :3]), ref, rtol=5e-10)
