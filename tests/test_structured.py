@@ -170,15 +170,18 @@ def _swept(doc):
 
 
 @settings(max_examples=25, deadline=None)
-@given(random_craft(), st.booleans())
-def test_portrait_roots_continued_along_grid_lines_are_each_points_own(doc, grid):
+@given(random_craft(), st.booleans(), st.sampled_from([(None, None), (1, 5), (2, 7)]))
+def test_portrait_roots_continued_along_grid_lines_are_each_points_own(doc, grid, threads_chunk):
     """The structured portrait starts each point's roots from the previous
-    points of its grid line; every point must still be the solution of its own
-    spacecraft (cold start), on a line and on a 2-D grid whose lines restart."""
+    points of its grid line (each worker visits a contiguous segment, and
+    carries its roots into the next chunk); every point must still be the
+    solution of its own spacecraft (cold start), on a line and on a 2-D grid
+    whose lines restart, in chunks that cut lines anywhere."""
     sc = Spacecraft.from_dict(doc)
     key, values = _swept(doc)
     sweeps = {"hub.mass": [0.7 * doc["hub"]["mass"], doc["hub"]["mass"]], key: values} if grid else {key: values}
-    p = flexcraft.portrait(sc, sweeps, axis=None, solver="structured", progress=False)
+    threads, chunk = threads_chunk
+    p = flexcraft.portrait(sc, sweeps, axis=None, solver="structured", progress=False, threads=threads, chunk=chunk)
     points = [dict(zip(sweeps, v)) for v in itertools.product(*sweeps.values())]
     omega, k = p.omega.reshape(len(points), p.n_modes), p.k.reshape(len(points), p.n_modes, 3)
     for g, point in enumerate(points):

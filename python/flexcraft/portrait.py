@@ -666,7 +666,12 @@ def portrait(
                                out=out, backend=backend, client=client, chunks=chunks)
     # -- end of the backend hook ---------------------------------------------------------
     if chunk is None:
-        chunk = int(np.clip(2_000_000 // (sc.n_elastic**2 + 1), 32, 4096))
+        # About a second per chunk (progress, Ctrl-C): the dense route costs
+        # ~n³, the structured one ~n^1.4 per point and continues each worker's
+        # grid line across chunks, but restarts the others' at every chunk.
+        n = sc.n_elastic
+        structured = solver == "structured" or (solver == "auto" and n >= _core.STRUCTURED_FROM)
+        chunk = int(np.clip(4e6 / (n**1.5 + 1) if structured else 2e6 / (n**2 + 1), 32, 4096))
     chunk = _inputs.whole(chunk, "chunk", 1, 2**31)
     bar = _Progress(progress, total, total > chunk)
     store = Store(out, shape)

@@ -89,11 +89,15 @@ impl Default for PortraitOptions {
     }
 }
 
-/// Tracking state carried from one chunk to the next: the last point's shapes
-/// (frequency order) and the tracked label of each of its modes.
-#[derive(Debug, Clone, Default)]
+/// State carried from one chunk to the next: the last point's shapes
+/// (frequency order) and the tracked label of each of its modes, and the
+/// workers (element caches, iteration buffers, the secular roots of the points
+/// each visited last, so that the chunk's first segment continues the line
+/// where the previous chunk left it).
+#[derive(Default)]
 pub struct Carry {
     prev: Option<(DMatrix<f64>, Vec<usize>)>,
+    workers: Vec<Worker>,
 }
 
 /// The worker threads a sweep runs on: rayon's global pool, or a pool of its own.
@@ -445,35 +449,45 @@ impl Sweep {
             .take(len)
             .map(|((((omega, k), alpha_c), lfs), dominant)| Row { omega, k, alpha_c, lfs, dominant })
             .collect();
-        let init =
-            || Worker { ws: self.base.clone(), cache: ElementCache::new(), cont: Continuation::new(), last: None };
+        let segments = segments(range.clone(), rayon::current_num_threads());
+        let mut workers = self.workers_for(&segments, carry);
         let Some(t) = self.opts.track else {
-            let failed = point_rows
+            let mut point_rows = point_rows.into_iter();
+            let jobs: Vec<_> =
+                segments.iter().map(|seg| point_rows.by_ref().take(seg.len()).collect::<Vec<_>>()).collect();
+            let failed = segments
                 .into_par_iter()
-                .zip(range)
-                .map_init(init, |w, (row, i)| {
-                    let g = self.grid_index(i);
-                    match self.solve(w, i, g) {
-                        Ok(raw) => {
-                            self.extract(&raw, None, row);
-                            None
+                .zip(workers.par_iter_mut())
+                .zip(jobs)
+                .filter_map(|((seg, w), rows)| {
+                    // A segment stops at its first failing point.
+                    for (i, row) in seg.zip(rows) {
+                        let g = self.grid_index(i);
+                        match self.solve(w, i, g) {
+                            Ok(raw) => self.extract(&raw, None, row),
+                            Err(e) => return Some((i, self.at_point(e, g))),
                         }
-                        Err(e) => Some((i, self.at_point(e, g))),
                     }
+                    None
                 })
-                .filter_map(|e| e)
                 .min_by_key(|(i, _)| *i);
+            carry.workers = workers;
             return failed.map_or(Ok(()), |(_, e)| Err(e));
         };
         let start = range.start;
-        let raws: Vec<Result<Raw>> = range
+        let raws: Vec<Vec<Result<Raw>>> = segments
             .into_par_iter()
-            .map_init(init, |w, i| {
-                let g = self.grid_index(i);
-                self.solve(w, i, g).map_err(|e| self.at_point(e, g))
+            .zip(workers.par_iter_mut())
+            .map(|(seg, w)| {
+                seg.map(|i| {
+                    let g = self.grid_index(i);
+                    self.solve(w, i, g).map_err(|e| self.at_point(e, g))
+                })
+                .collect()
             })
             .collect();
-        let raws = raws.into_iter().collect::<Result<Vec<Raw>>>()?;
+        carry.workers = workers;
+        let raws = raws.into_iter().flatten().collect::<Result<Vec<Raw>>>()?;
         let labels = self.track(start, &raws, carry, self.shape[t]);
         let mac_rows: Vec<&mut [f64]> = split(mac, n).take(len).collect();
         point_rows.into_par_iter().zip(raws.par_iter()).zip(labels).zip(mac_rows).for_each(
@@ -483,6 +497,30 @@ impl Sweep {
             },
         );
         Ok(())
+    }
+
+    /// One worker per segment, from those `carry` kept: a segment that starts
+    /// right after a worker's last point gets that worker (its roots continue
+    /// the line), the others any kept worker (its element cache still serves)
+    /// or a new one.
+    fn workers_for(&self, segments: &[Range<usize>], carry: &mut Carry) -> Vec<Worker> {
+        let mut kept = std::mem::take(&mut carry.workers);
+        let mut out: Vec<Option<Worker>> = segments
+            .iter()
+            .map(|seg| {
+                let at = kept.iter().position(|w| w.last.is_some_and(|l| l + 1 == seg.start))?;
+                Some(kept.swap_remove(at))
+            })
+            .collect();
+        for slot in out.iter_mut().filter(|w| w.is_none()) {
+            *slot = Some(kept.pop().unwrap_or_else(|| Worker {
+                ws: self.base.clone(),
+                cache: ElementCache::new(),
+                cont: Continuation::new(),
+                last: None,
+            }));
+        }
+        out.into_iter().flatten().collect()
     }
 
     fn check_range(&self, range: &Range<usize>) -> Result<()> {
@@ -554,6 +592,15 @@ impl Sweep {
             row.dominant[a] = best.1 as i64;
         }
     }
+}
+
+/// `range` cut into at most `parts` contiguous segments of near-equal length:
+/// one per worker thread, each visited in order, so that consecutive points of a
+/// grid line fall to the same worker and its roots continue from one to the next
+/// (rayon's own splitting of a range restarted them every few points).
+fn segments(range: Range<usize>, parts: usize) -> Vec<Range<usize>> {
+    let (len, parts) = (range.len(), parts.clamp(1, range.len().max(1)));
+    (0..parts).map(|j| range.start + j * len / parts..range.start + (j + 1) * len / parts).collect()
 }
 
 /// Relative size below which two element blocks count as the same matrix: a
