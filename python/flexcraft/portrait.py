@@ -594,7 +594,11 @@ def portrait(
     cluster_tol : float, default 1e-9
         Relative ω² gap of equal-frequency clusters.
     chunk : int, optional
-        Points per chunk (between progress reports and Ctrl-C checks).
+        Points per chunk (between progress reports and Ctrl-C checks); by
+        default about a second of work. Each worker thread visits one
+        contiguous segment of a chunk, and on the structured route starts each
+        point's roots from the previous points of its grid line (the same
+        answer, faster on fine grids).
     threads : int, optional
         Worker threads (default: one per core, or ``RAYON_NUM_THREADS``).
     solver : {"auto", "dense", "structured"}, default "auto"

@@ -449,7 +449,7 @@ impl Sweep {
             .take(len)
             .map(|((((omega, k), alpha_c), lfs), dominant)| Row { omega, k, alpha_c, lfs, dominant })
             .collect();
-        let segments = segments(range.clone(), rayon::current_num_threads());
+        let segments = segments(range.clone(), SEGMENTS_PER_THREAD * rayon::current_num_threads());
         let mut workers = self.workers_for(&segments, carry);
         let Some(t) = self.opts.track else {
             let mut point_rows = point_rows.into_iter();
@@ -594,9 +594,14 @@ impl Sweep {
     }
 }
 
-/// `range` cut into at most `parts` contiguous segments of near-equal length:
-/// one per worker thread, each visited in order, so that consecutive points of a
-/// grid line fall to the same worker and its roots continue from one to the next
+/// Segments per worker thread in a chunk: more than one, so that a thread
+/// slowed by other load hands the rest to the other (one per thread gave
+/// 1.78× from one to two threads on a shared machine, against 1.85–1.88×).
+const SEGMENTS_PER_THREAD: usize = 4;
+
+/// `range` cut into at most `parts` contiguous segments of near-equal length,
+/// each visited in order by one worker, so that consecutive points of a grid
+/// line fall to the same worker and its roots continue from one to the next
 /// (rayon's own splitting of a range restarted them every few points).
 fn segments(range: Range<usize>, parts: usize) -> Vec<Range<usize>> {
     let (len, parts) = (range.len(), parts.clamp(1, range.len().max(1)));
