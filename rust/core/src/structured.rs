@@ -144,8 +144,9 @@ pub fn compute(desc: &Description, opts: &StructuredOptions, cache: &mut Element
 
 /// [`compute`] at the sweep point `at` (the swept values), its roots started
 /// from their prediction by `cont` (the sweep's previous points), which then
-/// records this point. The same solution as [`compute`]; in a fine sweep most
-/// roots converge in two evaluations instead of four or five.
+/// records this point. The same solution as [`compute`] (to the roots'
+/// rounding); in a fine sweep a root takes one evaluation of T instead of four
+/// or five.
 ///
 /// # Errors
 /// As [`compute`].

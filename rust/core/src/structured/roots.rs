@@ -31,7 +31,7 @@ const FINE_STEP: f64 = 1e-12;
 /// cancellation ([`Secular::finish`]).
 const CANCELLATION: f64 = 1e-13;
 /// Rounds a root started from a prediction may take before it is started
-/// afresh from the counts at the poles (a good prediction converges in two).
+/// afresh from the counts at the poles (a good prediction takes one).
 const PREDICTED_ROUNDS: usize = 12;
 
 /// One root being iterated: x = origin + τ, bracket [lo, hi] in τ.
@@ -232,10 +232,10 @@ impl Secular {
         (lo, hi.max(lo))
     }
 
-    /// Root i started at its prediction `p`, refined on the scalar secular
-    /// function of its predicted null vector (`scalar.rs`) and iterated from the
-    /// pole of the prediction's interval nearer to it; None when the prediction
-    /// lies outside the interlacing bracket of root i or on a pole.
+    /// Root i started at its prediction `p`, iterated from the pole of the
+    /// prediction's interval nearer to it (and refined by
+    /// [`Secular::refine_starts`] before its first evaluation); None when the
+    /// prediction lies outside the interlacing bracket of root i or on a pole.
     fn start_near(&self, i: usize, p: &Root) -> Option<Iter> {
         let x = p.lambda;
         let a = self.poles.partition_point(|&q| q < x).checked_sub(1)?;
