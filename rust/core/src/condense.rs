@@ -70,6 +70,22 @@ fn massless_mechanism(path: &str) -> CoreError {
 
 /// Condense one element; `path` names it in errors.
 pub fn condense(blocks: ElementBlocks, path: &str) -> Result<Condensed> {
+    let c = condense_blocks(blocks, path)?;
+    let mut entries = c.m_rr.iter().chain(&c.m_re).chain(&c.m_ee).chain(&c.k_ee);
+    if entries.any(|x| !x.is_finite()) {
+        // Finite blocks whose condensation overflows (a stiffness of 1.8e308
+        // scaled by the massless combinations' elimination).
+        return Err(CoreError::invalid(
+            path,
+            "its condensed mass or stiffness overflows double precision: a value is far outside any \
+             physical range (check the units)",
+        ));
+    }
+    Ok(c)
+}
+
+/// [`condense`] without the final check.
+fn condense_blocks(blocks: ElementBlocks, path: &str) -> Result<Condensed> {
     let n = blocks.n_coords();
     if n == 0 {
         return Ok(Condensed {

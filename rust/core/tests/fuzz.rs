@@ -261,6 +261,40 @@ fn lagrange_and_modal_models_take_hostile_parameters() {
     });
 }
 
+/// The hub of the minimal cases the 40× runs found (seeds 11 and 12).
+const FOUND_HUB: [f64; 10] = [1000.0, 900.0, 0.0, 0.0, 0.0, 800.0, 0.0, 0.0, 0.0, 600.0];
+
+#[test]
+fn a_condensation_that_overflows_is_an_error_naming_the_element() {
+    // A hinged panel of stiffness 1.8e308: its blocks are finite, its condensed
+    // stiffness was ∞ inside Ok (seed 12 at 40×).
+    let panel =
+        [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 1.5, 0.0, 0.0, 100.0, 33.3, 0.0, 0.0, 0.0, 75.0, 0.0, 0.0, 0.0, 108.3, f64::MAX];
+    let desc = description(
+        Translation::Free,
+        &[ElementKind::Hub, ElementKind::HingedPanel],
+        &[FOUND_HUB.to_vec(), panel.to_vec()],
+    )
+    .expect("finite parameters");
+    let err = condensed_model(&desc).expect_err("an overflowing condensation").to_string();
+    assert!(err.contains("hinged_panel[0]") && err.contains("overflows"), "{err}");
+}
+
+#[test]
+fn overflowing_transfer_polynomials_are_an_error() {
+    // A 4-element beam 5e-7 m long: its frequencies span so far that the
+    // polynomials' coefficients were NaN inside Ok (seed 11 at 40×).
+    let beam = [
+        0.0, 0.0, -1.0, 0.0, 0.0, -1.0, 1.0, 0.0, 0.0, 5e-7, 2.0, 10000.0, 20000.0, 500.0, 0.1, 3.0, 0.2, 0.0, 0.0,
+        0.0, 0.2, 0.0, 0.0, 0.0, 0.3, 4.0,
+    ];
+    let desc =
+        description(Translation::Locked, &[ElementKind::Hub, ElementKind::Beam], &[FOUND_HUB.to_vec(), beam.to_vec()])
+            .expect("finite parameters");
+    let err = structure_polynomials(&desc, 0).expect_err("overflowing coefficients").to_string();
+    assert!(err.contains("overflow") && err.contains("partial-fraction"), "{err}");
+}
+
 #[test]
 fn description_set_rejects_what_new_rejects() {
     fuzz(256, (spacecraft(), 0usize..200, hostile()), |((t, kinds, params), index, value)| {

@@ -80,5 +80,16 @@ pub fn structure_polynomials(desc: &Description, axis: usize) -> Result<(Polynom
     let j_inv = cholesky(&sub(m, &rigid, &rigid), "rigid-body mass matrix M_rr")?.inverse();
     let m_inv = cholesky(m, "condensed mass matrix")?.inverse();
     let gain = m_inv[(axis, axis)] / j_inv[(axis, axis)];
-    Ok((Polynomials { c, d: d_monic.iter().map(|x| x * gain).collect() }, 1.0 / j_inv[(axis, axis)]))
+    let d: Vec<f64> = d_monic.iter().map(|x| x * gain).collect();
+    // The coefficients are products of up to n eigenvalues: a structure whose
+    // frequencies span far enough (a 4-element beam 5e-7 m long) overflows them.
+    if !c.iter().chain(&d).all(|x| x.is_finite()) {
+        return Err(CoreError::IllConditioned {
+            what: "transfer-function polynomials".into(),
+            reason: "their coefficients overflow double precision: the structure's frequencies span too many \
+                     orders of magnitude for the polynomial form; use the modal (partial-fraction) form"
+                .into(),
+        });
+    }
+    Ok((Polynomials { c, d }, 1.0 / j_inv[(axis, axis)]))
 }
