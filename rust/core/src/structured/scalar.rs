@@ -45,26 +45,11 @@ impl Secular {
         hi: &[f64],
         w: &mut ScalarScratch,
     ) {
-        let (r_n, g_n) = (origin.len(), self.poles.len());
-        let nb = self.cum[g_n];
-        if r_n == 0 || g_n == 0 {
+        let r_n = origin.len();
+        if r_n == 0 || self.poles.is_empty() {
             return;
         }
-        // q_{r,j} = (v_jᵀu_r)² for every basis column j: the R × Σr product U B.
-        w.q.resize(r_n * nb, 0.0);
-        let u = DMatrixView::from_slice(&w.u[..r_n * self.d], r_n, self.d);
-        let basis = DMatrixView::from_slice(&self.basis, self.d, nb);
-        DMatrixViewMut::from_slice(&mut w.q, r_n, nb).gemm(1.0, &u, &basis, 0.0);
-        w.q.iter_mut().for_each(|x| *x *= *x);
-        if nb != g_n {
-            // Groups of rank > 1: column g is the sum of the group's columns
-            // (cum[g] ≥ g, so ascending g never overwrites a column still needed).
-            for g in 0..g_n {
-                for r in 0..r_n {
-                    w.q[g * r_n + r] = (self.cum[g]..self.cum[g + 1]).map(|j| w.q[j * r_n + r]).sum();
-                }
-            }
-        }
+        self.pole_forms(&w.u[..r_n * self.d], r_n, &mut w.q);
         w.done.clear();
         w.done.resize(r_n, false);
         for _ in 0..SCALAR_STEPS {
@@ -117,23 +102,39 @@ impl Secular {
         u: &[f64],
         q: &mut Vec<f64>,
     ) -> (f64, f64) {
-        let (g_n, d) = (self.poles.len(), self.d);
-        q.clear();
-        q.extend((0..g_n).map(|g| {
-            (self.cum[g]..self.cum[g + 1])
-                .map(|j| self.basis[j * d..(j + 1) * d].iter().zip(u).map(|(b, x)| b * x).sum::<f64>().powi(2))
-                .sum::<f64>()
-        }));
-        let mut tau = tau;
-        for step in 0..=OWN_STEPS {
+        self.pole_forms(u, 1, q);
+        let (mut tau, mut steps) = (tau, 0);
+        loop {
             let (sum, slope) = self.over_poles(origin, tau, q);
             let next = tau - (1.0 + (origin + tau) * sum) / slope;
-            if step == OWN_STEPS || !(slope > 0.0 && next > lo && next < hi) || next == tau {
+            if steps == OWN_STEPS || !(slope > 0.0 && next > lo && next < hi) || next == tau {
                 return (tau, slope);
             }
             tau = next;
+            steps += 1;
         }
-        unreachable!("the last step returns")
+    }
+
+    /// q_{r,g} = ‖V_gᵀu_r‖² of R vectors `u` (R × d, column-major) for every
+    /// pole, pole-major in `q` (R × G, column-major): the R × Σr product U B
+    /// squared, the columns of a group of rank > 1 summed.
+    fn pole_forms(&self, u: &[f64], r_n: usize, q: &mut Vec<f64>) {
+        let (g_n, nb) = (self.poles.len(), self.cum[self.poles.len()]);
+        q.resize(r_n * nb, 0.0);
+        let u = DMatrixView::from_slice(u, r_n, self.d);
+        let basis = DMatrixView::from_slice(&self.basis, self.d, nb);
+        DMatrixViewMut::from_slice(q, r_n, nb).gemm(1.0, &u, &basis, 0.0);
+        q.iter_mut().for_each(|x| *x *= *x);
+        if nb != g_n {
+            // Column g is the sum of the group's columns (cum[g] ≥ g, so
+            // ascending g never overwrites a column still needed).
+            for g in 0..g_n {
+                for r in 0..r_n {
+                    q[g * r_n + r] = (self.cum[g]..self.cum[g + 1]).map(|j| q[j * r_n + r]).sum();
+                }
+            }
+            q.truncate(r_n * g_n);
+        }
     }
 
     /// Σ_g q_g/(p_g − x) and Σ_g p_g q_g/(p_g − x)² at x = origin + τ, the poles
