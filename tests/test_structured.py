@@ -169,8 +169,49 @@ def _swept(doc):
     return "hub.inertia[0][0]|hub.inertia[1][1]|hub.inertia[2][2]", np.linspace(55.0, 95.0, 21)
 
 
+#: Found by the continued-portrait test (its two routes disagreed by 1.3e-12 in
+#: ω): at platform[0].bending = 115 · 10^0.35 a root sits 3.6e-7 λ below a pole
+#: of ‖c‖² ≈ 0.36 (the hinged panel of 402 N·m/rad); its null vector, from T,
+#: was off by ~5e-9 along c, and ω by 2.5e-12.
+BESIDE_POLE = {'spacecraft': {'translation': 'free'},
+ 'hub': {'mass': 1104.0, 'inertia': [[50.0, 0.0, 0.0], [0.0, 50.0, 0.0], [0.0, 0.0, 50.0]]},
+ 'hinged_panel': [{'hinge': [0.0, 0.0, 0.0], 'hinge_axis': [0.0, 0.0, 1.0], 'arm': [0.0, 0.0, 1.0], 'mass': 1.0,
+                   'inertia': [[3.0, 0, 0], [0, 7.0, 0], [0, 0, 9.0]], 'stiffness': 1.0},
+                  {'hinge': [0.0, 1.0, -1.0], 'hinge_axis': [0.0, 1.0, 0.0], 'arm': [1.125, 0.0, 0.0], 'mass': 17.0,
+                   'inertia': [[3.0, 0, 0], [0, 7.0, 0], [0, 0, 9.0]], 'stiffness': 1.0},
+                  {'hinge': [-0.828125, -1.140625, 0.125], 'hinge_axis': [0.0, 1.25, 1.0],
+                   'arm': [0.0, 0.75, -0.8125], 'mass': 70.0,
+                   'inertia': [[3.0, 0, 0], [0, 7.0, 0], [0, 0, 9.0]], 'stiffness': 402.0}],
+ 'platform': [{'attach': [-1.0, -1.46875, 0.0], 'axis': [0.0, -1.0, 0.0], 'length': 1.5,
+               'bending': 115.0, 'torsion': 3000.0, 'mass': 193.0,
+               'inertia': [[5.0, 0, 0], [0, 6.0, 0], [0, 0, 8.0]], 'offset': [0.0, 1.0, 0.265625]},
+              {'attach': [0.0, 0.9375, 0.0], 'axis': [1.0, 1.875, 0.375], 'length': 1.5, 'bending': 82071.0,
+               'torsion': 3000.0, 'mass': 65.0, 'inertia': [[5.0, 0, 0], [0, 6.0, 0], [0, 0, 8.0]],
+               'offset': [1.0, -0.125, 0.0]}]}
+
+
+#: A platform on a light hub: two roots of one interval between poles, 2.7 %
+#: apart; a refinement beside the lower pole that stepped beyond T's rounding
+#: landed on the other one.
+TWO_IN_ONE_INTERVAL = {
+    "spacecraft": {"translation": "free"},
+    "hub": {"mass": 50.0, "inertia": [[50.0, 0.0, 0.0], [0.0, 50.0, 0.0], [0.0, 0.0, 50.0]]},
+    "hinged_panel": [],
+    "platform": [{"attach": [0.0, 0.0, 0.0], "axis": [0.0, 1.0, 0.0], "length": 1.5, "bending": 10.0,
+                  "torsion": 3000.0, "mass": 1.0, "inertia": [[5.0, 0, 0], [0, 6.0, 0], [0, 0, 8.0]],
+                  "offset": [0.0, 0.0, 1.0]}],
+}
+
+
+def _with_bending(doc, bending):
+    platforms = [{**doc["platform"][0], "bending": bending}, *doc["platform"][1:]]
+    return {**doc, "platform": platforms}
+
+
 @settings(max_examples=25, deadline=None)
 @given(random_craft(), st.booleans(), st.sampled_from([(None, None), (1, 5), (2, 7)]))
+@example(BESIDE_POLE, False, (None, None))
+@example(TWO_IN_ONE_INTERVAL, False, (None, None))
 def test_portrait_roots_continued_along_grid_lines_are_each_points_own(doc, grid, threads_chunk):
     """The structured portrait starts each point's roots from the previous
     points of its grid line (each worker visits a contiguous segment, and
@@ -236,11 +277,13 @@ CANCELLING = {'spacecraft': {'translation': 'free'},
                'offset': [0.0, -2.0, 0.875]}]}
 
 
-def test_a_root_under_a_cancelling_pole_term_matches_40_digit_arithmetic():
-    """k from the packed T' was off by 2e-9 (|L| by 1e-9) for mode 1 here."""
+@pytest.mark.parametrize("doc", [CANCELLING, _with_bending(BESIDE_POLE, 115.0 * 10**0.35)], ids=["k-cancelling", "omega-beside-pole"])
+def test_roots_beside_a_strongly_coupled_pole_match_40_digit_arithmetic(doc):
+    """T's entries carry the rounding of the pole's large term; the roots, and
+    their participations, are taken from the complement of that term."""
     import mpmath
 
-    sc = Spacecraft.from_dict(CANCELLING)
+    sc = Spacecraft.from_dict(doc)
     lag = flexcraft.lagrange_model(sc, condensed=True)
     nr = lag.n_rigid
     mpmath.mp.dps = 40
@@ -255,5 +298,6 @@ def test_a_root_under_a_cancelling_pole_term_matches_40_digit_arithmetic():
     omega = np.array([float(mpmath.sqrt(lam[i])) for i in order])
     ref = np.array([[abs(float(part[r, i])) for r in range(3)] for i in order])
     s = flexcraft.modal_model(sc, None, solver="structured")
-    np.testing.assert_allclose(s.omega, omega, rtol=1e-13)
-    np.testing.assert_allclose(np.abs(s.participation[:, :3]), ref, rtol=5e-10)
+    # Measured: ω within 7e-14, |L| within 1e-12 (before: 2.5e-12 and 8e-11).
+    np.testing.assert_allclose(s.omega, omega, rtol=2e-13)
+    np.testing.assert_allclose(np.abs(s.participation[:, :3]), ref, rtol=5e-12)

@@ -30,6 +30,7 @@
 //! assert!((sol.axis(2).k[0] - 0.8).abs() < 1e-12);
 //! ```
 
+mod beside;
 mod continuation;
 pub mod element;
 mod hybrid;

@@ -13,6 +13,7 @@
 //! starts from, so the distance to that pole, and the k that depends on it,
 //! keep relative precision however weakly the appendage couples.
 
+use super::beside::{BesideScratch, Pending};
 use super::scalar::ScalarScratch;
 use super::secular::{Batch, Root, Secular, EPS, MAX_ITER, POLISH_FRACTION};
 use super::small::{jacobi, ldl, ldl_solve, nonpositive_count, rational_step, Pivot};
@@ -87,6 +88,8 @@ struct Work {
     w: Vec<f64>,
     /// The scalar refinement of predictions.
     scalar: ScalarScratch,
+    /// The roots beside a strongly coupled pole, refined at the end.
+    beside: BesideScratch,
 }
 
 impl Work {
@@ -104,6 +107,7 @@ impl Work {
             order: vec![0; d],
             w: Vec::new(),
             scalar: ScalarScratch::default(),
+            beside: BesideScratch::default(),
         }
     }
 }
@@ -139,6 +143,7 @@ impl Secular {
             *work = Some(Work::new(self.d));
         }
         let ws = work.as_mut().expect("scratch sized above");
+        ws.beside.pending.clear();
         let mut done: Vec<Option<Root>> = vec![None; n];
         let usable = predicted.filter(|p| p.len() == n && p.iter().all(|r| r.u.len() == self.d));
         let afresh = match usable {
@@ -175,6 +180,7 @@ impl Secular {
                 });
             }
         }
+        self.refine_beside_poles(&mut done, batch, &mut ws.beside);
         Ok(done.into_iter().flatten().collect())
     }
 
@@ -198,7 +204,7 @@ impl Secular {
             origin.extend(active.iter().map(|s| s.origin));
             tau.clear();
             tau.extend(active.iter().map(|s| s.tau));
-            self.eval_many(&origin, &tau, batch);
+            self.eval_many(&origin, &tau, None, batch);
             // The d × d step compiled for the common sizes (locked or free hub,
             // no mechanism), so its loops unroll; any other d at run time.
             match self.d {
@@ -532,11 +538,12 @@ impl Secular {
     /// T's entries carry the rounding of its largest terms (`scale`, e.g. a
     /// strongly coupled pole next to a root whose null vector is nearly
     /// orthogonal to that pole's coupling): where that bound is above
-    /// [`CANCELLATION`] of the offset times the slope, λ and uᵀT'u are taken
-    /// again from the scalar function of u (`scalar.rs`), whose terms
-    /// λ ‖V_gᵀu‖²/(p_g − λ) carry no such cancellation (a root 2.4e-5 λ from a
-    /// pole of ‖c‖² = 0.7 had k off by 2e-9 from the packed T').
-    fn finish(&self, s: &mut Iter, mut root: Root, scale: f64, ws: &mut Work) -> Result<()> {
+    /// [`CANCELLATION`] of the offset times the slope, λ, u and uᵀT'u are taken
+    /// again from the complement of the origin's pole term (`beside.rs`), which
+    /// carries no such cancellation (a root 2.4e-5 λ from a pole of ‖c‖² = 0.7
+    /// had k off by 2e-9 from the packed T', one 3.6e-7 λ from a pole of
+    /// ‖c‖² = 0.36 ω off by 2.5e-12).
+    fn finish(&self, s: &mut Iter, root: Root, scale: f64, ws: &mut Work) -> Result<()> {
         let near_other = (root.lambda - s.origin).abs() > self.pole_distance(root.lambda)
             && self.pole_distance(root.lambda) <= POLISH_FRACTION * root.lambda;
         if near_other {
@@ -545,11 +552,10 @@ impl Secular {
         }
         let tau = root.lambda - s.origin;
         if EPS * scale > CANCELLATION * tau.abs() * root.curvature.abs() {
-            let (t, slope) =
-                self.refine_on_own_vector(s.origin, tau, (s.lo, s.hi), root.u.as_slice(), &mut ws.scalar.q);
-            if slope > 0.0 {
-                root.lambda = s.origin + t;
-                root.curvature = slope;
+            // The origin is the interval's nearer pole (`reorigin`).
+            if let Ok(g) = self.poles.binary_search_by(|p| p.total_cmp(&s.origin)) {
+                let reach = 8.0 * EPS * scale / root.curvature.abs();
+                ws.beside.pending.push(Pending::new(s.i, g, tau, reach));
             }
         }
         s.result = Some(root);
@@ -643,7 +649,7 @@ fn eigenpair(ws: &mut Work, d: usize, k: usize, nu: usize, shift: Option<f64>, u
 
 /// T(x_r) (d × d, column-major, both triangles) from row r of a batch.
 #[inline(always)]
-fn unpack(batch: &Batch, r: usize, d: usize, t: &mut [f64]) {
+pub(super) fn unpack(batch: &Batch, r: usize, d: usize, t: &mut [f64]) {
     let mut k = 0;
     for c in 0..d {
         for rr in 0..=c {
@@ -658,7 +664,7 @@ fn unpack(batch: &Batch, r: usize, d: usize, t: &mut [f64]) {
 
 /// uᵀT'(x_r)u from row r of a batch.
 #[inline(always)]
-fn packed_form(batch: &Batch, r: usize, d: usize, u: &[f64]) -> f64 {
+pub(super) fn packed_form(batch: &Batch, r: usize, d: usize, u: &[f64]) -> f64 {
     let mut k = 0;
     let mut sum = 0.0;
     for c in 0..d {

@@ -91,30 +91,6 @@ impl Secular {
 type Sums<'a> = (&'a mut [f64], &'a mut [f64], &'a mut [f64]);
 
 impl Secular {
-    /// A converged root's offset `tau` from `origin` and its slope uᵀT'u,
-    /// again from its own null vector u: Newton steps on φ_u in (lo, hi), then
-    /// φ_u' there. `q` is scratch.
-    pub(super) fn refine_on_own_vector(
-        &self,
-        origin: f64,
-        tau: f64,
-        (lo, hi): (f64, f64),
-        u: &[f64],
-        q: &mut Vec<f64>,
-    ) -> (f64, f64) {
-        self.pole_forms(u, 1, q);
-        let (mut tau, mut steps) = (tau, 0);
-        loop {
-            let (sum, slope) = self.over_poles(origin, tau, q);
-            let next = tau - (1.0 + (origin + tau) * sum) / slope;
-            if steps == OWN_STEPS || !(slope > 0.0 && next > lo && next < hi) || next == tau {
-                return (tau, slope);
-            }
-            tau = next;
-            steps += 1;
-        }
-    }
-
     /// q_{r,g} = ‖V_gᵀu_r‖² of R vectors `u` (R × d, column-major) for every
     /// pole, pole-major in `q` (R × G, column-major): the R × Σr product U B
     /// squared, the columns of a group of rank > 1 summed.
@@ -136,32 +112,7 @@ impl Secular {
             q.truncate(r_n * g_n);
         }
     }
-
-    /// Σ_g q_g/(p_g − x) and Σ_g p_g q_g/(p_g − x)² at x = origin + τ, the poles
-    /// [`LANES`] at a time.
-    fn over_poles(&self, origin: f64, tau: f64, q: &[f64]) -> (f64, f64) {
-        let (mut sum, mut slope) = ([0.0; LANES], [0.0; LANES]);
-        let (pc, qc) = (self.poles.chunks_exact(LANES), q.chunks_exact(LANES));
-        let tail = pc.remainder().iter().zip(qc.remainder());
-        for (p, q) in pc.zip(qc) {
-            for j in 0..LANES {
-                let inv = 1.0 / ((p[j] - origin) - tau);
-                sum[j] += q[j] * inv;
-                slope[j] += p[j] * q[j] * inv * inv;
-            }
-        }
-        for (p, q) in tail {
-            let inv = 1.0 / ((p - origin) - tau);
-            sum[0] += q * inv;
-            slope[0] += p * q * inv * inv;
-        }
-        (sum.iter().sum(), slope.iter().sum())
-    }
 }
-
-/// Newton steps of [`Secular::refine_on_own_vector`] (from a root converged
-/// to T's rounding, each squares the offset's relative error).
-const OWN_STEPS: usize = 2;
 
 /// One pole's terms of φ_u/λ, φ_u' and φ_u''/2 at every x_r = o_r + t_r:
 /// q_r/(p − x_r), p q_r/(p − x_r)², p q_r/(p − x_r)³, [`LANES`] roots at a time

@@ -139,7 +139,8 @@ impl Secular {
     /// that they are still in cache when the product reads them. The distances are formed
     /// as (p_g − origin) − τ, so with the origin at a pole they keep relative
     /// precision however close x is to it (as LAPACK's dlaed4 shifts its origin).
-    pub fn eval_many(&self, origin: &[f64], tau: &[f64], b: &mut Batch) {
+    /// With `without`, point r leaves out the term of pole `without[r]`.
+    pub fn eval_many(&self, origin: &[f64], tau: &[f64], without: Option<&[usize]>, b: &mut Batch) {
         let (g_n, r_n, np) = (self.poles.len(), origin.len(), self.d * (self.d + 1) / 2);
         let most = (BLOCK_BYTES / (16 * g_n.max(1))).max(16);
         let block = r_n.div_ceil(r_n.div_ceil(most).max(1)).max(1);
@@ -158,6 +159,10 @@ impl Secular {
                 let (wv, wd) = col.split_at_mut(m);
                 let rows = r0..r0 + m;
                 weights(p, tr, &origin[rows.clone()], &tau[rows.clone()], wv, wd, &mut b.scale[rows]);
+            }
+            for (k, &g) in without.map_or(&[][..], |wo| &wo[r0..r0 + m]).iter().enumerate() {
+                w[g * 2 * m + k] = 0.0;
+                w[g * 2 * m + m + k] = 0.0;
             }
             let w = DMatrixView::from_slice(w, 2 * m, g_n);
             DMatrixViewMut::from_slice_with_strides_mut(&mut out[2 * r0..], 2 * m, np, 1, 2 * r_n)
@@ -196,20 +201,21 @@ impl Secular {
 
     /// T(x), T'(x); `w` is scratch.
     pub fn eval(&self, x: f64, w: &mut Vec<f64>) -> Eval {
-        self.eval_about(0.0, x, w)
+        self.eval_about(0.0, x, None, w)
     }
 
     /// T and T' at x = origin + τ. The
     /// distances p_g − x are formed as (p_g − origin) − τ: with the origin at the
     /// pole nearest to x they keep relative precision however close x is to it
     /// (as LAPACK's dlaed4 shifts its origin), and so do T' and the k from it.
-    fn eval_about(&self, origin: f64, tau: f64, w: &mut Vec<f64>) -> Eval {
+    /// With `without`, that pole's term is left out (R of `beside.rs`).
+    pub(super) fn eval_about(&self, origin: f64, tau: f64, without: Option<usize>, w: &mut Vec<f64>) -> Eval {
         let (g_n, np) = (self.poles.len(), self.d * (self.d + 1) / 2);
         let x = origin + tau;
         w.clear();
         w.resize(2 * np, 0.0);
         let (pt, ptp) = w.split_at_mut(np);
-        for (g, &p) in self.poles.iter().enumerate() {
+        for (g, &p) in self.poles.iter().enumerate().filter(|&(g, _)| Some(g) != without) {
             let inv = 1.0 / ((p - origin) - tau);
             let (wv, wd) = (x * inv, p * inv * inv);
             for ((a, b), sk) in pt.iter_mut().zip(ptp.iter_mut()).zip(self.s.chunks_exact(g_n)) {
@@ -277,7 +283,7 @@ impl Secular {
         let slack = 4.0 * EPS * r.lambda;
         let (ylo, yhi) = ((lo - p) - slack, (hi - p) + slack);
         for _ in 0..POLISH_STEPS {
-            let ev = self.eval_about(p, y, w);
+            let ev = self.eval_about(p, y, None, w);
             let (vals, vecs) = sym_eigen(&ev.t, "secular matrix T(λ)")?;
             let kk = (0..vals.len())
                 .max_by(|&a, &b| vecs.column(a).dot(&r.u).abs().total_cmp(&vecs.column(b).dot(&r.u).abs()))
@@ -302,7 +308,7 @@ impl Secular {
     /// offset (and the k that depends on it) keeps its relative precision.
     pub(super) fn settle(&self, origin: f64, tau: f64, w: &mut Vec<f64>) -> Result<Root> {
         let x = origin + tau;
-        let ev = self.eval_about(origin, tau, w);
+        let ev = self.eval_about(origin, tau, None, w);
         let (theta, vecs) = sym_eigen(&ev.t, "secular matrix T(λ)")?;
         let kk = (0..theta.len()).min_by(|&a, &b| theta[a].abs().total_cmp(&theta[b].abs())).unwrap_or(0);
         let u = vecs.column(kk).into_owned();
