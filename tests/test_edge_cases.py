@@ -22,7 +22,7 @@ import mpmath
 import numpy as np
 import pytest
 import scipy.linalg
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 import flexcraft
@@ -404,8 +404,18 @@ def graded_tolerance(doc):
     return max(2e-10, 100 * np.finfo(float).eps * inertia_ratio(doc))
 
 
+#: Found by a long run: two panels whose stiffness differs by 2.3e-10 on a hub of
+#: 1 kg·m². The one-pole model started the root between their poles on the other
+#: pole, where T's rounding bound (scale 1e25) passed it as converged, with a
+#: slope of −4e17 (a SolverError); an iterate needs a positive slope to end.
+NEAR_EQUAL_POLES = craft(
+    [point_panel([1.0, 0.0, 0.0], [0.0, -0.8, -0.5], [0.7, 0.0, 0.0], 1.0, c) for c in (1.0, 1.0000000002302585)],
+    translation="free", j0=(1.0, 0.9, 0.8))
+
+
 @settings(max_examples=30, derandomize=True, deadline=None)
 @given(graded_craft())
+@example(NEAR_EQUAL_POLES)
 def test_random_graded_craft_match_60_digits_within_their_conditioning(doc):
     sc = Spacecraft.from_dict(doc)
     omega, k, j = mp_point_craft(doc)

@@ -30,7 +30,7 @@ const BESIDE_ROUNDS: usize = 3;
 /// A Newton step below this fraction of the offset ends the refinement: the
 /// offset after it is exact to its square, and u and the slope, evaluated
 /// before it, are off by its size times ‖R⁻¹R'‖.
-const SETTLED_STEP: f64 = 1e-13;
+const SETTLED_STEP: f64 = 1e-12;
 
 /// A converged root to refine: root `i` at offset `tau` from pole `g`, to stay
 /// within (lo, hi).

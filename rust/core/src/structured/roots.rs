@@ -465,7 +465,9 @@ impl Secular {
             // is accepted at the next iterate, within T's actual rounding.
             let newton = if slope > 0.0 { s.tau - t / slope } else { s.tau };
             let in_bracket = newton > s.lo && newton < s.hi;
-            let at_rounding = t.abs() <= 8.0 * EPS * batch.scale[r];
+            // A branch without a positive slope is no root's (an iterate on a
+            // pole: T' and the bound there are rounding), whatever its value.
+            let at_rounding = t.abs() <= 8.0 * EPS * batch.scale[r] && slope > 0.0;
             let fine = slope > 0.0 && t.abs() <= FINE_STEP * s.tau.abs() * slope;
             if at_rounding && !(fine || settling) && in_bracket {
                 s.tau = newton;
@@ -476,9 +478,9 @@ impl Secular {
             }
             if at_rounding || (slope > 0.0 && t.abs() <= 4.0 * EPS * s.tau.abs() * slope) || collapsed {
                 // The last Newton step still moves λ to within T's actual rounding.
-                let lambda = if in_bracket { s.origin + newton } else { x };
-                let root = Root { lambda, u: DVector::from_column_slice(&s.u), curvature: slope };
-                return self.finish(s, root, batch.scale[r], ws);
+                let tau = if in_bracket { newton } else { s.tau };
+                let root = Root { lambda: s.origin + tau, u: DVector::from_column_slice(&s.u), curvature: slope };
+                return self.finish(s, root, tau, batch.scale[r], ws);
             }
             if slope > 0.0 {
                 // The top r_b branches run to +∞ at p_b, the bottom r_a to −∞ at p_a.
@@ -494,7 +496,7 @@ impl Secular {
                     if (tn - s.tau).abs() <= 2.0 * EPS * s.tau.abs() {
                         let root =
                             Root { lambda: s.origin + tn, u: DVector::from_column_slice(&s.u), curvature: slope };
-                        return self.finish(s, root, batch.scale[r], ws);
+                        return self.finish(s, root, tn, batch.scale[r], ws);
                     }
                     s.tau = tn;
                     s.guess = Some((k, 0.0));
@@ -506,8 +508,9 @@ impl Secular {
             s.guess = Some((k, t + slope.max(0.0) * (mid - s.tau)));
         }
         if collapsed {
-            let root = self.settle(s.origin, 0.5 * (s.lo + s.hi), &mut ws.w)?;
-            return self.finish(s, root, batch.scale[r], ws);
+            let tau = 0.5 * (s.lo + s.hi);
+            let root = self.settle(s.origin, tau, &mut ws.w)?;
+            return self.finish(s, root, tau, batch.scale[r], ws);
         }
         s.tau = 0.5 * (s.lo + s.hi);
         self.reorigin(s);
@@ -531,8 +534,8 @@ impl Secular {
         }
     }
 
-    /// Store the converged `root`. Its offset from `s.origin` has relative
-    /// precision; one that ended next to another pole is refined in its offset
+    /// Store the converged `root`, at offset `tau` from `s.origin` (with
+    /// relative precision, which root.λ − origin would lose); one that ended next to another pole is refined in its offset
     /// from that one ([`Secular::polish`]).
     ///
     /// T's entries carry the rounding of its largest terms (`scale`, e.g. a
@@ -543,14 +546,13 @@ impl Secular {
     /// carries no such cancellation (a root 2.4e-5 λ from a pole of ‖c‖² = 0.7
     /// had k off by 2e-9 from the packed T', one 3.6e-7 λ from a pole of
     /// ‖c‖² = 0.36 ω off by 2.5e-12).
-    fn finish(&self, s: &mut Iter, root: Root, scale: f64, ws: &mut Work) -> Result<()> {
+    fn finish(&self, s: &mut Iter, root: Root, tau: f64, scale: f64, ws: &mut Work) -> Result<()> {
         let near_other = (root.lambda - s.origin).abs() > self.pole_distance(root.lambda)
             && self.pole_distance(root.lambda) <= POLISH_FRACTION * root.lambda;
         if near_other {
             s.result = Some(self.polish(root, s.origin + s.lo, s.origin + s.hi, &mut ws.w)?);
             return Ok(());
         }
-        let tau = root.lambda - s.origin;
         if EPS * scale > CANCELLATION * tau.abs() * root.curvature.abs() {
             // The origin is the interval's nearer pole (`reorigin`).
             if let Ok(g) = self.poles.binary_search_by(|p| p.total_cmp(&s.origin)) {
