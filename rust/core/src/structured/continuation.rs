@@ -54,24 +54,38 @@ impl Continuation {
                     let x = r1.lambda + t * (r1.lambda - r0.lambda);
                     // Null vectors have no sign: extrapolate from the one nearer r1's.
                     let side = if r1.u.dot(&r0.u) < 0.0 { -1.0 } else { 1.0 };
-                    let u = &r1.u * (1.0 + t) - &r0.u * (side * t);
+                    let mut u = r1.u.clone();
+                    u.axpy(-side * t, &r0.u, 1.0 + t);
                     let norm = u.norm();
-                    Root {
-                        lambda: if x.is_finite() && x > 0.0 { x } else { r1.lambda },
-                        u: if norm > 0.0 && norm.is_finite() { u / norm } else { r1.u.clone() },
-                        curvature: r1.curvature,
+                    if norm > 0.0 && norm.is_finite() {
+                        u.unscale_mut(norm);
+                    } else {
+                        u.copy_from(&r1.u);
                     }
+                    Root { lambda: if x.is_finite() && x > 0.0 { x } else { r1.lambda }, u, curvature: r1.curvature }
                 })
                 .collect(),
         )
     }
 
-    /// Record the roots found at `at`.
+    /// Record the roots found at `at` (in the oldest point's buffers, when
+    /// their sizes match: a sweep point allocates nothing here).
     pub(super) fn push(&mut self, at: &[f64], roots: &[Root]) {
-        if self.points.len() == 2 {
-            self.points.remove(0);
+        let reused = (self.points.len() == 2).then(|| self.points.remove(0));
+        let (mut values, mut kept) = reused.unwrap_or_default();
+        values.clear();
+        values.extend_from_slice(at);
+        let same = kept.len() == roots.len() && kept.iter().zip(roots).all(|(k, r)| k.u.len() == r.u.len());
+        if same {
+            for (k, r) in kept.iter_mut().zip(roots) {
+                k.lambda = r.lambda;
+                k.u.copy_from(&r.u);
+                k.curvature = r.curvature;
+            }
+        } else {
+            kept = roots.to_vec();
         }
-        self.points.push((at.to_vec(), roots.to_vec()));
+        self.points.push((values, kept));
     }
 }
 

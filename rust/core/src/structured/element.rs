@@ -92,6 +92,8 @@ pub const CACHE_CAPACITY: usize = 4096;
 #[derive(Debug, Default, Clone)]
 pub struct ElementCache {
     map: HashMap<(ElementKind, Vec<u64>), Arc<ElementModes>>,
+    /// The parameter bits of the key being looked up, reused across lookups that hit.
+    bits: Vec<u64>,
     hits: usize,
     misses: usize,
 }
@@ -104,10 +106,15 @@ impl ElementCache {
 
     /// The constrained modes of element `j`, solved once per distinct parameter slice.
     pub fn modes(&mut self, desc: &Description, j: usize) -> Result<Arc<ElementModes>> {
-        let key = (desc.kinds()[j], desc.element_params(j).iter().map(|v| v.to_bits()).collect());
+        let mut bits = std::mem::take(&mut self.bits);
+        bits.clear();
+        bits.extend(desc.element_params(j).iter().map(|v| v.to_bits()));
+        let key = (desc.kinds()[j], bits);
         if let Some(m) = self.map.get(&key) {
             self.hits += 1;
-            return Ok(Arc::clone(m));
+            let m = Arc::clone(m);
+            self.bits = key.1;
+            return Ok(m);
         }
         self.misses += 1;
         let modes = Arc::new(ElementModes::build(desc, j)?);

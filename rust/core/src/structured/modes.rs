@@ -32,7 +32,7 @@ fn not_pd(what: &str) -> CoreError {
 /// Normalise each root's null vector; near-equal roots (a symmetric craft's
 /// pairs, see [`COUPLED_SPLIT_TOL`]) get the eigenvectors of the pencil (uᵀTu, uᵀT'u) projected on the
 /// near-null space of T at their mean, which splits them to second order.
-pub fn null_vectors(sec: &Secular, roots: Vec<Root>) -> Result<Vec<Coupled>> {
+pub fn null_vectors(sec: &Secular, mut roots: Vec<Root>) -> Result<Vec<Coupled>> {
     let mut out = Vec::with_capacity(roots.len());
     let mut w = Vec::new();
     let mut s = 0;
@@ -48,12 +48,15 @@ pub fn null_vectors(sec: &Secular, roots: Vec<Root>) -> Result<Vec<Coupled>> {
         }
         let m = e - s;
         if m == 1 {
-            let r = &roots[s];
+            let r = &mut roots[s];
             let g = r.lambda * r.curvature;
             if !(g > 0.0) {
                 return Err(not_pd("secular slope ω² uᵀT'(ω²)u"));
             }
-            out.push(Coupled { lambda: r.lambda, u: &r.u / g.sqrt() });
+            // The root's own vector, scaled in place (an empty one is left).
+            let mut u = std::mem::replace(&mut r.u, DVector::zeros(0));
+            u.unscale_mut(g.sqrt());
+            out.push(Coupled { lambda: r.lambda, u });
         } else {
             let mean = roots[s..e].iter().map(|r| r.lambda).sum::<f64>() / m as f64;
             let ev = sec.eval(mean, &mut w);

@@ -116,19 +116,20 @@ impl Secular {
         let mut tr = Vec::with_capacity(g_n);
         let mut basis = Vec::new();
         for (g, grp) in groups.iter().enumerate() {
-            let sg = &grp.basis * grp.basis.transpose();
+            // S_g = V_g V_gᵀ entry by entry (no product matrix per pole).
+            let (v, r) = (grp.basis.as_slice(), grp.basis.ncols());
+            let entry = |a: usize, b: usize| (0..r).map(|j| v[j * d + a] * v[j * d + b]).sum::<f64>();
             let mut k = 0;
             for c in 0..d {
                 for rr in 0..=c {
-                    s[k * g_n + g] = sg[(rr, c)];
+                    s[k * g_n + g] = entry(rr, c);
                     k += 1;
                 }
             }
-            let r = grp.basis.ncols();
             cum[g + 1] = cum[g] + r;
             q.extend(std::iter::repeat_n(grp.pole, r));
-            tr.push(sg.trace());
-            basis.extend_from_slice(grp.basis.as_slice());
+            tr.push(v.iter().map(|x| x * x).sum());
+            basis.extend_from_slice(v);
         }
         Secular { d, poles: groups.iter().map(|g| g.pole).collect(), cum, s, tr, basis, q, c2max }
     }
