@@ -465,9 +465,12 @@ impl Secular {
             // is accepted at the next iterate, within T's actual rounding.
             let newton = if slope > 0.0 { s.tau - t / slope } else { s.tau };
             let in_bracket = newton > s.lo && newton < s.hi;
-            // A branch without a positive slope is no root's (an iterate on a
-            // pole: T' and the bound there are rounding), whatever its value.
-            let at_rounding = t.abs() <= 8.0 * EPS * batch.scale[r] && slope > 0.0;
+            // T's rounding bound locates the root only to 8 ε scale / slope: an
+            // iterate within that of a pole (where scale explodes: one 1e-25 from
+            // a pole had a bound of 2e9, and T there is rounding) is no root's,
+            // whatever its value; nor is one on a branch without a positive slope.
+            let located = slope > 0.0 && 8.0 * EPS * batch.scale[r] / slope <= 0.5 * self.pole_gap(s);
+            let at_rounding = t.abs() <= 8.0 * EPS * batch.scale[r] && located;
             let fine = slope > 0.0 && t.abs() <= FINE_STEP * s.tau.abs() * slope;
             if at_rounding && !(fine || settling) && in_bracket {
                 s.tau = newton;
@@ -515,6 +518,13 @@ impl Secular {
         s.tau = 0.5 * (s.lo + s.hi);
         self.reorigin(s);
         Ok(())
+    }
+
+    /// Distance from root `s`'s iterate to the nearer pole of its interval, in
+    /// offsets from its origin (so it keeps relative precision).
+    fn pole_gap(&self, s: &Iter) -> f64 {
+        let left = ((self.poles[s.a] - s.origin) - s.tau).abs();
+        self.poles.get(s.a + 1).map_or(left, |&p| left.min(((p - s.origin) - s.tau).abs()))
     }
 
     /// Move the origin to the interval's other pole when the iterate is nearer
