@@ -404,18 +404,27 @@ def graded_tolerance(doc):
     return max(2e-10, 100 * np.finfo(float).eps * inertia_ratio(doc))
 
 
-#: Found by a long run: two panels whose stiffness differs by 2.3e-10 on a hub of
-#: 1 kg·m². The one-pole model started the root between their poles on the other
-#: pole, where T's rounding bound (scale 1e25) passed it as converged, with a
-#: slope of −4e17 (a SolverError); an iterate needs a positive slope to end.
-NEAR_EQUAL_POLES = craft(
-    [point_panel([1.0, 0.0, 0.0], [0.0, -0.8, -0.5], [0.7, 0.0, 0.0], 1.0, c) for c in (1.0, 1.0000000002302585)],
-    translation="free", j0=(1.0, 0.9, 0.8))
+def _near_equal_poles(spread):
+    return craft(
+        [point_panel([1.0, 0.0, 0.0], [0.0, -0.8, -0.5], [0.7, 0.0, 0.0], 1.0, c) for c in (1.0, 1.0 + spread)],
+        translation="free", j0=(1.0, 0.9, 0.8))
+
+
+#: Found by long runs: two panels whose stiffness differs by 2.3e-10 (2.3e-12) on
+#: a hub of 1 kg·m². The one-pole model started the root between their poles
+#: 1e-25 (1e-23) from the other pole, where T's rounding bound (scale 1e25)
+#: passed it as converged with a slope of −4e17 (where the counts, rounding
+#: too, shrank the bracket onto that pole): a SolverError either way. An
+#: iterate now needs a positive slope and a located root to end, and no
+#: iterate goes where a pole's term swamps T (roots.rs POLE_GUARD).
+NEAR_EQUAL_POLES = _near_equal_poles(2.302585e-10)
+NEARER_EQUAL_POLES = _near_equal_poles(2.3026e-12)
 
 
 @settings(max_examples=30, derandomize=True, deadline=None)
 @given(graded_craft())
 @example(NEAR_EQUAL_POLES)
+@example(NEARER_EQUAL_POLES)
 def test_random_graded_craft_match_60_digits_within_their_conditioning(doc):
     sc = Spacecraft.from_dict(doc)
     omega, k, j = mp_point_craft(doc)

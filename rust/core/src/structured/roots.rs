@@ -31,6 +31,12 @@ const FINE_STEP: f64 = 1e-12;
 /// Relative precision of the offset below which T's rounding counts as
 /// cancellation ([`Secular::finish`]).
 const CANCELLATION: f64 = 1e-13;
+/// T's entries carry ε λ tr S_g/δ of rounding from a pole δ away: closer than
+/// this × λ tr S_g (where it passes 1e-4 of T's unit part) its counts are
+/// unreliable, so no iterate goes there (two panels whose poles differed by
+/// 2.3e-12 had the one-pole start 1e-23 from the other pole, where the counts
+/// shrank the bracket onto it).
+const POLE_GUARD: f64 = 1e4 * EPS;
 /// Rounds a root started from a prediction may take before it is started
 /// afresh from the counts at the poles (a good prediction takes one).
 const PREDICTED_ROUNDS: usize = 12;
@@ -367,7 +373,12 @@ impl Secular {
             let p = self.poles[g];
             let tau = p * gamma / (1.0 - gamma);
             let (lo, hi) = bounds(p);
-            let fits = *gamma < 1.0 && (tau > 0.0) == right && tau != 0.0 && tau > lo && tau < hi;
+            let fits = *gamma < 1.0
+                && (tau > 0.0) == right
+                && tau != 0.0
+                && tau > lo
+                && tau < hi
+                && !self.near_pole(a, p, tau);
             fits.then_some((p, tau, Some(u)))
         };
         let left = if j == 0 { model(a, true) } else { None };
@@ -495,7 +506,7 @@ impl Secular {
                     Some(&self.poles[s.a]).filter(|_| k <= ra as isize)
                 };
                 let tn = rational_step(s.tau, t, slope, pole.map(|p| p - s.origin), moving_right);
-                if tn > s.lo && tn < s.hi {
+                if tn > s.lo && tn < s.hi && !self.near_pole(s.a, s.origin, tn) {
                     if (tn - s.tau).abs() <= 2.0 * EPS * s.tau.abs() {
                         let root =
                             Root { lambda: s.origin + tn, u: DVector::from_column_slice(&s.u), curvature: slope };
@@ -518,6 +529,18 @@ impl Secular {
         s.tau = 0.5 * (s.lo + s.hi);
         self.reorigin(s);
         Ok(())
+    }
+
+    /// Whether x = origin + τ in interval a is within [`POLE_GUARD`] λ tr S_g
+    /// of either of its poles (a root's own offset from its pole is at least
+    /// λ ‖c‖² · O(1), so only an iterate next to a strongly coupled pole that
+    /// is not its root's is kept away).
+    fn near_pole(&self, a: usize, origin: f64, tau: f64) -> bool {
+        let x = origin + tau;
+        [a, a + 1].into_iter().filter(|&g| g < self.poles.len()).any(|g| {
+            let gap = ((self.poles[g] - origin) - tau).abs();
+            gap < POLE_GUARD * x * self.tr[g]
+        })
     }
 
     /// Distance from root `s`'s iterate to the nearer pole of its interval, in

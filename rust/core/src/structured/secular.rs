@@ -42,7 +42,7 @@ pub struct Secular {
     /// G × d(d+1)/2: s[k G + g].
     s: Vec<f64>,
     /// tr S_g, for the rounding bound of T.
-    tr: Vec<f64>,
+    pub(super) tr: Vec<f64>,
     /// Bases V_g of the couplings (S_g = V_g V_gᵀ), column-major d × Σ r_g:
     /// group g owns columns cum[g]..cum[g + 1].
     pub(super) basis: Vec<f64>,
