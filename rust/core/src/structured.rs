@@ -176,7 +176,7 @@ fn solve_roots(
     let h = hybrid::Hybrid::assemble(desc, cache)?;
     let c2max = h.c_norm2()?;
     let (deflated, groups) = h.deflate()?;
-    let sec = secular::Secular::new(h.d(), &groups, c2max);
+    let sec = secular::Secular::new(groups, c2max);
     let roots = roots(&sec)?;
     let coupled = modes::null_vectors(&sec, roots)?;
     modes::solution(desc, &h, coupled, deflated, opts)

@@ -44,15 +44,35 @@ pub struct Deflated {
     pub eta: Vec<(usize, f64)>,
 }
 
-/// A pole that enters the secular matrix: p_g and a basis V_g (d × r_g) of its
-/// coupling, S_g = C_g C_gᵀ = V_g V_gᵀ.
-pub struct Group {
-    pub pole: f64,
-    pub basis: DMatrix<f64>,
+/// The poles that enter the secular matrix, ascending: pole g with a basis V_g
+/// (d × r_g) of its coupling, S_g = V_g V_gᵀ, the bases side by side in one
+/// column-major d × Σ r_g buffer (group g owns columns cum[g]..cum[g + 1]), so
+/// that a sweep point allocates no matrix per pole.
+#[derive(Debug, Clone)]
+pub struct Groups {
+    pub d: usize,
+    pub poles: Vec<f64>,
+    pub cum: Vec<usize>,
+    pub basis: Vec<f64>,
 }
 
-/// The coupled poles, ascending.
-pub type Groups = Vec<Group>;
+impl Groups {
+    /// No group yet, for a rigid set of size `d`.
+    pub fn new(d: usize) -> Self {
+        Groups { d, poles: Vec::new(), cum: vec![0], basis: Vec::new() }
+    }
+
+    /// Add pole `pole` (above the last) with basis `basis` (d × r, column-major);
+    /// a basis of rank 0 adds nothing.
+    pub fn push(&mut self, pole: f64, basis: &[f64]) {
+        if basis.is_empty() {
+            return;
+        }
+        self.poles.push(pole);
+        self.basis.extend_from_slice(basis);
+        self.cum.push(self.basis.len() / self.d);
+    }
+}
 
 impl Hybrid {
     /// Gather every element's modes (from `cache`) into hybrid coordinates.
@@ -109,7 +129,7 @@ impl Hybrid {
         let mut order: Vec<usize> = (0..self.lambda.len()).collect();
         order.sort_by(|&a, &b| self.lambda[a].total_cmp(&self.lambda[b]));
         let mut deflated = Vec::new();
-        let mut groups = Vec::new();
+        let mut groups = Groups::new(self.d());
         let mut start = 0;
         while start < order.len() {
             let first = self.lambda[order[start]];
@@ -119,13 +139,11 @@ impl Hybrid {
             }
             let members = &order[start..end];
             let pole = members.iter().map(|&j| self.lambda[j]).sum::<f64>() / members.len() as f64;
-            let basis = if let [j] = members {
-                self.split_single(*j, pole, &mut deflated)
+            if let [j] = members {
+                self.split_single(*j, pole, &mut deflated, &mut groups);
             } else {
-                self.split_group(members, pole, &mut deflated)?
-            };
-            if basis.ncols() > 0 {
-                groups.push(Group { pole, basis });
+                let basis = self.split_group(members, pole, &mut deflated)?;
+                groups.push(pole, basis.as_slice());
             }
             start = end;
         }
@@ -133,13 +151,13 @@ impl Hybrid {
     }
 
     /// A lone pole: coupled (basis c_j, S = c cᵀ, rank 1) unless ‖c‖² ≤ [`DEFLATE_TOL`].
-    fn split_single(&self, j: usize, pole: f64, deflated: &mut Vec<Deflated>) -> DMatrix<f64> {
-        let c = self.c.column(j);
-        if c.norm_squared() <= DEFLATE_TOL {
+    fn split_single(&self, j: usize, pole: f64, deflated: &mut Vec<Deflated>, groups: &mut Groups) {
+        let d = self.d();
+        let c = &self.c.as_slice()[j * d..(j + 1) * d];
+        if c.iter().map(|x| x * x).sum::<f64>() <= DEFLATE_TOL {
             deflated.push(Deflated { lambda: pole, eta: vec![(j, 1.0)] });
-            DMatrix::zeros(self.d(), 0)
         } else {
-            self.c.columns(j, 1).into_owned()
+            groups.push(pole, c);
         }
     }
 

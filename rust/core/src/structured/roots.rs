@@ -732,7 +732,7 @@ fn normalise(y: &mut [f64]) -> bool {
 mod tests {
     use super::*;
     use crate::linalg::standard_form;
-    use crate::structured::hybrid::Group;
+    use crate::structured::hybrid::Groups;
 
     /// d × n couplings with no structure, ‖C‖² ≈ `strength`, and n distinct poles.
     fn secular(d: usize, n: usize, strength: f64) -> (Secular, DMatrix<f64>, Vec<f64>) {
@@ -740,9 +740,9 @@ mod tests {
         let (s, _) = sym_eigen(&(&c * c.transpose()), "test").unwrap();
         let c = c * (strength / s[d - 1]).sqrt();
         let poles: Vec<f64> = (0..n).map(|j| 1.0 + 0.37 * j as f64 + 0.1 * (j as f64).sin()).collect();
-        let groups: Vec<Group> =
-            (0..n).map(|j| Group { pole: poles[j], basis: c.columns(j, 1).into_owned() }).collect();
-        (Secular::new(d, &groups, strength), c, poles)
+        let mut groups = Groups::new(d);
+        (0..n).for_each(|j| groups.push(poles[j], c.column(j).as_slice()));
+        (Secular::new(groups, strength), c, poles)
     }
 
     /// The eigenvalues of Λη = μ(I − CᵀC)η, dense.
@@ -823,7 +823,9 @@ mod tests {
         for gamma in [1e-3_f64, 1.2e-7, 1e-12, 1e-14] {
             let c = DMatrix::from_column_slice(3, 1, &[0.0, 0.8 * gamma.sqrt(), 0.6 * gamma.sqrt()]);
             let g2 = c.norm_squared();
-            let sec = Secular::new(3, &[Group { pole: p, basis: c }], g2);
+            let mut groups = Groups::new(3);
+            groups.push(p, c.as_slice());
+            let sec = Secular::new(groups, g2);
             let roots = sec.roots().unwrap();
             let offset = p * g2 / (1.0 - g2);
             let slope = p * g2 / (offset * offset);

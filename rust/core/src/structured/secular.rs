@@ -14,7 +14,7 @@
 //! (the iteration itself is in `roots.rs`). All unconverged roots are evaluated
 //! at once, as one matrix product of their weights with the packed S_g.
 
-use super::hybrid::Group;
+use super::hybrid::Groups;
 use crate::error::Result;
 use crate::linalg::sym_eigen;
 use nalgebra::{DMatrix, DMatrixView, DMatrixViewMut, DVector};
@@ -106,18 +106,17 @@ pub struct Root {
 }
 
 impl Secular {
-    /// `groups` in ascending pole order; `c2max` = ‖C‖².
-    pub fn new(d: usize, groups: &[Group], c2max: f64) -> Self {
-        let g_n = groups.len();
+    /// The secular matrix of `groups`; `c2max` = ‖C‖².
+    pub fn new(groups: Groups, c2max: f64) -> Self {
+        let Groups { d, poles, cum, basis } = groups;
+        let g_n = poles.len();
         let np = d * (d + 1) / 2;
         let mut s = vec![0.0; np * g_n];
-        let mut cum = vec![0; g_n + 1];
-        let mut q = Vec::new();
+        let mut q = Vec::with_capacity(cum[g_n]);
         let mut tr = Vec::with_capacity(g_n);
-        let mut basis = Vec::new();
-        for (g, grp) in groups.iter().enumerate() {
+        for (g, &pole) in poles.iter().enumerate() {
             // S_g = V_g V_gᵀ entry by entry (no product matrix per pole).
-            let (v, r) = (grp.basis.as_slice(), grp.basis.ncols());
+            let (v, r) = (&basis[cum[g] * d..cum[g + 1] * d], cum[g + 1] - cum[g]);
             let entry = |a: usize, b: usize| (0..r).map(|j| v[j * d + a] * v[j * d + b]).sum::<f64>();
             let mut k = 0;
             for c in 0..d {
@@ -126,12 +125,10 @@ impl Secular {
                     k += 1;
                 }
             }
-            cum[g + 1] = cum[g] + r;
-            q.extend(std::iter::repeat_n(grp.pole, r));
+            q.extend(std::iter::repeat_n(pole, r));
             tr.push(v.iter().map(|x| x * x).sum());
-            basis.extend_from_slice(v);
         }
-        Secular { d, poles: groups.iter().map(|g| g.pole).collect(), cum, s, tr, basis, q, c2max }
+        Secular { d, poles, cum, s, tr, basis, q, c2max }
     }
 
     /// Packed T − I and T' at every x_r = origin_r + τ_r, as matrix products:
@@ -366,8 +363,9 @@ mod tests {
     fn scalar_secular_equation_matches_the_one_coordinate_closed_form() {
         // One pole p with weight ζ: 1 + λζ/(p − λ) = 0 at λ = p/(1 − ζ).
         let (p, zeta): (f64, f64) = (4.0, 0.3);
-        let basis = DMatrix::from_element(1, 1, zeta.sqrt());
-        let sec = Secular::new(1, &[Group { pole: p, basis }], zeta);
+        let mut groups = Groups::new(1);
+        groups.push(p, &[zeta.sqrt()]);
+        let sec = Secular::new(groups, zeta);
         let roots = sec.roots().unwrap();
         assert_eq!(roots.len(), 1);
         assert!((roots[0].lambda - p / (1.0 - zeta)).abs() < 1e-14 * p);
