@@ -80,6 +80,14 @@ pub struct Pivot {
 /// nonsingular, so that [`ldl_solve`] may use the factors.
 #[inline(always)]
 pub fn ldl(a: &mut [f64], n: usize, piv: &mut Vec<Pivot>) -> (usize, bool) {
+    factor::<true>(a, n, piv)
+}
+
+/// [`ldl`], with the factors (L, the pivots) formed when `FACTORS`; without,
+/// only the Schur complements the count needs, their multipliers by one
+/// reciprocal per pivot (a count is a third of the isolating step's time).
+#[inline(always)]
+fn factor<const FACTORS: bool>(a: &mut [f64], n: usize, piv: &mut Vec<Pivot>) -> (usize, bool) {
     let alpha = (1.0 + 17f64.sqrt()) / 8.0;
     let (mut count, mut regular) = (0, true);
     piv.clear();
@@ -106,26 +114,32 @@ pub fn ldl(a: &mut [f64], n: usize, piv: &mut Vec<Pivot>) -> (usize, bool) {
             }
         };
         swap_sym(a, n, swapped, with);
-        piv.push(Pivot { k, swapped, with, two });
+        if FACTORS {
+            piv.push(Pivot { k, swapped, with, two });
+        }
         if two {
             let (e11, e21, e22) = (a[k + k * n], a[k + 1 + k * n], a[k + 1 + (k + 1) * n]);
             // The pivot test gives |e11 e22| < α² e21² with α² < 1/2, so
             // det < −e21²/2: one negative and one positive eigenvalue, E regular.
             let det = e11 * e22 - e21 * e21;
             count += 1;
+            let rdet = 1.0 / det;
             // A ← A − [a_ik a_i,k+1] E⁻¹ [a_kj; a_k+1,j] over i, j ≥ k + 2.
             for j in k + 2..n {
                 let (left, right) = a.split_at_mut(j * n);
                 let (ck, ck1) = (&left[k * n..(k + 1) * n], &left[(k + 1) * n..(k + 2) * n]);
                 let cj = &mut right[..n];
-                let y1 = (e22 * cj[k] - e21 * cj[k + 1]) / det;
-                let y2 = (e11 * cj[k + 1] - e21 * cj[k]) / det;
+                let (y1, y2) = if FACTORS {
+                    ((e22 * cj[k] - e21 * cj[k + 1]) / det, (e11 * cj[k + 1] - e21 * cj[k]) / det)
+                } else {
+                    ((e22 * cj[k] - e21 * cj[k + 1]) * rdet, (e11 * cj[k + 1] - e21 * cj[k]) * rdet)
+                };
                 for ((x, &p), &q) in cj[k + 2..].iter_mut().zip(&ck[k + 2..]).zip(&ck1[k + 2..]) {
                     *x -= p * y1 + q * y2;
                 }
             }
             // L's rows j ≥ k + 2: [a_jk a_j,k+1] E⁻¹, from the (untouched) upper entries.
-            for j in k + 2..n {
+            for j in (k + 2..n).filter(|_| FACTORS) {
                 let (x1, x2) = (a[k + j * n], a[k + 1 + j * n]);
                 a[j + k * n] = (e22 * x1 - e21 * x2) / det;
                 a[j + (k + 1) * n] = (e11 * x2 - e21 * x1) / det;
@@ -137,14 +151,15 @@ pub fn ldl(a: &mut [f64], n: usize, piv: &mut Vec<Pivot>) -> (usize, bool) {
             if p == 0.0 {
                 regular = false;
             } else {
+                let rp = 1.0 / p;
                 for j in k + 1..n {
                     let (left, right) = a.split_at_mut(j * n);
                     let ck = &left[k * n..(k + 1) * n];
                     let cj = &mut right[..n];
-                    let f = cj[k] / p;
+                    let f = if FACTORS { cj[k] / p } else { cj[k] * rp };
                     cj[k + 1..].iter_mut().zip(&ck[k + 1..]).for_each(|(x, &y)| *x -= y * f);
                 }
-                for j in k + 1..n {
+                for j in (k + 1..n).filter(|_| FACTORS) {
                     a[j + k * n] = a[k + j * n] / p;
                 }
             }
@@ -155,10 +170,10 @@ pub fn ldl(a: &mut [f64], n: usize, piv: &mut Vec<Pivot>) -> (usize, bool) {
 }
 
 /// Number of nonpositive eigenvalues of the symmetric column-major `a` (n × n,
-/// both triangles; overwritten by its factors), by [`ldl`].
+/// both triangles; overwritten by its Schur complements), by [`ldl`]'s pivoting.
 #[inline(always)]
 pub fn nonpositive_count(a: &mut [f64], n: usize, piv: &mut Vec<Pivot>) -> usize {
-    ldl(a, n, piv).0
+    factor::<false>(a, n, piv).0
 }
 
 /// Solve A x = b in place from the factors of a regular [`ldl`] (`a`, `piv`):
