@@ -568,8 +568,9 @@ impl Secular {
     }
 
     /// Store the converged `root`, at offset `tau` from `s.origin` (with
-    /// relative precision, which root.λ − origin would lose); one that ended next to another pole is refined in its offset
-    /// from that one ([`Secular::polish`]).
+    /// relative precision, which root.λ − origin would lose); one that ended
+    /// next to another pole is refined in its offset from that one
+    /// ([`Secular::polish`]).
     ///
     /// T's entries carry the rounding of its largest terms (`scale`, e.g. a
     /// strongly coupled pole next to a root whose null vector is nearly

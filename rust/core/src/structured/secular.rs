@@ -199,21 +199,20 @@ impl Secular {
 
     /// T(x), T'(x); `w` is scratch.
     pub fn eval(&self, x: f64, w: &mut Vec<f64>) -> Eval {
-        self.eval_about(0.0, x, None, w)
+        self.eval_about(0.0, x, w)
     }
 
     /// T and T' at x = origin + τ. The
     /// distances p_g − x are formed as (p_g − origin) − τ: with the origin at the
     /// pole nearest to x they keep relative precision however close x is to it
     /// (as LAPACK's dlaed4 shifts its origin), and so do T' and the k from it.
-    /// With `without`, that pole's term is left out (R of `beside.rs`).
-    pub(super) fn eval_about(&self, origin: f64, tau: f64, without: Option<usize>, w: &mut Vec<f64>) -> Eval {
+    fn eval_about(&self, origin: f64, tau: f64, w: &mut Vec<f64>) -> Eval {
         let (g_n, np) = (self.poles.len(), self.d * (self.d + 1) / 2);
         let x = origin + tau;
         w.clear();
         w.resize(2 * np, 0.0);
         let (pt, ptp) = w.split_at_mut(np);
-        for (g, &p) in self.poles.iter().enumerate().filter(|&(g, _)| Some(g) != without) {
+        for (g, &p) in self.poles.iter().enumerate() {
             let inv = 1.0 / ((p - origin) - tau);
             let (wv, wd) = (x * inv, p * inv * inv);
             for ((a, b), sk) in pt.iter_mut().zip(ptp.iter_mut()).zip(self.s.chunks_exact(g_n)) {
@@ -281,7 +280,7 @@ impl Secular {
         let slack = 4.0 * EPS * r.lambda;
         let (ylo, yhi) = ((lo - p) - slack, (hi - p) + slack);
         for _ in 0..POLISH_STEPS {
-            let ev = self.eval_about(p, y, None, w);
+            let ev = self.eval_about(p, y, w);
             let (vals, vecs) = sym_eigen(&ev.t, "secular matrix T(λ)")?;
             let kk = (0..vals.len())
                 .max_by(|&a, &b| vecs.column(a).dot(&r.u).abs().total_cmp(&vecs.column(b).dot(&r.u).abs()))
@@ -306,7 +305,7 @@ impl Secular {
     /// offset (and the k that depends on it) keeps its relative precision.
     pub(super) fn settle(&self, origin: f64, tau: f64, w: &mut Vec<f64>) -> Result<Root> {
         let x = origin + tau;
-        let ev = self.eval_about(origin, tau, None, w);
+        let ev = self.eval_about(origin, tau, w);
         let (theta, vecs) = sym_eigen(&ev.t, "secular matrix T(λ)")?;
         let kk = (0..theta.len()).min_by(|&a, &b| theta[a].abs().total_cmp(&theta[b].abs())).unwrap_or(0);
         let u = vecs.column(kk).into_owned();
