@@ -277,7 +277,8 @@ CANCELLING = {'spacecraft': {'translation': 'free'},
                'offset': [0.0, -2.0, 0.875]}]}
 
 
-@pytest.mark.parametrize("doc", [CANCELLING, _with_bending(BESIDE_POLE, 115.0 * 10**0.35)], ids=["k-cancelling", "omega-beside-pole"])
+@pytest.mark.parametrize("doc", [CANCELLING, _with_bending(BESIDE_POLE, 115.0 * 10**0.35)],
+                         ids=["k-cancelling", "omega-beside-pole"])
 def test_roots_beside_a_strongly_coupled_pole_match_40_digit_arithmetic(doc):
     """T's entries carry the rounding of the pole's large term; the roots, and
     their participations, are taken from the complement of that term."""
