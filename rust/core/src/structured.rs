@@ -160,7 +160,7 @@ pub fn compute_continued(
 ) -> Result<ModalSolution> {
     solve_roots(desc, opts, cache, |sec| {
         let predicted = cont.predict(at);
-        let roots = sec.roots_from(predicted.as_deref(), &mut cont.scratch)?;
+        let roots = sec.roots_from(predicted, &mut cont.scratch)?;
         cont.push(at, &roots);
         Ok(roots)
     })

@@ -139,7 +139,7 @@ impl Secular {
     /// iterates prove to be root i, and a root its prediction's interval does
     /// not hold (or that converges slowly) is started afresh from the counts at
     /// the poles, which are then formed (they cost ≈ 10 % of a solution).
-    pub fn roots_from(&self, predicted: Option<&[Root]>, scratch: &mut Scratch) -> Result<Vec<Root>> {
+    pub fn roots_from(&self, predicted: Option<Vec<Root>>, scratch: &mut Scratch) -> Result<Vec<Root>> {
         let n = self.n_roots();
         if n == 0 {
             return Ok(Vec::new());
@@ -155,7 +155,7 @@ impl Secular {
         let afresh = match usable {
             Some(p) => {
                 let (mut active, mut afresh) = (Vec::with_capacity(n), Vec::new());
-                for (i, guess) in p.iter().enumerate() {
+                for (i, guess) in p.into_iter().enumerate() {
                     match self.start_near(i, guess) {
                         Some(s) => active.push(s),
                         None => afresh.push(i),
@@ -248,7 +248,7 @@ impl Secular {
     /// prediction's interval nearer to it (and refined by
     /// [`Secular::refine_starts`] before its first evaluation); None when the
     /// prediction lies outside the interlacing bracket of root i or on a pole.
-    fn start_near(&self, i: usize, p: &Root) -> Option<Iter> {
+    fn start_near(&self, i: usize, p: Root) -> Option<Iter> {
         let x = p.lambda;
         let a = self.poles.partition_point(|&q| q < x).checked_sub(1)?;
         let origin = match self.poles.get(a + 1) {
@@ -264,7 +264,7 @@ impl Secular {
             tau,
             lo,
             hi,
-            u: p.u.as_slice().to_vec(),
+            u: p.u.data.into(),
             guess: Some((0, 0.0)),
             predicted: true,
             seen: (false, false),
@@ -493,7 +493,9 @@ impl Secular {
             if at_rounding || (slope > 0.0 && t.abs() <= 4.0 * EPS * s.tau.abs() * slope) || collapsed {
                 // The last Newton step still moves λ to within T's actual rounding.
                 let tau = if in_bracket { newton } else { s.tau };
-                let root = Root { lambda: s.origin + tau, u: DVector::from_column_slice(&s.u), curvature: slope };
+                // The iterate ends here: its vector moves into the root.
+                let u = DVector::from_vec(std::mem::take(&mut s.u));
+                let root = Root { lambda: s.origin + tau, u, curvature: slope };
                 return self.finish(s, root, tau, batch.scale[r], ws);
             }
             if slope > 0.0 {
@@ -508,8 +510,8 @@ impl Secular {
                 let tn = rational_step(s.tau, t, slope, pole.map(|p| p - s.origin), moving_right);
                 if tn > s.lo && tn < s.hi && !self.near_pole(s.a, s.origin, tn) {
                     if (tn - s.tau).abs() <= 2.0 * EPS * s.tau.abs() {
-                        let root =
-                            Root { lambda: s.origin + tn, u: DVector::from_column_slice(&s.u), curvature: slope };
+                        let u = DVector::from_vec(std::mem::take(&mut s.u));
+                        let root = Root { lambda: s.origin + tn, u, curvature: slope };
                         return self.finish(s, root, tn, batch.scale[r], ws);
                     }
                     s.tau = tn;
@@ -796,7 +798,7 @@ mod tests {
             ];
             let mut scratch = Scratch::default();
             for (what, guess) in cases {
-                let warm = sec.roots_from(Some(&guess), &mut scratch).unwrap();
+                let warm = sec.roots_from(Some(guess), &mut scratch).unwrap();
                 assert_eq!(warm.len(), n, "{what}");
                 for (w, c) in warm.iter().zip(&cold) {
                     // Both are zeros of T to its rounding (ε · scale / slope: 3e-14 λ for
