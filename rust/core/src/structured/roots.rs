@@ -533,23 +533,27 @@ impl Secular {
         Ok(())
     }
 
+    /// (g, |p_g − x|) for the poles g of interval a, the distances formed in
+    /// offsets from `origin` (x = origin + τ), so they keep relative precision.
+    fn interval_gaps(&self, a: usize, origin: f64, tau: f64) -> impl Iterator<Item = (usize, f64)> + '_ {
+        [a, a + 1]
+            .into_iter()
+            .filter(|&g| g < self.poles.len())
+            .map(move |g| (g, ((self.poles[g] - origin) - tau).abs()))
+    }
+
     /// Whether x = origin + τ in interval a is within [`POLE_GUARD`] λ tr S_g
     /// of either of its poles (a root's own offset from its pole is at least
     /// λ ‖c‖² · O(1), so only an iterate next to a strongly coupled pole that
     /// is not its root's is kept away).
     fn near_pole(&self, a: usize, origin: f64, tau: f64) -> bool {
         let x = origin + tau;
-        [a, a + 1].into_iter().filter(|&g| g < self.poles.len()).any(|g| {
-            let gap = ((self.poles[g] - origin) - tau).abs();
-            gap < POLE_GUARD * x * self.tr[g]
-        })
+        self.interval_gaps(a, origin, tau).any(|(g, gap)| gap < POLE_GUARD * x * self.tr[g])
     }
 
-    /// Distance from root `s`'s iterate to the nearer pole of its interval, in
-    /// offsets from its origin (so it keeps relative precision).
+    /// Distance from root `s`'s iterate to the nearer pole of its interval.
     fn pole_gap(&self, s: &Iter) -> f64 {
-        let left = ((self.poles[s.a] - s.origin) - s.tau).abs();
-        self.poles.get(s.a + 1).map_or(left, |&p| left.min(((p - s.origin) - s.tau).abs()))
+        self.interval_gaps(s.a, s.origin, s.tau).map(|(_, gap)| gap).fold(f64::INFINITY, f64::min)
     }
 
     /// Move the origin to the interval's other pole when the iterate is nearer
