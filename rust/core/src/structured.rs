@@ -33,6 +33,7 @@
 mod beside;
 mod continuation;
 pub mod element;
+mod fused;
 mod hybrid;
 mod modes;
 mod roots;

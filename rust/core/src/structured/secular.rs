@@ -14,10 +14,11 @@
 //! (the iteration itself is in `roots.rs`). All unconverged roots are evaluated
 //! at once, as one matrix product of their weights with the packed S_g.
 
+use super::fused;
 use super::hybrid::Groups;
 use crate::error::Result;
 use crate::linalg::sym_eigen;
-use nalgebra::{DMatrix, DMatrixView, DMatrixViewMut, DVector};
+use nalgebra::{DMatrix, DMatrixView, DMatrixViewMut, DVector, Dyn};
 
 pub(super) const EPS: f64 = f64::EPSILON;
 /// Iterations allowed per root (a bisection halves the bracket each time, so
@@ -38,8 +39,8 @@ pub struct Secular {
     pub(super) poles: Vec<f64>,
     /// cum[g] = Σ_{h<g} r_h (length G + 1).
     pub(super) cum: Vec<usize>,
-    /// Packed upper triangles of S_g (column by column), column-major
-    /// G × d(d+1)/2: s[k G + g].
+    /// Packed upper triangles of S_g (column by column), row-major
+    /// G × d(d+1)/2: s[g np + k], each pole's entries contiguous.
     s: Vec<f64>,
     /// tr S_g, for the rounding bound of T.
     pub(super) tr: Vec<f64>,
@@ -121,7 +122,7 @@ impl Secular {
             let mut k = 0;
             for c in 0..d {
                 for rr in 0..=c {
-                    s[k * g_n + g] = entry(rr, c);
+                    s[g * np + k] = entry(rr, c);
                     k += 1;
                 }
             }
@@ -131,21 +132,36 @@ impl Secular {
         Secular { d, poles, cum, s, tr, basis, q, c2max }
     }
 
-    /// Packed T − I and T' at every x_r = origin_r + τ_r, as matrix products:
-    /// the weights λ/(p_g − λ) and p_g/(p_g − λ)² (2R × G) times the packed S_g
-    /// (G × d(d+1)/2), in blocks of roots whose weights fit [`BLOCK_BYTES`], so
-    /// that they are still in cache when the product reads them. The distances are formed
-    /// as (p_g − origin) − τ, so with the origin at a pole they keep relative
-    /// precision however close x is to it (as LAPACK's dlaed4 shifts its origin).
-    /// With `without`, point r leaves out the term of pole `without[r]`.
+    /// Packed T − I and T' at every x_r = origin_r + τ_r, formed as the
+    /// distances (p_g − origin) − τ, so with the origin at a pole they keep
+    /// relative precision however close x is to it (as LAPACK's dlaed4 shifts
+    /// its origin). With `without`, point r leaves out the term of pole
+    /// `without[r]`. By the fused AVX-512 kernel where the CPU has it (`fused.rs`,
+    /// d = 3 or 6), else by matrix products ([`Secular::eval_by_product`]).
     pub fn eval_many(&self, origin: &[f64], tau: &[f64], without: Option<&[usize]>, b: &mut Batch) {
+        let (r_n, np) = (origin.len(), self.d * (self.d + 1) / 2);
+        if !fused::available(np) {
+            return self.eval_by_product(origin, tau, without, b);
+        }
+        *b = Batch { rows: r_n, stride: 2 * r_n, block: fused::LANES, ..std::mem::take(b) };
+        b.scale.clear();
+        b.scale.resize(r_n, 0.0);
+        let poles = fused::Poles { p: &self.poles, tr: &self.tr, s: &self.s };
+        let out = grow(&mut b.out, 2 * r_n * np);
+        fused::eval(&poles, np, origin, tau, without, out, &mut b.scale, &mut b.w);
+    }
+
+    /// [`Secular::eval_many`] as matrix products: the weights λ/(p_g − λ) and p_g/(p_g − λ)² (2R × G) times the packed S_g
+    /// (G × d(d+1)/2), in blocks of roots whose weights fit [`BLOCK_BYTES`], so
+    /// that they are still in cache when the product reads them.
+    fn eval_by_product(&self, origin: &[f64], tau: &[f64], without: Option<&[usize]>, b: &mut Batch) {
         let (g_n, r_n, np) = (self.poles.len(), origin.len(), self.d * (self.d + 1) / 2);
         let most = (BLOCK_BYTES / (16 * g_n.max(1))).max(16);
         let block = r_n.div_ceil(r_n.div_ceil(most).max(1)).max(1);
         *b = Batch { rows: r_n, stride: 2 * r_n, block, ..std::mem::take(b) };
         b.scale.clear();
         b.scale.resize(r_n, 1.0);
-        let s = DMatrixView::from_slice(&self.s, g_n, np);
+        let s = self.s_view();
         // gemm with β = 0 never reads the output.
         let out = grow(&mut b.out, 2 * r_n * np);
         for r0 in (0..r_n).step_by(block) {
@@ -187,9 +203,15 @@ impl Secular {
         // gemm with β = 0 never reads the output.
         let out = grow(&mut b.out, stride * np);
         let w = DMatrixView::from_slice(&b.w[..stride * g_n], stride, g_n);
-        let s = DMatrixView::from_slice(&self.s, g_n, np);
+        let s = self.s_view();
         let mut out = DMatrixViewMut::from_slice(out, stride, np);
         out.gemm(1.0, &w, &s, 0.0);
+    }
+
+    /// The packed S_g as a G × d(d+1)/2 matrix.
+    fn s_view(&self) -> DMatrixView<'_, f64, Dyn, Dyn> {
+        let np = self.d * (self.d + 1) / 2;
+        DMatrixView::from_slice_with_strides(&self.s, self.poles.len(), np, np, 1)
     }
 
     /// Number of coupled roots (Σ r_g).
@@ -207,7 +229,7 @@ impl Secular {
     /// pole nearest to x they keep relative precision however close x is to it
     /// (as LAPACK's dlaed4 shifts its origin), and so do T' and the k from it.
     fn eval_about(&self, origin: f64, tau: f64, w: &mut Vec<f64>) -> Eval {
-        let (g_n, np) = (self.poles.len(), self.d * (self.d + 1) / 2);
+        let np = self.d * (self.d + 1) / 2;
         let x = origin + tau;
         w.clear();
         w.resize(2 * np, 0.0);
@@ -215,9 +237,9 @@ impl Secular {
         for (g, &p) in self.poles.iter().enumerate() {
             let inv = 1.0 / ((p - origin) - tau);
             let (wv, wd) = (x * inv, p * inv * inv);
-            for ((a, b), sk) in pt.iter_mut().zip(ptp.iter_mut()).zip(self.s.chunks_exact(g_n)) {
-                *a += wv * sk[g];
-                *b += wd * sk[g];
+            for ((a, b), &sk) in pt.iter_mut().zip(ptp.iter_mut()).zip(&self.s[g * np..(g + 1) * np]) {
+                *a += wv * sk;
+                *b += wd * sk;
             }
         }
         let mut t = DMatrix::zeros(self.d, self.d);
@@ -357,6 +379,57 @@ const LANES: usize = 4;
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A secular matrix of size d with `n` poles, some of rank 2.
+    fn sample(d: usize, n: usize) -> Secular {
+        let mut groups = Groups::new(d);
+        for j in 0..n {
+            let rank = 1 + usize::from(j % 5 == 3);
+            let v: Vec<f64> = (0..d * rank).map(|i| ((i * 13 + j * 7) as f64 * 0.61).sin() * 0.3).collect();
+            groups.push(1.0 + 0.41 * j as f64 + 0.05 * (j as f64).cos(), &v);
+        }
+        Secular::new(groups, 0.5)
+    }
+
+    #[test]
+    fn fused_and_product_evaluations_agree_to_rounding() {
+        // Both routes for d = 3 and 6, point counts that fill whole and partial
+        // blocks of eight, and with one pole left out per point; next to a pole
+        // (τ = 1e-9) T's terms are large, so agreement is relative to T's scale.
+        if !fused::available(21) {
+            return;
+        }
+        for d in [3, 6] {
+            let sec = sample(d, 40);
+            let np = d * (d + 1) / 2;
+            for r_n in [1, 7, 8, 13, 40] {
+                let origin: Vec<f64> = (0..r_n).map(|r| sec.poles[(r * 3) % 40]).collect();
+                let tau: Vec<f64> = (0..r_n).map(|r| [1e-9, -0.1, 0.2, 3e-4][r % 4]).collect();
+                let without: Vec<usize> = (0..r_n).map(|r| (r * 3) % 40).collect();
+                for wo in [None, Some(&without[..])] {
+                    let (mut fb, mut pb) = (Batch::default(), Batch::default());
+                    sec.eval_many(&origin, &tau, wo, &mut fb);
+                    sec.eval_by_product(&origin, &tau, wo, &mut pb);
+                    for r in 0..r_n {
+                        let x = origin[r] + tau[r];
+                        let slope_scale: f64 =
+                            (0..40).map(|g| sec.poles[g] * sec.tr[g] / (sec.poles[g] - x).powi(2)).sum();
+                        assert!((fb.scale[r] / pb.scale[r] - 1.0).abs() < 1e-14, "d {d}, {r_n} points: scale");
+                        for k in 0..np {
+                            let (ft, pt) = (fb.t(r, k), pb.t(r, k));
+                            assert!((ft - pt).abs() <= 1e-14 * pb.scale[r], "d {d}, {r_n} points, T {k}: {ft} vs {pt}");
+                            let (ftp, ptp) = (fb.tp(r, k), pb.tp(r, k));
+                            assert!((ftp - ptp).abs() <= 1e-14 * slope_scale, "d {d}, T' {k}: {ftp} vs {ptp}");
+                        }
+                    }
+                    if wo.is_some() {
+                        // The left-out term is the dominant one at τ = 1e-9.
+                        assert!(fb.t(0, 0).abs() < 1e3, "pole term left out: {}", fb.t(0, 0));
+                    }
+                }
+            }
+        }
+    }
 
     #[test]
     fn scalar_secular_equation_matches_the_one_coordinate_closed_form() {
