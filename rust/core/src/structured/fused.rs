@@ -1,4 +1,5 @@
-//! T − I and T' at many points with AVX-512, the weights formed in registers.
+//! Sums over the poles at many points at once with AVX-512: T − I and T' (the
+//! weights formed in registers), and the scalar secular sums of `scalar.rs`.
 //!
 //! The portable route ([`super::secular::Secular::eval_many`]) stores the
 //! weights λ/(p_g − λ) and p_g/(p_g − λ)² of every point and pole (2R × G) and
@@ -9,7 +10,10 @@
 //! of T' in a second pass over the stored reciprocals, as 42 accumulators would
 //! not fit the 32 registers). The sums run over the poles in the same order and
 //! with the same fused multiply-adds as the product's kernel, so both routes
-//! round alike. Compiled for AVX-512 only and chosen at run time ([`available`]).
+//! round alike. The scalar sums ([`sums`]) keep their three accumulators per
+//! eight points in registers across the poles instead of streaming them once per
+//! pole. Compiled for AVX-512 only and chosen at run time ([`available`],
+//! [`avx512`]).
 
 #[cfg(target_arch = "x86_64")]
 use std::arch::x86_64::*;
@@ -17,18 +21,30 @@ use std::arch::x86_64::*;
 /// Points per block: one AVX-512 register of f64.
 pub(super) const LANES: usize = 8;
 
-/// Whether [`eval`] runs on this CPU for packed size `np` (d = 3 or 6: the
-/// locked and the free hub without mechanisms).
-pub(super) fn available(np: usize) -> bool {
+/// Whether this CPU has AVX-512F (then [`sums`] runs here), unless the
+/// environment sets `FLEXCRAFT_PORTABLE` (read once), which keeps every
+/// evaluation on the portable route: to check that route on a machine that has
+/// AVX-512, or to rule the kernels out when chasing a difference.
+pub(super) fn avx512() -> bool {
+    static USE: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    *USE.get_or_init(|| std::env::var_os("FLEXCRAFT_PORTABLE").is_none() && detected())
+}
+
+fn detected() -> bool {
     #[cfg(target_arch = "x86_64")]
     {
-        (np == 6 || np == 21) && std::arch::is_x86_feature_detected!("avx512f")
+        std::arch::is_x86_feature_detected!("avx512f")
     }
     #[cfg(not(target_arch = "x86_64"))]
     {
-        let _ = np;
         false
     }
+}
+
+/// Whether [`eval`] runs on this CPU for packed size `np` (d = 3 or 6: the
+/// locked and the free hub without mechanisms).
+pub(super) fn available(np: usize) -> bool {
+    (np == 6 || np == 21) && avx512()
 }
 
 /// The poles' data the kernel reads: p_g, tr S_g and the packed S_g
@@ -156,4 +172,77 @@ unsafe fn block<const NP: usize>(
     for (dst, a) in tpv.iter_mut().zip(&acc) {
         _mm512_storeu_pd(dst.as_mut_ptr(), *a);
     }
+}
+
+/// Σ_g q_{r,g}/(p_g − x_r), Σ_g p_g q_{r,g}/(p_g − x_r)² and Σ_g p_g q_{r,g}/(p_g − x_r)³
+/// at every x_r = origin_r + τ_r into `sum`, `slope` and `bend` (`q`: R × G,
+/// column-major). Only where [`avx512`].
+pub(super) fn sums(
+    p: &[f64],
+    origin: &[f64],
+    tau: &[f64],
+    q: &[f64],
+    (sum, slope, bend): (&mut [f64], &mut [f64], &mut [f64]),
+) {
+    assert!(avx512(), "fused sums without AVX-512");
+    let r_n = origin.len();
+    assert!(tau.len() == r_n && q.len() == r_n * p.len());
+    assert!(sum.len() == r_n && slope.len() == r_n && bend.len() == r_n);
+    for r0 in (0..r_n).step_by(LANES) {
+        let m = LANES.min(r_n - r0);
+        let lane = |j: usize| r0 + j.min(m - 1);
+        let o: [f64; LANES] = std::array::from_fn(|j| origin[lane(j)]);
+        let t: [f64; LANES] = std::array::from_fn(|j| tau[lane(j)]);
+        let mut out = [[0.0; LANES]; 3];
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: `avx512` checked AVX-512F above.
+        unsafe {
+            sums_block(p, &o, &t, q, r0, m, &mut out)
+        };
+        sum[r0..r0 + m].copy_from_slice(&out[0][..m]);
+        slope[r0..r0 + m].copy_from_slice(&out[1][..m]);
+        bend[r0..r0 + m].copy_from_slice(&out[2][..m]);
+    }
+}
+
+/// The three sums of points r0..r0 + m (lanes beyond m repeat point r0 + m − 1).
+///
+/// # Safety
+/// The CPU must support AVX-512F.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn sums_block(
+    p: &[f64],
+    o: &[f64; LANES],
+    t: &[f64; LANES],
+    q: &[f64],
+    r0: usize,
+    m: usize,
+    out: &mut [[f64; LANES]; 3],
+) {
+    let r_n = q.len() / p.len().max(1);
+    // SAFETY (loads and stores): arrays of exactly LANES f64, or a column's
+    // r0..r0 + LANES when the block is whole; a short block goes through `qs`.
+    let ov = _mm512_loadu_pd(o.as_ptr());
+    let tv = _mm512_loadu_pd(t.as_ptr());
+    let one = _mm512_set1_pd(1.0);
+    let (mut sum, mut slope, mut bend) = (_mm512_setzero_pd(), _mm512_setzero_pd(), _mm512_setzero_pd());
+    let mut qs = [0.0; LANES];
+    for (&pg, col) in p.iter().zip(q.chunks_exact(r_n)) {
+        let qv = if m == LANES {
+            _mm512_loadu_pd(col[r0..r0 + LANES].as_ptr())
+        } else {
+            qs.iter_mut().enumerate().for_each(|(j, x)| *x = col[r0 + j.min(m - 1)]);
+            _mm512_loadu_pd(qs.as_ptr())
+        };
+        let pv = _mm512_set1_pd(pg);
+        let inv = _mm512_div_pd(one, _mm512_sub_pd(_mm512_sub_pd(pv, ov), tv));
+        let d = _mm512_mul_pd(_mm512_mul_pd(_mm512_mul_pd(pv, qv), inv), inv);
+        sum = _mm512_fmadd_pd(qv, inv, sum);
+        slope = _mm512_add_pd(slope, d);
+        bend = _mm512_fmadd_pd(d, inv, bend);
+    }
+    _mm512_storeu_pd(out[0].as_mut_ptr(), sum);
+    _mm512_storeu_pd(out[1].as_mut_ptr(), slope);
+    _mm512_storeu_pd(out[2].as_mut_ptr(), bend);
 }

@@ -10,6 +10,7 @@
 //! full evaluation that must prove each of them (and give u, T' and k to full
 //! precision) finds it converged.
 
+use super::fused;
 use super::secular::Secular;
 use nalgebra::{DMatrixView, DMatrixViewMut};
 
@@ -59,8 +60,12 @@ impl Secular {
             w.slope.resize(r_n, 0.0);
             w.bend.clear();
             w.bend.resize(r_n, 0.0);
-            for (&p, q) in self.poles.iter().zip(w.q.chunks_exact(r_n)) {
-                sums(p, origin, tau, q, (&mut w.sum, &mut w.slope, &mut w.bend));
+            if fused::avx512() {
+                fused::sums(&self.poles, origin, tau, &w.q, (&mut w.sum, &mut w.slope, &mut w.bend));
+            } else {
+                for (&p, q) in self.poles.iter().zip(w.q.chunks_exact(r_n)) {
+                    sums(p, origin, tau, q, (&mut w.sum, &mut w.slope, &mut w.bend));
+                }
             }
             let mut moving = false;
             for r in 0..r_n {
@@ -139,5 +144,46 @@ fn sums(p: f64, o: &[f64], t: &[f64], q: &[f64], (sum, slope, bend): Sums<'_>) {
         let r = i..i + 1;
         let out = (&mut sum[r.clone()], &mut slope[r.clone()], &mut bend[r.clone()]);
         lanes::<1>(p, &o[r.clone()], &t[r.clone()], &q[r], out);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fused_and_portable_sums_agree_to_rounding() {
+        // Whole and partial blocks of eight points, some next to a pole (τ = 1e-9).
+        if !fused::avx512() {
+            return;
+        }
+        let p: Vec<f64> = (0..30).map(|g| 1.0 + 0.37 * g as f64).collect();
+        for r_n in [1, 5, 8, 19] {
+            let origin: Vec<f64> = (0..r_n).map(|r| p[(r * 7) % 30]).collect();
+            let tau: Vec<f64> = (0..r_n).map(|r| [1e-9, -0.2, 0.1][r % 3]).collect();
+            let q: Vec<f64> = (0..r_n * 30).map(|i| 0.1 + 0.05 * (i as f64 * 0.7).sin()).collect();
+            let mut fused_out = vec![vec![0.0; r_n]; 3];
+            let mut portable = vec![vec![0.0; r_n]; 3];
+            if let [a, b, c] = &mut fused_out[..] {
+                fused::sums(&p, &origin, &tau, &q, (a, b, c));
+            }
+            if let [a, b, c] = &mut portable[..] {
+                for (&pg, qg) in p.iter().zip(q.chunks_exact(r_n)) {
+                    sums(pg, &origin, &tau, qg, (&mut a[..], &mut b[..], &mut c[..]));
+                }
+            }
+            for r in 0..r_n {
+                // Relative to the sums of the terms' magnitudes (the sums of q/(p − x)
+                // and of p q/(p − x)³ mix signs across the point).
+                let x = origin[r] + tau[r];
+                let bound = |e: i32| -> f64 {
+                    (0..30).map(|g| q[g * r_n + r] * p[g].powi(e.min(1)) / (p[g] - x).abs().powi(e)).sum()
+                };
+                for (k, e) in [1, 2, 3].into_iter().enumerate() {
+                    let (a, b) = (fused_out[k][r], portable[k][r]);
+                    assert!((a - b).abs() <= 1e-14 * bound(e), "{r_n} points, sum {k}: {a} vs {b}");
+                }
+            }
+        }
     }
 }
