@@ -21,7 +21,7 @@ use std::arch::x86_64::*;
 /// Points per block: one AVX-512 register of f64.
 pub(super) const LANES: usize = 8;
 
-/// Whether this CPU has AVX-512F (then [`sums`] runs here), unless the
+/// Whether this CPU has AVX-512F, unless the
 /// environment sets `FLEXCRAFT_PORTABLE` (read once), which keeps every
 /// evaluation on the portable route: to check that route on a machine that has
 /// AVX-512, or to rule the kernels out when chasing a difference.
@@ -174,71 +174,96 @@ unsafe fn block<const NP: usize>(
     }
 }
 
+/// The couplings the scalar sums read: poles p_g, cum[g] (pole g owns basis
+/// columns cum[g]..cum[g + 1]) and the bases V_g (d × Σ r_g, column-major).
+pub(super) struct Couplings<'a> {
+    pub p: &'a [f64],
+    pub cum: &'a [usize],
+    pub basis: &'a [f64],
+}
+
+/// Whether [`sums`] runs on this CPU for rigid-set size `d`.
+pub(super) fn sums_available(d: usize) -> bool {
+    (d == 3 || d == 6) && avx512()
+}
+
 /// Σ_g q_{r,g}/(p_g − x_r), Σ_g p_g q_{r,g}/(p_g − x_r)² and Σ_g p_g q_{r,g}/(p_g − x_r)³
-/// at every x_r = origin_r + τ_r into `sum`, `slope` and `bend` (`q`: R × G,
-/// column-major). Only where [`avx512`].
+/// at every x_r = origin_r + τ_r into `sum`, `slope` and `bend`, with
+/// q_{r,g} = ‖V_gᵀu_r‖² of the unit vectors `u` (R × d, column-major) formed in
+/// registers too (its d multiply-adds per pole hide under the division).
+/// Only where [`sums_available`]`(d)`.
 pub(super) fn sums(
-    p: &[f64],
+    c: &Couplings<'_>,
+    d: usize,
     origin: &[f64],
     tau: &[f64],
-    q: &[f64],
+    u: &[f64],
     (sum, slope, bend): (&mut [f64], &mut [f64], &mut [f64]),
 ) {
-    assert!(avx512(), "fused sums without AVX-512");
+    assert!(sums_available(d), "fused sums without AVX-512 or for d = {d}");
     let r_n = origin.len();
-    assert!(tau.len() == r_n && q.len() == r_n * p.len());
+    assert!(tau.len() == r_n && u.len() == r_n * d);
     assert!(sum.len() == r_n && slope.len() == r_n && bend.len() == r_n);
+    assert!(c.cum.len() == c.p.len() + 1 && c.basis.len() == c.cum[c.p.len()] * d);
     for r0 in (0..r_n).step_by(LANES) {
         let m = LANES.min(r_n - r0);
+        // A short last block repeats its last point (its results are dropped).
         let lane = |j: usize| r0 + j.min(m - 1);
         let o: [f64; LANES] = std::array::from_fn(|j| origin[lane(j)]);
         let t: [f64; LANES] = std::array::from_fn(|j| tau[lane(j)]);
         let mut out = [[0.0; LANES]; 3];
         #[cfg(target_arch = "x86_64")]
-        // SAFETY: `avx512` checked AVX-512F above.
-        unsafe {
-            sums_block(p, &o, &t, q, r0, m, &mut out)
-        };
+        match d {
+            3 => {
+                let uv: [[f64; LANES]; 3] = std::array::from_fn(|k| std::array::from_fn(|j| u[k * r_n + lane(j)]));
+                // SAFETY: `sums_available` checked AVX-512F above.
+                unsafe { sums_block::<3>(c, &o, &t, &uv, &mut out) };
+            }
+            _ => {
+                let uv: [[f64; LANES]; 6] = std::array::from_fn(|k| std::array::from_fn(|j| u[k * r_n + lane(j)]));
+                // SAFETY: `sums_available` checked AVX-512F above.
+                unsafe { sums_block::<6>(c, &o, &t, &uv, &mut out) };
+            }
+        }
         sum[r0..r0 + m].copy_from_slice(&out[0][..m]);
         slope[r0..r0 + m].copy_from_slice(&out[1][..m]);
         bend[r0..r0 + m].copy_from_slice(&out[2][..m]);
     }
 }
 
-/// The three sums of points r0..r0 + m (lanes beyond m repeat point r0 + m − 1).
+/// The three sums of one block of eight points with vectors `u` (entry k, lane j).
 ///
 /// # Safety
 /// The CPU must support AVX-512F.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
-unsafe fn sums_block(
-    p: &[f64],
+unsafe fn sums_block<const D: usize>(
+    c: &Couplings<'_>,
     o: &[f64; LANES],
     t: &[f64; LANES],
-    q: &[f64],
-    r0: usize,
-    m: usize,
+    u: &[[f64; LANES]; D],
     out: &mut [[f64; LANES]; 3],
 ) {
-    let r_n = q.len() / p.len().max(1);
-    // SAFETY (loads and stores): arrays of exactly LANES f64, or a column's
-    // r0..r0 + LANES when the block is whole; a short block goes through `qs`.
+    // SAFETY (loads and stores): each pointer is that of an array of exactly
+    // LANES f64.
     let ov = _mm512_loadu_pd(o.as_ptr());
     let tv = _mm512_loadu_pd(t.as_ptr());
+    let uv: [__m512d; D] = std::array::from_fn(|k| _mm512_loadu_pd(u[k].as_ptr()));
     let one = _mm512_set1_pd(1.0);
     let (mut sum, mut slope, mut bend) = (_mm512_setzero_pd(), _mm512_setzero_pd(), _mm512_setzero_pd());
-    let mut qs = [0.0; LANES];
-    for (&pg, col) in p.iter().zip(q.chunks_exact(r_n)) {
-        let qv = if m == LANES {
-            _mm512_loadu_pd(col[r0..r0 + LANES].as_ptr())
-        } else {
-            qs.iter_mut().enumerate().for_each(|(j, x)| *x = col[r0 + j.min(m - 1)]);
-            _mm512_loadu_pd(qs.as_ptr())
-        };
+    for (g, &pg) in c.p.iter().enumerate() {
+        let mut q = _mm512_setzero_pd();
+        for v in c.basis[c.cum[g] * D..c.cum[g + 1] * D].chunks_exact(D) {
+            let mut dot = _mm512_mul_pd(uv[0], _mm512_set1_pd(v[0]));
+            for k in 1..D {
+                dot = _mm512_fmadd_pd(uv[k], _mm512_set1_pd(v[k]), dot);
+            }
+            q = _mm512_fmadd_pd(dot, dot, q);
+        }
         let pv = _mm512_set1_pd(pg);
         let inv = _mm512_div_pd(one, _mm512_sub_pd(_mm512_sub_pd(pv, ov), tv));
-        let d = _mm512_mul_pd(_mm512_mul_pd(_mm512_mul_pd(pv, qv), inv), inv);
-        sum = _mm512_fmadd_pd(qv, inv, sum);
+        let d = _mm512_mul_pd(_mm512_mul_pd(_mm512_mul_pd(pv, q), inv), inv);
+        sum = _mm512_fmadd_pd(q, inv, sum);
         slope = _mm512_add_pd(slope, d);
         bend = _mm512_fmadd_pd(d, inv, bend);
     }

@@ -50,7 +50,10 @@ impl Secular {
         if r_n == 0 || self.poles.is_empty() {
             return;
         }
-        self.pole_forms(&w.u[..r_n * self.d], r_n, &mut w.q);
+        let fused = fused::sums_available(self.d);
+        if !fused {
+            self.pole_forms(&w.u[..r_n * self.d], r_n, &mut w.q);
+        }
         w.done.clear();
         w.done.resize(r_n, false);
         for _ in 0..SCALAR_STEPS {
@@ -60,8 +63,10 @@ impl Secular {
             w.slope.resize(r_n, 0.0);
             w.bend.clear();
             w.bend.resize(r_n, 0.0);
-            if fused::avx512() {
-                fused::sums(&self.poles, origin, tau, &w.q, (&mut w.sum, &mut w.slope, &mut w.bend));
+            if fused {
+                let c = fused::Couplings { p: &self.poles, cum: &self.cum, basis: &self.basis };
+                let out = (&mut w.sum[..], &mut w.slope[..], &mut w.bend[..]);
+                fused::sums(&c, self.d, origin, tau, &w.u[..r_n * self.d], out);
             } else {
                 for (&p, q) in self.poles.iter().zip(w.q.chunks_exact(r_n)) {
                     sums(p, origin, tau, q, (&mut w.sum, &mut w.slope, &mut w.bend));
@@ -149,39 +154,56 @@ fn sums(p: f64, o: &[f64], t: &[f64], q: &[f64], (sum, slope, bend): Sums<'_>) {
 
 #[cfg(test)]
 mod tests {
+    use super::super::hybrid::Groups;
     use super::*;
 
     #[test]
     fn fused_and_portable_sums_agree_to_rounding() {
-        // Whole and partial blocks of eight points, some next to a pole (τ = 1e-9).
-        if !fused::avx512() {
-            return;
-        }
-        let p: Vec<f64> = (0..30).map(|g| 1.0 + 0.37 * g as f64).collect();
-        for r_n in [1, 5, 8, 19] {
-            let origin: Vec<f64> = (0..r_n).map(|r| p[(r * 7) % 30]).collect();
-            let tau: Vec<f64> = (0..r_n).map(|r| [1e-9, -0.2, 0.1][r % 3]).collect();
-            let q: Vec<f64> = (0..r_n * 30).map(|i| 0.1 + 0.05 * (i as f64 * 0.7).sin()).collect();
-            let mut fused_out = vec![vec![0.0; r_n]; 3];
-            let mut portable = vec![vec![0.0; r_n]; 3];
-            if let [a, b, c] = &mut fused_out[..] {
-                fused::sums(&p, &origin, &tau, &q, (a, b, c));
+        // Whole and partial blocks of eight points, some next to a pole (τ = 1e-9),
+        // poles of rank 1 and 2, d = 3 and 6.
+        for d in [3, 6] {
+            if !fused::sums_available(d) {
+                return;
             }
-            if let [a, b, c] = &mut portable[..] {
-                for (&pg, qg) in p.iter().zip(q.chunks_exact(r_n)) {
-                    sums(pg, &origin, &tau, qg, (&mut a[..], &mut b[..], &mut c[..]));
+            let mut groups = Groups::new(d);
+            for g in 0..30 {
+                let rank = 1 + usize::from(g % 4 == 1);
+                let v: Vec<f64> = (0..d * rank).map(|i| ((i * 11 + g * 5) as f64 * 0.43).sin() * 0.2).collect();
+                groups.push(1.0 + 0.37 * g as f64, &v);
+            }
+            let sec = Secular::new(groups, 0.5);
+            for r_n in [1, 5, 8, 19] {
+                let origin: Vec<f64> = (0..r_n).map(|r| sec.poles[(r * 7) % 30]).collect();
+                let tau: Vec<f64> = (0..r_n).map(|r| [1e-9, -0.2, 0.1][r % 3]).collect();
+                let u: Vec<f64> = (0..r_n * d).map(|i| (i as f64 * 0.9).cos()).collect();
+                let mut fused_out = vec![vec![0.0; r_n]; 3];
+                let mut portable = vec![vec![0.0; r_n]; 3];
+                if let [a, b, c] = &mut fused_out[..] {
+                    let cp = fused::Couplings { p: &sec.poles, cum: &sec.cum, basis: &sec.basis };
+                    fused::sums(&cp, d, &origin, &tau, &u, (a, b, c));
                 }
-            }
-            for r in 0..r_n {
-                // Relative to the sums of the terms' magnitudes (the sums of q/(p − x)
-                // and of p q/(p − x)³ mix signs across the point).
-                let x = origin[r] + tau[r];
-                let bound = |e: i32| -> f64 {
-                    (0..30).map(|g| q[g * r_n + r] * p[g].powi(e.min(1)) / (p[g] - x).abs().powi(e)).sum()
-                };
-                for (k, e) in [1, 2, 3].into_iter().enumerate() {
-                    let (a, b) = (fused_out[k][r], portable[k][r]);
-                    assert!((a - b).abs() <= 1e-14 * bound(e), "{r_n} points, sum {k}: {a} vs {b}");
+                let mut q = Vec::new();
+                sec.pole_forms(&u, r_n, &mut q);
+                if let [a, b, c] = &mut portable[..] {
+                    for (&pg, qg) in sec.poles.iter().zip(q.chunks_exact(r_n)) {
+                        sums(pg, &origin, &tau, qg, (&mut a[..], &mut b[..], &mut c[..]));
+                    }
+                }
+                for r in 0..r_n {
+                    // Relative to the sums of the terms' magnitudes (the sums of
+                    // q/(p − x) and of p q/(p − x)³ mix signs across the point).
+                    let x = origin[r] + tau[r];
+                    let bound = |e: i32| -> f64 {
+                        (0..30)
+                            .map(|g| {
+                                q[g * r_n + r] * sec.poles[g].powi(e.min(2) - 1) / (sec.poles[g] - x).abs().powi(e)
+                            })
+                            .sum()
+                    };
+                    for (k, e) in [1, 2, 3].into_iter().enumerate() {
+                        let (a, b) = (fused_out[k][r], portable[k][r]);
+                        assert!((a - b).abs() <= 1e-14 * bound(e), "d {d}, {r_n} points, sum {k}: {a} vs {b}");
+                    }
                 }
             }
         }
