@@ -16,7 +16,7 @@
 use super::beside::{BesideScratch, Pending};
 use super::scalar::ScalarScratch;
 use super::secular::{Batch, Root, Secular, EPS, MAX_ITER, POLISH_FRACTION};
-use super::small::{jacobi, ldl, ldl_solve, nonpositive_count, rational_step, Pivot};
+use super::small::{count_unpivoted, jacobi, ldl, ldl_solve, nonpositive_count, rational_step, Pivot};
 use crate::error::{CoreError, Result};
 use crate::linalg::sym_eigen;
 use nalgebra::{DMatrix, DVector};
@@ -466,7 +466,7 @@ impl Secular {
         let settling = std::mem::take(&mut s.settling);
         if (1..=d as isize).contains(&k) {
             let shift = start.and_then(|(kp, sigma)| (kp == k || kp == 0).then_some(sigma));
-            let t = eigenpair(ws, d, k as usize, nu as usize, shift, &mut s.u)?;
+            let t = eigenpair::<D>(ws, d, k as usize, nu as usize, shift, &mut s.u)?;
             let slope = packed_form(batch, r, d, &s.u);
             // Converged: a Newton step below 4 ulp of the offset, no room left,
             // or T at its rounding bound. That bound overstates T's actual
@@ -613,7 +613,14 @@ impl Secular {
 /// quotient θ) isolate eigenvalue k there (ν = #{eigenvalues ≤ 0}); otherwise
 /// a Jacobi decomposition.
 #[inline(always)]
-fn eigenpair(ws: &mut Work, d: usize, k: usize, nu: usize, shift: Option<f64>, u: &mut [f64]) -> Result<f64> {
+fn eigenpair<const D: usize>(
+    ws: &mut Work,
+    d: usize,
+    k: usize,
+    nu: usize,
+    shift: Option<f64>,
+    u: &mut [f64],
+) -> Result<f64> {
     let Work { t, f, piv, regular, a, apiv, v, y, order, .. } = ws;
     // Without a previous vector: two steps at σ = 0 from a fixed vector with no
     // special direction (the branch is the one nearest 0 on its side).
@@ -655,6 +662,9 @@ fn eigenpair(ws: &mut Work, d: usize, k: usize, nu: usize, shift: Option<f64>, u
         }
         let rho = rho2.sqrt() + 16.0 * EPS * t_norm.sqrt();
         let mut below = |at: f64, m: &mut [f64]| {
+            if let Some(count) = (D > 0).then(|| count_unpivoted::<D>(t, at)).flatten() {
+                return count;
+            }
             m.copy_from_slice(t);
             (0..d).for_each(|c| m[c * d + c] -= at);
             nonpositive_count(m, d, apiv)

@@ -169,6 +169,44 @@ fn factor<const FACTORS: bool>(a: &mut [f64], n: usize, piv: &mut Vec<Pivot>) ->
     (count, regular)
 }
 
+/// [`nonpositive_count`] of t − σI (t symmetric, D × D, column-major) where no
+/// pivot needs an interchange: Bunch–Kaufman's operations when every pivot
+/// passes its first test (|a_kk| ≥ α max_{i>k} |a_ik|), the same ones in the
+/// same order, on a fixed-size copy so that they unroll; None at the first pivot
+/// that fails it (the caller then pivots). Kept out of line: inlined into the
+/// root step it made that step slower.
+#[inline(never)]
+pub fn count_unpivoted<const D: usize>(t: &[f64], sigma: f64) -> Option<usize> {
+    let alpha = (1.0 + 17f64.sqrt()) / 8.0;
+    // a[c][r]: column c, row r.
+    let mut a = [[0.0; D]; D];
+    for (c, col) in a.iter_mut().enumerate() {
+        col.copy_from_slice(&t[c * D..(c + 1) * D]);
+        col[c] -= sigma;
+    }
+    let mut count = 0;
+    for k in 0..D {
+        let lambda = a[k][k + 1..].iter().fold(0.0, |m: f64, x| m.max(x.abs()));
+        let p = a[k][k];
+        if !(lambda == 0.0 || p.abs() >= alpha * lambda) {
+            return None;
+        }
+        count += usize::from(p <= 0.0);
+        if p == 0.0 {
+            // Then the column below is zero too: nothing to eliminate.
+            continue;
+        }
+        let rp = 1.0 / p;
+        for j in k + 1..D {
+            let (left, right) = a.split_at_mut(j);
+            let (ck, cj) = (&left[k], &mut right[0]);
+            let f = cj[k] * rp;
+            cj[k + 1..].iter_mut().zip(&ck[k + 1..]).for_each(|(x, &y)| *x -= y * f);
+        }
+    }
+    Some(count)
+}
+
 /// Number of nonpositive eigenvalues of the symmetric column-major `a` (n × n,
 /// both triangles; overwritten by its Schur complements), by [`ldl`]'s pivoting.
 #[inline(always)]
@@ -269,6 +307,32 @@ mod tests {
         // A zero diagonal forces the 2 × 2 pivot: [[0, 1], [1, 0]] has ±1.
         let mut a = vec![0.0, 1.0, 1.0, 0.0];
         assert_eq!(nonpositive_count(&mut a, 2, &mut Vec::new()), 1);
+    }
+
+    #[test]
+    fn unpivoted_count_is_bunch_kaufmans_where_it_applies() {
+        // Shifted across the spectrum, d = 3 and 6: where no pivot needs an
+        // interchange the count is Bunch–Kaufman's exactly (same operations),
+        // which matches the spectrum; a zero leading diagonal needs one.
+        fn check<const D: usize>(vals: &[f64]) -> usize {
+            let t = with_eigenvalues(vals);
+            let mut applied = 0;
+            for sigma in [-10.0, -2.5, -1e-3, 0.0, 0.7, 2.2, 3.9, 10.0] {
+                let expect = vals.iter().filter(|&&v| v <= sigma).count();
+                let mut m = t.clone();
+                (0..D).for_each(|c| m[c * D + c] -= sigma);
+                assert_eq!(nonpositive_count(&mut m, D, &mut Vec::new()), expect, "{vals:?} at {sigma}");
+                if let Some(c) = count_unpivoted::<D>(&t, sigma) {
+                    assert_eq!(c, expect, "{vals:?} at {sigma}");
+                    applied += 1;
+                }
+            }
+            applied
+        }
+        assert!(check::<3>(&[-1.0, 2.0, 3.0]) > 0);
+        assert!(check::<6>(&[-1.0, 2.0, -3.0, 4.0, 0.5, -0.25]) > 0);
+        assert_eq!(count_unpivoted::<2>(&[0.0, 1.0, 1.0, 0.0], 0.0), None);
+        assert_eq!(count_unpivoted::<2>(&[2.0, 1.0, 1.0, -3.0], 0.0), Some(1));
     }
 
     #[test]
