@@ -96,9 +96,8 @@ def test_nearly_identical_appendages_agree_with_the_dense_route(split):
     assert_same(Spacecraft.from_dict(doc))
 
 
-def test_many_distinct_panels_agree_with_the_dense_route():
-    # The benchmark's craft (benches/bench_structured.py): 24 different solar
-    # panels around a free hub, 96 roots started from one-pole models.
+def bench_craft(n_panels=24, translation="free"):
+    """The benchmark's craft (benches/bench_structured.py): different solar panels around a hub."""
     panels = []
     for i in range(24):
         a = 2 * np.pi * (i + 0.37 * (i % 3)) / 24
@@ -107,7 +106,56 @@ def test_many_distinct_panels_agree_with_the_dense_route():
                                   drive=10.0 * (i % 7), masses=[20 * f, 18.0, 9 / f, 8.0],
                                   lengths=[2.5 * f, 2.4, 1.0, -0.9 * f], bending=[2000.0, 1800 * f, 500.0, 450.0],
                                   torsion=300 / f))
-    assert_same(Spacecraft.from_dict({"spacecraft": {"translation": "free"}, "hub": hub(), "solar_panel": panels}))
+    return Spacecraft.from_dict({"spacecraft": {"translation": translation}, "hub": hub(), "solar_panel": panels})
+
+
+def test_many_distinct_panels_agree_with_the_dense_route():
+    # 96 roots started from one-pole models.
+    assert_same(bench_craft())
+
+
+PORTABLE_RUN = """
+import sys, numpy as np, flexcraft
+from flexcraft import _core
+sys.path.insert(0, sys.argv[2])
+from test_structured import kernel_results
+assert _core.STRUCTURED_KERNELS == "portable", _core.STRUCTURED_KERNELS
+np.savez(sys.argv[1], **kernel_results())
+"""
+
+
+def kernel_results():
+    """ω and k of the bench craft (free hub: d = 6; locked: d = 3), one cold solution and a continued line."""
+    out = {}
+    for translation in ("free", "locked"):
+        sc = bench_craft(20, translation)
+        m = flexcraft.modal_model(sc, None, solver="structured")
+        out[f"{translation}_omega"], out[f"{translation}_k"] = m.omega, m.k
+        p = flexcraft.portrait(sc, {"hub.inertia[2][2]": np.linspace(430.0, 470.0, 40)}, axis=None, progress=False,
+                               solver="structured", threads=1)
+        out[f"{translation}_line_omega"], out[f"{translation}_line_k"] = p.omega, p.k
+    return out
+
+
+def test_avx512_and_portable_kernels_give_the_same_roots(tmp_path):
+    # The same solutions in a process held to the portable kernels
+    # (FLEXCRAFT_PORTABLE) as here (the AVX-512 kernels where the CPU has them):
+    # both evaluate T to its rounding, so their roots agree to it.
+    import os
+    import pathlib
+    import subprocess
+    import sys
+
+    out = tmp_path / "portable.npz"
+    env = dict(os.environ, FLEXCRAFT_PORTABLE="1")
+    here = str(pathlib.Path(__file__).parent)
+    subprocess.run([sys.executable, "-c", PORTABLE_RUN, str(out), here], env=env, check=True, timeout=300)
+    portable, native = np.load(out), kernel_results()
+    for name, value in native.items():
+        if name.endswith("omega"):
+            np.testing.assert_allclose(value, portable[name], rtol=1e-13, atol=0, err_msg=name)
+        else:
+            np.testing.assert_allclose(value, portable[name], rtol=1e-11, atol=1e-13, err_msg=name)
 
 
 def test_shapes_match_the_dense_route_for_separated_modes():

@@ -8,6 +8,10 @@ import numpy as np
 import numpy.typing as npt
 
 __version__: str
+# Raw elastic coordinates from which solver="auto" takes the structured route.
+STRUCTURED_FROM: int
+# "avx512" or "portable": the structured route's kernels on this machine.
+STRUCTURED_KERNELS: str
 
 def layout() -> dict[str, list[tuple[str, list[int]]]]: ...
 def lagrange_model(
