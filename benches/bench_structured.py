@@ -18,6 +18,10 @@ The craft: a hub with n/4 different solar panels (four condensed coordinates
 each) around it, so no constrained frequency repeats and the secular equation
 has n roots (the same craft as ``benches/structured.rs``).
 
+The structured route's kernels are printed first (``_core.STRUCTURED_KERNELS``):
+``avx512`` where the CPU has AVX-512, else ``portable``; run with
+``FLEXCRAFT_PORTABLE=1`` to time the portable route on an AVX-512 machine.
+
 Run: ``python benches/bench_structured.py``.
 """
 
@@ -69,6 +73,7 @@ def craft(n_panels: int) -> flexcraft.Spacecraft:
 def main() -> None:
     sizes = [50, 100, 200, 400]
     rows = []
+    print(f"structured kernels: {_core.STRUCTURED_KERNELS}")
     print(f"{'n':>4s} {'structured µs':>14s} {'dense Rust µs':>14s} {'scipy eigh µs':>14s} "
           f"{'dense/struct':>12s} {'scipy/struct':>12s} {'sweep struct':>12s} {'sweep dense':>12s} "
           f"{'scipy/sweep':>11s} {'fine sweep':>10s} {'scipy/fine':>10s} {'dense/fine':>10s}")

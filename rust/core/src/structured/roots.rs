@@ -611,7 +611,8 @@ impl Secular {
 /// one), accepted when the counts at θ ∓ ρ
 /// (ρ the residual ‖Tu − θu‖, so an eigenvalue lies within ρ of the Rayleigh
 /// quotient θ) isolate eigenvalue k there (ν = #{eigenvalues ≤ 0}); otherwise
-/// a Jacobi decomposition.
+/// a Jacobi decomposition. `D` = d where the step is compiled for it (0: d at
+/// run time), so that the isolating counts can skip the pivoting.
 #[inline(always)]
 fn eigenpair<const D: usize>(
     ws: &mut Work,

@@ -12,7 +12,8 @@
 //! zero is root i; a rational step osculating that branch (value and slope, with
 //! the pole on the side it moves to, as LAPACK's dlaed4) or a bisection moves on
 //! (the iteration itself is in `roots.rs`). All unconverged roots are evaluated
-//! at once, as one matrix product of their weights with the packed S_g.
+//! at once: by the fused AVX-512 kernels of `fused.rs`, or as one matrix product
+//! of their weights with the packed S_g.
 
 use super::fused;
 use super::hybrid::Groups;
@@ -151,9 +152,10 @@ impl Secular {
         fused::eval(&poles, np, origin, tau, without, out, &mut b.scale, &mut b.w);
     }
 
-    /// [`Secular::eval_many`] as matrix products: the weights λ/(p_g − λ) and p_g/(p_g − λ)² (2R × G) times the packed S_g
-    /// (G × d(d+1)/2), in blocks of roots whose weights fit [`BLOCK_BYTES`], so
-    /// that they are still in cache when the product reads them.
+    /// [`Secular::eval_many`] as matrix products: the weights λ/(p_g − λ) and
+    /// p_g/(p_g − λ)² (2R × G) times the packed S_g (G × d(d+1)/2), in blocks of
+    /// roots whose weights fit [`BLOCK_BYTES`], so that they are still in cache
+    /// when the product reads them.
     fn eval_by_product(&self, origin: &[f64], tau: &[f64], without: Option<&[usize]>, b: &mut Batch) {
         let (g_n, r_n, np) = (self.poles.len(), origin.len(), self.d * (self.d + 1) / 2);
         let most = (BLOCK_BYTES / (16 * g_n.max(1))).max(16);
