@@ -256,10 +256,31 @@ def _with_bending(doc, bending):
     return {**doc, "platform": platforms}
 
 
+# A mode whose k_y (1.3e-4) is 1e-5 of its k_z (14.7), 5e-4 in ω from its
+# neighbour (found by a 100× run): its small component carries k_z's rounding.
+SMALL_COMPONENT = {
+    "spacecraft": {"translation": "locked"},
+    "hub": {"mass": 50.0, "inertia": [[50.0, 0.0, 0.0], [0.0, 50.0, 0.0], [0.0, 0.0, 50.0]]},
+    "hinged_panel": [],
+    "platform": [
+        {"attach": [0.0, 0.0, 0.0], "axis": [1.0, 0.0, 0.0], "length": 1.5, "bending": 91.0, "torsion": 3000.0,
+         "mass": 33.0, "inertia": [[5.0, 0, 0], [0, 6.0, 0], [0, 0, 8.0]], "offset": [0.0, 0.0, 2.0]},
+        {"attach": [0.0, 0.0, 0.0], "axis": [0.0, 0.0, 1.0], "length": 1.5, "bending": 10.0, "torsion": 3000.0,
+         "mass": 1.0, "inertia": [[5.0, 0, 0], [0, 6.0, 0], [0, 0, 8.0]], "offset": [0.0, 0.0, 1.0]},
+    ],
+    "solar_panel": [
+        {"root": [0.1, 1.0, 0.0], "axis": [0.0, 1.0, 0.0], "normal": [1.0, 0.0, 0.0], "drive_angle_deg": 0.0,
+         "masses": [20.0, 18.0, 9.0, 8.0], "lengths": [2.5, 2.4, 1.0, -0.9],
+         "bending": [2000.0, 1800.0, 500.0, 450.0], "torsion": 300.0},
+    ],
+}
+
+
 @settings(max_examples=25, deadline=None)
 @given(random_craft(), st.booleans(), st.sampled_from([(None, None), (1, 5), (2, 7)]))
 @example(BESIDE_POLE, False, (None, None))
 @example(TWO_IN_ONE_INTERVAL, False, (None, None))
+@example(SMALL_COMPONENT, False, (None, None))
 def test_portrait_roots_continued_along_grid_lines_are_each_points_own(doc, grid, threads_chunk):
     """The structured portrait starts each point's roots from the previous
     points of its grid line (each worker visits a contiguous segment, and
@@ -286,8 +307,15 @@ def test_portrait_roots_continued_along_grid_lines_are_each_points_own(doc, grid
         lone = np.ones(p.n_modes, dtype=bool)
         lone[1:] &= gaps
         lone[:-1] &= gaps
-        np.testing.assert_allclose(k[g][lone], alone.k[lone], rtol=1e-9, atol=1e-12)
-        np.testing.assert_allclose(k[g].sum(axis=0), alone.k.sum(axis=0), rtol=1e-9, atol=1e-12)
+        # A mode's null vector, like any eigenvector, is accurate relative to
+        # its norm: a component 1e-5 of the mode's largest k carries that
+        # largest k's rounding (SMALL_COMPONENT: k_y = 1.3e-4 beside k_z = 14.7
+        # was off by 1.8e-12 between the two iterations, and L_y by 3e-9 of
+        # itself against 40 digits on both).
+        largest = np.maximum(alone.k.max(axis=1, keepdims=True), 1.0)
+        err = np.abs(k[g] - alone.k)
+        assert np.all(err[lone] <= 1e-9 * np.abs(alone.k[lone]) + 1e-12 * largest[lone]), (g, err[lone].max())
+        np.testing.assert_allclose(k[g].sum(axis=0), alone.k.sum(axis=0), rtol=1e-9, atol=1e-12 * largest.max(initial=1.0))
 
 
 # A root 2.4e-5 λ above a pole whose coupling (‖c‖² ≈ 0.7) is nearly orthogonal
