@@ -6,9 +6,9 @@
 //! multiplies them with the packed S_g: the product packs them again, and the
 //! weights, their packing and the product are a third of a continued solution.
 //! Here eight points at a time go through the poles once: per pole one vector
-//! division, then the 21 entries of T − I accumulate in 21 registers (and those
-//! of T' in a second pass over the stored reciprocals, as 42 accumulators would
-//! not fit the 32 registers). The sums run over the poles in the same order and
+//! division, then the d(d+1)/2 entries of T − I (21 at d = 6) accumulate in as
+//! many registers (and those of T' in a second pass over the stored reciprocals,
+//! as 42 accumulators would not fit the 32 registers). The sums run over the poles in the same order and
 //! with the same fused multiply-adds as the product's kernel, so both routes
 //! round alike. The scalar sums ([`sums`]) keep their three accumulators per
 //! eight points in registers across the poles instead of streaming them once per
@@ -21,10 +21,10 @@ use std::arch::x86_64::*;
 /// Points per block: one AVX-512 register of f64.
 pub(super) const LANES: usize = 8;
 
-/// Whether this CPU has AVX-512F, unless the
-/// environment sets `FLEXCRAFT_PORTABLE` (read once), which keeps every
-/// evaluation on the portable route: to check that route on a machine that has
-/// AVX-512, or to rule the kernels out when chasing a difference.
+/// Whether this CPU has AVX-512F, unless `FLEXCRAFT_PORTABLE` is set in the
+/// environment (to anything; read once), which keeps every evaluation on the
+/// portable route: to check that route on a machine that has AVX-512, or to
+/// rule the kernels out when chasing a difference.
 pub(super) fn avx512() -> bool {
     static USE: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
     *USE.get_or_init(|| std::env::var_os("FLEXCRAFT_PORTABLE").is_none() && detected())
