@@ -99,8 +99,8 @@ def test_nearly_identical_appendages_agree_with_the_dense_route(split):
 def bench_craft(n_panels=24, translation="free"):
     """The benchmark's craft (benches/bench_structured.py): different solar panels around a hub."""
     panels = []
-    for i in range(24):
-        a = 2 * np.pi * (i + 0.37 * (i % 3)) / 24
+    for i in range(n_panels):
+        a = 2 * np.pi * (i + 0.37 * (i % 3)) / n_panels
         c, s, f = float(np.cos(a)), float(np.sin(a)), 1.0 + 0.3 * ((i * 7919) % 101) / 101
         panels.append(solar_panel(root=(c, s, 0.1 * (i % 5)), axis=(c, s, 0.0), normal=(0.0, 0.0, 1.0),
                                   drive=10.0 * (i % 7), masses=[20 * f, 18.0, 9 / f, 8.0],
