@@ -19,8 +19,9 @@ each) around it, so no constrained frequency repeats and the secular equation
 has n roots (the same craft as ``benches/structured.rs``).
 
 The structured route's kernels are printed first (``_core.STRUCTURED_KERNELS``):
-``avx512`` where the CPU has AVX-512, else ``portable``; run with
-``FLEXCRAFT_PORTABLE=1`` to time the portable route on an AVX-512 machine.
+``avx512`` or ``avx2`` where the CPU has them, else ``portable``; run with
+``FLEXCRAFT_KERNELS=avx2`` or ``FLEXCRAFT_KERNELS=portable`` to time a slower
+route on a faster machine.
 
 Run: ``python benches/bench_structured.py``.
 """

@@ -114,13 +114,12 @@ def test_many_distinct_panels_agree_with_the_dense_route():
     assert_same(bench_craft())
 
 
-PORTABLE_RUN = """
+CAPPED_RUN = """
 import sys, numpy as np, flexcraft
 from flexcraft import _core
 sys.path.insert(0, sys.argv[2])
 from test_structured import kernel_results
-assert _core.STRUCTURED_KERNELS == "portable", _core.STRUCTURED_KERNELS
-np.savez(sys.argv[1], **kernel_results())
+np.savez(sys.argv[1], kernels=_core.STRUCTURED_KERNELS, **kernel_results())
 """
 
 
@@ -137,25 +136,28 @@ def kernel_results():
     return out
 
 
-def test_avx512_and_portable_kernels_give_the_same_roots(tmp_path):
-    # The same solutions in a process held to the portable kernels
-    # (FLEXCRAFT_PORTABLE) as here (the AVX-512 kernels where the CPU has them):
-    # both evaluate T to its rounding, so their roots agree to it.
+@pytest.mark.parametrize("cap", ["avx2", "portable"])
+def test_every_kernel_route_gives_the_same_roots(tmp_path, cap):
+    # The same solutions in a process whose kernels FLEXCRAFT_KERNELS caps (AVX2,
+    # or the portable matrix products) as here (the best this CPU has): all
+    # evaluate T to its rounding, so their roots agree to it.
     import os
     import pathlib
     import subprocess
     import sys
 
-    out = tmp_path / "portable.npz"
-    env = dict(os.environ, FLEXCRAFT_PORTABLE="1")
+    out = tmp_path / "capped.npz"
+    env = dict(os.environ, FLEXCRAFT_KERNELS=cap)
     here = str(pathlib.Path(__file__).parent)
-    subprocess.run([sys.executable, "-c", PORTABLE_RUN, str(out), here], env=env, check=True, timeout=300)
-    portable, native = np.load(out), kernel_results()
+    subprocess.run([sys.executable, "-c", CAPPED_RUN, str(out), here], env=env, check=True, timeout=300)
+    capped, native = np.load(out), kernel_results()
+    # Capped at most to the cap (a CPU without AVX2 runs the portable route).
+    assert str(capped["kernels"]) in ({cap, "portable"} if cap == "avx2" else {"portable"})
     for name, value in native.items():
         if name.endswith("omega"):
-            np.testing.assert_allclose(value, portable[name], rtol=1e-13, atol=0, err_msg=name)
+            np.testing.assert_allclose(value, capped[name], rtol=1e-13, atol=0, err_msg=name)
         else:
-            np.testing.assert_allclose(value, portable[name], rtol=1e-11, atol=1e-13, err_msg=name)
+            np.testing.assert_allclose(value, capped[name], rtol=1e-11, atol=1e-13, err_msg=name)
 
 
 def test_shapes_match_the_dense_route_for_separated_modes():

@@ -10,7 +10,7 @@ import numpy.typing as npt
 __version__: str
 # Raw elastic coordinates from which solver="auto" takes the structured route.
 STRUCTURED_FROM: int
-# "avx512" or "portable": the structured route's kernels on this machine.
+# "avx512", "avx2" or "portable": the structured route's kernels on this machine.
 STRUCTURED_KERNELS: str
 
 def layout() -> dict[str, list[tuple[str, list[int]]]]: ...

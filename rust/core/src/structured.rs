@@ -57,16 +57,12 @@ use crate::modal::{ModalOptions, ModalSolution};
 /// bundled station (116 raw) is faster structured.
 pub const AUTO_THRESHOLD: usize = 90;
 
-/// Which kernels evaluate the secular sums on this machine: `"avx512"` (the
-/// fused AVX-512 kernels of `fused.rs`, for d = 3 and 6) or `"portable"` (matrix
-/// products and portable loops: another CPU, or `FLEXCRAFT_PORTABLE` set in the
-/// environment before the first solution).
+/// Which kernels evaluate the secular sums on this machine: `"avx512"` or
+/// `"avx2"` (the fused kernels of `fused.rs`, for d = 3 and 6) or `"portable"`
+/// (matrix products and portable loops: another CPU, or `FLEXCRAFT_KERNELS`
+/// set in the environment before the first solution to cap the choice).
 pub fn kernels() -> &'static str {
-    if fused::avx512() {
-        "avx512"
-    } else {
-        "portable"
-    }
+    fused::kernels().name()
 }
 
 /// Options of the structured solver.

@@ -50,7 +50,8 @@ impl Secular {
         if r_n == 0 || self.poles.is_empty() {
             return;
         }
-        let fused = fused::sums_available(self.d);
+        let kernels = fused::kernels();
+        let fused = fused::fused(kernels, self.d);
         if !fused {
             self.pole_forms(&w.u[..r_n * self.d], r_n, &mut w.q);
         }
@@ -66,7 +67,7 @@ impl Secular {
             if fused {
                 let c = fused::Couplings { p: &self.poles, cum: &self.cum, basis: &self.basis };
                 let out = (&mut w.sum[..], &mut w.slope[..], &mut w.bend[..]);
-                fused::sums(&c, self.d, origin, tau, &w.u[..r_n * self.d], out);
+                fused::sums(kernels, &c, self.d, origin, tau, &w.u[..r_n * self.d], out);
             } else {
                 for (&p, q) in self.poles.iter().zip(w.q.chunks_exact(r_n)) {
                     sums(p, origin, tau, q, (&mut w.sum, &mut w.slope, &mut w.bend));
@@ -161,10 +162,8 @@ mod tests {
     fn fused_and_portable_sums_agree_to_rounding() {
         // Whole and partial blocks of eight points, some next to a pole (τ = 1e-9),
         // poles of rank 1 and 2, d = 3 and 6.
-        for d in [3, 6] {
-            if !fused::sums_available(d) {
-                return;
-            }
+        let routes = [fused::Kernels::Avx2, fused::Kernels::Avx512];
+        for (k, d) in routes.into_iter().filter(|&k| k <= fused::best()).flat_map(|k| [(k, 3), (k, 6)]) {
             let mut groups = Groups::new(d);
             for g in 0..30 {
                 let rank = 1 + usize::from(g % 4 == 1);
@@ -180,7 +179,7 @@ mod tests {
                 let mut portable = vec![vec![0.0; r_n]; 3];
                 if let [a, b, c] = &mut fused_out[..] {
                     let cp = fused::Couplings { p: &sec.poles, cum: &sec.cum, basis: &sec.basis };
-                    fused::sums(&cp, d, &origin, &tau, &u, (a, b, c));
+                    fused::sums(k, &cp, d, &origin, &tau, &u, (a, b, c));
                 }
                 let mut q = Vec::new();
                 sec.pole_forms(&u, r_n, &mut q);
@@ -200,9 +199,12 @@ mod tests {
                             })
                             .sum()
                     };
-                    for (k, e) in [1, 2, 3].into_iter().enumerate() {
-                        let (a, b) = (fused_out[k][r], portable[k][r]);
-                        assert!((a - b).abs() <= 1e-14 * bound(e), "d {d}, {r_n} points, sum {k}: {a} vs {b}");
+                    for (e, power) in [1, 2, 3].into_iter().enumerate() {
+                        let (a, b) = (fused_out[e][r], portable[e][r]);
+                        assert!(
+                            (a - b).abs() <= 1e-14 * bound(power),
+                            "{k:?} d {d}, {r_n} points, sum {e}: {a} vs {b}"
+                        );
                     }
                 }
             }

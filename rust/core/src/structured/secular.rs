@@ -140,16 +140,22 @@ impl Secular {
     /// `without[r]`. By the fused AVX-512 kernel where the CPU has it (`fused.rs`,
     /// d = 3 or 6), else by matrix products ([`Secular::eval_by_product`]).
     pub fn eval_many(&self, origin: &[f64], tau: &[f64], without: Option<&[usize]>, b: &mut Batch) {
+        self.eval_with(fused::kernels(), origin, tau, without, b);
+    }
+
+    /// [`Secular::eval_many`] by the kernels `k` (the portable route where
+    /// they do not run here).
+    fn eval_with(&self, k: fused::Kernels, origin: &[f64], tau: &[f64], without: Option<&[usize]>, b: &mut Batch) {
         let (r_n, np) = (origin.len(), self.d * (self.d + 1) / 2);
-        if !fused::available(np) {
+        if !fused::fused(k, self.d) {
             return self.eval_by_product(origin, tau, without, b);
         }
-        *b = Batch { rows: r_n, stride: 2 * r_n, block: fused::LANES, ..std::mem::take(b) };
+        *b = Batch { rows: r_n, stride: 2 * r_n, block: k.lanes(), ..std::mem::take(b) };
         b.scale.clear();
         b.scale.resize(r_n, 0.0);
         let poles = fused::Poles { p: &self.poles, tr: &self.tr, s: &self.s };
         let out = grow(&mut b.out, 2 * r_n * np);
-        fused::eval(&poles, np, origin, tau, without, out, &mut b.scale, &mut b.w);
+        fused::eval(k, &poles, self.d, origin, tau, without, out, &mut b.scale, &mut b.w);
     }
 
     /// [`Secular::eval_many`] as matrix products: the weights λ/(p_g − λ) and
@@ -398,10 +404,8 @@ mod tests {
         // Both routes for d = 3 and 6, point counts that fill whole and partial
         // blocks of eight, and with one pole left out per point; next to a pole
         // (τ = 1e-9) T's terms are large, so agreement is relative to T's scale.
-        if !fused::available(21) {
-            return;
-        }
-        for d in [3, 6] {
+        let routes = [fused::Kernels::Avx2, fused::Kernels::Avx512];
+        for (k, d) in routes.into_iter().filter(|&k| k <= fused::best()).flat_map(|k| [(k, 3), (k, 6)]) {
             let sec = sample(d, 40);
             let np = d * (d + 1) / 2;
             for r_n in [1, 7, 8, 13, 40] {
@@ -410,18 +414,21 @@ mod tests {
                 let without: Vec<usize> = (0..r_n).map(|r| (r * 3) % 40).collect();
                 for wo in [None, Some(&without[..])] {
                     let (mut fb, mut pb) = (Batch::default(), Batch::default());
-                    sec.eval_many(&origin, &tau, wo, &mut fb);
+                    sec.eval_with(k, &origin, &tau, wo, &mut fb);
                     sec.eval_by_product(&origin, &tau, wo, &mut pb);
                     for r in 0..r_n {
                         let x = origin[r] + tau[r];
                         let slope_scale: f64 =
                             (0..40).map(|g| sec.poles[g] * sec.tr[g] / (sec.poles[g] - x).powi(2)).sum();
-                        assert!((fb.scale[r] / pb.scale[r] - 1.0).abs() < 1e-14, "d {d}, {r_n} points: scale");
-                        for k in 0..np {
-                            let (ft, pt) = (fb.t(r, k), pb.t(r, k));
-                            assert!((ft - pt).abs() <= 1e-14 * pb.scale[r], "d {d}, {r_n} points, T {k}: {ft} vs {pt}");
-                            let (ftp, ptp) = (fb.tp(r, k), pb.tp(r, k));
-                            assert!((ftp - ptp).abs() <= 1e-14 * slope_scale, "d {d}, T' {k}: {ftp} vs {ptp}");
+                        assert!((fb.scale[r] / pb.scale[r] - 1.0).abs() < 1e-14, "{k:?}, d {d}, {r_n} points: scale");
+                        for e in 0..np {
+                            let (ft, pt) = (fb.t(r, e), pb.t(r, e));
+                            assert!(
+                                (ft - pt).abs() <= 1e-14 * pb.scale[r],
+                                "{k:?} d {d}, {r_n} points, T {e}: {ft} vs {pt}"
+                            );
+                            let (ftp, ptp) = (fb.tp(r, e), pb.tp(r, e));
+                            assert!((ftp - ptp).abs() <= 1e-14 * slope_scale, "{k:?} d {d}, T' {e}: {ftp} vs {ptp}");
                         }
                     }
                     if wo.is_some() {
