@@ -352,83 +352,79 @@ pub(super) fn sums(
     }
 }
 
-/// The three sums of one block of eight points with vectors `u` (entry k, lane j).
-///
-/// # Safety
-/// The CPU must support AVX-512F.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
-unsafe fn sums_block<const D: usize>(
-    c: &Couplings<'_>,
-    o: &[f64; LANES],
-    t: &[f64; LANES],
-    u: &[[f64; LANES]; D],
-    out: &mut [[f64; LANES]; 3],
-) {
-    // SAFETY (loads and stores): each pointer is that of an array of exactly
-    // LANES f64.
-    let ov = _mm512_loadu_pd(o.as_ptr());
-    let tv = _mm512_loadu_pd(t.as_ptr());
-    let uv: [__m512d; D] = std::array::from_fn(|k| _mm512_loadu_pd(u[k].as_ptr()));
-    let one = _mm512_set1_pd(1.0);
-    let (mut sum, mut slope, mut bend) = (_mm512_setzero_pd(), _mm512_setzero_pd(), _mm512_setzero_pd());
-    for (g, &pg) in c.p.iter().enumerate() {
-        let mut q = _mm512_setzero_pd();
-        for v in c.basis[c.cum[g] * D..c.cum[g + 1] * D].chunks_exact(D) {
-            let mut dot = _mm512_mul_pd(uv[0], _mm512_set1_pd(v[0]));
-            for k in 1..D {
-                dot = _mm512_fmadd_pd(uv[k], _mm512_set1_pd(v[k]), dot);
+/// The three sums of one block of points with vectors `u` (entry k, lane j), for
+/// one vector width: one body for `sums_block` (AVX-512F, eight points) and
+/// `sums_block_avx2` (AVX2 and FMA, four; lanes beyond four are ignored).
+macro_rules! sums_kernel {
+    ($name:ident, $feature:literal, $v:ty, $load:ident, $store:ident, $set1:ident, $zero:ident, $add:ident,
+     $sub:ident, $mul:ident, $div:ident, $fmadd:ident) => {
+        /// One block of the scalar sums (`sums_kernel!`).
+        ///
+        /// # Safety
+        /// The CPU must support the kernel's target features.
+        #[cfg(target_arch = "x86_64")]
+        #[target_feature(enable = $feature)]
+        unsafe fn $name<const D: usize>(
+            c: &Couplings<'_>,
+            o: &[f64; LANES],
+            t: &[f64; LANES],
+            u: &[[f64; LANES]; D],
+            out: &mut [[f64; LANES]; 3],
+        ) {
+            // SAFETY (loads and stores): arrays of LANES f64, at least a vector's.
+            let ov = $load(o.as_ptr());
+            let tv = $load(t.as_ptr());
+            let uv: [$v; D] = std::array::from_fn(|k| $load(u[k].as_ptr()));
+            let one = $set1(1.0);
+            let (mut sum, mut slope, mut bend) = ($zero(), $zero(), $zero());
+            for (g, &pg) in c.p.iter().enumerate() {
+                let mut q = $zero();
+                for v in c.basis[c.cum[g] * D..c.cum[g + 1] * D].chunks_exact(D) {
+                    let mut dot = $mul(uv[0], $set1(v[0]));
+                    for k in 1..D {
+                        dot = $fmadd(uv[k], $set1(v[k]), dot);
+                    }
+                    q = $fmadd(dot, dot, q);
+                }
+                let pv = $set1(pg);
+                let inv = $div(one, $sub($sub(pv, ov), tv));
+                let d = $mul($mul($mul(pv, q), inv), inv);
+                sum = $fmadd(q, inv, sum);
+                slope = $add(slope, d);
+                bend = $fmadd(d, inv, bend);
             }
-            q = _mm512_fmadd_pd(dot, dot, q);
+            $store(out[0].as_mut_ptr(), sum);
+            $store(out[1].as_mut_ptr(), slope);
+            $store(out[2].as_mut_ptr(), bend);
         }
-        let pv = _mm512_set1_pd(pg);
-        let inv = _mm512_div_pd(one, _mm512_sub_pd(_mm512_sub_pd(pv, ov), tv));
-        let d = _mm512_mul_pd(_mm512_mul_pd(_mm512_mul_pd(pv, q), inv), inv);
-        sum = _mm512_fmadd_pd(q, inv, sum);
-        slope = _mm512_add_pd(slope, d);
-        bend = _mm512_fmadd_pd(d, inv, bend);
-    }
-    _mm512_storeu_pd(out[0].as_mut_ptr(), sum);
-    _mm512_storeu_pd(out[1].as_mut_ptr(), slope);
-    _mm512_storeu_pd(out[2].as_mut_ptr(), bend);
+    };
 }
 
-/// [`sums_block`] on four points (lanes 0..4) with AVX2 and FMA.
-///
-/// # Safety
-/// The CPU must support AVX2 and FMA.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-unsafe fn sums_block_avx2<const D: usize>(
-    c: &Couplings<'_>,
-    o: &[f64; LANES],
-    t: &[f64; LANES],
-    u: &[[f64; LANES]; D],
-    out: &mut [[f64; LANES]; 3],
-) {
-    // SAFETY (loads and stores): arrays of LANES ≥ 4 f64.
-    let ov = _mm256_loadu_pd(o.as_ptr());
-    let tv = _mm256_loadu_pd(t.as_ptr());
-    let uv: [__m256d; D] = std::array::from_fn(|k| _mm256_loadu_pd(u[k].as_ptr()));
-    let one = _mm256_set1_pd(1.0);
-    let (mut sum, mut slope, mut bend) = (_mm256_setzero_pd(), _mm256_setzero_pd(), _mm256_setzero_pd());
-    for (g, &pg) in c.p.iter().enumerate() {
-        let mut q = _mm256_setzero_pd();
-        for v in c.basis[c.cum[g] * D..c.cum[g + 1] * D].chunks_exact(D) {
-            let mut dot = _mm256_mul_pd(uv[0], _mm256_set1_pd(v[0]));
-            for k in 1..D {
-                dot = _mm256_fmadd_pd(uv[k], _mm256_set1_pd(v[k]), dot);
-            }
-            q = _mm256_fmadd_pd(dot, dot, q);
-        }
-        let pv = _mm256_set1_pd(pg);
-        let inv = _mm256_div_pd(one, _mm256_sub_pd(_mm256_sub_pd(pv, ov), tv));
-        let d = _mm256_mul_pd(_mm256_mul_pd(_mm256_mul_pd(pv, q), inv), inv);
-        sum = _mm256_fmadd_pd(q, inv, sum);
-        slope = _mm256_add_pd(slope, d);
-        bend = _mm256_fmadd_pd(d, inv, bend);
-    }
-    _mm256_storeu_pd(out[0].as_mut_ptr(), sum);
-    _mm256_storeu_pd(out[1].as_mut_ptr(), slope);
-    _mm256_storeu_pd(out[2].as_mut_ptr(), bend);
-}
+sums_kernel!(
+    sums_block,
+    "avx512f",
+    __m512d,
+    _mm512_loadu_pd,
+    _mm512_storeu_pd,
+    _mm512_set1_pd,
+    _mm512_setzero_pd,
+    _mm512_add_pd,
+    _mm512_sub_pd,
+    _mm512_mul_pd,
+    _mm512_div_pd,
+    _mm512_fmadd_pd
+);
+sums_kernel!(
+    sums_block_avx2,
+    "avx2,fma",
+    __m256d,
+    _mm256_loadu_pd,
+    _mm256_storeu_pd,
+    _mm256_set1_pd,
+    _mm256_setzero_pd,
+    _mm256_add_pd,
+    _mm256_sub_pd,
+    _mm256_mul_pd,
+    _mm256_div_pd,
+    _mm256_fmadd_pd
+);
