@@ -278,11 +278,40 @@ SMALL_COMPONENT = {
 }
 
 
+# Roots 5 and 6 (ω² 419.5 and 428.8) in one interval between poles 400 and 763:
+# rational steps on root 6's branch bounced across both from 15.5 to 68.0 above
+# the pole and back, the bracket never halving, for 200 iterations (found by CI).
+BOUNCING = {
+    "spacecraft": {"translation": "free"},
+    "hub": {"mass": 3822.0, "inertia": [[50.0, 0.0, 0.0], [0.0, 57.0, 0.0], [0.0, 0.0, 58.0]]},
+    "hinged_panel": [
+        {"hinge": [1.4375, 0.0, 0.0], "hinge_axis": [1.0, 0.0, 0.0], "arm": [-0.75, 0.0, 0.0], "mass": 69.0,
+         "inertia": [[3.0, 0, 0], [0, 7.0, 0], [0, 0, 9.0]], "stiffness": 2289.0},
+        {"hinge": [-1.1875, -2.0, 1.125], "hinge_axis": [1.0, -1.0, -1.0], "arm": [-0.53515625, 1.625, 0.0],
+         "mass": 15.75, "inertia": [[3.0, 0, 0], [0, 7.0, 0], [0, 0, 9.0]], "stiffness": 701.77451327982},
+    ],
+    "platform": [
+        {"attach": [0.0, 0.5, 0.0], "axis": [-1.0, 0.0, 0.0], "length": 1.5, "bending": 269.0, "torsion": 3000.0,
+         "mass": 53.0, "inertia": [[5.0, 0, 0], [0, 6.0, 0], [0, 0, 8.0]], "offset": [1.0, 0.0, 1.0]},
+        {"attach": [0.0, -0.03125, 0.21875], "axis": [-1.0, 0.0, 0.0], "length": 1.5, "bending": 35140.0,
+         "torsion": 3000.0, "mass": 190.0, "inertia": [[5.0, 0, 0], [0, 6.0, 0], [0, 0, 8.0]],
+         "offset": [-0.375, 0.0, 0.0]},
+    ],
+}
+
+
+def test_two_roots_of_one_interval_converge_where_rational_steps_bounce():
+    doc = {**BOUNCING, "platform": [{**BOUNCING["platform"][0], "bending": 850.6526905852941},
+                                    BOUNCING["platform"][1]]}
+    assert_same(Spacecraft.from_dict(doc))
+
+
 @settings(max_examples=25, deadline=None)
 @given(random_craft(), st.booleans(), st.sampled_from([(None, None), (1, 5), (2, 7)]))
 @example(BESIDE_POLE, False, (None, None))
 @example(TWO_IN_ONE_INTERVAL, False, (None, None))
 @example(SMALL_COMPONENT, False, (None, None))
+@example(BOUNCING, False, (None, None))
 def test_portrait_roots_continued_along_grid_lines_are_each_points_own(doc, grid, threads_chunk):
     """The structured portrait starts each point's roots from the previous
     points of its grid line (each worker visits a contiguous segment, and

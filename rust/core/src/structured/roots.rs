@@ -62,6 +62,12 @@ struct Iter {
     /// Moved by one Newton step from an iterate whose T was at its rounding
     /// bound: accepted here at that bound, whatever its step.
     settling: bool,
+    /// The last two moves |Δτ| by a rational step or a bisection, newest first:
+    /// a rational step longer than half the older one bisects instead (as
+    /// Numerical Recipes' rtsafe), so that steps which bounce across two roots of
+    /// one interval without closing in (a craft whose root 6 took 200) halve
+    /// the bracket.
+    steps: [f64; 2],
     /// A predicted root that its interval does not hold, or that did not
     /// converge in [`PREDICTED_ROUNDS`]: to be started afresh.
     failed: bool,
@@ -269,6 +275,7 @@ impl Secular {
             predicted: true,
             seen: (false, false),
             settling: false,
+            steps: [f64::INFINITY; 2],
             failed: false,
             result: None,
         })
@@ -415,6 +422,7 @@ impl Secular {
             predicted: false,
             seen: (true, true),
             settling: false,
+            steps: [f64::INFINITY; 2],
             failed: false,
             result: None,
         }
@@ -508,12 +516,14 @@ impl Secular {
                     Some(&self.poles[s.a]).filter(|_| k <= ra as isize)
                 };
                 let tn = rational_step(s.tau, t, slope, pole.map(|p| p - s.origin), moving_right);
-                if tn > s.lo && tn < s.hi && !self.near_pole(s.a, s.origin, tn) {
+                let closing = (tn - s.tau).abs() <= 0.5 * s.steps[1];
+                if tn > s.lo && tn < s.hi && closing && !self.near_pole(s.a, s.origin, tn) {
                     if (tn - s.tau).abs() <= 2.0 * EPS * s.tau.abs() {
                         let u = DVector::from_vec(std::mem::take(&mut s.u));
                         let root = Root { lambda: s.origin + tn, u, curvature: slope };
                         return self.finish(s, root, tn, batch.scale[r], ws);
                     }
+                    s.steps = [(tn - s.tau).abs(), s.steps[0]];
                     s.tau = tn;
                     s.guess = Some((k, 0.0));
                     self.reorigin(s);
@@ -528,7 +538,9 @@ impl Secular {
             let root = self.settle(s.origin, tau, &mut ws.w)?;
             return self.finish(s, root, tau, batch.scale[r], ws);
         }
-        s.tau = 0.5 * (s.lo + s.hi);
+        let mid = 0.5 * (s.lo + s.hi);
+        s.steps = [(mid - s.tau).abs(), s.steps[0]];
+        s.tau = mid;
         self.reorigin(s);
         Ok(())
     }
