@@ -14,8 +14,9 @@
 //! G' = −ZᵀR'Z ⪯ 0, μ falls between the poles of R while τ/λ rises, so Newton
 //! on h(λ) = μ(λ) − τ/λ converges from T's rounding in one step (and is held
 //! there, [`Pending::new`]). The slope along u is uᵀR'u + p ‖Vᵀu‖²/τ² =
-//! uᵀR'u + p/(λ² ‖Zy‖²), free of the pole term's cancellation too. All such roots of a solution are refined together: one
-//! matrix product evaluates R and R' at every one of them.
+//! uᵀR'u + p/(λ² ‖Zy‖²), free of the pole term's cancellation too. All such
+//! roots of a solution are refined together: one batched evaluation gives R and
+//! R' at every one of them.
 
 use super::roots::{packed_form, unpack};
 use super::secular::{Batch, Root, Secular, EPS};

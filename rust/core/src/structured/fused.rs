@@ -126,69 +126,64 @@ pub(super) fn eval(
         let m = lanes.min(r_n - r0);
         // A short last block repeats its last point (its results are dropped).
         let lane = |j: usize| r0 + j.min(m - 1);
-        let o: [f64; LANES] = std::array::from_fn(|j| origin[lane(j)]);
-        let t: [f64; LANES] = std::array::from_fn(|j| tau[lane(j)]);
-        // No pole has index −1: lanes without an exclusion keep every term.
-        let skip: [i64; LANES] = std::array::from_fn(|j| match without {
-            Some(w) if j < m => w[r0 + j] as i64,
-            _ => -1,
-        });
-        let mut sc = [0.0; LANES];
-        let column = |k: usize| k * stride + 2 * r0;
-        let (mut tv, mut tpv) = ([[0.0; LANES]; 21], [[0.0; LANES]; 21]);
+        let inp = BlockIn {
+            o: std::array::from_fn(|j| origin[lane(j)]),
+            t: std::array::from_fn(|j| tau[lane(j)]),
+            // No pole has index −1: lanes without an exclusion keep every term.
+            skip: std::array::from_fn(|j| match without {
+                Some(w) if j < m => w[r0 + j] as i64,
+                _ => -1,
+            }),
+        };
+        let mut res = BlockOut { tv: [[0.0; LANES]; 21], tpv: [[0.0; LANES]; 21], sc: [0.0; LANES] };
         #[cfg(target_arch = "x86_64")]
         // SAFETY: `fused` checked that the CPU has the kernels' features.
         unsafe {
-            let (tv6, tpv6) = (&mut tv[..6], &mut tpv[..6]);
             match (k, np) {
-                (Kernels::Avx512, 6) => {
-                    block::<6>(poles, &o, &t, &skip, inv, tv6.try_into().unwrap(), tpv6.try_into().unwrap(), &mut sc)
-                }
-                (Kernels::Avx512, _) => block::<21>(poles, &o, &t, &skip, inv, &mut tv, &mut tpv, &mut sc),
-                (_, 6) => block_avx2::<6>(
-                    poles,
-                    &o,
-                    &t,
-                    &skip,
-                    inv,
-                    tv6.try_into().unwrap(),
-                    tpv6.try_into().unwrap(),
-                    &mut sc,
-                ),
-                _ => block_avx2::<21>(poles, &o, &t, &skip, inv, &mut tv, &mut tpv, &mut sc),
+                (Kernels::Avx512, 6) => block::<6>(poles, &inp, inv, &mut res),
+                (Kernels::Avx512, _) => block::<21>(poles, &inp, inv, &mut res),
+                (_, 6) => block_avx2::<6>(poles, &inp, inv, &mut res),
+                _ => block_avx2::<21>(poles, &inp, inv, &mut res),
             }
         }
+        let column = |k: usize| k * stride + 2 * r0;
         for k in 0..np {
-            out[column(k)..][..m].copy_from_slice(&tv[k][..m]);
-            out[column(k) + m..][..m].copy_from_slice(&tpv[k][..m]);
+            out[column(k)..][..m].copy_from_slice(&res.tv[k][..m]);
+            out[column(k) + m..][..m].copy_from_slice(&res.tpv[k][..m]);
         }
-        scale[r0..r0 + m].copy_from_slice(&sc[..m]);
+        scale[r0..r0 + m].copy_from_slice(&res.sc[..m]);
     }
 }
 
-/// One block of eight points: T − I into `tv`, T' into `tpv` (entry k, lane j),
-/// the scale into `sc`.
+/// One block's points, lane by lane: origins, offsets from them, and the pole
+/// whose term each leaves out (−1: none). A kernel of fewer lanes reads the first ones.
+struct BlockIn {
+    o: [f64; LANES],
+    t: [f64; LANES],
+    skip: [i64; LANES],
+}
+
+/// One block's sums: entry k of T − I and of T' at lane j (the first
+/// d(d+1)/2 entries written), and the scale.
+struct BlockOut {
+    tv: [[f64; LANES]; 21],
+    tpv: [[f64; LANES]; 21],
+    sc: [f64; LANES],
+}
+
+/// One block of eight points: T − I into `res.tv`, T' into `res.tpv`, the scale
+/// into `res.sc`.
 ///
 /// # Safety
 /// The CPU must support AVX-512F.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
-#[allow(clippy::too_many_arguments)]
-unsafe fn block<const NP: usize>(
-    poles: &Poles<'_>,
-    o: &[f64; LANES],
-    t: &[f64; LANES],
-    skip: &[i64; LANES],
-    inv: &mut [f64],
-    tv: &mut [[f64; LANES]; NP],
-    tpv: &mut [[f64; LANES]; NP],
-    sc: &mut [f64; LANES],
-) {
+unsafe fn block<const NP: usize>(poles: &Poles<'_>, inp: &BlockIn, inv: &mut [f64], res: &mut BlockOut) {
     // SAFETY (every load and store below): each pointer is that of an array or
     // chunk of exactly LANES f64, and loadu/storeu need no alignment.
-    let ov = _mm512_loadu_pd(o.as_ptr());
-    let tauv = _mm512_loadu_pd(t.as_ptr());
-    let skipv = _mm512_loadu_epi64(skip.as_ptr());
+    let ov = _mm512_loadu_pd(inp.o.as_ptr());
+    let tauv = _mm512_loadu_pd(inp.t.as_ptr());
+    let skipv = _mm512_loadu_epi64(inp.skip.as_ptr());
     let x = _mm512_add_pd(ov, tauv);
     let one = _mm512_set1_pd(1.0);
     let mut scale = one;
@@ -208,10 +203,10 @@ unsafe fn block<const NP: usize>(
             *a = _mm512_fmadd_pd(wv, _mm512_set1_pd(s), *a);
         }
     }
-    for (dst, a) in tv.iter_mut().zip(&acc) {
+    for (dst, a) in res.tv.iter_mut().zip(&acc) {
         _mm512_storeu_pd(dst.as_mut_ptr(), *a);
     }
-    _mm512_storeu_pd(sc.as_mut_ptr(), scale);
+    _mm512_storeu_pd(res.sc.as_mut_ptr(), scale);
     let mut acc = [_mm512_setzero_pd(); NP];
     for ((&p, row), r) in poles.p.iter().zip(poles.s.chunks_exact(NP)).zip(inv.chunks_exact(LANES)) {
         let r = _mm512_loadu_pd(r.as_ptr());
@@ -220,7 +215,7 @@ unsafe fn block<const NP: usize>(
             *a = _mm512_fmadd_pd(wd, _mm512_set1_pd(s), *a);
         }
     }
-    for (dst, a) in tpv.iter_mut().zip(&acc) {
+    for (dst, a) in res.tpv.iter_mut().zip(&acc) {
         _mm512_storeu_pd(dst.as_mut_ptr(), *a);
     }
 }
@@ -233,22 +228,12 @@ unsafe fn block<const NP: usize>(
 /// The CPU must support AVX2 and FMA.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-#[allow(clippy::too_many_arguments)]
-unsafe fn block_avx2<const NP: usize>(
-    poles: &Poles<'_>,
-    o: &[f64; LANES],
-    t: &[f64; LANES],
-    skip: &[i64; LANES],
-    inv: &mut [f64],
-    tv: &mut [[f64; LANES]; NP],
-    tpv: &mut [[f64; LANES]; NP],
-    sc: &mut [f64; LANES],
-) {
+unsafe fn block_avx2<const NP: usize>(poles: &Poles<'_>, inp: &BlockIn, inv: &mut [f64], res: &mut BlockOut) {
     // SAFETY (every load and store below): each pointer is that of an array or
     // chunk of at least four f64 (or i64), and loadu/storeu need no alignment.
-    let ov = _mm256_loadu_pd(o.as_ptr());
-    let tauv = _mm256_loadu_pd(t.as_ptr());
-    let skipv = _mm256_loadu_si256(skip.as_ptr().cast());
+    let ov = _mm256_loadu_pd(inp.o.as_ptr());
+    let tauv = _mm256_loadu_pd(inp.t.as_ptr());
+    let skipv = _mm256_loadu_si256(inp.skip.as_ptr().cast());
     let x = _mm256_add_pd(ov, tauv);
     let one = _mm256_set1_pd(1.0);
     let sign = _mm256_set1_pd(-0.0);
@@ -260,15 +245,15 @@ unsafe fn block_avx2<const NP: usize>(
         let dropped = _mm256_castsi256_pd(_mm256_cmpeq_epi64(_mm256_set1_epi64x(g as i64), skipv));
         _mm256_storeu_pd(r_out.as_mut_ptr(), _mm256_andnot_pd(dropped, r));
     }
-    _mm256_storeu_pd(sc.as_mut_ptr(), scale);
+    _mm256_storeu_pd(res.sc.as_mut_ptr(), scale);
     if NP == 6 {
-        accumulate_avx2::<NP, 0, 6, false>(poles, x, inv, tv);
-        accumulate_avx2::<NP, 0, 6, true>(poles, x, inv, tpv);
+        accumulate_avx2::<NP, 0, 6, false>(poles, x, inv, &mut res.tv);
+        accumulate_avx2::<NP, 0, 6, true>(poles, x, inv, &mut res.tpv);
     } else {
-        accumulate_avx2::<NP, 0, 11, false>(poles, x, inv, tv);
-        accumulate_avx2::<NP, 11, 10, false>(poles, x, inv, tv);
-        accumulate_avx2::<NP, 0, 11, true>(poles, x, inv, tpv);
-        accumulate_avx2::<NP, 11, 10, true>(poles, x, inv, tpv);
+        accumulate_avx2::<NP, 0, 11, false>(poles, x, inv, &mut res.tv);
+        accumulate_avx2::<NP, 11, 10, false>(poles, x, inv, &mut res.tv);
+        accumulate_avx2::<NP, 0, 11, true>(poles, x, inv, &mut res.tpv);
+        accumulate_avx2::<NP, 11, 10, true>(poles, x, inv, &mut res.tpv);
     }
 }
 
@@ -283,7 +268,7 @@ unsafe fn accumulate_avx2<const NP: usize, const K0: usize, const KN: usize, con
     poles: &Poles<'_>,
     x: __m256d,
     inv: &[f64],
-    out: &mut [[f64; LANES]; NP],
+    out: &mut [[f64; LANES]; 21],
 ) {
     // SAFETY: chunks of four f64 and arrays of LANES ≥ 4 f64.
     let mut acc = [_mm256_setzero_pd(); KN];

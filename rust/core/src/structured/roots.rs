@@ -501,10 +501,7 @@ impl Secular {
             if at_rounding || (slope > 0.0 && t.abs() <= 4.0 * EPS * s.tau.abs() * slope) || collapsed {
                 // The last Newton step still moves λ to within T's actual rounding.
                 let tau = if in_bracket { newton } else { s.tau };
-                // The iterate ends here: its vector moves into the root.
-                let u = DVector::from_vec(std::mem::take(&mut s.u));
-                let root = Root { lambda: s.origin + tau, u, curvature: slope };
-                return self.finish(s, root, tau, batch.scale[r], ws);
+                return self.end_at(s, tau, slope, batch.scale[r], ws);
             }
             if slope > 0.0 {
                 // The top r_b branches run to +∞ at p_b, the bottom r_a to −∞ at p_a.
@@ -519,9 +516,7 @@ impl Secular {
                 let closing = (tn - s.tau).abs() <= 0.5 * s.steps[1];
                 if tn > s.lo && tn < s.hi && closing && !self.near_pole(s.a, s.origin, tn) {
                     if (tn - s.tau).abs() <= 2.0 * EPS * s.tau.abs() {
-                        let u = DVector::from_vec(std::mem::take(&mut s.u));
-                        let root = Root { lambda: s.origin + tn, u, curvature: slope };
-                        return self.finish(s, root, tn, batch.scale[r], ws);
+                        return self.end_at(s, tn, slope, batch.scale[r], ws);
                     }
                     s.steps = [(tn - s.tau).abs(), s.steps[0]];
                     s.tau = tn;
@@ -583,6 +578,14 @@ impl Secular {
             s.lo += shift;
             s.hi += shift;
         }
+    }
+
+    /// End root `s` at offset `tau` from its origin with slope uᵀT'u = `slope`:
+    /// the iterate's vector moves into the root ([`Secular::finish`]).
+    fn end_at(&self, s: &mut Iter, tau: f64, slope: f64, scale: f64, ws: &mut Work) -> Result<()> {
+        let u = DVector::from_vec(std::mem::take(&mut s.u));
+        let root = Root { lambda: s.origin + tau, u, curvature: slope };
+        self.finish(s, root, tau, scale, ws)
     }
 
     /// Store the converged `root`, at offset `tau` from `s.origin` (with

@@ -3,6 +3,9 @@
 //! of the secular iteration, which runs hundreds of times per solution.
 
 const EPS: f64 = f64::EPSILON;
+/// Bunch–Kaufman's pivot threshold α = (1 + √17)/8, which bounds the growth of
+/// the factors.
+const BK_ALPHA: f64 = 0.6403882032022076;
 
 /// Cyclic Jacobi on the symmetric column-major `a` (d × d), accumulating the
 /// rotations into `v`; false when 30 sweeps do not diagonalise it (or on NaN).
@@ -88,7 +91,6 @@ pub fn ldl(a: &mut [f64], n: usize, piv: &mut Vec<Pivot>) -> (usize, bool) {
 /// reciprocal per pivot (a count is a third of the isolating step's time).
 #[inline(always)]
 fn factor<const FACTORS: bool>(a: &mut [f64], n: usize, piv: &mut Vec<Pivot>) -> (usize, bool) {
-    let alpha = (1.0 + 17f64.sqrt()) / 8.0;
     let (mut count, mut regular) = (0, true);
     piv.clear();
     let mut k = 0;
@@ -101,13 +103,13 @@ fn factor<const FACTORS: bool>(a: &mut [f64], n: usize, piv: &mut Vec<Pivot>) ->
                 r = i;
             }
         }
-        let (two, swapped, with) = if lambda == 0.0 || akk >= alpha * lambda {
+        let (two, swapped, with) = if lambda == 0.0 || akk >= BK_ALPHA * lambda {
             (false, k, k)
         } else {
             let sigma = (k..n).filter(|&i| i != r).map(|i| a[i + r * n].abs()).fold(0.0, f64::max);
-            if akk * sigma >= alpha * lambda * lambda {
+            if akk * sigma >= BK_ALPHA * lambda * lambda {
                 (false, k, k)
-            } else if a[r + r * n].abs() >= alpha * sigma {
+            } else if a[r + r * n].abs() >= BK_ALPHA * sigma {
                 (false, k, r)
             } else {
                 (true, k + 1, r)
@@ -177,7 +179,6 @@ fn factor<const FACTORS: bool>(a: &mut [f64], n: usize, piv: &mut Vec<Pivot>) ->
 /// count inlined into the root step made that step 3–5 % slower.
 #[inline(never)]
 pub fn count_unpivoted<const D: usize>(t: &[f64], sigma: f64) -> Option<usize> {
-    let alpha = (1.0 + 17f64.sqrt()) / 8.0;
     // a[c][r]: column c, row r.
     let mut a = [[0.0; D]; D];
     for (c, col) in a.iter_mut().enumerate() {
@@ -188,7 +189,7 @@ pub fn count_unpivoted<const D: usize>(t: &[f64], sigma: f64) -> Option<usize> {
     for k in 0..D {
         let lambda = a[k][k + 1..].iter().fold(0.0, |m: f64, x| m.max(x.abs()));
         let p = a[k][k];
-        if !(lambda == 0.0 || p.abs() >= alpha * lambda) {
+        if !(lambda == 0.0 || p.abs() >= BK_ALPHA * lambda) {
             return None;
         }
         count += usize::from(p <= 0.0);
@@ -304,6 +305,7 @@ mod tests {
             let mut a = with_eigenvalues(&vals);
             assert_eq!(nonpositive_count(&mut a, n, &mut Vec::new()), expect, "{vals:?}");
         }
+        assert_eq!(BK_ALPHA, (1.0 + 17f64.sqrt()) / 8.0);
         // A zero diagonal forces the 2 × 2 pivot: [[0, 1], [1, 0]] has ±1.
         let mut a = vec![0.0, 1.0, 1.0, 0.0];
         assert_eq!(nonpositive_count(&mut a, 2, &mut Vec::new()), 1);
