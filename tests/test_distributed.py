@@ -266,3 +266,16 @@ def test_cli_runs_on_a_scheduler_address(client, capsys, tmp_path):
     assert fd.load_zarr(save).shape == (3, 4)
     assert main(["portrait", "geo_comsat", *sweep, "--scheduler", "x", "--workers", "2"]) == 2
     assert "one of the two" in capsys.readouterr().err
+
+
+def test_load_portrait_opens_both_formats(client, sc, tmp_path):
+    sweeps = grid()
+    mem = portrait(sc, sweeps, axis="z", order="tracked", progress=False)
+    mem.save(tmp_path / "p.npz")
+    portrait(sc, sweeps, axis="z", order="tracked", progress=False, backend="dask", client=client,
+             out=str(tmp_path / "p.zarr"))
+    for name in ("p.npz", "p.zarr"):
+        for mmap in (False, True):
+            back = load_portrait(tmp_path / name, mmap=mmap)
+            assert_same(back, mem)
+            assert back.spacecraft.to_toml() == sc.to_toml()

@@ -8,19 +8,40 @@ import sys
 
 import numpy as np
 import pytest
+import scipy.linalg
 
 import flexcraft
 
 EXAMPLES = pathlib.Path(__file__).resolve().parents[1] / "docs" / "examples"
 sys.path.insert(0, str(EXAMPLES))
-from make_reflector_modes import BOOM, cantilever_modes  # noqa: E402
+from make_reflector_modes import BOOM, boom_matrices, cantilever_modes  # noqa: E402
 
 
 def test_the_modes_table_is_what_its_script_writes():
+    """The stored table against a recomputation on this machine, at the accuracy
+    LAPACK documents for the symmetric-definite problem K x = λ M x (Users' Guide,
+    "Error bounds for the generalized symmetric definite eigenproblem"):
+    |δλ| ≤ ε‖K‖‖M⁻¹‖, and a cluster's invariant subspace turns by at most
+    ε‖K‖‖M⁻¹‖κ(M)^½ over its gap. The table was written on another CPU, whose
+    BLAS rounds differently; equal-frequency pairs are compared through their
+    basis-free effective-mass matrices Σ p pᵀ."""
     freq, part = cantilever_modes()
     table = flexcraft.read_modes(EXAMPLES / "reflector_modes.csv")
-    np.testing.assert_allclose(table["frequencies_hz"], freq, rtol=1e-14)
-    np.testing.assert_allclose(np.asarray(table["participation"]), part, rtol=1e-12, atol=1e-12)
+    stored_f, stored_p = np.asarray(table["frequencies_hz"]), np.asarray(table["participation"])
+    mass, stiffness = boom_matrices()
+    eps = np.finfo(float).eps
+    spread = np.linalg.norm(stiffness, 2) * np.linalg.norm(np.linalg.inv(mass), 2)
+    lam = (2 * np.pi * freq) ** 2
+    # ω = √λ: half of λ's relative error.
+    np.testing.assert_array_less(np.abs(stored_f / freq - 1), eps * spread / (2 * lam))
+    clusters = np.split(np.arange(freq.size), np.flatnonzero(np.diff(freq) > 1e-6 * freq[1:]) + 1)
+    every = np.sort(scipy.linalg.eigvalsh(stiffness, mass))
+    for c in clusters:
+        others = every[(every < lam[c].min() * (1 - 1e-6)) | (every > lam[c].max() * (1 + 1e-6))]
+        gap = np.min(np.abs(others - lam[c].mean()))
+        turn = eps * spread * np.sqrt(np.linalg.cond(mass)) / gap
+        g, g_stored = part[:, c] @ part[:, c].T, stored_p[:, c] @ stored_p[:, c].T
+        assert np.max(np.abs(g_stored - g)) <= 2 * turn * np.max(np.abs(g)), c
 
 
 def test_fe_appendage_reproduces_the_explicit_beam_it_came_from():

@@ -24,15 +24,26 @@ BOOM = {
 }
 
 
+def _lagrange() -> flexcraft.LagrangeModel:
+    sc = flexcraft.Spacecraft.from_dict({"hub": {"mass": 1.0, "inertia": np.eye(3).tolist()}, "beam": [BOOM]})
+    return flexcraft.lagrange_model(sc, translation="free")
+
+
+def boom_matrices() -> tuple[np.ndarray, np.ndarray]:
+    """Mass and stiffness of the boom's elastic coordinates, root clamped (SI)."""
+    lag = _lagrange()
+    e = slice(6, lag.mass.shape[0])
+    return lag.mass[e, e], lag.stiffness[e, e]
+
+
 def cantilever_modes(n_modes: int = 6) -> tuple[np.ndarray, np.ndarray]:
     """Frequencies (Hz) and participation (6 × n_modes) of the clamped boom."""
-    sc = flexcraft.Spacecraft.from_dict({"hub": {"mass": 1.0, "inertia": np.eye(3).tolist()}, "beam": [BOOM]})
-    lag = flexcraft.lagrange_model(sc, translation="free")
-    m, k = lag.mass, lag.stiffness
-    e = slice(6, m.shape[0])
-    w2, phi = scipy.linalg.eigh(k[e, e], m[e, e])
+    lag = _lagrange()
+    e = slice(6, lag.mass.shape[0])
+    mass, stiffness = boom_matrices()
+    w2, phi = scipy.linalg.eigh(stiffness, mass)
     phi = phi[:, :n_modes]
-    coupling = m[:6, e] @ phi  # rows θx, θy, θz, x, y, z
+    coupling = lag.mass[:6, e] @ phi  # rows θx, θy, θz, x, y, z
     participation = np.vstack([coupling[3:], coupling[:3]])
     return np.sqrt(w2[:n_modes]) / (2 * np.pi), participation
 

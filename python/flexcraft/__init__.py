@@ -6,7 +6,7 @@ in ``_deg``.
 """
 
 from . import examples
-from .errors import ConditioningError, FlexcraftError, ModelError, SolverError
+from .errors import ConditioningError, FlexcraftError, FlexcraftWarning, ModelError, SolverError
 from .lagrange import LagrangeModel, lagrange_model
 from .lfs import Classification, SpacecraftClassification, classify, classify_spacecraft
 from .modal import ModalModel, StepResponse, modal_model
@@ -30,6 +30,7 @@ __all__ = [
     "DoublePhasePlane",
     "ConditioningError",
     "FlexcraftError",
+    "FlexcraftWarning",
     "LagrangeModel",
     "ModalModel",
     "Minimum",

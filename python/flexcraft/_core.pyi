@@ -88,6 +88,7 @@ def portrait(
     chunk: int = 2048,
     threads: int | None = None,
     solver: str = "auto",
+    start: int = 0,
 ) -> tuple[list[int], int]: ...
 
 _Plant = tuple[

@@ -1,46 +1,109 @@
 """Storage of portraits: output arrays in memory or streamed to memory-mapped
 ``.npy`` files, and atomic uncompressed ``.npz`` files (written under a temporary
-name, then renamed), memory-mappable member by member."""
+name, then renamed), memory-mappable member by member.
+
+A streamed run keeps its arrays in a hidden folder beside ``out`` named by the
+digest of its inputs (``.p.npz.<key>.partial``), with the number of points
+finished so far. An interrupted run (a killed process) leaves that folder; the
+next run of the same inputs resumes from it, and any run with the same ``out``
+removes the folders of other inputs whose process is gone, saying so.
+"""
 
 from __future__ import annotations
 
+import glob
 import io
 import json
 import os
-import secrets
 import shutil
+import warnings
 import zipfile
 from typing import Any
 
 import numpy as np
 
+from ._atomic import atomic_path, hidden_name, write_bytes
+from .errors import FlexcraftWarning, ModelError
+
 ARRAYS = ("omega", "k", "alpha_c", "lfs", "dominant", "mac")
 DTYPES = {"omega": float, "k": float, "alpha_c": float, "lfs": bool, "dominant": np.int64, "mac": float}
-
-
-def tmp_name(path: str, suffix: str) -> str:
-    directory, base = os.path.split(os.path.abspath(path))
-    return os.path.join(directory, f".{base}.{secrets.token_hex(6)}{suffix}")
+_OWNER, _PROGRESS = "owner", "progress.json"
 
 
 class Store:
-    """Output arrays, in memory or as memory-mapped .npy files beside ``out``."""
+    """Output arrays, in memory or as memory-mapped .npy files beside ``out``.
 
-    def __init__(self, out: Any, shape: tuple[int, ...]) -> None:
+    Parameters
+    ----------
+    out : path or None
+        The ``.npz`` to stream to (None: arrays in memory).
+    shape : tuple of int
+        The grid.
+    key : str
+        Digest of every input that determines the values (names the partial folder).
+    line : int
+        Points per tracked line in visiting order (1 untracked): a resumed run
+        starts at a line's first point, where tracking needs no predecessor.
+    """
+
+    def __init__(self, out: Any, shape: tuple[int, ...], key: str = "", line: int = 1) -> None:
         self.out = None if out is None else os.fspath(out)
         if self.out is not None and not os.path.isdir(os.path.dirname(os.path.abspath(self.out))):
             raise FileNotFoundError(2, "No such directory", os.path.dirname(os.path.abspath(self.out)))
         self.shape = shape
-        self.dir = None if self.out is None else tmp_name(self.out, ".partial")
+        self.line = line
+        self.dir = None if self.out is None else hidden_name(self.out, f"{key[:16]}.partial")
+        self.resumed = False
         self.data: dict[str, np.ndarray] = {}
+
+    def open(self, *, resume: bool = True) -> int:
+        """Prepare the partial folder; the first point (visiting order) left to compute.
+
+        Removes the partial folders of other inputs for the same ``out`` whose run
+        is gone, and resumes this one's if an earlier run was killed (or removes it
+        too when not ``resume``: a run whose points arrive out of order), warning
+        (:class:`~flexcraft.errors.FlexcraftWarning`) about either.
+
+        Raises
+        ------
+        ModelError
+            When a live process is writing this very portrait.
+        """
+        if self.dir is None:
+            return 0
+        for other in sorted(glob.glob(glob.escape(hidden_name(self.out, "")) + "*.partial")):
+            if (other != self.dir or not resume) and not _alive(other):
+                shutil.rmtree(other, ignore_errors=True)
+                warnings.warn(f"{self.out}: removed {os.path.basename(other)}, left by an interrupted run of "
+                              "other inputs", FlexcraftWarning, stacklevel=3)
+        start = 0
+        if os.path.isdir(self.dir):
+            if _alive(self.dir):
+                raise ModelError("out", f"{self.out} is being written by another process ({_owner(self.dir)}); "
+                                        "wait for it to finish or choose another path")
+            start = _done(self.dir) // self.line * self.line
+            if start == 0:
+                shutil.rmtree(self.dir, ignore_errors=True)
+            else:
+                self.resumed = True
+                warnings.warn(f"{self.out}: resuming an interrupted run of the same inputs at point {start} of "
+                              f"{int(np.prod(self.shape))}", FlexcraftWarning, stacklevel=3)
+        os.makedirs(self.dir, exist_ok=True)
+        write_bytes(os.path.join(self.dir, _OWNER), _me().encode())
+        return start
 
     def _alloc(self, name: str, shape: tuple[int, ...], dtype: Any) -> np.ndarray:
         # No fill: every point is written before the arrays are read.
         if self.dir is None:
             return np.empty(shape, dtype=dtype)
-        if not os.path.isdir(self.dir):
-            os.mkdir(self.dir)
-        return np.lib.format.open_memmap(os.path.join(self.dir, f"{name}.npy"), mode="w+", dtype=dtype, shape=shape)
+        path = os.path.join(self.dir, f"{name}.npy")
+        if self.resumed:
+            arr = np.lib.format.open_memmap(path, mode="r+")
+            if arr.shape != shape or arr.dtype != np.dtype(dtype):
+                raise ModelError("out", f"{self.dir} holds {name} of shape {arr.shape}, expected {shape}: "
+                                        "remove the folder to start afresh")
+            return arr
+        return np.lib.format.open_memmap(path, mode="w+", dtype=dtype, shape=shape)
 
     def allocate(self, n_modes: int, n_axes: int, tracked: bool) -> dict[str, np.ndarray]:
         """The output arrays, flat over the grid (row-major), for the core to write
@@ -53,6 +116,16 @@ class Store:
             shapes["mac"] = (n, n_modes)
         self.data = {name: self._alloc(name, shape, DTYPES[name]) for name, shape in shapes.items()}
         return self.data
+
+    def mark(self, stop: int) -> None:
+        """Record that the points before ``stop`` (visiting order) are stored:
+        their arrays are flushed to disk before the count is."""
+        if self.dir is None:
+            return
+        for arr in self.data.values():
+            if isinstance(arr, np.memmap):
+                arr.flush()
+        write_bytes(os.path.join(self.dir, _PROGRESS), json.dumps({"done": stop}).encode())
 
     def write(self, c: dict[str, Any]) -> None:
         """Store one chunk of results at its grid indices ``c["index"]``."""
@@ -90,9 +163,54 @@ class Store:
         shutil.rmtree(self.dir, ignore_errors=True)
 
     def abort(self) -> None:
+        """Remove the partial folder: the run stopped in this process (an error,
+        Ctrl-C), so nothing is left behind; only a killed process leaves one."""
         self.data.clear()
         if self.dir is not None:
             shutil.rmtree(self.dir, ignore_errors=True)
+
+
+def _me() -> str:
+    """This process: its id and, where the system says, its start time (ids are reused)."""
+    return f"{os.getpid()} {_started(os.getpid())}"
+
+
+def _started(pid: int) -> str:
+    try:
+        with open(f"/proc/{pid}/stat", "rb") as fh:
+            return fh.read().rsplit(b")", 1)[1].split()[19].decode()
+    except (OSError, IndexError):
+        return ""
+
+
+def _owner(folder: str) -> str:
+    try:
+        with open(os.path.join(folder, _OWNER)) as fh:
+            return fh.read().strip()
+    except OSError:
+        return ""
+
+
+def _alive(folder: str) -> bool:
+    """Whether the process that wrote ``folder`` still runs."""
+    pid, _, started = _owner(folder).partition(" ")
+    if not pid.isdigit():
+        return False
+    try:
+        os.kill(int(pid), 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return not started or started == _started(int(pid))
+
+
+def _done(folder: str) -> int:
+    try:
+        with open(os.path.join(folder, _PROGRESS)) as fh:
+            return int(json.load(fh)["done"])
+    except (OSError, ValueError, KeyError, TypeError):
+        return 0
 
 
 def write_npz(path: str, arrays: dict[str, np.ndarray], meta: dict[str, Any], *,
@@ -101,22 +219,16 @@ def write_npz(path: str, arrays: dict[str, np.ndarray], meta: dict[str, Any], *,
 
     ``files`` are .npy files copied in as members (reshaped to ``shapes``).
     """
-    tmp = tmp_name(path, ".tmp")
-    try:
-        with zipfile.ZipFile(tmp, "w", zipfile.ZIP_STORED, allowZip64=True) as z:
-            z.writestr("meta.npy", _npy_bytes(np.array(json.dumps(meta))))
-            for name, arr in arrays.items():
-                with z.open(f"{name}.npy", "w", force_zip64=True) as fh:
-                    np.lib.format.write_array(fh, np.asarray(arr), allow_pickle=False)
-            for name, src in (files or {}).items():
-                arr = np.load(src, mmap_mode="r").reshape((shapes or {})[name])
-                with z.open(f"{name}.npy", "w", force_zip64=True) as fh:
-                    np.lib.format.write_array(fh, arr, allow_pickle=False)
-                del arr
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.remove(tmp)
+    with atomic_path(path) as tmp, zipfile.ZipFile(tmp, "w", zipfile.ZIP_STORED, allowZip64=True) as z:
+        z.writestr("meta.npy", _npy_bytes(np.array(json.dumps(meta))))
+        for name, arr in arrays.items():
+            with z.open(f"{name}.npy", "w", force_zip64=True) as fh:
+                np.lib.format.write_array(fh, np.asarray(arr), allow_pickle=False)
+        for name, src in (files or {}).items():
+            arr = np.load(src, mmap_mode="r").reshape((shapes or {})[name])
+            with z.open(f"{name}.npy", "w", force_zip64=True) as fh:
+                np.lib.format.write_array(fh, arr, allow_pickle=False)
+            del arr
 
 
 def _npy_bytes(arr: np.ndarray) -> bytes:

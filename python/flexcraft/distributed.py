@@ -32,7 +32,6 @@ from __future__ import annotations
 
 import contextlib
 import gc
-import hashlib
 import json
 import math
 import os
@@ -46,6 +45,7 @@ import numpy as np
 
 from . import _inputs
 from ._portrait_io import ARRAYS, Store
+from ._run_key import run_key
 from .errors import FlexcraftError, ModelError
 from .portrait import Portrait, _Progress, _solve, _sweeps, load_portrait
 from .spacecraft import Spacecraft
@@ -115,16 +115,9 @@ class _Job:
 
     def key(self) -> str:
         """A digest of every input that determines the values (not the block shape)."""
-        h = hashlib.sha256(json.dumps({
-            "spacecraft": self.sc.to_toml(), "paths": self.paths, "points": self.points, "t_axis": self.t_axis,
-            "order": self.order, "axis": self.axis, "f": self.f, "reference_time": self.reference_time,
-            "translation": self.translation, "mac_min": self.mac_min, "cluster_tol": self.cluster_tol,
-            "solver": self.solver,
-        }, sort_keys=True).encode())
-        for c in self.columns:
-            h.update(np.ascontiguousarray(c, dtype=float).tobytes())
-            h.update(b"|")
-        return h.hexdigest()
+        return run_key(self.sc, self.paths, self.columns, points=self.points, t_axis=self.t_axis, order=self.order,
+                       axis=self.axis, f=self.f, reference_time=self.reference_time, translation=self.translation,
+                       mac_min=self.mac_min, cluster_tol=self.cluster_tol, solver=self.solver)
 
     def portrait(self, arrays: Mapping[str, Any]) -> Portrait:
         """A :class:`Portrait` of these inputs holding ``arrays``."""
@@ -386,18 +379,11 @@ def load_zarr(path: str | os.PathLike[str], *, lazy: bool = True) -> Portrait:
     ModelError
         As :func:`open_dataset`.
     """
-    from .spacecraft import loads
-
     ds = open_dataset(path)
     meta = json.loads(ds.attrs["flexcraft"])
     arrays = {name: (ds[name].data if lazy else ds[name].values) if name in ds else None for name in ARRAYS}
     coords = {p: np.asarray(ds[p].values) for p in meta["paths"]}
-    return Portrait(
-        dims=tuple(meta["dims"]), coords=coords, axis=meta["axis"], f=float(meta["f"]),
-        reference_time=float(meta["reference_time"]), order=meta["order"], track=meta["track"],
-        name=meta["name"], spacecraft=None if meta["spacecraft"] is None else loads(meta["spacecraft"]),
-        translation=meta["translation"], **arrays,
-    )
+    return Portrait._stored(os.fspath(path), meta, coords, arrays)
 
 
 # -- running ----------------------------------------------------------------------------
@@ -439,7 +425,8 @@ def run(sc: Spacecraft, paths_: list[str], columns: list[np.ndarray], *, points:
         _gather(client, job, _zarr_block, [b for b in job.blocks() if not done[b]], progress,
                 lambda b, n: None, int(sum(_size(job, b) for b in job.blocks() if done[b])))
         return load_zarr(zarr_out)
-    store = Store(out, job.shape)
+    store = Store(out, job.shape, job.key())
+    store.open(resume=False)
     try:
         _gather(client, job, _raw_block, job.blocks(), progress, lambda b, raw: store.write(raw), 0)
         result = job.portrait(store.arrays(axis))

@@ -17,11 +17,19 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["ConditioningError", "FlexcraftError", "ModelError", "SolverError"]
+__all__ = ["ConditioningError", "FlexcraftError", "FlexcraftWarning", "ModelError", "SolverError"]
 
 
 class FlexcraftError(Exception):
     """Base class of every error flexcraft raises on purpose."""
+
+
+class FlexcraftWarning(UserWarning):
+    """Base class of every warning flexcraft issues: something legal but worth
+    a look (a likely unit slip, a resumed run), never a wrong answer.
+
+    Filter them as a family, e.g. ``warnings.simplefilter("error", FlexcraftWarning)``.
+    """
 
 
 class ModelError(FlexcraftError, ValueError):

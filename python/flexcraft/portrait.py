@@ -49,7 +49,9 @@ import numpy as np
 from . import _core, _inputs, paths
 from ._display import Displayed, Report
 from ._portrait_io import ARRAYS as _ARRAYS
-from ._portrait_io import Store, mmap_member, tmp_name, write_npz
+from ._atomic import atomic_path
+from ._portrait_io import Store, mmap_member, write_npz
+from ._run_key import run_key
 from .errors import ModelError
 from .spacecraft import Spacecraft, loads
 
@@ -199,6 +201,18 @@ class Portrait(Displayed):
             "spacecraft": None if self.spacecraft is None else self.spacecraft.to_toml(),
         }
 
+    @classmethod
+    def _stored(cls, path: str, meta: dict[str, Any], coords: dict[str, Any], arrays: dict[str, Any]) -> Portrait:
+        """The portrait of stored metadata ``meta`` (as :meth:`_meta` writes it) and arrays."""
+        if meta.get("format") != _FORMAT:
+            raise ModelError(path, f"not a flexcraft portrait (format {meta.get('format')!r})")
+        sc = None if meta["spacecraft"] is None else loads(meta["spacecraft"])
+        return cls(
+            dims=tuple(meta["dims"]), coords=coords, axis=meta["axis"], f=float(meta["f"]),
+            reference_time=float(meta["reference_time"]), order=meta["order"], track=meta["track"],
+            name=meta["name"], spacecraft=sc, translation=meta["translation"], **arrays,
+        )
+
     def save(self, path: str | os.PathLike[str]) -> None:
         """Write the portrait to an ``.npz`` file atomically (temporary name, then rename).
 
@@ -275,13 +289,8 @@ class Portrait(Displayed):
         header = ",".join(c[0] for c in cols)
         table = np.column_stack([c[1] for c in cols])
         fmt = ["%.17g"] * table.shape[1]
-        tmp = tmp_name(os.fspath(path), ".tmp")
-        try:
+        with atomic_path(path) as tmp:
             np.savetxt(tmp, table, delimiter=",", header=header, comments="", fmt=fmt)
-            os.replace(tmp, path)
-        finally:
-            if os.path.exists(tmp):
-                os.remove(tmp)
 
     # -- minima ----------------------------------------------------------------------
 
@@ -449,10 +458,10 @@ class _Progress:
 def _solve(sc: Spacecraft, paths_: list[str], columns: list[Any], *, points: bool, axis: str | None, f: float,
            reference_time: float, track: int | None, translation: str | None, store: Store | None = None,
            done: Any = None, chunk: int = 4096, threads: int | None = None, mac_min: float = 0.8,
-           cluster_tol: float = 1e-9, solver: str = "auto") -> dict[str, np.ndarray]:
+           cluster_tol: float = 1e-9, solver: str = "auto", start: int = 0) -> dict[str, np.ndarray]:
     """Run the core over a grid into ``store`` (a new in-memory one by default),
-    calling ``done(start, count)`` after every chunk; return the store's arrays,
-    flat in grid order, with ``index`` = 0..n_points."""
+    from visiting position ``start`` on, calling ``done(start, count)`` after every
+    chunk; return the store's arrays, flat in grid order, with ``index`` = 0..n_points."""
     flat = sc.flatten()
     trans = _inputs.translation(translation, flat.translation)
     groups = [_target(sc, p) for p in paths_]
@@ -466,7 +475,7 @@ def _solve(sc: Spacecraft, paths_: list[str], columns: list[Any], *, points: boo
                    lambda n_modes: store.allocate(n_modes, len(axes), track is not None),
                    done if done is not None else (lambda start, count: None),
                    f=f, reference_time=reference_time, track=track, mac_min=mac_min,
-                   cluster_tol=cluster_tol, chunk=chunk, threads=threads, solver=solver)
+                   cluster_tol=cluster_tol, chunk=chunk, threads=threads, solver=solver, start=start)
     return {"index": np.arange(int(np.prod(shape))), **store.data}
 
 
@@ -677,12 +686,23 @@ def portrait(
         structured = solver == "structured" or (solver == "auto" and n >= _core.STRUCTURED_FROM)
         chunk = int(np.clip(4e6 / (n**1.5 + 1) if structured else 2e6 / (n**2 + 1), 32, 4096))
     chunk = _inputs.whole(chunk, "chunk", 1, 2**31)
+    key = run_key(sc, paths_, columns, points=points, t_axis=t_axis, order=order, axis=axis, f=f,
+                  reference_time=reference_time, translation=translation, mac_min=mac_min, cluster_tol=cluster_tol,
+                  solver=solver)
+    store = Store(out, shape, key, line=1 if t_axis is None else shape[t_axis])
+    start = store.open()
     bar = _Progress(progress, total, total > chunk)
-    store = Store(out, shape)
     try:
+        if start:
+            bar.update(start)
+
+        def done(first: int, count: int) -> None:
+            store.mark(first + count)
+            bar.update(count)
+
         _solve(sc, paths_, columns, points=points, axis=axis, f=f, reference_time=reference_time,
-               track=t_axis, translation=translation, store=store, done=lambda start, count: bar.update(count),
-               chunk=chunk, threads=threads, mac_min=mac_min, cluster_tol=cluster_tol, solver=solver)
+               track=t_axis, translation=translation, store=store, done=done, chunk=chunk, threads=threads,
+               mac_min=mac_min, cluster_tol=cluster_tol, solver=solver, start=start)
         coords = {p: np.asarray(c) for p, c in zip(paths_, columns)}
         result = Portrait(
             dims=dims, coords=coords, axis=axis, f=f, reference_time=reference_time, order=order,
@@ -701,13 +721,16 @@ def portrait(
 
 
 def load_portrait(path: str | os.PathLike[str], *, mmap: bool = False) -> Portrait:
-    """Read a portrait from an ``.npz`` file written by :meth:`Portrait.save` or ``portrait(out=...)``.
+    """Read a stored portrait: an ``.npz`` file written by :meth:`Portrait.save`
+    or ``portrait(out="p.npz")``, or a Zarr store written by
+    ``portrait(..., backend="dask", out="p.zarr")``.
 
     Parameters
     ----------
     path : str or os.PathLike
     mmap : bool, default False
-        Memory-map the arrays instead of reading them (for grids larger than memory).
+        Read the arrays on demand instead of whole (for grids larger than
+        memory): memory-mapped ``.npz`` members, dask arrays over a Zarr store.
 
     Returns
     -------
@@ -715,17 +738,33 @@ def load_portrait(path: str | os.PathLike[str], *, mmap: bool = False) -> Portra
 
     Raises
     ------
+    FileNotFoundError
+        When nothing is at ``path``.
     ModelError
-        When the file is not a flexcraft portrait.
+        When ``path`` is neither a flexcraft ``.npz`` portrait nor a finished
+        flexcraft Zarr store (or the store needs the ``distributed`` extra).
     """
     path = os.fspath(path)
+    if os.path.isdir(path):
+        if not any(os.path.exists(os.path.join(path, m)) for m in ("zarr.json", ".zgroup")):
+            raise ModelError(path, "is a folder but not a Zarr store: expected a portrait .npz file or a "
+                                   "portrait(..., backend='dask', out='p.zarr') store")
+        try:
+            from . import distributed
+        except ImportError as exc:  # pragma: no cover - the test extra has them
+            raise ModelError(path, f"reading a Zarr portrait needs the distributed extra "
+                                   f"(pip install 'flexcraft[distributed]'): {exc}") from None
+        return distributed.load_zarr(path, lazy=mmap)
+    if not os.path.exists(path):
+        raise FileNotFoundError(2, "No such file or directory", path)
+    if not zipfile.is_zipfile(path):
+        raise ModelError(path, "not a flexcraft portrait: expected an .npz file written by Portrait.save or "
+                               "portrait(out=...), or a Zarr store folder")
     with zipfile.ZipFile(path) as z:
         members = {os.path.splitext(i.filename)[0]: i for i in z.infolist()}
         if "meta" not in members:
             raise ModelError(path, "not a flexcraft portrait (no meta)")
         meta = json.loads(str(np.load(z.open(members["meta"]), allow_pickle=False)))
-        if meta.get("format") != _FORMAT:
-            raise ModelError(path, f"not a flexcraft portrait (format {meta.get('format')!r})")
 
         def read(name: str) -> np.ndarray:
             info = members[name]
@@ -734,10 +773,5 @@ def load_portrait(path: str | os.PathLike[str], *, mmap: bool = False) -> Portra
             return np.load(z.open(info), allow_pickle=False)
 
         arrays = {name: read(name) if name in members else None for name in _ARRAYS}
-        coords = {p: read(f"coord_{i}") for i, p in enumerate(meta["paths"])}
-    sc = None if meta["spacecraft"] is None else loads(meta["spacecraft"])
-    return Portrait(
-        dims=tuple(meta["dims"]), coords=coords, axis=meta["axis"], f=float(meta["f"]),
-        reference_time=float(meta["reference_time"]), order=meta["order"], track=meta["track"],
-        name=meta["name"], spacecraft=sc, translation=meta["translation"], **arrays,
-    )
+        coords = {p: read(f"coord_{i}") for i, p in enumerate(meta.get("paths", []))}
+    return Portrait._stored(path, meta, coords, arrays)

@@ -28,7 +28,6 @@ from __future__ import annotations
 
 import dataclasses
 import os
-import secrets
 import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -38,6 +37,7 @@ import numpy as np
 import tomli_w
 
 from flexcraft import _modal_table
+from flexcraft._atomic import write_bytes
 from flexcraft._display import Displayed, Report
 from flexcraft import _validate as v
 from flexcraft.errors import ModelError
@@ -637,22 +637,7 @@ class Spacecraft(Displayed):
         ----------
         path : str or os.PathLike
         """
-        path = os.fspath(path)
-        directory, base = os.path.split(os.path.abspath(path))
-        tmp = os.path.join(directory, f".{base}.{secrets.token_hex(6)}.tmp")
-        data = self.to_toml().encode("utf-8")
-        # os.open with 0o666 lets the umask set the permissions, as open() would.
-        fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
-        try:
-            with os.fdopen(fd, "wb") as f:
-                f.write(data)
-                f.flush()
-                os.fsync(f.fileno())
-            os.replace(tmp, path)
-        except BaseException:
-            if os.path.exists(tmp):
-                os.remove(tmp)
-            raise
+        write_bytes(path, self.to_toml().encode("utf-8"))
 
     # -- structure -----------------------------------------------------------------
 

@@ -73,20 +73,14 @@ def save_figure(fig: Any, path: Any, *, dpi: int = 130) -> None:
     figure (the format follows the extension, which must be one matplotlib
     writes)."""
     import os
-    import tempfile
+
+    from .._atomic import atomic_path
 
     path = os.fspath(path)
-    folder, name = os.path.split(os.path.abspath(path))
-    stem, ext = os.path.splitext(name)
+    ext = os.path.splitext(path)[1]
     formats = fig.canvas.get_supported_filetypes()
     if ext.lstrip(".").lower() not in formats:
         what = f"unsupported figure format {ext!r}" if ext else "no file extension to name the figure format"
         raise ModelError(path, f"{what}; end the name in one of " + ", ".join(f".{f}" for f in sorted(formats)))
-    fd, tmp = tempfile.mkstemp(prefix=f".{stem}.", suffix=ext, dir=folder)
-    os.close(fd)
-    try:
-        fig.savefig(tmp, dpi=dpi, format=ext.lstrip(".") or None)
-        os.replace(tmp, path)
-    except BaseException:
-        os.unlink(tmp)
-        raise
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=dpi, format=ext.lstrip(".").lower())

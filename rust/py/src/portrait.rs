@@ -93,11 +93,13 @@ fn copy_row<T: Copy>(to: &mut [T], from: &[T], g: usize, p: usize, width: usize)
 /// grid: `omega` (n_points, n_modes), `k`, `alpha_c` (float) and `lfs` (bool)
 /// (n_points, n_modes, n_axes), `dominant` (int64, (n_points, n_axes)) and, when
 /// tracking, `mac` (n_points, n_modes). `done(start, count)` is called after
-/// every chunk. Returns the grid shape and the number of modes.
+/// every chunk. `start` skips the points visited before it (a resumed run; with
+/// tracking it must begin a tracked line). Returns the grid shape and the number
+/// of modes.
 #[pyfunction]
 #[pyo3(signature = (translation, kinds, offsets, params, targets, scales, names, columns, points, axes, allocate, done,
     *, f = 1.0, reference_time = 1.0, track = None, mac_min = 0.8, cluster_tol = 1e-9,
-    chunk = 2048, threads = None, solver = "auto"))]
+    chunk = 2048, threads = None, solver = "auto", start = 0))]
 #[allow(clippy::too_many_arguments)]
 pub fn portrait<'py>(
     py: Python<'py>,
@@ -121,6 +123,7 @@ pub fn portrait<'py>(
     chunk: usize,
     threads: Option<usize>,
     solver: &str,
+    start: usize,
 ) -> PyResult<(Vec<usize>, usize)> {
     let desc = description(translation, kinds, offsets, params)?;
     let (targets, grid) = sweep_grid(names, targets, scales, columns, points)?;
@@ -132,9 +135,12 @@ pub fn portrait<'py>(
     let (n, n_modes) = (sweep.n_points(), sweep.n_modes());
     let mut outputs = Outputs::new(&allocate.call1((n_modes,))?, track.is_some())?;
     let mut all = outputs.all(n, n_modes, n_axes)?;
+    if start > n || track.is_some_and(|t| start % sweep.shape()[t] != 0) {
+        return Err(PyValueError::new_err(format!("start {start} does not begin a line of the {n}-point sweep")));
+    }
     let chunk = chunk.max(1);
     let mut carry = Carry::default();
-    let mut start = 0;
+    let mut start = start;
     while start < n {
         let range = start..(start + chunk).min(n);
         let count = range.len();

@@ -1,0 +1,27 @@
+"""The digest of every input that determines a portrait's values: it names the
+files a run can be resumed from (a streamed ``.npz``'s partial folder, a Zarr
+store), so a run of other inputs never continues them."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from typing import Any
+
+import numpy as np
+
+
+def run_key(sc: Any, paths: list[str], columns: list[Any], *, points: bool, t_axis: int | None, order: str,
+            axis: str | None, f: float, reference_time: float, translation: str | None, mac_min: float,
+            cluster_tol: float, solver: str) -> str:
+    """Hex SHA-256 of the spacecraft, the sweep and the modal options (not of how
+    the run is split into chunks or blocks, which do not change the values)."""
+    h = hashlib.sha256(json.dumps({
+        "spacecraft": sc.to_toml(), "paths": list(paths), "points": points, "t_axis": t_axis, "order": order,
+        "axis": axis, "f": f, "reference_time": reference_time, "translation": translation, "mac_min": mac_min,
+        "cluster_tol": cluster_tol, "solver": solver,
+    }, sort_keys=True).encode())
+    for c in columns:
+        h.update(np.ascontiguousarray(c, dtype=float).tobytes())
+        h.update(b"|")
+    return h.hexdigest()

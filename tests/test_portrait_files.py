@@ -1,0 +1,142 @@
+"""Stored portraits: a streamed run killed mid-way resumes (or its leftovers of
+other inputs are removed), and a wrong path to load says what was expected
+(both formats through one loader: test_distributed)."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+
+import numpy as np
+import pytest
+
+import flexcraft
+from flexcraft import FlexcraftWarning, ModelError, load_portrait, portrait
+
+# Portrait values are accurate to ~1e-13 relative in ω and normwise per mode in k
+# (docs: accuracy); a resumed run may continue a grid line from another point.
+RTOL = 1e-12
+
+SWEEPS = {
+    "tracked": ("{'hub.mass': np.linspace(700, 900, 12), 'solar_panel[0].drive_angle_deg': np.linspace(0, 90, 25)}",
+                {"order": "tracked", "chunk": 7}),
+    "frequency": ("{'solar_panel[*].drive_angle_deg': np.linspace(0, 180, 300)}", {"chunk": 10}),
+}
+
+SCRIPT = """
+import sys, time
+import numpy as np
+import flexcraft
+sc = flexcraft.examples.load("geo_comsat")
+def slow(done, total):
+    time.sleep(0.05)
+flexcraft.portrait(sc, {sweeps}, axis="z", out=sys.argv[1], progress=slow, **{options})
+"""
+
+
+def _partials(folder):
+    return [n for n in os.listdir(folder) if n.endswith(".partial")]
+
+
+def _progress(folder):
+    for name in _partials(folder):
+        path = os.path.join(folder, name, "progress.json")
+        if os.path.exists(path):
+            try:
+                import json
+
+                with open(path) as fh:
+                    return json.load(fh)["done"]
+            except ValueError:
+                return 0
+    return 0
+
+
+def _assert_same(a, b):
+    np.testing.assert_allclose(a.omega, b.omega, rtol=RTOL)
+    scale = np.max(np.abs(b.k), axis=-1, keepdims=True)
+    assert np.all(np.abs(a.k - b.k) <= RTOL * scale)
+    np.testing.assert_array_equal(a.dominant, b.dominant)
+
+
+@pytest.mark.parametrize("kind", sorted(SWEEPS))
+def test_a_killed_streamed_run_resumes_and_equals_an_uninterrupted_one(tmp_path, kind):
+    sweeps_src, options = SWEEPS[kind]
+    out_dir = tmp_path / "out"
+    out_dir.mkdir()
+    out = out_dir / "p.npz"
+    script = tmp_path / "run.py"
+    script.write_text(textwrap.dedent(SCRIPT.format(sweeps=sweeps_src, options=options)))
+    proc = subprocess.Popen([sys.executable, str(script), str(out)])
+    try:
+        deadline = time.monotonic() + 120
+        while _progress(out_dir) < 40:
+            assert proc.poll() is None, "the run ended before it could be killed"
+            assert time.monotonic() < deadline
+            time.sleep(0.02)
+        proc.send_signal(signal.SIGKILL)
+        proc.wait()
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert not out.exists() and len(_partials(out_dir)) == 1
+
+    sc = flexcraft.examples.load("geo_comsat")
+    sweeps = eval(sweeps_src, {"np": np})
+    with pytest.warns(FlexcraftWarning, match="resuming an interrupted run"):
+        resumed = portrait(sc, sweeps, axis="z", out=out, progress=False, **options)
+    whole = portrait(sc, sweeps, axis="z", progress=False, **options)
+    _assert_same(resumed, whole)
+    assert sorted(os.listdir(out_dir)) == ["p.npz"]
+
+
+def test_leftovers_of_other_inputs_are_removed_and_said(tmp_path):
+    sc = flexcraft.examples.load("geo_comsat")
+    out = tmp_path / "p.npz"
+    stale = tmp_path / ".p.npz.0123456789abcdef.partial"
+    stale.mkdir()
+    (stale / "omega.npy").write_bytes(b"half a run")
+    (stale / "owner").write_text("999999999 0")  # no such process
+    with pytest.warns(FlexcraftWarning, match="removed .p.npz.0123456789abcdef.partial"):
+        p = portrait(sc, {"hub.mass": [900.0, 1000.0]}, axis="z", out=out, progress=False)
+    assert p.omega.shape[0] == 2 and sorted(os.listdir(tmp_path)) == ["p.npz"]
+
+
+def test_a_run_another_live_process_writes_is_refused_and_left_alone(tmp_path):
+    sc = flexcraft.examples.load("geo_comsat")
+    sweeps = {"hub.mass": [900.0, 1000.0]}
+    out = tmp_path / "p.npz"
+    with pytest.warns(FlexcraftWarning):  # one leftover of unknown inputs, removed
+        bogus = tmp_path / ".p.npz.ffffffffffffffff.partial"
+        bogus.mkdir()
+        portrait(sc, sweeps, axis="z", out=out, progress=False)
+    # The same inputs' folder, named as a run sees it, owned by a live process.
+    live = os.getppid()
+    names = []
+
+    def spy(done, total):
+        names.extend(_partials(tmp_path))
+
+    portrait(sc, sweeps, axis="z", out=out, progress=spy, chunk=1)
+    assert len(set(names)) == 1
+    folder = tmp_path / names[0]
+    folder.mkdir()
+    (folder / "owner").write_text(f"{live} ")
+    with pytest.raises(ModelError, match="being written by another process"):
+        portrait(sc, sweeps, axis="z", out=out, progress=False)
+    assert folder.is_dir()
+
+
+def test_a_wrong_path_says_what_was_expected(tmp_path):
+    (tmp_path / "folder").mkdir()
+    (tmp_path / "notes.npz").write_text("not a zip")
+    with pytest.raises(ModelError, match="not a Zarr store"):
+        load_portrait(tmp_path / "folder")
+    with pytest.raises(ModelError, match="expected an .npz file"):
+        load_portrait(tmp_path / "notes.npz")
+    with pytest.raises(FileNotFoundError):
+        load_portrait(tmp_path / "missing.npz")
