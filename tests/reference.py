@@ -1,6 +1,6 @@
 """An independent reference model of a branched flexible spacecraft.
 
-Written from the physics (DESIGN.md sections 3-4, the paper's eq. 2-13) and sharing
+Written from the physics (docs/theory.rst sections 1-5, the paper's eq. 2-13) and sharing
 no code with :mod:`flexcraft`, so that the package's Rust core can be cross-checked
 against it. Three routes, each independent of the others where it can be:
 
@@ -18,7 +18,7 @@ against it. Three routes, each independent of the others where it can be:
   carrying hinged rigid panels with :mod:`sympy.physics.mechanics` (exact rotation
   kinematics, Lagrange's equations, then linearization at rest).
 
-Conventions (DESIGN.md section 3):
+Conventions (docs/guide/conventions.rst):
 generalized coordinates ``[theta_x, theta_y, theta_z, (x, y, z if translation is
 free), q...]``, elements in canonical order (every ``solar_panel`` in file order,
 then every ``platform``, then every ``hinged_panel``), SI units, body frame at the
@@ -231,7 +231,7 @@ def reference_matrices(
     Parameters
     ----------
     doc : dict
-        A parsed spacecraft file (``tomllib.load``), DESIGN.md section 6.
+        A parsed spacecraft file (``tomllib.load``), docs/guide/spacecraft.rst.
     translation : {"free", "locked"} or None
         ``"free"`` keeps the hub translation (x, y, z) as coordinates,
         ``"locked"`` pins the hub at its centre of mass (the paper's eq. 2).
@@ -360,7 +360,7 @@ def condense(M: np.ndarray, K: np.ndarray, n_rigid: int, *, rcond: float = 1e-9)
 
 @dataclass(frozen=True)
 class ReferenceModes:
-    """Modal physical model over all three attitude axes (DESIGN.md section 4).
+    """Modal physical model over all three attitude axes (docs/theory.rst sections 3-4).
 
     Attributes
     ----------

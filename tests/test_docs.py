@@ -41,7 +41,7 @@ _QUANTITY = re.compile(r"\b(float|complex|ndarray|array_like|array)\b")
 # Not a quantity: matplotlib objects.
 _NOT_QUANTITY = re.compile(r"\bAxes\b|\bFigure\b")
 # Quantities that are dimensionless by definition, by their documented name:
-# excitability coefficients (k = J L², DESIGN.md 4) and what is built from
+# excitability coefficients (k = J L², docs/theory.rst section 4) and what is built from
 # them, ratios, tolerances, filter gains and trigger levels of normalised
 # signals, the 0/1 input matrix C of the Lagrange model.
 DIMENSIONLESS = {

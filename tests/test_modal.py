@@ -134,7 +134,7 @@ def test_mechanism_is_reported_and_enters_the_rigid_gain():
 
 
 def excitability_identity(sc):
-    """1 + Σk + Σk_mech = J_α [M_c⁻¹]_αα for every axis (DESIGN.md section 4)."""
+    """1 + Σk + Σk_mech = J_α [M_c⁻¹]_αα for every axis (docs/theory.rst section 5)."""
     mc = flexcraft.lagrange_model(sc, condensed=True).mass
     mc_inv = np.linalg.inv(mc)
     for i, axis in enumerate("xyz"):

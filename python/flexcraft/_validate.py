@@ -279,7 +279,7 @@ def hinge_moment(mass: float, hinge_axis: Vector, arm: Vector, inertia_cm: Matri
         )
 
 
-# -- the rules of each element kind (DESIGN.md section 6) ---------------------------
+# -- the rules of each element kind (docs/guide/spacecraft.rst) ---------------------------
 
 
 def hub(el: Any, path: str) -> dict[str, Any]:

@@ -1,7 +1,7 @@
 """The spacecraft description: schema, validation, TOML files, flat parameters.
 
-A spacecraft is a rigid hub carrying flexible appendages (DESIGN.md sections 3
-and 6). It is read from a TOML file or a dict, validated once with messages that
+A spacecraft is a rigid hub carrying flexible appendages (docs/theory.rst section 1;
+the file format in docs/guide/spacecraft.rst). It is read from a TOML file or a dict, validated once with messages that
 name the exact offending value, and handed to the Rust core as one
 :class:`FlatDescription` whose parameter layout is the :data:`LAYOUT` table.
 
@@ -562,7 +562,7 @@ class Spacecraft(Displayed):
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any], *, directory: str | os.PathLike[str] | None = None) -> Spacecraft:
-        """Build a spacecraft from a dict in the file's structure (DESIGN.md section 6).
+        """Build a spacecraft from a dict in the file's structure (docs/guide/spacecraft.rst).
 
         Parameters
         ----------

@@ -38,7 +38,7 @@ top.set_xlabel("along a (m)")
 top.set_ylabel("along w (m)")
 top.set_title("at rest: the normal n points out of the page")
 
-# Deflected: δ along n for q = (q1, q2, q3, q4, γ̃) (DESIGN.md section 3).
+# Deflected: δ along n for q = (q1, q2, q3, q4, γ̃) (docs/guide/spacecraft.rst, the lumped panel).
 q1, q2, q3, q4, g = 0.05, 0.08, 0.15, 0.1, 0.12
 delta = np.array([r1 * q1, tip * q1 + r2 * q2, tip * q1 + r2 * q2 + r3 * (q3 + g),
                   tip * q1 + r2 * q2 + r4 * (q4 + g)])

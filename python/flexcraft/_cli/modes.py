@@ -25,7 +25,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def axis_record(model, f: float) -> dict:
-    """The JSON record of one single-axis model (DESIGN.md section 7)."""
+    """The JSON record of one single-axis model (docs/guide/cli.rst)."""
     return {
         "axis": model.axis,
         "inertia": model.inertia,

@@ -1,6 +1,6 @@
 """Bundled example spacecraft.
 
-Each example is a TOML spacecraft file (DESIGN.md section 6) shipped with the
+Each example is a TOML spacecraft file (docs/guide/spacecraft.rst) shipped with the
 package, its numbers documented in its own comments:
 
 - ``eo_smallsat``: a 160 kg Earth-observation satellite with latched deployable

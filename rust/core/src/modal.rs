@@ -1,4 +1,4 @@
-//! The modal physical model (the paper's eq. 7–13, DESIGN.md section 4).
+//! The modal physical model (the paper's eq. 7–13, docs/theory.rst sections 3-5).
 //!
 //! Over condensed coordinates, partition r' = (rigid [θ, x], free mechanisms) and
 //! elastic e. Eliminating r̈' gives the hub-free mass M* = M_ee − M_er' M_r'r'⁻¹

@@ -269,8 +269,8 @@ fn frequencies_converge_as_h4() {
 #[test]
 fn sum_of_k_tends_to_total_over_hub_inertia_at_first_order() {
     // A continuous beam has no rotary inertia: what moves with the hub at
-    // infinite frequency is the hub alone, so 1 + Σk = J/J0 (DESIGN.md
-    // section 4). The FE model keeps its first element's root slope clamped to
+    // infinite frequency is the hub alone, so 1 + Σk = J/J0 (docs/theory.rst
+    // section 5). The FE model keeps its first element's root slope clamped to
     // the hub, so J_hf exceeds J0 by an amount of order h: the deficit of
     // 1 + Σk halves when the elements double.
     let (j0, r) = (7.0, 0.3);

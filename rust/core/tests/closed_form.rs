@@ -42,7 +42,7 @@ fn rigid_hinged_panel_with_own_inertia_matches_one_coordinate_formula() {
 }
 
 /// 1 + Σ k_i + Σ k_mech = J_α [M_c⁻¹]_αα: the inertia moving with the hub at
-/// infinite frequency (DESIGN.md section 4).
+/// infinite frequency (docs/theory.rst section 5).
 fn check_identity(desc: &flexcraft_core::Description) {
     let sol = solve(desc);
     let mc = condensed_model(desc).unwrap().mass;

@@ -28,7 +28,7 @@ use proptest::test_runner::{Config, RngAlgorithm, TestCaseError, TestRng, TestRu
 
 // -- generators --------------------------------------------------------------------
 
-/// A valid parameter block of each kind (the DESIGN.md section 6 example).
+/// A valid parameter block of each kind (the README's example file).
 fn base(kind: ElementKind) -> Vec<f64> {
     match kind {
         ElementKind::Hub => vec![1000.0, 900.0, 0.0, 0.0, 0.0, 800.0, 0.0, 0.0, 0.0, 600.0],

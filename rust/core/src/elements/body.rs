@@ -7,7 +7,7 @@ pub fn skew(a: &Vector3<f64>) -> Matrix3<f64> {
     Matrix3::new(0.0, -a.z, a.y, a.z, 0.0, -a.x, -a.y, a.x, 0.0)
 }
 
-/// Body b of DESIGN.md section 3: to first order its CoM velocity is
+/// Body b of docs/theory.rst section 1: to first order its CoM velocity is
 /// v = −[ρ]× θ̇ + ẋ + S q̇ and its angular velocity ω = θ̇ + R q̇.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Body {

@@ -49,7 +49,7 @@ impl ElementBlocks {
     }
 
     /// Blocks of a set of rigid bodies moving with the element's coordinates,
-    /// plus the element's stiffness: M = Σ m GᵀG + HᵀIH (DESIGN.md section 3).
+    /// plus the element's stiffness: M = Σ m GᵀG + HᵀIH (docs/theory.rst section 1).
     pub fn from_bodies(bodies: &[Body], k_ee: DMatrix<f64>) -> Self {
         let n = k_ee.nrows();
         let mut m_rr = Matrix6::zeros();
