@@ -577,3 +577,27 @@ def test_with_values_revalidates_and_checks_paths():
         sc.with_values({"solar_panel[0].axis": [1, 0, 0]})
     turned = sc.with_values({"solar_panel[0].axis": [0, 0, 1], "solar_panel[0].normal": [1, 0, 0]})
     assert turned.solar_panels[0].axis == (0.0, 0.0, 1.0)
+
+
+@pytest.mark.parametrize("factor, accepted", [(0.5, True), (2.0, False)])
+def test_python_validation_and_the_core_share_the_perpendicularity_tolerance(factor, accepted):
+    """A panel normal ``factor`` × PERPENDICULAR_RTOL off perpendicular (in
+    cos(angle)): Python's validation (from_dict) and the core's own check (a
+    sweep writes the value past the validation) give the same verdict."""
+    import flexcraft
+    from flexcraft import _core
+
+    sc = flexcraft.examples.load("geo_comsat")
+    doc = sc.to_dict()
+    assert doc["solar_panel"][0]["axis"] == [0.0, 1.0, 0.0] and doc["solar_panel"][0]["normal"] == [1.0, 0.0, 0.0]
+    tilt = factor * _core.PERPENDICULAR_RTOL
+    doc["solar_panel"][0]["normal"] = [1.0, tilt, 0.0]
+    sweep = {"solar_panel[0].normal[1]": [tilt]}
+    if accepted:
+        Spacecraft.from_dict(doc)
+        flexcraft.portrait(sc, sweep, axis="z", progress=False)
+    else:
+        with pytest.raises(ModelError, match=r"solar_panel\[0\].normal: must be perpendicular"):
+            Spacecraft.from_dict(doc)
+        with pytest.raises(ModelError, match=r"solar_panel\[0\].normal: must be perpendicular"):
+            flexcraft.portrait(sc, sweep, axis="z", progress=False)

@@ -12,6 +12,9 @@ __version__: str
 STRUCTURED_FROM: int
 # "avx512", "avx2" or "portable": the structured route's kernels on this machine.
 STRUCTURED_KERNELS: str
+# Tolerances of the core's physical checks, which Python's validation shares.
+INERTIA_RTOL: float
+PERPENDICULAR_RTOL: float
 
 def layout() -> dict[str, list[tuple[str, list[int]]]]: ...
 def lagrange_model(

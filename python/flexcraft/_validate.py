@@ -19,13 +19,14 @@ from typing import Any
 
 import numpy as np
 
+from flexcraft import _core
 from flexcraft.errors import ModelError
 
 # Relative tolerances of the physical checks; see the functions using them.
-# INERTIA_RTOL and PERPENDICULAR_RTOL are those of the Rust core's own checks, so
-# whatever passes here also passes there.
-INERTIA_RTOL = 1e-9
-PERPENDICULAR_RTOL = 1e-6
+# INERTIA_RTOL and PERPENDICULAR_RTOL are the Rust core's own, so whatever
+# passes here also passes there.
+INERTIA_RTOL: float = _core.INERTIA_RTOL
+PERPENDICULAR_RTOL: float = _core.PERPENDICULAR_RTOL
 # A hinge moment below this fraction of the panel's inertia scale is rounding noise.
 HINGE_RTOL = 1e-12
 

@@ -50,6 +50,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(transfer::transfer_function_modes, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("STRUCTURED_FROM", flexcraft_core::structured::AUTO_THRESHOLD)?;
+    m.add("INERTIA_RTOL", flexcraft_core::elements::params::INERTIA_RTOL)?;
+    m.add("PERPENDICULAR_RTOL", flexcraft_core::elements::params::PERPENDICULAR_RTOL)?;
     m.add("STRUCTURED_KERNELS", flexcraft_core::structured::kernels())?;
     Ok(())
 }

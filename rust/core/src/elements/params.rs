@@ -5,6 +5,14 @@
 use crate::error::{CoreError, Result};
 use nalgebra::{Matrix3, SymmetricEigen, Vector3};
 
+/// Relative tolerance of an inertia tensor's symmetry and definiteness, as a
+/// fraction of its largest entry (exported to Python, whose validation uses it).
+pub const INERTIA_RTOL: f64 = 1e-9;
+
+/// Largest |cos(angle)| between two directions that must be perpendicular
+/// (exported to Python, whose validation uses it).
+pub const PERPENDICULAR_RTOL: f64 = 1e-6;
+
 /// Sequential reader of one element's parameters; `path` names the element.
 pub struct Reader<'a> {
     p: &'a [f64],
@@ -79,13 +87,13 @@ impl<'a> Reader<'a> {
         }
     }
 
-    /// A direction perpendicular to `axis` (to 1e-6 in cos(angle)), normalised
+    /// A direction perpendicular to `axis` (to [`PERPENDICULAR_RTOL`] in cos(angle)), normalised
     /// with the tolerated residual along `axis` removed, so that it and `axis`
     /// are exactly orthonormal.
     pub fn normal_to(&mut self, name: &str, axis: &Vector3<f64>) -> Result<Vector3<f64>> {
         let n0 = self.unit(name)?;
         let cos = n0.dot(axis);
-        if cos.abs() > 1e-6 {
+        if cos.abs() > PERPENDICULAR_RTOL {
             return Err(self.error(name, format!("must be perpendicular to axis, cos(angle) = {cos:.3e}")));
         }
         Ok((n0 - axis * cos).normalize())
@@ -104,11 +112,11 @@ impl<'a> Reader<'a> {
     }
 }
 
-/// Symmetric to 1e-9 relative, principal moments ≥ 0 (> 0 when `definite`) and
+/// Symmetric to [`INERTIA_RTOL`] relative, principal moments ≥ 0 (> 0 when `definite`) and
 /// satisfying the triangle inequality, like any physical body.
 pub fn check_inertia(m: &Matrix3<f64>, path: &str, definite: bool) -> Result<()> {
     let scale = m.amax();
-    let tol = 1e-9 * scale;
+    let tol = INERTIA_RTOL * scale;
     for (i, j) in [(0, 1), (0, 2), (1, 2)] {
         if (m[(i, j)] - m[(j, i)]).abs() > tol {
             return Err(CoreError::invalid(
