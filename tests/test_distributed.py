@@ -155,6 +155,8 @@ def test_worker_failure_is_the_local_error_at_the_same_grid_point(client, sc):
     # The point (0, 2) sits at position 0 of block (0, 1): numbered 2 in the grid.
     assert "at grid point 2 (" in str(local.value)
     assert (remote.value.path, str(remote.value)) == (local.value.path, str(local.value))
+    point = {"hub.mass": 1000.0, "solar_panel[*].lengths[1]": 0.0}
+    assert (local.value.grid_index, local.value.point) == (remote.value.grid_index, remote.value.point) == (2, point)
 
 
 class Stop(Exception):

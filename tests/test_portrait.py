@@ -359,3 +359,22 @@ def test_structured_and_dense_routes_agree_on_a_large_craft():
     assert np.nanmedian(tracked.mac) > 0.99
     with pytest.raises(ModelError, match="solver"):
         portrait(sc, {key: values}, solver="fast")
+
+
+def test_a_failing_point_travels_as_data():
+    """err.grid_index and err.point say which point failed, with the reason
+    unchanged; the error pickles with them (as a Dask worker sends it)."""
+    import pickle
+
+    sweeps = {"hub.mass": [800.0, 900.0], "solar_panel[0].masses[1]": [2.0, -1.0]}
+    with pytest.raises(ModelError) as caught:
+        portrait(_mixed(), sweeps, progress=False)
+    err = caught.value
+    assert (err.grid_index, err.point) == (1, {"hub.mass": 800.0, "solar_panel[0].masses[1]": -1.0})
+    assert err.path == "solar_panel[0].masses[1]" and "grid point" not in err.reason
+    assert str(err).endswith("at grid point 1 (hub.mass = 800.0, solar_panel[0].masses[1] = -1.0)")
+    back = pickle.loads(pickle.dumps(err))
+    assert (type(back), str(back), back.grid_index, back.point) == (ModelError, str(err), 1, err.point)
+    with pytest.raises(ModelError) as plain:
+        Spacecraft.from_dict({**mixed(), "hub": {"mass": -1.0}})
+    assert plain.value.grid_index is None and plain.value.point is None

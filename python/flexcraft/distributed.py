@@ -35,7 +35,6 @@ import gc
 import json
 import math
 import os
-import re
 import sys
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
@@ -55,7 +54,6 @@ __all__ = ["client_for", "dataset", "load_zarr", "open_dataset"]
 _AXES = ("x", "y", "z")
 _DONE = "flexcraft_progress/done"  # a subgroup: invisible to xarray
 _BLOCK_BYTES = 64 * 2**20  # results of one block, at most (default chunks)
-_POINT = re.compile(r"at grid point (\d+) \(")
 
 
 def _require() -> Any:
@@ -136,15 +134,12 @@ class _Job:
 
 def _relocate(err: FlexcraftError, job: _Job, b: tuple[int, ...]) -> FlexcraftError:
     """The same error, its grid point numbered in the whole grid rather than the block."""
-    shape = tuple(s.stop - s.start for s in job.slices(b))
-    starts = np.array([s.start for s in job.slices(b)])
-
-    def renumber(m: re.Match[str]) -> str:
-        local = np.array(np.unravel_index(int(m.group(1)), shape))
-        return f"at grid point {int(np.ravel_multi_index(tuple(local + starts), job.shape))} ("
-
-    args = [_POINT.sub(renumber, a) if isinstance(a, str) else a for a in err.args]
-    return type(err)(*args)
+    if err.grid_index is not None:
+        shape = tuple(s.stop - s.start for s in job.slices(b))
+        local = np.array(np.unravel_index(err.grid_index, shape))
+        starts = np.array([s.start for s in job.slices(b)])
+        err._at_point(int(np.ravel_multi_index(tuple(local + starts), job.shape)), err.point or {})
+    return err
 
 
 def _raw_block(job: _Job, b: tuple[int, ...]) -> dict[str, np.ndarray]:
@@ -441,8 +436,7 @@ def run(sc: Spacecraft, paths_: list[str], columns: list[np.ndarray], *, points:
 
 def _failing_point(err: FlexcraftError) -> int:
     """The whole-grid point an engine error names (the largest index if none)."""
-    found = [int(m.group(1)) for a in err.args if isinstance(a, str) for m in [_POINT.search(a)] if m]
-    return found[0] if found else sys.maxsize
+    return sys.maxsize if err.grid_index is None else err.grid_index
 
 
 def _start(job: _Job, b: tuple[int, ...]) -> int:

@@ -21,7 +21,44 @@ __all__ = ["ConditioningError", "FlexcraftError", "FlexcraftWarning", "ModelErro
 
 
 class FlexcraftError(Exception):
-    """Base class of every error flexcraft raises on purpose."""
+    """Base class of every error flexcraft raises on purpose.
+
+    Attributes
+    ----------
+    grid_index : int or None
+        For the error of one point of a sweep (a portrait, a margin or
+        closed-loop sweep): the point's flat row-major index in the grid (its
+        position in a list of points). None otherwise.
+    point : dict of str to float or None
+        That point's parameter values, swept path → value.
+
+    Examples
+    --------
+    >>> import flexcraft
+    >>> sc = flexcraft.examples.load("geo_comsat")
+    >>> try:
+    ...     flexcraft.portrait(sc, {"hub.mass": [900.0, -1.0]}, progress=False)
+    ... except flexcraft.ModelError as err:
+    ...     print(err.grid_index, err.point, err.path)
+    1 {'hub.mass': -1.0} hub.mass
+    """
+
+    grid_index: int | None = None
+    point: dict[str, float] | None = None
+
+    def _at_point(self, grid_index: int, point: dict[str, float]) -> None:
+        # Called by the native module; instance attributes pickle with the error.
+        self.grid_index = int(grid_index)
+        self.point = dict(point)
+
+    def _where(self) -> str:
+        if self.grid_index is None:
+            return ""
+        values = ", ".join(f"{name} = {value!r}" for name, value in (self.point or {}).items())
+        return f" at grid point {self.grid_index} ({values})"
+
+    def __str__(self) -> str:
+        return super().__str__() + self._where()
 
 
 class FlexcraftWarning(UserWarning):
@@ -69,9 +106,8 @@ class ModelError(FlexcraftError, ValueError):
         self.reason = reason
 
     def __str__(self) -> str:
-        if self.path is None:
-            return self.reason
-        return f"{self.path}: {self.reason}"
+        text = self.reason if self.path is None else f"{self.path}: {self.reason}"
+        return text + self._where()
 
 
 class SolverError(FlexcraftError, np.linalg.LinAlgError):

@@ -24,6 +24,15 @@ pub enum CoreError {
     /// of a transfer function whose coefficients are too ill-conditioned).
     #[error("{what}: {reason}")]
     IllConditioned { what: String, reason: String },
+    /// One point of a sweep failed: its error, and which point it was as data
+    /// (the flat row-major grid index and each swept name with its value).
+    #[error("{source} at grid point {index} ({})", describe(values))]
+    AtPoint { source: Box<CoreError>, index: usize, values: Vec<(String, f64)> },
+}
+
+/// `name = value, ...` of a sweep point.
+fn describe(values: &[(String, f64)]) -> String {
+    values.iter().map(|(name, v)| format!("{name} = {v}")).collect::<Vec<_>>().join(", ")
 }
 
 /// Result alias used throughout the core.

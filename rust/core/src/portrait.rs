@@ -306,30 +306,10 @@ impl Sweep {
         }
     }
 
-    fn describe_point(&self, g: usize) -> String {
-        let parts: Vec<String> =
-            self.targets.iter().zip(self.values(g)).map(|(t, v)| format!("{} = {v}", t.name)).collect();
-        format!("at grid point {g} ({})", parts.join(", "))
-    }
-
+    /// `err` as the error of grid point `g`, with the point's values.
     fn at_point(&self, err: CoreError, g: usize) -> CoreError {
-        let at = self.describe_point(g);
-        match err {
-            CoreError::InvalidParameter { path, reason } => {
-                CoreError::InvalidParameter { path, reason: format!("{reason} {at}") }
-            }
-            CoreError::Degenerate { path, reason } => CoreError::Degenerate { path, reason: format!("{reason} {at}") },
-            CoreError::InvalidDescription { reason } => {
-                CoreError::InvalidDescription { reason: format!("{reason} {at}") }
-            }
-            CoreError::NotPositiveDefinite { what } => CoreError::NotPositiveDefinite { what: format!("{what} {at}") },
-            CoreError::NoConvergence { what, iterations } => {
-                CoreError::NoConvergence { what: format!("{what} {at}"), iterations }
-            }
-            CoreError::IllConditioned { what, reason } => {
-                CoreError::IllConditioned { what, reason: format!("{reason} {at}") }
-            }
-        }
+        let values = self.targets.iter().zip(self.values(g)).map(|(t, v)| (t.name.clone(), v)).collect();
+        CoreError::AtPoint { source: Box::new(err), index: g, values }
     }
 
     /// The point visited at position `i`, grid point `g`.

@@ -188,10 +188,14 @@ fn alpha_c_lfs_and_dominant_follow_their_definitions() {
 fn bad_grid_values_are_errors_naming_the_point() {
     let sweep = stiffness_sweep(vec![50.0, -1.0], None, vec![2]);
     let err = sweep.run(0..2, &mut Carry::default()).unwrap_err();
+    assert!(err.to_string().ends_with("at grid point 1 (hinged_panel[1].stiffness = -1)"), "{err}");
     match err {
-        CoreError::InvalidParameter { path, reason } => {
-            assert_eq!(path, "hinged_panel[1].stiffness");
-            assert!(reason.contains("at grid point 1 (hinged_panel[1].stiffness = -1)"), "{reason}");
+        CoreError::AtPoint { source, index, values } => {
+            assert_eq!((index, values), (1, vec![("hinged_panel[1].stiffness".to_string(), -1.0)]));
+            match *source {
+                CoreError::InvalidParameter { path, .. } => assert_eq!(path, "hinged_panel[1].stiffness"),
+                other => panic!("unexpected {other:?}"),
+            }
         }
         other => panic!("unexpected {other:?}"),
     }
