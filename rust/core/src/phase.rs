@@ -24,7 +24,8 @@ mod kernel;
 mod outputs;
 mod trig;
 
-pub use events::{first_event, sensor_signals, sensor_signals_into, EventOptions, EventSearch, Oscillation, Signal};
+pub use events::{first_event, sensor_signals, sensor_signals_into, EventOptions, EventSearch, Signal};
+pub use kernel::Oscillation;
 pub use outputs::{sample_outputs, segment_work, Outputs, Work};
 
 use crate::error::{CoreError, Result};

@@ -1,18 +1,9 @@
 //! Closed-form signals over one constant-input interval and the search for
 //! the first switching event on them (a step rule that cannot step over a root).
 
-use super::kernel::{Coeffs, Eval, Rates, Trig};
+use super::kernel::{Coeffs, Eval, Oscillation, Rates, Trig};
 use super::{Mode, Modes, Plant};
 use crate::error::{CoreError, Result};
-
-/// One damped oscillatory term e^{−σt}(a cos ω_d t + b sin ω_d t).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Oscillation {
-    pub a: f64,
-    pub b: f64,
-    pub sigma: f64,
-    pub wd: f64,
-}
 
 /// A scalar closed-form signal over one constant-input interval, local time t ≥ 0:
 /// S(t) = p₀ + p₁t + p₂t² + d e^{−rt} + Σ e^{−σt}(a cos ω_d t + b sin ω_d t).

@@ -3,7 +3,14 @@
 //! (filled, or advanced by rotation over a short step), and the sums of the
 //! value, slope, curvature and derivative bounds over them.
 
-use super::events::Oscillation;
+/// One damped oscillatory term e^{−σt}(a cos ω_d t + b sin ω_d t).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Oscillation {
+    pub a: f64,
+    pub b: f64,
+    pub sigma: f64,
+    pub wd: f64,
+}
 
 /// The frequencies ω_d, decay rates σ and rates |σ + iω_d| of one signal's
 /// oscillations, as arrays (the phase kernel vectorises over them).
