@@ -290,3 +290,71 @@ def test_docs_store_no_images():
     images = [p for p in DOCS.rglob("*") if p.suffix.lower() in (".png", ".jpg", ".jpeg", ".gif", ".svg")
               and "_build" not in p.parts and "auto_gallery" not in p.parts]
     assert images == []
+
+
+# -- docs/architecture.md names only what exists ------------------------------------
+
+ARCHITECTURE = DOCS / "architecture.md"
+_SPAN = re.compile(r"`([^`\n]+)`")
+# A MyST role ({doc}`theory`): its target is not code.
+_ROLE = re.compile(r"\{[\w:-]+\}`[^`\n]*`")
+# A repository path: a slash, no spaces or call syntax; `<kind>` stands for any name.
+_REPO_PATH = re.compile(r"^[\w.<>-]+(/[\w.<>-]*)+$")
+_NAME = re.compile(r"^[A-Za-z_]\w*((::|\.)[A-Za-z_]\w*)?$")
+
+
+def _defines(source: str, name: str) -> bool:
+    """Whether Rust or Python ``source`` defines ``name`` (``Type::method`` and
+    ``Class.method``: the type and the method)."""
+    *owner, last = re.split(r"::|\.", name)
+    patterns = [
+        rf"\b(fn|struct|enum|trait|const|static|type|mod)\s+{last}\b",
+        rf"(?m)^\s*(async\s+)?(def|class)\s+{last}\b",
+        rf"(?m)^{last}\s*[:=]",
+    ]
+    if owner:
+        patterns = [p for p in patterns if "fn" in p or "def" in p]
+        if not re.search(rf"\b(struct|enum|impl(<[^>]*>)?|class)\s+{owner[0]}\b", source):
+            return False
+    return any(re.search(p, source) for p in patterns)
+
+
+def architecture_problems(text: str) -> list[str]:
+    """Paths in backticks that do not exist; in a table row, names in backticks
+    after a file's path that the file does not define."""
+    problems = []
+    for number, line in enumerate(text.splitlines(), 1):
+        current = None
+        for span in _SPAN.findall(_ROLE.sub("", line)):
+            if _REPO_PATH.match(span):
+                exists = (ROOT / span.split("<")[0]).exists()
+                if not exists:
+                    problems.append(f"line {number}: `{span}` does not exist")
+                current = ROOT / span if exists and "<" not in span and (ROOT / span).is_file() else None
+            elif current is not None and line.startswith("|") and _NAME.match(span):
+                if not _defines(current.read_text(encoding="utf-8"), span):
+                    problems.append(f"line {number}: `{span}` is not defined in {current.relative_to(ROOT)}")
+    return problems
+
+
+def test_architecture_names_only_existing_paths_and_functions():
+    text = ARCHITECTURE.read_text(encoding="utf-8")
+    assert len({s for s in _SPAN.findall(_ROLE.sub("", text)) if _REPO_PATH.match(s)}) > 50
+    problems = architecture_problems(text)
+    assert not problems, "docs/architecture.md:\n  " + "\n  ".join(problems)
+
+
+def test_architecture_checker_catches_a_moved_file_and_a_renamed_function():
+    bad = ("See `rust/core/src/no_such.rs`.\n"
+           "| x | `rust/core/src/modal.rs` `ModalSolution::compute` `no_such_fn` `Nowhere::axis` |\n"
+           "| y | `python/flexcraft/lfs.py` `classify` `K_THRESHOLD` `missing` |\n")
+    assert architecture_problems(bad) == [
+        "line 1: `rust/core/src/no_such.rs` does not exist",
+        "line 2: `no_such_fn` is not defined in rust/core/src/modal.rs",
+        "line 2: `Nowhere::axis` is not defined in rust/core/src/modal.rs",
+        "line 3: `missing` is not defined in python/flexcraft/lfs.py",
+    ]
+
+
+def test_architecture_is_in_the_toctree():
+    assert re.search(r"(?m)^   architecture$", (DOCS / "index.rst").read_text(encoding="utf-8"))
