@@ -344,6 +344,11 @@ def test_architecture_names_only_existing_paths_and_functions():
     assert not problems, "docs/architecture.md:\n  " + "\n  ".join(problems)
 
 
+def test_contributing_names_only_existing_paths():
+    problems = architecture_problems((ROOT / "CONTRIBUTING.md").read_text(encoding="utf-8"))
+    assert not problems, "CONTRIBUTING.md:\n  " + "\n  ".join(problems)
+
+
 def test_architecture_checker_catches_a_moved_file_and_a_renamed_function():
     bad = ("See `rust/core/src/no_such.rs`.\n"
            "| x | `rust/core/src/modal.rs` `ModalSolution::compute` `no_such_fn` `Nowhere::axis` |\n"
