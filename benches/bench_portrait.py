@@ -28,8 +28,9 @@ alternating runs) and linearity
 (10,000 vs 250,000 points) are flexcraft's own.
 
 Run: ``python benches/bench_portrait.py`` (``--quick`` for a smaller run).
-Environment: the baselines use OpenBLAS through numpy/scipy as installed; see
-NOTES.md about OPENBLAS_CORETYPE.
+Environment: the baselines use OpenBLAS through numpy/scipy as installed;
+``OPENBLAS_CORETYPE=Haswell`` makes OpenBLAS take its AVX2 kernels on an AVX-512
+machine, to time them as on a CPU without AVX-512.
 """
 
 from __future__ import annotations

@@ -92,7 +92,7 @@ def test_hinged_point_mass_on_pinned_hub(J0, m, p, d, c, psi):
     axis=st.integers(0, 2),
 )
 def test_one_coordinate_formula(J, mu_ratio, delta, kappa, axis):
-    # NOTES.md: M = [[J, delta], [delta, mu]], K = diag(0, kappa) gives
+    # One elastic coordinate: M = [[J, delta], [delta, mu]], K = diag(0, kappa) gives
     # omega^2 = kappa J/(J mu - delta^2) = omega_c^2 (1 + k), k = delta^2/(J mu - delta^2).
     mu = mu_ratio * delta**2 / J  # J mu > delta^2: positive definite
     M = np.diag([2.0 * J, 3.0 * J, 5.0 * J, mu])

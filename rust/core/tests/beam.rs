@@ -20,7 +20,7 @@
 //! ω_i = x_i² √(EI/μ)/L², and the mode's excitability is
 //! k_i = J Θ_i² / (J0 Θ_i² + N μ ∫Y_i² ds), J = J0 + Nμ((R+L)³ − R³)/3.
 //! Limits: η → ∞ gives the cantilever roots 1.8751, 4.6941; η → 0 with r = 0 the
-//! pinned-free roots 3.9266, 7.0686 (NOTES.md).
+//! pinned-free roots 3.9266, 7.0686 (the classical Euler–Bernoulli values).
 
 mod common;
 
