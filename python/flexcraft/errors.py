@@ -9,6 +9,8 @@ each subclass also derives from the builtin an engineer would catch anyway, so
 - :class:`SolverError` (a :class:`numpy.linalg.LinAlgError`): a numerical
   failure, such as a mass matrix that is not positive definite or an eigensolver
   that does not converge.
+- :class:`ModelWarning` (a :class:`FlexcraftWarning`): a valid but doubtful
+  model, such as finite-element output whose units make no physical sense.
 
 Missing files are not wrapped: :class:`FileNotFoundError` stays what it is.
 """
@@ -17,7 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["ConditioningError", "FlexcraftError", "FlexcraftWarning", "ModelError", "SolverError"]
+__all__ = ["ConditioningError", "FlexcraftError", "FlexcraftWarning", "ModelError", "ModelWarning", "SolverError"]
 
 
 class FlexcraftError(Exception):
@@ -108,6 +110,17 @@ class ModelError(FlexcraftError, ValueError):
     def __str__(self) -> str:
         text = self.reason if self.path is None else f"{self.path}: {self.reason}"
         return text + self._where()
+
+
+class ModelWarning(FlexcraftWarning):
+    """A model that is valid but doubtful: units that make no physical sense,
+    near-repeated modes. The message names the source and what to check.
+
+    Examples
+    --------
+    >>> issubclass(ModelWarning, FlexcraftWarning)
+    True
+    """
 
 
 class SolverError(FlexcraftError, np.linalg.LinAlgError):
