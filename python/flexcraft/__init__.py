@@ -6,11 +6,14 @@ in ``_deg``.
 """
 
 from . import examples
-from .errors import ConditioningError, FlexcraftError, FlexcraftWarning, ModelError, SolverError
+from .errors import ConditioningError, FlexcraftError, FlexcraftWarning, ModelError, ModelWarning, SolverError
 from .lagrange import LagrangeModel, lagrange_model
 from .lfs import Classification, SpacecraftClassification, classify, classify_spacecraft
 from .modal import ModalModel, StepResponse, modal_model
 from ._modal_table import read_modes
+from .craig_bampton import read_craig_bampton
+from .effective_mass import EffectiveMass, effective_mass
+from .meffmass import read_meffmass
 from .fit import PanelFit, fit_solar_panel
 from .portrait import Minimum, Portrait, load_portrait, portrait
 from .reduction import Reduction, reduce
@@ -28,6 +31,7 @@ __all__ = [
     "Classification",
     "ClosedLoopSweep",
     "DoublePhasePlane",
+    "EffectiveMass",
     "ConditioningError",
     "FlexcraftError",
     "FlexcraftWarning",
@@ -37,6 +41,7 @@ __all__ = [
     "PanelFit",
     "PartialFractionModel",
     "ModelError",
+    "ModelWarning",
     "Reduction",
     "Portrait",
     "Simulation",
@@ -51,6 +56,7 @@ __all__ = [
     "classify_spacecraft",
     "control",
     "double_phase_plane",
+    "effective_mass",
     "examples",
     "fit_solar_panel",
     "lagrange_model",
@@ -61,6 +67,8 @@ __all__ = [
     "modal_model",
     "phase",
     "portrait",
+    "read_craig_bampton",
+    "read_meffmass",
     "read_modes",
     "reduce",
     "simulate",

@@ -143,7 +143,7 @@ def _pyyeti() -> Any:
 
 
 def load_nas2cam(path: str | os.PathLike[str], *, superelement: int | None = None,
-                 reference: Sequence[float]) -> CraigBampton:
+                 reference: Sequence[float], name: str | None = None) -> CraigBampton:
     """The Craig–Bampton model of one superelement of an ``nas2cam`` run, rigidized to ``reference``.
 
     Parameters
@@ -155,6 +155,8 @@ def load_nas2cam(path: str | os.PathLike[str], *, superelement: int | None = Non
         besides the residual (0).
     reference : (3,) sequence of float
         P, the attachment point, in the model's basic frame, file length unit.
+    name : str, optional
+        Names the appendage in messages.
 
     Returns
     -------
@@ -162,21 +164,22 @@ def load_nas2cam(path: str | os.PathLike[str], *, superelement: int | None = Non
         Not yet checked (see :meth:`CraigBampton.check`).
     """
     op2, n2p = _pyyeti()
-    name = os.fspath(path)
-    base = name[:-4] if name.lower().endswith(".op2") else name
+    file = os.fspath(path)
+    base = file[:-4] if file.lower().endswith(".op2") else file
+    label = f"{name} ({os.path.basename(file)})" if name else os.path.basename(file)
     for ext in (".op2", ".op4"):
-        if not os.path.exists(base + ext):
+        if not os.path.isfile(base + ext):
             raise FileNotFoundError(f"{base + ext}: an nas2cam run's {ext} file is needed")
-    point = np.array(v.vector(reference, f"{name}: reference", 3))
+    point = np.array(v.vector(reference, f"{label}: reference", 3))
     nas = op2.rdnas2cam(base)
     found = sorted(int(s) for s in nas["maa"] if int(s) != 0)
     if superelement is None:
         if len(found) != 1:
-            raise ModelError(f"{name}: superelement", f"the run holds superelements {found}: name one")
+            raise ModelError(f"{label}: superelement", f"the run holds superelements {found}: name one")
         superelement = found[0]
     if superelement not in found:
-        raise ModelError(f"{name}: superelement", f"no superelement {superelement} in this run (it holds {found})")
-    where = f"{os.path.basename(name)}, superelement {superelement}"
+        raise ModelError(f"{label}: superelement", f"no superelement {superelement} in this run (it holds {found})")
+    where = f"{label[:-1]}, superelement {superelement})" if name else f"{label}, superelement {superelement}"
     uset = nas["uset"][superelement]
     maa, kaa = np.asarray(nas["maa"][superelement]), np.asarray(nas["kaa"][superelement])
     b = np.asarray(n2p.mksetpv(uset, "a", "b"), dtype=bool)
@@ -199,7 +202,8 @@ def load_nas2cam(path: str | os.PathLike[str], *, superelement: int | None = Non
 
 
 def read_craig_bampton(path: str | os.PathLike[str], *, reference: Sequence[float],
-                       superelement: int | None = None, units: str = "m-kg-s") -> dict[str, Any]:
+                       superelement: int | None = None, units: str = "m-kg-s",
+                       name: str | None = None) -> dict[str, Any]:
     """Read a Craig–Bampton model from Nastran output as a modal appendage table.
 
     The boundary grids (any number, each in its own coordinate system) are
@@ -217,6 +221,8 @@ def read_craig_bampton(path: str | os.PathLike[str], *, reference: Sequence[floa
     units : str
         The file's unit system, e.g. ``"mm-kg-s"``, ``"mm-t-s"``, ``"in-lbf-s"``
         (all in :data:`flexcraft._fe_units.UNIT_SYSTEMS`). Default SI.
+    name : str, optional
+        Names the appendage in messages.
 
     Returns
     -------
@@ -254,7 +260,7 @@ def read_craig_bampton(path: str | os.PathLike[str], *, reference: Sequence[floa
     >>> round(t["mass"], 4), len(t["frequencies_hz"])
     (1.5345, 22)
     """
-    cb = load_nas2cam(path, superelement=superelement, reference=reference)
+    cb = load_nas2cam(path, superelement=superelement, reference=reference, name=name)
     cb.check()
     table = cb.table(units)
     _fe_checks.warn_repeated(np.array(table["frequencies_hz"]), cb.where)

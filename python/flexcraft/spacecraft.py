@@ -36,7 +36,7 @@ from typing import Any, ClassVar, NamedTuple
 import numpy as np
 import tomli_w
 
-from flexcraft import _modal_table
+from flexcraft import _fe_sources, _modal_table
 from flexcraft._atomic import write_bytes
 from flexcraft._display import Displayed, Report
 from flexcraft import _validate as v
@@ -415,7 +415,9 @@ class ModalAppendage(_Element):
     attachment point; the inertia the kept modes leave out moves rigidly with
     the hub. ``frequencies_hz`` and ``participation`` may instead come from a
     CSV or JSON table (``modes_file`` in a spacecraft file, or
-    :func:`flexcraft.read_modes`).
+    :func:`flexcraft.read_modes`), and all five of ``mass`` to ``participation``
+    from Nastran output (``craig_bampton`` or ``meffmass``, or
+    :func:`flexcraft.read_craig_bampton` and :func:`flexcraft.read_meffmass`).
 
     Attributes
     ----------
@@ -598,7 +600,8 @@ class Spacecraft(Displayed):
             if isinstance(tables, np.ndarray) or not isinstance(tables, (list, tuple)):
                 raise ModelError(kind, f"must be an array of tables ([[{kind}]]), got {v.show(tables)}")
             if kind == "modal_appendage":
-                tables = [_modal_table.with_modes_file(t, f"{kind}[{i}]", directory) for i, t in enumerate(tables)]
+                tables = [_modal_table.with_modes_file(_fe_sources.with_fe_source(t, f"{kind}[{i}]", directory),
+                                                       f"{kind}[{i}]", directory) for i, t in enumerate(tables)]
             elements[attr] = tuple(
                 _from_table(element_cls, t, f"{kind}[{i}]", f"[[{kind}]]") for i, t in enumerate(tables)
             )
