@@ -1,0 +1,199 @@
+"""Craig–Bampton models from Nastran output: pyyeti's outboard model (superelement 101).
+
+The reference numbers are pyyeti's own: ``cbcheck`` listings of the model with
+its boundary rigidized to the centre of the four boundary grids, and NX
+Nastran's f06 of the run that made it.
+"""
+
+import dataclasses
+import os
+import re
+import warnings
+
+import numpy as np
+import pytest
+
+import flexcraft
+from flexcraft.errors import ModelError, ModelWarning
+
+pyyeti = pytest.importorskip("pyyeti")
+from pyyeti.nastran import bulk, n2p, op2  # noqa: E402
+
+from flexcraft.craig_bampton import load_nas2cam  # noqa: E402
+
+DATA = os.path.join(os.path.dirname(pyyeti.__file__), "tests", "nas2cam_csuper")
+RUN = os.path.join(DATA, "nas2cam.op2")
+CENTER = [600.0, 150.0, 150.0]  # the mean of the boundary grids 3, 11, 19, 27 (mm)
+
+
+def read(**kw):
+    options = {"superelement": 101, "reference": CENTER, "units": "mm-kg-s", **kw}
+    with pytest.warns(ModelWarning, match="near-repeated modes"):
+        return flexcraft.read_craig_bampton(RUN, **options)
+
+
+@pytest.fixture(scope="module")
+def outboard():
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ModelWarning)
+        return flexcraft.read_craig_bampton(RUN, superelement=101, reference=CENTER, units="mm-kg-s")
+
+
+def listing():
+    with open(os.path.join(DATA, "yeti_outputs", "cbcheck_yeti_101_single.out")) as f:
+        return f.read()
+
+
+def test_the_cbcheck_listing_is_reproduced_to_its_printed_digits(outboard):
+    text = listing()
+    em = flexcraft.effective_mass(outboard, name="outboard")
+    fixed = re.findall(r"^ +(\d+) +(\d+\.\d{3})((?: +\d+\.\d{2}){6})$", text, re.M)
+    assert len(fixed) == 22
+    for i, (mode, freq, pct) in enumerate(fixed):
+        assert int(mode) == i + 1
+        assert f"{em.frequencies_hz[i]:.3f}" == freq
+        assert [f"{p:.2f}" for p in em.percent[i]] == pct.split()
+    total = re.search(r"Total Effective Mass:((?: +\d+\.\d{2}){6})", text).group(1).split()
+    assert [f"{p:.2f}" for p in em.total_percent] == total
+    free = re.search(r"FREE-FREE MODES:.*?-+\n(.*?)\n\n", text, re.S).group(1).split("\n")
+    listed = [line.split()[1] for line in free][6:]  # the first six are the rigid-body modes
+    assert [f"{f:.6f}" for f in em.free_free_hz] == listed
+    # Mass, centre of mass and inertia about it, in mm and kg as printed.
+    assert f"{outboard['mass']:.4f}" == "1.5345"
+    assert f"{outboard['center_of_mass'][0] * 1e3:.6f}" == "-430.498389"
+    assert [f"{outboard['inertia'][i][i] * 1e6:.4f}" for i in range(3)] == ["355474.1081", "34429.6388", "365598.8195"]
+
+
+def test_the_frequencies_are_nastrans_own(outboard):
+    """NX Nastran's f06 of the outboard run prints the same 22 cantilevered modes."""
+    nx = bulk.rdeigen(os.path.join(DATA, "outboard.out"), use_pandas=False)[101]
+    np.testing.assert_allclose(outboard["frequencies_hz"], nx[:, 4], rtol=1e-6)
+
+
+def test_the_table_is_what_read_modes_returns_and_the_file_keys_read_it(outboard, tmp_path):
+    assert sorted(outboard) == sorted(["mass", "center_of_mass", "inertia", "frequencies_hz", "participation"])
+    (tmp_path / "craft.toml").write_text(f"""
+[hub]
+mass = 20.0
+inertia = [[2, 0, 0], [0, 3, 0], [0, 0, 4]]
+[[modal_appendage]]
+name = "outboard"
+attach = [0.3, 0, 0]
+craig_bampton = {{ file = "{RUN}", superelement = 101, reference = {CENTER}, units = "mm-kg-s" }}
+""")
+    with pytest.warns(ModelWarning, match=r"outboard \(nas2cam.op2, superelement 101\): near-repeated"):
+        sc = flexcraft.load(tmp_path / "craft.toml")
+    (app,) = sc.modal_appendages
+    np.testing.assert_array_equal(app.participation, outboard["participation"])
+    assert app.mass == outboard["mass"]
+
+
+def test_units_convert_rotation_rows_by_the_length_unit(outboard):
+    """mm → m: translation rows unchanged (kg^½), rotation rows × 1e-3 (kg^½·mm → kg^½·m)."""
+    cb = load_nas2cam(RUN, superelement=101, reference=CENTER)
+    gamma = cb.mass_matrix[:6, 6:]
+    np.testing.assert_array_equal(np.array(outboard["participation"])[:3], gamma[:3])
+    np.testing.assert_allclose(np.array(outboard["participation"])[3:], gamma[3:] * 1e-3, rtol=1e-15)
+    tonne = read(units="mm-t-s")
+    assert tonne["mass"] == pytest.approx(1e3 * outboard["mass"], rel=1e-14)
+
+
+def test_the_reference_point_moves_the_centre_of_mass_not_the_modes(outboard):
+    moved = read(reference=[600.0, 0.0, 0.0])
+    np.testing.assert_allclose(np.array(moved["center_of_mass"]) - outboard["center_of_mass"], [0, 0.15, 0.15],
+                               atol=1e-12)
+    np.testing.assert_allclose(moved["inertia"], outboard["inertia"], rtol=1e-9, atol=1e-10)  # of 0.37 kg·m²
+    np.testing.assert_array_equal(moved["frequencies_hz"], outboard["frequencies_hz"])
+    # Translational participation does not depend on the point, rotational does.
+    np.testing.assert_allclose(np.array(moved["participation"])[:3], np.array(outboard["participation"])[:3],
+                               rtol=1e-12, atol=1e-15)
+
+
+# Each check fails on a deliberately broken input.
+
+def patched(monkeypatch, edit):
+    """rdnas2cam returning the outboard run edited by ``edit(nas)``."""
+    original = op2.rdnas2cam
+
+    def rd(*args, **kw):
+        nas = original(*args, **kw)
+        edit(nas)
+        return nas
+
+    monkeypatch.setattr(op2, "rdnas2cam", rd)
+
+
+def test_a_grounded_boundary_is_refused(monkeypatch):
+    def ground(nas):
+        nas["kaa"][101] = nas["kaa"][101].copy()
+        nas["kaa"][101][1, 1] += 10.0  # a 10 N/mm spring from grid 3 (y) to ground
+    patched(monkeypatch, ground)
+    with pytest.raises(ModelError, match="rigid motion of the boundary strains the model.*grounded"):
+        flexcraft.read_craig_bampton(RUN, superelement=101, reference=CENTER, units="mm-kg-s")
+
+
+def test_a_coordinate_system_ignored_is_caught(monkeypatch):
+    """Grid 11 read as if its output frame were basic: rigid motion then strains the model."""
+    def basic(nas):
+        uset = nas["uset"][101].copy()
+        rows = uset.index.get_level_values(0) == 11
+        block = uset.loc[rows, ["x", "y", "z"]].to_numpy().copy()
+        block[1] = [0, 1, 0]
+        block[2] = [0, 0, 0]
+        block[3:] = np.eye(3)
+        uset.loc[rows, ["x", "y", "z"]] = block
+        nas["uset"][101] = uset
+    patched(monkeypatch, basic)
+    with pytest.raises(ModelError, match="coordinate systems"):
+        flexcraft.read_craig_bampton(RUN, superelement=101, reference=CENTER, units="mm-kg-s")
+
+
+def test_modes_not_mass_normalised_are_refused(monkeypatch):
+    def scale(nas):
+        nas["maa"][101] = nas["maa"][101].copy()
+        nas["maa"][101][24:, 24:] *= 1.01
+    patched(monkeypatch, scale)
+    with pytest.raises(ModelError, match="M_qq is not the identity"):
+        flexcraft.read_craig_bampton(RUN, superelement=101, reference=CENTER, units="mm-kg-s")
+
+
+def test_stiffness_coupling_of_boundary_and_modes_is_refused(monkeypatch):
+    def couple(nas):
+        k = nas["kaa"][101].copy()
+        k[2, 30] = k[30, 2] = 5.0
+        nas["kaa"][101] = k
+    patched(monkeypatch, couple)
+    with pytest.raises(ModelError, match="K_bq is not zero: rigid motion Tz of the boundary loads mode 7"):
+        flexcraft.read_craig_bampton(RUN, superelement=101, reference=CENTER, units="mm-kg-s")
+
+
+def test_a_mass_matrix_that_is_no_rigid_body_is_refused(monkeypatch):
+    def lumped(nas):
+        nas["maa"][101] = nas["maa"][101].copy()
+        nas["maa"][101][0, 0] += 0.01  # 10 g on grid 3, x only
+    patched(monkeypatch, lumped)
+    with pytest.raises(ModelError, match="not a rigid body's: its translational masses"):
+        flexcraft.read_craig_bampton(RUN, superelement=101, reference=CENTER, units="mm-kg-s")
+
+
+def test_a_wrong_unit_system_gets_a_plausibility_warning():
+    with warnings.catch_warnings(record=True) as right:
+        warnings.simplefilter("always")
+        flexcraft.read_craig_bampton(RUN, superelement=101, reference=CENTER, units="mm-kg-s")
+    assert not [w for w in right if "implausible" in str(w.message)]
+    with pytest.warns(ModelWarning) as wrong:
+        flexcraft.read_craig_bampton(RUN, superelement=101, reference=CENTER)  # mm read as m
+    pattern = r"a 1.534 kg appendage 488.1 m in size .* implausible density 1.3\d*e-08 kg/m³"
+    assert [w for w in wrong if re.search(pattern, str(w.message))]
+    with pytest.raises(ModelError, match="unknown unit system 'mm-kg'"):
+        flexcraft.read_craig_bampton(RUN, superelement=101, reference=CENTER, units="mm-kg")
+
+
+def test_bad_arguments_name_what_to_fix(tmp_path):
+    with pytest.raises(ModelError, match=r"superelement: no superelement 7 in this run \(it holds \[101, 102\]\)"):
+        flexcraft.read_craig_bampton(RUN, superelement=7, reference=CENTER)
+    with pytest.raises(ModelError, match="holds superelements \\[101, 102\\]: name one"):
+        flexcraft.read_craig_bampton(RUN, reference=CENTER)
+    with pytest.raises(FileNotFoundError, match="op4"):
+        (tmp_path / "x.op2").write_bytes(b"")
+        flexcraft.read_craig_bampton(tmp_path / "x.op2", reference=CENTER)
