@@ -12,12 +12,14 @@ import argparse
 import importlib
 import os
 import sys
-from collections.abc import Sequence
+import warnings
+from collections.abc import Callable, Sequence
 
 from .errors import FlexcraftError
 
 # Subcommand modules, in the order `flexcraft --help` lists them.
-COMMANDS = ("demo", "examples", "modes", "classify", "reduce", "portrait", "tf", "simulate", "fit", "slew")
+COMMANDS = ("demo", "examples", "modes", "effective_mass", "classify", "reduce", "portrait", "tf", "simulate", "fit",
+            "slew")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -44,7 +46,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        return int(args.run(args) or 0)
+        with warnings.catch_warnings():
+            warnings.showwarning = _warning_line(args.command)
+            return int(args.run(args) or 0)
     except (FlexcraftError, FileNotFoundError, IsADirectoryError, PermissionError) as exc:
         print(f"flexcraft {args.command}: error: {_one_line(exc)}", file=sys.stderr)
         return 2
@@ -55,6 +59,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print(f"flexcraft {args.command}: interrupted", file=sys.stderr)
         return 130
+
+
+def _warning_line(command: str) -> Callable[..., None]:
+    """Warnings as one line on stderr, like errors: a model's doubts are the user's, not a traceback's."""
+
+    def show(message, category, filename, lineno, file=None, line=None):  # warnings.showwarning's signature
+        print(f"flexcraft {command}: warning: {' '.join(str(message).split())}", file=sys.stderr)
+
+    return show
 
 
 def _one_line(exc: BaseException) -> str:

@@ -155,10 +155,11 @@ def effective_mass(table: Any, *, name: str | None = None) -> EffectiveMass:
     with np.errstate(divide="ignore", invalid="ignore"):
         percent = np.where(diag > 0, 100 * eff / diag, 0.0)
     hub_free = np.eye(freqs.size) - gamma.T @ np.linalg.pinv(rigid, hermitian=True) @ gamma
-    mu = scipy.linalg.eigh(0.5 * (hub_free + hub_free.T), np.diag((2 * np.pi * freqs) ** 2), eigvals_only=True)
-    tiny = 1e-12 * float(np.max(np.abs(mu), initial=0.0))
+    omega = 2 * np.pi * freqs
+    mu = scipy.linalg.eigh(0.5 * (hub_free + hub_free.T), np.diag(omega**2), eigvals_only=True)
+    # A hub-free mass below 1e-10 of a mode's own is rounding of zero: all of it moves with the modes.
     with np.errstate(divide="ignore"):
-        free = np.sort(np.where(mu > tiny, 1 / np.sqrt(np.abs(mu)) / (2 * np.pi), np.inf))
+        free = np.sort(np.where(mu * omega.max() ** 2 > 1e-10, 1 / np.sqrt(np.abs(mu)) / (2 * np.pi), np.inf))
     groups = tuple(tuple(i + 1 for i in g) for g in _fe_checks.repeated_groups(freqs))
     return EffectiveMass(name, freqs, rigid, eff, percent, percent.sum(axis=0), free, groups,
                          _fe_checks.density(mass, com, inertia))
