@@ -46,9 +46,9 @@ class EffectiveMass(Displayed):
         Rz): kg, kg·m, kg·m².
     effective_mass : (m, 6) ndarray
         Γ_ji² per mode and direction: kg (T), kg·m² (R).
-    percent : (m, 6) ndarray
+    percent : (m, 6) ndarray, %
         ``100 * effective_mass / diag(rigid_mass)``.
-    total_percent : (6,) ndarray
+    total_percent : (6,) ndarray, % (a fraction of the rigid mass)
         The captured mass per direction, %.
     free_free_hz : (m,) ndarray, Hz
         Elastic frequencies of the appendage alone, free in space (ascending;
