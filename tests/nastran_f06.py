@@ -55,12 +55,14 @@ def _modal_table(title: str, subtitle: str, labels: tuple[str, ...], freqs: np.n
     return lines
 
 
-def write_f06(path, frequencies_hz, participation, rigid_mass, *, eigenvalues=None, partfac=True):
+def write_f06(path, frequencies_hz, participation, rigid_mass, *, eigenvalues=None, partfac="blocks"):
     """Write an f06 holding a SOL 103 run's eigenvalues, GPWG and MEFFMASS tables.
 
     ``participation`` is 6 × m (rows T1..R3), ``rigid_mass`` 6 × 6, both in the
     run's units; ``eigenvalues`` (default (2πf)²) may hold rigid-body modes;
-    ``partfac=False`` leaves out the participation factors (effective masses only).
+    ``partfac`` prints the participation factors in a translational and a
+    rotational block (``"blocks"``), in one block of six columns (``"one"``) or
+    not at all (None: effective masses only).
     """
     freqs = np.asarray(frequencies_hz, dtype=float)
     gamma = np.asarray(participation, dtype=float)
@@ -73,12 +75,13 @@ def write_f06(path, frequencies_hz, participation, rigid_mass, *, eigenvalues=No
         omega = np.sqrt(abs(x))
         lines.append(f"{i + 1:9d}{i + 1:10d}{x:20.6E}{omega:20.6E}{omega / (2 * np.pi):20.6E}{1.0:20.6E}{x:20.6E}")
     half = len(freqs) // 2
-    if partfac:
-        for subtitle, labels, rows in (("(FOR TRANSLATIONAL DEGREES OF FREEDOM)", ("T1", "T2", "T3"), gamma[:3]),
-                                       ("(FOR ROTATIONAL DEGREES OF FREEDOM)", ("R1", "R2", "R3"), gamma[3:])):
-            page[0] += 1
-            lines += [_PAGE.format(page[0]), " "]
-            lines += _modal_table("MODAL PARTICIPATION FACTORS", subtitle, labels, freqs, rows.T, page, half)
+    blocks = {"blocks": (("(FOR TRANSLATIONAL DEGREES OF FREEDOM)", ("T1", "T2", "T3"), gamma[:3]),
+                         ("(FOR ROTATIONAL DEGREES OF FREEDOM)", ("R1", "R2", "R3"), gamma[3:])),
+              "one": (("", ("T1", "T2", "T3", "R1", "R2", "R3"), gamma),), None: ()}
+    for subtitle, labels, rows in blocks[partfac]:
+        page[0] += 1
+        lines += [_PAGE.format(page[0]), " "]
+        lines += _modal_table("MODAL PARTICIPATION FACTORS", subtitle, labels, freqs, rows.T, page, half)
     page[0] += 1
     lines += [_PAGE.format(page[0]), " "]
     lines += _modal_table("MODAL EFFECTIVE MASS", "(FOR TRANSLATIONAL DEGREES OF FREEDOM)", ("T1", "T2", "T3"),

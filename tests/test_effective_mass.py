@@ -75,8 +75,12 @@ def test_near_repeated_modes_are_flagged_in_the_report():
     assert "≈ 1–2" in str(em)
 
 
-pyyeti = pytest.importorskip("pyyeti")
-RUN = os.path.join(os.path.dirname(pyyeti.__file__), "tests", "nas2cam_csuper", "nas2cam.op2")
+try:
+    import pyyeti
+except ImportError:
+    pyyeti = None
+needs_pyyeti = pytest.mark.skipif(pyyeti is None, reason="reading Nastran output needs pyyeti")
+RUN = os.path.join(os.path.dirname(pyyeti.__file__), "tests", "nas2cam_csuper", "nas2cam.op2") if pyyeti else ""
 CRAFT = f"""
 [spacecraft]
 name = "hub with outboard"
@@ -90,6 +94,7 @@ craig_bampton = {{ file = "{RUN}", superelement = 101, reference = [600, 150, 15
 """
 
 
+@needs_pyyeti
 def test_the_cli_prints_the_table_as_text_html_and_json(tmp_path, capsys):
     (tmp_path / "craft.toml").write_text(CRAFT)
     assert main(["effective-mass", str(tmp_path / "craft.toml"), "--html", str(tmp_path / "t.html")]) == 0
@@ -107,6 +112,7 @@ def test_the_cli_prints_the_table_as_text_html_and_json(tmp_path, capsys):
     assert len(app["free_free_hz"]) == 22 and round(app["free_free_hz"][0], 6) == 1.761982
 
 
+@needs_pyyeti
 def test_flexcraft_modes_of_a_craft_built_from_nastran_output(tmp_path, capsys):
     (tmp_path / "craft.toml").write_text(CRAFT)
     assert main(["modes", str(tmp_path / "craft.toml"), "--axis", "z", "--json"]) == 0
@@ -121,3 +127,16 @@ def test_flexcraft_modes_of_a_craft_built_from_nastran_output(tmp_path, capsys):
     (tmp_path / "plain.toml").write_text("[hub]\nmass = 1.0\ninertia = [[1, 0, 0], [0, 1, 0], [0, 0, 1]]\n")
     assert main(["effective-mass", str(tmp_path / "plain.toml")]) == 2
     assert "has no [[modal_appendage]]" in capsys.readouterr().err
+
+
+def test_without_pyyeti_the_readers_say_how_to_get_it(monkeypatch, tmp_path):
+    import sys
+
+    monkeypatch.setitem(sys.modules, "pyyeti.nastran", None)  # import fails as if not installed
+    (tmp_path / "x.op2").write_bytes(b"")
+    (tmp_path / "x.op4").write_bytes(b"")
+    (tmp_path / "x.f06").write_text("")
+    with pytest.raises(ModelError, match=r"needs pyyeti: pip install 'flexcraft\[nastran\]'"):
+        flexcraft.read_craig_bampton(tmp_path / "x.op2", reference=[0, 0, 0])
+    with pytest.raises(ModelError, match=r"needs pyyeti: pip install 'flexcraft\[nastran\]'"):
+        flexcraft.read_meffmass(tmp_path / "x.f06")

@@ -53,6 +53,14 @@ def test_the_f06_tables_give_the_matrices_table_to_printed_precision(cb, tmp_pat
     np.testing.assert_allclose(f06["inertia"], ref["inertia"], atol=1e-6 * 0.37)
 
 
+def test_one_block_of_six_columns_reads_as_two_blocks(cb, tmp_path):
+    write_f06(tmp_path / "blocks.f06", *fixed_base(cb))
+    write_f06(tmp_path / "one.f06", *fixed_base(cb), partfac="one")
+    blocks = quiet(flexcraft.read_meffmass, tmp_path / "blocks.f06", units="mm-kg-s")
+    one = quiet(flexcraft.read_meffmass, tmp_path / "one.f06", units="mm-kg-s")
+    assert one == blocks
+
+
 def test_wtmass_scales_the_weight_generator_not_the_modes(cb, tmp_path):
     freqs, gamma, rigid = fixed_base(cb)
     write_f06(tmp_path / "weight.f06", freqs, gamma, rigid / 0.00259)
@@ -78,7 +86,7 @@ def test_a_free_free_table_is_refused(cb, tmp_path):
 
 
 def test_effective_masses_without_participation_factors_are_refused(cb, tmp_path):
-    write_f06(tmp_path / "meff.f06", *fixed_base(cb), partfac=False)
+    write_f06(tmp_path / "meff.f06", *fixed_base(cb), partfac=None)
     with pytest.raises(ModelError, match=r"no MODAL PARTICIPATION FACTORS table: request MEFFMASS\(PARTFAC\).*signs"):
         flexcraft.read_meffmass(tmp_path / "meff.f06", units="mm-kg-s")
 

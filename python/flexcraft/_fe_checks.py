@@ -56,8 +56,9 @@ def mass_properties(m_bb: np.ndarray, where: str) -> tuple[float, np.ndarray, np
     Raises
     ------
     ModelError
-        If the matrix is not symmetric positive semi-definite with three equal
-        masses and a skew coupling, to ``RIGID_RTOL``.
+        If the matrix is not a rigid body's to ``RIGID_RTOL``: three equal
+        masses, a skew coupling, an inertia about the centre of mass with no
+        negative principal moment.
     """
     m_bb = np.asarray(m_bb, dtype=float)
     if m_bb.shape != (6, 6) or not np.all(np.isfinite(m_bb)):
@@ -82,7 +83,15 @@ def mass_properties(m_bb: np.ndarray, where: str) -> tuple[float, np.ndarray, np
             f"the rigid mass matrix is not a rigid body's (off by {err:.2e} of its diagonal): its "
             "translation-rotation coupling must be skew and symmetric between the two blocks",
         )
-    return mass, c, 0.5 * (inertia + inertia.T)
+    # The inertia about the centre of mass is a difference (about P minus m c²):
+    # its rounding is relative to the inertia about P, and a point mass's comes
+    # out a few ulps negative.
+    lam, vec = np.linalg.eigh(0.5 * (inertia + inertia.T))
+    scale = float(np.max(np.abs(np.diag(m_bb)[3:])))
+    if lam[0] < -RIGID_RTOL * scale:
+        raise ModelError(where, f"the rigid mass matrix is not a rigid body's: its inertia about the centre of "
+                                f"mass has a negative principal moment {lam[0]:.6g}")
+    return mass, c, (vec * np.maximum(lam, 0.0)) @ vec.T
 
 
 def repeated_groups(frequencies_hz: np.ndarray, rtol: float = REPEATED_RTOL) -> list[list[int]]:

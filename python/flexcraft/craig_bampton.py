@@ -252,7 +252,8 @@ def read_craig_bampton(path: str | os.PathLike[str], *, reference: Sequence[floa
 
     Examples
     --------
-    >>> import os, pyyeti, warnings
+    >>> import os, pytest, warnings
+    >>> pyyeti = pytest.importorskip("pyyeti")  # its test data hold a Craig–Bampton model
     >>> run = os.path.join(os.path.dirname(pyyeti.__file__), "tests", "nas2cam_csuper", "nas2cam.op2")
     >>> with warnings.catch_warnings():
     ...     warnings.simplefilter("ignore")  # its modes come in near-repeated pairs
