@@ -5,7 +5,6 @@ its boundary rigidized to the centre of the four boundary grids, and NX
 Nastran's f06 of the run that made it.
 """
 
-import dataclasses
 import os
 import re
 import warnings
@@ -17,13 +16,10 @@ import flexcraft
 from flexcraft.errors import ModelError, ModelWarning
 
 pyyeti = pytest.importorskip("pyyeti")
-from pyyeti.nastran import bulk, n2p, op2  # noqa: E402
+from pyyeti.nastran import bulk, op2  # noqa: E402
 
 from flexcraft.craig_bampton import load_nas2cam  # noqa: E402
-
-DATA = os.path.join(os.path.dirname(pyyeti.__file__), "tests", "nas2cam_csuper")
-RUN = os.path.join(DATA, "nas2cam.op2")
-CENTER = [600.0, 150.0, 150.0]  # the mean of the boundary grids 3, 11, 19, 27 (mm)
+from outboard import CENTER, CRAFT, DATA, RUN  # noqa: E402
 
 
 def read(**kw):
@@ -72,15 +68,7 @@ def test_the_frequencies_are_nastrans_own(outboard):
 
 def test_the_table_is_what_read_modes_returns_and_the_file_keys_read_it(outboard, tmp_path):
     assert sorted(outboard) == sorted(["mass", "center_of_mass", "inertia", "frequencies_hz", "participation"])
-    (tmp_path / "craft.toml").write_text(f"""
-[hub]
-mass = 20.0
-inertia = [[2, 0, 0], [0, 3, 0], [0, 0, 4]]
-[[modal_appendage]]
-name = "outboard"
-attach = [0.3, 0, 0]
-craig_bampton = {{ file = "{RUN}", superelement = 101, reference = {CENTER}, units = "mm-kg-s" }}
-""")
+    (tmp_path / "craft.toml").write_text(CRAFT)
     with pytest.warns(ModelWarning, match=r"outboard \(nas2cam.op2, superelement 101\): near-repeated"):
         sc = flexcraft.load(tmp_path / "craft.toml")
     (app,) = sc.modal_appendages
@@ -123,56 +111,51 @@ def patched(monkeypatch, edit):
     monkeypatch.setattr(op2, "rdnas2cam", rd)
 
 
-def test_a_grounded_boundary_is_refused(monkeypatch):
-    def ground(nas):
-        nas["kaa"][101] = nas["kaa"][101].copy()
-        nas["kaa"][101][1, 1] += 10.0  # a 10 N/mm spring from grid 3 (y) to ground
-    patched(monkeypatch, ground)
-    with pytest.raises(ModelError, match="rigid motion of the boundary strains the model.*grounded"):
-        flexcraft.read_craig_bampton(RUN, superelement=101, reference=CENTER, units="mm-kg-s")
+def edit_matrix(key, change):
+    """An edit of the run: ``change`` applied to a copy of superelement 101's ``key`` matrix."""
+    def edit(nas):
+        a = nas[key][101].copy()
+        change(a)
+        nas[key][101] = a
+    return edit
 
 
-def test_a_coordinate_system_ignored_is_caught(monkeypatch):
-    """Grid 11 read as if its output frame were basic: rigid motion then strains the model."""
-    def basic(nas):
-        uset = nas["uset"][101].copy()
-        rows = uset.index.get_level_values(0) == 11
-        block = uset.loc[rows, ["x", "y", "z"]].to_numpy().copy()
-        block[1] = [0, 1, 0]
-        block[2] = [0, 0, 0]
-        block[3:] = np.eye(3)
-        uset.loc[rows, ["x", "y", "z"]] = block
-        nas["uset"][101] = uset
-    patched(monkeypatch, basic)
-    with pytest.raises(ModelError, match="coordinate systems"):
-        flexcraft.read_craig_bampton(RUN, superelement=101, reference=CENTER, units="mm-kg-s")
+def grid_11_in_basic(nas):
+    """Grid 11 read as if its output frame (CID 10) were basic."""
+    uset = nas["uset"][101].copy()
+    rows = uset.index.get_level_values(0) == 11
+    block = uset.loc[rows, ["x", "y", "z"]].to_numpy().copy()
+    block[1:] = [[0, 1, 0], [0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]]
+    uset.loc[rows, ["x", "y", "z"]] = block
+    nas["uset"][101] = uset
 
 
-def test_modes_not_mass_normalised_are_refused(monkeypatch):
-    def scale(nas):
-        nas["maa"][101] = nas["maa"][101].copy()
-        nas["maa"][101][24:, 24:] *= 1.01
-    patched(monkeypatch, scale)
-    with pytest.raises(ModelError, match="M_qq is not the identity"):
-        flexcraft.read_craig_bampton(RUN, superelement=101, reference=CENTER, units="mm-kg-s")
+def ground(k):
+    k[1, 1] += 10.0  # a 10 N/mm spring from grid 3 (y) to ground
 
 
-def test_stiffness_coupling_of_boundary_and_modes_is_refused(monkeypatch):
-    def couple(nas):
-        k = nas["kaa"][101].copy()
-        k[2, 30] = k[30, 2] = 5.0
-        nas["kaa"][101] = k
-    patched(monkeypatch, couple)
-    with pytest.raises(ModelError, match="K_bq is not zero: rigid motion Tz of the boundary loads mode 7"):
-        flexcraft.read_craig_bampton(RUN, superelement=101, reference=CENTER, units="mm-kg-s")
+def unnormalise(m):
+    m[24:, 24:] *= 1.01
 
 
-def test_a_mass_matrix_that_is_no_rigid_body_is_refused(monkeypatch):
-    def lumped(nas):
-        nas["maa"][101] = nas["maa"][101].copy()
-        nas["maa"][101][0, 0] += 0.01  # 10 g on grid 3, x only
-    patched(monkeypatch, lumped)
-    with pytest.raises(ModelError, match="not a rigid body's: its translational masses"):
+def couple(k):
+    k[2, 30] = k[30, 2] = 5.0  # grid 3 (z) to mode 7
+
+
+def lump(m):
+    m[0, 0] += 0.01  # 10 g on grid 3, x only
+
+
+@pytest.mark.parametrize("edit, message", [
+    (edit_matrix("kaa", ground), "rigid motion of the boundary strains the model.*grounded"),
+    (grid_11_in_basic, "rigid motion of the boundary strains the model.*coordinate systems"),
+    (edit_matrix("maa", unnormalise), "M_qq is not the identity"),
+    (edit_matrix("kaa", couple), "K_bq is not zero: rigid motion Tz of the boundary loads mode 7"),
+    (edit_matrix("maa", lump), "not a rigid body's: its translational masses"),
+], ids=["grounded", "coordinate system ignored", "not mass-normalised", "K_bq", "no rigid body"])
+def test_each_check_fails_on_a_broken_model(monkeypatch, edit, message):
+    patched(monkeypatch, edit)
+    with pytest.raises(ModelError, match=message):
         flexcraft.read_craig_bampton(RUN, superelement=101, reference=CENTER, units="mm-kg-s")
 
 

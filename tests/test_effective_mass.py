@@ -1,7 +1,6 @@
 """The modal effective mass report, and the checks of hand-written tables."""
 
 import json
-import os
 import warnings
 
 import numpy as np
@@ -10,6 +9,8 @@ import pytest
 import flexcraft
 from flexcraft.cli import main
 from flexcraft.errors import ModelError, ModelWarning
+
+import outboard
 
 # A point mass m on a massless cantilever of length l along x, bending in y:
 # one mode, Γ = (0, √m, 0, 0, 0, l√m) about the root; all of Ty in the mode.
@@ -75,28 +76,12 @@ def test_near_repeated_modes_are_flagged_in_the_report():
     assert "≈ 1–2" in str(em)
 
 
-try:
-    import pyyeti
-except ImportError:
-    pyyeti = None
-needs_pyyeti = pytest.mark.skipif(pyyeti is None, reason="reading Nastran output needs pyyeti")
-RUN = os.path.join(os.path.dirname(pyyeti.__file__), "tests", "nas2cam_csuper", "nas2cam.op2") if pyyeti else ""
-CRAFT = f"""
-[spacecraft]
-name = "hub with outboard"
-[hub]
-mass = 12.0
-inertia = [[1.5, 0, 0], [0, 2, 0], [0, 0, 1.2]]
-[[modal_appendage]]
-name = "outboard"
-attach = [0.4, 0, 0]
-craig_bampton = {{ file = "{RUN}", superelement = 101, reference = [600, 150, 150], units = "mm-kg-s" }}
-"""
+needs_pyyeti = pytest.mark.skipif(outboard.pyyeti is None, reason="reading Nastran output needs pyyeti")
 
 
 @needs_pyyeti
 def test_the_cli_prints_the_table_as_text_html_and_json(tmp_path, capsys):
-    (tmp_path / "craft.toml").write_text(CRAFT)
+    (tmp_path / "craft.toml").write_text(outboard.CRAFT)
     assert main(["effective-mass", str(tmp_path / "craft.toml"), "--html", str(tmp_path / "t.html")]) == 0
     out, err = capsys.readouterr()
     assert "effective-mass: warning: outboard (nas2cam.op2, superelement 101): near-repeated modes" in err
@@ -114,7 +99,7 @@ def test_the_cli_prints_the_table_as_text_html_and_json(tmp_path, capsys):
 
 @needs_pyyeti
 def test_flexcraft_modes_of_a_craft_built_from_nastran_output(tmp_path, capsys):
-    (tmp_path / "craft.toml").write_text(CRAFT)
+    (tmp_path / "craft.toml").write_text(outboard.CRAFT)
     assert main(["modes", str(tmp_path / "craft.toml"), "--axis", "z", "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
     with warnings.catch_warnings():

@@ -7,7 +7,6 @@
   hand-written participation table at printed precision.
 """
 
-import os
 import warnings
 
 import numpy as np
@@ -21,9 +20,10 @@ pyyeti = pytest.importorskip("pyyeti")
 from pyyeti.nastran import n2p, op2  # noqa: E402
 
 from nastran_f06 import write_f06  # noqa: E402
+from outboard import KEY, RUN  # noqa: E402
+from outboard import CENTER as _CENTER  # noqa: E402
 
-RUN = os.path.join(os.path.dirname(pyyeti.__file__), "tests", "nas2cam_csuper", "nas2cam.op2")
-CENTER = np.array([600.0, 150.0, 150.0])  # mm, FE basic
+CENTER = np.array(_CENTER)
 ATTACH = np.array([0.4, -0.1, 0.25])  # m, body frame
 C = np.array([[0.0, 0.6, 0.8], [0.0, -0.8, 0.6], [1.0, 0.0, 0.0]])  # appendage axes in the body frame
 HUB_MASS, HUB_INERTIA = 12.0, np.array([[1.5, 0.1, 0.0], [0.1, 2.0, -0.05], [0.0, -0.05, 1.2]])
@@ -78,8 +78,7 @@ def physical_model():
 
 
 def test_the_imported_appendage_matches_the_physical_assembly(tmp_path):
-    (tmp_path / "c.toml").write_text(hub_toml(
-        f'craig_bampton = {{ file = "{RUN}", superelement = 101, reference = {CENTER.tolist()}, units = "mm-kg-s" }}'))
+    (tmp_path / "c.toml").write_text(hub_toml(KEY))
     model = flexcraft.modal_model(quiet_load(tmp_path / "c.toml"), axis=None)
     m, k = physical_model()
     lam, phi = scipy.linalg.eigh(k, m)
@@ -108,8 +107,7 @@ def test_craig_bampton_f06_and_a_hand_written_table_give_one_modal_model(tmp_pat
     hand = ('modes_file = "hand.csv"\nmass = 1.5345\ncenter_of_mass = [-0.430498389, 0, 0]\n'
             "inertia = [[0.3554741081, 0, 0], [0, 0.0344296388, 0], [0, 0, 0.3655988195]]")
     sources = {
-        "cb": f'craig_bampton = {{ file = "{RUN}", superelement = 101, reference = {CENTER.tolist()}, '
-              'units = "mm-kg-s" }',
+        "cb": KEY,
         "f06": 'meffmass = { file = "outboard.f06", units = "mm-kg-s" }',
         "hand": hand,
     }

@@ -4,7 +4,6 @@ The f06 files are written (``nastran_f06.py``) from the outboard model's own
 matrices, in Nastran's layouts, to seven printed digits.
 """
 
-import os
 import warnings
 
 import numpy as np
@@ -18,9 +17,7 @@ pyyeti = pytest.importorskip("pyyeti")
 
 from flexcraft.craig_bampton import load_nas2cam  # noqa: E402
 from nastran_f06 import write_f06  # noqa: E402
-
-RUN = os.path.join(os.path.dirname(pyyeti.__file__), "tests", "nas2cam_csuper", "nas2cam.op2")
-CENTER = [600.0, 150.0, 150.0]
+from outboard import CENTER, RUN  # noqa: E402
 
 
 @pytest.fixture(scope="module")

@@ -10,8 +10,8 @@ from __future__ import annotations
 
 import argparse
 import html
-import os
 
+from .._atomic import write_bytes
 from ..errors import ModelError
 from .._display import html_report, text
 from .common import add_file, add_json, load_spacecraft, print_json
@@ -36,10 +36,7 @@ def run(args: argparse.Namespace) -> int:
         body = "".join(html_report(t._report()) for t in tables)
         page = (f"<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>{html.escape(sc.name)}: modal "
                 f"effective mass</title></head><body>{body}</body></html>\n")
-        tmp = f"{args.html}.tmp"
-        with open(tmp, "w", encoding="utf-8") as f:
-            f.write(page)
-        os.replace(tmp, args.html)
+        write_bytes(args.html, page.encode("utf-8"))
     if args.json:
         print_json({"name": sc.name, "appendages": [t.to_dict() for t in tables]})
         return 0
