@@ -32,7 +32,7 @@ from flexcraft import _fe_checks, _fe_units
 from flexcraft import _validate as v
 from flexcraft.errors import ModelError
 
-__all__ = ["CraigBampton", "read_craig_bampton"]
+__all__ = ["CraigBampton", "load_nas2cam", "read_craig_bampton"]
 
 # |M_qq − I| above this is not a mass normalisation (op2 files hold doubles).
 MODAL_MASS_TOL = 1e-6
@@ -99,6 +99,7 @@ class CraigBampton:
             raise ModelError(where, f"the modal stiffness K_qq is not diagonal (off by {off.max():.3g} of it): "
                                     "the q-set must hold the fixed-interface modes")
         d = np.diag(m)[:6]
+        d = np.maximum(d, 1e-12 * d.max())  # a point mass at P has no rotary inertia
         coupling = np.abs(k[:6, 6:]) / np.sqrt(d)[:, None] / lam[None, :]
         if coupling.max() > STIFFNESS_RTOL:
             i, j = np.unravel_index(int(np.argmax(coupling)), coupling.shape)
@@ -231,7 +232,7 @@ def read_craig_bampton(path: str | os.PathLike[str], *, reference: Sequence[floa
         kg·m², about the centre of mass), ``frequencies_hz`` (m, the
         fixed-interface modes) and ``participation`` (6 × m, rows Tx, Ty, Tz in
         kg^½, Rx, Ry, Rz in kg^½·m): keyword arguments of
-        :class:`flexcraft.ModalAppendage`, as :func:`flexcraft.read_modes` returns.
+        :class:`flexcraft.spacecraft.ModalAppendage`, as :func:`flexcraft.read_modes` returns.
 
     Raises
     ------

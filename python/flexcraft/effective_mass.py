@@ -112,7 +112,7 @@ def effective_mass(table: Any, *, name: str | None = None) -> EffectiveMass:
     table : Mapping or ModalAppendage
         What :func:`flexcraft.read_modes` or :func:`flexcraft.read_craig_bampton`
         return (``mass``, ``center_of_mass``, ``inertia``, ``frequencies_hz``,
-        ``participation``), or a :class:`flexcraft.ModalAppendage`.
+        ``participation``), or a :class:`flexcraft.spacecraft.ModalAppendage`.
     name : str, optional
         For the report; default the appendage's name, else ``"modal_appendage"``.
 
