@@ -18,7 +18,7 @@ from flexcraft.errors import ModelError, ModelWarning
 pyyeti = pytest.importorskip("pyyeti")
 from pyyeti.nastran import bulk, op2  # noqa: E402
 
-from flexcraft.craig_bampton import load_nas2cam  # noqa: E402
+from flexcraft._nastran_files import load_nas2cam  # noqa: E402
 from outboard import CENTER, CRAFT, DATA, RUN  # noqa: E402
 
 
@@ -180,3 +180,20 @@ def test_bad_arguments_name_what_to_fix(tmp_path):
     with pytest.raises(FileNotFoundError, match="op4"):
         (tmp_path / "x.op2").write_bytes(b"")
         flexcraft.read_craig_bampton(tmp_path / "x.op2", reference=CENTER)
+
+
+def test_the_extseout_export_of_the_same_model_has_the_same_modes(outboard):
+    """pyyeti's EXTSEOUT run of the outboard (.asm, .pch, .op4) against its nas2cam run.
+
+    The modes are the same; the rigid mass is larger by what the nas2cam run's
+    partition gave the residual (the elements joining only boundary grids).
+    """
+    asm = os.path.join(DATA, os.pardir, "nas2cam_extseout", "outboard.asm")
+    with pytest.warns(ModelWarning, match=r"outboard.asm: near-repeated"):
+        ext = flexcraft.read_craig_bampton(asm, reference=CENTER, units="mm-kg-s")
+    np.testing.assert_allclose(ext["frequencies_hz"], outboard["frequencies_hz"], rtol=1e-12)
+    np.testing.assert_allclose(np.abs(ext["participation"]), np.abs(outboard["participation"]), rtol=1e-9,
+                               atol=1e-12 * np.abs(outboard["participation"]).max())
+    assert ext["mass"] == pytest.approx(1.5904, abs=1e-4) and outboard["mass"] == pytest.approx(1.5345, abs=1e-4)
+    with pytest.raises(ModelError, match="an EXTSEOUT export holds one superelement"):
+        flexcraft.read_craig_bampton(asm, reference=CENTER, superelement=101)

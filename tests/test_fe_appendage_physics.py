@@ -94,7 +94,7 @@ def test_the_imported_appendage_matches_the_physical_assembly(tmp_path):
 
 
 def test_craig_bampton_f06_and_a_hand_written_table_give_one_modal_model(tmp_path):
-    from flexcraft.craig_bampton import load_nas2cam
+    from flexcraft._nastran_files import load_nas2cam
 
     cb = load_nas2cam(RUN, superelement=101, reference=CENTER)
     freqs = np.sqrt(np.diag(cb.stiffness_matrix)[6:]) / (2 * np.pi)

@@ -15,7 +15,7 @@ from flexcraft.errors import ModelError, ModelWarning
 
 pyyeti = pytest.importorskip("pyyeti")
 
-from flexcraft.craig_bampton import load_nas2cam  # noqa: E402
+from flexcraft._nastran_files import load_nas2cam  # noqa: E402
 from nastran_f06 import write_f06  # noqa: E402
 from outboard import CENTER, RUN  # noqa: E402
 

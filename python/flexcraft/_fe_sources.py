@@ -1,8 +1,8 @@
 """``[[modal_appendage]]`` tables whose modes come from Nastran output.
 
 ``craig_bampton = { file = "nas2cam.op2", superelement = 101, reference = [600,
-150, 150], units = "mm-kg-s" }`` reads a Craig–Bampton model
-(:func:`flexcraft.read_craig_bampton`); ``meffmass = { file = "modes.f06",
+150, 150], units = "mm-kg-s" }`` reads a Craig–Bampton model (an ``nas2cam``
+``.op2`` or an ``EXTSEOUT`` ``.asm``; :func:`flexcraft.read_craig_bampton`); ``meffmass = { file = "modes.f06",
 units = "mm-kg-s", wtmass = 1.0 }`` the printed tables of a fixed-base run
 (:func:`flexcraft.read_meffmass`). Either supplies ``mass``,
 ``center_of_mass``, ``inertia``, ``frequencies_hz`` and ``participation``,

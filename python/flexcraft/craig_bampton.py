@@ -16,7 +16,8 @@ the appendage frame = the model's basic axes (the ``orientation`` of the
 ``[[modal_appendage]]`` places that frame in the body frame).
 
 The files are read with pyyeti (``pip install 'flexcraft[nastran]'``): an
-``nas2cam`` run's ``.op2`` with its ``.op4`` beside it.
+``nas2cam`` run's ``.op2`` with its ``.op4`` beside it, or an ``EXTSEOUT``
+export's ``.asm`` with its ``.pch`` and ``.op4`` (:mod:`flexcraft._nastran_files`).
 """
 
 from __future__ import annotations
@@ -29,10 +30,9 @@ from typing import Any
 import numpy as np
 
 from flexcraft import _fe_checks, _fe_units
-from flexcraft import _validate as v
 from flexcraft.errors import ModelError
 
-__all__ = ["CraigBampton", "load_nas2cam", "read_craig_bampton"]
+__all__ = ["CraigBampton", "read_craig_bampton"]
 
 # |M_qq − I| above this is not a mass normalisation (op2 files hold doubles).
 MODAL_MASS_TOL = 1e-6
@@ -44,6 +44,8 @@ STIFFNESS_RTOL = 1e-6
 # of the rigid modes over ω_1² (the outboard model: 1e-10): above this the
 # boundary is grounded or its geometry is not the one the matrices were made with.
 GROUND_RTOL = 1e-6
+
+_DOF = ("Tx", "Ty", "Tz", "Rx", "Ry", "Rz")
 
 
 @dataclass(frozen=True)
@@ -132,76 +134,6 @@ class CraigBampton:
         }
 
 
-_DOF = ("Tx", "Ty", "Tz", "Rx", "Ry", "Rz")
-
-
-def _pyyeti() -> Any:
-    try:
-        from pyyeti.nastran import n2p, op2
-    except ImportError:
-        raise ModelError(None, "reading Nastran output needs pyyeti: pip install 'flexcraft[nastran]'") from None
-    return op2, n2p
-
-
-def load_nas2cam(path: str | os.PathLike[str], *, superelement: int | None = None,
-                 reference: Sequence[float], name: str | None = None) -> CraigBampton:
-    """The Craig–Bampton model of one superelement of an ``nas2cam`` run, rigidized to ``reference``.
-
-    Parameters
-    ----------
-    path : str or os.PathLike
-        The ``.op2`` file (its ``.op4`` beside it, same base name).
-    superelement : int, optional
-        The superelement ID; required when the run holds more than one
-        besides the residual (0).
-    reference : (3,) sequence of float
-        P, the attachment point, in the model's basic frame, file length unit.
-    name : str, optional
-        Names the appendage in messages.
-
-    Returns
-    -------
-    CraigBampton
-        Not yet checked (see :meth:`CraigBampton.check`).
-    """
-    op2, n2p = _pyyeti()
-    file = os.fspath(path)
-    base = file[:-4] if file.lower().endswith(".op2") else file
-    label = f"{name} ({os.path.basename(file)})" if name else os.path.basename(file)
-    for ext in (".op2", ".op4"):
-        if not os.path.isfile(base + ext):
-            raise FileNotFoundError(f"{base + ext}: an nas2cam run's {ext} file is needed")
-    point = np.array(v.vector(reference, f"{label}: reference", 3))
-    nas = op2.rdnas2cam(base)
-    found = sorted(int(s) for s in nas["maa"] if int(s) != 0)
-    if superelement is None:
-        if len(found) != 1:
-            raise ModelError(f"{label}: superelement", f"the run holds superelements {found}: name one")
-        superelement = found[0]
-    if superelement not in found:
-        raise ModelError(f"{label}: superelement", f"no superelement {superelement} in this run (it holds {found})")
-    where = f"{label[:-1]}, superelement {superelement})" if name else f"{label}, superelement {superelement}"
-    uset = nas["uset"][superelement]
-    maa, kaa = np.asarray(nas["maa"][superelement]), np.asarray(nas["kaa"][superelement])
-    b = np.asarray(n2p.mksetpv(uset, "a", "b"), dtype=bool)
-    q = np.asarray(n2p.mksetpv(uset, "a", "q"), dtype=bool)
-    if maa.shape != (b.size, b.size) or kaa.shape != maa.shape:
-        raise ModelError(where, f"MAA {maa.shape} and KAA {kaa.shape} do not match its a-set of {b.size} DOF")
-    if not b.any() or not q.any():
-        raise ModelError(where, f"{int(b.sum())} boundary and {int(q.sum())} modal DOF: a Craig–Bampton "
-                                "model needs both (SEBSET and SEQSET/SPOINTs)")
-    usetb = uset.iloc[np.asarray(n2p.mksetpv(uset, "p", "b"), dtype=bool)]
-    rb = np.asarray(n2p.rbgeom_uset(usetb, point))
-    if np.linalg.matrix_rank(rb) < 6:
-        raise ModelError(where, "the boundary cannot carry all six rigid motions (its grids are collinear or "
-                                "their DOF too few): it cannot be rigidized to one point")
-    t = np.zeros((b.size, 6 + int(q.sum())))
-    t[np.ix_(b, range(6))] = rb
-    t[q, 6:] = np.eye(int(q.sum()))
-    grids = tuple(int(g) for g in usetb.index.get_level_values(0).unique())
-    return CraigBampton(t.T @ maa @ t, t.T @ kaa @ t, point, grids, where)
-
-
 def read_craig_bampton(path: str | os.PathLike[str], *, reference: Sequence[float],
                        superelement: int | None = None, units: str = "m-kg-s",
                        name: str | None = None) -> dict[str, Any]:
@@ -214,11 +146,14 @@ def read_craig_bampton(path: str | os.PathLike[str], *, reference: Sequence[floa
     Parameters
     ----------
     path : str or os.PathLike
-        An ``nas2cam`` run's ``.op2`` file, with its ``.op4`` beside it.
+        An ``nas2cam`` run's ``.op2`` file, with its ``.op4`` beside it; or an
+        ``EXTSEOUT(ASMBULK, MATOP4=...)`` export's ``.asm`` file, with its
+        ``.pch`` and ``.op4`` beside it.
     reference : (3,) sequence of float
         The attachment point in the model's basic frame, in the file's length unit.
     superelement : int, optional
-        The appendage's superelement ID (required if the run holds several).
+        The appendage's superelement ID in an ``nas2cam`` run (required if the
+        run holds several; an ``EXTSEOUT`` export holds one).
     units : str
         The file's unit system, e.g. ``"mm-kg-s"``, ``"mm-t-s"``, ``"in-lbf-s"``
         (all in :data:`flexcraft._fe_units.UNIT_SYSTEMS`). Default SI.
@@ -243,7 +178,7 @@ def read_craig_bampton(path: str | os.PathLike[str], *, reference: Sequence[floa
         under rigid motion (grounded, or wrong coordinate systems), a rigid
         mass matrix that is not a rigid body's.
     FileNotFoundError
-        If the ``.op2`` or ``.op4`` file is missing.
+        If one of the files is missing.
 
     Warns
     -----
@@ -262,7 +197,15 @@ def read_craig_bampton(path: str | os.PathLike[str], *, reference: Sequence[floa
     >>> round(t["mass"], 4), len(t["frequencies_hz"])
     (1.5345, 22)
     """
-    cb = load_nas2cam(path, superelement=superelement, reference=reference, name=name)
+    from flexcraft._nastran_files import load_extseout, load_nas2cam
+
+    if os.fspath(path).lower().endswith(".asm"):
+        if superelement is not None:
+            raise ModelError(f"{os.fspath(path)}: superelement", "an EXTSEOUT export holds one superelement: "
+                                                                 "leave superelement out")
+        cb = load_extseout(path, reference=reference, name=name)
+    else:
+        cb = load_nas2cam(path, superelement=superelement, reference=reference, name=name)
     cb.check()
     table = cb.table(units)
     _fe_checks.warn_repeated(np.array(table["frequencies_hz"]), cb.where)
