@@ -33,14 +33,18 @@ def _nastran() -> Any:
     return nastran
 
 
-def _need(base: str, extensions: tuple[str, ...], what: str) -> None:
+def _opened(path: str | os.PathLike[str], name: str | None, reference: Sequence[float],
+            extensions: tuple[str, ...], what: str) -> tuple[Any, str, str, np.ndarray]:
+    """pyyeti's nastran package, the files' base name, the label for messages and
+    the reference point, once every file of the export is there."""
+    nastran = _nastran()
+    file = os.fspath(path)
+    base = file[: -len(extensions[0])] if file.lower().endswith(extensions[0]) else file
+    label = f"{name} ({os.path.basename(file)})" if name else os.path.basename(file)
     for ext in extensions:
         if not os.path.isfile(base + ext):
             raise FileNotFoundError(f"{base + ext}: {what}'s {ext} file is needed")
-
-
-def _label(file: str, name: str | None) -> str:
-    return f"{name} ({os.path.basename(file)})" if name else os.path.basename(file)
+    return nastran, base, label, np.array(v.vector(reference, f"{label}: reference", 3))
 
 
 def rigidized(uset_b: Any, maa: np.ndarray, kaa: np.ndarray, b: np.ndarray, point: np.ndarray,
@@ -90,12 +94,7 @@ def load_nas2cam(path: str | os.PathLike[str], *, superelement: int | None = Non
     CraigBampton
         Not yet checked (see :meth:`CraigBampton.check`).
     """
-    nastran = _nastran()
-    file = os.fspath(path)
-    base = file[:-4] if file.lower().endswith(".op2") else file
-    label = _label(file, name)
-    _need(base, (".op2", ".op4"), "an nas2cam run")
-    point = np.array(v.vector(reference, f"{label}: reference", 3))
+    nastran, base, label, point = _opened(path, name, reference, (".op2", ".op4"), "an nas2cam run")
     nas = nastran.op2.rdnas2cam(base)
     found = sorted(int(s) for s in nas["maa"] if int(s) != 0)
     if superelement is None:
@@ -131,13 +130,8 @@ def load_extseout(path: str | os.PathLike[str], *, reference: Sequence[float],
     CraigBampton
         Not yet checked (see :meth:`CraigBampton.check`).
     """
-    nastran = _nastran()
-    file = os.fspath(path)
-    base = file[:-4]
-    where = _label(file, name)
-    _need(base, (".asm", ".pch", ".op4"), "an EXTSEOUT export")
-    point = np.array(v.vector(reference, f"{where}: reference", 3))
-    uset, _, b = nastran.asm2uset(file)
+    nastran, base, where, point = _opened(path, name, reference, (".asm", ".pch", ".op4"), "an EXTSEOUT export")
+    uset, _, b = nastran.asm2uset(base + ".asm")
     matrices = nastran.op4.read(base + ".op4")
     missing = [m for m in ("mxx", "kxx") if m not in matrices]
     if missing:
