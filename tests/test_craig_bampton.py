@@ -86,6 +86,14 @@ def test_units_convert_rotation_rows_by_the_length_unit(outboard):
     assert tonne["mass"] == pytest.approx(1e3 * outboard["mass"], rel=1e-14)
 
 
+def test_a_grid_id_names_the_reference_point():
+    by_grid, by_point = read(reference=3), read(reference=[600.0, 0.0, 300.0])  # grid 3's basic location
+    assert by_grid == by_point
+    assert read(reference=45) == read(reference=[150.0, -930.0, 150.0])  # an interior grid
+    with pytest.raises(ModelError, match=r"reference: no grid 4 in the model's USET table \(grids \[1, 2, 3"):
+        flexcraft.read_craig_bampton(RUN, superelement=101, reference=4)
+
+
 def test_the_reference_point_moves_the_centre_of_mass_not_the_modes(outboard):
     moved = read(reference=[600.0, 0.0, 0.0])
     np.testing.assert_allclose(np.array(moved["center_of_mass"]) - outboard["center_of_mass"], [0, 0.15, 0.15],

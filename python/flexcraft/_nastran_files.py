@@ -11,6 +11,7 @@ KXX). Either becomes a :class:`flexcraft.craig_bampton.CraigBampton`.
 
 from __future__ import annotations
 
+import numbers
 import os
 from collections.abc import Sequence
 from typing import Any
@@ -33,10 +34,10 @@ def _nastran() -> Any:
     return nastran
 
 
-def _opened(path: str | os.PathLike[str], name: str | None, reference: Sequence[float],
-            extensions: tuple[str, ...], what: str) -> tuple[Any, str, str, np.ndarray]:
-    """pyyeti's nastran package, the files' base name, the label for messages and
-    the reference point, once every file of the export is there."""
+def _opened(path: str | os.PathLike[str], name: str | None, extensions: tuple[str, ...],
+            what: str) -> tuple[Any, str, str]:
+    """pyyeti's nastran package, the files' base name and the label for messages,
+    once every file of the export is there."""
     nastran = _nastran()
     file = os.fspath(path)
     base = file[: -len(extensions[0])] if file.lower().endswith(extensions[0]) else file
@@ -44,7 +45,19 @@ def _opened(path: str | os.PathLike[str], name: str | None, reference: Sequence[
     for ext in extensions:
         if not os.path.isfile(base + ext):
             raise FileNotFoundError(f"{base + ext}: {what}'s {ext} file is needed")
-    return nastran, base, label, np.array(v.vector(reference, f"{label}: reference", 3))
+    return nastran, base, label
+
+
+def _point(reference: Sequence[float] | int, uset: Any, label: str) -> np.ndarray:
+    """P in basic: the coordinates given, or the location of the grid whose ID is given."""
+    if isinstance(reference, numbers.Integral) and not isinstance(reference, (bool, np.bool_)):
+        if (int(reference), 1) not in uset.index:
+            grids = sorted({int(g) for g, dof in uset.index if dof == 1})
+            raise ModelError(f"{label}: reference", f"no grid {int(reference)} in the model's USET table "
+                                                    f"(grids {grids[:12]}{' ...' if len(grids) > 12 else ''}): "
+                                                    "give the point's basic coordinates instead")
+        return uset.loc[(int(reference), 1), ["x", "y", "z"]].to_numpy(dtype=float)
+    return np.array(v.vector(reference, f"{label}: reference", 3))
 
 
 def rigidized(uset_b: Any, maa: np.ndarray, kaa: np.ndarray, b: np.ndarray, point: np.ndarray,
@@ -84,8 +97,9 @@ def load_nas2cam(path: str | os.PathLike[str], *, superelement: int | None = Non
     superelement : int, optional
         The superelement ID; required when the run holds more than one
         besides the residual (0).
-    reference : (3,) sequence of float
-        P, the attachment point, in the model's basic frame, file length unit.
+    reference : (3,) sequence of float, or int
+        P, the attachment point, in the model's basic frame, file length
+        unit; or the ID of the grid at P.
     name : str, optional
         Names the appendage in messages.
 
@@ -94,7 +108,7 @@ def load_nas2cam(path: str | os.PathLike[str], *, superelement: int | None = Non
     CraigBampton
         Not yet checked (see :meth:`CraigBampton.check`).
     """
-    nastran, base, label, point = _opened(path, name, reference, (".op2", ".op4"), "an nas2cam run")
+    nastran, base, label = _opened(path, name, (".op2", ".op4"), "an nas2cam run")
     nas = nastran.op2.rdnas2cam(base)
     found = sorted(int(s) for s in nas["maa"] if int(s) != 0)
     if superelement is None:
@@ -105,6 +119,7 @@ def load_nas2cam(path: str | os.PathLike[str], *, superelement: int | None = Non
         raise ModelError(f"{label}: superelement", f"no superelement {superelement} in this run (it holds {found})")
     where = f"{label[:-1]}, superelement {superelement})" if name else f"{label}, superelement {superelement}"
     uset = nas["uset"][superelement]
+    point = _point(reference, uset, label)
     b = np.asarray(nastran.mksetpv(uset, "a", "b"), dtype=bool)
     uset_b = uset.iloc[np.asarray(nastran.mksetpv(uset, "p", "b"), dtype=bool)]
     return rigidized(uset_b, np.asarray(nas["maa"][superelement]), np.asarray(nas["kaa"][superelement]), b,
@@ -120,8 +135,9 @@ def load_extseout(path: str | os.PathLike[str], *, reference: Sequence[float],
     path : str or os.PathLike
         The ``.asm`` file, with the ``.pch`` and the ``.op4`` (MXX, KXX) beside
         it, same base name.
-    reference : (3,) sequence of float
-        P, the attachment point, in the model's basic frame, file length unit.
+    reference : (3,) sequence of float, or int
+        P, the attachment point, in the model's basic frame, file length
+        unit; or the ID of the grid at P.
     name : str, optional
         Names the appendage in messages.
 
@@ -130,8 +146,9 @@ def load_extseout(path: str | os.PathLike[str], *, reference: Sequence[float],
     CraigBampton
         Not yet checked (see :meth:`CraigBampton.check`).
     """
-    nastran, base, where, point = _opened(path, name, reference, (".asm", ".pch", ".op4"), "an EXTSEOUT export")
+    nastran, base, where = _opened(path, name, (".asm", ".pch", ".op4"), "an EXTSEOUT export")
     uset, _, b = nastran.asm2uset(base + ".asm")
+    point = _point(reference, uset, where)
     matrices = nastran.op4.read(base + ".op4")
     missing = [m for m in ("mxx", "kxx") if m not in matrices]
     if missing:

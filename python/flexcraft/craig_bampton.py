@@ -134,7 +134,7 @@ class CraigBampton:
         }
 
 
-def read_craig_bampton(path: str | os.PathLike[str], *, reference: Sequence[float],
+def read_craig_bampton(path: str | os.PathLike[str], *, reference: Sequence[float] | int,
                        superelement: int | None = None, units: str = "m-kg-s",
                        name: str | None = None) -> dict[str, Any]:
     """Read a Craig–Bampton model from Nastran output as a modal appendage table.
@@ -149,8 +149,10 @@ def read_craig_bampton(path: str | os.PathLike[str], *, reference: Sequence[floa
         An ``nas2cam`` run's ``.op2`` file, with its ``.op4`` beside it; or an
         ``EXTSEOUT(ASMBULK, MATOP4=...)`` export's ``.asm`` file, with its
         ``.pch`` and ``.op4`` beside it.
-    reference : (3,) sequence of float
-        The attachment point in the model's basic frame, in the file's length unit.
+    reference : (3,) sequence of float, or int
+        The attachment point in the model's basic frame, in the file's length
+        unit; or the ID of a grid of the model (of the boundary, for an
+        ``EXTSEOUT`` export) at that point.
     superelement : int, optional
         The appendage's superelement ID in an ``nas2cam`` run (required if the
         run holds several; an ``EXTSEOUT`` export holds one).
