@@ -50,6 +50,13 @@ def test_the_f06_tables_give_the_matrices_table_to_printed_precision(cb, tmp_pat
     np.testing.assert_allclose(f06["inertia"], ref["inertia"], atol=1e-6 * 0.37)
 
 
+def test_the_reference_point_is_checked_when_stated(cb, tmp_path):
+    write_f06(tmp_path / "o.f06", *fixed_base(cb))  # the weight generator about point 0
+    assert quiet(flexcraft.read_meffmass, tmp_path / "o.f06", units="mm-kg-s", grid=0)["mass"] > 1.5
+    with pytest.raises(ModelError, match=r"grid: the weight generator's reference point is 0, not 27.*GRDPNT,27"):
+        quiet(flexcraft.read_meffmass, tmp_path / "o.f06", units="mm-kg-s", grid=27)
+
+
 def test_one_block_of_six_columns_reads_as_two_blocks(cb, tmp_path):
     write_f06(tmp_path / "blocks.f06", *fixed_base(cb))
     write_f06(tmp_path / "one.f06", *fixed_base(cb), partfac="one")

@@ -3,7 +3,7 @@
 ``craig_bampton = { file = "nas2cam.op2", superelement = 101, reference = [600,
 150, 150], units = "mm-kg-s" }`` reads a Craig–Bampton model (an ``nas2cam``
 ``.op2`` or an ``EXTSEOUT`` ``.asm``; :func:`flexcraft.read_craig_bampton`); ``meffmass = { file = "modes.f06",
-units = "mm-kg-s", wtmass = 1.0 }`` the printed tables of a fixed-base run
+grid = 27, units = "mm-kg-s", wtmass = 1.0 }`` the printed tables of a fixed-base run
 (:func:`flexcraft.read_meffmass`). Either supplies ``mass``,
 ``center_of_mass``, ``inertia``, ``frequencies_hz`` and ``participation``,
 which the table may then not give itself.
@@ -20,7 +20,7 @@ from flexcraft.errors import ModelError
 
 _SOURCES = {
     "craig_bampton": (("file", "reference", "superelement", "units"), ("file", "reference")),
-    "meffmass": (("file", "units", "wtmass"), ("file",)),
+    "meffmass": (("file", "units", "wtmass", "grid"), ("file",)),
 }
 _SUPPLIED = ("mass", "center_of_mass", "inertia", "frequencies_hz", "participation", "modes_file")
 

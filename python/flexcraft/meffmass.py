@@ -126,7 +126,7 @@ def _check_cantilevered(lam: np.ndarray, where: str) -> None:
 
 
 def read_meffmass(path: str | os.PathLike[str], *, units: str = "m-kg-s", wtmass: float = 1.0,
-                  name: str | None = None) -> dict[str, Any]:
+                  grid: int | None = None, name: str | None = None) -> dict[str, Any]:
     """Read a cantilevered appendage's modal table from a Nastran ``.f06``.
 
     Parameters
@@ -140,6 +140,9 @@ def read_meffmass(path: str | os.PathLike[str], *, units: str = "m-kg-s", wtmass
         :data:`flexcraft._fe_units.UNIT_SYSTEMS`). Default SI.
     wtmass : float
         The run's ``PARAM,WTMASS`` (the weight generator prints mass / WTMASS).
+    grid : int, optional
+        The attachment grid g: the weight generator's reference point must be
+        it (0 is the basic origin). Default: whatever it is.
     name : str, optional
         Names the appendage in messages.
 
@@ -156,8 +159,8 @@ def read_meffmass(path: str | os.PathLike[str], *, units: str = "m-kg-s", wtmass
         If pyyeti is missing; a table is missing (participation factors, the
         weight generator, eigenvalues) or repeated; the modes have rigid-body
         (zero) frequencies (a free-free table); generalized masses are not 1;
-        the two tables' frequencies disagree; the rigid mass is not a rigid
-        body's.
+        the two tables' frequencies disagree; the weight generator's reference
+        point is not ``grid``; the rigid mass is not a rigid body's.
     FileNotFoundError
         If the file is missing.
 
@@ -193,9 +196,12 @@ def read_meffmass(path: str | os.PathLike[str], *, units: str = "m-kg-s", wtmass
         if abs(row[0] - cycles) > PRINTED_RTOL * cycles:
             raise ModelError(where, f"mode {mode} is at {row[0]:g} Hz in the participation factors but "
                                     f"{cycles:g} Hz among the eigenvalues: the tables are of different runs")
-    m0, _, _, _ = bulk.rdgpwg(file)
+    m0, _, refpt, _ = bulk.rdgpwg(file)
     if m0 is None:
         raise ModelError(where, "no grid point weight generator table: add PARAM,GRDPNT,g (g the attachment grid)")
+    if grid is not None and refpt != grid:
+        raise ModelError(f"{where}: grid", f"the weight generator's reference point is {refpt}, not {grid}: the "
+                                           f"rigid mass is about another point (set PARAM,GRDPNT,{grid})")
     rigid = _fe_units.rigid_mass_to_si(np.asarray(m0) * wtmass, length, mass_unit)
     mass, com, inertia = _fe_checks.mass_properties(rigid, where)
     data = np.array(list(factors.values()))
