@@ -87,7 +87,7 @@ def rigidized(uset_b: Any, maa: np.ndarray, kaa: np.ndarray, b: np.ndarray, poin
 
 
 def load_nas2cam(path: str | os.PathLike[str], *, superelement: int | None = None,
-                 reference: Sequence[float], name: str | None = None) -> CraigBampton:
+                 reference: Sequence[float] | int, name: str | None = None) -> CraigBampton:
     """The Craig–Bampton model of one superelement of an ``nas2cam`` run, rigidized to ``reference``.
 
     Parameters
@@ -126,25 +126,13 @@ def load_nas2cam(path: str | os.PathLike[str], *, superelement: int | None = Non
                      point, where)
 
 
-def load_extseout(path: str | os.PathLike[str], *, reference: Sequence[float],
+def load_extseout(path: str | os.PathLike[str], *, reference: Sequence[float] | int,
                   name: str | None = None) -> CraigBampton:
     """The Craig–Bampton model of an ``EXTSEOUT`` export, rigidized to ``reference``.
 
-    Parameters
-    ----------
-    path : str or os.PathLike
-        The ``.asm`` file, with the ``.pch`` and the ``.op4`` (MXX, KXX) beside
-        it, same base name.
-    reference : (3,) sequence of float, or int
-        P, the attachment point, in the model's basic frame, file length
-        unit; or the ID of the grid at P.
-    name : str, optional
-        Names the appendage in messages.
-
-    Returns
-    -------
-    CraigBampton
-        Not yet checked (see :meth:`CraigBampton.check`).
+    ``path`` is the ``.asm`` file, with the ``.pch`` and the ``.op4`` (MXX,
+    KXX) beside it, same base name; ``reference`` (a boundary grid's ID, or
+    coordinates) and ``name`` as for :func:`load_nas2cam`, and the result too.
     """
     nastran, base, where = _opened(path, name, (".asm", ".pch", ".op4"), "an EXTSEOUT export")
     uset, _, b = nastran.asm2uset(base + ".asm")
