@@ -33,7 +33,7 @@ def test_json_matches_the_python_api(capsys):
     assert doc["dims"] == [ANGLE, "solar_panel[*].lengths[1]"] and doc["shape"] == [7, 2]
     p = flexcraft.portrait(flexcraft.examples.load("geo_comsat"),
                            {ANGLE: np.linspace(0, 90, 7), "solar_panel[*].lengths[1]": [8.0, 10.0]},
-                           axis="z", progress=False)
+                           axis="z", order="frequency", progress=False)
     np.testing.assert_allclose(doc["omega"], p.omega, rtol=1e-15)
     np.testing.assert_allclose(doc["alpha_c"], p.alpha_c, rtol=1e-15)
     np.testing.assert_array_equal(doc["lfs"], p.lfs)

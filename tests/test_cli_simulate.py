@@ -25,7 +25,7 @@ def test_open_loop_json_is_eq_22_23(capsys):
 
 def test_relay_writes_a_figure(tmp_path, capsys):
     fig = tmp_path / "sim.png"
-    assert main(["simulate", "eo_smallsat", "--law", "relay", "--torque", "0.05", "--deadband", "1e-3",
+    assert main(["simulate", "eo_smallsat", "--axis", "x", "--law", "relay", "--torque", "0.05", "--deadband", "1e-3",
                  "--hysteresis", "2e-4", "--lead", "2", "--alpha0", "0.01", "--t-end", "100",
                  "--out", str(fig), "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
@@ -34,13 +34,13 @@ def test_relay_writes_a_figure(tmp_path, capsys):
 
 
 def test_bad_input_exits_2(capsys):
-    assert main(["simulate", "eo_smallsat", "--law", "relay", "--deadband", "-1", "--t-end", "10"]) == 2
+    assert main(["simulate", "eo_smallsat", "--axis", "x", "--law", "relay", "--deadband", "-1", "--t-end", "10"]) == 2
     err = capsys.readouterr().err
     assert "deadband" in err and len(err.strip().splitlines()) == 1
 
 
 def test_a_horizon_beyond_the_float_range_is_one_line_without_a_warning(capsys):
     # linspace(0, inf) used to print a numpy RuntimeWarning before the error.
-    assert main(["simulate", "eo_smallsat", "--law", "relay", "--t-end", "1e400"]) == 2
+    assert main(["simulate", "eo_smallsat", "--axis", "x", "--law", "relay", "--t-end", "1e400"]) == 2
     err = capsys.readouterr().err
     assert "--t-end: must be a finite time > 0 s, got inf" in err and len(err.strip().splitlines()) == 1

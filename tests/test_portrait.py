@@ -51,7 +51,7 @@ def test_every_grid_point_equals_the_standalone_model(axis):
     sc = _mixed()
     sweeps = {"solar_panel[*].drive_angle_deg": [-40.0, 10.0, 75.0],
               "hub.inertia[0][1]": [0.0, 25.0], "platform[0].length": [1.0, 2.0]}
-    p = portrait(sc, sweeps, axis=axis, f=0.3, progress=False)
+    p = portrait(sc, sweeps, axis=axis, f=0.3, order="frequency", progress=False)
     assert p.shape == (3, 2, 2) and p.dims == tuple(sweeps)
     for idx in np.ndindex(*p.shape):
         values = {path: sweeps[path][i] for path, i in zip(sweeps, idx)}
@@ -70,12 +70,12 @@ def test_every_grid_point_equals_the_standalone_model(axis):
 def test_star_sets_every_element_and_points_equal_the_product_grid():
     sc = _mixed()
     values = [0.9, 1.3]
-    grid = portrait(sc, {"solar_panel[*].lengths[2]": values}, axis="x", progress=False)
+    grid = portrait(sc, {"solar_panel[*].lengths[2]": values}, axis="x", order="frequency", progress=False)
     for i, v in enumerate(values):
         one_by_one = sc.with_values({"solar_panel[0].lengths[2]": v, "solar_panel[1].lengths[2]": v})
         np.testing.assert_allclose(grid.omega[i], modal_model(one_by_one, "x").omega, rtol=1e-12)
     pts = [{"solar_panel[*].lengths[2]": 1.3, "hub.mass": 700.0}, {"solar_panel[*].lengths[2]": 0.9, "hub.mass": 900.0}]
-    listed = portrait(sc, pts, axis="x", progress=False)
+    listed = portrait(sc, pts, axis="x", order="frequency", progress=False)
     assert listed.dims == ("point",) and listed.shape == (2,)
     np.testing.assert_array_equal(listed.coords["hub.mass"], [700.0, 900.0])
     expect = modal_model(sc.with_values(pts[1]), "x")
@@ -99,7 +99,7 @@ def test_tracking_follows_a_crossing_of_uncoupled_modes():
     assert np.all(p.k[:, 0, 0] < 1e-12) and np.all(p.k[:, 0, 2] > 0.1)  # z only
     assert np.all(p.k[:, 1, 2] < 1e-12) and np.all(p.k[:, 1, 0] > 0.1)  # x only
     # The frequency-ordered portrait swaps them after the crossing.
-    q = portrait(sc, {"hinged_panel[1].stiffness": c2}, axis=None, progress=False)
+    q = portrait(sc, {"hinged_panel[1].stiffness": c2}, axis=None, order="frequency", progress=False)
     assert q.k[-1, 0, 0] > 0.1 and p.mac[1:].min() > 0.999
 
 
@@ -107,7 +107,7 @@ def test_tracking_keeps_the_branches_of_a_veering():
     sc = _two_hinges(50.0, coupled=True)
     c2 = np.linspace(50.0, 200.0, 301)
     p = portrait(sc, {"hinged_panel[1].stiffness": c2}, axis="z", order="tracked", progress=False)
-    q = portrait(sc, {"hinged_panel[1].stiffness": c2}, axis="z", progress=False)
+    q = portrait(sc, {"hinged_panel[1].stiffness": c2}, axis="z", order="frequency", progress=False)
     np.testing.assert_array_equal(p.omega, q.omega)  # the branches never cross
     gap = p.omega[:, 1] - p.omega[:, 0]
     assert gap.min() > 0.05 * p.omega[:, 1].min()  # they repel: a veering, not a crossing
@@ -176,7 +176,7 @@ def test_a_cluster_tolerance_outside_zero_one_is_refused_as_by_modal_model(tol):
 
 def test_minima_need_tracked_order_and_valid_arguments():
     sc = _isotropic_wing()
-    p = portrait(sc, {"solar_panel[0].drive_angle_deg": [0.0, 45.0, 90.0]}, axis=None, progress=False)
+    p = portrait(sc, {"solar_panel[0].drive_angle_deg": [0.0, 45.0, 90.0]}, axis=None, order="frequency", progress=False)
     with pytest.raises(ModelError, match="order='tracked'"):
         p.minima()
     t = portrait(sc, {"solar_panel[0].drive_angle_deg": [0.0, 45.0, 90.0]}, axis=None, order="tracked",

@@ -225,5 +225,5 @@ def test_cli_slew_json_and_figure(tmp_path, capsys):
     assert min(report["bang_bang_residual"][i] / report["alpha_c"][j] for j, i in enumerate(kept)) > 1e-6
     assert report["switch_times"][0] == 0 and report["switch_times"][-1] == pytest.approx(report["duration"])
     assert out.stat().st_size > 10_000
-    assert main(["slew", str(path), "--angle-deg", "5", "--torque", "-1"]) == 2
+    assert main(["slew", str(path), "--axis", "x", "--angle-deg", "5", "--torque", "-1"]) == 2
     assert "torque" in capsys.readouterr().err

@@ -6,7 +6,15 @@ in ``_deg``.
 """
 
 from . import examples
-from .errors import ConditioningError, FlexcraftError, FlexcraftWarning, ModelError, ModelWarning, SolverError
+from .errors import (
+    ConditioningError,
+    FlexcraftError,
+    FlexcraftWarning,
+    ModelError,
+    ModelWarning,
+    PlausibilityWarning,
+    SolverError,
+)
 from .lagrange import LagrangeModel, lagrange_model
 from .lfs import Classification, SpacecraftClassification, classify, classify_spacecraft
 from .modal import ModalModel, StepResponse, modal_model
@@ -40,6 +48,7 @@ __all__ = [
     "Minimum",
     "PanelFit",
     "PartialFractionModel",
+    "PlausibilityWarning",
     "ModelError",
     "ModelWarning",
     "Reduction",

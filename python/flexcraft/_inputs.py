@@ -116,3 +116,16 @@ def mode_indices(value: Any, name: str, n: int) -> np.ndarray:
             raise ModelError(f"{name}[{j}]", f"must be a mode index in 0..{n - 1}, got {int(i)}")
         out.append(int(i))
     return np.unique(np.array(out, dtype=np.int64))
+
+
+def damping_ratios(value: Any, n: int) -> np.ndarray:
+    """Modal damping ratios ζ in [0, 1): one for every mode, or one per mode, as (n,)."""
+    if isinstance(value, (float, int)) and not isinstance(value, bool) and 0 <= value < 1:  # the common case
+        return np.full(n, float(value))
+    zeta = finite_array(value, "damping")
+    if zeta.ndim > 1 or zeta.size not in (1, n):
+        raise ModelError("damping", f"must be one ratio or one per mode ({n}), got shape {zeta.shape}")
+    zeta = np.full(n, zeta.item()) if zeta.size == 1 else zeta.astype(float)
+    if not ((zeta >= 0) & (zeta < 1)).all():
+        raise ModelError("damping", f"modal damping ratios must be in [0, 1), got {value!r}")
+    return zeta

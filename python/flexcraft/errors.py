@@ -12,6 +12,10 @@ each subclass also derives from the builtin an engineer would catch anyway, so
 - :class:`ModelWarning` (a :class:`FlexcraftWarning`): a valid but doubtful
   model, such as finite-element output whose units make no physical sense.
 
+Input that is legal but unlike any spacecraft (a file written in millimetres)
+is accepted with a :class:`PlausibilityWarning` (a :class:`ModelWarning`)
+naming the likely unit slip.
+
 Missing files are not wrapped: :class:`FileNotFoundError` stays what it is.
 """
 
@@ -19,7 +23,8 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["ConditioningError", "FlexcraftError", "FlexcraftWarning", "ModelError", "ModelWarning", "SolverError"]
+__all__ = ["ConditioningError", "FlexcraftError", "FlexcraftWarning", "ModelError", "ModelWarning",
+           "PlausibilityWarning", "SolverError"]
 
 
 class FlexcraftError(Exception):
@@ -151,5 +156,22 @@ class ConditioningError(SolverError):
     Examples
     --------
     >>> issubclass(ConditioningError, SolverError)
+    True
+    """
+
+
+class PlausibilityWarning(ModelWarning):
+    """A valid spacecraft whose values are far from any real one, likely a unit slip.
+
+    Issued when a spacecraft is built (its overall size, mass, and each rigid
+    body's inertia against m·size²) and by its first modal model (the first
+    flexure frequency); the message names the value and the likely slip (mm
+    instead of m, kg·mm² instead of kg·m², ...). The input is still accepted:
+    silence the warning with ``warnings.simplefilter("ignore",
+    PlausibilityWarning)`` for a craft that really is unusual.
+
+    Examples
+    --------
+    >>> issubclass(PlausibilityWarning, FlexcraftWarning) and issubclass(PlausibilityWarning, UserWarning)
     True
     """

@@ -17,11 +17,16 @@ from typing import Any
 
 import numpy as np
 
-from . import _core, _inputs
+from . import _core, _inputs, _plausibility
 from ._display import Displayed, Report
 from .errors import ModelError
 
-__all__ = ["ModalModel", "StepResponse", "modal_model"]
+__all__ = ["K_NOISE", "ModalModel", "StepResponse", "modal_model"]
+
+#: Relative level below which a k is rounding noise: the participation L comes
+#: out to about 1e-13 of its largest entry, so a k that is exactly zero reaches
+#: (1e-13)² = 1e-26 of the largest k; this sits a hundredfold above that.
+K_NOISE = 1e-24
 
 
 @dataclass(frozen=True)
@@ -189,12 +194,46 @@ class ModalModel(Displayed):
             return 1.0 / np.diag(np.linalg.inv(self.inertia))
         return np.array([self.inertia])
 
-    def to_state_space(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    def control_modes(self, k_min: Any = None) -> np.ndarray:
+        """0-based indices of the modes :meth:`to_state_space` keeps: k at or above ``k_min``.
+
+        Parameters
+        ----------
+        k_min : float, optional
+            Modes whose k is below it are left out (the three-axis model keeps
+            a mode when any axis reaches it). Default :data:`K_NOISE` times the
+            largest k: the level a k that is exactly zero reaches through
+            rounding, so only modes that carry nothing are dropped. ``0`` keeps
+            every mode.
+
+        Returns
+        -------
+        (n_kept,) ndarray of int
+        """
+        largest = self.k.max(axis=1) if self.k.ndim == 2 else self.k
+        if k_min is None:
+            k_min = K_NOISE * (float(largest.max()) if largest.size else 0.0)
+        k_min = float(_inputs.finite_array(k_min, "k_min", ndim=0))
+        return np.flatnonzero(largest >= k_min)
+
+    def to_state_space(
+        self, *, damping: Any = 0.0, k_min: Any = None
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """State-space matrices (A, B, C, D) of the model, input torque, output attitude.
 
         Single axis: states [ᾱ, ᾱ̇, α̃_1, α̃̇_1, ...], input Γ_α (N·m), output α
         (rad). Three axes: states [θ̄ (3), θ̄̇ (3), η_1, η̇_1, ...] with θ =
-        θ̄ + Σ L_i η_i, inputs Γ (3, N·m), outputs θ (3, rad).
+        θ̄ + Σ L_i η_i, inputs Γ (3, N·m), outputs θ (3, rad). The flexure
+        modes are those :meth:`control_modes` keeps, in ascending ω.
+
+        Parameters
+        ----------
+        damping : float or (n_modes,) array_like, default 0
+            Structural damping ratio ζ_i in [0, 1) of every mode, or one per
+            mode of the full model: mode i has the poles −ζ_i ω_i ± jω_i √(1 − ζ_i²).
+        k_min : float, optional
+            Leave out the modes whose k is below it (see :meth:`control_modes`;
+            by default only those whose k is rounding noise).
 
         Returns
         -------
@@ -202,14 +241,27 @@ class ModalModel(Displayed):
         B : (n, m) ndarray
         C : (p, n) ndarray
         D : (p, m) ndarray
+            n = 2 + 2 n_kept (one axis) or 6 + 2 n_kept (three axes); m = p = 1 or 3.
+
+        Examples
+        --------
+        >>> import numpy as np, flexcraft
+        >>> m = flexcraft.modal_model(flexcraft.examples.load("geo_comsat"), axis="z")
+        >>> a, b, c, d = m.to_state_space(damping=0.005)
+        >>> poles = np.linalg.eigvals(a)
+        >>> bool(np.all(poles.real <= 0)), a.shape[0] < 2 + 2 * m.n_modes
+        (True, True)
         """
-        n = self.n_modes
-        osc = [np.array([[0.0, 1.0], [-w**2, 0.0]]) for w in self.omega]
+        zeta = _inputs.damping_ratios(damping, self.n_modes)
+        kept = self.control_modes(k_min)
+        omega, zeta = self.omega[kept], zeta[kept]
+        n = kept.size
+        osc = [np.array([[0.0, 1.0], [-w**2, -2.0 * z * w]]) for w, z in zip(omega, zeta)]
         if self.axis is not None:
             a = _block_diag([np.array([[0.0, 1.0], [0.0, 0.0]]), *osc])
             b = np.zeros((2 + 2 * n, 1))
             b[1, 0] = self.rigid_gain / self.inertia
-            b[3::2, 0] = self.k / self.inertia
+            b[3::2, 0] = self.k[kept] / self.inertia
             c = np.zeros((1, 2 + 2 * n))
             c[0, 0] = 1.0
             c[0, 2::2] = 1.0
@@ -218,14 +270,31 @@ class ModalModel(Displayed):
         a = _block_diag([rigid, *osc])
         b = np.zeros((6 + 2 * n, 3))
         b[3:6] = np.linalg.inv(self.inertia) + self._mechanism_compliance()
-        b[7::2] = self.participation
+        b[7::2] = self.participation[kept]
         c = np.zeros((3, 6 + 2 * n))
         c[:, :3] = np.eye(3)
-        c[:, 6::2] = self.participation.T
+        c[:, 6::2] = self.participation[kept].T
         return a, b, c, np.zeros((3, 3))
 
-    def to_control(self) -> Any:
+    def to_control(self, *, damping: Any = 0.0, k_min: Any = None) -> Any:
         """The model as a python-control ``StateSpace`` (see :meth:`to_state_space`).
+
+        Parameters
+        ----------
+        damping : float or (n_modes,) array_like, default 0
+            Structural damping ratio ζ_i of every mode, or one per mode. An
+            undamped model has loop-gain peaks of infinite height at every ω_i:
+            give the structure's damping (0.001–0.01 is typical) before
+            reading margins.
+        k_min : float, optional
+            Leave out the modes whose k is below it (default: rounding noise,
+            see :meth:`control_modes`).
+
+        Returns
+        -------
+        control.StateSpace
+            States ``rigid``, ``rigid_rate``, then ``mode{i}``, ``mode{i}_rate``
+            with i the 1-based number of each kept mode in this model's table.
 
         Raises
         ------
@@ -238,11 +307,11 @@ class ModalModel(Displayed):
             raise ImportError(
                 "to_control() needs python-control: pip install control (or flexcraft[control])"
             ) from exc
-        a, b, c, d = self.to_state_space()
+        a, b, c, d = self.to_state_space(damping=damping, k_min=k_min)
         states = ["rigid", "rigid_rate"] if self.axis else [f"rigid_{a}" for a in "xyz"] + [
             f"rigid_rate_{a}" for a in "xyz"
         ]
-        for i in range(self.n_modes):
+        for i in self.control_modes(k_min):
             states += [f"mode{i + 1}", f"mode{i + 1}_rate"]
         inputs = [f"torque_{self.axis}"] if self.axis else [f"torque_{a}" for a in "xyz"]
         outputs = [f"attitude_{self.axis}"] if self.axis else [f"attitude_{a}" for a in "xyz"]
@@ -258,6 +327,13 @@ def _block_diag(blocks: list[np.ndarray]) -> np.ndarray:
         out[at : at + m, at : at + m] = b
         at += m
     return out
+
+
+def _check_frequencies(sc: Any, omega: np.ndarray) -> None:
+    """The first modal model of a craft a user built warns on implausible frequencies."""
+    if sc.__dict__.pop("_check_frequencies", False):
+        concern = _plausibility.frequency_concern(omega)
+        _plausibility.warn([concern] if concern else [], sc.name)
 
 
 def modal_model(
@@ -312,6 +388,13 @@ def modal_model(
     SolverError
         A mass matrix that is not positive definite, or no convergence.
 
+    Warns
+    -----
+    PlausibilityWarning
+        The first model of a spacecraft whose first flexure frequency is far
+        outside what structures have (below 1e-3 Hz or above 1e4 Hz), with the
+        likely unit slip.
+
     Examples
     --------
     >>> import flexcraft
@@ -338,6 +421,7 @@ def modal_model(
     else:
         raw = _core.structured_modal(trans, list(flat.kinds), flat.offsets, flat.params, cluster_tol, solver, False)
     clusters = tuple((int(a), int(b)) for a, b in raw["clusters"])
+    _check_frequencies(sc, raw["omega"])
     if ax is None:
         return ModalModel(
             axis=None,

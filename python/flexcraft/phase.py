@@ -27,7 +27,7 @@ import numpy as np
 from scipy.special import ndtr, ndtri
 
 from . import _core
-from ._inputs import finite_array, number, whole
+from ._inputs import damping_ratios, finite_array, number, whole
 from .errors import ModelError
 
 __all__ = [
@@ -107,15 +107,7 @@ class Plant:
 def plant(model: Any, damping: Any = 0.0) -> Plant:
     """The core plant of a :class:`ModalModel` with modal damping ζ (scalar or (n,))."""
     n = model.n_modes
-    if isinstance(damping, (float, int)) and 0 <= damping < 1:  # the common case, without array checks
-        zeta = np.full(n, float(damping))
-    else:
-        zeta = finite_array(damping, "damping")
-        if zeta.ndim > 1 or zeta.size not in (1, n):
-            raise ModelError("damping", f"must be one ratio or one per mode ({n}), got shape {zeta.shape}")
-        zeta = np.full(n, zeta.item()) if zeta.size == 1 else zeta.astype(float)
-        if not ((zeta >= 0) & (zeta < 1)).all():
-            raise ModelError("damping", f"modal damping ratios must be in [0, 1), got {damping!r}")
+    zeta = damping_ratios(damping, n)
     omega = np.asarray(model.omega, dtype=float)
     if model.axis is None:
         rigid = np.linalg.inv(model.inertia) + model._mechanism_compliance()

@@ -545,7 +545,7 @@ def portrait(
     *,
     axis: str | None = "x",
     f: float = 1.0,
-    order: str = "frequency",
+    order: str = "tracked",
     track: str | None = None,
     reference_time: float = 1.0,
     progress: Any = True,
@@ -580,11 +580,13 @@ def portrait(
         Control axis of k, α_c, LFS flags and dominant mode; ``None`` for all three.
     f : float, default 1.0
         Control acceleration Γ_α/J_α in α_c = f k/ω² (rad/s²).
-    order : {"frequency", "tracked"}, default "frequency"
-        Modes in ascending frequency at every point, or tracked through
-        crossings and veerings by MAC (:mod:`flexcraft_core::portrait::tracking`
-        documents the rule: shapes with MAC ≥ ``mac_min`` are followed, others
-        keep frequency order).
+    order : {"tracked", "frequency"}, default "tracked"
+        Modes tracked through crossings and veerings by MAC
+        (:mod:`flexcraft_core::portrait::tracking` documents the rule: shapes
+        with MAC ≥ ``mac_min`` are followed, others keep frequency order), as
+        :meth:`Portrait.minima` needs; or in ascending frequency at every
+        point, which needs no eigenvectors (about 1.3× faster on geo_comsat,
+        5× on the 104-mode station) when no minima are wanted.
     track : str, optional
         The swept path along which modes are tracked (default: the last; for a
         list of points, the list order).

@@ -26,6 +26,7 @@ Examples
 
 from __future__ import annotations
 
+import contextvars
 import dataclasses
 import os
 import tomllib
@@ -36,7 +37,7 @@ from typing import Any, ClassVar, NamedTuple
 import numpy as np
 import tomli_w
 
-from flexcraft import _fe_sources, _modal_table
+from flexcraft import _fe_sources, _modal_table, _plausibility
 from flexcraft._atomic import write_bytes
 from flexcraft._display import Displayed, Report
 from flexcraft import _validate as v
@@ -559,6 +560,10 @@ class Spacecraft(Displayed):
             if not isinstance(items, (list, tuple)):
                 raise ModelError(kind, f"must be a sequence of {cls.__name__}, got {v.show(items)}")
             set_(self, attr, tuple(_checked(cls, el, f"{kind}[{i}]", used) for i, el in enumerate(items)))
+        # Copies made by with_values (sweeps, fits) were judged as their original.
+        if _CHECK_PLAUSIBILITY.get():
+            _plausibility.warn(_plausibility.concerns(self), self.name)
+            self.__dict__["_check_frequencies"] = True
 
     # -- construction from and conversion to files ---------------------------------
 
@@ -739,7 +744,16 @@ class Spacecraft(Displayed):
         d = self.to_dict()
         for path, value in values.items():
             paths.assign(d, paths.locate(self, path), _plain(value))
-        return Spacecraft.from_dict(d)
+        token = _CHECK_PLAUSIBILITY.set(False)
+        try:
+            return Spacecraft.from_dict(d)
+        finally:
+            _CHECK_PLAUSIBILITY.reset(token)
+
+
+#: False while :meth:`Spacecraft.with_values` builds a copy: only a craft a user
+#: builds is checked for plausibility (a sweep would repeat the warning per point).
+_CHECK_PLAUSIBILITY = contextvars.ContextVar("check_plausibility", default=True)
 
 
 def _checked(cls: type[_Element], el: Any, path: str, used: dict[str, str]) -> _Element:

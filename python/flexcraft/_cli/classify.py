@@ -11,7 +11,7 @@ import os
 from collections.abc import Callable
 from typing import Any
 
-from .common import add_file, add_json, add_translation, load_spacecraft, print_json, save_figure
+from .common import add_axes, add_file, add_json, add_translation, load_spacecraft, print_json, save_figure
 
 # The demo's step torque, N·m (as the modal section's: a pair of 10 N thrusters on a 1 m arm).
 _DEMO_TORQUE = 10.0
@@ -20,7 +20,7 @@ _DEMO_TORQUE = 10.0
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("classify", help="LFS definition: significant modes of each axis (k >= π²/4, ω² t² <= 2k)")
     add_file(p)
-    p.add_argument("--axis", choices=("x", "y", "z", "all"), default="all", help="control axis (default: all three)")
+    add_axes(p)
     p.add_argument("--reference-time", type=float, default=1.0, metavar="T",
                    help="t_ref of the condition ω² t_ref² <= 2k, s (default 1, the paper's)")
     p.add_argument("--plot", metavar="PATH", help="write the classification chart (one panel per axis)")
@@ -30,11 +30,13 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def record(c: Any) -> dict[str, Any]:
-    """The JSON record of one axis: per-mode arrays in ascending ω, 0-based ``dominant``."""
+    """The JSON record of one axis: per-mode arrays in ascending ω, ``dominant`` their
+    0-based index and ``dominant_mode_number`` the 1-based number tables show."""
     return {
         "axis": c.axis,
         "is_lfs": c.is_lfs,
         "dominant": c.dominant,
+        "dominant_mode_number": None if c.dominant is None else c.dominant + 1,
         "reference_time": c.reference_time,
         "omega": c.omega,
         "k": c.k,

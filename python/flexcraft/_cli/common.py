@@ -18,6 +18,22 @@ def add_file(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("file", metavar="FILE", help="spacecraft TOML file, or the name of a bundled example")
 
 
+# One rule for --axis in every command: those that report the craft (modes,
+# classify, portrait) default to all three axes; those that work on one axis's
+# model (reduce, tf, simulate, slew) need it named, so no axis is picked silently.
+
+
+def add_axes(parser: argparse.ArgumentParser) -> None:
+    """``--axis x|y|z|all``, default all three."""
+    parser.add_argument("--axis", choices=("x", "y", "z", "all"), default="all",
+                        help="control axis (default: all three)")
+
+
+def add_single_axis(parser: argparse.ArgumentParser, what: str = "control axis") -> None:
+    """``--axis x|y|z``, required."""
+    parser.add_argument("--axis", choices=("x", "y", "z"), required=True, help=f"{what} (required)")
+
+
 def add_json(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="print one JSON object on stdout")
 

@@ -27,6 +27,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(run=run)
 
 
+# The modal table lists every mode up to _ALL_ROWS of them, else the _TOP_ROWS most excited.
+_ALL_ROWS, _TOP_ROWS = 15, 10
+
+
 def modal_section(sc: Any, out_dir: str, say: Callable[[str], None]) -> dict[str, Any]:
     """Modal table of every axis and the Fig. 8-style step response of the hub."""
     from .. import plot
@@ -35,8 +39,16 @@ def modal_section(sc: Any, out_dir: str, say: Callable[[str], None]) -> dict[str
     report: dict[str, Any] = {}
     for axis in "xyz":
         m = modal_model(sc, axis)
-        say(f"\naxis {axis}: J = {m.inertia:.6g} kg·m², {m.n_modes} modes")
-        say(table(["mode", "ω (rad/s)", "f (Hz)", "k", "α_c (rad, f=1)"], m._mode_rows()[:8]))
+        rows = m._mode_rows()
+        if m.n_modes <= _ALL_ROWS:
+            say(f"\naxis {axis}: J = {m.inertia:.6g} kg·m², {m.n_modes} modes")
+        else:
+            # The most excited modes, in mode order: a long table hides what matters.
+            top = np.sort(np.argsort(-m.alpha_c(), kind="stable")[:_TOP_ROWS])
+            rows = [rows[i] for i in top]
+            say(f"\naxis {axis}: J = {m.inertia:.6g} kg·m², {m.n_modes} modes; the {_TOP_ROWS} with the largest "
+                f"α_c (`flexcraft modes {sc.name} --axis {axis}` lists all)")
+        say(table(["mode", "ω (rad/s)", "f (Hz)", "k", "α_c (rad, f=1)"], rows))
         report[axis] = {"inertia": m.inertia, "omega": m.omega, "k": m.k}
     m = modal_model(sc, "z")
     d = int(np.argmax(m.alpha_c()))

@@ -6,7 +6,7 @@ import argparse
 
 from ..errors import ModelError
 from .._display import text
-from .common import add_json, add_translation, load_spacecraft, print_json
+from .common import add_axes, add_json, add_translation, load_spacecraft, print_json
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -16,7 +16,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--from-tf", metavar="JSON", default=None,
                    help='modes of a transfer function {"num": [...], "den": [...]} in s, highest power first '
                         "(e.g. the output of `flexcraft tf FILE --json`), by partial fractions")
-    p.add_argument("--axis", choices=("x", "y", "z", "all"), default="all", help="control axis (default: all three)")
+    add_axes(p)
     p.add_argument("--force", type=float, default=1.0, metavar="F",
                    help="control acceleration f = Γ/J for α_c, rad/s² (default 1)")
     add_translation(p)

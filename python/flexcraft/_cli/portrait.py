@@ -16,7 +16,7 @@ import numpy as np
 
 from ..errors import ModelError
 from .._display import text_table as table
-from .common import add_file, add_json, add_translation, load_spacecraft, print_json, save_figure
+from .common import add_axes, add_file, add_json, add_translation, load_spacecraft, print_json, save_figure
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -26,12 +26,15 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                    help="a parameter path and its values (START:STOP:COUNT, evenly spaced, or v1,v2,...); "
                         "repeat for an N-D grid, e.g. --sweep 'solar_panel[*].lengths[1]=6:12:31'; link "
                         "paths with |, negating with -: 'solar_panel[0].drive_angle_deg|-solar_panel[1].drive_angle_deg=0:180:91'")
-    p.add_argument("--axis", choices=("x", "y", "z", "all"), default="x", help="control axis (default x)")
+    add_axes(p)
     p.add_argument("--order", choices=("frequency", "tracked"), default="tracked",
                    help="modes in frequency order or tracked through crossings by MAC (default tracked)")
     p.add_argument("--force", type=float, default=1.0, metavar="F",
                    help="control acceleration f = Γ/J for α_c, rad/s² (default 1)")
-    p.add_argument("--out", metavar="FIG", help="write the figure (1-D: Fig. 5 characteristics; 2-D: α_c map)")
+    p.add_argument("--out", metavar="FIG", help="write the figure (1-D: Fig. 5 characteristics; 2-D: α_c map), "
+                                                "one column per control axis")
+    p.add_argument("--label", action="append", default=[], metavar="PATH=TEXT",
+                   help="the figure's name for a swept path (default: the path's last name and its unit); repeatable")
     p.add_argument("--save", metavar="NPZ", help="stream the results to this .npz file")
     p.add_argument("--csv", metavar="CSV", help="write a 1-D portrait as CSV")
     p.add_argument("--threads", type=int, default=None, help="worker threads (default: one per core)")
@@ -60,23 +63,55 @@ def parse_sweep(text: str) -> tuple[str, np.ndarray]:
         raise ModelError(path, f"cannot read the values {spec!r}: START:STOP:COUNT (COUNT >= 1) or v1,v2,...") from None
 
 
-def _minima(p: Any, axis: str | None) -> list[Any]:
+def _minima(p: Any) -> list[tuple[str, Any]]:
+    """(control axis, Minimum) of every tracked mode's α_c minimum, on each axis the portrait has."""
     if p.order != "tracked":
         return []
-    return p.minima("alpha_c", control_axis=None if p.axis else axis)
+    if p.axis is not None:
+        return [(p.axis, m) for m in p.minima("alpha_c")]
+    return [(a, m) for a in "xyz" for m in p.minima("alpha_c", control_axis=a)]
 
 
-def _figure(p: Any, path: str, minima: list[Any], control_axis: str | None) -> None:
+def minimum_record(axis: str, m: Any) -> dict[str, Any]:
+    """The JSON record of a minimum: ``mode_index`` (0-based, into the arrays) and ``mode_number`` (1-based)."""
+    return {"axis": axis, "mode_index": m.mode, "mode_number": m.mode + 1, "quantity": m.quantity,
+            "value": m.value, "coords": m.coords, "uncontrollable": m.uncontrollable}
+
+
+def _figure(p: Any, path: str, minima: list[tuple[str, Any]], labels: dict[str, str]) -> None:
+    """1-D: the stacked ω, k, α_c panels; 2-D: the α_c map; one column per control axis."""
+    from matplotlib.figure import Figure
+
     from .. import plot
 
-    if len(p.shape) == 1:
-        axes = plot.dynamic_portrait(p, minima=minima, control_axis=control_axis)
-        save_figure(axes[0].figure, path, dpi=130)
-    elif len(p.shape) == 2:
-        ax = plot.portrait_map(p, "alpha_c", control_axis=control_axis)
-        save_figure(ax.figure, path, dpi=130)
-    else:
+    if len(p.shape) not in (1, 2):
         raise ModelError("--out", f"figures show 1-D or 2-D grids; this one is {p.shape}: use --save")
+    axes = [p.axis] if p.axis is not None else list("xyz")
+    control = {a: (None if p.axis is not None else a) for a in axes}
+    if len(p.shape) == 1:
+        fig = Figure(figsize=(7.5 * len(axes), 8.4), layout="constrained")
+        grid = fig.subplots(3, len(axes), sharex=True, squeeze=False)
+        for j, a in enumerate(axes):
+            plot.dynamic_portrait(p, ax=grid[:, j], minima=[m for b, m in minima if b == a],
+                                  control_axis=control[a], label=labels)
+            grid[0, j].set_title(f"axis {a}")
+        fig.suptitle(f"Dynamic portrait of {p.name}")
+    else:
+        fig = Figure(figsize=(6.5 * len(axes), 4.8), layout="constrained")
+        for ax, a in zip(fig.subplots(1, len(axes), squeeze=False)[0], axes):
+            plot.portrait_map(p, "alpha_c", ax=ax, control_axis=control[a], label=labels)
+    save_figure(fig, path, dpi=130)
+
+
+def _labels(args: argparse.Namespace) -> dict[str, str]:
+    """``--label PATH=TEXT`` options as {path: text}."""
+    out = {}
+    for text in args.label:
+        if "=" not in text:
+            raise ModelError("--label", f"write --label PATH=TEXT, got {text!r}")
+        path, label = (s.strip() for s in text.split("=", 1))
+        out[path] = label
+    return out
 
 
 def run(args: argparse.Namespace) -> int:
@@ -98,10 +133,13 @@ def run(args: argparse.Namespace) -> int:
             p = load_zarr(args.save, lazy=False)  # the report below reads every array
     else:
         p = portrait(sc, sweeps, **options)
-    control_axis = "z" if axis is None else None
-    minima = _minima(p, control_axis)
+    labels = _labels(args)
+    unknown = sorted(set(labels) - set(p.paths))
+    if unknown:
+        raise ModelError("--label", f"names no swept path: {', '.join(unknown)} (swept: {', '.join(p.paths)})")
+    minima = _minima(p)
     if args.out:
-        _figure(p, args.out, minima, control_axis)
+        _figure(p, args.out, minima, labels)
     if args.csv:
         p.to_csv(args.csv)
     if args.json:
@@ -109,8 +147,7 @@ def run(args: argparse.Namespace) -> int:
             "name": p.name, "axis": p.axis, "order": p.order, "dims": list(p.dims), "shape": list(p.shape),
             "coords": {k: v for k, v in p.coords.items()},
             "omega": p.omega, "k": p.k, "alpha_c": p.alpha_c, "lfs": p.lfs, "dominant": p.dominant,
-            "minima": [{"mode": m.mode, "quantity": m.quantity, "value": m.value, "coords": m.coords,
-                        "uncontrollable": m.uncontrollable} for m in minima],
+            "minima": [minimum_record(a, m) for a, m in minima],
         })
         return 0
     print(f"{p.name}: portrait over {' × '.join(map(str, p.shape))} points ({', '.join(p.dims)}), "
@@ -118,9 +155,9 @@ def run(args: argparse.Namespace) -> int:
     lfs_any = np.asarray(p.lfs).any(axis=tuple(range(len(p.shape), np.ndim(p.lfs))))
     print(f"LFS at {int(lfs_any.sum())} of {lfs_any.size} grid points")
     if minima:
-        rows = [[m.mode, *m.coords.values(), m.value, "yes" if m.uncontrollable else ""] for m in minima]
-        print("\nminima of α_c" + (f" about {control_axis}" if control_axis else ""))
-        print(table(["mode", *p.paths, "α_c (rad)", "uncontrollable"], rows))
+        rows = [[a, m.mode + 1, *m.coords.values(), m.value, "yes" if m.uncontrollable else ""] for a, m in minima]
+        print("\nminima of α_c (mode numbers as in the modal table, 1 = lowest ω at the first point)")
+        print(table(["axis", "mode", *p.paths, "α_c (rad)", "uncontrollable"], rows))
     for what, path in (("figure", args.out), ("results", args.save), ("CSV", args.csv)):
         if path:
             print(f"wrote {what} {path}")
@@ -148,15 +185,16 @@ def portrait_section(sc: Any, out_dir: str, say: Callable[[str], None]) -> dict[
     say(f"yaw portrait over the drive angle ({angle}): {p.n_modes} tracked modes, 181 angles")
     say(f"LFS at {int(p.lfs.any(axis=-1).sum())} of 181 angles; "
         f"{len(zero)} uncontrollable minima (α_c ≈ 0), {len(minima) - len(zero)} other minima")
-    rows = [[m.mode, m.coords[angle], m.value] for m in zero[:8]]
+    rows = [[m.mode + 1, m.coords[angle], m.value] for m in zero]
     if rows:
         say(table(["mode", "drive angle (deg)", "α_c (rad)"], rows))
     figures = [os.path.join(out_dir, "portrait_drive_angle_z.png"), os.path.join(out_dir, "portrait_map_z.png")]
-    axes = plot.dynamic_portrait(p, minima=minima)
+    axes = plot.dynamic_portrait(p, minima=minima, label={angle: "solar-array drive angle (deg)"})
     save_figure(axes[0].figure, figures[0], dpi=110)
     grid = {length: np.linspace(0.5 * r2, 1.5 * r2, 41), angle: np.linspace(0.0, 180.0, 61)}
-    p2 = portrait(sc, grid, axis="z", progress=False)
-    ax = plot.portrait_map(p2, "alpha_c")
+    p2 = portrait(sc, grid, axis="z", order="frequency", progress=False)
+    ax = plot.portrait_map(p2, "alpha_c", label={angle: "solar-array drive angle (deg)",
+                                                 length: "outer wing length r₂ (m)"})
     save_figure(ax.figure, figures[1], dpi=110)
     lfs = p2.lfs.any(axis=-1)
     say(f"drive angle × {length}: LFS at {int(lfs.sum())} of {lfs.size} grid points")
@@ -164,7 +202,8 @@ def portrait_section(sc: Any, out_dir: str, say: Callable[[str], None]) -> dict[
         say(f"wrote {f}")
     return {
         "paths": [angle, length],
-        "uncontrollable": [{"mode": m.mode, "drive_angle_deg": m.coords[angle], "alpha_c": m.value} for m in zero],
+        "uncontrollable": [{"mode_index": m.mode, "mode_number": m.mode + 1, "drive_angle_deg": m.coords[angle],
+                            "alpha_c": m.value} for m in zero],
         "lfs_fraction_2d": float(lfs.mean()),
         "figures": figures,
     }

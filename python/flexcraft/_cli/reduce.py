@@ -6,13 +6,13 @@ import argparse
 from typing import Any
 
 from ..errors import ModelError
-from .common import add_file, add_json, add_translation, load_spacecraft, print_json, save_figure
+from .common import add_file, add_json, add_single_axis, add_translation, load_spacecraft, print_json, save_figure
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("reduce", help="model-order reduction by excitability α_c (eq. 15) or by frequency")
     add_file(p)
-    p.add_argument("--axis", choices=("x", "y", "z"), required=True, help="control axis")
+    add_single_axis(p)
     p.add_argument("--threshold", type=float, default=0.1,
                    help="keep modes with α_c > threshold·α_cd (default 0.1, the paper's)")
     p.add_argument("--method", choices=("excitability", "frequency"), default="excitability",
@@ -32,7 +32,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def record(r: Any) -> dict[str, Any]:
-    """The JSON record of a reduction; mode indices 0-based into the full model's arrays."""
+    """The JSON record of a reduction: mode indices 0-based into the full model's arrays,
+    ``kept_mode_numbers`` and ``dominant_mode_number`` 1-based as tables show them."""
     return {
         "axis": r.full.axis,
         "method": r.method,
@@ -40,10 +41,12 @@ def record(r: Any) -> dict[str, Any]:
         "threshold_value": r.threshold_value,
         "f": r.f,
         "dominant": r.dominant,
+        "dominant_mode_number": None if r.dominant is None else r.dominant + 1,
         "omega": r.full.omega,
         "k": r.full.k,
         "alpha_c": r.alpha_c,
         "kept": r.kept,
+        "kept_mode_numbers": r.kept + 1,
         "dropped": r.dropped,
         "forced": r.forced,
         "horizon": r.horizon,

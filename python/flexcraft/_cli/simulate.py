@@ -6,7 +6,7 @@ import argparse
 
 import numpy as np
 
-from .common import add_file, add_json, add_translation, load_spacecraft, print_json, save_figure
+from .common import add_file, add_json, add_single_axis, add_translation, load_spacecraft, print_json, save_figure
 
 #: Most output samples of one run (each holds the full modal state).
 MAX_SAMPLES = 10_000_000
@@ -15,7 +15,7 @@ MAX_SAMPLES = 10_000_000
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("simulate", help="fly a control law on the modal model (exact switching)")
     add_file(p)
-    p.add_argument("--axis", choices=("x", "y", "z"), default="x", help="control axis (default x)")
+    add_single_axis(p)
     p.add_argument("--law", choices=("open-loop", "relay", "pwpf", "pd"), default="open-loop")
     p.add_argument("--torque", type=float, default=0.01, help="open-loop torque or thrust level Γ_max, N·m")
     p.add_argument("--deadband", type=float, default=1e-3, help="relay dead band, rad")

@@ -8,13 +8,13 @@ from typing import Any
 
 import numpy as np
 
-from .common import add_file, add_json, add_translation, load_spacecraft, print_json, save_figure
+from .common import add_file, add_json, add_single_axis, add_translation, load_spacecraft, print_json, save_figure
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("slew", help="plan a rest-to-rest on-off slew that leaves the significant modes at rest")
     add_file(p)
-    p.add_argument("--axis", choices=("x", "y", "z"), default="z", help="slew axis (default z)")
+    add_single_axis(p, "slew axis")
     p.add_argument("--angle-deg", type=float, required=True, help="slew angle, degrees")
     p.add_argument("--torque", type=float, required=True, help="thrust level Γ of the jets, N·m")
     p.add_argument("--objective", choices=("time", "propellant"), default="time",
@@ -83,7 +83,7 @@ def run(args: argparse.Namespace) -> int:
         "axis": args.axis, "angle": angle, "torque": args.torque, "objective": args.objective,
         "duration": plan.duration, "rigid_time": plan.rigid_time, "on_time": plan.on_time, "impulse": plan.impulse,
         "firings": plan.firings, "bounds": plan.bounds, "levels": plan.levels, "switch_times": plan.switch_times,
-        "modes": kept, "omega": plan.omega, "alpha_c": plan.alpha_c,
+        "modes": kept, "mode_numbers": np.asarray(kept) + 1, "omega": plan.omega, "alpha_c": plan.alpha_c,
         "residual": flight.residual, "relative_residual": flight.relative_residual,
         "bang_bang_residual": reference.residual, "final_angle": flight.final_angle, "final_rate": flight.final_rate,
         **({"figure": args.out} if args.out else {}),

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import argparse
 
-from .common import add_file, add_json, add_translation, load_spacecraft, print_json
+from .common import add_file, add_json, add_single_axis, add_translation, load_spacecraft, print_json
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -14,7 +14,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         help="transfer function W(s) = D(s)/(s² C(s)) of one axis (paper eq. 8), coefficients highest power first",
     )
     add_file(p)
-    p.add_argument("--axis", choices=("x", "y", "z"), default="x", help="control axis (default x)")
+    add_single_axis(p)
     p.add_argument(
         "--input",
         choices=("acceleration", "torque"),

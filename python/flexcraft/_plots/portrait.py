@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
-from typing import Any
+from collections.abc import Mapping
+from typing import Any, NamedTuple
 
 import numpy as np
 
 from .._inputs import mode_indices, whole
+from ..lfs import K_THRESHOLD
 from .._validate import choice
 from ..errors import ModelError
 from .base import axes, minima_list
@@ -21,20 +23,89 @@ _LABELS = {
 _FLOOR = 1e-9
 
 
-def _colour(i: int) -> Any:
-    from matplotlib import colormaps
+# Colours of the emphasised modes (dominant first, then significant), strong and
+# distinct; the other modes take the remaining tab10 colours, drawn thinner.
+_STRONG = ("C3", "C0", "C2", "C1", "C4")
+_OTHERS = ("C5", "C6", "C8", "C9", "C7", "#1b9e77", "#d95f02", "#7570b3", "#e7298a", "#66a61e", "#e6ab02",
+           "#a6761d")
 
-    return colormaps["tab20"](i % 20)
+
+def _readable(path: str, unit: str | None) -> str:
+    """The last name of a path, for people: ``drive_angle_deg`` → ``drive angle (deg)``."""
+    last = path.split("|")[0].lstrip("-").strip().rsplit(".", 1)[-1]
+    if last.endswith("_deg"):
+        last = last[: -len("_deg")]
+    name = last.replace("_", " ")
+    return f"{name} ({unit})" if unit else name
 
 
-def _x_label(result: Any, dim: str) -> str:
+def _x_label(result: Any, dim: str, label: Any = None) -> str:
+    """A user's ``label`` (text, or {path: text}), else the path's last name and its unit."""
+    if isinstance(label, str):
+        return label
+    if isinstance(label, Mapping) and dim in label:
+        return str(label[dim])
     if dim == "point":
         return "point"
+    unit = None
     if result.spacecraft is not None:
         from ..portrait import describe_sweep
 
-        return describe_sweep(result.spacecraft, dim)
-    return dim
+        unit = describe_sweep(result.spacecraft, dim).rsplit("(", 1)[-1].rstrip(")")
+    return _readable(dim, unit)
+
+
+def _check_label(label: Any, paths: Any) -> Any:
+    if label is None or isinstance(label, str):
+        return label
+    if not isinstance(label, Mapping) or not all(isinstance(k, str) and isinstance(v, str) for k, v in label.items()):
+        raise ModelError("label", f"must be a text or a mapping {{path: text}}, got {label!r}")
+    unknown = sorted(set(label) - set(paths))
+    if unknown:
+        raise ModelError("label", f"names no swept path: {unknown} (swept: {list(paths)})")
+    return label
+
+
+class _Mode(NamedTuple):
+    """How one mode is drawn in every panel of a figure."""
+
+    colour: str
+    width: float
+    alpha: float
+    label: str
+
+
+def _styles(result: Any, index: tuple[Any, ...], control_axis: str | None, modes: list[int]) -> dict[int, _Mode]:
+    """One style per mode, the same in every panel: the modes dominant somewhere on
+    the line first (thickest), then those significant somewhere, then the rest."""
+    dominant = np.asarray(_values(result, "dominant", control_axis))[index]
+    lfs = np.asarray(_values(result, "lfs", control_axis))[index]
+    dominant = dominant[dominant >= 0]
+    counts = np.bincount(dominant.ravel(), minlength=result.n_modes)
+    ranked = sorted(modes, key=lambda i: (-counts[i], not lfs[:, i].any(), i))
+    out, strong, other = {}, 0, 0
+    for i in ranked:
+        if counts[i] or lfs[:, i].any():
+            what = "dominant" if counts[i] else "significant"
+            out[i] = _Mode(_STRONG[strong % len(_STRONG)], 2.4 if counts[i] else 1.8, 1.0, f"mode {i + 1} ({what})")
+            strong += 1
+        else:
+            out[i] = _Mode(_OTHERS[other % len(_OTHERS)], 1.0, 0.75, f"mode {i + 1}")
+            other += 1
+    return out
+
+
+def _excited(result: Any, index: tuple[Any, ...], control_axis: str | None) -> list[int]:
+    """Modes whose k rises above the noise floor somewhere on the line (those the k panel can draw)."""
+    k = np.asarray(_values(result, "k", control_axis))[index]
+    floor = _FLOOR * float(np.nanmax(np.abs(k))) if k.size else 0.0
+    return [i for i in range(result.n_modes) if (k[:, i] > floor).any()]
+
+
+def _outside_legend(ax: Any, handles: Any = None, *, ncol: int = 1) -> None:
+    """A legend beside the axes (right), so it never covers a curve."""
+    kw = {} if handles is None else {"handles": handles}
+    ax.legend(**kw, fontsize="x-small", ncol=ncol, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
 
 
 def _line(result: Any, at: dict[str, int] | None) -> tuple[str, np.ndarray, tuple[Any, ...]]:
@@ -73,14 +144,20 @@ def portrait_lines(
     control_axis: str | None = None,
     minima: Any = None,
     legend: bool = True,
+    label: Any = None,
     **style: Any,
 ) -> Any:
     """One family of the dynamic portrait: ω_i(λ), k_i(λ) or α_ci(λ) of every mode.
 
     Each mode keeps one colour (tracked modes stay the same colour through
-    crossings); stretches where the mode is LFS-significant (k ≥ π²/4 and
-    ω² t_ref² ≤ 2k) are drawn thick. Log axes; k and α_c leave out values below
-    1e-9 of the largest (modes not excited there).
+    crossings). The modes dominant somewhere on the line are drawn thickest in
+    strong colours, then those LFS-significant somewhere (k ≥ π²/4 and
+    ω² t_ref² ≤ 2k), then the others, thin; the stretches where a mode is
+    significant are overlaid with a broad translucent band. The k panel draws
+    the threshold k = π²/4; the ω panel, for each mode while its k ≥ π²/4, the
+    frequency limit ω = √(2k)/t_ref of the second condition. Log axes; k and
+    α_c leave out values below 1e-9 of the largest (modes not excited there).
+    Legends sit beside the axes, never on the curves.
 
     Parameters
     ----------
@@ -88,18 +165,24 @@ def portrait_lines(
     quantity : {"omega", "k", "alpha_c"}
     ax : matplotlib Axes, optional
     modes : sequence of int, optional
-        Modes to draw (default: all).
+        0-based indices of the modes to draw (default: those excited about the
+        axis somewhere on the line, i.e. that the k panel can show).
+        Legends and labels name them by number, 1-based.
     at : dict of str to int, optional
         For an N-D portrait: the grid index of every dim but the tracked one.
     control_axis : {"x", "y", "z"}, optional
         For a three-axis portrait.
     minima : sequence of Minimum, optional
-        Marked with a black diamond where their quantity is this one; hollow,
-        on the lower edge, when the minimum lies below the drawn range (the
-        mode is not excited there: α_c ≈ 0).
+        Marked with a black diamond labelled with its mode number where their
+        quantity is this one; hollow, on the lower edge, when the minimum lies
+        below the drawn range (the mode is not excited there: α_c ≈ 0).
     legend : bool, default True
+        The legend of the modes (of the thresholds and minima on the other panels).
+    label : str or mapping of str to str, optional
+        The x-axis label, or ``{path: label}`` (default: the path's last name
+        and its unit, e.g. ``drive angle (deg)``).
     **style
-        Passed to every line.
+        Passed to every mode's line.
 
     Returns
     -------
@@ -107,43 +190,74 @@ def portrait_lines(
     """
     choice(quantity, "quantity", tuple(_LABELS))
     minima = minima_list(minima)
+    label = _check_label(label, result.paths)
     ax = axes(ax)
     dim, x, index = _line(result, at)
     y = _values(result, quantity, control_axis)[index]
     lfs = _values(result, "lfs", control_axis)[index]
-    modes = range(result.n_modes) if modes is None else mode_indices(modes, "modes", result.n_modes).tolist()
+    modes = _excited(result, index, control_axis) if modes is None else \
+        mode_indices(modes, "modes", result.n_modes).tolist()
     if not modes:
-        raise ModelError("modes", "must name at least one mode to draw")
+        raise ModelError("modes", "no mode to draw: none is excited about this axis on this line; pass modes=")
+    look = _styles(result, index, control_axis, modes)
     log = quantity != "omega"
     floor = _FLOOR * float(np.nanmax(np.abs(y))) if log and y.size else -np.inf
+    drawn = []
     for i in modes:
         yi = np.where(y[:, i] > floor, y[:, i], np.nan) if log else y[:, i]
         if np.all(np.isnan(yi)):
             continue
-        colour = _colour(i)
-        ax.plot(x, yi, color=colour, label=f"mode {i + 1}", **style)
+        s = look[i]
+        drawn.append(ax.plot(x, yi, color=s.colour, linewidth=s.width, alpha=s.alpha, label=s.label,
+                             zorder=3 if s.width > 1 else 2, **style)[0])
         if lfs[:, i].any():
-            ax.plot(x, np.where(lfs[:, i], yi, np.nan), color=colour, linewidth=4.5, alpha=0.5, solid_capstyle="butt")
+            ax.plot(x, np.where(lfs[:, i], yi, np.nan), color=s.colour, linewidth=6.0, alpha=0.3,
+                    solid_capstyle="butt", label="_nolegend_")
+    marks = _thresholds(result, ax, quantity, x, index, control_axis, modes)
     # A minimum below the floor (α_c ≈ 0: the mode decouples from the axis
     # there) is drawn hollow on the floor, so it is not read as a value.
     shown = [m for m in minima if m.quantity == quantity and dim in m.coords]
-    for kind, group in (("minimum", [m for m in shown if m.value > floor]),
+    for kind, group in (("minimum (label: mode)", [m for m in shown if m.value > floor]),
                         ("minimum below the scale", [m for m in shown if not m.value > floor])):
         for j, m in enumerate(group):
-            ax.plot([m.coords[dim]], [m.value if m.value > floor else floor], marker="D", markersize=6,
-                    linestyle="none", color="k", markerfacecolor="k" if kind == "minimum" else "none",
-                    label=kind if j == 0 else "_nolegend_")
+            at_y = m.value if m.value > floor else floor
+            marks += ax.plot([m.coords[dim]], [at_y], marker="D", markersize=6, linestyle="none", color="k",
+                             markerfacecolor="k" if kind.startswith("minimum (") else "none",
+                             label=kind if j == 0 else "_nolegend_", zorder=4)
+            # Staggered, so the numbers of minima at nearly one place stay legible.
+            ax.annotate(str(m.mode + 1), (m.coords[dim], at_y), textcoords="offset points",
+                        xytext=(4, 4 + 8 * (j % 3)), fontsize=7)
     ax.set_yscale("log")
-    ax.set_xlabel(_x_label(result, dim))
+    ax.set_xlabel(_x_label(result, dim, label))
     axis = result.axis or control_axis
     ax.set_ylabel(_LABELS[quantity] + ("" if quantity == "omega" else f", axis {axis}"))
     ax.grid(True, alpha=0.3)
+    marks = [m for m in marks if not m.get_label().startswith("_")]
     if legend and quantity == "omega":
-        ax.legend(fontsize="x-small", ncol=2)
-    elif shown:
-        marks = [ln for ln in ax.get_lines() if ln.get_label().startswith("minimum")]
-        ax.legend(handles=marks, fontsize="x-small")
+        _outside_legend(ax, drawn + marks, ncol=2 if len(drawn) > 12 else 1)
+    elif legend and marks:
+        _outside_legend(ax, marks)
     return ax
+
+
+def _thresholds(result: Any, ax: Any, quantity: str, x: np.ndarray, index: tuple[Any, ...],
+                control_axis: str | None, modes: list[int]) -> list[Any]:
+    """The LFS thresholds a panel can show: k = π²/4 on k; ω = √(2k)/t_ref on ω where k ≥ π²/4."""
+    if quantity == "k":
+        return [ax.axhline(K_THRESHOLD, color="k", linestyle="--", linewidth=1.0, label="k = π²/4 (LFS threshold)")]
+    if quantity != "omega":
+        return []
+    k = np.asarray(_values(result, "k", control_axis))[index]
+    look = _styles(result, index, control_axis, modes)
+    drawn = False
+    for i in modes:
+        limit = np.where(k[:, i] >= K_THRESHOLD, np.sqrt(2.0 * np.abs(k[:, i])) / result.reference_time, np.nan)
+        if np.isfinite(limit).any():
+            ax.plot(x, limit, color=look[i].colour, linestyle=":", linewidth=1.2, label="_nolegend_")
+            drawn = True
+    # One legend entry for all of them, in black: each is drawn in its mode's colour.
+    return ax.plot([], [], color="k", linestyle=":", linewidth=1.2,
+                   label=f"ω = √(2k)/t_ref where k ≥ π²/4 (t_ref = {result.reference_time:g} s)") if drawn else []
 
 
 def dynamic_portrait(
@@ -165,7 +279,9 @@ def dynamic_portrait(
     minima : sequence of Minimum, optional
         Marked on the panel of their quantity.
     **options
-        Passed to :func:`portrait_lines` (``modes``, ``at``, ``control_axis``, styles).
+        Passed to :func:`portrait_lines` (``modes``, ``at``, ``control_axis``,
+        ``label``, ``legend``, styles): every panel draws the same modes in the
+        same styles, the legend of the modes beside the ω panel.
 
     Returns
     -------
@@ -187,7 +303,7 @@ def dynamic_portrait(
     if len(ax) != len(quantities):
         raise ModelError("ax", f"give one Axes per quantity ({len(quantities)}), got {len(ax)}")
     for i, (a, q) in enumerate(zip(ax, quantities)):
-        portrait_lines(result, q, ax=a, minima=minima, legend=i == 0, **options)
+        portrait_lines(result, q, ax=a, minima=minima, **options)
         if i < len(quantities) - 1:
             a.set_xlabel("")
     return ax
@@ -201,6 +317,7 @@ def portrait_map(
     mode: int | None = None,
     control_axis: str | None = None,
     lfs_boundary: bool = True,
+    label: Any = None,
     **style: Any,
 ) -> Any:
     """A 2-D map of one quantity over a two-parameter grid, with the LFS boundary.
@@ -212,12 +329,15 @@ def portrait_map(
     quantity : {"omega", "k", "alpha_c"}, default "alpha_c"
     ax : matplotlib Axes, optional
     mode : int, optional
-        The mode to map; by default the largest value over the modes (for α_c,
-        that of the dominant mode).
+        0-based index of the mode to map (the title names it by number,
+        1-based); by default the largest value over the modes (for α_c, that
+        of the dominant mode).
     control_axis : {"x", "y", "z"}, optional
         For a three-axis portrait.
     lfs_boundary : bool, default True
         Draw the boundary of the region where some mode is LFS-significant.
+    label : mapping of str to str, optional
+        ``{path: axis label}`` (default: each path's last name and its unit).
     **style
         Passed to ``pcolormesh`` (e.g. ``cmap``).
 
@@ -229,22 +349,25 @@ def portrait_map(
         raise ModelError("result", f"portrait_map needs a 2-D product grid, got dims {result.dims}")
     choice(quantity, "quantity", tuple(_LABELS))
     mode = None if mode is None else whole(mode, "mode", 0, result.n_modes - 1)
+    if isinstance(label, str):
+        raise ModelError("label", "a map has two axes: give {path: text}")
+    label = _check_label(label, result.paths)
     ax = axes(ax)
     v = _values(result, quantity, control_axis)
     z = v.max(axis=-1) if mode is None else v[..., mode]
     y_dim, x_dim = result.dims
     x, y = np.asarray(result.coords[x_dim]), np.asarray(result.coords[y_dim])
     mesh = ax.pcolormesh(x, y, z, shading="nearest", **style)
-    what = _LABELS[quantity] + (" (largest over modes)" if mode is None else f", mode {mode}")
+    what = _LABELS[quantity] + (" (largest over modes)" if mode is None else f", mode {mode + 1}")
     ax.figure.colorbar(mesh, ax=ax, label=what)
     lfs = _values(result, "lfs", control_axis).any(axis=-1)
     if lfs_boundary and lfs.any() and not lfs.all():
         ax.contour(x, y, lfs.astype(float), levels=[0.5], colors="w", linewidths=2.0)
         ax.contour(x, y, lfs.astype(float), levels=[0.5], colors="k", linewidths=0.8, linestyles="--")
         ax.plot([], [], color="k", linestyle="--", label="LFS boundary")
-        ax.legend(loc="upper right", fontsize="small")
-    ax.set_xlabel(_x_label(result, x_dim))
-    ax.set_ylabel(_x_label(result, y_dim))
+        ax.legend(loc="lower right", bbox_to_anchor=(1.0, 1.0), fontsize="small", borderaxespad=0.2)
+    ax.set_xlabel(_x_label(result, x_dim, label))
+    ax.set_ylabel(_x_label(result, y_dim, label))
     title_axis = result.axis or control_axis
-    ax.set_title(f"{result.name}: {_LABELS[quantity]}" + (f", axis {title_axis}" if title_axis else ""))
+    ax.set_title(f"{result.name}: {_LABELS[quantity]}" + (f", axis {title_axis}" if title_axis else ""), loc="left")
     return ax
