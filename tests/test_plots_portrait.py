@@ -102,3 +102,78 @@ def test_figures_reject_what_they_cannot_draw(tracked):
         plot.portrait_lines(grid)
     ax = plot.portrait_lines(grid, at={"hub.mass": 1})
     np.testing.assert_allclose(_mode_lines(ax)[0].get_ydata(), grid.omega[1, :, 0])
+
+
+def _legend_texts(ax):
+    return [t.get_text() for t in ax.get_legend().get_texts()]
+
+
+def _outside(ax):
+    """The legend's box lies right of the axes' box (it covers no data)."""
+    ax.figure.canvas.draw()
+    legend = ax.get_legend().get_window_extent()
+    return legend.x0 >= ax.get_window_extent().x1
+
+
+@pytest.fixture(scope="module")
+def yaw():
+    from flexcraft import examples
+
+    drive = "solar_panel[0].drive_angle_deg|-solar_panel[1].drive_angle_deg"
+    return portrait(examples.load("geo_comsat"), {drive: np.linspace(0.0, 180.0, 61)}, axis="z", progress=False)
+
+
+def test_review_figure_labels_legends_emphasis_and_thresholds(yaw):
+    minima = yaw.minima()
+    omega_ax, k_ax, alpha_ax = plot.dynamic_portrait(yaw, minima=minima)
+    # The x label is the path's last name with its unit, not the raw linked path.
+    assert alpha_ax.get_xlabel() == "drive angle (deg)"
+    # Only the modes excited about z are drawn, and the legend lists exactly those.
+    k = yaw.k
+    excited = [i for i in range(yaw.n_modes) if (k[:, i] > 1e-9 * k.max()).any()]
+    assert 0 < len(excited) < yaw.n_modes
+    mode_entries = [t for t in _legend_texts(omega_ax) if t.startswith("mode ")]
+    assert sorted(int(t.split()[1]) - 1 for t in mode_entries) == excited
+    assert all(_outside(ax) for ax in (omega_ax, k_ax, alpha_ax))
+    # The dominant mode (2 at most angles) is the thickest line, in a strong red, and says so.
+    lines = {ln.get_label(): ln for ln in omega_ax.get_lines() if ln.get_label().startswith("mode ")}
+    dominant = np.bincount(yaw.dominant).argmax()
+    top = lines[f"mode {dominant + 1} (dominant)"]
+    assert top.get_color() == "C3" and top.get_linewidth() == max(ln.get_linewidth() for ln in lines.values())
+    plain = [ln for label, ln in lines.items() if "(" not in label]
+    assert plain and all(ln.get_linewidth() < top.get_linewidth() for ln in plain)
+    # k = π²/4 on the k panel; ω = √(2k)/t_ref where k ≥ π²/4 on the ω panel.
+    threshold = [ln for ln in k_ax.get_lines() if ln.get_label().startswith("k = π²/4")]
+    assert len(threshold) == 1 and threshold[0].get_ydata()[0] == pytest.approx(np.pi**2 / 4)
+    assert any(t.startswith("ω = √(2k)/t_ref") for t in _legend_texts(omega_ax))
+    dotted = [ln for ln in omega_ax.get_lines() if ln.get_linestyle() == ":" and len(ln.get_xdata())]
+    d = int(dominant)
+    limit = np.where(k[:, d] >= np.pi**2 / 4, np.sqrt(2 * k[:, d]), np.nan)
+    assert any(np.allclose(ln.get_ydata(), limit, equal_nan=True) for ln in dotted)
+    # Every minimum carries its mode number.
+    assert sorted(t.get_text() for t in alpha_ax.texts) == sorted(str(m.mode + 1) for m in minima)
+
+
+def test_user_labels_per_sweep(yaw):
+    drive = yaw.paths[0]
+    ax = plot.portrait_lines(yaw, "alpha_c", label="solar-array drive γ (deg)")
+    assert ax.get_xlabel() == "solar-array drive γ (deg)"
+    axes = plot.dynamic_portrait(yaw, label={drive: "γ (deg)"})
+    assert axes[-1].get_xlabel() == "γ (deg)"
+    p = portrait(_wing(), {"solar_panel[0].lengths[1]": [2.0, 3.0], ANGLE: [0.0, 90.0]}, axis="z", progress=False)
+    ax = plot.portrait_map(p, label={"solar_panel[0].lengths[1]": "outer length (m)"})
+    assert ax.get_ylabel() == "outer length (m)" and ax.get_xlabel() == "drive angle (deg)"
+    with pytest.raises(ModelError, match="names no swept path"):
+        plot.portrait_map(p, label={"hub.mass": "m"})
+    with pytest.raises(ModelError, match="two axes"):
+        plot.portrait_map(p, label="one")
+
+
+def test_classification_chart_rings_the_dominant_mode_and_keeps_its_legend_off_the_data():
+    from flexcraft import classify, examples, modal_model
+
+    c = classify(modal_model(examples.load("geo_comsat"), "z"))
+    ax = plot.classification_chart(c)
+    assert f"dominant: mode {c.dominant + 1}" in _legend_texts(ax) and _outside(ax)
+    bold = [t for t in ax.texts if t.get_fontweight() == "bold"]
+    assert [t.get_text() for t in bold] == [str(c.dominant + 1)]

@@ -23,6 +23,8 @@ The bounds are wide on purpose (a warning must mean something):
 
 from __future__ import annotations
 
+import os
+import sys
 import warnings
 from collections.abc import Iterator
 from typing import Any
@@ -38,6 +40,8 @@ INERTIA_RATIO_MAX = 10.0
 INERTIA_RATIO_MIN = 1e-8
 FREQUENCY_MIN_HZ = 1e-3
 FREQUENCY_MAX_HZ = 1e4
+
+_PACKAGE = os.path.dirname(os.path.abspath(__file__)) + os.sep
 
 
 def _unit(v: Any) -> np.ndarray:
@@ -133,6 +137,10 @@ def frequency_concern(omega: np.ndarray) -> str | None:
 
 
 def warn(messages: list[str], name: str) -> None:
-    """One PlausibilityWarning per concern, naming the craft."""
+    """One PlausibilityWarning per concern, naming the craft, attributed to the
+    first caller outside flexcraft (the line that loaded or built the craft)."""
+    frame, level = sys._getframe(0), 1
+    while frame is not None and frame.f_code.co_filename.startswith(_PACKAGE):
+        frame, level = frame.f_back, level + 1
     for text in messages:
-        warnings.warn(f"{name}: {text}", PlausibilityWarning, stacklevel=4)
+        warnings.warn(f"{name}: {text}", PlausibilityWarning, stacklevel=level)

@@ -3,7 +3,8 @@
 Each subcommand lives in its own module under ``flexcraft._cli`` with two
 functions, ``add_parser(subparsers)`` and ``run(args) -> int``. Every subcommand
 takes ``--json`` and then prints exactly one JSON object on stdout. Bad input
-exits with status 2 and one line on stderr naming the field, never a traceback.
+exits with status 2 and one line on stderr naming the field, never a traceback;
+a :class:`~flexcraft.errors.PlausibilityWarning` is one line on stderr too.
 """
 
 from __future__ import annotations
@@ -13,9 +14,10 @@ import importlib
 import os
 import sys
 import warnings
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
+from typing import Any
 
-from .errors import FlexcraftError
+from .errors import FlexcraftError, FlexcraftWarning
 
 # Subcommand modules, in the order `flexcraft --help` lists them.
 COMMANDS = ("demo", "examples", "modes", "effective_mass", "classify", "reduce", "portrait", "tf", "simulate", "fit",
@@ -47,7 +49,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         with warnings.catch_warnings():
-            warnings.showwarning = _warning_line(args.command)
+            warnings.showwarning = _one_line_warning(args.command, warnings.showwarning)
             return int(args.run(args) or 0)
     except (FlexcraftError, FileNotFoundError, IsADirectoryError, PermissionError) as exc:
         print(f"flexcraft {args.command}: error: {_one_line(exc)}", file=sys.stderr)
@@ -61,13 +63,17 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 130
 
 
-def _warning_line(command: str) -> Callable[..., None]:
-    """Warnings as one line on stderr, like errors: a model's doubts are the user's, not a traceback's."""
+def _one_line_warning(command: str, show: Any) -> Any:
+    """``showwarning`` printing flexcraft's own warnings as one line on stderr, like
+    its errors (a model's doubts are the user's, not a traceback's)."""
 
-    def show(message, category, filename, lineno, file=None, line=None):  # warnings.showwarning's signature
-        print(f"flexcraft {command}: warning: {' '.join(str(message).split())}", file=sys.stderr)
+    def shown(message: Any, category: type, filename: str, lineno: int, file: Any = None, line: Any = None) -> None:
+        if issubclass(category, FlexcraftWarning):
+            print(f"flexcraft {command}: warning: {' '.join(str(message).split())}", file=sys.stderr)
+        else:
+            show(message, category, filename, lineno, file, line)
 
-    return show
+    return shown
 
 
 def _one_line(exc: BaseException) -> str:

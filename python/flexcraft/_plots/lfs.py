@@ -27,8 +27,9 @@ def classification_chart(result: Any, *, ax: Any = None, **style: Any) -> Any:
 
     Boundaries k = π²/4 (eq. 25) and ω² = 2k/t_ref² (eq. 29); the region where
     both hold is shaded. Each mode with k > 0 is a point labelled with its
-    number (ascending frequency), its area proportional to α̃_c; significant
-    modes in red. Log-log axes: modes with k below 1e-6 of the largest k (or
+    number (ascending frequency, from 1), its area proportional to α̃_c;
+    significant modes in red, the dominant mode ringed and its number in bold;
+    the legend beside the axes. Log-log axes: modes with k below 1e-6 of the largest k (or
     of π²/4), including k = 0 (not excited on this axis), are not drawn, and
     their count is written in the corner.
 
@@ -65,9 +66,18 @@ def classification_chart(result: Any, *, ax: Any = None, **style: Any) -> Any:
     sig = result.significant[shown]
     for mask, color, label in ((sig, "C3", "significant mode"), (~sig, "C0", "mode")):
         if mask.any():
-            ax.scatter(k[mask], w2[mask], s=sizes[mask], color=color, alpha=0.75, label=label, zorder=3, **style)
+            ax.scatter(k[mask], w2[mask], s=sizes[mask], color=color, edgecolor="k", linewidth=0.5, label=label,
+                       zorder=3, **style)
+    if result.dominant is not None and shown[result.dominant]:
+        d = result.dominant
+        ax.scatter([result.k[d]], [result.omega[d] ** 2], s=(_SIZE_MIN + _SIZE_SPAN) * 2.2, facecolor="none",
+                   edgecolor="k", linewidth=1.5, label="_nolegend_", zorder=4)
+        ax.plot([], [], marker="o", markersize=10, markerfacecolor="none", markeredgecolor="k", linestyle="none",
+                label=f"dominant: mode {d + 1}")
     for n, kx, wy in zip(numbers, k, w2):
-        ax.annotate(str(n), (kx, wy), textcoords="offset points", xytext=(6, 4), fontsize=8)
+        ring = n - 1 == result.dominant
+        ax.annotate(str(n), (kx, wy), textcoords="offset points", xytext=(14, 8) if ring else (6, 4), fontsize=8,
+                    fontweight="bold" if ring else "normal")
     hidden = int((~shown).sum())
     if hidden:
         ax.text(0.02, 0.02, f"{hidden} mode(s) with k < {floor:.2g} not shown", transform=ax.transAxes,
@@ -81,7 +91,8 @@ def classification_chart(result: Any, *, ax: Any = None, **style: Any) -> Any:
     verdict = "LFS" if result.is_lfs else "not LFS"
     ax.set_title(f"{result.name}, axis {result.axis}: {verdict}")
     ax.grid(True, which="both", alpha=0.2)
-    ax.legend(fontsize=8, loc="upper left", framealpha=0.85)
+    # Beside the axes: inside, it would hide modes.
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
     return ax
 
 
