@@ -120,3 +120,29 @@ def test_figures_are_written_atomically(tmp_path):
         save_figure(Interrupted(), target)
     assert target.read_bytes() == before  # the old figure survives
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out.png"]  # no temporary left
+
+
+@pytest.mark.parametrize("argv", [
+    ["reduce", "geo_comsat"],
+    ["tf", "geo_comsat"],
+    ["simulate", "geo_comsat", "--t-end", "1"],
+    ["slew", "geo_comsat", "--angle-deg", "1", "--torque", "1"],
+])
+def test_commands_on_one_axis_need_it_named(capsys, argv):
+    with pytest.raises(SystemExit) as exit_:
+        main(argv)
+    assert exit_.value.code == 2
+    assert "the following arguments are required: --axis" in capsys.readouterr().err
+
+
+def test_commands_that_report_the_craft_default_to_all_three_axes(capsys):
+    sweep = "solar_panel[0].drive_angle_deg|-solar_panel[1].drive_angle_deg=0:90:4"
+    modes = json.loads(run_cli(capsys, "modes", "geo_comsat", "--json")[1])
+    assert [a["axis"] for a in modes["axes"]] == ["x", "y", "z"]
+    lfs = json.loads(run_cli(capsys, "classify", "geo_comsat", "--json")[1])
+    assert [a["axis"] for a in lfs["axes"]] == ["x", "y", "z"]
+    p = json.loads(run_cli(capsys, "portrait", "geo_comsat", "--sweep", sweep, "--json")[1])
+    assert p["axis"] is None and np.shape(p["k"]) == (4, 13, 3)
+    assert {m["axis"] for m in p["minima"]} <= {"x", "y", "z"}
+    z = json.loads(run_cli(capsys, "portrait", "geo_comsat", "--sweep", sweep, "--axis", "z", "--json")[1])
+    np.testing.assert_allclose(np.asarray(p["k"])[..., 2], z["k"], rtol=1e-12, atol=1e-20)

@@ -33,12 +33,13 @@ p = flexcraft.portrait(sc, {drive: np.linspace(0.0, 180.0, 61)}, axis="z", order
 excited = [i for i in range(p.n_modes) if p.k[:, i].max() > 0.1]
 minima = p.minima("alpha_c", mode=excited)
 
-fig, axes = plt.subplots(3, 1, sharex=True, figsize=(7.5, 8.5), layout="constrained")
-plot.dynamic_portrait(p, ax=axes, modes=range(6), minima=minima)
+fig, axes = plt.subplots(3, 1, sharex=True, figsize=(9.5, 8.5), layout="constrained")
+plot.dynamic_portrait(p, ax=axes, modes=excited, minima=minima, label={drive: "drive angle γ̄ of both wings (deg)"})
 fig.suptitle("Fig. 5: dynamic portrait of geo_comsat over the drive angle, yaw axis")
 
 # %%
-# The minima found, refined beyond the grid (mode numbers from 0, tracked):
+# The minima found, refined beyond the grid (tracked modes, numbered from 1 as
+# in the figure; ``m.mode`` is the 0-based index into the portrait's arrays):
 for m in minima:
     angle = next(iter(m.coords.values()))
-    print(f"mode {m.mode}: α_c = {m.value:.2e} rad at γ̄ = {angle:.4f}°, uncontrollable: {m.uncontrollable}")
+    print(f"mode {m.mode + 1}: α_c = {m.value:.2e} rad at γ̄ = {angle:.4f}°, uncontrollable: {m.uncontrollable}")

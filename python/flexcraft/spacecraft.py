@@ -521,6 +521,10 @@ class Spacecraft(Displayed):
     floats and tuples, missing element names become ``"kind[i]"``), raising
     :class:`~flexcraft.errors.ModelError` with the offending path; element
     dataclasses alone are not validated until they are part of a spacecraft.
+    Legal values unlike any spacecraft (a file in mm, inertias in kg·mm²) give
+    a :class:`~flexcraft.errors.PlausibilityWarning` naming the likely unit
+    slip (:mod:`flexcraft._plausibility` lists the checks); copies made by
+    :meth:`with_values` are not checked again.
 
     Attributes
     ----------
