@@ -23,6 +23,7 @@ The bounds are wide on purpose (a warning must mean something):
 
 from __future__ import annotations
 
+import math
 import os
 import sys
 import warnings
@@ -44,24 +45,33 @@ FREQUENCY_MAX_HZ = 1e4
 _PACKAGE = os.path.dirname(os.path.abspath(__file__)) + os.sep
 
 
-def _unit(v: Any) -> np.ndarray:
-    v = np.asarray(v, dtype=float)
-    return v / np.linalg.norm(v)
+# Plain floats and math.hypot: any legal value (1e300 included) gives a finite
+# answer or inf, never a numpy overflow warning.
+
+
+def _norm(v: Any) -> float:
+    return math.hypot(*(float(x) for x in v))
+
+
+def _along(point: Any, length: float, axis: Any) -> float:
+    """|point + length · axis/|axis||, m."""
+    n = _norm(axis)
+    return _norm([p + length * (a / n) for p, a in zip(point, axis)])
 
 
 def _reach(kind: str, el: Any) -> float:
     """Distance from the hub's centre of mass to the element's farthest point, m (a bound)."""
     if kind == "solar_panel":
         r1, r2, r3, r4 = el.lengths
-        return float(np.linalg.norm(np.asarray(el.root) + (r1 + r2) * _unit(el.axis)) + max(abs(r3), abs(r4)))
+        return _along(el.root, r1 + r2, el.axis) + max(abs(r3), abs(r4))
     if kind == "platform":
-        return float(np.linalg.norm(np.asarray(el.attach) + el.length * _unit(el.axis)) + np.linalg.norm(el.offset))
+        return _along(el.attach, el.length, el.axis) + _norm(el.offset)
     if kind == "hinged_panel":
-        return float(np.linalg.norm(np.asarray(el.hinge) + 2.0 * np.asarray(el.arm)))
+        return _norm([h + 2.0 * a for h, a in zip(el.hinge, el.arm)])
     if kind == "beam":
-        return float(np.linalg.norm(np.asarray(el.root) + el.length * _unit(el.axis)))
+        return _along(el.root, el.length, el.axis)
     if kind == "modal_appendage":
-        return float(np.linalg.norm(el.attach) + np.linalg.norm(el.center_of_mass))
+        return _norm(el.attach) + _norm(el.center_of_mass)
     return 0.0
 
 
@@ -77,6 +87,13 @@ def _bodies(sc: Any) -> Iterator[tuple[str, float, Any]]:
                 yield f"{path}.tip_inertia", el.tip_mass, el.tip_inertia
         elif hasattr(el, "inertia"):
             yield f"{path}.inertia", el.mass, el.inertia
+
+
+def _largest_moment(inertia: Any) -> float:
+    """The largest principal moment, kg·m² (scaled first, so no entry overflows)."""
+    a = np.asarray(inertia, dtype=float)
+    top = float(np.abs(a).max())
+    return float(np.linalg.eigvalsh(a / top).max()) * top if top else 0.0
 
 
 def _mass(kind: str, el: Any) -> float:
@@ -106,11 +123,13 @@ def concerns(sc: Any) -> list[str]:
     if mass > MASS_MAX:
         out.append(f"the craft's mass is {mass:.3g} kg, more than any spacecraft (the ISS: 4.2e5 kg): "
                    f"masses in g instead of kg? (divide them by 1000)")
-    if length > 0:
-        for path, m, inertia in _bodies(sc):
-            ratio = float(np.linalg.eigvalsh(np.asarray(inertia)).max()) / (m * length**2)
+    for path, m, inertia in _bodies(sc):
+        ml2 = m * length * length
+        if 0 < ml2 < math.inf:
+            largest = _largest_moment(inertia)
+            ratio = largest / ml2
             if ratio > INERTIA_RATIO_MAX:
-                out.append(f"{path}: the largest moment {np.linalg.eigvalsh(np.asarray(inertia)).max():.3g} kg·m² "
+                out.append(f"{path}: the largest moment {largest:.3g} kg·m² "
                            f"is {ratio:.3g} × m·L² (m = {m:.3g} kg, craft size L = {length:.3g} m): no body of "
                            f"that mass inside the craft has it; inertia in kg·mm² instead of kg·m²? "
                            f"(divide by 1e6)")
