@@ -98,11 +98,14 @@ def test_copies_made_for_a_sweep_do_not_repeat_the_warning(comsat):
         sc.with_values({"hub.mass": 2600.0})
 
 
-def test_the_cli_prints_the_warning_and_still_answers(comsat, tmp_path, capsys):
+def test_the_cli_prints_each_warning_as_one_line_and_still_answers(comsat, tmp_path, capsys):
     path = tmp_path / "mm.toml"
     d = flexcraft.Spacecraft.from_dict(comsat).to_dict()
     with pytest.warns(PlausibilityWarning):
         flexcraft.Spacecraft.from_dict(_scaled(d, length=1000.0, inertia=1e6)).save(path)
-    with pytest.warns(PlausibilityWarning, match="mm instead of m"):
-        assert main(["modes", str(path), "--axis", "z", "--json"]) == 0
-    assert capsys.readouterr().out.startswith("{")
+    assert main(["modes", str(path), "--axis", "z", "--json"]) == 0
+    out, err = capsys.readouterr()
+    assert out.startswith("{")
+    warned = err.splitlines()
+    assert warned and all(line.startswith("flexcraft modes: warning: geo_comsat: ") for line in warned)
+    assert any("lengths in mm instead of m" in line for line in warned)
