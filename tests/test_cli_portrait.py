@@ -91,3 +91,15 @@ def test_demo_section_portrays_the_lfs_example(tmp_path):
     for f in report["figures"]:
         assert open(f, "rb").read(4) == b"\x89PNG"
     assert any("uncontrollable minima" in s for s in lines)
+
+
+def test_labels_name_the_swept_paths_and_all_axes_draw_one_column_each(capsys, tmp_path):
+    fig = tmp_path / "p.png"
+    code, out, err = run_cli(capsys, "portrait", "geo_comsat", "--sweep", f"{ANGLE}=0:180:13",
+                             "--label", f"{ANGLE}=drive angle (deg)", "--out", str(fig))
+    assert code == 0, err
+    assert "axis x, y, z" in out and fig.read_bytes()[:4] == b"\x89PNG"
+    assert {row.split()[0] for row in out.split("uncontrollable\n", 1)[1].splitlines()[1:]
+            if row[:1].isspace()} <= {"x", "y", "z"}
+    code, _, err = run_cli(capsys, "portrait", "geo_comsat", "--sweep", f"{ANGLE}=0:180:3", "--label", "hub.mass=m")
+    assert code == 2 and "--label: names no swept path: hub.mass" in err and err.count("\n") == 1

@@ -121,6 +121,10 @@ def run(args: argparse.Namespace) -> int:
     sweeps = dict(parse_sweep(s) for s in args.sweep)
     if len(sweeps) != len(args.sweep):
         raise ModelError("--sweep", "each path may be swept once")
+    labels = _labels(args)
+    unknown = sorted(set(labels) - set(sweeps))
+    if unknown:
+        raise ModelError("--label", f"names no swept path: {', '.join(unknown)} (swept: {', '.join(sweeps)})")
     axis = None if args.axis == "all" else args.axis
     options = dict(axis=axis, f=args.force, order=args.order, out=args.save, translation=args.translation,
                    threads=args.threads, progress=not args.json)
@@ -133,10 +137,6 @@ def run(args: argparse.Namespace) -> int:
             p = load_zarr(args.save, lazy=False)  # the report below reads every array
     else:
         p = portrait(sc, sweeps, **options)
-    labels = _labels(args)
-    unknown = sorted(set(labels) - set(p.paths))
-    if unknown:
-        raise ModelError("--label", f"names no swept path: {', '.join(unknown)} (swept: {', '.join(p.paths)})")
     minima = _minima(p)
     if args.out:
         _figure(p, args.out, minima, labels)
@@ -156,7 +156,7 @@ def run(args: argparse.Namespace) -> int:
     print(f"LFS at {int(lfs_any.sum())} of {lfs_any.size} grid points")
     if minima:
         rows = [[a, m.mode + 1, *m.coords.values(), m.value, "yes" if m.uncontrollable else ""] for a, m in minima]
-        print("\nminima of α_c (mode numbers as in the modal table, 1 = lowest ω at the first point)")
+        print("\nminima of α_c (tracked modes, numbered from 1 in frequency order at the sweep's first point)")
         print(table(["axis", "mode", *p.paths, "α_c (rad)", "uncontrollable"], rows))
     for what, path in (("figure", args.out), ("results", args.save), ("CSV", args.csv)):
         if path:

@@ -24,7 +24,7 @@ _FLOOR = 1e-9
 
 
 # Colours of the emphasised modes (dominant first, then significant), strong and
-# distinct; the other modes take the remaining tab10 colours, drawn thinner.
+# distinct; the other modes take other colours (tab10's rest, then Dark2), drawn thinner.
 _STRONG = ("C3", "C0", "C2", "C1", "C4")
 _OTHERS = ("C5", "C6", "C8", "C9", "C7", "#1b9e77", "#d95f02", "#7570b3", "#e7298a", "#66a61e", "#e6ab02",
            "#a6761d")
@@ -102,10 +102,10 @@ def _excited(result: Any, index: tuple[Any, ...], control_axis: str | None) -> l
     return [i for i in range(result.n_modes) if (k[:, i] > floor).any()]
 
 
-def _outside_legend(ax: Any, handles: Any = None, *, ncol: int = 1) -> None:
+def _outside_legend(ax: Any, handles: list[Any], *, ncol: int = 1) -> None:
     """A legend beside the axes (right), so it never covers a curve."""
-    kw = {} if handles is None else {"handles": handles}
-    ax.legend(**kw, fontsize="x-small", ncol=ncol, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
+    ax.legend(handles=handles, fontsize="x-small", ncol=ncol, loc="upper left", bbox_to_anchor=(1.01, 1.0),
+              borderaxespad=0.0)
 
 
 def _line(result: Any, at: dict[str, int] | None) -> tuple[str, np.ndarray, tuple[Any, ...]]:
