@@ -79,8 +79,8 @@ def crossing():
     ("x", 7),       # 7 points per block: 7 grid rows of 13
 ])
 def test_every_value_equals_the_local_backend(client, sc, axis, chunks):
-    local = portrait(sc, grid(), axis=axis, f=0.3, progress=False)
-    dask = portrait(sc, grid(), axis=axis, f=0.3, progress=False, backend="dask", client=client, chunks=chunks)
+    local = portrait(sc, grid(), axis=axis, f=0.3, order="frequency", progress=False)
+    dask = portrait(sc, grid(), axis=axis, f=0.3, order="frequency", progress=False, backend="dask", client=client, chunks=chunks)
     assert_same(local, dask)
 
 
@@ -96,7 +96,7 @@ def test_tracked_modes_equal_the_local_backend(client, axis, track, chunks):
                     client=client, chunks=chunks)
     assert_same(local, dask)
     if track is None:  # the tracking had work to do: it differs from frequency order after the crossing
-        assert not np.array_equal(portrait(craft, sweeps, axis=axis, progress=False).omega, local.omega)
+        assert not np.array_equal(portrait(craft, sweeps, axis=axis, order="frequency", progress=False).omega, local.omega)
 
 
 def test_point_lists_and_default_chunks(client, sc, tmp_path):
@@ -149,9 +149,9 @@ def test_progress_reports_every_chunk(client, sc):
 def test_worker_failure_is_the_local_error_at_the_same_grid_point(client, sc):
     sweeps = {"hub.mass": [1000.0, 900.0, 950.0], "solar_panel[*].lengths[1]": [5.0, 6.0, 0.0, 7.0]}
     with pytest.raises(ModelError) as local:
-        portrait(sc, sweeps, progress=False)
+        portrait(sc, sweeps, order="frequency", progress=False)
     with pytest.raises(ModelError) as remote:
-        portrait(sc, sweeps, progress=False, backend="dask", client=client, chunks=(1, 2))
+        portrait(sc, sweeps, order="frequency", progress=False, backend="dask", client=client, chunks=(1, 2))
     # The point (0, 2) sits at position 0 of block (0, 1): numbered 2 in the grid.
     assert "at grid point 2 (" in str(local.value)
     assert (remote.value.path, str(remote.value)) == (local.value.path, str(local.value))
@@ -206,11 +206,11 @@ def test_zarr_run_interrupted_then_resumed(client, sc, tmp_path):
 
 def test_zarr_store_of_another_portrait_is_refused(client, sc, tmp_path):
     out = str(tmp_path / "p.zarr")
-    portrait(sc, grid(), axis="z", progress=False, backend="dask", client=client, out=out, chunks=20)
+    portrait(sc, grid(), axis="z", order="frequency", progress=False, backend="dask", client=client, out=out, chunks=20)
     with pytest.raises(ModelError, match="another spacecraft, grid or options"):
-        portrait(sc, grid(), axis="z", f=2.0, progress=False, backend="dask", client=client, out=out)
+        portrait(sc, grid(), axis="z", f=2.0, order="frequency", progress=False, backend="dask", client=client, out=out)
     with pytest.raises(ModelError, match="was started with chunks"):
-        portrait(sc, grid(), axis="z", progress=False, backend="dask", client=client, out=out, chunks=10)
+        portrait(sc, grid(), axis="z", order="frequency", progress=False, backend="dask", client=client, out=out, chunks=10)
     (tmp_path / "plain.zarr").mkdir()
     with pytest.raises(ModelError, match="not a flexcraft Zarr portrait"):
         portrait(sc, grid(), axis="z", progress=False, backend="dask", client=client, out=str(tmp_path / "plain.zarr"))

@@ -68,7 +68,7 @@ def test_new_elements_flow_through_portrait_classification_and_simulation():
 
     sc = flexcraft.load(EXAMPLES / "boom_sat.toml")
     lengths = np.array([2.0, 3.0, 4.0])
-    p = flexcraft.portrait(sc, {"beam[0].length": lengths}, axis="x", progress=False)
+    p = flexcraft.portrait(sc, {"beam[0].length": lengths}, axis="x", order="frequency", progress=False)
     for i, length in enumerate(lengths):
         one = flexcraft.modal_model(sc.with_values({"beam[0].length": float(length)}), "x")
         np.testing.assert_allclose(p.omega[i], one.omega, rtol=1e-10)

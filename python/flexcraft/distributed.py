@@ -489,7 +489,7 @@ def _gather(client: Any, job: _Job, task: Any, blocks: list[tuple[int, ...]], pr
         bar.close()
 
 
-def dataset(sc: Any, sweeps: Any, *, axis: str | None = "x", f: float = 1.0, order: str = "frequency",
+def dataset(sc: Any, sweeps: Any, *, axis: str | None = "x", f: float = 1.0, order: str = "tracked",
             track: str | None = None, reference_time: float = 1.0, translation: str | None = None,
             mac_min: float = 0.8, cluster_tol: float = 1e-9, chunks: Any = None, threads: int | None = None,
             solver: str = "auto") -> Any:
