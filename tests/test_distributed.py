@@ -80,7 +80,8 @@ def crossing():
 ])
 def test_every_value_equals_the_local_backend(client, sc, axis, chunks):
     local = portrait(sc, grid(), axis=axis, f=0.3, order="frequency", progress=False)
-    dask = portrait(sc, grid(), axis=axis, f=0.3, order="frequency", progress=False, backend="dask", client=client, chunks=chunks)
+    dask = portrait(sc, grid(), axis=axis, f=0.3, order="frequency", progress=False, backend="dask", client=client,
+                    chunks=chunks)
     assert_same(local, dask)
 
 
@@ -96,7 +97,8 @@ def test_tracked_modes_equal_the_local_backend(client, axis, track, chunks):
                     client=client, chunks=chunks)
     assert_same(local, dask)
     if track is None:  # the tracking had work to do: it differs from frequency order after the crossing
-        assert not np.array_equal(portrait(craft, sweeps, axis=axis, order="frequency", progress=False).omega, local.omega)
+        frequency = portrait(craft, sweeps, axis=axis, order="frequency", progress=False)
+        assert not np.array_equal(frequency.omega, local.omega)
 
 
 def test_point_lists_and_default_chunks(client, sc, tmp_path):
@@ -210,7 +212,8 @@ def test_zarr_store_of_another_portrait_is_refused(client, sc, tmp_path):
     with pytest.raises(ModelError, match="another spacecraft, grid or options"):
         portrait(sc, grid(), axis="z", f=2.0, order="frequency", progress=False, backend="dask", client=client, out=out)
     with pytest.raises(ModelError, match="was started with chunks"):
-        portrait(sc, grid(), axis="z", order="frequency", progress=False, backend="dask", client=client, out=out, chunks=10)
+        portrait(sc, grid(), axis="z", order="frequency", progress=False, backend="dask", client=client, out=out,
+                 chunks=10)
     (tmp_path / "plain.zarr").mkdir()
     with pytest.raises(ModelError, match="not a flexcraft Zarr portrait"):
         portrait(sc, grid(), axis="z", progress=False, backend="dask", client=client, out=str(tmp_path / "plain.zarr"))

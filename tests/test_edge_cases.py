@@ -28,6 +28,9 @@ from hypothesis import strategies as st
 import flexcraft
 from craft import hinged_panel, hub, rotated, rotation, solar_panel
 from mp_reference import mp_point_craft
+
+# Mass and stiffness ratios of 1e12 are the point here, not a unit slip.
+pytestmark = pytest.mark.filterwarnings("ignore::flexcraft.PlausibilityWarning")
 from flexcraft import Spacecraft
 
 #: k that is zero by symmetry comes back below this fraction of the axis's

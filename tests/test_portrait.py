@@ -176,7 +176,8 @@ def test_a_cluster_tolerance_outside_zero_one_is_refused_as_by_modal_model(tol):
 
 def test_minima_need_tracked_order_and_valid_arguments():
     sc = _isotropic_wing()
-    p = portrait(sc, {"solar_panel[0].drive_angle_deg": [0.0, 45.0, 90.0]}, axis=None, order="frequency", progress=False)
+    p = portrait(sc, {"solar_panel[0].drive_angle_deg": [0.0, 45.0, 90.0]}, axis=None, order="frequency",
+                 progress=False)
     with pytest.raises(ModelError, match="order='tracked'"):
         p.minima()
     t = portrait(sc, {"solar_panel[0].drive_angle_deg": [0.0, 45.0, 90.0]}, axis=None, order="tracked",

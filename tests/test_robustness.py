@@ -168,6 +168,7 @@ def exercise(sc):
     call(flexcraft.lagrange_model, sc, condensed=True)
 
 
+@pytest.mark.filterwarnings("ignore::flexcraft.PlausibilityWarning")  # mutated values: implausible on purpose
 @FUZZ
 @given(mutated_docs())
 def test_random_dicts_are_accepted_or_rejected_with_a_model_error(doc):

@@ -266,6 +266,8 @@ def spacecraft_dicts(draw):
     return d
 
 
+# Generated craft span any size and mass: their plausibility warnings are true and beside the point.
+@pytest.mark.filterwarnings("ignore::flexcraft.PlausibilityWarning")
 @settings(max_examples=150, deadline=None)
 @given(spacecraft_dicts())
 def test_generated_spacecraft_round_trip(d):

@@ -322,7 +322,8 @@ def test_portrait_roots_continued_along_grid_lines_are_each_points_own(doc, grid
     key, values = _swept(doc)
     sweeps = {"hub.mass": [0.7 * doc["hub"]["mass"], doc["hub"]["mass"]], key: values} if grid else {key: values}
     threads, chunk = threads_chunk
-    p = flexcraft.portrait(sc, sweeps, axis=None, order="frequency", solver="structured", progress=False, threads=threads, chunk=chunk)
+    p = flexcraft.portrait(sc, sweeps, axis=None, order="frequency", solver="structured", progress=False,
+                           threads=threads, chunk=chunk)
     points = [dict(zip(sweeps, v)) for v in itertools.product(*sweeps.values())]
     omega, k = p.omega.reshape(len(points), p.n_modes), p.k.reshape(len(points), p.n_modes, 3)
     for g, point in enumerate(points):

@@ -4,7 +4,7 @@ Each subcommand lives in its own module under ``flexcraft._cli`` with two
 functions, ``add_parser(subparsers)`` and ``run(args) -> int``. Every subcommand
 takes ``--json`` and then prints exactly one JSON object on stdout. Bad input
 exits with status 2 and one line on stderr naming the field, never a traceback;
-a :class:`~flexcraft.errors.PlausibilityWarning` is one line on stderr too.
+a :class:`~flexcraft.errors.FlexcraftWarning` is one line on stderr too.
 """
 
 from __future__ import annotations

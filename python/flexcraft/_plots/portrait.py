@@ -255,9 +255,11 @@ def _thresholds(result: Any, ax: Any, quantity: str, x: np.ndarray, index: tuple
         if np.isfinite(limit).any():
             ax.plot(x, limit, color=look[i].colour, linestyle=":", linewidth=1.2, label="_nolegend_")
             drawn = True
+    if not drawn:
+        return []
     # One legend entry for all of them, in black: each is drawn in its mode's colour.
     return ax.plot([], [], color="k", linestyle=":", linewidth=1.2,
-                   label=f"ω = √(2k)/t_ref where k ≥ π²/4 (t_ref = {result.reference_time:g} s)") if drawn else []
+                   label=f"ω = √(2k)/t_ref where k ≥ π²/4 (t_ref = {result.reference_time:g} s)")
 
 
 def dynamic_portrait(
