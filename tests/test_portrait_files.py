@@ -24,7 +24,7 @@ RTOL = 1e-12
 SWEEPS = {
     "tracked": ("{'hub.mass': np.linspace(700, 900, 12), 'solar_panel[0].drive_angle_deg': np.linspace(0, 90, 25)}",
                 {"order": "tracked", "chunk": 7}),
-    "frequency": ("{'solar_panel[*].drive_angle_deg': np.linspace(0, 180, 300)}", {"chunk": 10}),
+    "frequency": ("{'solar_panel[*].drive_angle_deg': np.linspace(0, 180, 300)}", {"order": "frequency", "chunk": 10}),
 }
 
 SCRIPT = """
