@@ -69,8 +69,8 @@ class Plant:
         """x0 = (α0, α̇0) (single axis), (2, 3) (three axes), or a full state.
 
         A full single-axis state is [ᾱ, ᾱ̇, α̃_1, α̃̇_1, …] (rad, rad/s), as
-        :meth:`ModalModel.to_state_space`; a full three-axis state is
-        [θ̄ (3), θ̄̇ (3), η_1, η̇_1, …].
+        :meth:`ModalModel.to_state_space` with ``k_min=0`` (every mode); a
+        full three-axis state is [θ̄ (3), θ̄̇ (3), η_1, η̇_1, …].
         """
         m, n = self.axes, self.n
         size = 2 * m + 2 * n
