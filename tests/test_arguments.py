@@ -120,9 +120,10 @@ def _plots():
     flight = slew.fly_slew(PLAN, LIGHT)
     return [
         ("portrait_lines", lambda **kw: plot.portrait_lines(TRACKED, **kw),
-         ["quantity", "modes", "at", "control_axis", "minima", "legend"]),
+         ["quantity", "modes", "at", "control_axis", "minima", "legend", "label"]),
         ("dynamic_portrait", lambda **kw: plot.dynamic_portrait(TRACKED, **kw), ["quantities", "minima", "ax"]),
-        ("portrait_map", lambda **kw: plot.portrait_map(grid, **kw), ["quantity", "mode", "control_axis", "lfs_boundary"]),
+        ("portrait_map", lambda **kw: plot.portrait_map(grid, **kw),
+         ["quantity", "mode", "control_axis", "lfs_boundary", "label"]),
         ("lfs_phase", lambda **kw: plot.lfs_phase(LIGHT, **kw), ["f", "mode"]),
         ("reduction_response", lambda **kw: plot.reduction_response(red, **kw), ["t", "part"]),
         ("rigid_vs_flexible", lambda **kw: plot.rigid_vs_flexible(flexcraft.classify(MODEL), **kw), ["mode", "f"]),
