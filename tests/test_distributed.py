@@ -208,12 +208,13 @@ def test_zarr_run_interrupted_then_resumed(client, sc, tmp_path):
 
 def test_zarr_store_of_another_portrait_is_refused(client, sc, tmp_path):
     out = str(tmp_path / "p.zarr")
-    portrait(sc, grid(), axis="z", order="frequency", progress=False, backend="dask", client=client, out=out, chunks=20)
+    # Frequency order: chunks of 10 and 20 points then differ (tracked ones hold whole lines of 13).
+    options = dict(axis="z", order="frequency", progress=False, backend="dask", client=client, out=out)
+    portrait(sc, grid(), chunks=20, **options)
     with pytest.raises(ModelError, match="another spacecraft, grid or options"):
-        portrait(sc, grid(), axis="z", f=2.0, order="frequency", progress=False, backend="dask", client=client, out=out)
+        portrait(sc, grid(), f=2.0, **options)
     with pytest.raises(ModelError, match="was started with chunks"):
-        portrait(sc, grid(), axis="z", order="frequency", progress=False, backend="dask", client=client, out=out,
-                 chunks=10)
+        portrait(sc, grid(), chunks=10, **options)
     (tmp_path / "plain.zarr").mkdir()
     with pytest.raises(ModelError, match="not a flexcraft Zarr portrait"):
         portrait(sc, grid(), axis="z", progress=False, backend="dask", client=client, out=str(tmp_path / "plain.zarr"))
