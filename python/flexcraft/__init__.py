@@ -16,6 +16,8 @@ from .errors import (
     SolverError,
 )
 from .lagrange import LagrangeModel, lagrange_model
+from .loop import LoopAnalysis, loop_analysis
+from .margin_portrait import MarginPortrait, margin_portrait
 from .lfs import Classification, SpacecraftClassification, classify, classify_spacecraft
 from .modal import ModalModel, StepResponse, modal_model
 from ._modal_table import read_modes
@@ -44,6 +46,8 @@ __all__ = [
     "FlexcraftError",
     "FlexcraftWarning",
     "LagrangeModel",
+    "LoopAnalysis",
+    "MarginPortrait",
     "ModalModel",
     "Minimum",
     "PanelFit",
@@ -72,6 +76,8 @@ __all__ = [
     "load",
     "load_portrait",
     "loads",
+    "loop_analysis",
+    "margin_portrait",
     "modal_from_transfer_function",
     "modal_model",
     "phase",

@@ -15,6 +15,10 @@ every axis) or a (3,) array.
   a wheel momentum limit.
 - :class:`Sampled`: any Python callable ``fn(t, measurement) -> torque`` run at
   a period T_s with zero-order hold.
+
+Linear controllers for :func:`flexcraft.loop_analysis` (margins of the
+attitude loop): :class:`LinearController` (PD/PID, roll-off, notches) and
+:class:`Notch`.
 """
 
 from __future__ import annotations
@@ -25,10 +29,11 @@ from typing import Any
 
 import numpy as np
 
+from ._linear_controller import LinearController, Notch
 from ._validate import show
 from .errors import ModelError
 
-__all__ = ["PD", "PWPF", "OpenLoop", "Relay", "Sampled"]
+__all__ = ["PD", "PWPF", "LinearController", "Notch", "OpenLoop", "Relay", "Sampled"]
 
 
 def _param(value: Any, name: str, *, low: float | None = 0.0, strict: bool = False,

@@ -35,6 +35,7 @@ pub mod description;
 pub mod elements;
 pub mod error;
 pub mod linalg;
+pub mod loop_analysis;
 pub mod modal;
 pub mod phase;
 pub mod portrait;

@@ -5,6 +5,7 @@
 mod control_sweep;
 mod convert;
 mod errors;
+mod loop_analysis;
 mod modal;
 mod phase;
 mod portrait;
@@ -43,6 +44,9 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(phase::control_run, m)?)?;
     m.add_function(wrap_pyfunction!(control_sweep::control_sweep, m)?)?;
     m.add_function(wrap_pyfunction!(portrait::portrait, m)?)?;
+    m.add_function(wrap_pyfunction!(loop_analysis::loop_analyse, m)?)?;
+    m.add_function(wrap_pyfunction!(loop_analysis::loop_portrait, m)?)?;
+    m.add_function(wrap_pyfunction!(loop_analysis::loop_response, m)?)?;
     m.add_function(wrap_pyfunction!(structured::structured_modal, m)?)?;
     m.add_function(wrap_pyfunction!(transfer::transfer_polynomials, m)?)?;
     m.add_function(wrap_pyfunction!(transfer::structure_polynomials, m)?)?;

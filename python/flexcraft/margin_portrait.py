@@ -1,0 +1,250 @@
+"""The attitude loop over a portrait grid: at every point of the structural
+parameters (drive angles, fuel load, deployment), the modal model of one axis
+closed by the same controller, with its margins, the class of every flexible
+mode and its closed-loop damping.
+
+The grid is given as to :func:`flexcraft.portrait` (a product grid
+``{path: values}`` or a list of points, linked paths ``"a|-b"``); the Rust core
+solves the modes and analyses the loop at every point in parallel, chunk by
+chunk with the GIL released (progress between chunks, Ctrl-C stops it). Modes
+are in ascending frequency at every point (not tracked through crossings).
+
+>>> import numpy as np, flexcraft
+>>> from flexcraft.control import LinearController
+>>> sc = flexcraft.examples.load("geo_comsat")
+>>> m = flexcraft.modal_model(sc, axis="z")
+>>> c = LinearController.from_bandwidth(m.inertia, 0.02, 0.7, rolloff=(2, 0.2))
+>>> wings = "solar_panel[0].drive_angle_deg|-solar_panel[1].drive_angle_deg"
+>>> mp = flexcraft.margin_portrait(sc, {wings: np.linspace(0, 90, 4)}, c, axis="z",
+...                                sample_time=0.2, progress=False)
+>>> mp.stable.shape, bool(mp.stable.all())
+((4,), True)
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from . import _core, _inputs
+from ._display import Displayed, Report
+from ._linear_controller import zpk_of
+from ._loop_spec import DEFAULT_DAMPING, lag
+from .errors import ModelError
+from .loop import CLASSES
+from .portrait import _Progress, _sweeps, _target
+from .spacecraft import Spacecraft
+
+__all__ = ["MarginPortrait", "margin_portrait"]
+
+#: Grid-shaped results (the first group) and per-mode results (grid + (n_modes,)).
+SCALARS = ("stable", "gain_margin_db", "gain_margin_frequency", "phase_margin_deg", "phase_margin_frequency",
+           "delay_margin", "modulus_margin", "modulus_frequency", "disk_margin", "unstable_poles", "crossovers")
+PER_MODE = ("mode_class", "mode_peak_gain_db", "mode_phase_deg", "mode_cl_frequency", "mode_cl_damping")
+#: Quantities whose smallest value is the worst case (|·| for the gain and phase margins).
+WORST = ("gain_margin_db", "phase_margin_deg", "delay_margin", "modulus_margin", "disk_margin")
+
+
+@dataclass(frozen=True, eq=False)
+class MarginPortrait(Displayed):
+    """Loop margins and flexible-mode stabilisation over a parameter grid.
+
+    Attributes
+    ----------
+    dims, coords :
+        As :class:`flexcraft.Portrait`.
+    stable : grid-shaped bool ndarray
+    gain_margin_db, phase_margin_deg : grid-shaped ndarray
+        The gain margin closest to 0 dB and the phase margin smallest in
+        magnitude at each point (∞ without crossing), with their frequencies
+        ``gain_margin_frequency``, ``phase_margin_frequency`` (rad/s).
+    delay_margin : grid-shaped ndarray, s
+    modulus_margin, modulus_frequency, disk_margin : grid-shaped ndarray
+    unstable_poles, crossovers : grid-shaped ndarray
+        Count of unstable closed-loop poles; count of gain crossovers.
+    mode_class : grid + (n_modes,) int8 ndarray
+        Index into ``CLASSES`` = ("gain", "phase", "unstable").
+    mode_peak_gain_db, mode_phase_deg : grid + (n_modes,) ndarray
+        Loop-gain peak near each mode (dB) and the phase there (deg).
+    mode_cl_frequency, mode_cl_damping : grid + (n_modes,) ndarray
+        Closed-loop natural frequency (rad/s) and damping matched to each mode.
+    axis : str
+    sample_time, delay : float or None, float
+    damping : (n_modes,) ndarray
+    name : str
+    spacecraft : Spacecraft
+    """
+
+    dims: tuple[str, ...]
+    coords: dict[str, np.ndarray]
+    stable: np.ndarray
+    gain_margin_db: np.ndarray
+    gain_margin_frequency: np.ndarray
+    phase_margin_deg: np.ndarray
+    phase_margin_frequency: np.ndarray
+    delay_margin: np.ndarray
+    modulus_margin: np.ndarray
+    modulus_frequency: np.ndarray
+    disk_margin: np.ndarray
+    unstable_poles: np.ndarray
+    crossovers: np.ndarray
+    mode_class: np.ndarray
+    mode_peak_gain_db: np.ndarray
+    mode_phase_deg: np.ndarray
+    mode_cl_frequency: np.ndarray
+    mode_cl_damping: np.ndarray
+    axis: str
+    sample_time: float | None
+    delay: float
+    damping: np.ndarray
+    name: str
+    spacecraft: Spacecraft = field(repr=False)
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        """The grid shape."""
+        return tuple(self.stable.shape)
+
+    @property
+    def n_modes(self) -> int:
+        return int(self.mode_class.shape[-1])
+
+    def point(self, index: Any) -> dict[str, float]:
+        """The swept values at a grid index (a tuple, or an int for a list of points)."""
+        index = tuple(np.atleast_1d(index))
+        if self.dims == ("point",):
+            return {p: float(v[index[0]]) for p, v in self.coords.items()}
+        return {p: float(self.coords[p][i]) for p, i in zip(self.dims, index)}
+
+    def worst(self) -> dict[str, tuple[float, dict[str, float]]]:
+        """The worst grid point of every margin and of every mode's closed-loop damping.
+
+        Returns
+        -------
+        dict
+            ``{quantity: (value, coords)}`` for the margins (the smallest; the
+            gain and phase margins smallest in magnitude) and ``mode_cl_damping[i]``
+            per mode (the smallest).
+        """
+        out: dict[str, tuple[float, dict[str, float]]] = {}
+        for q in WORST:
+            arr = np.asarray(getattr(self, q))
+            key = np.abs(arr) if q in ("gain_margin_db", "phase_margin_deg") else arr
+            i = np.unravel_index(int(np.argmin(key)), arr.shape)
+            out[q] = (float(arr[i]), self.point(i))
+        for m in range(self.n_modes):
+            arr = np.asarray(self.mode_cl_damping[..., m])
+            i = np.unravel_index(int(np.argmin(arr)), arr.shape)
+            out[f"mode_cl_damping[{m}]"] = (float(arr[i]), self.point(i))
+        return out
+
+    def _report(self) -> Report:
+        n = int(np.prod(self.shape))
+        sampled = "continuous" if self.sample_time is None else f"T = {self.sample_time:g} s, delay {self.delay:g} s"
+        title = [f"{self.name}: attitude loop about {self.axis} over {' × '.join(self.dims)} ({n} points, {sampled})",
+                 f"  stable at {int(np.sum(self.stable))} of {n} points"]
+        rows = []
+        for q, (v, at) in self.worst().items():
+            rows.append([q, v, ", ".join(f"{p} = {x:.6g}" for p, x in at.items())])
+        notes = []
+        for m in range(self.n_modes):
+            counts = [int(np.sum(self.mode_class[..., m] == c)) for c in range(len(CLASSES))]
+            notes.append(f"  mode {m + 1}: " + ", ".join(f"{name} at {k}" for name, k in zip(CLASSES, counts) if k))
+        return Report(title, ["quantity", "worst", "at"], rows, notes)
+
+
+def margin_portrait(
+    sc: Any,
+    sweeps: Any,
+    controller: Any,
+    *,
+    axis: str = "z",
+    damping: Any = DEFAULT_DAMPING,
+    sample_time: float | None = None,
+    delay: float = 0.0,
+    sensor_lag: float | None = None,
+    actuator_lag: float | None = None,
+    translation: str | None = None,
+    progress: Any = True,
+    chunk: int = 2048,
+    threads: int | None = None,
+    cluster_tol: float = 1e-9,
+) -> MarginPortrait:
+    """The loop of :func:`flexcraft.loop_analysis` at every point of a portrait grid.
+
+    Parameters
+    ----------
+    sc : Spacecraft or path
+    sweeps : mapping or sequence of mappings
+        The grid, exactly as for :func:`flexcraft.portrait`.
+    controller : LinearController or python-control LTI
+        The same controller at every point.
+    axis : {"x", "y", "z"}, default "z"
+    damping : float or (n_modes,) array_like, default 0.005
+        ζ of the flexible modes (per mode in ascending frequency).
+    sample_time, delay, sensor_lag, actuator_lag :
+        As for :func:`flexcraft.loop_analysis`.
+    translation : {"free", "locked"}, optional
+    progress : bool or callable, default True
+        A bar (tqdm, or a line on stderr) for more than one chunk; a callable
+        receives ``(done, total)`` after every chunk.
+    chunk : int, default 2048
+        Points per chunk (between progress reports and Ctrl-C checks).
+    threads : int, optional
+        Worker threads (default: one per core).
+    cluster_tol : float, default 1e-9
+        Relative ω² gap of equal-frequency clusters.
+
+    Returns
+    -------
+    MarginPortrait
+
+    Raises
+    ------
+    ModelError
+        A bad path, value, controller or option; a grid point the spacecraft
+        rejects (the message names its values).
+    SolverError
+        A numerical failure at a grid point.
+    """
+    sc = _inputs.spacecraft(sc)
+    paths_, columns, points = _sweeps(sc, sweeps)
+    ax = _inputs.axis_index(axis)
+    if ax is None:
+        raise ModelError("axis", "the loop is single-axis: give axis='x', 'y' or 'z'")
+    t = None if sample_time is None else _inputs.number(sample_time, "sample_time", "> 0")
+    d = _inputs.number(delay, "delay", ">= 0")
+    gain, zeros, poles, t = zpk_of(controller, t)
+    z = _inputs.finite_array(damping, "damping")
+    if z.ndim > 1 or np.any(z <= 0) or np.any(z >= 1):
+        raise ModelError("damping", "give one ζ or one per mode, each in (0, 1)")
+    flat = sc.flatten()
+    groups = [_target(sc, p) for p in paths_]
+    shape = (len(columns[0]),) if points else tuple(len(c) for c in columns)
+    total = int(np.prod(shape))
+    chunk = _inputs.whole(chunk, "chunk", 1, 2**31)
+    bar = _Progress(progress, total, total > chunk)
+    try:
+        raw = _core.loop_portrait(
+            _inputs.translation(translation, flat.translation), list(flat.kinds), flat.offsets, flat.params,
+            [g[0] for g in groups], [g[1] for g in groups], list(paths_),
+            [np.asarray(c, dtype=float).tolist() for c in columns], points, ax, np.atleast_1d(z).tolist(),
+            gain, (zeros.real.tolist(), zeros.imag.tolist()), (poles.real.tolist(), poles.imag.tolist()),
+            lambda start, count: bar.update(count), sample_time=t, delay=d,
+            actuator_lag=lag(actuator_lag, "actuator_lag"), sensor_lag=lag(sensor_lag, "sensor_lag"),
+            chunk=chunk, threads=_inputs.threads(threads), cluster_tol=_inputs.fraction(cluster_tol, "cluster_tol"),
+        )
+    finally:
+        bar.close()
+    n_modes = raw["mode_class"].shape[1]
+    arrays = {q: raw[q].reshape(shape) for q in SCALARS}
+    arrays["unstable_poles"] = arrays["unstable_poles"].astype(np.int64)
+    arrays["crossovers"] = arrays["crossovers"].astype(np.int64)
+    arrays.update({q: raw[q].reshape(shape + (n_modes,)) for q in PER_MODE})
+    return MarginPortrait(
+        dims=("point",) if points else tuple(paths_), coords={p: np.asarray(c) for p, c in zip(paths_, columns)},
+        axis=str(axis), sample_time=t, delay=d, damping=np.broadcast_to(z, (n_modes,)).copy(), name=sc.name,
+        spacecraft=sc, **arrays,
+    )

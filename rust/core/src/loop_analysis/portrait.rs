@@ -1,0 +1,100 @@
+//! The loop over a portrait grid: at every point the spacecraft with the swept
+//! values set, its modal model about one axis, and [`analyse`](super::analyse).
+
+use super::{analyse, AxisModel, Controller, LoopOptions, LoopResult};
+use crate::error::{CoreError, Result};
+use crate::modal::{ModalOptions, ModalSolution};
+use crate::portrait::{Grid, PortraitOptions, Sweep, Target};
+use crate::Description;
+use rayon::prelude::*;
+use std::ops::Range;
+
+/// A grid of loops: structure swept, controller and options fixed.
+pub struct LoopGrid {
+    base: Description,
+    targets: Vec<Target>,
+    sweep: Sweep,
+    axis: usize,
+    modal: ModalOptions,
+    /// ζ: one value for every mode, or one per mode.
+    damping: Vec<f64>,
+    controller: Controller,
+    opts: LoopOptions,
+}
+
+impl LoopGrid {
+    /// Check the grid and options.
+    pub fn new(
+        base: Description,
+        targets: Vec<Target>,
+        grid: Grid,
+        axis: usize,
+        modal: ModalOptions,
+        damping: Vec<f64>,
+        controller: Controller,
+        opts: LoopOptions,
+    ) -> Result<Self> {
+        if damping.is_empty() {
+            return Err(CoreError::invalid("damping", "give one ζ for all modes or one per mode"));
+        }
+        let popts = PortraitOptions { axes: vec![axis], modal, ..PortraitOptions::default() };
+        let sweep = Sweep::new(base.clone(), targets.clone(), grid, popts)?;
+        Ok(LoopGrid { base, targets, sweep, axis, modal, damping, controller, opts })
+    }
+
+    /// Number of grid points.
+    pub fn n_points(&self) -> usize {
+        self.sweep.n_points()
+    }
+
+    /// Number of flexure modes (the base spacecraft's).
+    pub fn n_modes(&self) -> usize {
+        self.sweep.n_modes()
+    }
+
+    /// The loops of grid points `range` (row-major order), in parallel.
+    pub fn run(&self, range: Range<usize>) -> Result<Vec<LoopResult>> {
+        range.into_par_iter().map(|g| self.point(g)).collect()
+    }
+
+    fn point(&self, g: usize) -> Result<LoopResult> {
+        let mut ws = self.base.clone();
+        let values = self.sweep.values(g);
+        for (t, &v) in self.targets.iter().zip(&values) {
+            for (&i, &s) in t.indices.iter().zip(&t.scales) {
+                ws.set(i, s * v)?;
+            }
+        }
+        let at = |e: CoreError| locate(e, &self.targets, &values);
+        let model = ModalSolution::compute(&ws, &self.modal).map_err(at)?.axis(self.axis);
+        let n = model.omega.len();
+        let damping = if self.damping.len() == 1 { vec![self.damping[0]; n] } else { self.damping.clone() };
+        if damping.len() != n {
+            return Err(at(CoreError::invalid(
+                "damping",
+                format!("has {} values but the model has {n} modes", damping.len()),
+            )));
+        }
+        let axis = AxisModel {
+            inertia: model.inertia,
+            rigid_gain: 1.0 + model.mechanism_k.iter().sum::<f64>(),
+            omega: &model.omega,
+            k: &model.k,
+            damping: &damping,
+        };
+        analyse(&axis, &self.controller, &self.opts).map_err(at)
+    }
+}
+
+/// The error with the point's swept values appended.
+fn locate(err: CoreError, targets: &[Target], values: &[f64]) -> CoreError {
+    let at: Vec<String> = targets.iter().zip(values).map(|(t, v)| format!("{} = {v}", t.name)).collect();
+    let at = format!("(at {})", at.join(", "));
+    match err {
+        CoreError::InvalidParameter { path, reason } => CoreError::InvalidParameter { path, reason: format!("{reason} {at}") },
+        CoreError::Degenerate { path, reason } => CoreError::Degenerate { path, reason: format!("{reason} {at}") },
+        CoreError::NoConvergence { what, iterations } => CoreError::NoConvergence { what: format!("{what} {at}"), iterations },
+        CoreError::IllConditioned { what, reason } => CoreError::IllConditioned { what, reason: format!("{reason} {at}") },
+        other => other,
+    }
+}
