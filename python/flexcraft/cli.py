@@ -20,8 +20,8 @@ from typing import Any
 from .errors import FlexcraftError, FlexcraftWarning
 
 # Subcommand modules, in the order `flexcraft --help` lists them.
-COMMANDS = ("demo", "examples", "modes", "effective_mass", "classify", "reduce", "portrait", "tf", "simulate", "fit",
-            "slew")
+COMMANDS = ("demo", "examples", "modes", "effective_mass", "classify", "reduce", "portrait", "tf", "simulate", "loop",
+            "fit", "slew")
 
 
 def build_parser() -> argparse.ArgumentParser:
