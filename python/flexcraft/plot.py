@@ -7,6 +7,7 @@ matplotlib is imported only when a figure is drawn. Save with
 """
 
 from ._plots.phase import double_phase_plane, lfs_phase, time_history, washout_plane
+from ._plots.loop import loop_bode, margin_map, mode_damping, nichols, nyquist
 from ._plots.lfs import classification_chart, mode_ranking, reduction_response, rigid_vs_flexible
 from ._plots.portrait import dynamic_portrait, portrait_lines, portrait_map
 from ._plots.response import step_response
@@ -17,7 +18,12 @@ __all__ = [
     "double_phase_plane",
     "dynamic_portrait",
     "lfs_phase",
+    "loop_bode",
+    "margin_map",
+    "mode_damping",
     "mode_ranking",
+    "nichols",
+    "nyquist",
     "portrait_lines",
     "portrait_map",
     "reduction_response",
