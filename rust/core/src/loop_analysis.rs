@@ -97,11 +97,12 @@ struct Loop<'a> {
 }
 
 impl Loop<'_> {
+    /// L, L' and D'/D (D the open-loop denominator) at x.
     #[inline]
-    fn at(&self, x: C64) -> (C64, C64) {
-        let (p, dp) = self.plant.eval(x);
-        let (c, dc) = self.ctl.eval(x);
-        (c * p, dc * p + c * dp)
+    fn at(&self, x: C64) -> [C64; 3] {
+        let [p, dp, lp] = self.plant.eval(x);
+        let [c, dc, lc] = self.ctl.eval(x);
+        [c * p, dc * p + c * dp, lp + lc]
     }
 
     /// s = iω, or z = e^{iωT}.
@@ -167,24 +168,25 @@ pub fn analyse(model: &AxisModel<'_>, ctl: &Controller, opts: &LoopOptions) -> R
         None => p.re < 0.0,
         Some(_) => p.norm() < 1.0,
     });
-    let grid = frequency_grid(&lp, &ol, scale);
+    // The features of the loop: its poles and zeros, less the modes too weak to shape it.
+    let weak = weak_modes(model, &plant);
+    let strong = plant.coupled.iter().filter(|&&i| !weak[i]).map(|&i| plant.mode_poles[i]);
+    let rest = ol.iter().skip(2 + 2 * plant.coupled.len()).chain(&ctl.zeros).copied();
+    let grid = frequency_grid(&lp, strong.chain(rest), scale);
     let values: Vec<C64> = grid.iter().map(|&w| lp.response(w)).collect();
     let (gain_margins, phase_margins) = margins::crossings(&lp, &grid, &values);
     let near: Vec<f64> = gain_margins.iter().chain(&phase_margins).map(|m| m.1).collect();
     let delay_margin = if !stable {
         0.0
     } else {
-        phase_margins
-            .iter()
-            .map(|&(pm, w)| pm.to_radians().rem_euclid(2.0 * PI) / w)
-            .fold(f64::INFINITY, f64::min)
+        phase_margins.iter().map(|&(pm, w)| pm.to_radians().rem_euclid(2.0 * PI) / w).fold(f64::INFINITY, f64::min)
     };
     let modulus_margin =
         margins::minimise(&grid, &values, &near, |l| (l + 1.0).norm(), |w| (lp.response(w) + 1.0).norm());
     let disk = |l: C64| 2.0 * (l + 1.0).norm() / (C64::new(1.0, 0.0) - l).norm();
     let disk_margin =
         if stable { margins::minimise(&grid, &values, &near, disk, |w| disk(lp.response(w))) } else { (0.0, f64::NAN) };
-    let modes = mode_loops(&lp, model, &grid, &values, &mut poles);
+    let modes = mode_loops(&lp, model, &weak, &grid, &values, &mut poles);
     Ok(LoopResult { stable, poles, gain_margins, phase_margins, delay_margin, modulus_margin, disk_margin, modes })
 }
 
@@ -205,12 +207,10 @@ const PER_DECADE: f64 = 12.0;
 
 /// A sorted frequency grid (rad/s): log-spaced over the loop's features and
 /// dense around every lightly damped pole and zero; up to π/T when sampled.
-fn frequency_grid(lp: &Loop<'_>, ol: &[C64], scale: f64) -> Vec<f64> {
-    let features: Vec<(f64, f64)> = ol
-        .iter()
-        .chain(&lp.ctl.zeros)
+fn frequency_grid(lp: &Loop<'_>, points: impl Iterator<Item = C64>, scale: f64) -> Vec<f64> {
+    let features: Vec<(f64, f64)> = points
         .filter(|x| lp.period.is_none() || x.norm() > 1e-300)
-        .map(|&x| {
+        .map(|x| {
             let s = lp.to_s(x);
             (s.im.abs(), s.re.abs())
         })
@@ -240,11 +240,30 @@ fn frequency_grid(lp: &Loop<'_>, ol: &[C64], scale: f64) -> Vec<f64> {
     grid
 }
 
+/// Relative size below which a mode's resonance, k/(2ζg) (its peak over the
+/// rigid response there), cannot shape the loop: such a mode gets no grid
+/// cluster and no peak search, the loop is taken at its frequency.
+const WEAK: f64 = 1e-4;
+
+/// Which modes are too weakly coupled to shape the loop.
+fn weak_modes(model: &AxisModel<'_>, plant: &Plant) -> Vec<bool> {
+    (0..model.omega.len())
+        .map(|i| model.k[i] < WEAK * 2.0 * model.damping[i] * model.rigid_gain || !plant.coupled.contains(&i))
+        .collect()
+}
+
 /// Per model mode: the loop-gain peak near its (aliased) frequency, the phase
 /// there, the matched closed-loop pole and the class. Modes with k = 0 are not
 /// in the loop: their open-loop poles are closed-loop poles as they are, and are
 /// appended to `poles`.
-fn mode_loops(lp: &Loop<'_>, model: &AxisModel<'_>, grid: &[f64], values: &[C64], poles: &mut Vec<C64>) -> Vec<ModeLoop> {
+fn mode_loops(
+    lp: &Loop<'_>,
+    model: &AxisModel<'_>,
+    weak: &[bool],
+    grid: &[f64],
+    values: &[C64],
+    poles: &mut Vec<C64>,
+) -> Vec<ModeLoop> {
     let plant = lp.plant;
     let n = model.omega.len();
     let assigned = match_poles(lp, poles);
@@ -254,7 +273,7 @@ fn mode_loops(lp: &Loop<'_>, model: &AxisModel<'_>, grid: &[f64], values: &[C64]
     seen.sort_by(f64::total_cmp);
     let mut which = plant.coupled.iter().zip(&assigned);
     let mut next = which.next();
-    for i in 0..n {
+    for (i, &weak) in weak.iter().enumerate().take(n) {
         let x_ol = plant.mode_poles[i];
         let s_ol = lp.to_s(x_ol);
         let (w_a, sigma) = (s_ol.im.abs(), s_ol.re.abs());
@@ -275,6 +294,9 @@ fn mode_loops(lp: &Loop<'_>, model: &AxisModel<'_>, grid: &[f64], values: &[C64]
         };
         let (peak_frequency, peak_gain_db, phase_deg) = if model.k[i] == 0.0 {
             (w_a, f64::NEG_INFINITY, f64::NAN)
+        } else if weak {
+            let l = lp.response(w_a.clamp(grid[0], grid[grid.len() - 1]));
+            (w_a, 20.0 * l.norm().log10(), l.arg().to_degrees())
         } else {
             let below = seen[..seen.partition_point(|&w| w < w_a)].last().map_or(0.0, |&w| 0.5 * (w + w_a));
             let above = seen[seen.partition_point(|&w| w <= w_a)..].first().map_or(f64::INFINITY, |&w| 0.5 * (w + w_a));

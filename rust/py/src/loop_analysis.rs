@@ -4,7 +4,7 @@
 
 use crate::convert::{description, modal_options, sweep_grid};
 use crate::errors::{to_py_err, ModelError};
-use flexcraft_core::loop_analysis::portrait::LoopGrid;
+use flexcraft_core::loop_analysis::portrait::{LoopGrid, PointLoop};
 use flexcraft_core::loop_analysis::{analyse, response, AxisModel, Controller, LoopOptions, LoopResult, Sampling, C64};
 use flexcraft_core::portrait::Workers;
 use numpy::ndarray::{Array1, Array2};
@@ -65,7 +65,10 @@ pub fn loop_analyse<'py>(
     let r = py.detach(|| analyse(&model, &ctl, &opts)).map_err(to_py_err)?;
     let d = PyDict::new(py);
     d.set_item("stable", r.stable)?;
-    d.set_item("poles", (r.poles.iter().map(|p| p.re).collect::<Vec<_>>(), r.poles.iter().map(|p| p.im).collect::<Vec<_>>()))?;
+    d.set_item(
+        "poles",
+        (r.poles.iter().map(|p| p.re).collect::<Vec<_>>(), r.poles.iter().map(|p| p.im).collect::<Vec<_>>()),
+    )?;
     d.set_item("gain_margins", r.gain_margins.clone())?;
     d.set_item("phase_margins", r.phase_margins.clone())?;
     d.set_item("delay_margin", r.delay_margin)?;
@@ -76,7 +79,10 @@ pub fn loop_analyse<'py>(
     d.set_item("mode_peak_gain_db", m.iter().map(|x| x.peak_gain_db).collect::<Vec<_>>())?;
     d.set_item("mode_phase_deg", m.iter().map(|x| x.phase_deg).collect::<Vec<_>>())?;
     d.set_item("mode_class", m.iter().map(|x| x.class as u8).collect::<Vec<_>>())?;
-    d.set_item("mode_pole", (m.iter().map(|x| x.pole.re).collect::<Vec<_>>(), m.iter().map(|x| x.pole.im).collect::<Vec<_>>()))?;
+    d.set_item(
+        "mode_pole",
+        (m.iter().map(|x| x.pole.re).collect::<Vec<_>>(), m.iter().map(|x| x.pole.im).collect::<Vec<_>>()),
+    )?;
     d.set_item("mode_cl_frequency", m.iter().map(|x| x.cl_frequency).collect::<Vec<_>>())?;
     d.set_item("mode_cl_damping", m.iter().map(|x| x.cl_damping).collect::<Vec<_>>())?;
     Ok(d)
@@ -200,8 +206,8 @@ pub fn loop_portrait<'py>(
     let (targets, grid) = sweep_grid(names, targets, scales, columns, points)?;
     let ctl = controller(gain, zeros, poles)?;
     let opts = options(sample_time, delay, actuator_lag, sensor_lag)?;
-    let lg = LoopGrid::new(desc, targets, grid, axis, modal_options(cluster_tol)?, damping, ctl, opts)
-        .map_err(to_py_err)?;
+    let closing = PointLoop { damping, controller: ctl, opts };
+    let lg = LoopGrid::new(desc, targets, grid, axis, modal_options(cluster_tol)?, closing).map_err(to_py_err)?;
     let workers = Workers::new(threads).map_err(to_py_err)?;
     let (n, n_modes) = (lg.n_points(), lg.n_modes());
     let mut cols = Columns {
@@ -234,7 +240,8 @@ pub fn loop_portrait<'py>(
     }
     d.set_item("stable", Array1::from(cols.stable).into_pyarray(py))?;
     let shape = (n, n_modes);
-    let class = Array2::from_shape_vec(shape, cols.class).map_err(|e| ModelError::new_err(("mode_class", e.to_string())))?;
+    let class =
+        Array2::from_shape_vec(shape, cols.class).map_err(|e| ModelError::new_err(("mode_class", e.to_string())))?;
     d.set_item("mode_class", class.into_pyarray(py))?;
     for (name, c) in PER_MODE.iter().zip(cols.per_mode) {
         let a = Array2::from_shape_vec(shape, c).map_err(|e| ModelError::new_err((*name, e.to_string())))?;

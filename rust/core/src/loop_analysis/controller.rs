@@ -40,14 +40,14 @@ impl Controller {
         Ok(Controller { gain, zeros, poles })
     }
 
-    /// C(x) and dC/dx.
+    /// C(x), dC/dx and Σ 1/(x − p_i) over the poles.
     #[inline]
-    pub fn eval(&self, x: C64) -> (C64, C64) {
+    pub fn eval(&self, x: C64) -> [C64; 3] {
         let (f, df) = product(&self.zeros, x);
         let (g, dg) = product(&self.poles, x);
         let inv = g.inv();
         let c = f * inv * self.gain;
-        (c, (df * self.gain - c * dg) * inv)
+        [c, (df * self.gain - c * dg) * inv, dg * inv]
     }
 
     /// C(x) alone.

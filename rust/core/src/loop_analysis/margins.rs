@@ -8,9 +8,12 @@
 
 use super::{search, Loop, C64};
 
+/// (margin, frequency rad/s) pairs.
+type Margins = Vec<(f64, f64)>;
+
 /// Gain margins at phase crossovers (arg L = −180°: Im L = 0, Re L < 0) and
 /// phase margins at gain crossovers (|L| = 1): (dB or deg, rad/s), ascending.
-pub(super) fn crossings(lp: &Loop<'_>, grid: &[f64], values: &[C64]) -> (Vec<(f64, f64)>, Vec<(f64, f64)>) {
+pub(super) fn crossings(lp: &Loop<'_>, grid: &[f64], values: &[C64]) -> (Margins, Margins) {
     let mag = |w: f64| 0.5 * lp.response(w).norm_sqr().ln();
     let mags: Vec<f64> = values.iter().map(|l| 0.5 * l.norm_sqr().ln()).collect();
     let pm = roots(&mag, grid, &mags, 1.0)
@@ -25,7 +28,7 @@ pub(super) fn crossings(lp: &Loop<'_>, grid: &[f64], values: &[C64]) -> (Vec<(f6
     };
     let end = if lp.period.is_some() { grid.len() - 1 } else { grid.len() };
     let sines: Vec<f64> = values[..end].iter().map(|l| l.im / l.norm()).collect();
-    let mut gm: Vec<(f64, f64)> = roots(&sine, &grid[..end], &sines, 0.3)
+    let mut gm: Margins = roots(&sine, &grid[..end], &sines, 0.3)
         .into_iter()
         .filter_map(|w| {
             let l = lp.response(w);

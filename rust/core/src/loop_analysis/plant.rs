@@ -76,19 +76,19 @@ pub struct Section {
 }
 
 impl Section {
-    /// Value and (when `D`) derivative at x (w = 1/x).
+    /// Value and (when `D`) derivative and D'/D at x (w = 1/x).
     #[inline]
-    fn eval<const D: bool>(&self, x: C64, w: C64) -> (C64, C64) {
+    fn eval<const D: bool>(&self, x: C64, w: C64) -> [C64; 3] {
         let num = x * self.n2 + self.n1 + w * self.n0;
         let den = if self.quadratic { x * (x + self.d1) + self.d0 } else { x + self.d0 };
         let inv = den.inv();
         let v = num * inv;
         if !D {
-            return (v, C64::new(0.0, 0.0));
+            return [v, C64::new(0.0, 0.0), C64::new(0.0, 0.0)];
         }
         let dnum = C64::new(self.n2, 0.0) - w * w * self.n0;
         let dden = if self.quadratic { x * 2.0 + self.d1 } else { C64::new(1.0, 0.0) };
-        (v, (dnum - v * dden) * inv)
+        [v, (dnum - v * dden) * inv, dden * inv]
     }
 
     /// The section of the pole pair p, p̄ with residues (numerator factors)
@@ -179,7 +179,11 @@ impl Plant {
             mode_poles.push(match &sampling {
                 Some(s) => {
                     let q = (p * s.period).exp();
-                    if q.im < 0.0 { q.conj() } else { q }
+                    if q.im < 0.0 {
+                        q.conj()
+                    } else {
+                        q
+                    }
                 }
                 None => p,
             });
@@ -221,12 +225,7 @@ impl Plant {
             Some(s) => {
                 let t = s.period;
                 let (h0, h1) = ((1.0 - s.fraction) * t, s.fraction * t);
-                [
-                    a2 * h0 * h0 / 2.0 + a1 * h0,
-                    a2 * (h1 * h1 / 2.0 + h0 * h1) + a1 * h1,
-                    t * a2 * h0,
-                    t * a2 * h1,
-                ]
+                [a2 * h0 * h0 / 2.0 + a1 * h0, a2 * (h1 * h1 / 2.0 + h0 * h1) + a1 * h1, t * a2 * h0, t * a2 * h1]
             }
         };
         let mut poles: Vec<C64> = Vec::new();
@@ -245,27 +244,39 @@ impl Plant {
             None => 2 + lags.len(),
             Some(s) => 1 + s.whole,
         };
-        Ok(Plant { sampling, rigid, modes, lags: lag_sections, coupled, mode_poles, mode_poles_s, poles, relative_degree })
+        Ok(Plant {
+            sampling,
+            rigid,
+            modes,
+            lags: lag_sections,
+            coupled,
+            mode_poles,
+            mode_poles_s,
+            poles,
+            relative_degree,
+        })
     }
 
-    /// P(x) and dP/dx at s (continuous) or z (sampled).
-    pub fn eval(&self, x: C64) -> (C64, C64) {
+    /// P(x), dP/dx and Σ 1/(x − p_j) over the open-loop poles [`Plant::poles`], at s
+    /// (continuous) or z (sampled).
+    pub fn eval(&self, x: C64) -> [C64; 3] {
         self.eval_with::<true>(x)
     }
 
     /// P(x) alone.
     pub fn value(&self, x: C64) -> C64 {
-        self.eval_with::<false>(x).0
+        self.eval_with::<false>(x)[0]
     }
 
     #[inline]
-    fn eval_with<const D: bool>(&self, x: C64) -> (C64, C64) {
+    fn eval_with<const D: bool>(&self, x: C64) -> [C64; 3] {
         let w = x.inv();
-        let (mut p, mut dp) = (C64::new(0.0, 0.0), C64::new(0.0, 0.0));
+        let (mut p, mut dp, mut logd) = (C64::new(0.0, 0.0), C64::new(0.0, 0.0), C64::new(0.0, 0.0));
         for sec in self.modes.iter().chain(&self.lags) {
-            let (v, d) = sec.eval::<D>(x, w);
+            let [v, d, l] = sec.eval::<D>(x, w);
             p += v;
             dp += d;
+            logd += l;
         }
         let [c0, c1, e0, e1] = self.rigid;
         match &self.sampling {
@@ -273,6 +284,7 @@ impl Plant {
                 // a2/s² + a1/s
                 p += w * (w * c0 + c1);
                 dp -= w * w * (w * (2.0 * c0) + c1);
+                logd += w * 2.0;
             }
             Some(s) => {
                 let v = (x - 1.0).inv();
@@ -280,6 +292,7 @@ impl Plant {
                 let (dgx, dgv) = (-w * w * c1, -w * w * e1);
                 p += v * (gx + v * gv);
                 dp += v * (dgx - v * gx) + v * v * (dgv - v * gv * 2.0);
+                logd += v * 2.0 + w * s.delay_poles() as f64;
                 if s.whole > 0 {
                     let wm = w.powu(s.whole as u32);
                     dp = wm * (dp - w * p * s.whole as f64);
@@ -287,7 +300,7 @@ impl Plant {
                 }
             }
         }
-        (p, dp)
+        [p, dp, logd]
     }
 }
 
@@ -304,7 +317,10 @@ fn check(m: &AxisModel<'_>, lags: &[f64]) -> Result<()> {
     }
     for i in 0..n {
         if !(m.omega[i] > 0.0 && m.omega[i].is_finite()) {
-            return Err(CoreError::invalid(format!("omega[{i}]"), format!("must be > 0 and finite, got {}", m.omega[i])));
+            return Err(CoreError::invalid(
+                format!("omega[{i}]"),
+                format!("must be > 0 and finite, got {}", m.omega[i]),
+            ));
         }
         if !(m.k[i] >= 0.0 && m.k[i].is_finite()) {
             return Err(CoreError::invalid(format!("k[{i}]"), format!("must be ≥ 0 and finite, got {}", m.k[i])));

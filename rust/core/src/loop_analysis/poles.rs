@@ -1,10 +1,11 @@
 //! Closed-loop poles: the roots of χ(x) = D(x)(1 + L(x)), D = Π(x − p_j) over the
 //! open-loop poles, by Aberth–Ehrlich simultaneous iteration started beside the
-//! open-loop poles. χ'/χ = Σ 1/(x − p_j) + L'/(1 + L) costs O(n) per root from the
-//! pole–residue form of the plant and the product form of the controller, so one
-//! iteration over all n roots is O(n²) with no matrix and no expanded polynomial
-//! (whose coefficients would lose the lightly damped modes). Lightly coupled
-//! modes start next to their own closed-loop poles and converge in a few steps.
+//! open-loop poles. χ'/χ = D'/D + L'/(1 + L) comes with L from the pole–residue
+//! form of the plant (one division per mode gives its term of L, L' and D'/D)
+//! and the product form of the controller, so one iteration over all n roots is
+//! O(n²) with no matrix and no expanded polynomial (whose coefficients would lose
+//! the lightly damped modes). Lightly coupled modes start next to their own
+//! closed-loop poles and converge in a few steps.
 
 use super::C64;
 use crate::error::{CoreError, Result};
@@ -12,10 +13,10 @@ use crate::error::{CoreError, Result};
 /// Iteration limit of the simultaneous iteration.
 const MAX_ITER: usize = 400;
 
-/// The roots of D(x)(1 + L(x)), `eval(x)` = (L, L'), `ol` the open-loop poles
-/// (degree n = ol.len(); L must be strictly proper). `scale` is the size of the
-/// problem (largest |p| or 1), used for roots at the origin.
-pub fn closed_loop_poles(ol: &[C64], eval: impl Fn(C64) -> (C64, C64), scale: f64) -> Result<Vec<C64>> {
+/// The roots of D(x)(1 + L(x)), `eval(x)` = (L, L', D'/D), `ol` the open-loop
+/// poles (degree n = ol.len(); L must be strictly proper). `scale` is the size
+/// of the problem (largest |p| or 1), used for roots at the origin.
+pub fn closed_loop_poles(ol: &[C64], eval: impl Fn(C64) -> [C64; 3], scale: f64) -> Result<Vec<C64>> {
     let n = ol.len();
     let mut x: Vec<C64> = ol
         .iter()
@@ -37,21 +38,7 @@ pub fn closed_loop_poles(ol: &[C64], eval: impl Fn(C64) -> (C64, C64), scale: f6
             }
             all = false;
             let xk = x[k];
-            let mut logd = C64::new(0.0, 0.0);
-            let mut hit = false;
-            for &p in ol {
-                let d = xk - p;
-                if d.norm_sqr() == 0.0 {
-                    hit = true;
-                    break;
-                }
-                logd += d.inv();
-            }
-            if hit {
-                x[k] = xk + C64::new(tiny.max(1e-300), tiny.max(1e-300));
-                continue;
-            }
-            let (l, dl) = eval(xk);
+            let [l, dl, logd] = eval(xk);
             let one = l + 1.0;
             if one.norm_sqr() == 0.0 {
                 done[k] = true;
@@ -59,7 +46,8 @@ pub fn closed_loop_poles(ol: &[C64], eval: impl Fn(C64) -> (C64, C64), scale: f6
             }
             let ratio = logd + dl / one;
             if !(ratio.re.is_finite() && ratio.im.is_finite()) || ratio.norm_sqr() == 0.0 {
-                x[k] = xk + C64::new(tiny.max(1e-300), 0.0);
+                // On an open-loop pole: step aside.
+                x[k] = xk + C64::new(tiny.max(1e-300), tiny.max(1e-300));
                 continue;
             }
             let newton = ratio.inv();

@@ -2,12 +2,21 @@
 //! values set, its modal model about one axis, and [`analyse`](super::analyse).
 
 use super::{analyse, AxisModel, Controller, LoopOptions, LoopResult};
+
 use crate::error::{CoreError, Result};
 use crate::modal::{ModalOptions, ModalSolution};
 use crate::portrait::{Grid, PortraitOptions, Sweep, Target};
 use crate::Description;
 use rayon::prelude::*;
 use std::ops::Range;
+
+/// What closes the loop at every point.
+pub struct PointLoop {
+    /// ζ: one value for every mode, or one per mode.
+    pub damping: Vec<f64>,
+    pub controller: Controller,
+    pub opts: LoopOptions,
+}
 
 /// A grid of loops: structure swept, controller and options fixed.
 pub struct LoopGrid {
@@ -16,10 +25,7 @@ pub struct LoopGrid {
     sweep: Sweep,
     axis: usize,
     modal: ModalOptions,
-    /// ζ: one value for every mode, or one per mode.
-    damping: Vec<f64>,
-    controller: Controller,
-    opts: LoopOptions,
+    closing: PointLoop,
 }
 
 impl LoopGrid {
@@ -30,16 +36,14 @@ impl LoopGrid {
         grid: Grid,
         axis: usize,
         modal: ModalOptions,
-        damping: Vec<f64>,
-        controller: Controller,
-        opts: LoopOptions,
+        closing: PointLoop,
     ) -> Result<Self> {
-        if damping.is_empty() {
+        if closing.damping.is_empty() {
             return Err(CoreError::invalid("damping", "give one ζ for all modes or one per mode"));
         }
         let popts = PortraitOptions { axes: vec![axis], modal, ..PortraitOptions::default() };
         let sweep = Sweep::new(base.clone(), targets.clone(), grid, popts)?;
-        Ok(LoopGrid { base, targets, sweep, axis, modal, damping, controller, opts })
+        Ok(LoopGrid { base, targets, sweep, axis, modal, closing })
     }
 
     /// Number of grid points.
@@ -68,7 +72,8 @@ impl LoopGrid {
         let at = |e: CoreError| locate(e, &self.targets, &values);
         let model = ModalSolution::compute(&ws, &self.modal).map_err(at)?.axis(self.axis);
         let n = model.omega.len();
-        let damping = if self.damping.len() == 1 { vec![self.damping[0]; n] } else { self.damping.clone() };
+        let given = &self.closing.damping;
+        let damping = if given.len() == 1 { vec![given[0]; n] } else { given.clone() };
         if damping.len() != n {
             return Err(at(CoreError::invalid(
                 "damping",
@@ -82,7 +87,7 @@ impl LoopGrid {
             k: &model.k,
             damping: &damping,
         };
-        analyse(&axis, &self.controller, &self.opts).map_err(at)
+        analyse(&axis, &self.closing.controller, &self.closing.opts).map_err(at)
     }
 }
 
@@ -91,10 +96,16 @@ fn locate(err: CoreError, targets: &[Target], values: &[f64]) -> CoreError {
     let at: Vec<String> = targets.iter().zip(values).map(|(t, v)| format!("{} = {v}", t.name)).collect();
     let at = format!("(at {})", at.join(", "));
     match err {
-        CoreError::InvalidParameter { path, reason } => CoreError::InvalidParameter { path, reason: format!("{reason} {at}") },
+        CoreError::InvalidParameter { path, reason } => {
+            CoreError::InvalidParameter { path, reason: format!("{reason} {at}") }
+        }
         CoreError::Degenerate { path, reason } => CoreError::Degenerate { path, reason: format!("{reason} {at}") },
-        CoreError::NoConvergence { what, iterations } => CoreError::NoConvergence { what: format!("{what} {at}"), iterations },
-        CoreError::IllConditioned { what, reason } => CoreError::IllConditioned { what, reason: format!("{reason} {at}") },
+        CoreError::NoConvergence { what, iterations } => {
+            CoreError::NoConvergence { what: format!("{what} {at}"), iterations }
+        }
+        CoreError::IllConditioned { what, reason } => {
+            CoreError::IllConditioned { what, reason: format!("{reason} {at}") }
+        }
         other => other,
     }
 }
