@@ -80,8 +80,9 @@ class LoopAnalysis(Displayed):
         Open-loop damped frequency ω_i√(1 − ζ²), and where the loop sees it
         (folded into [0, π/T] when sampled).
     mode_peak_frequency, mode_peak_gain_db, mode_phase_deg : (n_modes,) ndarray
-        Loop-gain peak near each mode (rad/s, dB; −∞ for a mode with k = 0,
-        which is not in the loop) and the loop phase there (deg, NaN for k = 0).
+        Loop-gain peak near each mode (rad/s, dB; −∞ for a mode not in the
+        loop: k = 0, or k ≤ 1e-14·max(g, k_i), the modal solution's rounding)
+        and the loop phase there (deg, NaN for a mode not in the loop).
     mode_class : (n_modes,) ndarray of str
         ``"gain"``, ``"phase"`` or ``"unstable"``.
     mode_attenuation_db : (n_modes,) ndarray

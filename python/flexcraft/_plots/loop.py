@@ -39,6 +39,12 @@ def _phase(l: np.ndarray, w: np.ndarray, a: Any) -> np.ndarray:
     return ph - 360.0 * np.floor((at + 360.0) / 360.0)
 
 
+def _curve(ax: Any, a: Any, x: np.ndarray, y: np.ndarray, w: np.ndarray, label: str, style: dict[str, Any]) -> None:
+    """The loop's curve (x, y) over ``w``, then its stretches around the modes by class."""
+    ax.plot(x, y, color=style.pop("color", "k"), lw=style.pop("lw", 1.0), label=label, **style)
+    _mark_modes(ax, a, x, y, w)
+
+
 def _mark_modes(ax: Any, a: Any, x: np.ndarray, y: np.ndarray, w: np.ndarray) -> None:
     """The stretch of the curve around each mode's peak, coloured by class, one legend entry per class."""
     seen: set[str] = set()
@@ -78,8 +84,8 @@ def loop_bode(a: Any, *, quantity: str = "gain", ax: Any = None, **style: Any) -
     w = frequencies(a)
     l = a.frequency_response(w)
     y = 20 * np.log10(np.abs(l)) if quantity == "gain" else _phase(l, w, a)
-    ax.semilogx(w, y, color=style.pop("color", "k"), lw=style.pop("lw", 1.0), label="L", **style)
-    _mark_modes(ax, a, w, y, w)
+    _curve(ax, a, w, y, w, "L", style)
+    ax.set_xscale("log")
     ax.axhline(0.0 if quantity == "gain" else -180.0, color="0.5", lw=0.8, ls="--")
     if a.nyquist_frequency is not None:
         ax.axvline(a.nyquist_frequency, color="0.3", lw=0.8, ls=":", label="π/T")
@@ -112,8 +118,7 @@ def nichols(a: Any, *, requirement: tuple[float, float] = (6.0, 30.0), ax: Any =
     w = frequencies(a)
     l = a.frequency_response(w)
     gain, phase = 20 * np.log10(np.abs(l)), _phase(l, w, a)
-    ax.plot(phase, gain, color=style.pop("color", "k"), lw=style.pop("lw", 1.0), label="L", **style)
-    _mark_modes(ax, a, phase, gain, w)
+    _curve(ax, a, phase, gain, w, "L", style)
     gm, pm = requirement
     for centre in (-540.0, -180.0, 180.0):
         if phase.min() - pm <= centre <= phase.max() + pm:
@@ -145,9 +150,8 @@ def nyquist(a: Any, *, radius: float = 3.0, ax: Any = None, **style: Any) -> Any
     ax = axes(ax)
     w = frequencies(a, n=6000)
     l = a.frequency_response(w)
-    ax.plot(l.real, l.imag, color=style.pop("color", "k"), lw=style.pop("lw", 1.0), label="L(iω), ω > 0", **style)
+    _curve(ax, a, l.real, l.imag, w, "L(iω), ω > 0", style)
     ax.plot(l.real, -l.imag, color="0.6", lw=0.8, ls="--", label="ω < 0")
-    _mark_modes(ax, a, l.real, l.imag, w)
     t = np.linspace(0, 2 * np.pi, 400)
     ax.plot(-1 + a.modulus_margin * np.cos(t), a.modulus_margin * np.sin(t), color="tab:orange", lw=1.0,
             label=f"modulus margin {a.modulus_margin:.3g}")

@@ -41,9 +41,9 @@ pub struct ModeLoop {
     /// Frequency of the loop-gain peak near the mode (rad/s; aliased into
     /// [0, π/T] when sampled).
     pub peak_frequency: f64,
-    /// |L| there (dB); −∞ for a mode with k = 0 (not in the loop).
+    /// |L| there (dB); −∞ for a mode not in the loop (k at rounding level, `plant::K_NOISE`).
     pub peak_gain_db: f64,
-    /// arg L there (degrees, (−180, 180]); NaN for k = 0.
+    /// arg L there (degrees, (−180, 180]); NaN for a mode not in the loop.
     pub phase_deg: f64,
     pub class: ModeClass,
     /// Closed-loop pole matched to the mode (s, or z when sampled).
@@ -253,7 +253,7 @@ fn weak_modes(model: &AxisModel<'_>, plant: &Plant) -> Vec<bool> {
 }
 
 /// Per model mode: the loop-gain peak near its (aliased) frequency, the phase
-/// there, the matched closed-loop pole and the class. Modes with k = 0 are not
+/// there, the matched closed-loop pole and the class. Modes with k at rounding level are not
 /// in the loop: their open-loop poles are closed-loop poles as they are, and are
 /// appended to `poles`.
 fn mode_loops(
@@ -284,7 +284,8 @@ fn mode_loops(
             }
             _ => x_ol,
         };
-        if model.k[i] == 0.0 {
+        let in_loop = plant.coupled.binary_search(&i).is_ok();
+        if !in_loop {
             poles.extend([x_ol, x_ol.conj()]);
         }
         let (cl_frequency, cl_damping) = natural(lp, pole, plant.mode_poles_s[i].im);
@@ -292,7 +293,7 @@ fn mode_loops(
             None => pole.re >= 0.0,
             Some(_) => pole.norm() >= 1.0,
         };
-        let (peak_frequency, peak_gain_db, phase_deg) = if model.k[i] == 0.0 {
+        let (peak_frequency, peak_gain_db, phase_deg) = if !in_loop {
             (w_a, f64::NEG_INFINITY, f64::NAN)
         } else if weak {
             let l = lp.response(w_a.clamp(grid[0], grid[grid.len() - 1]));

@@ -63,6 +63,10 @@ impl Sampling {
     }
 }
 
+/// k at or below this fraction of max(g, k_i) is the modal solution's rounding
+/// (k is accurate to about 1e-13 of the largest): such a mode is not in the loop.
+pub const K_NOISE: f64 = 1e-14;
+
 /// A real section N(x)/D(x), N = n2·x + n1 + n0/x, D = x² + d1·x + d0 (`quadratic`)
 /// or x + d0.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -117,7 +121,7 @@ pub struct Plant {
     pub sampling: Option<Sampling>,
     /// Rigid part: continuous a2/s² + a1/s; sampled (c0 + c1/z)/(z − 1) + (e0 + e1/z)/(z − 1)².
     rigid: [f64; 4],
-    /// Flexible sections, one per mode with k > 0 (`coupled` says which).
+    /// Flexible sections, one per mode in the loop (k above [`K_NOISE`]; `coupled` says which).
     pub modes: Vec<Section>,
     /// Lag sections.
     lags: Vec<Section>,
@@ -167,6 +171,7 @@ impl Plant {
             })
             .collect();
         let mut lag_total: Vec<f64> = lag_res.iter().zip(&lag_poles).map(|(c, l)| a2 * c / (l * l)).collect();
+        let k_max = m.k.iter().fold(m.rigid_gain, |a, &b| a.max(b));
         let mut modes = Vec::new();
         let mut coupled = Vec::new();
         let mut mode_poles = Vec::new();
@@ -187,7 +192,7 @@ impl Plant {
                 }
                 None => p,
             });
-            if m.k[i] == 0.0 {
+            if m.k[i] <= K_NOISE * k_max {
                 continue;
             }
             let r0 = C64::new(m.k[i] / m.inertia, 0.0) / (p - p.conj());
