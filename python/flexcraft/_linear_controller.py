@@ -36,11 +36,11 @@ class Notch:
     ----------
     frequency : float, rad/s
         Centre ω_n (> 0).
-    depth : float
+    depth : float, dimensionless
         Gain at the centre, 0 ≤ depth < 1 (0.1 is −20 dB; 0 puts the zeros on
         the imaginary axis).
-    width : float
-        Damping of the notch poles (> 0): the −3 dB band is about
+    width : float, dimensionless
+        Damping ratio of the notch poles (> 0): the −3 dB band is about
         2·width·ω_n wide.
 
     Examples
@@ -60,9 +60,9 @@ class Notch:
             raise ModelError("notch.depth", f"is the gain at the centre: 0 ≤ depth < 1, got {show(self.depth)}")
         _positive(self.width, "notch.width")
 
-    def zeros_poles(self, frequency: float | None = None) -> tuple[np.ndarray, np.ndarray]:
-        """Zeros and poles in s (at ``frequency`` instead of the centre when given, for prewarping)."""
-        w = float(self.frequency if frequency is None else frequency)
+    def zeros_poles(self) -> tuple[np.ndarray, np.ndarray]:
+        """Zeros and poles in s (rad/s)."""
+        w = float(self.frequency)
         return _quadratic(w, self.depth * self.width), _quadratic(w, self.width)
 
 
@@ -183,7 +183,7 @@ class LinearController:
             gain *= g
             zeros.append(z)
             poles.append(p)
-        gain, z, p = gain, np.concatenate(zeros), np.concatenate(poles)
+        z, p = np.concatenate(zeros), np.concatenate(poles)
         if sample_time is not None:
             # One map of the whole controller: per-factor maps would add cancelling roots at z = −1.
             gain, z, p = tustin(gain, z, p, sample_time)

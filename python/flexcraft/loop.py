@@ -57,46 +57,65 @@ class LoopAnalysis(Displayed):
     ----------
     stable : bool
         Every closed-loop pole in the open left half plane (inside the unit circle when sampled).
-    closed_loop_poles : (n,) complex ndarray
-        s-plane (rad/s), or z-plane when sampled.
-    gain_margins : (n_gm, 2) ndarray
+    closed_loop_poles : (n,) complex ndarray, rad/s
+        s-plane (rad/s), or z-plane (dimensionless) when sampled.
+    gain_margins : (n_gm, 2) ndarray, dB ratio and rad/s
         Every phase crossover (arg L = −180°): gain margin (dB, > 0 when the loop
         gain may grow by that much) and frequency (rad/s).
-    phase_margins : (n_pm, 2) ndarray
+    phase_margins : (n_pm, 2) ndarray, deg and rad/s
         Every gain crossover (|L| = 1): phase margin (deg, in [−180, 180)) and frequency (rad/s).
-    gain_margin_db, gain_margin_frequency : float
-        The gain margin closest to 0 dB (∞ and NaN without phase crossover).
-    phase_margin_deg, phase_margin_frequency : float
-        The phase margin smallest in magnitude (∞ and NaN without gain crossover).
+    gain_margin_db : float, dB ratio
+        The gain margin closest to 0 dB (∞ without phase crossover).
+    gain_margin_frequency : float, rad/s
+        Its frequency (NaN without phase crossover).
+    phase_margin_deg : float, deg
+        The phase margin smallest in magnitude (∞ without gain crossover).
+    phase_margin_frequency : float, rad/s
+        Its frequency (NaN without gain crossover).
     delay_margin : float, s
         The smallest extra delay that destabilises the loop: min of
         (phase margin mod 360°)/ω over the gain crossovers (0 when unstable).
-    modulus_margin, modulus_frequency : float
-        min |1 + L| and where (rad/s).
-    disk_margin, disk_frequency : float
+    modulus_margin : float, dimensionless
+        min |1 + L|.
+    modulus_frequency : float, rad/s
+        Where.
+    disk_margin : float, dimensionless
         Symmetric disk margin α = min 2|1 + L|/|1 − L| (Seiler, Packard and
-        Gahinet 2020; 0 when unstable) and where.
-    mode_frequency, mode_aliased_frequency : (n_modes,) ndarray, rad/s
-        Open-loop damped frequency ω_i√(1 − ζ²), and where the loop sees it
-        (folded into [0, π/T] when sampled).
-    mode_peak_frequency, mode_peak_gain_db, mode_phase_deg : (n_modes,) ndarray
-        Loop-gain peak near each mode (rad/s, dB; −∞ for a mode not in the
-        loop: k = 0, or k ≤ 1e-14·max(g, k_i), the modal solution's rounding)
-        and the loop phase there (deg, NaN for a mode not in the loop).
+        Gahinet 2020; 0 when unstable).
+    disk_frequency : float, rad/s
+        Where.
+    mode_frequency : (n_modes,) ndarray, rad/s
+        Open-loop damped frequency ω_i√(1 − ζ_i²).
+    mode_aliased_frequency : (n_modes,) ndarray, rad/s
+        Where the loop sees it (folded into [0, π/T] when sampled).
+    mode_peak_frequency : (n_modes,) ndarray, rad/s
+        Frequency of the loop-gain peak near each mode.
+    mode_peak_gain_db : (n_modes,) ndarray, dB ratio
+        |L| there (−∞ for a mode not in the loop: k = 0, or k ≤ 1e-14·max(g, k_i),
+        the modal solution's rounding).
+    mode_phase_deg : (n_modes,) ndarray, deg
+        arg L there (NaN for a mode not in the loop).
     mode_class : (n_modes,) ndarray of str
         ``"gain"``, ``"phase"`` or ``"unstable"``.
-    mode_attenuation_db : (n_modes,) ndarray
+    mode_attenuation_db : (n_modes,) ndarray, dB ratio
         −peak gain for gain-stabilised modes (NaN otherwise).
-    mode_phase_distance_deg : (n_modes,) ndarray
+    mode_phase_distance_deg : (n_modes,) ndarray, deg
         Distance of the peak's phase to −180° for phase-stabilised modes (NaN otherwise).
-    mode_cl_pole : (n_modes,) complex ndarray
-        Closed-loop pole matched to each mode (s, or z when sampled; upper half plane).
-    mode_cl_frequency, mode_cl_damping : (n_modes,) ndarray
-        Its natural frequency (rad/s, in the mode's own band when sampled) and damping ratio.
-    sample_time, delay : float or None, float
-    damping : (n_modes,) ndarray
+    mode_cl_pole : (n_modes,) complex ndarray, rad/s
+        Closed-loop pole matched to each mode (s, rad/s; or z, dimensionless, when
+        sampled; upper half plane).
+    mode_cl_frequency : (n_modes,) ndarray, rad/s
+        Its natural frequency (in the mode's own band when sampled).
+    mode_cl_damping : (n_modes,) ndarray, dimensionless
+        Its damping ratio.
+    sample_time : float or None, s
+    delay : float, s
+    damping : (n_modes,) ndarray, dimensionless
         Structural ζ of the plant.
-    name, axis : str
+    name : str
+    axis : str
+    spec : LoopSpec
+        The loop as the core takes it (for :meth:`frequency_response`).
     """
 
     stable: bool

@@ -53,26 +53,39 @@ class MarginPortrait(Displayed):
 
     Attributes
     ----------
-    dims, coords :
+    dims : tuple of str
         As :class:`flexcraft.Portrait`.
+    coords : dict of str to ndarray
+        As :class:`flexcraft.Portrait` (units as in the file).
     stable : grid-shaped bool ndarray
-    gain_margin_db, phase_margin_deg : grid-shaped ndarray
-        The gain margin closest to 0 dB and the phase margin smallest in
-        magnitude at each point (∞ without crossing), with their frequencies
-        ``gain_margin_frequency``, ``phase_margin_frequency`` (rad/s).
+    gain_margin_db : grid-shaped ndarray, dB ratio
+        The gain margin closest to 0 dB at each point (∞ without phase crossover).
+    gain_margin_frequency : grid-shaped ndarray, rad/s
+    phase_margin_deg : grid-shaped ndarray, deg
+        The phase margin smallest in magnitude (∞ without gain crossover).
+    phase_margin_frequency : grid-shaped ndarray, rad/s
     delay_margin : grid-shaped ndarray, s
-    modulus_margin, modulus_frequency, disk_margin : grid-shaped ndarray
-    unstable_poles, crossovers : grid-shaped ndarray
-        Count of unstable closed-loop poles; count of gain crossovers.
-    mode_class : grid + (n_modes,) int8 ndarray
+    modulus_margin : grid-shaped ndarray, dimensionless
+    modulus_frequency : grid-shaped ndarray, rad/s
+    disk_margin : grid-shaped ndarray, dimensionless
+    unstable_poles : grid-shaped int ndarray
+        Count of unstable closed-loop poles.
+    crossovers : grid-shaped int ndarray
+        Count of gain crossovers.
+    mode_class : grid + (n_modes,) int8 ndarray, index
         Index into ``CLASSES`` = ("gain", "phase", "unstable").
-    mode_peak_gain_db, mode_phase_deg : grid + (n_modes,) ndarray
-        Loop-gain peak near each mode (dB) and the phase there (deg).
-    mode_cl_frequency, mode_cl_damping : grid + (n_modes,) ndarray
-        Closed-loop natural frequency (rad/s) and damping matched to each mode.
+    mode_peak_gain_db : grid + (n_modes,) ndarray, dB ratio
+        Loop-gain peak near each mode.
+    mode_phase_deg : grid + (n_modes,) ndarray, deg
+        The loop phase there.
+    mode_cl_frequency : grid + (n_modes,) ndarray, rad/s
+        Closed-loop natural frequency matched to each mode.
+    mode_cl_damping : grid + (n_modes,) ndarray, dimensionless
+        Its damping ratio.
     axis : str
-    sample_time, delay : float or None, float
-    damping : (n_modes,) ndarray
+    sample_time : float or None, s
+    delay : float, s
+    damping : (n_modes,) ndarray, dimensionless
     name : str
     spacecraft : Spacecraft
     """
@@ -183,7 +196,7 @@ def margin_portrait(
         The same controller at every point.
     axis : {"x", "y", "z"}, default "z"
     damping : float or (n_modes,) array_like, default 0.005
-        ζ of the flexible modes (per mode in ascending frequency).
+        ζ of the flexible modes, dimensionless (per mode in ascending frequency).
     sample_time, delay, sensor_lag, actuator_lag :
         As for :func:`flexcraft.loop_analysis`.
     translation : {"free", "locked"}, optional

@@ -102,10 +102,12 @@ def nichols(a: Any, *, requirement: tuple[float, float] = (6.0, 30.0), ax: Any =
     Parameters
     ----------
     a : LoopAnalysis
-    requirement : (float, float), default (6 dB, 30°)
-        Gain and phase margins asked for: the region around (−180°, 0 dB) the
-        curve must not enter is shaded.
+    requirement : (float, float), default (6, 30)
+        Gain (dB ratio) and phase (deg) margins asked for: the region around
+        (−180°, 0 dB) the curve must not enter is shaded.
     ax : matplotlib Axes, optional
+    **style
+        Passed to the curve's ``plot``.
 
     Returns
     -------
@@ -139,8 +141,10 @@ def nyquist(a: Any, *, radius: float = 3.0, ax: Any = None, **style: Any) -> Any
     ----------
     a : LoopAnalysis
     radius : float, default 3
-        Half-width of the window around −1.
+        Half-width of the window around −1, dimensionless.
     ax : matplotlib Axes, optional
+    **style
+        Passed to the curve's ``plot``.
 
     Returns
     -------
@@ -190,6 +194,8 @@ def margin_map(mp: Any, quantity: str = "phase_margin_deg", *, ax: Any = None, *
         One of ``gain_margin_db``, ``phase_margin_deg``, ``delay_margin``,
         ``modulus_margin``, ``disk_margin``.
     ax : matplotlib Axes, optional
+    **style
+        Passed to ``plot`` (1-D) or ``pcolormesh`` (2-D).
 
     Returns
     -------
@@ -238,9 +244,11 @@ def mode_damping(mp: Any, *, modes: Any = None, ax: Any = None, **style: Any) ->
     ----------
     mp : MarginPortrait
     modes : sequence of int, optional
-        Mode indices (default: every mode whose class is not "gain" with the
-        structural damping unchanged somewhere, i.e. every mode the loop moves).
+        Mode indices (default: every mode the loop moves, whose closed-loop
+        damping differs from the structural one by more than 0.1 % somewhere).
     ax : matplotlib Axes, optional
+    **style
+        Passed to each mode's ``plot``.
 
     Returns
     -------
