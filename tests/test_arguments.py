@@ -57,7 +57,7 @@ CASES = [
      ["f", "seed", "n_samples", "duration", "components"]),
     ("bang_bang", lambda **kw: slew.bang_bang(LIGHT, **({"angle": 0.1, "torque": 1.0} | kw)), ["angle", "torque"]),
     ("fly_slew", lambda **kw: slew.fly_slew(PLAN, LIGHT, **kw), ["t_end", "t_eval", "damping", "period"]),
-    ("minima", lambda **kw: TRACKED.minima(**kw), ["quantity", "mode", "control_axis", "refine", "rel_tol"]),
+    ("minima", lambda **kw: TRACKED.minima(**kw), ["quantity", "mode", "control_axis", "along", "periodic", "refine", "rel_tol"]),
     # A law's constructor checks its own arguments; one it accepts must then run.
     *[(law.__name__, (lambda law, base: lambda **kw: flexcraft.simulate(
         LIGHT, law(**(base | kw)), t_end=2.0, progress=False))(law, base), list(keys))

@@ -57,6 +57,53 @@ def test_tracked_sweep_reports_minima_and_writes_files(capsys, tmp_path):
     assert zero and all(m["value"] < 1e-12 for m in zero)
 
 
+def test_refine_prints_and_writes_the_refined_boundaries(capsys, tmp_path):
+    csv_path = tmp_path / "b.csv"
+    args = ["portrait", "geo_comsat", "--sweep", "solar_panel[*].lengths[1]=6:9:4", "--sweep", f"{ANGLE}=20:50:4",
+            "--axis", "z", "--refine", "lfs", "--tol", "1e-10"]
+    code, out, err = run_cli(capsys, *args, "--boundary-csv", str(csv_path))
+    assert code == 0, err
+    assert "lfs boundary (axis z, tol 1e-10 of each range): 1 curve(s)" in out and f"wrote boundaries {csv_path}" in out
+    p = flexcraft.portrait(flexcraft.examples.load("geo_comsat"),
+                           {"solar_panel[*].lengths[1]": np.linspace(6, 9, 4), ANGLE: np.linspace(20, 50, 4)},
+                           axis="z", progress=False)
+    (curve,) = p.boundary("lfs", tol=1e-10)
+    rows = np.genfromtxt(csv_path, delimiter=",", skip_header=1, dtype=None, encoding=None)
+    # The CLI's portrait is tracked, the Python one in frequency order: the same crossings to the tolerance.
+    np.testing.assert_allclose([[r[4], r[5]] for r in rows], curve, rtol=0, atol=1e-10 * 30)
+    assert {(r[0], r[2], r[3]) for r in rows} == {("lfs", "z", 0)}
+    code, out, _ = run_cli(capsys, *args, "--json")
+    doc = json.loads(out)
+    (record,) = doc["boundaries"]
+    assert record["quantity"] == "lfs" and record["mode"] is None and record["tol"] == 1e-10
+    np.testing.assert_allclose(record["curves"][0], [[r[4], r[5]] for r in rows], rtol=1e-15)
+    np.testing.assert_allclose(doc["lfs_margin"], p.lfs_margin, rtol=1e-12, atol=1e-13)
+    code, out, _ = run_cli(capsys, "portrait", "geo_comsat", "--sweep", f"{ANGLE}=0:180:19", "--axis", "z",
+                           "--refine", "lfs", "--json")
+    (record,) = json.loads(out)["boundaries"]
+    assert np.asarray(record["points"]).shape == (2, 1)
+
+
+def test_refine_modes_lists_crossings_and_veerings(capsys):
+    args = ["portrait", "geo_comsat", "--sweep", f"{ANGLE}=0:180:19", "--axis", "z", "--refine", "modes"]
+    code, out, err = run_cli(capsys, *args)
+    assert code == 0, err
+    assert "closest approaches of neighbouring frequency branches" in out
+    code, out, _ = run_cli(capsys, *args, "--json")
+    doc = json.loads(out)
+    p = flexcraft.portrait(flexcraft.examples.load("geo_comsat"), {ANGLE: np.linspace(0, 180, 19)}, axis="z",
+                           order="tracked", progress=False)
+    expect = p.approaches()
+    assert [a["modes"] for a in doc["approaches"]] == [list(a.modes) for a in expect] != []
+    np.testing.assert_allclose([a["gap"] for a in doc["approaches"]], [a.gap for a in expect], rtol=1e-9)
+
+
+def test_boundary_csv_needs_refine(capsys, tmp_path):
+    code, _, err = run_cli(capsys, "portrait", "geo_comsat", "--sweep", f"{ANGLE}=0:180:5",
+                           "--boundary-csv", str(tmp_path / "b.csv"))
+    assert code == 2 and "--refine lfs" in err
+
+
 @pytest.mark.parametrize("sweep, message", [
     ("solar_panel[*].drive_angel_deg=0:1:2", "did you mean 'drive_angle_deg'"),
     ("solar_panel[*].masses[0]=-1:1:2", "at grid point 0"),

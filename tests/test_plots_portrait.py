@@ -59,7 +59,11 @@ def test_dynamic_portrait_stacks_omega_k_alpha_with_tracked_colours_and_minima(t
         assert (d.get_markerfacecolor() == "none") == below
         assert d.get_ydata()[0] == (floor if below else m.value)
     labels = [t.get_text() for t in alpha_ax.get_legend().get_texts()]
-    assert set(labels) <= {"minimum", "minimum below the scale"} and labels
+    assert set(labels) <= {"minimum", "minimum below the scale", "LFS boundary"} and "minimum" in "".join(labels)
+    # The exact LFS crossings, refined, as vertical marks on every panel.
+    crossings = tracked.boundary("lfs")
+    marks = [ln for ln in alpha_ax.get_lines() if ln.get_linestyle() == ":"]
+    assert len(crossings) > 0 and [m.get_xdata()[0] for m in marks] == pytest.approx(list(crossings))
     assert not [ln for ln in k_ax.get_lines() if ln.get_marker() == "D"]
 
 
@@ -81,8 +85,13 @@ def test_portrait_map_shows_the_quantity_and_the_lfs_boundary():
     ax = plot.portrait_map(p, "k")
     mesh = ax.collections[0]
     np.testing.assert_allclose(np.asarray(mesh.get_array()).reshape(p.shape), p.k.max(axis=-1))
-    assert len(ax.collections) >= 3  # the mesh and two strokes of the boundary contour
     assert ax.get_legend().get_texts()[0].get_text() == "LFS boundary"
+    # The refined boundary, drawn in two strokes through the located crossings.
+    curves = p.boundary("lfs")
+    drawn = [ln for ln in ax.get_lines() if len(ln.get_xdata()) and ln.get_linestyle() == "--"]
+    assert len(drawn) == len(curves) > 0
+    for ln, c in zip(drawn, curves):
+        np.testing.assert_allclose(np.column_stack([ln.get_ydata(), ln.get_xdata()]), c)
     assert "(m)" in ax.get_ylabel() and "(deg)" in ax.get_xlabel()
     one = plot.portrait_map(p, "omega", mode=1, lfs_boundary=False)
     np.testing.assert_allclose(np.asarray(one.collections[0].get_array()).reshape(p.shape), p.omega[..., 1])

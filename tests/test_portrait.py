@@ -174,12 +174,54 @@ def test_a_cluster_tolerance_outside_zero_one_is_refused_as_by_modal_model(tol):
             call()
 
 
-def test_minima_need_tracked_order_and_valid_arguments():
+def test_minima_in_frequency_order_follow_the_branches_as_tracked_ones_without_crossings():
+    # Frequency order works too: the i-th frequency branch is continuous, and with no
+    # crossing on the grid it is the tracked mode.
     sc = _isotropic_wing()
-    p = portrait(sc, {"solar_panel[0].drive_angle_deg": [0.0, 45.0, 90.0]}, axis=None, order="frequency",
-                 progress=False)
-    with pytest.raises(ModelError, match="order='tracked'"):
-        p.minima()
+    angles = np.linspace(3.0, 173.0, 18)
+    f = portrait(sc, {"solar_panel[0].drive_angle_deg": angles}, axis="z", order="frequency",
+                 progress=False).minima()
+    t = portrait(sc, {"solar_panel[0].drive_angle_deg": angles}, axis="z", order="tracked", progress=False).minima()
+    assert [(m.mode, m.grid_index) for m in f] == [(m.mode, m.grid_index) for m in t] != []
+    for a, b in zip(f, t):
+        assert a.coords["solar_panel[0].drive_angle_deg"] == pytest.approx(b.coords["solar_panel[0].drive_angle_deg"],
+                                                                           abs=1e-5)
+
+
+ANGLE = "solar_panel[0].drive_angle_deg|-solar_panel[1].drive_angle_deg"
+
+
+@pytest.mark.parametrize("order", ["tracked", "frequency"])
+@pytest.mark.parametrize("stop, count", [(360.0, 37), (350.0, 36)])
+def test_a_minimum_at_the_end_of_a_full_turn_is_found(order, stop, count):
+    """geo_comsat's mode 1 has a minimum of α_c at 1.76°, between the grid's 350° and 10°
+    (its wrap): a sweep over a full turn finds it, as does a sweep where it is interior."""
+    sc = flexcraft.examples.load("geo_comsat")
+    p = portrait(sc, {ANGLE: np.linspace(0.0, stop, count)}, axis="z", order=order, progress=False)
+    wrapped = [m for m in p.minima() if m.grid_index[0] == 0]
+    assert [m.mode for m in wrapped] == [0]
+    assert not [m for m in p.minima(periodic=False) if m.grid_index[0] == 0]
+    q = portrait(sc, {ANGLE: np.linspace(-180.0, 180.0, 37)}, axis="z", order=order, progress=False)
+    interior = [m for m in q.minima() if m.mode == 0 and abs(m.coords[ANGLE]) < 10.0]
+    assert len(interior) == 1
+    assert wrapped[0].coords[ANGLE] == pytest.approx(interior[0].coords[ANGLE], abs=1e-4)
+    assert wrapped[0].value == pytest.approx(interior[0].value, rel=1e-6)
+    # Both grids hold the same angles (mod 360°): the same minima, once each (a closed
+    # sweep's last point repeats its first).
+    assert len(p.minima()) == len(q.minima())
+
+
+def test_periodic_declared_by_the_user():
+    sc = flexcraft.examples.load("geo_comsat")
+    p = portrait(sc, {"solar_panel[*].lengths[1]": np.linspace(5.0, 10.0, 6)}, axis="z", progress=False)
+    with pytest.raises(ModelError, match="periodic"):
+        p.minima(periodic=True)  # not an angle: the period must be given
+    with pytest.raises(ModelError, match="full period"):
+        p.minima(periodic=2.0)
+
+
+def test_minima_valid_arguments():
+    sc = _isotropic_wing()
     t = portrait(sc, {"solar_panel[0].drive_angle_deg": [0.0, 45.0, 90.0]}, axis=None, order="tracked",
                  progress=False)
     with pytest.raises(ModelError, match="control_axis"):

@@ -25,6 +25,7 @@ from .craig_bampton import read_craig_bampton
 from .effective_mass import EffectiveMass, effective_mass
 from .meffmass import read_meffmass
 from .fit import PanelFit, fit_solar_panel
+from ._portrait_refine import Approach
 from .portrait import Minimum, Portrait, load_portrait, portrait
 from .reduction import Reduction, reduce
 from . import control, phase
@@ -50,6 +51,7 @@ __all__ = [
     "MarginPortrait",
     "ModalModel",
     "Minimum",
+    "Approach",
     "PanelFit",
     "PartialFractionModel",
     "PlausibilityWarning",

@@ -93,6 +93,30 @@ def portrait(
     solver: str = "auto",
     start: int = 0,
 ) -> tuple[list[int], int]: ...
+def refine(
+    translation: str,
+    kinds: list[str],
+    offsets: npt.NDArray[np.int64],
+    params: npt.NDArray[np.float64],
+    targets: list[list[int]],
+    scales: list[list[float]],
+    names: list[str],
+    what: str,
+    points: npt.NDArray[np.float64],
+    quantity_name: str,
+    ranks: npt.NDArray[np.int64],
+    tol: npt.NDArray[np.float64],
+    *,
+    ends: npt.NDArray[np.float64] | None = None,
+    axis: int = 0,
+    follow: str = "frequency",
+    f: float = 1.0,
+    reference_time: float = 1.0,
+    mac_min: float = 0.8,
+    cluster_tol: float = 1e-9,
+    threads: int | None = None,
+    solver: str = "auto",
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], int]: ...
 
 _Plant = tuple[
     npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64],

@@ -25,8 +25,16 @@ import numpy as np
 from ._atomic import atomic_path, hidden_name, write_bytes
 from .errors import FlexcraftWarning, ModelError
 
-ARRAYS = ("omega", "k", "alpha_c", "lfs", "dominant", "mac")
-DTYPES = {"omega": float, "k": float, "alpha_c": float, "lfs": bool, "dominant": np.int64, "mac": float}
+CORE = ("omega", "k", "alpha_c", "lfs", "dominant", "mac")
+#: Derived from ω and k after the solve (:func:`flexcraft.lfs.margins`).
+MARGINS = ("k_margin", "frequency_margin", "significance_margin", "lfs_margin")
+ARRAYS = CORE + MARGINS
+DTYPES = {"omega": float, "k": float, "alpha_c": float, "lfs": bool, "dominant": np.int64, "mac": float,
+          **{name: float for name in MARGINS}}
+#: Per control axis (squeezed in a single-axis portrait).
+PER_AXIS = ("k", "alpha_c", "lfs", "dominant", *MARGINS)
+# Points per block of the margins' computation (bounded memory over memory-mapped arrays).
+_BLOCK = 1 << 16
 _OWNER, _PROGRESS = "owner", "progress.json"
 
 
@@ -92,12 +100,13 @@ class Store:
         write_bytes(os.path.join(self.dir, _OWNER), _me().encode())
         return start
 
-    def _alloc(self, name: str, shape: tuple[int, ...], dtype: Any) -> np.ndarray:
-        # No fill: every point is written before the arrays are read.
+    def _alloc(self, name: str, shape: tuple[int, ...], dtype: Any, *, fresh: bool = False) -> np.ndarray:
+        # No fill: every point is written before the arrays are read. A resumed
+        # run reopens what it had, except ``fresh`` arrays (derived at the end).
         if self.dir is None:
             return np.empty(shape, dtype=dtype)
         path = os.path.join(self.dir, f"{name}.npy")
-        if self.resumed:
+        if self.resumed and not fresh:
             arr = np.lib.format.open_memmap(path, mode="r+")
             if arr.shape != shape or arr.dtype != np.dtype(dtype):
                 raise ModelError("out", f"{self.dir} holds {name} of shape {arr.shape}, expected {shape}: "
@@ -131,18 +140,34 @@ class Store:
         """Store one chunk of results at its grid indices ``c["index"]``."""
         n = int(np.prod(self.shape))
         if not self.data:
-            for name in ARRAYS:
+            for name in CORE:
                 if c[name] is not None:
                     self.data[name] = self._alloc(name, (n, *c[name].shape[1:]), DTYPES[name])
         for name, arr in self.data.items():
             arr[c["index"]] = c[name]
+
+    def add_margins(self, reference_time: float) -> None:
+        """The LFS margins of every point from the stored ω and k, block by block
+        (memory-mapped beside the others when streaming)."""
+        from .lfs import margins
+
+        omega, k = self.data["omega"], self.data["k"]
+        n, _, n_axes = k.shape
+        shapes = {"k_margin": k.shape, "frequency_margin": k.shape, "significance_margin": k.shape,
+                  "lfs_margin": (n, n_axes)}
+        out = {name: self._alloc(name, shape, float, fresh=True) for name, shape in shapes.items()}
+        for start in range(0, n, _BLOCK):
+            block = slice(start, start + _BLOCK)
+            for name, values in margins(omega[block], k[block], reference_time, per_axis=True).items():
+                out[name][block] = values
+        self.data.update(out)
 
     def arrays(self, axis: str | None) -> dict[str, Any]:
         """The arrays reshaped to grid + per-point shape (single-axis ones squeezed)."""
         out: dict[str, Any] = {"mac": None}
         for name, arr in self.data.items():
             a = arr.reshape(*self.shape, *arr.shape[1:])
-            if axis is not None and name in ("k", "alpha_c", "lfs", "dominant"):
+            if axis is not None and name in PER_AXIS:
                 a = a[..., 0]
             out[name] = a
         return out

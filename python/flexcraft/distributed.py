@@ -43,7 +43,7 @@ from typing import Any
 import numpy as np
 
 from . import _inputs
-from ._portrait_io import ARRAYS, Store
+from ._portrait_io import ARRAYS, MARGINS, Store
 from ._run_key import run_key
 from .errors import FlexcraftError, ModelError
 from .portrait import Portrait, _Progress, _solve, _sweeps, load_portrait
@@ -166,6 +166,7 @@ def _block_arrays(job: _Job, b: tuple[int, ...]) -> dict[str, np.ndarray]:
     idx = np.unravel_index(raw["index"], job.shape)
     local = np.ravel_multi_index(tuple(i - s.start for i, s in zip(idx, sl)), store.shape)
     store.write({**raw, "index": local})
+    store.add_margins(job.reference_time)
     return {k: v for k, v in store.arrays(job.axis).items() if v is not None}
 
 
@@ -185,8 +186,8 @@ def _zarr_block(job: _Job, b: tuple[int, ...]) -> int:
 
 
 def _point_bytes(n_modes: int, n_axes: int, tracked: bool) -> int:
-    """Result bytes per grid point (omega, k, alpha_c, lfs, dominant, mac, index)."""
-    return 8 * n_modes * (1 + 2 * n_axes + tracked) + n_modes * n_axes + 8 * n_axes + 8
+    """Result bytes per grid point (omega, k, alpha_c, lfs, dominant, mac, index, the margins)."""
+    return 8 * n_modes * (1 + 5 * n_axes + tracked) + n_modes * n_axes + 16 * n_axes + 8
 
 
 def _block_shape(chunks: Any, shape: tuple[int, ...], dims: tuple[str, ...], t_axis: int | None,
@@ -261,6 +262,8 @@ def _variables(job: _Job, n_modes: int) -> dict[str, tuple[list[str], tuple[int,
         "alpha_c": ([*modes, *per], (*shape, n_modes, *([3] * len(per))), np.float64),
         "lfs": ([*modes, *per], (*shape, n_modes, *([3] * len(per))), np.bool_),
         "dominant": ([*grid, *per], (*shape, *([3] * len(per))), np.int64),
+        **{name: ([*modes, *per], (*shape, n_modes, *([3] * len(per))), np.float64) for name in MARGINS[:-1]},
+        "lfs_margin": ([*grid, *per], (*shape, *([3] * len(per))), np.float64),
     }
     if job.t_axis is not None:
         out["mac"] = (modes, (*shape, n_modes), np.float64)
@@ -424,6 +427,7 @@ def run(sc: Spacecraft, paths_: list[str], columns: list[np.ndarray], *, points:
     store.open(resume=False)
     try:
         _gather(client, job, _raw_block, job.blocks(), progress, lambda b, raw: store.write(raw), 0)
+        store.add_margins(job.reference_time)
         result = job.portrait(store.arrays(axis))
         if out is not None:
             store.finish(result)

@@ -22,6 +22,18 @@ default 1 s reproduces the paper's numbers (k > 2.47, ω² < 2k).
 
 Both decisions are taken from the inequalities written exactly as above, so the
 boundary cases (k = π²/4, ω² t_ref² = 2k) are significant.
+
+**Margins.** Each condition is a continuous function of the structure, and so
+is the mode's significance margin min(k/(π²/4) − 1, 2k/(ω² t_ref²) − 1), ≥ 0
+exactly when the mode is significant, and the craft's LFS margin
+
+    S = maxᵢ min(kᵢ/(π²/4) − 1, 2kᵢ/(ωᵢ² t_ref²) − 1),
+
+≥ 0 exactly when the craft is an LFS. S does not depend on how the modes are
+ordered, so it stays continuous through crossings of modes, and its zero set
+is the LFS boundary of a portrait (:meth:`flexcraft.Portrait.boundary`). Both
+ratios are relative (−1 for a mode with k = 0), so the two conditions weigh
+alike; without flexure modes S = −1.
 """
 
 from __future__ import annotations
@@ -40,7 +52,7 @@ from .errors import ModelError
 from .modal import ModalModel, modal_model
 from .spacecraft import Spacecraft
 
-__all__ = ["K_THRESHOLD", "Classification", "SpacecraftClassification", "classify", "classify_spacecraft"]
+__all__ = ["K_THRESHOLD", "Classification", "SpacecraftClassification", "classify", "classify_spacecraft", "margins"]
 
 #: π²/4 ≈ 2.4674: the least excitability coefficient of a significant mode (eq. 25).
 K_THRESHOLD = math.pi**2 / 4
@@ -75,6 +87,12 @@ class Classification(Displayed):
     frequency_margin : (n_modes,) ndarray
         2 k_i − ω_i² t_ref² (dimensionless); ≥ 0 exactly when
         ``frequency_condition``.
+    significance_margin : (n_modes,) ndarray
+        min(k_i/(π²/4) − 1, 2 k_i/(ω_i² t_ref²) − 1) (dimensionless); ≥ 0
+        exactly when ``significant`` (see the module notes).
+    lfs_margin : float
+        S, the largest ``significance_margin`` (dimensionless; −1 without
+        modes); ≥ 0 exactly when ``is_lfs``.
     dominant : int or None
         Index d of the mode with the largest α̃_c (the lowest-frequency one on a
         tie), ``None`` when no mode is excited on this axis (all k = 0).
@@ -97,6 +115,8 @@ class Classification(Displayed):
     significant: np.ndarray
     k_margin: np.ndarray
     frequency_margin: np.ndarray
+    significance_margin: np.ndarray
+    lfs_margin: float
     dominant: int | None
     mechanism_k: np.ndarray
     rigid_gain: float
@@ -123,13 +143,14 @@ class Classification(Displayed):
 
     def _report(self) -> Report:
         title = [f"{self.name}, axis {self.axis}: {'LFS' if self.is_lfs else 'not LFS'}, {self.n_modes} modes, "
-                 + (f"dominant mode {self.dominant + 1}" if self.dominant is not None else "no excited mode")]
+                 + (f"dominant mode {self.dominant + 1}" if self.dominant is not None else "no excited mode")
+                 + f", LFS margin S = {self.lfs_margin:.6g}"]
         if self.mechanism_k.size:
             title.append(f"  {self.mechanism_k.size} zero-stiffness mechanism(s), not classified; "
                          f"rigid gain g = {self.rigid_gain:.6g}")
         rows = [[i + 1, self.omega[i], self.k[i], self.alpha_c[i], self.k_margin[i], self.frequency_margin[i],
-                 "yes" if self.significant[i] else "no"] for i in range(self.n_modes)]
-        headers = ["mode", "ω (rad/s)", "k", "α_c (s²)", "k − π²/4", "2k − ω²t²", "significant"]
+                 self.significance_margin[i], "yes" if self.significant[i] else "no"] for i in range(self.n_modes)]
+        headers = ["mode", "ω (rad/s)", "k", "α_c (s²)", "k − π²/4", "2k − ω²t²", "margin", "significant"]
         return Report(title, headers, rows)
 
 
@@ -177,10 +198,9 @@ def classify(model: ModalModel, *, reference_time: float = 1.0) -> Classificatio
     omega = np.asarray(model.omega, dtype=float)
     k = np.asarray(model.k, dtype=float)
     alpha_c = k / omega**2
-    k_margin = k - K_THRESHOLD
-    frequency_margin = 2.0 * k - omega**2 * (t_ref * t_ref)  # t_ref**2 raises OverflowError at 1e300
-    k_condition = k_margin >= 0.0
-    frequency_condition = frequency_margin >= 0.0
+    m = margins(omega, k, t_ref)
+    k_condition = m["k_margin"] >= 0.0
+    frequency_condition = m["frequency_margin"] >= 0.0
     return Classification(
         axis=model.axis,
         name=model.name,
@@ -191,8 +211,10 @@ def classify(model: ModalModel, *, reference_time: float = 1.0) -> Classificatio
         k_condition=k_condition,
         frequency_condition=frequency_condition,
         significant=k_condition & frequency_condition,
-        k_margin=k_margin,
-        frequency_margin=frequency_margin,
+        k_margin=m["k_margin"],
+        frequency_margin=m["frequency_margin"],
+        significance_margin=m["significance_margin"],
+        lfs_margin=float(m["lfs_margin"]),
         dominant=dominant_mode(alpha_c),
         mechanism_k=np.asarray(model.mechanism_k, dtype=float),
         rigid_gain=float(model.rigid_gain),
@@ -282,6 +304,47 @@ def classify_spacecraft(
     ]
     trans = _inputs.translation(translation, sc.translation)
     return SpacecraftClassification(sc.name, t_ref, trans, *reports)
+
+
+def margins(omega: Any, k: Any, reference_time: float, *, per_axis: bool = False) -> dict[str, Any]:
+    """The margins of both LFS conditions per mode, and the craft's LFS margin S.
+
+    Parameters
+    ----------
+    omega : (..., n_modes) array_like, rad/s
+        Flexure frequencies (> 0).
+    k : (..., n_modes) array_like, or (..., n_modes, 3) with ``per_axis``
+        Excitability coefficients.
+    reference_time : float, s
+    per_axis : bool, default False
+        ``k`` has a last axis of control axes (x, y, z).
+
+    Returns
+    -------
+    dict of str to ndarray
+        ``k_margin`` k − π²/4 and ``frequency_margin`` 2k − ω² t_ref² (shape of
+        ``k``), ``significance_margin`` min(k/(π²/4) − 1, 2k/(ω² t_ref²) − 1)
+        (shape of ``k``) and ``lfs_margin`` S, its largest value over the modes
+        (−1 without modes; shape of ``k`` without the mode axis).
+
+    Examples
+    --------
+    >>> m = margins(np.array([1.0, 3.0]), np.array([3.0, 0.2]), 1.0)
+    >>> [round(float(v), 4) for v in m["significance_margin"]], round(float(m["lfs_margin"]), 4)
+    ([0.2159, -0.9556], 0.2159)
+    """
+    w = omega[..., None] if per_axis else omega
+    w2t2 = w * w * (reference_time * reference_time)  # reference_time**2 raises OverflowError at 1e300
+    with np.errstate(divide="ignore", invalid="ignore"):  # ω² t_ref² underflowing to 0: the condition holds if k > 0
+        ratio = np.where(w2t2 > 0, 2.0 * k / w2t2, np.where(k > 0, np.inf, 0.0))
+    significance = np.minimum(k / K_THRESHOLD - 1.0, ratio - 1.0)
+    mode_axis = -2 if per_axis else -1
+    return {
+        "k_margin": k - K_THRESHOLD,
+        "frequency_margin": 2.0 * k - w2t2,
+        "significance_margin": significance,
+        "lfs_margin": significance.max(axis=mode_axis, initial=-1.0),
+    }
 
 
 def dominant_mode(alpha_c: np.ndarray) -> int | None:

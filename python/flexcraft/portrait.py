@@ -46,22 +46,20 @@ from typing import Any
 
 import numpy as np
 
-from . import _core, _inputs, paths
+from . import _core, _inputs, _portrait_refine, boundaries, paths
 from ._display import Displayed, Report
 from ._portrait_io import ARRAYS as _ARRAYS
 from ._atomic import atomic_path
+from ._portrait_io import MARGINS as _MARGINS
 from ._portrait_io import Store, mmap_member, write_npz
 from ._run_key import run_key
 from .errors import ModelError
+from .lfs import margins
 from .spacecraft import Spacecraft, loads
 
 __all__ = ["Minimum", "Portrait", "load_portrait", "portrait"]
 
-QUANTITIES = ("omega", "k", "alpha_c")
 _FORMAT = "flexcraft-portrait-1"
-# k and α_c are squares of participations computed to ~1e-13 of the largest:
-# below this fraction of a line's largest value they are rounding noise.
-_NOISE = 1e-14
 
 
 @dataclass(frozen=True)
@@ -76,8 +74,8 @@ class Minimum:
     value : float
         The refined minimum (rad for α_c, dimensionless for k, rad/s for ω).
     coords : dict of str to float
-        Parameter values at the minimum: the tracked path refined, the others
-        at their grid values.
+        Parameter values at the minimum: the path followed refined (wrapped
+        into the sweep's period when periodic), the others at their grid values.
     grid_index : tuple of int
         The grid point nearest below the refined location.
     uncontrollable : bool
@@ -132,6 +130,22 @@ class Portrait(Displayed):
     spacecraft : Spacecraft or None
         The base spacecraft (needed by :meth:`minima` to refine).
     translation : {"free", "locked"}
+    k_margin : like ``k``
+        k − π²/4 per mode (≥ 0: the k condition holds), as :func:`flexcraft.classify`.
+    frequency_margin : like ``k``
+        2k − ω² t_ref² per mode (≥ 0: the frequency condition holds).
+    significance_margin : like ``k``
+        min(k/(π²/4) − 1, 2k/(ω² t_ref²) − 1) per mode (≥ 0: significant).
+    lfs_margin : grid or grid + (3,) ndarray
+        The craft's LFS margin S, the largest ``significance_margin`` over the
+        modes: ≥ 0 exactly where it is an LFS, continuous in the parameters
+        (:func:`flexcraft.lfs.margins`); its zero set is :meth:`boundary`.
+    refined : dict
+        What ``portrait(..., refine=...)`` located beyond the grid, by key
+        (``("boundary", quantity, mode, control_axis, tol)`` → the boundary,
+        ``("minima", "alpha_c", control_axis)`` → the minima of α_c,
+        ``("approaches",)`` → the crossings and veerings); not saved with the portrait
+        (:meth:`boundary` and :meth:`minima` recompute it after loading).
     """
 
     dims: tuple[str, ...]
@@ -150,6 +164,19 @@ class Portrait(Displayed):
     name: str
     spacecraft: Spacecraft | None = field(repr=False)
     translation: str = "free"
+    k_margin: Any = field(default=None, repr=False)
+    frequency_margin: Any = field(default=None, repr=False)
+    significance_margin: Any = field(default=None, repr=False)
+    lfs_margin: Any = field(default=None, repr=False)
+    refined: dict[Any, Any] = field(default_factory=dict, repr=False)
+
+    def __post_init__(self) -> None:
+        # A portrait built without its margins (a file from before they were
+        # stored) derives them from ω and k.
+        if self.omega is not None and self.k is not None and any(getattr(self, name) is None for name in _MARGINS):
+            derived = margins(self.omega, self.k, self.reference_time, per_axis=self.axis is None)
+            for name in _MARGINS:
+                object.__setattr__(self, name, derived[name])
 
     def _report(self) -> Report:
         shape = self.shape
@@ -166,6 +193,8 @@ class Portrait(Displayed):
             a, lfs = (self.alpha_c[..., i], self.lfs[..., i]) if self.axis is not None else \
                 (self.alpha_c[..., i, :].max(axis=-1), self.lfs[..., i, :].any(axis=-1))
             rows.append([i + 1, float(w.min()), float(w.max()), float(a.max()), f"{100 * float(lfs.mean()):.3g} %"])
+        s_margin = np.asarray(self.lfs_margin)
+        title.append(f"  LFS margin S: {float(s_margin.min()):.6g} … {float(s_margin.max()):.6g}")
         headers = ["mode", "ω min (rad/s)", "ω max (rad/s)", f"max α_c (rad, f={self.f:g})", "LFS at"]
         return Report(title, headers, rows)
 
@@ -251,6 +280,8 @@ class Portrait(Displayed):
             "alpha_c": (per_axis, np.asarray(self.alpha_c)),
             "lfs": (per_axis, np.asarray(self.lfs)),
             "dominant": (grid if self.axis is not None else [*grid, "axis"], np.asarray(self.dominant)),
+            **{name: (per_axis, np.asarray(getattr(self, name))) for name in _MARGINS[:-1]},
+            "lfs_margin": (grid if self.axis is not None else [*grid, "axis"], np.asarray(self.lfs_margin)),
         }
         if self.mac is not None:
             data["mac"] = (modes, np.asarray(self.mac))
@@ -292,18 +323,7 @@ class Portrait(Displayed):
         with atomic_path(path) as tmp:
             np.savetxt(tmp, table, delimiter=",", header=header, comments="", fmt=fmt)
 
-    # -- minima ----------------------------------------------------------------------
-
-    def _quantity(self, quantity: str, control_axis: str | None) -> np.ndarray:
-        if quantity not in QUANTITIES:
-            raise ModelError("quantity", f"must be one of {', '.join(QUANTITIES)}, got {quantity!r}")
-        arr = np.asarray(getattr(self, quantity))
-        if quantity == "omega" or self.axis is not None:
-            return arr
-        if control_axis is None:
-            raise ModelError("control_axis", "this portrait has all three axes: give control_axis='x', 'y' or 'z'")
-        ax = _inputs.axis_index(control_axis)
-        return arr[..., ax]
+    # -- refinement beyond the grid --------------------------------------------------
 
     def minima(
         self,
@@ -311,21 +331,35 @@ class Portrait(Displayed):
         mode: int | Sequence[int] | None = None,
         *,
         control_axis: str | None = None,
+        along: str | None = None,
+        periodic: bool | float | None = None,
         refine: bool = True,
         rel_tol: float = 1e-9,
     ) -> list[Minimum]:
-        """Interior minima of tracked modes along the tracked axis, refined beyond the grid.
+        """Minima of every mode's quantity along a grid axis, refined beyond the grid.
 
         Parameters
         ----------
         quantity : {"alpha_c", "k", "omega"}, default "alpha_c"
         mode : int or sequence of int, optional
-            Tracked mode(s); all by default.
+            Mode(s), 0-based; all by default.
         control_axis : {"x", "y", "z"}, optional
             Required for a three-axis portrait (``axis=None``).
+        along : str, optional
+            The grid dim to follow: the tracked one for ``order="tracked"`` (the
+            default, and the only one allowed), else the last.
+        periodic : bool or float, optional
+            Whether the sweep ``along`` closes on itself, so that its first
+            point neighbours its last and a minimum there is found. ``None``
+            (default) detects an angle sweep (``*_deg`` paths) over a full turn,
+            360° with or without its endpoint (0:360:37 or 0:350:36); ``True``
+            insists (an error if it does not close), ``False`` never wraps, a
+            number is the period in the sweep's unit (a drive angle of a
+            symmetric wing repeats after 180°).
         refine : bool, default True
             Refine each grid minimum by Brent's method on the exact model, within
-            the two neighbouring grid intervals.
+            the two neighbouring grid intervals (one batch in the core for all
+            lines and modes).
         rel_tol : float, default 1e-9
             A minimum ≤ ``rel_tol`` × the line's largest value of the quantity
             (over all modes) is flagged ``uncontrollable``. A true zero (the
@@ -344,80 +378,111 @@ class Portrait(Displayed):
         Raises
         ------
         ModelError
-            If the portrait is not in tracked order, or for a bad argument.
+            For a bad argument.
 
         Notes
         -----
+        In tracked order a mode is the MAC-tracked shape; in frequency order it
+        is the i-th lowest frequency, a continuous branch whose minima are as
+        well defined (where two branches cross exactly, k and α_c of a branch
+        jump from one mode's value to the other's, and such a jump can show as
+        a minimum: use ``order="tracked"`` to follow shapes through crossings).
         A minimum at α_c ≈ 0 is a mode the control torque about this axis does
         not excite; see the module documentation for the paper's caution about
         external disturbances.
         """
-        if self.order != "tracked" or self.track is None:
-            raise ModelError("order", "minima follow tracked modes: compute the portrait with order='tracked'")
-        q = self._quantity(quantity, control_axis)
-        modes = range(self.n_modes) if mode is None else _inputs.mode_indices(mode, "mode", self.n_modes).tolist()
-        t = self.dims.index(self.track)
-        qt = np.moveaxis(q, t, -2)  # (..., n_track, n_modes)
-        out: list[Minimum] = []
-        for line in np.ndindex(*qt.shape[:-2]):
-            values = qt[line]
-            scale = float(np.nanmax(np.abs(values))) if values.size else 0.0
-            noise = _NOISE * scale
-            for m in modes:
-                v = values[:, int(m)]
-                for i in range(1, len(v) - 1):
-                    # Stretches at the noise floor (a mode not excited there at
-                    # all) have no meaningful minimum of their own.
-                    flat = v[i - 1] <= noise and v[i + 1] <= noise
-                    if v[i] <= v[i - 1] and v[i] < v[i + 1] and not flat:
-                        out.append(self._refine(line, t, i, int(m), quantity, control_axis, v[i], scale, refine, rel_tol))
-        return out
+        if quantity not in _portrait_refine.VALUE_QUANTITIES:
+            raise ModelError("quantity", f"must be one of {', '.join(_portrait_refine.VALUE_QUANTITIES)}, "
+                                         f"got {quantity!r}")
+        modes = list(range(self.n_modes)) if mode is None else _inputs.mode_indices(mode, "mode", self.n_modes).tolist()
+        return _portrait_refine.minima(self, quantity, modes, control_axis, along, periodic, refine, rel_tol)
 
-    def _grid_coords(self, line: tuple[int, ...], t: int, i: int) -> tuple[tuple[int, ...], dict[str, float]]:
-        index = list(line)
-        index.insert(t, i)
+    def approaches(self, *, along: str | None = None, periodic: bool | float | None = None,
+                   rel_tol: float = 1e-6) -> list[_portrait_refine.Approach]:
+        """Where neighbouring frequency branches come closest along a grid axis:
+        the crossings and veerings of modes, located beyond the grid.
+
+        Every interior minimum (and, periodic, end minimum) of the gap
+        ω_{r+1} − ω_r between branches r and r + 1 on a grid line is refined by
+        Brent's method with new solves (as :meth:`minima`). A gap that closes is
+        a crossing of modes that do not interact; one that stays open, a
+        veering. A veering narrower than a grid step shows here as a sharp
+        minimum of the gap where the tracked order (which cannot tell it from a
+        crossing) may have swapped branches.
+
+        Parameters
+        ----------
+        along, periodic
+            As in :meth:`minima`.
+        rel_tol : float, default 1e-6
+            A gap ≤ ``rel_tol`` × ω_{r+1} (at the nearest grid point) counts as a crossing.
+
+        Returns
+        -------
+        list of Approach
+            Ordered by grid line, then branch, then position.
+        """
+        rel_tol = _inputs.number(rel_tol, "rel_tol", ">= 0")
+        return _portrait_refine.approaches(self, along, periodic, rel_tol)
+
+    def boundary(
+        self,
+        quantity: str = "lfs",
+        *,
+        mode: int | None = None,
+        control_axis: str | None = None,
+        tol: float = 1e-9,
+    ) -> Any:
+        """Where a signed quantity changes sign, located by new solves to ``tol``.
+
+        Parameters
+        ----------
+        quantity : {"lfs", "significance", "dominant"}, default "lfs"
+            ``"lfs"``: the craft's LFS margin S (``lfs_margin``), > 0 where it is
+            an LFS; ``"significance"``: mode ``mode``'s ``significance_margin``;
+            ``"dominant"``: where mode ``mode`` starts or stops being the
+            dominant one, the zero of (α_a − α_m)/(α_a + α_m) against the
+            largest α_m of the other modes.
+        mode : int, optional
+            The mode (0-based) of the per-mode quantities; in tracked order
+            followed by shape between grid points, else by frequency rank.
+        control_axis : {"x", "y", "z"}, optional
+            Required for a three-axis portrait.
+        tol : float, default 1e-9
+            Accuracy of every crossing, a fraction of its parameter's range.
+
+        Returns
+        -------
+        (m,) ndarray, list of (m, 2) ndarray, or (m, N) ndarray
+            1-D portrait: the sorted parameter values of the crossings; 2-D:
+            the boundary's curves, columns in the order of ``dims``; N-D: the
+            crossing points on every grid edge with a sign change. See
+            :mod:`flexcraft.boundaries` for the method, its cost and when it
+            can miss a boundary (two crossings within one grid step).
+
+        Raises
+        ------
+        ModelError
+            A list-of-points portrait, a bad argument, or a portrait saved
+            without its spacecraft.
+
+        Examples
+        --------
+        >>> import numpy as np, flexcraft
+        >>> sc = flexcraft.examples.load("geo_comsat")
+        >>> wings = "solar_panel[0].drive_angle_deg|-solar_panel[1].drive_angle_deg"
+        >>> p = flexcraft.portrait(sc, {wings: np.linspace(0, 180, 7)}, axis="z", progress=False)
+        >>> np.round(p.boundary("lfs"), 6)   # the same from any grid that brackets them
+        array([ 23.818982, 157.919952])
+        >>> bool(p.lfs_margin[0] > 0 > p.lfs_margin[3])   # an LFS at 0°, not at 90°
+        True
+        """
         if self.dims == ("point",):
-            return tuple(index), {p: float(v[i]) for p, v in self.coords.items()}
-        return tuple(index), {p: float(self.coords[p][j]) for p, j in zip(self.dims, index)}
-
-    def _refine(self, line, t, i, m, quantity, control_axis, grid_value, scale, refine, rel_tol) -> Minimum:
-        index, coords = self._grid_coords(line, t, i)
-        value, refined = float(grid_value), False
-        if refine and self.spacecraft is not None:
-            _, lo = self._grid_coords(line, t, i - 1)
-            _, hi = self._grid_coords(line, t, i + 1)
-            value, coords = self._brent(coords, lo, hi, index, m, quantity, control_axis)
-            refined = True
-        return Minimum(m, quantity, value, coords, index, bool(value <= rel_tol * scale), refined)
-
-    def _brent(self, at, lo, hi, index, m, quantity, control_axis):
-        from scipy.optimize import minimize_scalar
-
-        sc = self.spacecraft
-        assert sc is not None
-        rank = int(np.argsort(np.asarray(self.omega)[index], kind="stable").tolist().index(m))
-        paths_ = list(at)
-        ax = None if quantity == "omega" else (self.axis or control_axis)
-
-        def point(s: float) -> dict[str, float]:
-            return {p: at[p] + s * ((hi[p] - at[p]) if s >= 0 else (at[p] - lo[p])) for p in paths_}
-
-        def value(s: float) -> float:
-            target = point(s)
-            cols = [[at[p], target[p]] for p in paths_]
-            raw = _solve(sc, paths_, cols, points=True, axis=ax, f=self.f, reference_time=self.reference_time,
-                         track=0, translation=self.translation)
-            return float(_pick(raw, quantity)[1, rank])
-
-        res = minimize_scalar(value, bounds=(-1.0, 1.0), method="bounded", options={"xatol": 1e-10})
-        best = min((res.fun, float(res.x)), (value(0.0), 0.0))
-        return float(best[0]), point(best[1])
-
-
-def _pick(raw: dict[str, np.ndarray], quantity: str) -> np.ndarray:
-    arr = raw[quantity]
-    return arr if arr.ndim == 2 else arr[..., 0]
-
+            raise ModelError("boundary", "boundaries are traced over a product grid; this portrait is a list of points")
+        if self.refined.get(("boundary", quantity, mode, control_axis, tol)) is not None:
+            return self.refined[("boundary", quantity, mode, control_axis, tol)]
+        field_ = _portrait_refine.field(self, quantity, mode, control_axis)
+        return boundaries.locate([np.asarray(self.coords[d]) for d in self.dims], field_, tol=tol)
 
 # -- running the core --------------------------------------------------------------
 
@@ -559,6 +624,8 @@ def portrait(
     backend: str = "local",
     client: Any = None,
     chunks: Any = None,
+    refine: str | Sequence[str] | None = None,
+    tol: float = 1e-9,
 ) -> Portrait:
     """Compute the dynamic portrait of a spacecraft over a parameter grid.
 
@@ -625,6 +692,17 @@ def portrait(
     chunks : int, sequence or mapping, optional
         Dask chunks of the grid: points per chunk, one size per grid axis (-1
         for the whole axis) or ``{axis: size}`` (see :mod:`flexcraft.distributed`).
+    refine : str or sequence of str, optional
+        Locate beyond the grid, with new solves only where they matter:
+        ``"lfs"`` (the LFS boundary, in the cells it crosses), ``"significance"``
+        and ``"dominant"`` (the boundaries of every mode whose significance or
+        dominance changes on the grid), ``"minima"`` (the minima of α_c,
+        :meth:`Portrait.minima`), ``"modes"`` (where modes cross or veer,
+        :meth:`Portrait.approaches`). The results are in ``Portrait.refined`` and
+        returned by :meth:`Portrait.boundary` and the figures. Three-axis
+        portraits refine every axis.
+    tol : float, default 1e-9
+        Accuracy of the refined boundaries, a fraction of each parameter's range.
 
     Returns
     -------
@@ -650,6 +728,7 @@ def portrait(
     sc = _inputs.spacecraft(sc)
     paths_, columns, points = _sweeps(sc, sweeps)
     _inputs.axis_index(axis)
+    wanted = _refinements(refine, points)
     if order not in ("frequency", "tracked"):
         raise ModelError("order", f"must be 'frequency' or 'tracked', got {order!r}")
     dims = ("point",) if points else tuple(paths_)
@@ -675,10 +754,11 @@ def portrait(
     if backend != "local" or client is not None or chunks is not None:
         from . import distributed
 
-        return distributed.run(sc, paths_, columns, points=points, t_axis=t_axis, order=order, axis=axis, f=f,
-                               reference_time=reference_time, translation=translation, mac_min=mac_min,
-                               cluster_tol=cluster_tol, solver=solver, threads=threads, progress=progress,
-                               out=out, backend=backend, client=client, chunks=chunks)
+        return _refined(distributed.run(sc, paths_, columns, points=points, t_axis=t_axis, order=order, axis=axis,
+                                        f=f, reference_time=reference_time, translation=translation,
+                                        mac_min=mac_min, cluster_tol=cluster_tol, solver=solver, threads=threads,
+                                        progress=progress, out=out, backend=backend, client=client,
+                                        chunks=chunks), wanted, tol)
     # -- end of the backend hook ---------------------------------------------------------
     if chunk is None:
         # About a second per chunk (progress, Ctrl-C): the dense route costs
@@ -705,6 +785,7 @@ def portrait(
         _solve(sc, paths_, columns, points=points, axis=axis, f=f, reference_time=reference_time,
                track=t_axis, translation=translation, store=store, done=done, chunk=chunk, threads=threads,
                mac_min=mac_min, cluster_tol=cluster_tol, solver=solver, start=start)
+        store.add_margins(reference_time)
         coords = {p: np.asarray(c) for p, c in zip(paths_, columns)}
         result = Portrait(
             dims=dims, coords=coords, axis=axis, f=f, reference_time=reference_time, order=order,
@@ -713,13 +794,59 @@ def portrait(
         )
         if out is not None:
             store.finish(result)
-            return load_portrait(out, mmap=True)
-        return result
+            result = load_portrait(out, mmap=True)
     except BaseException:
         store.abort()
         raise
     finally:
         bar.close()
+    return _refined(result, wanted, tol)
+
+
+_REFINEMENTS = ("lfs", "significance", "dominant", "minima", "modes")
+
+
+def _refinements(refine: Any, points: bool) -> tuple[str, ...]:
+    """The checked ``refine=`` argument of :func:`portrait`, as a tuple."""
+    if refine is None:
+        return ()
+    wanted = (refine,) if isinstance(refine, str) else tuple(refine)
+    for r in wanted:
+        if r not in _REFINEMENTS:
+            raise ModelError("refine", f"must be one or more of {', '.join(_REFINEMENTS)}, got {r!r}")
+    if points and set(wanted) - {"minima"}:
+        raise ModelError("refine", "boundaries are traced over a product grid; this sweep is a list of points")
+    return wanted
+
+
+def _refined(p: Portrait, wanted: tuple[str, ...], tol: float) -> Portrait:
+    """``p`` with the refinements ``wanted`` located into ``p.refined``."""
+    for control_axis in ([None] if p.axis is not None else list("xyz")):
+        sel = (...,) if control_axis is None else (..., "xyz".index(control_axis))
+        for what in wanted:
+            if what == "modes":
+                if control_axis in (None, "x"):  # the frequencies are the same for every axis
+                    p.refined[("approaches",)] = p.approaches()
+                continue
+            if what == "minima":
+                found = p.minima("alpha_c", control_axis=control_axis)
+                p.refined[("minima", "alpha_c", control_axis)] = found
+                continue
+            if what == "lfs":
+                modes: list[int | None] = [None]
+            else:
+                values = np.asarray(p.significance_margin)[sel] if what == "significance" else None
+                modes = [m for m in range(p.n_modes) if _changes_sign(
+                    values[..., m] if values is not None else _portrait_refine.dominance(p, sel, m))]
+            for m in modes:
+                key = ("boundary", what, m, control_axis, tol)
+                p.refined[key] = p.boundary(what, mode=m, control_axis=control_axis, tol=tol)
+    return p
+
+
+def _changes_sign(values: np.ndarray) -> bool:
+    positive = np.asarray(values) >= 0
+    return bool(positive.any() and not positive.all())
 
 
 def load_portrait(path: str | os.PathLike[str], *, mmap: bool = False) -> Portrait:

@@ -3,12 +3,11 @@
 from __future__ import annotations
 
 import argparse
-import json
-import math
 import sys
 from typing import Any
 
 import numpy as np
+import orjson
 
 from ..errors import ModelError
 
@@ -59,28 +58,23 @@ def load_spacecraft(name: str) -> Any:
     return examples.load(name)
 
 
-def jsonable(value: Any) -> Any:
-    """Numpy arrays and scalars to lists and floats; non-finite floats to None."""
-    if isinstance(value, dict):
-        return {str(k): jsonable(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [jsonable(v) for v in value]
+def _json_default(value: Any) -> Any:
+    """What orjson does not take as it is: array views and subclasses (memory maps)
+    as contiguous arrays, numpy strings and other arrays as lists."""
     if isinstance(value, np.ndarray):
-        return jsonable(value.tolist())
-    if isinstance(value, (np.floating, float)):
-        v = float(value)
-        return v if math.isfinite(v) else None
-    if isinstance(value, (np.integer,)):
-        return int(value)
-    if isinstance(value, np.bool_):
-        return bool(value)
-    return value
+        if value.dtype.kind in "fiub":
+            return np.ascontiguousarray(value).view(np.ndarray)
+        return value.tolist()
+    if isinstance(value, np.generic):
+        return value.item()
+    raise TypeError(f"cannot write {type(value).__name__} as JSON")
 
 
 def print_json(obj: dict[str, Any]) -> None:
-    """Exactly one JSON object on stdout."""
-    json.dump(jsonable(obj), sys.stdout)
-    sys.stdout.write("\n")
+    """Exactly one JSON object on stdout: numpy arrays serialised whole (orjson),
+    non-finite floats as null."""
+    text = orjson.dumps(obj, default=_json_default, option=orjson.OPT_SERIALIZE_NUMPY | orjson.OPT_NON_STR_KEYS)
+    sys.stdout.write(text.decode() + "\n")
 
 
 def save_figure(fig: Any, path: Any, *, dpi: int = 130) -> None:

@@ -37,6 +37,14 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                    help="the figure's name for a swept path (default: the path's last name and its unit); repeatable")
     p.add_argument("--save", metavar="NPZ", help="stream the results to this .npz file")
     p.add_argument("--csv", metavar="CSV", help="write a 1-D portrait as CSV")
+    p.add_argument("--refine", action="append", choices=("lfs", "significance", "dominant", "minima", "modes"),
+                   metavar="WHAT", help="locate beyond the grid by new solves: lfs (the LFS boundary), "
+                   "significance or dominant (every mode's boundaries), minima (refine the minima of α_c), "
+                   "modes (where modes cross or veer); repeat for several")
+    p.add_argument("--tol", type=float, default=1e-9,
+                   help="accuracy of refined boundaries, a fraction of each parameter's range (default 1e-9)")
+    p.add_argument("--boundary-csv", metavar="CSV",
+                   help="write the refined boundaries as CSV (quantity, mode number, axis, curve, the swept values)")
     p.add_argument("--threads", type=int, default=None, help="worker threads (default: one per core)")
     p.add_argument("--scheduler", metavar="ADDRESS", help="run on the Dask cluster of this scheduler "
                    "(tcp://host:8786; --save P.zarr writes a resumable Zarr store; pip install 'flexcraft[distributed]')")
@@ -64,7 +72,11 @@ def parse_sweep(text: str) -> tuple[str, np.ndarray]:
 
 
 def _minima(p: Any) -> list[tuple[str, Any]]:
-    """(control axis, Minimum) of every tracked mode's α_c minimum, on each axis the portrait has."""
+    """(control axis, Minimum) of every tracked mode's α_c minimum (any order's when
+    ``--refine minima`` located them), on each axis the portrait has."""
+    refined = [(p.axis or key[2], m) for key, found in p.refined.items() if key[0] == "minima" for m in found]
+    if refined:
+        return refined
     if p.order != "tracked":
         return []
     if p.axis is not None:
@@ -76,6 +88,65 @@ def minimum_record(axis: str, m: Any) -> dict[str, Any]:
     """The JSON record of a minimum: ``mode_index`` (0-based, into the arrays) and ``mode_number`` (1-based)."""
     return {"axis": axis, "mode_index": m.mode, "mode_number": m.mode + 1, "quantity": m.quantity,
             "value": m.value, "coords": m.coords, "uncontrollable": m.uncontrollable}
+
+
+def _boundaries(p: Any) -> list[dict[str, Any]]:
+    """The refined boundaries of ``p.refined``, one record per quantity, mode and axis:
+    ``points`` (m, N) for 1-D and N-D grids, ``curves`` (list of (m, 2)) for 2-D."""
+    out = []
+    for key, found in p.refined.items():
+        if key[0] != "boundary":
+            continue
+        _, what, mode, axis, tol = key
+        record: dict[str, Any] = {"quantity": what, "mode_index": mode, "mode_number": None if mode is None else mode + 1,
+                                  "axis": axis or p.axis, "tol": tol}
+        if isinstance(found, list):
+            record["curves"] = found
+        else:
+            record["points"] = found.reshape(len(found), -1)
+        out.append(record)
+    return out
+
+
+def _write_boundaries(records: list[dict[str, Any]], paths: tuple[str, ...], path: str) -> None:
+    """The boundaries as CSV rows: quantity, mode number, axis, curve (0 for points), the swept values."""
+    import csv
+    import tempfile
+
+    folder = os.path.dirname(os.path.abspath(path))
+    with tempfile.NamedTemporaryFile("w", newline="", dir=folder, suffix=".tmp", delete=False) as fh:
+        w = csv.writer(fh)
+        w.writerow(["quantity", "mode", "axis", "curve", *paths])
+        for r in records:
+            curves = r["curves"] if "curves" in r else [r["points"]]
+            for c, curve in enumerate(curves):
+                for row in curve:
+                    w.writerow([r["quantity"], "" if r["mode_number"] is None else r["mode_number"], r["axis"], c,
+                                *(repr(float(v)) for v in row)])
+    os.replace(fh.name, path)
+
+
+def _print_boundaries(records: list[dict[str, Any]], paths: tuple[str, ...]) -> None:
+    for r in records:
+        what = r["quantity"] + ("" if r["mode_number"] is None else f" of mode {r['mode_number']}")
+        head = f"\n{what} boundary (axis {r['axis']}, tol {r['tol']:g} of each range)"
+        if "curves" in r:
+            n = sum(len(c) for c in r["curves"])
+            print(f"{head}: {len(r['curves'])} curve(s), {n} points (--boundary-csv or --json for all of them)")
+            rows = [[i, *c[0], *c[-1]] for i, c in enumerate(r["curves"])]
+            print(table(["curve", *(f"{q} (start)" for q in paths), *(f"{q} (end)" for q in paths)], rows))
+        else:
+            print(f"{head}: {len(r['points'])} crossing(s)")
+            if len(r["points"]):
+                print(table(list(paths), [list(row) for row in r["points"]]))
+
+
+def _print_approaches(approaches: list[Any], paths: tuple[str, ...]) -> None:
+    if approaches:
+        print("\nclosest approaches of neighbouring frequency branches (minima of their gap)")
+        rows = [[f"{a.modes[0] + 1}, {a.modes[1] + 1}", *a.coords.values(), a.gap, a.relative_gap,
+                 "crossing" if a.crossing else "approach"] for a in approaches]
+        print(table(["branches", *paths, "gap (rad/s)", "gap / ω", "kind"], rows))
 
 
 def _figure(p: Any, path: str, minima: list[tuple[str, Any]], labels: dict[str, str]) -> None:
@@ -127,7 +198,7 @@ def run(args: argparse.Namespace) -> int:
         raise ModelError("--label", f"names no swept path: {', '.join(unknown)} (swept: {', '.join(sweeps)})")
     axis = None if args.axis == "all" else args.axis
     options = dict(axis=axis, f=args.force, order=args.order, out=args.save, translation=args.translation,
-                   threads=args.threads, progress=not args.json)
+                   threads=args.threads, progress=not args.json, refine=args.refine, tol=args.tol)
     if args.scheduler is not None or args.workers is not None:
         from ..distributed import client_for, load_zarr
 
@@ -142,12 +213,23 @@ def run(args: argparse.Namespace) -> int:
         _figure(p, args.out, minima, labels)
     if args.csv:
         p.to_csv(args.csv)
+    boundaries = _boundaries(p)
+    if args.boundary_csv:
+        if not boundaries:
+            raise ModelError("--boundary-csv", "give --refine lfs (or significance, dominant) to locate boundaries")
+        _write_boundaries(boundaries, p.paths, args.boundary_csv)
+    approaches = p.refined.get(("approaches",), [])
     if args.json:
         print_json({
             "name": p.name, "axis": p.axis, "order": p.order, "dims": list(p.dims), "shape": list(p.shape),
             "coords": {k: v for k, v in p.coords.items()},
             "omega": p.omega, "k": p.k, "alpha_c": p.alpha_c, "lfs": p.lfs, "dominant": p.dominant,
+            "lfs_margin": p.lfs_margin,
             "minima": [minimum_record(a, m) for a, m in minima],
+            "boundaries": boundaries,
+            "approaches": [{"mode_indices": list(a.modes), "mode_numbers": [a.modes[0] + 1, a.modes[1] + 1],
+                            "coords": a.coords, "gap": a.gap, "relative_gap": a.relative_gap,
+                            "crossing": a.crossing} for a in approaches],
         })
         return 0
     print(f"{p.name}: portrait over {' × '.join(map(str, p.shape))} points ({', '.join(p.dims)}), "
@@ -158,7 +240,10 @@ def run(args: argparse.Namespace) -> int:
         rows = [[a, m.mode + 1, *m.coords.values(), m.value, "yes" if m.uncontrollable else ""] for a, m in minima]
         print("\nminima of α_c (tracked modes, numbered from 1 in frequency order at the sweep's first point)")
         print(table(["axis", "mode", *p.paths, "α_c (rad)", "uncontrollable"], rows))
-    for what, path in (("figure", args.out), ("results", args.save), ("CSV", args.csv)):
+    _print_boundaries(boundaries, p.paths)
+    _print_approaches(approaches, p.paths)
+    for what, path in (("figure", args.out), ("results", args.save), ("CSV", args.csv),
+                       ("boundaries", args.boundary_csv)):
         if path:
             print(f"wrote {what} {path}")
     return 0
@@ -192,7 +277,7 @@ def portrait_section(sc: Any, out_dir: str, say: Callable[[str], None]) -> dict[
     axes = plot.dynamic_portrait(p, minima=minima, label={angle: "solar-array drive angle (deg)"})
     save_figure(axes[0].figure, figures[0], dpi=110)
     grid = {length: np.linspace(0.5 * r2, 1.5 * r2, 41), angle: np.linspace(0.0, 180.0, 61)}
-    p2 = portrait(sc, grid, axis="z", order="frequency", progress=False)
+    p2 = portrait(sc, grid, axis="z", order="frequency", progress=False, refine="lfs")
     ax = plot.portrait_map(p2, "alpha_c", label={angle: "solar-array drive angle (deg)",
                                                  length: "outer wing length r₂ (m)"})
     save_figure(ax.figure, figures[1], dpi=110)

@@ -134,6 +134,18 @@ def _values(result: Any, quantity: str, control_axis: str | None) -> np.ndarray:
     return arr
 
 
+def _lfs_boundary(result: Any, control_axis: str | None) -> Any:
+    """The refined LFS boundary: the one ``portrait(refine="lfs")`` located, else
+    located now (needs the spacecraft), else None."""
+    key_axis = None if result.axis is not None else control_axis
+    for key, found in getattr(result, "refined", {}).items():
+        if key[:4] == ("boundary", "lfs", None, key_axis):
+            return found
+    if result.spacecraft is None or result.dims == ("point",):
+        return None
+    return result.boundary("lfs", control_axis=key_axis)
+
+
 def portrait_lines(
     result: Any,
     quantity: str = "omega",
@@ -145,6 +157,7 @@ def portrait_lines(
     minima: Any = None,
     legend: bool = True,
     label: Any = None,
+    lfs_boundary: bool = True,
     **style: Any,
 ) -> Any:
     """One family of the dynamic portrait: ω_i(λ), k_i(λ) or α_ci(λ) of every mode.
@@ -181,6 +194,11 @@ def portrait_lines(
     label : str or mapping of str to str, optional
         The x-axis label, or ``{path: label}`` (default: the path's last name
         and its unit, e.g. ``drive angle (deg)``).
+    lfs_boundary : bool, default True
+        On a 1-D portrait, mark the exact parameter values where the craft
+        becomes or stops being an LFS (:meth:`Portrait.boundary`, refined by
+        new solves unless ``portrait(refine="lfs")`` already did) with dotted
+        vertical lines.
     **style
         Passed to every mode's line.
 
@@ -227,6 +245,10 @@ def portrait_lines(
             # Staggered, so the numbers of minima at nearly one place stay legible.
             ax.annotate(str(m.mode + 1), (m.coords[dim], at_y), textcoords="offset points",
                         xytext=(4, 4 + 8 * (j % 3)), fontsize=7)
+    crossings = _lfs_boundary(result, control_axis) if lfs_boundary and len(result.dims) == 1 else None
+    for j, x_b in enumerate([] if crossings is None else crossings):
+        marks.append(ax.axvline(float(x_b), color="0.3", linestyle=":", linewidth=1.0,
+                                label="LFS boundary" if j == 0 else "_nolegend_"))
     ax.set_yscale("log")
     ax.set_xlabel(_x_label(result, dim, label))
     axis = result.axis or control_axis
@@ -337,7 +359,11 @@ def portrait_map(
     control_axis : {"x", "y", "z"}, optional
         For a three-axis portrait.
     lfs_boundary : bool, default True
-        Draw the boundary of the region where some mode is LFS-significant.
+        Draw the boundary of the region where the craft is an LFS: the zero
+        curve of its LFS margin S, every point refined by new solves
+        (:meth:`Portrait.boundary`; the one of ``portrait(refine="lfs")`` when
+        it was located then), or, for a portrait without its spacecraft, the
+        contour of S interpolated on the grid.
     label : mapping of str to str, optional
         ``{path: axis label}`` (default: each path's last name and its unit).
     **style
@@ -362,10 +388,17 @@ def portrait_map(
     mesh = ax.pcolormesh(x, y, z, shading="nearest", **style)
     what = _LABELS[quantity] + (" (largest over modes)" if mode is None else f", mode {mode + 1}")
     ax.figure.colorbar(mesh, ax=ax, label=what)
-    lfs = _values(result, "lfs", control_axis).any(axis=-1)
-    if lfs_boundary and lfs.any() and not lfs.all():
-        ax.contour(x, y, lfs.astype(float), levels=[0.5], colors="w", linewidths=2.0)
-        ax.contour(x, y, lfs.astype(float), levels=[0.5], colors="k", linewidths=0.8, linestyles="--")
+    margin = np.asarray(result.lfs_margin) if result.axis is not None else \
+        np.asarray(result.lfs_margin)[..., "xyz".index(control_axis)] if control_axis else None
+    if lfs_boundary and margin is not None and (margin >= 0).any() and not (margin >= 0).all():
+        curves = _lfs_boundary(result, control_axis)
+        if curves is None:
+            ax.contour(x, y, margin, levels=[0.0], colors="w", linewidths=2.0)
+            ax.contour(x, y, margin, levels=[0.0], colors="k", linewidths=0.8, linestyles="--")
+        else:
+            for c in curves:  # columns in dims order: (y, x)
+                ax.plot(c[:, 1], c[:, 0], color="w", linewidth=2.0)
+                ax.plot(c[:, 1], c[:, 0], color="k", linewidth=0.8, linestyle="--")
         ax.plot([], [], color="k", linestyle="--", label="LFS boundary")
         ax.legend(loc="lower right", bbox_to_anchor=(1.0, 1.0), fontsize="small", borderaxespad=0.2)
     ax.set_xlabel(_x_label(result, x_dim, label))

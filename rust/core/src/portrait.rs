@@ -18,6 +18,7 @@
 //! reported in tracked order: mode `i` of a line is the mode that was `i`-th in
 //! frequency at the line's first point.
 
+pub mod refine;
 mod rows;
 pub mod tracking;
 

@@ -9,6 +9,7 @@ mod loop_analysis;
 mod modal;
 mod phase;
 mod portrait;
+mod refine;
 mod structured;
 mod transfer;
 
@@ -47,6 +48,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(loop_analysis::loop_analyse, m)?)?;
     m.add_function(wrap_pyfunction!(loop_analysis::loop_portrait, m)?)?;
     m.add_function(wrap_pyfunction!(loop_analysis::loop_response, m)?)?;
+    m.add_function(wrap_pyfunction!(refine::refine, m)?)?;
     m.add_function(wrap_pyfunction!(structured::structured_modal, m)?)?;
     m.add_function(wrap_pyfunction!(transfer::transfer_polynomials, m)?)?;
     m.add_function(wrap_pyfunction!(transfer::structure_polynomials, m)?)?;
