@@ -75,7 +75,7 @@ def test_refine_prints_and_writes_the_refined_boundaries(capsys, tmp_path):
     code, out, _ = run_cli(capsys, *args, "--json")
     doc = json.loads(out)
     (record,) = doc["boundaries"]
-    assert record["quantity"] == "lfs" and record["mode"] is None and record["tol"] == 1e-10
+    assert record["quantity"] == "lfs" and record["mode_number"] is None and record["tol"] == 1e-10
     np.testing.assert_allclose(record["curves"][0], [[r[4], r[5]] for r in rows], rtol=1e-15)
     np.testing.assert_allclose(doc["lfs_margin"], p.lfs_margin, rtol=1e-12, atol=1e-13)
     code, out, _ = run_cli(capsys, "portrait", "geo_comsat", "--sweep", f"{ANGLE}=0:180:19", "--axis", "z",
@@ -94,7 +94,7 @@ def test_refine_modes_lists_crossings_and_veerings(capsys):
     p = flexcraft.portrait(flexcraft.examples.load("geo_comsat"), {ANGLE: np.linspace(0, 180, 19)}, axis="z",
                            order="tracked", progress=False)
     expect = p.approaches()
-    assert [a["modes"] for a in doc["approaches"]] == [list(a.modes) for a in expect] != []
+    assert [a["mode_indices"] for a in doc["approaches"]] == [list(a.modes) for a in expect] != []
     np.testing.assert_allclose([a["gap"] for a in doc["approaches"]], [a.gap for a in expect], rtol=1e-9)
 
 

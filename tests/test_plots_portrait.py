@@ -62,7 +62,7 @@ def test_dynamic_portrait_stacks_omega_k_alpha_with_tracked_colours_and_minima(t
     assert set(labels) <= {"minimum", "minimum below the scale", "LFS boundary"} and "minimum" in "".join(labels)
     # The exact LFS crossings, refined, as vertical marks on every panel.
     crossings = tracked.boundary("lfs")
-    marks = [ln for ln in alpha_ax.get_lines() if ln.get_linestyle() == ":"]
+    marks = [ln for ln in alpha_ax.get_lines() if ln.get_linestyle() == "-."]
     assert len(crossings) > 0 and [m.get_xdata()[0] for m in marks] == pytest.approx(list(crossings))
     assert not [ln for ln in k_ax.get_lines() if ln.get_marker() == "D"]
 

@@ -197,8 +197,8 @@ def portrait_lines(
     lfs_boundary : bool, default True
         On a 1-D portrait, mark the exact parameter values where the craft
         becomes or stops being an LFS (:meth:`Portrait.boundary`, refined by
-        new solves unless ``portrait(refine="lfs")`` already did) with dotted
-        vertical lines.
+        new solves unless ``portrait(refine="lfs")`` already did) with
+        dash-dotted vertical lines.
     **style
         Passed to every mode's line.
 
@@ -247,7 +247,7 @@ def portrait_lines(
                         xytext=(4, 4 + 8 * (j % 3)), fontsize=7)
     crossings = _lfs_boundary(result, control_axis) if lfs_boundary and len(result.dims) == 1 else None
     for j, x_b in enumerate([] if crossings is None else crossings):
-        marks.append(ax.axvline(float(x_b), color="0.3", linestyle=":", linewidth=1.0,
+        marks.append(ax.axvline(float(x_b), color="0.3", linestyle="-.", linewidth=1.0,
                                 label="LFS boundary" if j == 0 else "_nolegend_"))
     ax.set_yscale("log")
     ax.set_xlabel(_x_label(result, dim, label))
