@@ -99,8 +99,8 @@ def locate(coords: Sequence[np.ndarray], field: Field, *, tol: float = 1e-9) -> 
     --------
     >>> x = np.linspace(0.0, 2.0, 5)
     >>> f = Field("x² − 2", x**2 - 2.0, lambda a, b, tol, i: (np.sqrt(2.0) - a[:, 0]) / (b[:, 0] - a[:, 0]))
-    >>> locate([x], f)
-    array([1.41421356])
+    >>> [round(float(v), 8) for v in locate([x], f)]
+    [1.41421356]
     """
     coords = [np.asarray(c, dtype=float) for c in coords]
     values = np.asarray(field.values, dtype=float)

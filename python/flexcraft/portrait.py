@@ -472,8 +472,8 @@ class Portrait(Displayed):
         >>> sc = flexcraft.examples.load("geo_comsat")
         >>> wings = "solar_panel[0].drive_angle_deg|-solar_panel[1].drive_angle_deg"
         >>> p = flexcraft.portrait(sc, {wings: np.linspace(0, 180, 7)}, axis="z", progress=False)
-        >>> np.round(p.boundary("lfs"), 6)   # the same from any grid that brackets them
-        array([ 23.818982, 157.919952])
+        >>> [round(float(b), 6) for b in p.boundary("lfs")]   # the same from any grid that brackets them
+        [23.818982, 157.919952]
         >>> bool(p.lfs_margin[0] > 0 > p.lfs_margin[3])   # an LFS at 0°, not at 90°
         True
         """
