@@ -74,6 +74,31 @@ def test_a_two_dimensional_grid_and_progress(craft):
     assert seen[-1] == (6, 6) and len(seen) == 3
 
 
+@pytest.mark.parametrize("quantity, level", [("stable", 0.0), ("phase_margin_deg", 30.0)])
+def test_boundaries_of_the_loop_are_where_the_loop_of_their_own_model_changes(craft, quantity, level):
+    """Each refined crossing is bracketed, tol of the range away on either side,
+    by the standalone loop of the modal model solved there: unstable against
+    stable, or a phase margin below the level against one above it."""
+    sc, c = craft
+    angles = np.linspace(0.0, 180.0, 19)
+    tol = 1e-6
+    mp = flexcraft.margin_portrait(sc, {WINGS: angles}, c, axis="z", sample_time=0.1, progress=False)
+    found = mp.boundary(quantity, level=level, tol=tol)
+    assert found.size == 2 and np.all(np.diff(found) > 0)
+
+    def side(angle):
+        a = flexcraft.loop_analysis(flexcraft.modal_model(at_angle(sc, angle), axis="z"), c, sample_time=0.1)
+        return a.stable if quantity == "stable" else a.phase_margin_deg >= level
+
+    for x in found:
+        # At most one grid step from a grid point whose verdict differs from the other side's.
+        step = 3 * tol * 180.0
+        assert side(x - step) != side(x + step), x
+    grid_changes = angles[:-1][np.diff(mp.stable.astype(int)) != 0] if quantity == "stable" else None
+    if grid_changes is not None:
+        assert np.all(np.abs(found - grid_changes - 5.0) <= 5.0)
+
+
 def test_margin_portrait_errors(craft):
     sc, c = craft
     with pytest.raises(ModelError, match="single-axis"):
@@ -83,6 +108,11 @@ def test_margin_portrait_errors(craft):
     assert err.value.path == "damping"
     with pytest.raises(ModelError, match="did you mean|unknown|no "):
         flexcraft.margin_portrait(sc, {"solar_panel[0].drive_angle": [0.0]}, c, axis="z", progress=False)
+    mp = flexcraft.margin_portrait(sc, {WINGS: [0.0, 90.0]}, c, axis="z", progress=False)
+    with pytest.raises(ModelError, match="quantity"):
+        mp.boundary("mode_cl_damping")
+    with pytest.raises(ModelError, match="product grid"):
+        flexcraft.margin_portrait(sc, [{WINGS: 0.0}, {WINGS: 90.0}], c, axis="z", progress=False).boundary()
 
 
 # -- figures -----------------------------------------------------------------------

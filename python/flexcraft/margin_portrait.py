@@ -30,6 +30,7 @@ import numpy as np
 
 from . import _core, _inputs
 from ._display import Displayed, Report
+from .boundaries import Field, locate
 from ._linear_controller import zpk_of
 from ._loop_spec import DEFAULT_DAMPING, lag
 from .errors import ModelError
@@ -114,6 +115,9 @@ class MarginPortrait(Displayed):
     damping: np.ndarray
     name: str
     spacecraft: Spacecraft = field(repr=False)
+    #: The loop's options as given to :func:`margin_portrait` (controller,
+    #: damping, sampling, lags, ...), for the new solves of :meth:`boundary`.
+    options: dict[str, Any] = field(repr=False, default_factory=dict)
 
     @property
     def shape(self) -> tuple[int, ...]:
@@ -152,6 +156,97 @@ class MarginPortrait(Displayed):
             i = np.unravel_index(int(np.argmin(arr)), arr.shape)
             out[f"mode_cl_damping[{m}]"] = (float(arr[i]), self.point(i))
         return out
+
+    def boundary(self, quantity: str = "stable", *, level: float = 0.0, tol: float = 1e-9) -> Any:
+        """Where the loop changes between grid points, located by new loop solves.
+
+        Parameters
+        ----------
+        quantity : {"stable", "gain_margin_db", "phase_margin_deg", "delay_margin", \
+"modulus_margin", "disk_margin"}, default "stable"
+            ``"stable"``: where the closed loop turns unstable (or stable again).
+            A margin: where it crosses ``level`` (in its own unit: dB, deg, s or
+            dimensionless).
+        level : float, default 0.0
+            The margin's threshold, e.g. ``6.0`` dB or ``30.0`` deg.
+        tol : float, default 1e-9
+            Tolerance on each crossing, a fraction of the parameter's range.
+
+        Returns
+        -------
+        ndarray or list of ndarray
+            As :meth:`flexcraft.Portrait.boundary`: the sorted parameter values
+            (1-D grid), curves of (m, 2) points (2-D), or (m, N) crossing points
+            on grid edges (N-D).
+
+        Raises
+        ------
+        ModelError
+            For an unknown quantity, a list-of-points grid, or a portrait whose
+            loop options are unknown (not made by :func:`margin_portrait`).
+
+        Notes
+        -----
+        A margin jumps where a crossing appears or vanishes (a mode's gain peak
+        rising through 0 dB), so each crossing is located by bisection on the
+        sign, which assumes no continuity: about log₂(1/tol) batched loop solves
+        for all crossings together. A crossing pair within one grid step is
+        missed, as for the portrait's boundaries.
+
+        Examples
+        --------
+        >>> import numpy as np, flexcraft
+        >>> from flexcraft.control import LinearController
+        >>> sc = flexcraft.examples.load("geo_comsat")
+        >>> j = flexcraft.modal_model(sc, axis="z").inertia
+        >>> pd = LinearController.from_bandwidth(j, 0.05, 0.7, rolloff=(2, 0.5))
+        >>> wings = "solar_panel[0].drive_angle_deg|-solar_panel[1].drive_angle_deg"
+        >>> mp = flexcraft.margin_portrait(sc, {wings: np.linspace(0, 180, 19)}, pd, axis="z",
+        ...                                sample_time=0.1, progress=False)
+        >>> mp.boundary("stable").size
+        2
+        """
+        if self.dims == ("point",):
+            raise ModelError("boundary", "needs a product grid, not a list of points")
+        if not self.options:
+            raise ModelError("boundary", "needs the loop's options: make the portrait with margin_portrait()")
+        if quantity == "stable":
+            def signed(mp: MarginPortrait) -> np.ndarray:
+                return np.where(np.asarray(mp.stable), 1.0, -1.0)
+        elif quantity in WORST:
+            level = float(_inputs.finite_array(level, "level", ndim=0))
+
+            def signed(mp: MarginPortrait) -> np.ndarray:
+                return np.asarray(getattr(mp, quantity), dtype=float) - level
+        else:
+            raise ModelError("quantity", f"must be 'stable' or one of {list(WORST)}, got {quantity!r}")
+
+        def roots(start: np.ndarray, end: np.ndarray, t_tol: np.ndarray, index: np.ndarray) -> np.ndarray:
+            return self._bisect(signed, start, end, t_tol)
+
+        field_ = Field(quantity, signed(self), roots)
+        return locate([np.asarray(self.coords[d]) for d in self.dims], field_, tol=tol)
+
+    def _solve(self, at: np.ndarray) -> MarginPortrait:
+        """The loop at the (m, N) parameter points ``at`` (a list of points)."""
+        points = [dict(zip(self.dims, map(float, row))) for row in at]
+        return margin_portrait(self.spacecraft, points, axis=self.axis, progress=False, **self.options)
+
+    def _bisect(self, signed: Any, a: np.ndarray, b: np.ndarray, t_tol: np.ndarray) -> np.ndarray:
+        """Sign changes of ``signed`` on the segments a → b, to ``t_tol`` in t ∈ [0, 1]
+        (NaN where the ends have one sign): all segments bisected together."""
+        ends = signed(self._solve(np.concatenate([a, b]))) >= 0.0
+        low = ends[: len(a)]
+        bracket = low != ends[len(a):]
+        lo, hi = np.zeros(len(a)), np.ones(len(a))
+        steps = int(np.ceil(np.log2(1.0 / max(float(np.min(t_tol[bracket], initial=0.5)), 1e-15))))
+        for _ in range(steps if bracket.any() else 0):
+            mid = 0.5 * (lo + hi)
+            at = a[bracket] + mid[bracket, None] * (b[bracket] - a[bracket])
+            same = np.ones(len(a), dtype=bool)
+            same[bracket] = (signed(self._solve(at)) >= 0.0) == low[bracket]
+            lo, hi = np.where(same, mid, lo), np.where(same, hi, mid)
+        return np.where(bracket, 0.5 * (lo + hi), np.nan)
 
     def _report(self) -> Report:
         n = int(np.prod(self.shape))
@@ -259,5 +354,9 @@ def margin_portrait(
     return MarginPortrait(
         dims=("point",) if points else tuple(paths_), coords={p: np.asarray(c) for p, c in zip(paths_, columns)},
         axis=str(axis), sample_time=t, delay=d, damping=np.broadcast_to(z, (n_modes,)).copy(), name=sc.name,
-        spacecraft=sc, **arrays,
+        spacecraft=sc, options={
+            "controller": controller, "damping": damping, "sample_time": sample_time, "delay": delay,
+            "sensor_lag": sensor_lag, "actuator_lag": actuator_lag, "translation": translation,
+            "threads": threads, "cluster_tol": cluster_tol,
+        }, **arrays,
     )
