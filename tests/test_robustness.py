@@ -340,6 +340,23 @@ def test_pd_with_a_tiny_kp_matches_the_matrix_exponential():
     np.testing.assert_allclose(sim.alpha, _closed_loop_reference(LIGHT, 1e-30, 1.0, x0, t), rtol=0, atol=1e-12)
 
 
+@pytest.mark.parametrize(("kp", "kd", "name"), [(1e300, 1.0, "kp"), (1e20, 1.0, "kp"), (2.0, 1e300, "kd"),
+                                               (2.0, 1e30, "kd"), (1e300, 1e300, "kp")])
+def test_pd_gains_beyond_what_double_precision_resolves_name_the_gain(kp, kd, name):
+    # Refused from the inputs (ε‖F‖ against the hub-fixed mode), not left to a
+    # warning or an overflow that fires on some CPUs and BLAS kernels only.
+    for x0 in (None, (0.01, 0.0)):
+        with np.errstate(all="warn"), pytest.raises(flexcraft.ModelError, match=rf"^{name}: .* too stiff"):
+            flexcraft.simulate(LIGHT, PD(kp, kd, torque_limit=1.0), t_end=2.0, x0=x0, progress=False)
+
+
+def test_a_stiff_pd_loop_below_the_refusal_keeps_the_energy_balance():
+    # kp = 1e14 N·m/rad (a 4e5 rad/s loop) is accepted and still exact: the energy
+    # the loop removes is the work its torque did (independent bookkeeping).
+    sim = flexcraft.simulate(LIGHT, PD(1e14, 1.0), t_end=2.0, x0=(0.0, 0.01), progress=False)
+    np.testing.assert_allclose(sim.energy - sim.energy[0], sim.work, rtol=0, atol=1e-9 * sim.energy[0])
+
+
 @settings(max_examples=25, deadline=None)
 @given(log_kp=st.floats(-30.0, 6.0), log_kd=st.floats(-8.0, 4.0), rate=st.floats(-1e-2, 1e-2))
 def test_pd_over_many_orders_of_kp_and_kd_matches_the_matrix_exponential(log_kp, log_kd, rate):

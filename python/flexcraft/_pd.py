@@ -85,10 +85,40 @@ def _closed_loop(pl: Plant, kp: float, kd: float) -> tuple[np.ndarray, np.ndarra
     c_rate[1] = 1.0
     c_rate[3::2] = pl.gain[:, 0]
     g = kp * c_att + kd * c_rate
-    closed = a - np.outer(b, g)
-    lam, vec = np.linalg.eig(closed)
-    _refine(closed, lam, vec)
-    return lam, vec, np.linalg.inv(vec), g, closed
+    with np.errstate(all="ignore"):
+        closed = a - np.outer(b, g)
+        norm = np.linalg.norm(closed, 1)
+    # eig resolves a pole only to ε‖F‖₁: the flexible poles, which a stiff loop
+    # clamps towards the hub-fixed frequencies (≥ ω₁/√(1 + Σk)), must stay far
+    # above that. A gain beyond it (or one that overflows F) is refused from the
+    # inputs; the decomposition's own overflow (whether a warning fires depends
+    # on the CPU and the BLAS) is checked on its results.
+    clamped = np.min(pl.omega) / np.sqrt(1 + np.sum(pl.gain[:, 0] ** 2) / pl.rigid[0, 0]) if n else np.inf
+    if not np.isfinite(norm) or np.finfo(float).eps * norm > _RESOLVED * clamped:
+        _refuse(kp, kd, np.linalg.norm(b) * np.linalg.norm(c_att), np.linalg.norm(b) * np.linalg.norm(c_rate), norm)
+    with np.errstate(all="ignore"):
+        lam, vec = np.linalg.eig(closed)
+        lam, vec = lam.astype(complex), vec.astype(complex)  # refined pairs may leave the real axis
+        _refine(closed, lam, vec)
+        inv = np.linalg.inv(vec)
+    if not all(np.all(np.isfinite(x)) for x in (lam, vec, inv)):
+        _refuse(kp, kd, np.linalg.norm(b) * np.linalg.norm(c_att), np.linalg.norm(b) * np.linalg.norm(c_rate), norm)
+    return lam, vec, inv, g, closed
+
+
+#: Fraction of the lowest hub-fixed frequency the eigen-solver's absolute error
+#: ε‖F‖₁ may reach. On a 690 kg·m² craft with a 2 rad/s hub-fixed mode this
+#: refuses kp above about 4e14 N·m/rad (a 7e5 rad/s loop); its decomposition
+#: still came out right, after refinement, at 1e18 and went wrong at 1e20.
+_RESOLVED = 1e-3
+
+
+def _refuse(kp: float, kd: float, kp_scale: float, kd_scale: float, norm: float) -> None:
+    """Raise the ModelError naming the gain whose term dominates the closed loop."""
+    name, value, unit = ("kp", kp, "N·m/rad") if kp * kp_scale >= kd * kd_scale else ("kd", kd, "N·m·s/rad")
+    raise ModelError(name, f"{value:g} {unit} gives a closed loop (‖F‖₁ = {norm:.3g} 1/s) too stiff for double "
+                           "precision to resolve the flexible modes: a gain far outside any physical range (check "
+                           "the units)")
 
 
 #: A linear arc whose modal amplitudes w = V⁻¹z₀ (unit eigenvectors) exceed
