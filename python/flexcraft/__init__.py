@@ -7,6 +7,7 @@ in ``_deg``.
 
 from . import examples
 from .errors import (
+    ClosedLoopWarning,
     ConditioningError,
     FlexcraftError,
     FlexcraftWarning,
@@ -41,6 +42,7 @@ __version__ = "0.1.0"
 __all__ = [
     "Classification",
     "ClosedLoopSweep",
+    "ClosedLoopWarning",
     "DoublePhasePlane",
     "EffectiveMass",
     "ConditioningError",

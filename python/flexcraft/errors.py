@@ -23,8 +23,8 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["ConditioningError", "FlexcraftError", "FlexcraftWarning", "ModelError", "ModelWarning",
-           "PlausibilityWarning", "SolverError"]
+__all__ = ["ClosedLoopWarning", "ConditioningError", "FlexcraftError", "FlexcraftWarning", "ModelError",
+           "ModelWarning", "PlausibilityWarning", "SolverError"]
 
 
 class FlexcraftError(Exception):
@@ -73,6 +73,18 @@ class FlexcraftWarning(UserWarning):
     a look (a likely unit slip, a resumed run), never a wrong answer.
 
     Filter them as a family, e.g. ``warnings.simplefilter("error", FlexcraftWarning)``.
+    """
+
+
+class ClosedLoopWarning(FlexcraftWarning):
+    """A closed-loop run that diverges or limit-cycles outside its band without
+    capturing, or fires thruster pulses below the minimum impulse bit
+    (:func:`flexcraft.simulate`'s ``min_impulse_bit``).
+
+    Examples
+    --------
+    >>> issubclass(ClosedLoopWarning, UserWarning)
+    True
     """
 
 

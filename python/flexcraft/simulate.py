@@ -24,12 +24,13 @@ from __future__ import annotations
 
 import sys
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
 
-from . import _core
+from . import _capture, _core
+from ._display import Displayed, Report
 from ._inputs import finite_array, whole
 from .control import PD, PWPF, OpenLoop, Relay, Sampled
 from .errors import ModelError, SolverError
@@ -41,7 +42,7 @@ G0 = 9.80665  # m/s², standard gravity for the specific impulse
 
 
 @dataclass(frozen=True)
-class Simulation:
+class Simulation(Displayed):
     """Time histories and totals of a closed-loop run.
 
     Shapes are given for a single-axis model; a three-axis model adds a
@@ -82,6 +83,25 @@ class Simulation:
         Final state at t_end, [θ̄, θ̄̇, η_1, η̇_1, …] with m axes and n modes:
         rigid attitude (rad) and rate (rad/s), then the mass-normalised modal
         coordinates η_i (α̃_i = c_i η_i, so rad·√(kg·m²)) and their rates.
+    capture_band : None, or (m,) ndarray, rad
+        The band capture is judged against: ``simulate``'s ``band``, else a
+        relay's dead band; None for other laws.
+    capture_time : float or None, s
+        First output time from which α stays within ±capture_band (every
+        axis) to t_end, judged on the samples ``t``, for a final stay longer
+        than any earlier passage through the band; None otherwise (or without
+        a band).
+    outcome : str or None
+        ``"captured"``; for a run that has not: ``"converging"``, ``"limit
+        cycle"`` or ``"diverging"`` (excursions beyond the band shrinking,
+        steady or growing: see ``growth``), ``"undecided"`` (fewer than four
+        excursions); None without a band.
+    growth : float or None
+        Largest excess |α| − band over the last quarter of the excursions
+        beyond the band, over that of the quarter before (> 1.02: diverging,
+        < 0.9: converging); None unless classed.
+    pulses : (n_pulses,) ndarray, N·m·s
+        Impulse of every thruster pulse (on-off laws; all axes, by start time).
     """
 
     t: np.ndarray
@@ -102,6 +122,31 @@ class Simulation:
     modal_energy: np.ndarray
     model_name: str = ""
     state: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    capture_band: Any = None
+    capture_time: float | None = None
+    outcome: str | None = None
+    growth: float | None = None
+    pulses: np.ndarray = field(default_factory=lambda: np.zeros(0))
+
+    def _report(self) -> Report:
+        one = np.ndim(self.impulse) == 0
+        title = [f"{self.model_name or 'model'}: closed loop over {self.t[-1]:g} s, {self.switch_times.size} switches, "
+                 f"{self.firings} firings, impulse {np.sum(self.impulse):.6g} N·m·s"]
+        point = self.pointing()
+        rows = [[name, *np.atleast_1d(v)] for name, v in
+                (("max |α| (rad)", point["max"]), ("rms α (rad)", point["rms"]), ("impulse (N·m·s)", self.impulse))]
+        headers = ["", *(["value"] if one else ["x", "y", "z"])]
+        return Report(title, headers, rows, [self._capture_line()])
+
+    def _capture_line(self) -> str:
+        """One line saying whether, when and how the run captured."""
+        if self.capture_band is None:
+            return "capture: no band (give simulate(..., band=...))"
+        band = "±" + "/".join(f"{b:.3g}" for b in self.capture_band) + " rad"
+        if self.capture_time is not None:
+            return f"captured in {band} at t = {self.capture_time:.6g} s"
+        why = f" (excursions ×{self.growth:.3g})" if self.growth is not None else ""
+        return f"not captured in {band} by t = {self.t[-1]:.6g} s: {self.outcome}{why}"
 
     def pointing(self, *, after: float = 0.0) -> dict[str, Any]:
         """Pointing-error statistics of α over t ≥ ``after``: max |α|, RMS, mean (rad)."""
@@ -136,6 +181,8 @@ def simulate(
     max_switches: int = 1_000_000,
     progress: Any = True,
     chunk: int = 65536,
+    band: Any = None,
+    min_impulse_bit: Any = None,
 ) -> Simulation:
     """Fly a control law on the modal physical model, exactly.
 
@@ -168,19 +215,34 @@ def simulate(
         Constant-torque segments (relay, PWPF), arcs (PD) or samples (sampled
         law) per chunk of work, between progress reports and Ctrl-C checks.
         The result does not depend on it.
+    band : float or (3,) array_like, rad, optional
+        Capture band: the run has captured from the first output time after
+        which |α| ≤ band on every axis to t_end (``Simulation.capture_time``).
+        Default: a relay's dead band; no capture judged for other laws.
+    min_impulse_bit : float, N·m·s, optional
+        The thrusters' minimum impulse bit: a :class:`ClosedLoopWarning` says
+        how many pulses deliver less. Default: off.
 
     Returns
     -------
     Simulation
         Time histories at ``t_eval`` (rad, rad/s, N·m), switching instants (s),
-        firings, impulse (N·m·s), energy and work (J).
+        firings, impulse (N·m·s), energy and work (J), capture (s) and pulses
+        (N·m·s).
 
     Raises
     ------
     ModelError
-        Bad law, horizon, times or state.
+        Bad law, horizon, times, state, band or minimum impulse bit.
     SolverError
         A switching search that does not settle, or a law that chatters.
+
+    Warns
+    -----
+    ClosedLoopWarning
+        A run that has not captured and diverges or limit-cycles outside its
+        band (a relay without a rate term, ``lead = 0``, does), or pulses
+        below ``min_impulse_bit``.
 
     Examples
     --------
@@ -188,8 +250,8 @@ def simulate(
     >>> from flexcraft.control import Relay
     >>> m = flexcraft.modal_model(flexcraft.examples.load("eo_smallsat"), "x")
     >>> sim = flexcraft.simulate(m, Relay(0.05, 1e-3, hysteresis=2e-4, lead=2.0), t_end=200.0, x0=(0.01, 0.0))
-    >>> sim.firings > 0
-    True
+    >>> sim.firings > 0, sim.outcome
+    (True, 'captured')
     """
     flown = model if truth is None else truth
     if truth is not None and (truth.axis != model.axis):
@@ -205,16 +267,26 @@ def simulate(
     max_switches = whole(max_switches, "max_switches", 1, 2**62)
     pl = plant(flown, damping)
     state0 = pl.state_from_user(x0)
+    capture_band = _capture.band_of(law, band, pl.axes)
+    if min_impulse_bit is not None:
+        min_impulse_bit = float(finite_array(min_impulse_bit, "min_impulse_bit", ndim=0))
+        if min_impulse_bit <= 0:
+            raise ModelError("min_impulse_bit", f"must be > 0 N·m·s (None: no check), got {min_impulse_bit}")
     name = getattr(flown, "name", "")
     bar = Progress(progress, t_end, "simulate", "s")
     try:
         with np.errstate(over="raise"):
-            return _run(pl, law, state0, t_end, t_eval, max_switches, chunk, bar, name)
+            sim = _run(pl, law, state0, t_end, t_eval, max_switches, chunk, bar, name)
     except FloatingPointError:
         raise SolverError("the response overflows double precision: a torque, gain or initial state far beyond "
                           "any physical range (check the units)") from None
     finally:
         bar.close()
+    capture = _capture.judge(sim.t, sim.alpha, capture_band)
+    pulses = _capture.pulses(sim.bounds, sim.segment_torque) if sim.firings else np.zeros(0)
+    _capture.warn(capture, pulses, min_impulse_bit, t_end)
+    return replace(sim, capture_band=capture_band, capture_time=capture.time, outcome=capture.outcome,
+                   growth=capture.growth, pulses=pulses)
 
 
 def _run(pl: Plant, law: Any, state0: np.ndarray, t_end: float, t_eval: np.ndarray, max_switches: int, chunk: int,
