@@ -11,7 +11,7 @@ import pytest
 
 from flexcraft import plot
 from flexcraft.control import OpenLoop, Relay
-from flexcraft.errors import ModelError
+from flexcraft.errors import ClosedLoopWarning, ModelError
 from flexcraft.modal import ModalModel
 from flexcraft.phase import alpha_star, double_phase_plane
 from flexcraft.simulate import simulate
@@ -92,3 +92,73 @@ def test_fig7_with_the_equivalent_process_ring():
     other = equivalent_process(ModalModel(**{**m.__dict__, "omega": m.omega * 1.5}), 0.01, seed=0)
     with pytest.raises(ModelError, match="equivalent"):
         plot.washout_plane(dpp, equivalent=other)
+
+
+def _relay_run(t_end=300.0, **kw):
+    return simulate(M, Relay(0.5, 2e-3, hysteresis=5e-4, lead=2.0), t_end=t_end, x0=(0.02, 0.0), **kw)
+
+
+def test_closed_loop_history_has_three_panels_with_the_dead_band_capture_and_exact_torque():
+    sim = _relay_run()
+    att, rate, torque = plot.closed_loop_history(sim)
+    assert len(att.figure.axes) == 3
+    assert att.get_ylabel() == "attitude α (rad)" and rate.get_ylabel() == "rate α̇ (rad/s)"
+    assert torque.get_ylabel() == "torque Γ (N·m)" and torque.get_xlabel() == "time t (s)"
+    bands = sorted(line.get_ydata()[0] for line in att.lines if line.get_linestyle() == "--")
+    assert bands == [-2e-3, 2e-3]
+    (cap,) = [line for line in att.lines if line.get_label().startswith("captured at")]
+    assert cap.get_xdata()[0] == sim.capture_time
+    assert att.get_title().startswith("t: captured in ±0.002 rad at t = ")
+    np.testing.assert_array_equal(rate.lines[0].get_ydata(), sim.rate)
+    # The torque panel draws the exact segments (every pulse), not the samples.
+    (steps,) = torque.patches
+    np.testing.assert_array_equal(steps.get_data().edges, sim.bounds)
+    assert f"{sim.firings} firings" in [t.get_text() for t in torque.get_legend().get_texts()][-1]
+    att.figure.canvas.draw()
+    with pytest.raises(ModelError, match="^ax: must be three Axes"):
+        plot.closed_loop_history(sim, ax=[att])
+
+
+def test_double_phase_plane_draws_the_relay_switching_lines():
+    sim = _relay_run()
+    dpp = double_phase_plane(sim, M)
+    ax = plot.double_phase_plane(dpp)
+    fire = [line for line in ax.lines if line.get_label().startswith("fire")]
+    stop = [line for line in ax.lines if line.get_label().startswith("stop")]
+    assert len(fire) == len(stop) == 1 and len([ln for ln in ax.lines if ln.get_color() == "C2"]) == 4
+    # σ = α + τ ω_d β = δ: the line through (δ, 0) with slope −1/(τ ω_d).
+    assert fire[0]._xy1 == (2e-3, 0.0) and fire[0]._slope == pytest.approx(-1 / (2.0 * dpp.omega_d))
+    with pytest.warns(ClosedLoopWarning, match="limit-cycles"):
+        no_lead = double_phase_plane(simulate(M, Relay(0.5, 2e-3), t_end=20.0, x0=(0.02, 0.0)), M)
+    vertical = [ln for ln in plot.double_phase_plane(no_lead).lines if ln.get_color() == "C2"]
+    assert sorted(ln.get_xdata()[0] for ln in vertical) == [-2e-3, 2e-3]
+
+
+def test_a_coarse_run_is_resampled_exactly_for_the_fastest_drawn_mode():
+    # 2001 samples over 600 s (0.3 s) of a drawn 2 rad/s mode (3.1 s, α̃_c 6 % of
+    # the dominant one): polygons; the plane re-evaluates the exact history at
+    # 40 samples per period instead, and agrees with a finely sampled run of the
+    # same law at the same times.
+    m = ModalModel(**{**M.__dict__, "k": np.array([3.0, 3.0]), "participation": np.sqrt(np.array([3.0, 3.0]) / 100)})
+    law = Relay(0.5, 2e-3, hysteresis=5e-4, lead=2.0)
+    dpp = double_phase_plane(simulate(m, law, t_end=600.0, x0=(0.02, 0.0)), m)
+    step = 2 * np.pi / 2.0 / 40
+    assert np.max(np.diff(dpp.t)) <= step * (1 + 1e-12) and dpp.t[-1] == 600.0
+    ref = double_phase_plane(simulate(m, law, t_end=600.0, x0=(0.02, 0.0), t_eval=dpp.t), m)
+    np.testing.assert_array_equal(ref.t, dpp.t)
+    # The core's run and the re-evaluation round differently (3e-13 rad measured
+    # over 600 s): 1e-10 of the initial error.
+    np.testing.assert_allclose(dpp.composite, ref.composite, rtol=0, atol=2e-12)
+    np.testing.assert_allclose(dpp.rigid, ref.rigid, rtol=0, atol=2e-12)
+    np.testing.assert_array_equal(dpp.centre, ref.centre)
+
+
+def test_washout_plane_tick_labels_do_not_overlap():
+    dpp = double_phase_plane(_relay_run(), M)
+    ax = plot.washout_plane(dpp)
+    ax.figure.canvas.draw()
+    renderer = ax.figure.canvas.get_renderer()
+    for ticks in (ax.get_xticklabels(), ax.get_yticklabels()):
+        boxes = [t.get_window_extent(renderer) for t in ticks if t.get_text() and t.get_visible()]
+        assert len(boxes) >= 3
+        assert not any(a.overlaps(b) for i, a in enumerate(boxes) for b in boxes[i + 1:])

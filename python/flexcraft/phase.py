@@ -295,6 +295,8 @@ class DoublePhasePlane:
     width : float, rad
         w = χ α̃_cd at the largest |f| of the run (eq. 20); 0 for a run
         without torque.
+    law : object
+        The law flown (its switching lines are drawn for a relay), or None.
     """
 
     omega_d: float
@@ -313,6 +315,7 @@ class DoublePhasePlane:
     composite_rho: np.ndarray
     chi: float
     width: float
+    law: Any = None
 
     @property
     def mean_radius(self) -> float:
@@ -320,8 +323,23 @@ class DoublePhasePlane:
         return float(np.mean(self.composite_rho))
 
 
-def double_phase_plane(sim: Any, model: Any, *, mode: int | None = None) -> DoublePhasePlane:
+#: Samples per period of the fastest drawn mode (a circle of 40 chords is
+#: within 0.3 % of its radius), and the most samples a resampled plane takes.
+SAMPLES_PER_PERIOD, MAX_SAMPLES = 40, 400_000
+
+#: Modes drawn in the wash-out ring: α̃_ci above this fraction of α̃_cd.
+DRAWN = 1e-2
+
+
+def double_phase_plane(sim: Any, model: Any, *, mode: int | None = None,
+                       samples_per_period: int = SAMPLES_PER_PERIOD) -> DoublePhasePlane:
     """The double phase plane of a single-axis :class:`Simulation`.
+
+    The plane is sampled at ``samples_per_period`` points per period of the
+    fastest drawn mode (the mode shown and every mode with α̃_ci ≥ 1 % of
+    α̃_cd): a run sampled more coarsely is re-evaluated exactly from its
+    initial state and torque history (at most 400,000 samples), except a PD
+    run, whose own samples are used.
 
     Parameters
     ----------
@@ -331,6 +349,8 @@ def double_phase_plane(sim: Any, model: Any, *, mode: int | None = None) -> Doub
         The single-axis model flown (gives J, ω, k).
     mode : int, optional
         The mode whose circle is drawn (default: the dominant one, largest α̃_c).
+    samples_per_period : int, default 40
+        Samples per period of the fastest drawn mode.
 
     Returns
     -------
@@ -341,20 +361,23 @@ def double_phase_plane(sim: Any, model: Any, *, mode: int | None = None) -> Doub
     w, k = _mode(model, d)
     if sim.modal.ndim != 2 or sim.modal.shape[1] != model.n_modes:
         raise ModelError("sim", f"must be a single-axis simulation of this model ({model.n_modes} modes)")
-    f = np.asarray(sim.torque, dtype=float) / float(model.inertia)
+    spp = whole(samples_per_period, "samples_per_period", 4, MAX_SAMPLES)
+    drawn = (ring["alpha_c"] >= DRAWN * ring["alpha_c"][ring["dominant"]]) | (np.arange(model.n_modes) == d)
+    t, rigid, rigid_rate, modal, modal_rate, torque = _fine(sim, model, 2 * np.pi / np.max(model.omega[drawn]) / spp)
+    f = torque / float(model.inertia)
     centre = k * f / w**2
-    flex, flex_beta = sim.modal[:, d], sim.modal_rate[:, d] / w
+    flex, flex_beta = modal[:, d], modal_rate[:, d] / w
     csum = np.outer(f, model.k / model.omega**2).sum(axis=1)
-    comp, comp_beta = sim.modal.sum(axis=1), sim.modal_rate.sum(axis=1) / w
+    comp, comp_beta = modal.sum(axis=1), modal_rate.sum(axis=1) / w
     fmax = float(np.max(np.abs(f))) if f.size else 0.0
     ring_f = washout(model, fmax if fmax > 0 else 1.0)
     scale = 1.0 if fmax > 0 else 0.0
     return DoublePhasePlane(
         omega_d=w,
         dominant=d,
-        t=sim.t,
-        rigid=sim.rigid,
-        rigid_beta=sim.rigid_rate / w,
+        t=t,
+        rigid=rigid,
+        rigid_beta=rigid_rate / w,
         flex=flex,
         flex_beta=flex_beta,
         composite=comp,
@@ -367,7 +390,28 @@ def double_phase_plane(sim: Any, model: Any, *, mode: int | None = None) -> Doub
         composite_rho=np.hypot(comp_beta, comp - csum),
         chi=ring_f["chi"],
         width=ring_f["width"] * scale,
+        law=getattr(sim, "law", None),
     )
+
+
+def _fine(sim: Any, model: Any, step: float) -> tuple[np.ndarray, ...]:
+    """(t, ᾱ, ᾱ̇, α̃, α̃̇, Γ) of a run at most ``step`` s apart: the run's own samples
+    when they are that fine (or it cannot be re-evaluated), else the exact
+    closed form from its initial state over its constant-torque segments."""
+    from .control import PD
+
+    t = np.asarray(sim.t, dtype=float)
+    coarse = t.size < 2 or np.max(np.diff(t)) > step
+    if not coarse or isinstance(sim.law, PD) or np.size(sim.initial_state) == 0:
+        return t, sim.rigid, sim.rigid_rate, sim.modal, sim.modal_rate, np.asarray(sim.torque, dtype=float)
+    n = int(min(MAX_SAMPLES, np.ceil((t[-1] - t[0]) / step) + 1))
+    fine = np.linspace(t[0], t[-1], n)
+    pl = plant(model, sim.damping)
+    seg = np.reshape(sim.segment_torque, (-1, 1))
+    states = _core.phase_sample(pl.arrays, sim.initial_state, sim.bounds, seg, fine)
+    gain = pl.gain[:, 0]
+    held = seg[np.clip(np.searchsorted(sim.bounds, fine, side="right") - 1, 0, len(seg) - 1), 0]
+    return fine, states[:, 0], states[:, 1], states[:, 2::2] * gain, states[:, 3::2] * gain, held
 
 
 @dataclass(frozen=True)

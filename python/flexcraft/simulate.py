@@ -102,6 +102,14 @@ class Simulation(Displayed):
         < 0.9: converging); None unless classed.
     pulses : (n_pulses,) ndarray, N·m·s
         Impulse of every thruster pulse (on-off laws; all axes, by start time).
+    law : object
+        The law flown (None for a result built outside :func:`simulate`).
+    initial_state : (2m + 2n,) ndarray, rad and rad/s
+        State at t = 0, laid out as ``state``: with ``bounds``,
+        ``segment_torque`` and ``damping`` it gives the exact response at any
+        time (not for a PD law, whose torque is not piecewise constant).
+    damping : (n_modes,) ndarray
+        Modal damping ratios ζ_i flown.
     """
 
     t: np.ndarray
@@ -127,6 +135,9 @@ class Simulation(Displayed):
     outcome: str | None = None
     growth: float | None = None
     pulses: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    law: Any = None
+    initial_state: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    damping: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
     def _report(self) -> Report:
         one = np.ndim(self.impulse) == 0
@@ -286,7 +297,7 @@ def simulate(
     pulses = _capture.pulses(sim.bounds, sim.segment_torque) if sim.firings else np.zeros(0)
     _capture.warn(capture, pulses, min_impulse_bit, t_end)
     return replace(sim, capture_band=capture_band, capture_time=capture.time, outcome=capture.outcome,
-                   growth=capture.growth, pulses=pulses)
+                   growth=capture.growth, pulses=pulses, law=law, initial_state=state0, damping=pl.zeta)
 
 
 def _run(pl: Plant, law: Any, state0: np.ndarray, t_end: float, t_eval: np.ndarray, max_switches: int, chunk: int,

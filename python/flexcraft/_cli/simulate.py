@@ -31,6 +31,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--damping", type=float, default=0.0, help="modal damping ratio ζ of every mode")
     p.add_argument("--t-end", type=float, required=True, help="duration, s")
     p.add_argument("--samples", type=int, default=2001, help="output samples (default 2001)")
+    p.add_argument("--band", type=float, default=None,
+                   help="capture band, rad (default: the relay's dead band; none for other laws)")
+    p.add_argument("--min-impulse-bit", type=float, default=None,
+                   help="warn on thruster pulses below this impulse, N·m·s (default: off)")
     p.add_argument("--out", default=None, help="write the time histories to this figure (png, pdf, svg)")
     add_translation(p)
     add_json(p)
@@ -66,7 +70,8 @@ def run(args: argparse.Namespace) -> int:
     model = modal_model(sc, args.axis, translation=args.translation)
     law = make_law(args, model)
     sim = simulate(model, law, t_end=args.t_end, t_eval=np.linspace(0.0, args.t_end, args.samples),
-                   x0=(args.alpha0, args.rate0), damping=args.damping)
+                   x0=(args.alpha0, args.rate0), damping=args.damping, band=args.band,
+                   min_impulse_bit=args.min_impulse_bit)
     if args.out:
         from matplotlib.figure import Figure
 
@@ -79,7 +84,8 @@ def run(args: argparse.Namespace) -> int:
         fig.suptitle(f"{sc.name}, axis {args.axis}: {args.law}")
         save_figure(fig, args.out, dpi=130)
     totals = {"firings": sim.firings, "impulse": sim.impulse, "pointing": sim.pointing(),
-              "modal_energy": sim.modal_energy}
+              "modal_energy": sim.modal_energy, "capture_time": sim.capture_time, "outcome": sim.outcome,
+              "capture_band": sim.capture_band, "pulses": sim.pulses}
     if args.json:
         print_json({"axis": args.axis, "law": args.law, "t": sim.t, "alpha": sim.alpha, "rate": sim.rate,
                     "torque": sim.torque, "switch_times": sim.switch_times, **totals,
@@ -89,6 +95,7 @@ def run(args: argparse.Namespace) -> int:
     print(f"  switches {sim.switch_times.size}, firings {sim.firings}, impulse {sim.impulse:.6g} N·m·s")
     print(f"  |α| max {totals['pointing']['max']:.6g} rad, rms {totals['pointing']['rms']:.6g} rad")
     print(f"  residual flexible energy {np.sum(sim.modal_energy):.6g} J")
+    print(f"  {sim._capture_line()}")
     if args.out:
         print(f"  wrote {args.out}")
     return 0

@@ -23,7 +23,8 @@ _QUANTITIES = {
 def double_phase_plane(dpp: Any, *, ax: Any = None, **style: Any) -> Any:
     """Fig. 6: the rigid trajectory (ᾱ, β̄) and the dominant flexure circle
     drawn about the moving rigid point, i.e. the describing point
-    (ᾱ + α̃_d, β̄ + β̃_d) of the true motion.
+    (ᾱ + α̃_d, β̄ + β̃_d) of the true motion; for a relay run, its switching
+    lines σ = α + τω_d β = ±δ (fire) and ±(δ − h) (stop).
 
     Parameters
     ----------
@@ -42,12 +43,33 @@ def double_phase_plane(dpp: Any, *, ax: Any = None, **style: Any) -> Any:
     ax.plot(dpp.rigid + dpp.flex, dpp.rigid_beta + dpp.flex_beta, color="C3",
             label=f"with mode {dpp.dominant + 1} (ᾱ + α̃_d, β̄ + β̃_d)", **style)
     ax.plot(dpp.rigid[-1:], dpp.rigid_beta[-1:], "o", color="C0")
+    _switching_lines(ax, dpp)
     ax.set_xlabel("attitude (rad)")
     ax.set_ylabel(f"scaled rate β = α̇/ω_d (rad), ω_d = {dpp.omega_d:.4g} rad/s")
     ax.set_title("Double phase plane (rigid mode and dominant flexure mode)")
     ax.grid(True, alpha=0.3)
     ax.legend()
     return ax
+
+
+def _switching_lines(ax: Any, dpp: Any) -> None:
+    """A relay's lines σ = α + τ α̇ = ±δ and ±(δ − h) in the (α, β = α̇/ω_d) plane."""
+    from ..control import Relay
+
+    if not isinstance(dpp.law, Relay):
+        return
+    (_, db, hy, lead, _), = (values for _, values in dpp.law.native(1))
+    for level, style, what in ((db, "-", f"fire: σ = ±δ = ±{db:.3g} rad"),
+                               (db - hy, ":", f"stop: σ = ±(δ − h) = ±{db - hy:.3g} rad")):
+        if what.startswith("stop") and hy == 0:
+            continue
+        for sign in (1, -1):
+            label = what if sign > 0 else None
+            if lead > 0:  # α + τ ω_d β = ±level: slope −1/(τ ω_d)
+                ax.axline((sign * level, 0.0), slope=-1.0 / (lead * dpp.omega_d), color="C2", linestyle=style,
+                          linewidth=1, label=label)
+            else:
+                ax.axvline(sign * level, color="C2", linestyle=style, linewidth=1, label=label)
 
 
 def washout_plane(dpp: Any, *, equivalent: Any = None, ax: Any = None, **style: Any) -> Any:
@@ -90,6 +112,15 @@ def washout_plane(dpp: Any, *, equivalent: Any = None, ax: Any = None, **style: 
         ax.plot(dpp.flex - dpp.centre + alpha_r, dpp.flex_beta + beta_r, color="C0", linewidth=0.6,
                 label=f"mode {dpp.dominant + 1} + equivalent process (eq. 21)", **style)
     ax.set_aspect("equal", adjustable="datalim")
+    # Radii of 1e-4 rad and less: few ticks, the power of ten set apart, so
+    # the labels of the equal-aspect plane do not run into each other.
+    from matplotlib.ticker import MaxNLocator, ScalarFormatter
+
+    for axis in (ax.xaxis, ax.yaxis):
+        axis.set_major_locator(MaxNLocator(nbins=5))
+        fmt = ScalarFormatter(useMathText=True)
+        fmt.set_powerlimits((-2, 2))
+        axis.set_major_formatter(fmt)
     ax.set_xlabel("α̃ − α̃_cΣ(u) (rad)")
     ax.set_ylabel("β̃ = α̃̇/ω_d (rad)")
     ax.set_title(f"Wash-out double phase plane: χ = {dpp.chi:.3g}, w = {dpp.width:.3g} rad")
