@@ -156,8 +156,11 @@ def test_a_coarse_run_is_resampled_exactly_for_the_fastest_drawn_mode():
 def test_washout_plane_tick_labels_do_not_overlap():
     dpp = double_phase_plane(_relay_run(), M)
     ax = plot.washout_plane(dpp)
-    ax.figure.canvas.draw()
-    renderer = ax.figure.canvas.get_renderer()
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    canvas = FigureCanvasAgg(ax.figure)
+    canvas.draw()
+    renderer = canvas.get_renderer()
     for ticks in (ax.get_xticklabels(), ax.get_yticklabels()):
         boxes = [t.get_window_extent(renderer) for t in ticks if t.get_text() and t.get_visible()]
         assert len(boxes) >= 3
