@@ -153,15 +153,23 @@ def test_a_coarse_run_is_resampled_exactly_for_the_fastest_drawn_mode():
     np.testing.assert_array_equal(dpp.centre, ref.centre)
 
 
-def test_washout_plane_tick_labels_do_not_overlap():
-    dpp = double_phase_plane(_relay_run(), M)
-    ax = plot.washout_plane(dpp)
+@pytest.mark.parametrize("size", [(7.0, 4.2), (3.0, 3.0), (2.5, 2.5)])
+def test_washout_plane_tick_labels_do_not_overlap(size):
+    # The ring's radii are small (1e-5 to 1e-2 rad) and its scales equal: with the
+    # data limits widened after the ticks were chosen, 2.5-inch planes ran their
+    # x labels together.
     from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
 
-    canvas = FigureCanvasAgg(ax.figure)
-    canvas.draw()
-    renderer = canvas.get_renderer()
-    for ticks in (ax.get_xticklabels(), ax.get_yticklabels()):
-        boxes = [t.get_window_extent(renderer) for t in ticks if t.get_text() and t.get_visible()]
-        assert len(boxes) >= 3
-        assert not any(a.overlaps(b) for i, a in enumerate(boxes) for b in boxes[i + 1:])
+    for torque in (1.0, 1e-3):
+        fig = Figure(figsize=size, layout="constrained")
+        ax = plot.washout_plane(double_phase_plane(simulate(M, OpenLoop(torque), t_end=60.0), M), ax=fig.add_subplot())
+        canvas = FigureCanvasAgg(fig)
+        canvas.draw()
+        renderer = canvas.get_renderer()
+        for axis, ticks in ((ax.xaxis, ax.get_xticklabels()), (ax.yaxis, ax.get_yticklabels())):
+            lo, hi = sorted(axis.get_view_interval())
+            boxes = [t.get_window_extent(renderer) for t, at in zip(ticks, axis.get_ticklocs())
+                     if t.get_text() and lo <= at <= hi]
+            assert len(boxes) >= 3
+            assert not any(a.overlaps(b) for i, a in enumerate(boxes) for b in boxes[i + 1:])

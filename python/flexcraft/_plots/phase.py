@@ -111,13 +111,14 @@ def washout_plane(dpp: Any, *, equivalent: Any = None, ax: Any = None, **style: 
         alpha_r, beta_r = equivalent.at(dpp.t)
         ax.plot(dpp.flex - dpp.centre + alpha_r, dpp.flex_beta + beta_r, color="C0", linewidth=0.6,
                 label=f"mode {dpp.dominant + 1} + equivalent process (eq. 21)", **style)
-    ax.set_aspect("equal", adjustable="datalim")
-    # Radii of 1e-4 rad and less: few ticks, the power of ten set apart, so
-    # the labels of the equal-aspect plane do not run into each other.
+    # Equal scales by shrinking the box (not the data limits, which would widen
+    # the x axis after its ticks were chosen for the box), ticks as many as the
+    # box holds, their power of ten set apart: the labels never run together.
+    ax.set_aspect("equal", adjustable="box")
     from matplotlib.ticker import MaxNLocator, ScalarFormatter
 
     for axis in (ax.xaxis, ax.yaxis):
-        axis.set_major_locator(MaxNLocator(nbins=5))
+        axis.set_major_locator(MaxNLocator(nbins="auto", steps=[1, 2, 2.5, 5, 10]))
         fmt = ScalarFormatter(useMathText=True)
         fmt.set_powerlimits((-2, 2))
         axis.set_major_formatter(fmt)
