@@ -75,13 +75,14 @@ def run(args: argparse.Namespace) -> int:
     if args.out:
         from matplotlib.figure import Figure
 
-        from ..plot import time_history
+        from ..plot import closed_loop_history, time_history
 
-        fig = Figure(figsize=(9, 7), layout="constrained")
-        grid = fig.subplots(2, 2)
-        for ax, q in zip(grid.ravel(), ("alpha", "rate", "torque", "modal")):
-            time_history(sim, quantity=q, ax=ax)
-        fig.suptitle(f"{sc.name}, axis {args.axis}: {args.law}")
+        fig = Figure(figsize=(8, 9.5), layout="constrained")
+        panels = fig.subplots(4, 1, sharex=True)
+        closed_loop_history(sim, ax=panels[:3],
+                            title=f"{sc.name}, axis {args.axis}, {args.law}: {sim._capture_line()}")
+        time_history(sim, quantity="modal", ax=panels[3])
+        panels[2].set_xlabel("")
         save_figure(fig, args.out, dpi=130)
     totals = {"firings": sim.firings, "impulse": sim.impulse, "pointing": sim.pointing(),
               "modal_energy": sim.modal_energy, "capture_time": sim.capture_time, "outcome": sim.outcome,
@@ -113,9 +114,11 @@ def demo_section(sc, out_dir: str, say) -> dict:
 
     m = modal_model(sc, "z")
     # 10 N·m of thrust (two 10 N jets on a 0.5 m arm each), 0.05 rad initial error.
+    # The rate term (lead) is what takes energy out: half the dominant period
+    # captures geo_comsat in 43 s (lead 0 never does; see the simulation guide).
     gamma, f = 10.0, 10.0 / m.inertia
     period = 2 * np.pi / float(m.omega[int(np.argmax(m.alpha_c()))])
-    law = Relay(gamma, 2e-3, hysteresis=5e-4, lead=0.3 * period, min_on=0.05)
+    law = Relay(gamma, 2e-3, hysteresis=5e-4, lead=0.5 * period, min_on=0.05)
     t_end = 20 * period
     sim = simulate(m, law, t_end=t_end, t_eval=np.linspace(0, t_end, 8001), x0=(0.05, 0.0))
     dpp = double_phase_plane(sim, m)
@@ -128,14 +131,14 @@ def demo_section(sc, out_dir: str, say) -> dict:
         save_figure(ax.figure, path, dpi=130)
         figures.append(path)
     hist = os.path.join(out_dir, "relay_time_history_z.png")
-    ax = plot.time_history(sim, quantity="alpha")
-    save_figure(ax.figure, hist, dpi=130)
+    panels = plot.closed_loop_history(sim, title=f"{sc.name}: relay about z, {sim._capture_line()}")
+    save_figure(panels[0].figure, hist, dpi=130)
     figures.append(hist)
-    say(f"relay capture about z: {sim.firings} firings, impulse {sim.impulse:.4g} N·m·s, "
+    say(f"relay capture about z: {sim._capture_line()}; {sim.firings} firings, impulse {sim.impulse:.4g} N·m·s, "
         f"|α| ≤ {sim.pointing(after=t_end / 2)['max']:.3g} rad over the second half")
     say(f"dominant mode {dpp.dominant + 1}: ω_d = {dpp.omega_d:.4g} rad/s, χ = {dpp.chi:.3g}, ring width "
         f"w = {dpp.width:.3g} rad, α* = {alpha_star(m, f):.3g} rad")
     for p in figures:
         say(f"wrote {p}")
-    return {"firings": sim.firings, "impulse": sim.impulse, "chi": dpp.chi, "width": dpp.width,
-            "mean_radius": dpp.mean_radius, "figures": figures}
+    return {"firings": sim.firings, "impulse": sim.impulse, "capture_time": sim.capture_time, "outcome": sim.outcome,
+            "chi": dpp.chi, "width": dpp.width, "mean_radius": dpp.mean_radius, "figures": figures}
