@@ -96,7 +96,7 @@ class Simulation(Displayed):
         cycle"`` or ``"diverging"`` (excursions beyond the band shrinking,
         steady or growing: see ``growth``), ``"undecided"`` (fewer than four
         excursions); None without a band.
-    growth : float or None
+    growth : float or None, dimensionless
         Largest excess |α| − band over the last quarter of the excursions
         beyond the band, over that of the quarter before (> 1.02: diverging,
         < 0.9: converging); None unless classed.
