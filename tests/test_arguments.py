@@ -41,8 +41,8 @@ CASES = [
     ("portrait", lambda **kw: flexcraft.portrait(SMALL, {"hub.mass": [900.0, 1000.0]}, **({"progress": False} | kw)),
      ["axis", "f", "order", "track", "reference_time", "mac_min", "cluster_tol", "chunk", "threads", "solver"]),
     ("simulate", lambda **kw: flexcraft.simulate(LIGHT, RELAY, **({"t_end": 5.0, "progress": False} | kw)),
-     ["t_end", "t_eval", "x0", "damping", "max_switches", "chunk"]),
-    ("double_phase_plane", lambda **kw: flexcraft.double_phase_plane(SIM, LIGHT, **kw), ["mode"]),
+     ["t_end", "t_eval", "x0", "damping", "max_switches", "chunk", "band", "min_impulse_bit"]),
+    ("double_phase_plane", lambda **kw: flexcraft.double_phase_plane(SIM, LIGHT, **kw), ["mode", "samples_per_period"]),
     ("sweep_closed_loop",
      lambda **kw: flexcraft.sweep_closed_loop(SMALL, {"hub.mass": [900.0]}, RELAY,
                                               **({"axis": "y", "t_end": 2.0, "progress": False} | kw)),
@@ -129,6 +129,7 @@ def _plots():
         ("rigid_vs_flexible", lambda **kw: plot.rigid_vs_flexible(flexcraft.classify(MODEL), **kw), ["mode", "f"]),
         ("slew_plane", lambda **kw: plot.slew_plane(flight, **kw), ["reference", "mode"]),
         ("time_history", lambda **kw: plot.time_history(SIM, **kw), ["quantity"]),
+        ("closed_loop_history", lambda **kw: plot.closed_loop_history(SIM, **kw), ["ax", "title"]),
         ("washout_plane", lambda **kw: plot.washout_plane(dpp, **kw), ["equivalent"]),
     ]
 

@@ -42,6 +42,8 @@ def judge(t: np.ndarray, alpha: np.ndarray, band: np.ndarray | None) -> Capture:
     ``alpha`` ((n_t,) or (n_t, m), rad) sampled at ``t`` against ``band`` ((m,), rad)."""
     if band is None:
         return Capture(None, None, None)
+    if len(t) == 0:
+        return Capture(None, "undecided", None)
     worst = np.max(np.abs(alpha.reshape(len(t), -1)) / band, axis=1)  # > 1: outside the band
     outside = np.nonzero(worst > 1.0)[0]
     if outside.size == 0:
@@ -98,16 +100,11 @@ def warn(capture: Capture, pulse_impulse: np.ndarray, min_impulse_bit: float | N
 
 def band_of(law: Any, band: Any, axes: int) -> np.ndarray | None:
     """The capture band per axis (rad): ``band`` if given, else a relay's dead band, else None."""
-    from ._inputs import finite_array
-    from .control import Relay, per_axis
-    from .errors import ModelError
+    from .control import Relay, _param, per_axis
 
     if band is None:
         return per_axis(law.deadband, axes, "deadband") if isinstance(law, Relay) else None
-    arr = per_axis(finite_array(band, "band"), axes, "band")
-    if np.any(arr <= 0):
-        raise ModelError("band", f"must be > 0 rad, got {band!r}")
-    return arr
+    return per_axis(_param(band, "band", strict=True), axes, "band")
 
 
 def _longest_passage(t: np.ndarray, outside: np.ndarray) -> float:
