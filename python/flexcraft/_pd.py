@@ -94,15 +94,21 @@ def _closed_loop(pl: Plant, kp: float, kd: float) -> tuple[np.ndarray, np.ndarra
     # inputs; the decomposition's own overflow (whether a warning fires depends
     # on the CPU and the BLAS) is checked on its results.
     clamped = np.min(pl.omega) / np.sqrt(1 + np.sum(pl.gain[:, 0] ** 2) / pl.rigid[0, 0]) if n else np.inf
+    # The gain named is the one whose term dominates F.
+    name, value, unit = (("kp", kp, "N·m/rad") if kp * np.linalg.norm(c_att) >= kd * np.linalg.norm(c_rate)
+                         else ("kd", kd, "N·m·s/rad"))
+    refused = ModelError(name, f"{value:g} {unit} gives a closed loop (‖F‖₁ = {norm:.3g} 1/s) too stiff for double "
+                               "precision to resolve the flexible modes: a gain far outside any physical range "
+                               "(check the units)")
     if not np.isfinite(norm) or np.finfo(float).eps * norm > _RESOLVED * clamped:
-        _refuse(kp, kd, np.linalg.norm(b) * np.linalg.norm(c_att), np.linalg.norm(b) * np.linalg.norm(c_rate), norm)
+        raise refused
     with np.errstate(all="ignore"):
         lam, vec = np.linalg.eig(closed)
         lam, vec = lam.astype(complex), vec.astype(complex)  # refined pairs may leave the real axis
         _refine(closed, lam, vec)
         inv = np.linalg.inv(vec)
     if not all(np.all(np.isfinite(x)) for x in (lam, vec, inv)):
-        _refuse(kp, kd, np.linalg.norm(b) * np.linalg.norm(c_att), np.linalg.norm(b) * np.linalg.norm(c_rate), norm)
+        raise refused
     return lam, vec, inv, g, closed
 
 
@@ -112,13 +118,6 @@ def _closed_loop(pl: Plant, kp: float, kd: float) -> tuple[np.ndarray, np.ndarra
 #: still came out right, after refinement, at 1e18 and went wrong at 1e20.
 _RESOLVED = 1e-3
 
-
-def _refuse(kp: float, kd: float, kp_scale: float, kd_scale: float, norm: float) -> None:
-    """Raise the ModelError naming the gain whose term dominates the closed loop."""
-    name, value, unit = ("kp", kp, "N·m/rad") if kp * kp_scale >= kd * kd_scale else ("kd", kd, "N·m·s/rad")
-    raise ModelError(name, f"{value:g} {unit} gives a closed loop (‖F‖₁ = {norm:.3g} 1/s) too stiff for double "
-                           "precision to resolve the flexible modes: a gain far outside any physical range (check "
-                           "the units)")
 
 
 #: A linear arc whose modal amplitudes w = V⁻¹z₀ (unit eigenvectors) exceed

@@ -390,7 +390,7 @@ def double_phase_plane(sim: Any, model: Any, *, mode: int | None = None,
         composite_rho=np.hypot(comp_beta, comp - csum),
         chi=ring_f["chi"],
         width=ring_f["width"] * scale,
-        law=getattr(sim, "law", None),
+        law=sim.law,
     )
 
 

@@ -141,8 +141,10 @@ class Simulation(Displayed):
 
     def _report(self) -> Report:
         one = np.ndim(self.impulse) == 0
-        title = [f"{self.model_name or 'model'}: closed loop over {self.t[-1]:g} s, {self.switch_times.size} switches, "
-                 f"{self.firings} firings, impulse {np.sum(self.impulse):.6g} N·m·s"]
+        title = [f"{self.model_name or 'model'}: closed loop over {self.bounds[-1]:g} s, {self.switch_times.size} "
+                 f"switches, {self.firings} firings, impulse {np.sum(self.impulse):.6g} N·m·s"]
+        if not self.t.size:  # no output times: the totals only
+            return Report(title, [], [], [self._capture_line()])
         point = self.pointing()
         rows = [[name, *np.atleast_1d(v)] for name, v in
                 (("max |α| (rad)", point["max"]), ("rms α (rad)", point["rms"]), ("impulse (N·m·s)", self.impulse))]
@@ -157,7 +159,7 @@ class Simulation(Displayed):
         if self.capture_time is not None:
             return f"captured in {band} at t = {self.capture_time:.6g} s"
         why = f" (excursions ×{self.growth:.3g})" if self.growth is not None else ""
-        return f"not captured in {band} by t = {self.t[-1]:.6g} s: {self.outcome}{why}"
+        return f"not captured in {band} by t = {self.bounds[-1]:.6g} s: {self.outcome}{why}"
 
     def pointing(self, *, after: float = 0.0) -> dict[str, Any]:
         """Pointing-error statistics of α over t ≥ ``after``: max |α|, RMS, mean (rad)."""
