@@ -101,7 +101,7 @@ def test_a_band_judges_any_law_and_only_a_relay_has_one_by_default():
     last_out = sim.t[np.nonzero(np.abs(sim.alpha) > 1e-3)[0][-1]]
     assert sim.capture_time == pytest.approx(last_out + sim.t[1], abs=1e-9) and sim.outcome == "captured"
     assert "no band" in str(simulate(FLEX, law, t_end=10.0))
-    for kw, name in [({"band": -1.0}, "band"), ({"band": [1e-3, 1e-3]}, "band"), ({"min_impulse_bit": 0.0}, "min_impulse_bit"),
-                     ({"min_impulse_bit": np.nan}, "min_impulse_bit")]:
+    for kw, name in [({"band": -1.0}, "band"), ({"band": [1e-3, 1e-3]}, "band"),
+                     ({"min_impulse_bit": 0.0}, "min_impulse_bit"), ({"min_impulse_bit": np.nan}, "min_impulse_bit")]:
         with pytest.raises(ModelError, match=rf"^{name}:"):
             simulate(FLEX, law, t_end=1.0, **kw)

@@ -63,6 +63,7 @@ def test_fe_appendage_reproduces_the_explicit_beam_it_came_from():
         assert a.k.sum() == pytest.approx(b.k.sum(), rel=2e-2)
 
 
+@pytest.mark.filterwarnings("ignore::flexcraft.errors.ClosedLoopWarning")  # a lead-free relay: flows, not captures
 def test_new_elements_flow_through_portrait_classification_and_simulation():
     from flexcraft.control import Relay
 

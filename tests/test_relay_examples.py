@@ -83,7 +83,8 @@ def test_the_examples_are_found():
     assert len(_commands()) >= 2 and len(_python_blocks()) >= 3
 
 
-@pytest.mark.parametrize(("path", "line", "cmd"), _commands(), ids=lambda v: _rel(v) if isinstance(v, pathlib.Path) else str(v))
+@pytest.mark.parametrize(("path", "line", "cmd"), _commands(),
+                         ids=lambda v: _rel(v) if isinstance(v, pathlib.Path) else str(v))
 def test_every_relay_command_captures_and_says_so(path, line, cmd, capsys):
     args = [a.replace("FILE", "geo_comsat") for a in shlex.split(cmd)[1:]]
     if "--out" in args:  # the figure is tested elsewhere

@@ -54,6 +54,7 @@ def test_minimum_impulse_bit_cycle():
     assert sim.impulse == pytest.approx(gamma * tm * sim.firings, rel=1e-9)
 
 
+@pytest.mark.filterwarnings("ignore::flexcraft.errors.ClosedLoopWarning")  # switching, not capture, is checked
 @settings(max_examples=15, deadline=None)
 @given(
     db=st.floats(1e-3, 2e-2),
@@ -264,6 +265,7 @@ def test_progress_line_on_stderr_only_for_long_runs(monkeypatch, capsys):
         simulate(FLEX, law, t_end=1.0, chunk=0)
 
 
+@pytest.mark.filterwarnings("ignore::flexcraft.errors.ClosedLoopWarning")  # switching, not capture, is checked
 def test_a_rigid_craft_on_three_axes_flies_as_its_three_single_axes():
     # A hub with no appendage has no flexible mode: the three-axis relay loop
     # panicked on it (the sensor read an empty output matrix column by column).

@@ -92,9 +92,10 @@ def warn(capture: Capture, pulse_impulse: np.ndarray, min_impulse_bit: float | N
     if min_impulse_bit is not None:
         short = pulse_impulse < min_impulse_bit
         if np.any(short):
+            shortest = float(np.min(pulse_impulse))
             warnings.warn(f"{int(short.sum())} of {pulse_impulse.size} thruster pulses deliver less than the minimum "
-                          f"impulse bit {min_impulse_bit:g} N·m·s (shortest {float(np.min(pulse_impulse)):.3g} N·m·s): "
-                          "real thrusters cannot fire them; raise the law's min_on or its hysteresis",
+                          f"impulse bit {min_impulse_bit:g} N·m·s (shortest {shortest:.3g} N·m·s): real thrusters "
+                          "cannot fire them; raise the law's min_on or its hysteresis",
                           ClosedLoopWarning, stacklevel=3)
 
 

@@ -97,9 +97,9 @@ def _closed_loop(pl: Plant, kp: float, kd: float) -> tuple[np.ndarray, np.ndarra
     # The gain named is the one whose term dominates F.
     name, value, unit = (("kp", kp, "N·m/rad") if kp * np.linalg.norm(c_att) >= kd * np.linalg.norm(c_rate)
                          else ("kd", kd, "N·m·s/rad"))
-    refused = ModelError(name, f"{value:g} {unit} gives a closed loop (‖F‖₁ = {norm:.3g} 1/s) too stiff for double "
-                               "precision to resolve the flexible modes: a gain far outside any physical range "
-                               "(check the units)")
+    refused = ModelError(name, f"{value:g} {unit} gives a closed loop (‖F‖₁ = {norm:.3g} 1/s) too stiff for "
+                               "double precision to resolve the flexible modes: a gain far outside any physical "
+                               "range (check the units)")
     if not np.isfinite(norm) or np.finfo(float).eps * norm > _RESOLVED * clamped:
         raise refused
     with np.errstate(all="ignore"):
