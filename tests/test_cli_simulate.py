@@ -47,11 +47,8 @@ def test_a_horizon_beyond_the_float_range_is_one_line_without_a_warning(capsys):
 
 
 def test_the_capture_is_in_the_json_and_the_text_and_agrees_with_python(capsys):
-    import pytest
-
     import flexcraft
     from flexcraft.control import Relay
-    from flexcraft.errors import ClosedLoopWarning
 
     args = ["simulate", "geo_comsat", "--axis", "z", "--law", "relay", "--torque", "10", "--deadband", "1e-3",
             "--hysteresis", "2e-4", "--alpha0", "0.01", "--t-end", "200"]
@@ -63,10 +60,12 @@ def test_the_capture_is_in_the_json_and_the_text_and_agrees_with_python(capsys):
     assert out["capture_band"] == [1e-3] and len(out["pulses"]) == out["firings"]
     assert main([*args, "--lead", "2"]) == 0
     assert f"captured in ±0.001 rad at t = {sim.capture_time:.6g} s" in capsys.readouterr().out
-    # Without the rate term: not captured, and warned.
-    with pytest.warns(ClosedLoopWarning, match="diverges"):
-        assert main([*args, "--json"]) == 0
-    out = json.loads(capsys.readouterr().out)
+    # Without the rate term: not captured, and warned (one line on stderr).
+    assert main([*args, "--json"]) == 0
+    captured = capsys.readouterr()
+    out = json.loads(captured.out)
     assert out["capture_time"] is None and out["outcome"] == "diverging"
-    with pytest.warns(ClosedLoopWarning, match="thruster pulses deliver less than the minimum impulse bit 0.3"):
-        assert main([*args, "--lead", "2", "--min-impulse-bit", "0.3"]) == 0
+    assert captured.err.startswith("flexcraft simulate: warning: the closed loop diverges")
+    assert main([*args, "--lead", "2", "--min-impulse-bit", "0.3"]) == 0
+    err = capsys.readouterr().err
+    assert "warning: " in err and "thruster pulses deliver less than the minimum impulse bit 0.3 N·m·s" in err
