@@ -89,6 +89,9 @@ class MarginPortrait(Displayed):
     damping : (n_modes,) ndarray, dimensionless
     name : str
     spacecraft : Spacecraft
+    options : dict
+        The loop's options as given to :func:`margin_portrait` (controller,
+        damping, sampling, lags, ...), for the new solves of :meth:`boundary`.
     """
 
     dims: tuple[str, ...]
@@ -115,8 +118,6 @@ class MarginPortrait(Displayed):
     damping: np.ndarray
     name: str
     spacecraft: Spacecraft = field(repr=False)
-    #: The loop's options as given to :func:`margin_portrait` (controller,
-    #: damping, sampling, lags, ...), for the new solves of :meth:`boundary`.
     options: dict[str, Any] = field(repr=False, default_factory=dict)
 
     @property
