@@ -73,9 +73,9 @@ CASES = [
     ("Sampled fn", lambda **kw: flexcraft.simulate(LIGHT, Sampled(kw.get("law_fn", lambda t, y: -0.1 * y[0]), 0.1), t_end=2.0, progress=False),
      ["law_fn"]),
     ("fit_solar_panel",
-     lambda **kw: flexcraft.fit_solar_panel(**({"mass": 60.0, "inertia": [300.0, 20.0, 300.0],
-                                                "frequencies": [1.0, 2.0]} | kw)),
-     ["mass", "inertia", "frequencies", "initial", "fixed", "weights", "tol"]),
+     lambda **kw: flexcraft.fit_solar_panel(**({"mass": 60.0, "inertia": [20.0, 300.0],
+                                                "frequencies_hz": {"bending": 0.2, "torsion": 0.6}} | kw)),
+     ["mass", "frequencies_hz", "span", "chord", "inertia", "span_tolerance", "fixed", "ties", "initial", "tol"]),
 ]
 
 

@@ -163,19 +163,23 @@ def _moments(mass: float, span: float | None, chord: float | None, inertia: Any)
                              "(a uniform plate's moments are then used)")
         with np.errstate(all="ignore"):
             j = np.array([mass * np.float64(chord) ** 2 / 12.0, mass * np.float64(span) ** 2 / 3.0])
-        where = "mass"
+        for value, size, name in zip(j, (chord, span), ("chord", "span")):
+            if not (np.isfinite(value) and value > 0):
+                culprit = name if abs(np.log(size)) > abs(np.log(mass)) else "mass"
+                raise ModelError(culprit, "gives moments of inertia outside the float range; give SI values (kg, m)")
     else:
         if chord is not None:
             raise ModelError("chord", "only sets the moments when inertia is not given: give one of them")
         j = _inputs.finite_array(inertia, "inertia")
         if j.shape not in ((2,), (3,)) or np.any(j <= 0):
             raise ModelError("inertia", f"must be 2 or 3 moments (J_a, J_w[, J_n]) > 0, kg·m², got {inertia!r}")
-        if j.size == 3 and abs(j[2] - j[0] - j[1]) > 1e-3 * j[2]:
-            raise ModelError("inertia", f"J_n = {j[2]:g} must be J_a + J_w = {j[0] + j[1]:g} (within 0.1 %): "
+        with np.errstate(all="ignore"):
+            total = j[0] + j[1]
+        if not np.isfinite(total):
+            raise ModelError("inertia", "J_a + J_w overflows; give SI values (kg·m²)")
+        if j.size == 3 and abs(j[2] - total) > 1e-3 * j[2]:
+            raise ModelError("inertia", f"J_n = {j[2]:g} must be J_a + J_w = {total:g} (within 0.1 %): "
                              "the lumped panel is flat")
-        where = "inertia"
-    if not np.all(np.isfinite(j) & (j > 0)):
-        raise ModelError(where, "gives moments of inertia outside the float range; give SI values (kg, m)")
     return np.array([j[0], j[1], j[0] + j[1]])
 
 
@@ -212,13 +216,14 @@ def _start(j: np.ndarray, omega: list[tuple[str, float]], given: dict[int, float
     return x
 
 
-def _assign(modes: PanelModes, targets: list[tuple[str, int]]) -> np.ndarray:
-    """The mode meeting each target: the largest energy shares of its type, then
-    within each type the targets in ascending order on the modes in ascending order."""
-    cols = [MODE_TYPES.index(kind) for kind, _ in targets]
+def _assign(modes: PanelModes, kinds: list[str]) -> np.ndarray:
+    """The mode meeting each target (of these kinds): the largest energy shares of
+    its kind, then within a kind the targets in ascending order on the modes in
+    ascending order."""
+    cols = [MODE_TYPES.index(kind) for kind in kinds]
     _, chosen = scipy.optimize.linear_sum_assignment(-modes.energy[:, cols].T)
     for kind in MODE_TYPES:
-        rows = [i for i, (t, _) in enumerate(targets) if t == kind]
+        rows = [i for i, t in enumerate(kinds) if t == kind]
         chosen[rows] = np.sort(chosen[rows])
     return chosen
 
@@ -365,7 +370,7 @@ def fit_solar_panel(mass: float, frequencies_hz: Any, *, span: float | None = No
             modes = modes_of(x)
         except ModelError:  # a trial step to a panel the element rejects (r1 + r2 split at 0)
             return np.full(3 + len(omega), 1e3)
-        pick = _assign(modes, [(k, 0) for k in kinds])
+        pick = _assign(modes, kinds)
         jm = panel_inertia(x[:4], x[4:8])
         res = np.concatenate([[x[:4].sum() - 1.0], jm[:2] / j[:2] - 1.0, modes.omega[pick] / w_target - 1.0])
         # Bounded variables cannot overflow; this guards what the bounds cannot.
@@ -379,13 +384,15 @@ def fit_solar_panel(mass: float, frequencies_hz: Any, *, span: float | None = No
         raise SolverError(f"fit_solar_panel: the optimiser failed: {err}") from err
     x = var.parameters(sol.x)
     modes = modes_of(x)
-    pick = _assign(modes, [(k, 0) for k in kinds])
+    pick = _assign(modes, kinds)
     rel = residuals(sol.x)
     s = np.linalg.svd(sol.jac, compute_uv=False)
     rank = int(np.sum(s > 1e-8 * s[0])) if s.size and s[0] > 0 else 0
     _refuse_misses(rel, modes, pick, targets, tol)
     with np.errstate(all="ignore"):
         si = x * unit
+    for a in layout.tie_order(tied):  # exact in SI too
+        si[a] = tied[a][1] * si[tied[a][0]]
     if not np.all(np.isfinite(si)):
         raise ModelError("mass", "the fitted panel's values overflow in SI units; give SI values (kg, m, Hz)")
     hz = modes.frequencies_hz * omega0
