@@ -5,6 +5,8 @@ import warnings
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 import flexcraft
 from flexcraft.errors import ModelError
@@ -110,6 +112,29 @@ def test_the_modes_are_the_cores_condensed_frequencies(panel):
     np.testing.assert_allclose(modes.omega, np.sqrt(np.sort(lam)), rtol=1e-9)
     # Mass-normalised displacements of the four masses.
     np.testing.assert_allclose(modes.shapes.T @ np.diag(masses) @ modes.shapes, np.eye(4), atol=1e-12)
+
+
+def panels():
+    span = st.floats(1.0, 5.0)
+    return st.tuples(st.lists(st.floats(1.0, 20.0), min_size=4, max_size=4),
+                     st.tuples(span, span, st.floats(0.3, 2.0), st.floats(-2.0, -0.3)),
+                     st.lists(st.floats(100.0, 5000.0), min_size=4, max_size=4), st.floats(50.0, 1000.0))
+
+
+@settings(max_examples=10, derandomize=True, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(panels())
+def test_any_panel_is_refitted_from_its_typed_frequencies(panel):
+    # Property: the fit finds a panel with the same mass, moments and typed
+    # frequencies as one that has them (lengths known), and the kinetic energy
+    # shares of every mode sum to 1.
+    masses, lengths, bending, torsion = panel
+    truth = panel_modes(masses, lengths, bending, torsion)
+    np.testing.assert_allclose(truth.energy.sum(axis=1), 1.0, rtol=1e-12)
+    fit = fit_solar_panel(sum(masses), targets_of(truth), inertia=panel_inertia(masses, lengths)[:2],
+                          fixed={"lengths": list(lengths)})
+    assert fit.modes.types == truth.types
+    np.testing.assert_allclose(fit.modes.frequencies_hz, truth.frequencies_hz, rtol=1e-6)
+    np.testing.assert_allclose(panel_inertia(fit.masses, fit.lengths), panel_inertia(masses, lengths), rtol=1e-6)
 
 
 def test_c2_moments_are_the_cores_rigid_inertia_about_the_root():

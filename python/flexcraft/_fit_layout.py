@@ -224,7 +224,7 @@ def _span_split(start: np.ndarray, hold: Mapping[int, float], tied: Mapping[int,
         if i in hold:
             if other in tied:
                 raise ModelError(f"ties: {NAMES[other]}", f"with a span and {NAMES[i]} held, it is set by the span")
-            if hold[i] >= span[1]:
+            if hold[i] * (1.001 if span[0] < span[1] else 1.0) >= span[1]:
                 raise ModelError(f"fixed.{NAMES[i]}", "must be shorter than the span (+ span_tolerance)")
             return name, 0.5
     if 4 in tied:  # r1 = f r2

@@ -187,16 +187,16 @@ def _start(j: np.ndarray, omega: list[tuple[str, float]], given: dict[int, float
     """A start in scaled units (mass 1, span or uniform-plate span 1, lowest target 1):
     masses and lengths that meet C1 and C2 exactly, springs scaled to the targets."""
     x = np.empty(13)
-    # J_w = m1 ξ² + (1 − m1) with r1 = ξ: ξ² = J_w / 2 leaves m1 < 1.
-    xi2 = 0.5 * min(j[1], 0.99)
-    m1 = (1.0 - j[1]) / (1.0 - xi2) if j[1] < 1 else 0.5
-    rest = 1.0 - m1
-    x[:4] = [m1, rest / 2, rest / 4, rest / 4]
-    r3 = np.sqrt(j[0] / (rest / 2))
-    x[4:8] = [np.sqrt(xi2), 1.0 - np.sqrt(xi2), r3, -r3]
-    for i, value in given.items():
-        if i < 8:
-            x[i] = value
+    # Lengths first, then the masses C1 and C2 ask of them: with r1 = ξ l,
+    # J_w = m1 ξ² l² + (1 − m1) l²; ξ² = J_w / 2 (l = 1) leaves m1 < 1.
+    xi = np.sqrt(0.5 * min(j[1], 0.99))
+    x[4:6] = [given.get(4, xi), given.get(5, 1.0 - xi)]
+    l = x[4] + x[5]
+    m1 = float(np.clip((1.0 - j[1] / l**2) / (1.0 - (x[4] / l) ** 2), 0.05, 0.95))
+    x[:4] = [given.get(0, m1), given.get(1, (1.0 - m1) / 2), given.get(2, (1.0 - m1) / 4),
+             given.get(3, (1.0 - m1) / 4)]
+    r3 = np.sqrt(j[0] / (x[2] + x[3]))
+    x[6:8] = [given.get(6, r3), given.get(7, -r3)]
     first = {kind: w for kind, w in reversed(omega)}
     w_b = first.get("bending", first.get("torsion", first.get("chordwise", 1.0)) / 2.5)
     w_t = first.get("torsion", 2.5 * w_b)
@@ -254,7 +254,7 @@ def fit_solar_panel(mass: float, frequencies_hz: Any, *, span: float | None = No
         (J_a, J_w[, J_n]), kg·m², about the root: J_a about the span axis,
         J_w about the chord axis, J_n = J_a + J_w (checked) about the normal.
     span_tolerance : float, default 0
-        Relative: r1 + r2 stays within span·(1 ± span_tolerance), in [0, 0.5].
+        relative: r1 + r2 stays within span·(1 ± span_tolerance), in [0, 0.5].
     fixed : mapping or sequence of str, default ()
         Known values, held: ``{"masses": [30, 5, 5, 5], "lengths[2]": 1.4}``
         (SI), or names held at their ``initial`` value. Names: ``"masses"``,
@@ -267,8 +267,9 @@ def fit_solar_panel(mass: float, frequencies_hz: Any, *, span: float | None = No
         and r2 may be tied only to each other.
     initial : mapping, optional
         Starting values, by the names of ``fixed`` (SI). The default start
-        meets C1 and C2 exactly (r3 = −r4, the tip masses m/8 each for a uniform
-        plate) with springs scaled to the targets.
+        meets C1 and C2 (r3 = −r4; for a uniform plate m1 = 0.8 m at
+        r1 = 0.41 L, m2 = 0.1 m and m3 = m4 = 0.05 m), its springs scaled to
+        the targets.
     tol : float, default 1e-6
         Every condition must hold to this relative accuracy.
 

@@ -70,9 +70,9 @@ class PanelModes:
     energy : (4, 3) ndarray
         Shares of each mode's kinetic energy in bending, torsion and chordwise
         motion (columns in :data:`MODE_TYPES` order); rows sum to 1.
-    shapes : (4, 4) ndarray, m
+    shapes : (4, 4) ndarray, kg^-½
         Column i: the displacements along n of m1..m4 in mode i, mass-normalised
-        (``shapes.T @ diag(masses) @ shapes = I``, kg·m² ... per unit kg).
+        (``shapes.T @ diag(masses) @ shapes = I``).
     """
 
     omega: np.ndarray
