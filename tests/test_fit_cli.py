@@ -6,6 +6,7 @@ import pathlib
 import re
 import shlex
 import subprocess
+import warnings
 import sys
 
 import numpy as np
@@ -120,3 +121,33 @@ def test_cli_held_masses_ties_and_refusals():
         assert bad.returncode == 2 and message in bad.stderr, bad.stderr
     none = cli("fit-panel", "--mass", "45", "--span", "9", "--chord", "2.5")
     assert none.returncode == 2 and "give at least one target" in none.stderr
+
+
+HOSTILE = ["nan", "1e400", "-1", "0", "", "x", "99999999999999999999"]
+BASE = ["fit-panel", "--mass", "45", "--span", "9", "--chord", "2.5", "--bending-hz", "0.45", "--torsion-hz", "1.1"]
+
+
+def fit_panel_options():
+    import argparse
+
+    from flexcraft import cli as flexcraft_cli
+
+    sub = next(a for a in flexcraft_cli.build_parser()._actions if isinstance(a, argparse._SubParsersAction))
+    return [a.option_strings[-1] for a in sub.choices["fit-panel"]._actions
+            if a.option_strings and a.nargs != 0 and a.dest != "help"]
+
+
+@pytest.mark.parametrize("option", fit_panel_options())
+def test_one_hostile_option_value_succeeds_or_is_one_line(option, capsys):
+    from flexcraft import cli as flexcraft_cli
+
+    for value in HOSTILE:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            try:
+                rc = flexcraft_cli.main([*BASE, "--toml", option, value])
+            except SystemExit as exit_:  # argparse: a value of the wrong type
+                rc = exit_.code
+        err = [line for line in capsys.readouterr().err.splitlines() if line.strip()]
+        assert rc in (0, 2), f"{option} {value!r}: exit {rc}"
+        assert rc == 0 or len(err) == 1 or err[0].startswith("usage:"), f"{option} {value!r}: {err}"

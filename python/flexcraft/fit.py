@@ -185,7 +185,8 @@ def _moments(mass: float, span: float | None, chord: float | None, inertia: Any)
 
 def _start(j: np.ndarray, omega: list[tuple[str, float]], given: dict[int, float]) -> np.ndarray:
     """A start in scaled units (mass 1, span or uniform-plate span 1, lowest target 1):
-    masses and lengths that meet C1 and C2 exactly, springs scaled to the targets."""
+    masses and lengths that meet C1 and C2 (as far as held values allow), springs
+    scaled to the targets."""
     x = np.empty(13)
     # Lengths first, then the masses C1 and C2 ask of them: with r1 = ξ l,
     # J_w = m1 ξ² l² + (1 − m1) l²; ξ² = J_w / 2 (l = 1) leaves m1 < 1.
