@@ -5,7 +5,7 @@ import warnings
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, assume, example, given, settings
 from hypothesis import strategies as st
 
 import flexcraft
@@ -123,13 +123,23 @@ def panels():
 
 @settings(max_examples=10, derandomize=True, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(panels())
+# Found by hypothesis: a chordwise mode below the second bending one, and
+# bending and torsion close and coupled (85 % / 15 %); the first start stalls.
+@example(([16.92641068052221, 11.808242593393802, 1.5, 1.5228901609070276],
+          (1.5260886643893292, 4.89173495151283, 1.851749293430035, -1.8369318563745736),
+          [4049.0, 660.0, 100.0, 100.0], 50.0))
+@example(([1.5, 1.5228901609070276, 11.808242593393802, 16.92641068052221],
+          (1.5260886643893292, 4.89173495151283, 1.851749293430035, -1.8369318563745736),
+          [4369.456273936329, 778.3854770144371, 100.0, 4057.31472615633], 50.0))
 def test_any_panel_is_refitted_from_its_typed_frequencies(panel):
     # Property: the fit finds a panel with the same mass, moments and typed
     # frequencies as one that has them (lengths known), and the kinetic energy
-    # shares of every mode sum to 1.
+    # shares of every mode sum to 1. A mode's type is a target only where it is
+    # clear: a mode half bending, half torsion (a very lopsided tip) names none.
     masses, lengths, bending, torsion = panel
     truth = panel_modes(masses, lengths, bending, torsion)
     np.testing.assert_allclose(truth.energy.sum(axis=1), 1.0, rtol=1e-12)
+    assume(truth.energy.max(axis=1).min() > 0.8)
     fit = fit_solar_panel(sum(masses), targets_of(truth), inertia=panel_inertia(masses, lengths)[:2],
                           fixed={"lengths": list(lengths)})
     assert fit.modes.types == truth.types

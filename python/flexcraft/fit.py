@@ -28,6 +28,7 @@ cannot overflow it), over the parameters not held or tied; it refuses
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -183,10 +184,17 @@ def _moments(mass: float, span: float | None, chord: float | None, inertia: Any)
     return np.array([j[0], j[1], j[0] + j[1]])
 
 
-def _start(j: np.ndarray, omega: list[tuple[str, float]], given: dict[int, float]) -> np.ndarray:
+#: Shares of the panel's mass (m1..m4) of the starts tried after the first one
+#: misses: the fit can stall in a local minimum, mostly where modes of two types
+#: lie close or a chordwise mode lies below the second bending one.
+_OTHER_STARTS = ((0.8, 0.1, 0.05, 0.05), (0.5, 0.3, 0.1, 0.1), (0.3, 0.3, 0.2, 0.2))
+
+
+def _start(j: np.ndarray, omega: list[tuple[str, float]], given: dict[int, float],
+           shares: tuple[float, ...] | None) -> np.ndarray:
     """A start in scaled units (mass 1, span or uniform-plate span 1, lowest target 1):
-    masses and lengths that meet C1 and C2 (as far as held values allow), springs
-    scaled to the targets."""
+    masses (``shares``, or those C1 and C2 ask of the lengths) and lengths that
+    meet C1 and C2 as far as held values allow, springs scaled to the targets."""
     x = np.empty(13)
     # Lengths first, then the masses C1 and C2 ask of them: with r1 = ξ l,
     # J_w = m1 ξ² l² + (1 − m1) l²; ξ² = J_w / 2 (l = 1) leaves m1 < 1.
@@ -194,8 +202,8 @@ def _start(j: np.ndarray, omega: list[tuple[str, float]], given: dict[int, float
     x[4:6] = [given.get(4, xi), given.get(5, 1.0 - xi)]
     l = x[4] + x[5]
     m1 = float(np.clip((1.0 - j[1] / l**2) / (1.0 - (x[4] / l) ** 2), 0.05, 0.95))
-    x[:4] = [given.get(0, m1), given.get(1, (1.0 - m1) / 2), given.get(2, (1.0 - m1) / 4),
-             given.get(3, (1.0 - m1) / 4)]
+    split = shares if shares is not None else (m1, (1.0 - m1) / 2, (1.0 - m1) / 4, (1.0 - m1) / 4)
+    x[:4] = [given.get(i, split[i]) for i in range(4)]
     r3 = np.sqrt(j[0] / (x[2] + x[3]))
     x[6:8] = [given.get(6, r3), given.get(7, -r3)]
     first = {kind: w for kind, w in reversed(omega)}
@@ -356,17 +364,11 @@ def fit_solar_panel(mass: float, frequencies_hz: Any, *, span: float | None = No
     for a in tied:
         if a in hold:
             raise ModelError(f"ties: {layout.NAMES[a]}", "is held by fixed: tie it or hold it, not both")
-    x0 = _start(j, omega, {**start_given, **hold})
-    for a in layout.tie_order(tied):
-        x0[a] = tied[a][1] * x0[tied[a][0]]
     box = None if span is None else (1.0 - span_tolerance, 1.0 + span_tolerance)
-    var = layout.variables(x0, hold, tied, box)
-    if var.z0.size == 0:
-        raise ModelError("fixed", "holds (or ties) every parameter: nothing to fit")
     kinds = [kind for kind, _ in omega]
     w_target = np.array([w for _, w in omega])
 
-    def residuals(z: np.ndarray) -> np.ndarray:
+    def residuals(var: layout.Variables, z: np.ndarray) -> np.ndarray:
         x = var.parameters(z)
         try:
             modes = modes_of(x)
@@ -378,19 +380,34 @@ def fit_solar_panel(mass: float, frequencies_hz: Any, *, span: float | None = No
         # Bounded variables cannot overflow; this guards what the bounds cannot.
         return res if np.all(np.isfinite(res)) else np.full(res.size, 1e3)
 
-    try:
-        with np.errstate(all="ignore"):
-            sol = scipy.optimize.least_squares(residuals, var.z0, bounds=(var.lower, var.upper), method="trf",
-                                               x_scale=1.0, xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=400)
-    except ValueError as err:
-        raise SolverError(f"fit_solar_panel: the optimiser failed: {err}") from err
-    x = var.parameters(sol.x)
-    modes = modes_of(x)
-    pick = _assign(modes, kinds)
-    rel = residuals(sol.x)
+    misses: list[tuple[float, ModelError]] = []
+    for shares in (None, *_OTHER_STARTS):
+        x0 = _start(j, omega, {**start_given, **hold}, shares)
+        for a in layout.tie_order(tied):
+            x0[a] = tied[a][1] * x0[tied[a][0]]
+        var = layout.variables(x0, hold, tied, box)
+        if var.z0.size == 0:
+            raise ModelError("fixed", "holds (or ties) every parameter: nothing to fit")
+        try:
+            with np.errstate(all="ignore"):
+                sol = scipy.optimize.least_squares(functools.partial(residuals, var), var.z0, bounds=(var.lower, var.upper),
+                                                   method="trf", x_scale=1.0, xtol=1e-15, ftol=1e-15, gtol=1e-15,
+                                                   max_nfev=400)
+        except ValueError as err:
+            raise SolverError(f"fit_solar_panel: the optimiser failed: {err}") from err
+        x = var.parameters(sol.x)
+        modes = modes_of(x)
+        pick = _assign(modes, kinds)
+        rel = residuals(var, sol.x)
+        try:
+            _refuse_misses(rel, modes, pick, targets, tol)
+            break
+        except ModelError as err:
+            misses.append((float(np.max(np.abs(rel))), err))
+    else:
+        raise min(misses, key=lambda miss: miss[0])[1]
     s = np.linalg.svd(sol.jac, compute_uv=False)
     rank = int(np.sum(s > 1e-8 * s[0])) if s.size and s[0] > 0 else 0
-    _refuse_misses(rel, modes, pick, targets, tol)
     with np.errstate(all="ignore"):
         si = x * unit
     for a in layout.tie_order(tied):  # exact in SI too
