@@ -237,6 +237,27 @@ def _assign(modes: PanelModes, kinds: list[str]) -> np.ndarray:
     return chosen
 
 
+def _scales(mass: float, span: float | None, j_si: np.ndarray,
+            targets: list[tuple[str, float]]) -> tuple[np.ndarray, float, float]:
+    """Each parameter's unit (13,) in the fit's scale, the length scale (m) and the
+    frequency scale (rad/s): the panel's mass, its span (or a uniform plate's of
+    that J_w) and the lowest target, worked out in logarithms so that no data
+    can overflow them."""
+    hz = np.array([f for _, f in targets])
+    if hz.max() > 1e4 * hz.min():
+        raise ModelError("frequencies_hz", f"spread over more than four decades ({hz.min():g} to {hz.max():g} Hz): "
+                         "check the units")
+    log_m, log_w = np.log(mass), np.log(2 * np.pi * hz.min())
+    log_l = np.log(span) if span is not None else 0.5 * (np.log(3.0) + np.log(j_si[1]) - log_m)
+    log_unit = np.array([np.dot(_POWERS[layout.group_of(i)], (log_m, log_l, log_w)) for i in range(13)])
+    if np.abs(log_unit).max() > np.log(1e290):
+        culprit = max([("mass", log_m), ("span" if span is not None else "inertia", log_l), ("frequencies_hz", log_w)],
+                      key=lambda item: abs(item[1]))[0]
+        raise ModelError(culprit, f"the panel's scales overflow floats (m = {mass:g} kg, L = {np.exp(log_l):g} m, "
+                         f"ω = {np.exp(log_w):g} rad/s, springs ~ m·L³·ω²): give SI values (kg, m, Hz)")
+    return np.exp(log_unit), float(np.exp(log_l)), float(np.exp(log_w))
+
+
 def fit_solar_panel(mass: float, frequencies_hz: Any, *, span: float | None = None, chord: float | None = None,
                     inertia: Any = None, span_tolerance: float = 0.0, fixed: Any = (), ties: Any = (),
                     initial: Any = None, tol: float = 1e-6) -> PanelFit:
@@ -321,23 +342,8 @@ def fit_solar_panel(mass: float, frequencies_hz: Any, *, span: float | None = No
         raise ModelError("span_tolerance", f"must be in [0, 0.5] (relative), got {span_tolerance!r}")
     j_si = _moments(mass, span, chord, inertia)
 
-    # Scales: the panel's mass, its span (or a uniform plate's of that J_w), the
-    # lowest target; worked out in logarithms, so that no data can overflow them.
-    hz = np.array([f for _, f in targets])
-    if hz.max() > 1e4 * hz.min():
-        raise ModelError("frequencies_hz", f"spread over more than four decades ({hz.min():g} to {hz.max():g} Hz): "
-                         "check the units")
-    log_m, log_w = np.log(mass), np.log(2 * np.pi * hz.min())
-    log_l = np.log(span) if span is not None else 0.5 * (np.log(3.0) + np.log(j_si[1]) - log_m)
-    log_unit = np.array([np.dot(_POWERS[layout.group_of(i)], (log_m, log_l, log_w)) for i in range(13)])
-    if np.abs(log_unit).max() > np.log(1e290):
-        culprit = max([("mass", log_m), ("span" if span is not None else "inertia", log_l), ("frequencies_hz", log_w)],
-                      key=lambda item: abs(item[1]))[0]
-        raise ModelError(culprit, f"the panel's scales overflow floats (m = {mass:g} kg, L = {np.exp(log_l):g} m, "
-                         f"ω = {np.exp(log_w):g} rad/s, springs ~ m·L³·ω²): give SI values (kg, m, Hz)")
-    unit = np.exp(log_unit)
-    length, omega0 = float(np.exp(log_l)), float(np.exp(log_w))
-    j = np.exp(np.log(j_si) - log_m - 2 * log_l)
+    unit, length, omega0 = _scales(mass, span, j_si, targets)
+    j = np.exp(np.log(j_si) - np.log(mass) - 2 * np.log(length))
     if not 1e-10 <= j[0] <= 50.0 or j[1] < 1e-10:
         raise ModelError("inertia", f"(J_a, J_w) = ({j_si[0]:g}, {j_si[1]:g}) kg·m² is ({j[0]:.3g}, {j[1]:.3g}) "
                          f"times m·L² ({mass:g} kg, {length:g} m): no flat panel has that; check the units")
