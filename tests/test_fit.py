@@ -115,10 +115,13 @@ def test_the_modes_are_the_cores_condensed_frequencies(panel):
 
 
 def panels():
+    """Wing-like panels: spring constants of a kind within a factor 4 of each other
+    (the fit is a local search from a few starts; far from that, give ``initial``)."""
     span = st.floats(1.0, 5.0)
+    pair = st.tuples(st.floats(100.0, 5000.0), st.floats(0.25, 4.0)).map(lambda b: [b[0], b[0] * b[1]])
     return st.tuples(st.lists(st.floats(1.0, 20.0), min_size=4, max_size=4),
                      st.tuples(span, span, st.floats(0.3, 2.0), st.floats(-2.0, -0.3)),
-                     st.lists(st.floats(100.0, 5000.0), min_size=4, max_size=4), st.floats(50.0, 1000.0))
+                     st.tuples(pair, pair).map(lambda p: p[0] + p[1]), st.floats(50.0, 1000.0))
 
 
 @settings(max_examples=10, derandomize=True, deadline=None, suppress_health_check=[HealthCheck.too_slow])

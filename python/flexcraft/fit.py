@@ -299,7 +299,9 @@ def fit_solar_panel(mass: float, frequencies_hz: Any, *, span: float | None = No
         Starting values, by the names of ``fixed`` (SI). The default start
         meets C1 and C2 (r3 = −r4; for a uniform plate m1 = 0.8 m at
         r1 = 0.41 L, m2 = 0.1 m and m3 = m4 = 0.05 m), its springs scaled to
-        the targets.
+        the targets; three other mass splits follow if it stalls. The search
+        is local: a panel far from uniform (B2 many times below B1, say) may
+        need springs near the answer here.
     tol : float, default 1e-6
         Every condition must hold to this relative accuracy.
 
