@@ -231,6 +231,7 @@ def test_values_beyond_the_float_range_are_refused_without_relying_on_warnings(k
             fit_solar_panel(**(WING | kwargs))
 
 
+@pytest.mark.filterwarnings("ignore::flexcraft.PlausibilityWarning")  # a hub too heavy to move, on purpose
 def test_the_toml_table_loads_back_with_the_fitted_frequencies():
     fit = fit_solar_panel(**WING, ties=SYMMETRIC_TIP)
     table = fit.to_toml(root=(0.0, 1.2, 0.0), axis=(0.0, 1.0, 0.0), normal=(1.0, 0.0, 0.0), name="wing+y")

@@ -67,6 +67,7 @@ def test_the_guides_platform_lands_on_its_targets_with_a_9_m_span(platform):
         assert [(t["type"], t["mode"]) for t in rec["targets"]] == [("bending", 1), ("torsion", 2)]
 
 
+@pytest.mark.filterwarnings("ignore::flexcraft.PlausibilityWarning")  # a hub too heavy to move, on purpose
 def test_the_guides_platform_on_a_held_hub_has_each_wing_at_its_data_sheet_frequencies(platform):
     # Independent route: the whole craft's modal model, its hub made immovable.
     _, sc = platform

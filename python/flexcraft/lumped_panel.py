@@ -37,7 +37,8 @@ from typing import Any
 
 import numpy as np
 
-from flexcraft import _core
+from flexcraft import _core, _validate
+from flexcraft.errors import ModelError
 from flexcraft.spacecraft import Hub, SolarPanel, Spacecraft
 
 __all__ = ["MODE_TYPES", "PanelModes", "panel_inertia", "panel_modes"]
@@ -195,9 +196,13 @@ def panel_modes(masses: Any, lengths: Any, bending: Any, torsion: float) -> Pane
     >>> bool(abs(modes.omega[1] - (k_t / 20) ** 0.5) < 1e-9)
     True
     """
-    panel = SolarPanel(root=(0.0, 0.0, 0.0), axis=(1.0, 0.0, 0.0), normal=(0.0, 0.0, 1.0), masses=tuple(masses),
-                       lengths=tuple(lengths), bending=tuple(bending), torsion=torsion)
-    return modes_of(np.concatenate([panel.masses, panel.lengths, panel.bending, [panel.torsion]]))
+    panel = SolarPanel(root=(0.0, 0.0, 0.0), axis=(1.0, 0.0, 0.0), normal=(0.0, 0.0, 1.0), masses=masses,
+                       lengths=lengths, bending=bending, torsion=torsion)
+    try:  # the element's own checks, without a craft around it to judge
+        f = _validate.solar_panel(panel, "panel")
+    except ModelError as err:
+        raise ModelError((err.path or "").removeprefix("panel."), err.reason) from None
+    return modes_of(np.concatenate([f["masses"], f["lengths"], f["bending"], [f["torsion"]]]))
 
 
 def modes_of(x: np.ndarray) -> PanelModes:
