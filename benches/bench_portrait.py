@@ -27,6 +27,16 @@ not depend on which parameters move). Speed-up 1 → 2 threads (medians of five
 alternating runs) and linearity
 (10,000 vs 250,000 points) are flexcraft's own.
 
+Fine portraits of small craft (the dense route's per-point pipeline): a line of
+10,000 points and a 200 × 200 grid, frequency and tracked order, one thread, for
+``geo_comsat`` (drive angles × hub yaw inertia) and ``panels_platforms``
+(``benches/data/panels_platforms.toml``: four hinged panels and two platforms on
+a free hub, 14 coordinates; hinge stiffnesses × the first platform's mass),
+against (c) batched numpy with every point's condensed M and K assembled
+beforehand for free: Cholesky M = L Lᵀ, C = L⁻¹ K L⁻ᵀ, ``numpy.linalg.eigh`` on
+the whole stack, k from the attitude rows of the eigenvectors. The per-stage
+breakdown of the Rust pipeline is printed by ``cargo bench --bench portrait``.
+
 Run: ``python benches/bench_portrait.py`` (``--quick`` for a smaller run).
 Environment: the baselines use OpenBLAS through numpy/scipy as installed;
 ``OPENBLAS_CORETYPE=Haswell`` makes OpenBLAS take its AVX2 kernels on an AVX-512
@@ -215,6 +225,65 @@ def run(name: str, n_pts: int, n_loop: int, n_batch: int, grid_2d: int | None) -
               f"wall per point {per2 / best:4.2f}")
 
 
+BENCH_CRAFT = __import__("pathlib").Path(__file__).with_name("data") / "panels_platforms.toml"
+
+
+def fine_sweeps(name: str, sc: Spacecraft, two_d: bool, n: int) -> dict[str, np.ndarray]:
+    """The fine workloads' sweeps: a line of the first parameter, or an n × n grid (the first fastest)."""
+    d = sc.to_dict()
+    if name == "geo_comsat":
+        signs = ["" if np.dot(w["axis"], d["solar_panel"][0]["axis"]) > 0 else "-" for w in d["solar_panel"]]
+        first = ("|".join(f"{s}solar_panel[{i}].drive_angle_deg" for i, s in enumerate(signs)), np.linspace(0.0, 180.0, n))
+        second = ("hub.inertia[2][2]", np.linspace(0.8, 1.2, n) * d["hub"]["inertia"][2][2])
+    else:
+        c0 = d["hinged_panel"][0]["stiffness"]
+        first = ("hinged_panel[*].stiffness", np.linspace(0.5, 1.5, n) * c0)
+        second = ("platform[0].mass", np.linspace(0.8, 1.2, n) * d["platform"][0]["mass"])
+    return dict([second, first]) if two_d else dict([first])
+
+
+def baseline_prebuilt(sc: Spacecraft, points: list[dict[str, float]]) -> tuple[float, np.ndarray, np.ndarray]:
+    """(c): seconds per point of the batched solve on matrices assembled beforehand (untimed), ω and k."""
+    nr = 6 if sc.translation == "free" else 3
+    models = [flexcraft.lagrange_model(sc.with_values(pt), condensed=True) for pt in points]
+    m = np.stack([lm.mass for lm in models])
+    k = np.stack([lm.stiffness for lm in models])
+    t0 = time.perf_counter()
+    li = np.linalg.inv(np.linalg.cholesky(m))
+    c = li @ k @ np.swapaxes(li, -1, -2)
+    lam, y = np.linalg.eigh(c)
+    x = np.swapaxes(li, -1, -2) @ y
+    j_axes = 1.0 / np.diagonal(np.linalg.inv(m[:, :nr, :nr])[:, :3, :3], axis1=-2, axis2=-1)
+    kk = np.swapaxes(x[:, :3, nr:] ** 2, -1, -2) * j_axes[:, None, :]
+    wall = time.perf_counter() - t0
+    return wall / len(points), np.sqrt(np.maximum(lam[:, nr:], 0.0)), kk
+
+
+def run_fine(name: str, n_line: int, n_grid: int, n_base: int) -> None:
+    sc = flexcraft.load(BENCH_CRAFT) if name == "panels_platforms" else flexcraft.examples.load(name)
+    line = fine_sweeps(name, sc, False, n_line)
+    (key, values), = line.items()
+    pts = [{path.lstrip("-"): (-v if path.startswith("-") else v) for path in key.split("|")}
+           for v in values[:: max(1, n_line // n_base)]]
+    if "[*]" in key:  # every hinge alike
+        n_h = len(sc.to_dict()["hinged_panel"])
+        pts = [{f"hinged_panel[{i}].stiffness": v for i in range(n_h) for v in p.values()} for p in pts]
+    per_c, w_c, k_c = baseline_prebuilt(sc, pts)
+    ref = flexcraft.portrait(sc, {key: values[:: max(1, n_line // n_base)]}, axis=None, progress=False, threads=1)
+    print(f"{name}: {ref.n_modes} modes; check (c): max |Δω|/ω = {np.max(np.abs(w_c - ref.omega) / ref.omega):.1e}, "
+          f"max |Δk|/k_max = {np.max(np.abs(k_c - ref.k)) / np.max(ref.k):.1e}")
+    print(f"  (c) batched numpy, matrices prebuilt  {per_c * 1e6:7.2f} µs/point")
+    for label, sweeps in ((f"line {n_line}", line), (f"grid {n_grid}x{n_grid}", fine_sweeps(name, sc, True, n_grid))):
+        for order in ("frequency", "tracked"):
+            times = []
+            for _ in range(3):
+                t, p = timed(flexcraft.portrait, sc, sweeps, axis=None, order=order, solver="dense",
+                             progress=False, threads=1)
+                times.append(t / int(np.prod(p.omega.shape[:-1])))
+            per = float(np.median(times))
+            print(f"  flexcraft {label:14s} {order:9s} 1 thread {per * 1e6:7.2f} µs/point   vs (c) {per_c / per:5.1f}x")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--quick", action="store_true", help="smaller workloads (about a minute)")
@@ -226,6 +295,12 @@ def main() -> None:
     else:
         run("geo_comsat", 10_000, 1000, 10_000, 500)
         run("station", 1000, 100, 1000, None)
+    print("fine portraits of small craft on the dense route (medians of 3)")
+    for name in ("geo_comsat", "panels_platforms"):
+        if quick:
+            run_fine(name, 2000, 60, 500)
+        else:
+            run_fine(name, 10_000, 200, 2000)
 
 
 if __name__ == "__main__":

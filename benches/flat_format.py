@@ -3,8 +3,9 @@
 The criterion benches run without Python, so they read each example's flat
 description (what ``Spacecraft.flatten()`` hands the core) from a plain text
 file: the first line is the translation, then one line per element, its kind
-followed by its parameters. ``tests/test_bench_data.py`` fails when these files
-fall behind the examples. Regenerate with ``python benches/flat_format.py``.
+followed by its parameters. The benches' own craft (``data/*.toml``) are written
+the same way. ``tests/test_bench_data.py`` fails when these files fall behind
+the examples. Regenerate with ``python benches/flat_format.py``.
 """
 
 from __future__ import annotations
@@ -25,10 +26,17 @@ def flat_text(sc: flexcraft.Spacecraft) -> str:
     return "\n".join(lines) + "\n"
 
 
+def bench_craft() -> dict[str, flexcraft.Spacecraft]:
+    """The bundled examples and the benches' own craft (``data/*.toml``), by name."""
+    craft = {name: flexcraft.examples.load(name) for name in flexcraft.examples.names()}
+    craft.update({path.stem: flexcraft.load(path) for path in sorted(DATA.glob("*.toml"))})
+    return craft
+
+
 def main() -> None:
     DATA.mkdir(exist_ok=True)
-    for name in flexcraft.examples.names():
-        (DATA / f"{name}.flat").write_text(flat_text(flexcraft.examples.load(name)))
+    for name, sc in bench_craft().items():
+        (DATA / f"{name}.flat").write_text(flat_text(sc))
         print(f"wrote {DATA / f'{name}.flat'}")
 
 

@@ -1,4 +1,4 @@
-"""The Rust benches read flat copies of the bundled examples: keep them current."""
+"""The Rust benches read flat copies of the bundled examples and of their own craft: keep them current."""
 
 from __future__ import annotations
 
@@ -7,14 +7,15 @@ import sys
 
 import pytest
 
-import flexcraft
 
 BENCHES = pathlib.Path(__file__).resolve().parents[1] / "benches"
 sys.path.insert(0, str(BENCHES))
-from flat_format import flat_text  # noqa: E402
+from flat_format import bench_craft, flat_text  # noqa: E402
+
+CRAFT = bench_craft()
 
 
-@pytest.mark.parametrize("name", flexcraft.examples.names())
+@pytest.mark.parametrize("name", sorted(CRAFT))
 def test_bench_data_matches_the_example(name):
     stored = (BENCHES / "data" / f"{name}.flat").read_text()
-    assert stored == flat_text(flexcraft.examples.load(name)), "run python benches/flat_format.py"
+    assert stored == flat_text(CRAFT[name]), "run python benches/flat_format.py"

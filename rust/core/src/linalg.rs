@@ -62,7 +62,8 @@ pub fn sym_eigen_small_projected(m: &DMatrix<f64>, w: &DMatrix<f64>, what: &str)
     let n = m.nrows();
     let (z, mut d, e) = householder(m);
     let mut wq = w.clone();
-    project_factor(&z, &mut d, n, &mut wq);
+    let rows = wq.nrows();
+    project_factor(&z, &mut d, n, wq.as_mut_slice(), rows);
     small_ql(wq, d, e, what)
 }
 
@@ -117,7 +118,7 @@ fn pythag(a: f64, b: f64) -> f64 {
 /// (`e[0] = 0`), row i of `z` the vector u_i of P_i = I − u_i u_iᵀ/h_i (over
 /// indices < i), column i of `z` below the diagonal u_i/h_i, `d[i]` = h_i (0: no
 /// reflection). [`accumulate_factor`] or [`project_factor`] finish it.
-fn householder_reduce(z: &mut [f64], d: &mut [f64], e: &mut [f64], n: usize) {
+pub(crate) fn householder_reduce(z: &mut [f64], d: &mut [f64], e: &mut [f64], n: usize) {
     for i in (1..n).rev() {
         let l = i - 1;
         let mut h = 0.0;
@@ -170,7 +171,7 @@ fn householder_reduce(z: &mut [f64], d: &mut [f64], e: &mut [f64], n: usize) {
 }
 
 /// After [`householder_reduce`]: `d` the diagonal of T and `z` the factor Q.
-fn accumulate_factor(z: &mut [f64], d: &mut [f64], n: usize) {
+pub(crate) fn accumulate_factor(z: &mut [f64], d: &mut [f64], n: usize) {
     for i in 0..n {
         if d[i] != 0.0 {
             for j in 0..i {
@@ -189,15 +190,16 @@ fn accumulate_factor(z: &mut [f64], d: &mut [f64], n: usize) {
     }
 }
 
-/// After [`householder_reduce`]: `d` the diagonal of T and `w` (p × n) replaced
-/// by W Q = W P_{n−1} ⋯ P_1, O(p n²) instead of the O(n³) of forming Q.
-fn project_factor(z: &[f64], d: &mut [f64], n: usize, w: &mut DMatrix<f64>) {
+/// After [`householder_reduce`]: `d` the diagonal of T and `w` (`rows` × n,
+/// column-major) replaced by W Q = W P_{n−1} ⋯ P_1, O(p n²) instead of the
+/// O(n³) of forming Q.
+pub(crate) fn project_factor(z: &[f64], d: &mut [f64], n: usize, w: &mut [f64], rows: usize) {
     for i in (1..n).rev() {
         if d[i] != 0.0 {
-            for r in 0..w.nrows() {
-                let g: f64 = (0..i).map(|k| w[(r, k)] * z[i * n + k]).sum();
+            for r in 0..rows {
+                let g: f64 = (0..i).map(|k| w[r + k * rows] * z[i * n + k]).sum();
                 for k in 0..i {
-                    w[(r, k)] -= g * z[k * n + i];
+                    w[r + k * rows] -= g * z[k * n + i];
                 }
             }
         }
@@ -213,7 +215,13 @@ fn project_factor(z: &[f64], d: &mut [f64], n: usize, w: &mut DMatrix<f64>) {
 /// (or of a projection W Q) on entry and eigenvector j (W times it) on return.
 /// Eigenvalues come back in `d`, unsorted.
 /// `Err(limit)` if an eigenvalue needs more than 30 sweeps.
-fn ql_implicit(v: &mut [f64], rows: usize, d: &mut [f64], e: &mut [f64], n: usize) -> std::result::Result<(), usize> {
+pub(crate) fn ql_implicit(
+    v: &mut [f64],
+    rows: usize,
+    d: &mut [f64],
+    e: &mut [f64],
+    n: usize,
+) -> std::result::Result<(), usize> {
     const MAX_SWEEPS: usize = 30;
     for i in 1..n {
         e[i - 1] = e[i];

@@ -18,6 +18,8 @@
 //! reported in tracked order: mode `i` of a line is the mode that was `i`-th in
 //! frequency at the line's first point.
 
+mod dense;
+mod kernels;
 pub mod refine;
 mod rows;
 pub mod tracking;
@@ -31,6 +33,7 @@ use crate::elements::element_blocks;
 use crate::error::{CoreError, Result};
 use crate::modal::{ModalOptions, ModalSolution};
 use crate::structured::{self, Continuation, ElementCache, Solver, StructuredOptions};
+use dense::{DensePlan, DenseWork};
 use nalgebra::DMatrix;
 use rayon::prelude::*;
 use rows::{split, Row};
@@ -101,6 +104,47 @@ pub struct Carry {
     workers: Vec<Worker>,
 }
 
+impl Carry {
+    /// How the points run with this carry so far were solved.
+    pub fn stats(&self) -> SweepStats {
+        self.workers.iter().fold(SweepStats::default(), |acc, w| acc.add(&w.stats))
+    }
+}
+
+/// How a sweep's points were solved: by the dense route's per-point pipeline
+/// (`dense`), or by the general modal solution (`general`: the structured
+/// route, or what the pipeline leaves to it: soft modes that need refinement,
+/// equal-frequency clusters when tracking, a swept element whose coordinates
+/// change, failures).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct SweepStats {
+    pub dense: usize,
+    pub general: usize,
+}
+
+/// Seconds per stage of the dense route over a run ([`Sweep::breakdown`]):
+/// swept elements rebuilt and scattered, reduction to the standard form,
+/// eigen-decomposition, extraction of ω, k (and shapes); and the counts.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Breakdown {
+    pub assembly: f64,
+    pub reduction: f64,
+    pub eigen: f64,
+    pub extraction: f64,
+    pub stats: SweepStats,
+}
+
+impl SweepStats {
+    fn add(self, o: &SweepStats) -> SweepStats {
+        SweepStats { dense: self.dense + o.dense, general: self.general + o.general }
+    }
+
+    /// Number of points counted.
+    pub fn points(&self) -> usize {
+        self.dense + self.general
+    }
+}
+
 /// The worker threads a sweep runs on: rayon's global pool, or a pool of its own.
 #[derive(Debug)]
 pub struct Workers(Option<rayon::ThreadPool>);
@@ -144,6 +188,8 @@ pub struct Sweep {
     base_swept: Vec<Option<BaseElement>>,
     /// The route every point takes (resolved once, from the base description).
     route: Solver,
+    /// The dense route's per-point pipeline (dense route only).
+    dense: Option<DensePlan>,
     n_modes: usize,
 }
 
@@ -156,8 +202,24 @@ struct Worker {
     ws: Description,
     cache: ElementCache,
     cont: Continuation,
+    dense: DenseWork,
+    stats: SweepStats,
     /// Visiting position of the worker's last point.
     last: Option<usize>,
+}
+
+impl Worker {
+    /// A worker with nothing cached, on a copy of `base`.
+    fn new(base: &Description) -> Self {
+        Worker {
+            ws: base.clone(),
+            cache: ElementCache::new(),
+            cont: Continuation::new(),
+            dense: DenseWork::default(),
+            stats: SweepStats::default(),
+            last: None,
+        }
+    }
 }
 
 struct Raw {
@@ -259,7 +321,9 @@ impl Sweep {
             })
             .collect::<Result<Vec<_>>>()?;
         let route = opts.solver.resolve(&base);
-        let mut sweep = Sweep { base, targets, grid, opts, shape, order, cache, base_swept, route, n_modes: 0 };
+        let dense =
+            (route == Solver::Dense).then(|| DensePlan::new(&base, &cache, &base_swept, opts.modal.cluster_tol));
+        let mut sweep = Sweep { base, targets, grid, opts, shape, order, cache, base_swept, route, dense, n_modes: 0 };
         let base = sweep.base.clone();
         sweep.n_modes = sweep.modal(&base, &mut ElementCache::new(), None)?.n_modes();
         Ok(sweep)
@@ -307,16 +371,29 @@ impl Sweep {
         }
     }
 
+    /// The value of target `t` at grid point `g` (as [`Sweep::values`], without
+    /// allocating).
+    fn value(&self, g: usize, t: usize) -> f64 {
+        match &self.grid {
+            Grid::Points(cols) => cols[t][g],
+            Grid::Product(lists) => {
+                let stride: usize = lists[t + 1..].iter().map(Vec::len).product();
+                lists[t][(g / stride) % lists[t].len()]
+            }
+        }
+    }
+
     /// `err` as the error of grid point `g`, with the point's values.
     fn at_point(&self, err: CoreError, g: usize) -> CoreError {
         let values = self.targets.iter().zip(self.values(g)).map(|(t, v)| (t.name.clone(), v)).collect();
         CoreError::AtPoint { source: Box::new(err), index: g, values }
     }
 
-    /// The point visited at position `i`, grid point `g`.
-    fn solve(&self, w: &mut Worker, i: usize, g: usize) -> Result<Raw> {
-        let values = self.values(g);
-        for (target, &v) in self.targets.iter().zip(&values) {
+    /// The point visited at position `i`, grid point `g`: ω, k (and the raw
+    /// shapes when tracking) into the worker's buffers.
+    fn solve(&self, w: &mut Worker, i: usize, g: usize) -> Result<()> {
+        for (t, target) in self.targets.iter().enumerate() {
+            let v = self.value(g, t);
             for (&j, &s) in target.indices.iter().zip(&target.scales) {
                 w.ws.set(j, s * v)?;
             }
@@ -327,6 +404,25 @@ impl Sweep {
             w.cont.clear();
         }
         w.last = Some(i);
+        let tracked = self.opts.track.is_some();
+        if let Some(plan) = &self.dense {
+            if plan.solve(&w.ws, &mut w.dense, &self.opts.axes, tracked)? {
+                w.stats.dense += 1;
+                return Ok(());
+            }
+            w.stats.general += 1;
+            return self.solve_general(w, g, plan.n_raw());
+        }
+        w.stats.general += 1;
+        self.solve_general(w, g, 0)
+    }
+
+    /// [`Sweep::solve`] by the general modal solution, into the same buffers.
+    fn solve_general(&self, w: &mut Worker, g: usize, n_raw: usize) -> Result<()> {
+        let values = match self.route {
+            Solver::Structured => self.values(g),
+            _ => Vec::new(),
+        };
         let sol = self.modal(&w.ws, &mut w.cache, Some((&mut w.cont, &values)))?;
         if sol.n_modes() != self.n_modes {
             return Err(CoreError::Degenerate {
@@ -339,13 +435,21 @@ impl Sweep {
                 ),
             });
         }
-        let mut k = Vec::with_capacity(self.n_modes * self.opts.axes.len());
-        let models: Vec<_> = self.opts.axes.iter().map(|&a| sol.axis(a)).collect();
-        for i in 0..self.n_modes {
-            k.extend(models.iter().map(|m| m.k[i]));
+        let out = &mut w.dense;
+        out.omega.clone_from(&sol.omega);
+        let na = self.opts.axes.len();
+        out.k_out.resize(self.n_modes * na, 0.0);
+        for (ai, &a) in self.opts.axes.iter().enumerate() {
+            for (i, k) in sol.axis(a).k.iter().enumerate() {
+                out.k_out[i * na + ai] = *k;
+            }
         }
-        let shapes = if self.opts.track.is_some() { sol.shapes } else { DMatrix::zeros(0, 0) };
-        Ok(Raw { omega: sol.omega, k, shapes })
+        if self.opts.track.is_some() {
+            debug_assert!(n_raw == 0 || n_raw == sol.shapes.nrows());
+            out.shapes.clear();
+            out.shapes.extend_from_slice(sol.shapes.as_slice());
+        }
+        Ok(())
     }
 
     /// The modal solution of `ws`: structured route with the worker's element
@@ -381,6 +485,26 @@ impl Sweep {
         let refs: Vec<&Condensed> =
             self.cache.iter().filter_map(|c| c.as_ref().or_else(|| fresh_iter.next())).collect();
         ModalSolution::compute_condensed_with(ws.translation, &refs, &self.opts.modal, self.opts.track.is_some())
+    }
+
+    /// The dense route's per-point stages timed over the points visited at
+    /// `range`, in order on one worker (a bench's breakdown; the timings cost
+    /// a few clock reads per point): seconds per stage and how the points were
+    /// solved. On the structured route only the counts.
+    ///
+    /// # Errors
+    /// As [`Sweep::run`].
+    pub fn breakdown(&self, range: Range<usize>) -> Result<Breakdown> {
+        self.check_range(&range)?;
+        let mut carry = Carry::default();
+        let mut w = self.workers_for(std::slice::from_ref(&range), &mut carry).remove(0);
+        w.dense.timing = Some([0.0; 4]);
+        for i in range {
+            let g = self.grid_index(i);
+            self.solve(&mut w, i, g).map_err(|e| self.at_point(e, g))?;
+        }
+        let [assembly, reduction, eigen, extraction] = w.dense.timing.unwrap_or_default();
+        Ok(Breakdown { assembly, reduction, eigen, extraction, stats: w.stats })
     }
 
     /// Whether points are visited in row-major grid order (no tracking, or
@@ -445,7 +569,7 @@ impl Sweep {
                     for (i, row) in seg.zip(rows) {
                         let g = self.grid_index(i);
                         match self.solve(w, i, g) {
-                            Ok(raw) => self.extract(&raw, None, row),
+                            Ok(()) => self.extract(&w.dense.omega, &w.dense.k_out, None, row),
                             Err(e) => return Some((i, self.at_point(e, g))),
                         }
                     }
@@ -462,7 +586,11 @@ impl Sweep {
             .map(|(seg, w)| {
                 seg.map(|i| {
                     let g = self.grid_index(i);
-                    self.solve(w, i, g).map_err(|e| self.at_point(e, g))
+                    self.solve(w, i, g).map_err(|e| self.at_point(e, g))?;
+                    let d = &w.dense;
+                    let shapes =
+                        DMatrix::from_column_slice(d.shapes.len() / self.n_modes.max(1), self.n_modes, &d.shapes);
+                    Ok(Raw { omega: d.omega.clone(), k: d.k_out.clone(), shapes })
                 })
                 .collect()
             })
@@ -473,7 +601,7 @@ impl Sweep {
         let mac_rows: Vec<&mut [f64]> = split(mac, n).take(len).collect();
         point_rows.into_par_iter().zip(raws.par_iter()).zip(labels).zip(mac_rows).for_each(
             |(((row, raw), (label, macs)), mac_row)| {
-                self.extract(raw, Some(&label), row);
+                self.extract(&raw.omega, &raw.k, Some(&label), row);
                 mac_row.copy_from_slice(&macs);
             },
         );
@@ -494,12 +622,7 @@ impl Sweep {
             })
             .collect();
         for slot in out.iter_mut().filter(|w| w.is_none()) {
-            *slot = Some(kept.pop().unwrap_or_else(|| Worker {
-                ws: self.base.clone(),
-                cache: ElementCache::new(),
-                cont: Continuation::new(),
-                last: None,
-            }));
+            *slot = Some(kept.pop().unwrap_or_else(|| Worker::new(&self.base)));
         }
         out.into_iter().flatten().collect()
     }
@@ -551,12 +674,12 @@ impl Sweep {
 
     /// One point's rows from its results in frequency order; mode `j` goes to
     /// slot `label[j]` (no label: frequency order).
-    fn extract(&self, raw: &Raw, label: Option<&[usize]>, row: Row<'_>) {
+    fn extract(&self, omega: &[f64], k: &[f64], label: Option<&[usize]>, row: Row<'_>) {
         let (n, na) = (self.n_modes, self.opts.axes.len());
         for j in 0..n {
             let l = label.map_or(j, |lab| lab[j]);
-            row.omega[l] = raw.omega[j];
-            row.k[l * na..(l + 1) * na].copy_from_slice(&raw.k[j * na..(j + 1) * na]);
+            row.omega[l] = omega[j];
+            row.k[l * na..(l + 1) * na].copy_from_slice(&k[j * na..(j + 1) * na]);
         }
         let t2 = self.opts.reference_time * self.opts.reference_time;
         for a in 0..na {

@@ -69,8 +69,16 @@ impl ElementBlocks {
 /// stiffness entry overflows double precision (finite parameters whose
 /// products exceed ~1.8e308, e.g. a mass of 1e300 kg on a 1e5 m arm).
 pub fn element_blocks(desc: &Description, j: usize) -> Result<ElementBlocks> {
-    let path = desc.path(j);
-    let blocks = build(desc, j, &path)?;
+    element_blocks_at(desc, j, &desc.path(j))
+}
+
+/// [`element_blocks`] with the element's path (`desc.path(j)`) given, so that a
+/// sweep point that rebuilds it formats nothing.
+///
+/// # Errors
+/// As [`element_blocks`].
+pub fn element_blocks_at(desc: &Description, j: usize, path: &str) -> Result<ElementBlocks> {
+    let blocks = build(desc, j, path)?;
     let mut entries = blocks.m_rr.iter().chain(&blocks.m_re).chain(&blocks.m_ee).chain(&blocks.k_ee);
     if entries.any(|x| !x.is_finite()) {
         return Err(crate::error::CoreError::invalid(

@@ -102,7 +102,9 @@ impl<'a> Reader<'a> {
     /// An inertia tensor: symmetric, positive (semi)definite, triangle inequality.
     pub fn inertia(&mut self, name: &str, definite: bool) -> Result<Matrix3<f64>> {
         let m = self.mat3();
-        check_inertia(&m, &self.field(name), definite)?;
+        if !plainly_physical(&m, definite) {
+            check_inertia(&m, &self.field(name), definite)?;
+        }
         Ok(m)
     }
 
@@ -110,6 +112,21 @@ impl<'a> Reader<'a> {
     pub fn error(&self, name: &str, reason: impl Into<String>) -> CoreError {
         CoreError::invalid(self.field(name), reason)
     }
+}
+
+/// Whether [`check_inertia`] surely accepts `m` without an eigen-decomposition
+/// (the per-point rebuild of a swept element): exactly symmetric and
+/// diagonal, with moments that pass its tests directly (any other matrix goes
+/// through the full check).
+fn plainly_physical(m: &Matrix3<f64>, definite: bool) -> bool {
+    let off = [(0, 1), (0, 2), (1, 2)].iter().all(|&(i, j)| m[(i, j)] == 0.0 && m[(j, i)] == 0.0);
+    if !off {
+        return false;
+    }
+    let mut p = [m[(0, 0)], m[(1, 1)], m[(2, 2)]];
+    p.sort_by(f64::total_cmp);
+    let tol = INERTIA_RTOL * m.amax();
+    (if definite { p[0] > tol } else { p[0] >= -tol }) && p[0] + p[1] >= p[2] - tol
 }
 
 /// Symmetric to [`INERTIA_RTOL`] relative, principal moments ≥ 0 (> 0 when `definite`) and

@@ -21,7 +21,6 @@
 use super::{tracking, Sweep, Worker};
 use crate::error::{CoreError, Result};
 use crate::modal::ModalSolution;
-use crate::structured::{Continuation, ElementCache};
 use nalgebra::DMatrix;
 use rayon::prelude::*;
 use std::f64::consts::PI;
@@ -247,7 +246,7 @@ impl Sweep {
     }
 
     fn new_worker(&self) -> Worker {
-        Worker { ws: self.base.clone(), cache: ElementCache::new(), cont: Continuation::new(), last: None }
+        Worker::new(&self.base)
     }
 
     /// The zero of each task's quantity on its segment, in parallel.

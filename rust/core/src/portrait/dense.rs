@@ -1,0 +1,524 @@
+//! The dense route of a sweep, point by point, doing only what a point needs.
+//!
+//! [`DensePlan`] is built once per sweep: the elements no target touches are
+//! condensed and scattered into the partitioned blocks A = M_r'r', B = M_r'e,
+//! M_ee and K_ee once; each swept element keeps its place and its base
+//! condensation. [`DenseWork`] holds every buffer a point uses, allocated once
+//! per worker. A point then
+//! 1. rebuilds the swept elements and writes them over a copy of the constant
+//!    blocks (an element whose m_ee and k_ee did not move keeps its
+//!    condensation; one with nothing massless is only reordered);
+//! 2. reduces to the standard form C = L⁻¹ K L⁻ᵀ (M* = A_ee − BᵀA⁻¹B = L Lᵀ),
+//!    with K multiplied block by block;
+//! 3. solves C y = ω² y by Householder tridiagonalisation and implicit QL,
+//!    rotating only the attitude rows of the participation when no shapes are
+//!    needed;
+//! 4. forms k_i,α = J_α L_iα² from the attitude rows of W y, W = A⁻¹B L⁻ᵀ.
+//!
+//! What this route does not handle it hands back (`Ok(false)`), and the sweep
+//! solves that point by [`ModalSolution`](crate::modal::ModalSolution)
+//! as before: soft modes that need refinement, equal-frequency clusters when
+//! shapes are tracked, a swept element whose coordinate layout changes, and
+//! every failure (so that errors say what they always said).
+
+use super::kernels::{cholesky_in_place, cholesky_solve, lower_inverse, symmetrize, times, times_lower_transpose};
+use crate::condense::{Condensed, MASSLESS_TOL};
+use crate::description::Description;
+use crate::elements::{element_blocks_at, ElementBlocks};
+use crate::error::Result;
+use crate::linalg::{accumulate_factor, householder_reduce, project_factor, ql_implicit};
+use crate::modal::{find_clusters, has_soft_modes};
+use nalgebra::{DMatrix, Matrix6};
+
+/// Where an element's condensed coordinates sit: mechanism offset in r' and
+/// count, elastic offset and count, raw offset and count.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Place {
+    om: usize,
+    nm: usize,
+    oe: usize,
+    ne: usize,
+    raw: usize,
+    n_raw: usize,
+}
+
+/// A swept element: its place, base blocks and base condensation.
+#[derive(Debug, Clone)]
+struct Swept {
+    j: usize,
+    path: String,
+    place: Place,
+    base_m: DMatrix<f64>,
+    base_k: DMatrix<f64>,
+    base: Condensed,
+    /// When the base condensation only reorders the raw coordinates
+    /// (mechanisms first, nothing massless): the raw coordinate of each
+    /// condensed one.
+    order: Option<Vec<usize>>,
+}
+
+/// The sweep-constant part of the dense route.
+#[derive(Debug, Clone)]
+pub(super) struct DensePlan {
+    nr: usize,
+    /// Size of r' (rigid + mechanisms) and of the elastic set.
+    d: usize,
+    n: usize,
+    n_raw: usize,
+    /// A, B, M_ee, K_ee with the constant elements in place (column-major).
+    a0: Vec<f64>,
+    b0: Vec<f64>,
+    m0: Vec<f64>,
+    k0: Vec<f64>,
+    /// K_ee's diagonal blocks (elastic offset, size), one per element.
+    k_blocks: Vec<(usize, usize)>,
+    swept: Vec<Swept>,
+    /// Raw-coordinate expansion of the constant elements (tracked shapes).
+    fixed_expand: Vec<(Place, DMatrix<f64>)>,
+    cluster_tol: f64,
+}
+
+/// Every buffer of one point, allocated once per worker.
+#[derive(Debug, Clone, Default)]
+pub(super) struct DenseWork {
+    a: Vec<f64>,
+    b: Vec<f64>,
+    m: Vec<f64>,
+    k: Vec<f64>,
+    ab: Vec<f64>,
+    linv: Vec<f64>,
+    x: Vec<f64>,
+    c: Vec<f64>,
+    z: Vec<f64>,
+    /// W = A⁻¹B L⁻ᵀ (rows × n), then W y.
+    w: Vec<f64>,
+    wy: Vec<f64>,
+    diag: Vec<f64>,
+    e: Vec<f64>,
+    order: Vec<usize>,
+    lam: Vec<f64>,
+    /// Eigenvectors of C (n × n), when shapes are tracked.
+    y: Vec<f64>,
+    rr_inv: Vec<f64>,
+    /// ω (n), k (n × n_axes, mode-major), raw shapes (n_raw × n).
+    pub(super) omega: Vec<f64>,
+    pub(super) k_out: Vec<f64>,
+    pub(super) shapes: Vec<f64>,
+    phi: Vec<f64>,
+    /// Each swept element's expansion when it is not its base one (tracked
+    /// shapes), and its M_re in condensed coordinates when the base one is.
+    expand: Vec<Option<DMatrix<f64>>>,
+    re: Vec<DMatrix<f64>>,
+    /// Seconds spent per [`Stage`], when timing (benches' breakdown).
+    pub(super) timing: Option<[f64; 4]>,
+    mark: Option<std::time::Instant>,
+}
+
+/// The stages of a dense point, in order.
+#[derive(Debug, Clone, Copy)]
+pub(super) enum Stage {
+    /// Swept elements rebuilt and scattered over the constant blocks.
+    Assembly = 0,
+    /// Standard form C = L⁻¹ K L⁻ᵀ and W.
+    Reduction = 1,
+    /// Eigen-decomposition.
+    Eigen = 2,
+    /// ω, k and, when tracking, the raw shapes.
+    Extraction = 3,
+}
+
+impl DenseWork {
+    /// When timing, charge the time since the last mark to `stage`.
+    fn lap(&mut self, stage: Stage) {
+        if let Some(t) = self.timing.as_mut() {
+            let now = std::time::Instant::now();
+            if let Some(m) = self.mark {
+                t[stage as usize] += (now - m).as_secs_f64();
+            }
+            self.mark = Some(now);
+        }
+    }
+}
+
+/// Raw coordinate of each condensed one, when `expand` is a permutation.
+fn permutation(expand: &DMatrix<f64>) -> Option<Vec<usize>> {
+    if expand.nrows() != expand.ncols() {
+        return None;
+    }
+    (0..expand.ncols())
+        .map(|c| {
+            let col = expand.column(c);
+            let one = col.iter().position(|&v| v == 1.0)?;
+            col.iter().enumerate().all(|(i, &v)| i == one || v == 0.0).then_some(one)
+        })
+        .collect()
+}
+
+/// Whether the mass matrix surely has no combination the condensation would
+/// call massless (no eigenvalue ≤ [`MASSLESS_TOL`] of the largest): λ_min ≥
+/// 1/‖L⁻¹‖²_F and λ_max ≤ tr M bound them without an eigen-decomposition.
+fn surely_massive(m: &DMatrix<f64>) -> bool {
+    let n = m.nrows();
+    let mut l = m.as_slice().to_vec();
+    if !cholesky_in_place(&mut l, n) {
+        return false;
+    }
+    let mut inv = vec![0.0; n * n];
+    lower_inverse(&l, n, &mut inv);
+    let inv2: f64 = inv.iter().map(|v| v * v).sum();
+    let trace: f64 = (0..n).map(|i| m[(i, i)]).sum();
+    1.0 / inv2 > MASSLESS_TOL * trace
+}
+
+/// An element's condensed blocks: M_rr, M_re (6 × n_c), M_ee and K_ee over
+/// [mechanisms, elastic].
+type Blocks<'a> = (&'a Matrix6<f64>, &'a DMatrix<f64>, &'a DMatrix<f64>, &'a DMatrix<f64>);
+
+/// Scatter an element's condensed blocks into A, B, M_ee, K_ee at `p`.
+#[allow(clippy::too_many_arguments)]
+fn scatter(
+    p: &Place,
+    nr: usize,
+    d: usize,
+    n: usize,
+    (m_rr, m_re, m_ee, k_ee): Blocks<'_>,
+    a: &mut [f64],
+    b: &mut [f64],
+    m: &mut [f64],
+    k: &mut [f64],
+) {
+    for col in 0..nr {
+        for row in 0..nr {
+            a[row + col * d] += m_rr[(row, col)];
+        }
+    }
+    for i in 0..p.nm {
+        for row in 0..nr {
+            a[row + (p.om + i) * d] = m_re[(row, i)];
+            a[p.om + i + row * d] = m_re[(row, i)];
+        }
+        for i2 in 0..p.nm {
+            a[p.om + i2 + (p.om + i) * d] = m_ee[(i2, i)];
+        }
+    }
+    for e in 0..p.ne {
+        let col = p.oe + e;
+        for row in 0..nr {
+            b[row + col * d] = m_re[(row, p.nm + e)];
+        }
+        for i in 0..p.nm {
+            b[p.om + i + col * d] = m_ee[(i, p.nm + e)];
+        }
+        for e2 in 0..p.ne {
+            m[p.oe + e2 + col * n] = m_ee[(p.nm + e2, p.nm + e)];
+            k[p.oe + e2 + col * n] = k_ee[(p.nm + e2, p.nm + e)];
+        }
+    }
+}
+
+impl DensePlan {
+    /// The plan of a sweep: `cached[j]` is element j condensed (constant) or
+    /// `None` (swept), `base_swept[j]` a swept element's base blocks and
+    /// condensation.
+    pub(super) fn new(
+        desc: &Description,
+        cached: &[Option<Condensed>],
+        base_swept: &[Option<(DMatrix<f64>, DMatrix<f64>, Condensed)>],
+        cluster_tol: f64,
+    ) -> Self {
+        let nr = desc.translation.n_rigid();
+        let condensed = |j: usize| cached[j].as_ref().or(base_swept[j].as_ref().map(|b| &b.2));
+        let (mut om, mut oe, mut raw) = (nr, 0, 0);
+        let mut places = Vec::new();
+        for j in 0..cached.len() {
+            let c = condensed(j).expect("every element is either cached or swept");
+            let (nm, ne) = (c.n_mech, c.n_coords() - c.n_mech);
+            places.push(Place { om, nm, oe, ne, raw, n_raw: c.expand.nrows() });
+            om += nm;
+            oe += ne;
+            raw += c.expand.nrows();
+        }
+        let (d, n) = (om, oe);
+        let (mut a0, mut b0, mut m0, mut k0) = (vec![0.0; d * d], vec![0.0; d * n], vec![0.0; n * n], vec![0.0; n * n]);
+        let mut swept = Vec::new();
+        let mut fixed_expand = Vec::new();
+        for (j, p) in places.iter().enumerate() {
+            match (&cached[j], &base_swept[j]) {
+                (Some(c), _) => {
+                    scatter(p, nr, d, n, (&c.m_rr, &c.m_re, &c.m_ee, &c.k_ee), &mut a0, &mut b0, &mut m0, &mut k0);
+                    fixed_expand.push((*p, c.expand.clone()));
+                }
+                (None, Some((m, k, c))) => swept.push(Swept {
+                    j,
+                    path: desc.path(j),
+                    place: *p,
+                    base_m: m.clone(),
+                    base_k: k.clone(),
+                    base: c.clone(),
+                    order: permutation(&c.expand).filter(|_| c.flexibility.is_none()),
+                }),
+                (None, None) => {}
+            }
+        }
+        let k_blocks = places.iter().filter(|p| p.ne > 0).map(|p| (p.oe, p.ne)).collect();
+        DensePlan { nr, d, n, n_raw: raw, a0, b0, m0, k0, k_blocks, swept, fixed_expand, cluster_tol }
+    }
+
+    /// Solve the point `ws` (the swept values already set) into `w.omega`,
+    /// `w.k_out` (axes `axes`) and, with `shapes`, `w.shapes`. `Ok(false)`:
+    /// the point is left to the general route (see the module's documentation).
+    ///
+    /// # Errors
+    /// Only those of building a swept element (a parameter out of its range).
+    pub(super) fn solve(&self, ws: &Description, w: &mut DenseWork, axes: &[usize], shapes: bool) -> Result<bool> {
+        let (nr, d, n) = (self.nr, self.d, self.n);
+        w.mark = None;
+        w.lap(Stage::Assembly);
+        w.a.clone_from(&self.a0);
+        w.b.clone_from(&self.b0);
+        w.m.clone_from(&self.m0);
+        w.k.clone_from(&self.k0);
+        w.expand.resize(self.swept.len(), None);
+        w.re.resize(self.swept.len(), DMatrix::zeros(0, 0));
+        for (s, sw) in self.swept.iter().enumerate() {
+            let blocks = element_blocks_at(ws, sw.j, &sw.path)?;
+            let p = &sw.place;
+            if super::same(&blocks.m_ee, &sw.base_m) && super::same(&blocks.k_ee, &sw.base_k) {
+                // Only the rigid couplings moved (a drive angle, a position): the
+                // condensation depends on m_ee and k_ee alone.
+                let re = &mut w.re[s];
+                if re.shape() != (6, sw.base.n_coords()) {
+                    *re = DMatrix::zeros(6, sw.base.n_coords());
+                }
+                re.gemm(1.0, &blocks.m_re, &sw.base.expand, 0.0);
+                let c = &sw.base;
+                scatter(p, nr, d, n, (&blocks.m_rr, re, &c.m_ee, &c.k_ee), &mut w.a, &mut w.b, &mut w.m, &mut w.k);
+                w.expand[s] = None;
+                continue;
+            }
+            let Some(c) = self.condense(sw, blocks) else { return Ok(false) };
+            if c.n_mech != p.nm || c.n_coords() - c.n_mech != p.ne || c.expand.nrows() != p.n_raw {
+                return Ok(false);
+            }
+            scatter(p, nr, d, n, (&c.m_rr, &c.m_re, &c.m_ee, &c.k_ee), &mut w.a, &mut w.b, &mut w.m, &mut w.k);
+            w.expand[s] = shapes.then_some(c.expand);
+        }
+        w.lap(Stage::Assembly);
+        let rows = if shapes { d } else { 3 };
+        if !self.reduce(w, rows) {
+            return Ok(false);
+        }
+        w.lap(Stage::Reduction);
+        if !self.eigen(w, rows, shapes) {
+            return Ok(false);
+        }
+        w.lap(Stage::Eigen);
+        let lam_max = w.lam.last().copied().unwrap_or(0.0);
+        if w.lam.iter().any(|&l| l < -1e-10 * lam_max.abs()) || has_soft_modes(&w.lam) {
+            return Ok(false);
+        }
+        w.lam.iter_mut().for_each(|l| *l = l.max(0.0));
+        let clusters = find_clusters(&w.lam, self.cluster_tol);
+        if shapes && !clusters.is_empty() {
+            return Ok(false);
+        }
+        for cl in &clusters {
+            let mean = w.lam[cl.clone()].iter().sum::<f64>() / cl.len() as f64;
+            w.lam[cl.clone()].iter_mut().for_each(|l| *l = mean);
+        }
+        self.extract(w, axes, rows, &clusters);
+        if shapes {
+            self.raw_shapes(w, d);
+        }
+        w.lap(Stage::Extraction);
+        Ok(true)
+    }
+
+    /// A swept element whose m_ee or k_ee moved, condensed as the general
+    /// route would (only reordered when nothing is massless at the base and
+    /// here); `None` when it has to be left to the general route.
+    fn condense(&self, sw: &Swept, blocks: ElementBlocks) -> Option<Condensed> {
+        if let Some(order) = &sw.order {
+            // With nothing massless and the same coordinates free, the
+            // condensation is the base's reordering.
+            let free = |i: usize| blocks.k_ee.row(i).iter().chain(blocks.k_ee.column(i).iter()).all(|&x| x == 0.0);
+            let nm = sw.base.n_mech;
+            let same_free = order.iter().enumerate().all(|(c, &i)| free(i) == (c < nm));
+            if same_free && surely_massive(&blocks.m_ee) {
+                let nc = order.len();
+                let pick = |m: &DMatrix<f64>| {
+                    let p = DMatrix::from_fn(nc, nc, |r, c| m[(order[r], order[c])]);
+                    (&p + p.transpose()) * 0.5
+                };
+                return Some(Condensed {
+                    m_rr: blocks.m_rr,
+                    m_re: DMatrix::from_fn(6, nc, |r, c| blocks.m_re[(r, order[c])]),
+                    m_ee: pick(&blocks.m_ee),
+                    k_ee: pick(&blocks.k_ee),
+                    n_mech: nm,
+                    expand: sw.base.expand.clone(),
+                    flexibility: None,
+                });
+            }
+        }
+        super::condense_for_modes(blocks, &sw.path).ok()
+    }
+
+    /// Standard form C = L⁻¹ K L⁻ᵀ, W = (A⁻¹B)[..rows] L⁻ᵀ and the attitude
+    /// block of M_rr⁻¹'s diagonal; false where a factorisation fails.
+    fn reduce(&self, w: &mut DenseWork, rows: usize) -> bool {
+        let (nr, d, n) = (self.nr, self.d, self.n);
+        if !cholesky_in_place(&mut w.a, d) {
+            return false;
+        }
+        w.ab.clone_from(&w.b);
+        cholesky_solve(&w.a, d, &mut w.ab);
+        // M* = M_ee − Bᵀ A⁻¹ B, lower triangle.
+        for j in 0..n {
+            for i in j..n {
+                let s: f64 = w.b[i * d..(i + 1) * d].iter().zip(&w.ab[j * d..(j + 1) * d]).map(|(x, y)| x * y).sum();
+                w.m[i + j * n] -= s;
+            }
+        }
+        if !cholesky_in_place(&mut w.m, n) {
+            return false;
+        }
+        w.linv.resize(n * n, 0.0);
+        lower_inverse(&w.m, n, &mut w.linv);
+        // X = L⁻¹ K, block by block of K.
+        w.x.resize(n * n, 0.0);
+        w.x.fill(0.0);
+        for &(o, s) in &self.k_blocks {
+            for c in o..o + s {
+                let dst = &mut w.x[c * n..(c + 1) * n];
+                for r in o..o + s {
+                    let kv = w.k[r + c * n];
+                    if kv != 0.0 {
+                        for (x, l) in dst[r..].iter_mut().zip(&w.linv[r + r * n..(r + 1) * n]) {
+                            *x += kv * l;
+                        }
+                    }
+                }
+            }
+        }
+        w.c.resize(n * n, 0.0);
+        times_lower_transpose(&w.x, n, &w.linv, n, &mut w.c);
+        symmetrize(&mut w.c, n);
+        // W over the first `rows` rows of A⁻¹B.
+        w.z.resize(rows * n, 0.0);
+        for j in 0..n {
+            w.z[j * rows..(j + 1) * rows].copy_from_slice(&w.ab[j * d..j * d + rows]);
+        }
+        w.w.resize(rows * n, 0.0);
+        times_lower_transpose(&w.z, rows, &w.linv, n, &mut w.w);
+        // Diagonal of M_rr⁻¹ = L_rr⁻ᵀ L_rr⁻¹ from A's leading factor.
+        w.rr_inv.resize(nr * nr, 0.0);
+        let mut l_rr = [0.0; 36];
+        for c in 0..nr {
+            for r in 0..nr {
+                l_rr[r + c * nr] = if r >= c { w.a[r + c * d] } else { 0.0 };
+            }
+        }
+        lower_inverse(&l_rr[..nr * nr], nr, &mut w.rr_inv);
+        true
+    }
+
+    /// Eigen-decomposition of C: with `vectors` the eigenvectors into `w.y`,
+    /// and W y into `w.wy` either way; false if QL does not converge.
+    fn eigen(&self, w: &mut DenseWork, rows: usize, vectors: bool) -> bool {
+        let n = self.n;
+        // C is symmetric: its column-major buffer is its row-major lower triangle.
+        w.z.clone_from(&w.c);
+        w.diag.resize(n, 0.0);
+        w.e.resize(n, 0.0);
+        householder_reduce(&mut w.z, &mut w.diag, &mut w.e, n);
+        let (v, v_rows) = if vectors {
+            accumulate_factor(&mut w.z, &mut w.diag, n);
+            w.x.resize(n * n, 0.0);
+            for j in 0..n {
+                for i in 0..n {
+                    w.x[i + j * n] = w.z[i * n + j];
+                }
+            }
+            (&mut w.x, n)
+        } else {
+            w.x.clone_from(&w.w);
+            project_factor(&w.z, &mut w.diag, n, &mut w.x, rows);
+            (&mut w.x, rows)
+        };
+        if ql_implicit(v, v_rows, &mut w.diag, &mut w.e, n).is_err() {
+            return false;
+        }
+        w.order.clear();
+        w.order.extend(0..n);
+        let diag = &w.diag;
+        w.order.sort_unstable_by(|&a, &b| diag[a].total_cmp(&diag[b]));
+        w.lam.resize(n, 0.0);
+        let dst = if vectors { &mut w.y } else { &mut w.wy };
+        dst.resize(v_rows * n, 0.0);
+        for (c, &o) in w.order.iter().enumerate() {
+            w.lam[c] = w.diag[o];
+            dst[c * v_rows..(c + 1) * v_rows].copy_from_slice(&v[o * v_rows..(o + 1) * v_rows]);
+        }
+        if vectors {
+            w.wy.resize(rows * n, 0.0);
+            times(&w.w, rows, &w.y, n, n, &mut w.wy);
+        }
+        true
+    }
+
+    /// ω and k = J_α (W y)_α² per mode and axis (clusters' k concentrated in
+    /// their first member, as [`crate::modal::ModalSolution::axis`] does).
+    fn extract(&self, w: &mut DenseWork, axes: &[usize], rows: usize, clusters: &[std::ops::Range<usize>]) {
+        let (nr, n, na) = (self.nr, self.n, axes.len());
+        w.omega.resize(n, 0.0);
+        for (o, l) in w.omega.iter_mut().zip(&w.lam) {
+            *o = l.sqrt();
+        }
+        w.k_out.resize(n * na, 0.0);
+        for (ai, &a) in axes.iter().enumerate() {
+            let inv_aa: f64 = (0..nr).map(|r| w.rr_inv[r + a * nr].powi(2)).sum();
+            let inertia = 1.0 / inv_aa;
+            for i in 0..n {
+                let l = w.wy[a + i * rows];
+                w.k_out[i * na + ai] = inertia * l * l;
+            }
+            for cl in clusters {
+                let total: f64 = cl.clone().map(|i| w.k_out[i * na + ai]).sum();
+                for i in cl.clone() {
+                    w.k_out[i * na + ai] = if i == cl.start { total } else { 0.0 };
+                }
+            }
+        }
+    }
+
+    /// Mode shapes over the raw coordinates (n_raw × n): φ = L⁻ᵀ y on the
+    /// elastic coordinates, the mechanisms following as −(A⁻¹B φ), expanded
+    /// per element.
+    fn raw_shapes(&self, w: &mut DenseWork, d: usize) {
+        let n = self.n;
+        w.phi.resize(n * n, 0.0);
+        for j in 0..n {
+            for i in 0..n {
+                w.phi[i + j * n] = (i..n).map(|k| w.linv[k + i * n] * w.y[k + j * n]).sum();
+            }
+        }
+        w.shapes.resize(self.n_raw * n, 0.0);
+        let swept = self.swept.iter().zip(&w.expand).map(|(s, e)| (s.place, e.as_ref().unwrap_or(&s.base.expand)));
+        let all = self.fixed_expand.iter().map(|(p, e)| (*p, e)).chain(swept);
+        for (p, t) in all {
+            for mode in 0..n {
+                for r in 0..p.n_raw {
+                    let mech: f64 = (0..p.nm).map(|c| t[(r, c)] * -w.wy[p.om + c + mode * d]).sum();
+                    let el: f64 = (0..p.ne).map(|c| t[(r, p.nm + c)] * w.phi[p.oe + c + mode * n]).sum();
+                    w.shapes[p.raw + r + mode * self.n_raw] = mech + el;
+                }
+            }
+        }
+    }
+
+    /// Number of raw coordinates (rows of the shapes).
+    pub(super) fn n_raw(&self) -> usize {
+        self.n_raw
+    }
+}

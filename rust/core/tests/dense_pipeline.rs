@@ -1,0 +1,299 @@
+//! The dense route's per-point pipeline gives the general modal solution at
+//! every point, to the dense solve's own rounding: every bundled example, the
+//! bench craft and random craft, lines of every kind of swept parameter and a
+//! 2-D grid, frequency order and tracked order (labels as the MAC tracker gives
+//! them on the general solution's shapes); points it cannot take (soft modes)
+//! go to the general solution and agree as well.
+
+use flexcraft_core::modal::{ModalOptions, ModalSolution};
+use flexcraft_core::portrait::tracking::{match_modes, DEFAULT_MAC_MIN};
+use flexcraft_core::portrait::{Carry, Grid, PortraitOptions, Sweep, SweepStats, Target, Workers};
+use flexcraft_core::structured::Solver;
+use flexcraft_core::{Description, ElementKind, Translation};
+
+#[path = "../../../benches/flat.rs"]
+mod flat;
+
+/// Relative agreement asked of ω, and of k normwise per mode.
+const TOL: f64 = 1e-12;
+
+/// Backward error of a dense symmetric solve, in units of the largest ω².
+const ROUNDING: f64 = 64.0 * f64::EPSILON;
+
+/// Slot `slot` of every element of kind `kind`, each scaled by its own base
+/// value over the first's (so the swept value is the first element's).
+fn every(desc: &Description, kind: ElementKind, slot: usize) -> Option<(Target, f64)> {
+    let mut at = 0;
+    let (mut indices, mut scales, mut first) = (Vec::new(), Vec::new(), None);
+    for (j, k) in desc.kinds().iter().enumerate() {
+        let p = desc.element_params(j);
+        if *k == kind {
+            let v0 = *first.get_or_insert(p[slot]);
+            indices.push(at + slot);
+            scales.push(if v0 == 0.0 { 1.0 } else { p[slot] / v0 });
+        }
+        at += p.len();
+    }
+    Some((Target { name: format!("{}[*].{slot}", kind.name()), indices, scales }, first?))
+}
+
+/// The parameters a test sweeps on `desc`: (target, base value, is an angle).
+fn parameters(desc: &Description) -> Vec<(Target, f64, bool)> {
+    let slots = [
+        (ElementKind::Hub, 9, false),
+        (ElementKind::SolarPanel, 9, true),
+        (ElementKind::SolarPanel, 22, false),
+        (ElementKind::Platform, 7, false),
+        (ElementKind::Platform, 9, false),
+        (ElementKind::HingedPanel, 19, false),
+        (ElementKind::HingedPanel, 9, false),
+    ];
+    slots.iter().filter_map(|&(k, s, angle)| every(desc, k, s).map(|(t, v)| (t, v, angle))).collect()
+}
+
+/// The cold dense solution at `values` of `targets`.
+fn cold(base: &Description, targets: &[Target], values: &[f64]) -> ModalSolution {
+    let mut d = base.clone();
+    for (t, v) in targets.iter().zip(values) {
+        for (&i, &s) in t.indices.iter().zip(&t.scales) {
+            d.set(i, s * v).unwrap();
+        }
+    }
+    ModalSolution::compute(&d, &ModalOptions::default()).expect("cold solution")
+}
+
+/// Run `grid` over `targets` on the dense route (tracked along the last axis
+/// when `track`) and compare every point with the cold solution; the counts.
+fn check(name: &str, base: &Description, targets: Vec<Target>, grid: Grid, track: bool) -> SweepStats {
+    let n_axes = match &grid {
+        Grid::Product(l) => l.len(),
+        Grid::Points(_) => 1,
+    };
+    let opts =
+        PortraitOptions { track: track.then_some(n_axes - 1), solver: Solver::Dense, ..PortraitOptions::default() };
+    let sweep = Sweep::new(base.clone(), targets.clone(), grid, opts).expect("sweep");
+    let mut carry = Carry::default();
+    let out = Workers::new(Some(1)).unwrap().install(|| sweep.run(0..sweep.n_points(), &mut carry)).expect("run");
+    let (n, na) = (sweep.n_modes(), 3);
+    let line = *sweep.shape().last().unwrap();
+    let mut labels: Vec<usize> = (0..n).collect();
+    let mut prev: Option<ModalSolution> = None;
+    for (p, &g) in out.index.iter().enumerate() {
+        let sol = cold(base, &targets, &sweep.values(g));
+        // The cold tracked order: the MAC rule on the cold shapes.
+        if track {
+            labels = match (&prev, p % line) {
+                (Some(before), r) if r > 0 => {
+                    let (from, _) = match_modes(&before.shapes, &sol.shapes, DEFAULT_MAC_MIN);
+                    from.iter().map(|&f| labels[f]).collect()
+                }
+                _ => (0..n).collect(),
+            };
+        }
+        let axes: Vec<_> = (0..na).map(|a| sol.axis(a)).collect();
+        let lam: Vec<f64> = sol.omega.iter().map(|w| w * w).collect();
+        let lam_max = lam.last().copied().unwrap_or(0.0);
+        for (j, &slot) in labels.iter().enumerate() {
+            // Both routes are backward stable: each ω² is off by ~ε·ω²_max, each
+            // mode's vector by ~ε·ω²_max over its gap to the others.
+            let (w, w_ref) = (out.omega[p * n + slot], sol.omega[j]);
+            let tol_lam = TOL * lam[j] + ROUNDING * lam_max;
+            assert!((w * w - lam[j]).abs() <= tol_lam, "{name}, point {p}, mode {j}: ω {w} vs cold {w_ref}");
+            let gap = lam
+                .iter()
+                .enumerate()
+                .filter(|&(i, _)| i != j)
+                .map(|(_, l)| (l - lam[j]).abs())
+                .fold(f64::INFINITY, f64::min);
+            // k = J L², L linear in the mode's vector: compare √k per axis with
+            // the whole participation's scale √(1 + Σk) = √(J/J_hf).
+            let tol_vec = TOL + ROUNDING * lam_max / gap;
+            for a in 0..na {
+                let (k, k_ref) = (out.k[(p * n + slot) * na + a], axes[a].k[j]);
+                let err = (k.sqrt() - k_ref.sqrt()).abs();
+                let tol = tol_vec * (1.0 + axes[a].k.iter().sum::<f64>()).sqrt();
+                assert!(err <= tol, "{name}, point {p}, mode {j}, axis {a}: k {k} vs cold {k_ref}");
+            }
+        }
+        prev = Some(sol);
+    }
+    carry.stats()
+}
+
+/// Every swept parameter of `desc` along a fine line, both orders.
+fn fine_lines(name: &str, desc: &Description, points: usize) {
+    for (target, v0, angle) in parameters(desc) {
+        let values: Vec<f64> = (0..points)
+            .map(|i| {
+                let t = i as f64 / (points - 1) as f64;
+                if angle {
+                    180.0 * t
+                } else {
+                    v0 * (0.6 + 0.8 * t)
+                }
+            })
+            .collect();
+        for track in [false, true] {
+            let what = format!("{name} {} track={track}", target.name);
+            let stats = check(&what, desc, vec![target.clone()], Grid::Product(vec![values.clone()]), track);
+            assert_eq!(stats.points(), points, "{what}");
+            assert_eq!(stats.dense, points, "{what}: every point by the pipeline, {stats:?}");
+        }
+    }
+}
+
+fn bench_craft() -> Vec<(&'static str, Description)> {
+    ["eo_smallsat", "geo_comsat", "panels_platforms"].into_iter().map(|n| (n, flat::load(n))).collect()
+}
+
+#[test]
+fn fine_lines_of_every_example_equal_the_cold_solution() {
+    for (name, desc) in bench_craft() {
+        fine_lines(name, &desc, 120);
+    }
+}
+
+#[test]
+fn a_two_dimensional_grid_equals_the_cold_solution() {
+    let desc = flat::load("panels_platforms");
+    let params = parameters(&desc);
+    let (a, a0, _) = params.iter().find(|p| p.0.name.starts_with("hinged_panel[*].19")).unwrap().clone();
+    let (b, b0, _) = params.iter().find(|p| p.0.name.starts_with("platform[*].9")).unwrap().clone();
+    let grid = Grid::Product(vec![
+        (0..12).map(|i| b0 * (0.8 + 0.04 * i as f64)).collect(),
+        (0..40).map(|i| a0 * (0.5 + 0.025 * i as f64)).collect(),
+    ]);
+    for track in [false, true] {
+        let stats = check("2-D", &desc, vec![b.clone(), a.clone()], grid.clone(), track);
+        assert_eq!(stats.dense, 12 * 40, "{stats:?}");
+    }
+}
+
+#[test]
+fn soft_points_go_to_the_general_solution_and_agree() {
+    // Hinge stiffness over six decades: at the soft end the dense pipeline's
+    // ω² would carry ε·ω²_max, so those points take the general solution,
+    // which refines them; the others stay on the pipeline.
+    let desc = flat::load("panels_platforms");
+    let (target, v0, _) = parameters(&desc).into_iter().find(|p| p.0.name.starts_with("hinged_panel[*].19")).unwrap();
+    let jumps: Vec<f64> = (0..7).map(|i| v0 * 10f64.powi(i - 3)).collect();
+    for track in [false, true] {
+        let stats = check("jumps", &desc, vec![target.clone()], Grid::Product(vec![jumps.clone()]), track);
+        assert!(stats.general >= 1 && stats.dense >= 1, "{stats:?}");
+    }
+}
+
+/// A seeded xorshift stream in [0, 1).
+fn stream(seed: u64) -> impl FnMut() -> f64 {
+    let mut x = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
+    move || {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        (x >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+/// A random craft of a hub and 2–6 appendages (hinged panels, platforms, solar panels).
+fn random_craft(seed: u64) -> Description {
+    let mut r = stream(seed);
+    let mut u = move |lo: f64, hi: f64| lo + (hi - lo) * r();
+    let translation = if u(0.0, 1.0) < 0.5 { Translation::Free } else { Translation::Locked };
+    let j = [u(700.0, 900.0), u(700.0, 900.0), u(700.0, 900.0)];
+    let mut kinds = vec![ElementKind::Hub];
+    let mut parts = vec![vec![u(500.0, 2000.0), j[0], 3.0, 0.0, 3.0, j[1], 0.0, 0.0, 0.0, j[2]]];
+    let (n_panels, n_platforms, n_hinged) = (u(0.0, 2.99) as usize, u(0.0, 2.99) as usize, u(1.0, 3.99) as usize);
+    for i in 0..n_panels {
+        let s = if i % 2 == 0 { 1.0 } else { -1.0 };
+        kinds.push(ElementKind::SolarPanel);
+        let (m, b) = (u(10.0, 30.0), u(1000.0, 3000.0));
+        parts.push(vec![
+            0.0,
+            s * u(0.8, 1.5),
+            0.1,
+            0.0,
+            s,
+            0.0,
+            1.0,
+            0.0,
+            0.0,
+            u(-40.0, 40.0),
+            m,
+            m * 0.9,
+            m * 0.4,
+            m * 0.45,
+            u(2.0, 3.0),
+            u(2.0, 3.0),
+            u(0.8, 1.2),
+            -u(0.8, 1.2),
+            b,
+            b * 0.9,
+            b * 0.25,
+            b * 0.2,
+            u(100.0, 400.0),
+        ]);
+    }
+    for _ in 0..n_platforms {
+        kinds.push(ElementKind::Platform);
+        parts.push(vec![
+            u(-0.5, 0.5),
+            u(-0.5, 0.5),
+            u(0.8, 1.2),
+            u(-0.3, 0.3),
+            u(-0.3, 0.3),
+            1.0,
+            u(1.0, 2.5),
+            u(2e3, 9e3),
+            u(1e3, 5e3),
+            u(20.0, 80.0),
+            u(3.0, 6.0),
+            0.0,
+            0.0,
+            0.0,
+            u(3.0, 6.0),
+            0.0,
+            0.0,
+            0.0,
+            u(4.0, 6.0),
+            u(-0.2, 0.2),
+            0.0,
+            u(0.0, 0.4),
+        ]);
+    }
+    for _ in 0..n_hinged {
+        let a = u(0.0, std::f64::consts::TAU);
+        let (c, s) = (a.cos(), a.sin());
+        kinds.push(ElementKind::HingedPanel);
+        parts.push(vec![
+            c,
+            s,
+            u(-0.4, 0.4),
+            -s,
+            c,
+            0.0,
+            1.5 * c,
+            1.5 * s,
+            u(-0.2, 0.2),
+            u(20.0, 60.0),
+            3.0,
+            0.0,
+            0.0,
+            0.0,
+            7.0,
+            0.0,
+            0.0,
+            0.0,
+            9.0,
+            u(150.0, 450.0),
+        ]);
+    }
+    let slices: Vec<&[f64]> = parts.iter().map(Vec::as_slice).collect();
+    Description::from_parts(translation, kinds, &slices).expect("random craft")
+}
+
+#[test]
+fn random_craft_equal_the_cold_solution() {
+    for seed in 0..12 {
+        fine_lines(&format!("random craft {seed}"), &random_craft(seed), 40);
+    }
+}
