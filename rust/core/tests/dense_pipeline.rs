@@ -108,10 +108,10 @@ fn check(name: &str, base: &Description, targets: Vec<Target>, grid: Grid, track
             // k = J L², L linear in the mode's vector: compare √k per axis with
             // the whole participation's scale √(1 + Σk) = √(J/J_hf).
             let tol_vec = TOL + ROUNDING * lam_max / gap;
-            for a in 0..na {
-                let (k, k_ref) = (out.k[(p * n + slot) * na + a], axes[a].k[j]);
+            for (a, axis) in axes.iter().enumerate() {
+                let (k, k_ref) = (out.k[(p * n + slot) * na + a], axis.k[j]);
                 let err = (k.sqrt() - k_ref.sqrt()).abs();
-                let tol = tol_vec * (1.0 + axes[a].k.iter().sum::<f64>()).sqrt();
+                let tol = tol_vec * (1.0 + axis.k.iter().sum::<f64>()).sqrt();
                 assert!(err <= tol, "{name}, point {p}, mode {j}, axis {a}: k {k} vs cold {k_ref}");
             }
         }

@@ -223,7 +223,7 @@ impl DensePlan {
     pub(super) fn new(
         desc: &Description,
         cached: &[Option<Condensed>],
-        base_swept: &[Option<(DMatrix<f64>, DMatrix<f64>, Condensed)>],
+        base_swept: &[Option<super::BaseElement>],
         cluster_tol: f64,
     ) -> Self {
         let nr = desc.translation.n_rigid();
