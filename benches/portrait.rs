@@ -5,11 +5,11 @@
 //! along the last grid axis, for `geo_comsat` (every wing's drive angle, × the
 //! hub's yaw inertia) and `panels_platforms` (a free-floating hub with four
 //! hinged panels and two platforms, 14 coordinates: every hinge stiffness, ×
-//! the first platform's mass). Cold single points (a sweep of scattered points
-//! with nothing to continue from), and the bundled station (≥ 100 coordinates,
+//! the first platform's mass). Cold single points (scattered points, each run
+//! as a sweep of its own), and the bundled station (≥ 100 coordinates,
 //! structured route). Per-point cost is the time divided by the point count.
 //! After the timings the per-stage breakdown of one run of each dense workload
-//! and how many points took the fallback are printed.
+//! and how many points took the pipeline or the general solution are printed.
 //! Run: `cargo bench --bench portrait`.
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};

@@ -7,10 +7,11 @@
 //! [`Sweep::run`] computes a chunk of grid points in parallel (rayon, one
 //! scratch description per worker). Each point is computed on its own from the
 //! base description, so the results do not depend on the thread count or the
-//! chunking. On the dense route (small craft) elements whose parameters no target
-//! touches are built and condensed once, in [`Sweep::new`], and a swept element
-//! whose own mass and stiffness blocks do not move (a drive angle, a position)
-//! keeps its condensation; on the structured route (large craft, see
+//! chunking. On the dense route (small craft) points go through a per-point
+//! pipeline (`dense.rs`, docs/dense_route.md): elements no target touches are
+//! condensed and scattered once, in [`Sweep::new`], a swept element whose own
+//! mass and stiffness blocks do not move (a drive angle, a position) keeps its
+//! condensation, and every buffer is allocated once per worker; on the structured route (large craft, see
 //! [`crate::structured`]) each worker keeps an [`ElementCache`].
 //!
 //! With `track = Some(axis)` the points are visited with that grid axis
