@@ -135,7 +135,7 @@ pub fn portrait<'py>(
     let (n, n_modes) = (sweep.n_points(), sweep.n_modes());
     let mut outputs = Outputs::new(&allocate.call1((n_modes,))?, track.is_some())?;
     let mut all = outputs.all(n, n_modes, n_axes)?;
-    if start > n || track.is_some_and(|t| start % sweep.shape()[t] != 0) {
+    if start > n || track.is_some_and(|t| !start.is_multiple_of(sweep.shape()[t])) {
         return Err(PyValueError::new_err(format!("start {start} does not begin a line of the {n}-point sweep")));
     }
     let chunk = chunk.max(1);

@@ -31,6 +31,9 @@ fn quantity(name: &str, rank: usize, axis: usize) -> PyResult<Quantity> {
     })
 }
 
+/// Positions (m,), values (m,) and the number of solves of a batch.
+type Refined<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, usize);
+
 /// Refine between grid points of a sweep (targets as in `portrait`).
 ///
 /// `what = "roots"`: `points` (m, 2, n_targets) are segments (start, end); the
@@ -68,7 +71,7 @@ pub fn refine<'py>(
     cluster_tol: f64,
     threads: Option<usize>,
     solver: &str,
-) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, usize)> {
+) -> PyResult<Refined<'py>> {
     let pts = points.as_array();
     let (m, parts, n) = pts.dim();
     let want = match what {
