@@ -140,3 +140,12 @@ def test_a_wrong_path_says_what_was_expected(tmp_path):
         load_portrait(tmp_path / "notes.npz")
     with pytest.raises(FileNotFoundError):
         load_portrait(tmp_path / "missing.npz")
+
+
+def test_leftovers_of_another_output_file_are_not_touched(tmp_path):
+    sc = flexcraft.examples.load("geo_comsat")
+    other = tmp_path / ".p.npz.x.0123456789abcdef.partial"  # belongs to out="p.npz.x"
+    other.mkdir()
+    (other / "owner").write_text("999999999 0")
+    portrait(sc, {"hub.mass": [900.0, 1000.0]}, axis="z", out=tmp_path / "p.npz", progress=False)
+    assert sorted(os.listdir(tmp_path)) == [other.name, "p.npz"]

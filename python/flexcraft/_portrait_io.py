@@ -79,7 +79,9 @@ class Store:
         """
         if self.dir is None:
             return 0
-        for other in sorted(glob.glob(glob.escape(hidden_name(self.out, "")) + "*.partial")):
+        # Exactly the names this class gives (16 hex digits), not another out's.
+        pattern = glob.escape(hidden_name(self.out, "")) + "[0-9a-f]" * 16 + ".partial"
+        for other in sorted(glob.glob(pattern)):
             if (other != self.dir or not resume) and not _alive(other):
                 shutil.rmtree(other, ignore_errors=True)
                 warnings.warn(f"{self.out}: removed {os.path.basename(other)}, left by an interrupted run of "
