@@ -14,7 +14,8 @@ from . import _core
 from .control import PD, per_axis
 from .errors import ModelError, SolverError
 from .phase import Plant
-from .simulate import Progress, Simulation
+from ._progress import Progress
+from .simulate import Simulation
 
 
 @dataclass

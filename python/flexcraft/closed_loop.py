@@ -34,7 +34,7 @@ from . import _core, _inputs
 from .control import PWPF, Relay
 from .errors import ModelError
 from .portrait import _label, _sweeps, _target
-from .simulate import Progress
+from ._progress import Progress
 
 __all__ = ["ClosedLoopSweep", "sweep_closed_loop"]
 
@@ -243,7 +243,7 @@ def sweep_closed_loop(
     n_pts = len(pts) if paths_ else 1
     per = max(1, chunk // len(laws)) if n_pts > 1 else n_pts
     law_per = len(laws) if n_pts > 1 else chunk
-    bar = Progress(progress, n_pts * len(laws), "closed-loop sweep", "run")
+    bar = Progress(progress, n_pts * len(laws), desc="closed-loop sweep", unit="runs")
     parts: dict[str, list[Any]] = {}
     try:
         for lo in range(0, n_pts, per):

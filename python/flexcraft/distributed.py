@@ -46,7 +46,8 @@ from . import _inputs
 from ._portrait_io import ARRAYS, MARGINS, Store
 from ._run_key import run_key
 from .errors import FlexcraftError, ModelError
-from .portrait import Portrait, _Progress, _solve, _sweeps, load_portrait
+from ._progress import Progress
+from .portrait import Portrait, _solve, _sweeps, load_portrait
 from .spacecraft import Spacecraft
 
 __all__ = ["client_for", "dataset", "load_zarr", "open_dataset"]
@@ -458,9 +459,9 @@ def _gather(client: Any, job: _Job, task: Any, blocks: list[tuple[int, ...]], pr
     ``receive(b, result)`` as it arrives; cancel the rest on the first failure."""
     distributed = _require()
     total = math.prod(job.shape)
-    bar = _Progress(progress, total, len(blocks) > 1)
+    bar = Progress(progress, total, desc="portrait", unit="points", long=len(blocks) > 1)
     if already:  # a resumed Zarr run starts from the chunks already written
-        bar.update(already)
+        bar.advance(already)
     shipped = client.scatter(job, broadcast=True, hash=False)
     token = job.key()[:12]
     futures = client.map(task, [shipped] * len(blocks), blocks, pure=False,
@@ -483,7 +484,7 @@ def _gather(client: Any, job: _Job, task: Any, blocks: list[tuple[int, ...]], pr
                     client.cancel([f for f in futures if not f.done() and _start(job, by_key[f.key]) > point])
                 continue
             receive(b, result)  # still valid: a Zarr store keeps it for the resumed run
-            bar.update(_size(job, b))
+            bar.advance(_size(job, b))
             fut.release()
         if first is not None:
             raise first[1]

@@ -35,7 +35,8 @@ from ._linear_controller import zpk_of
 from ._loop_spec import DEFAULT_DAMPING, lag
 from .errors import ModelError
 from .loop import CLASSES
-from .portrait import _Progress, _sweeps, _target
+from ._progress import Progress
+from .portrait import _sweeps, _target
 from .spacecraft import Spacecraft
 
 __all__ = ["MarginPortrait", "margin_portrait"]
@@ -334,14 +335,14 @@ def margin_portrait(
     shape = (len(columns[0]),) if points else tuple(len(c) for c in columns)
     total = int(np.prod(shape))
     chunk = _inputs.whole(chunk, "chunk", 1, 2**31)
-    bar = _Progress(progress, total, total > chunk)
+    bar = Progress(progress, total, desc="margin portrait", unit="points", long=total > chunk)
     try:
         raw = _core.loop_portrait(
             _inputs.translation(translation, flat.translation), list(flat.kinds), flat.offsets, flat.params,
             [g[0] for g in groups], [g[1] for g in groups], list(paths_),
             [np.asarray(c, dtype=float).tolist() for c in columns], points, ax, np.atleast_1d(z).tolist(),
             gain, (zeros.real.tolist(), zeros.imag.tolist()), (poles.real.tolist(), poles.imag.tolist()),
-            lambda start, count: bar.update(count), sample_time=t, delay=d,
+            lambda start, count: bar.advance(count), sample_time=t, delay=d,
             actuator_lag=lag(actuator_lag, "actuator_lag"), sensor_lag=lag(sensor_lag, "sensor_lag"),
             chunk=chunk, threads=_inputs.threads(threads), cluster_tol=_inputs.fraction(cluster_tol, "cluster_tol"),
         )

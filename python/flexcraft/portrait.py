@@ -38,9 +38,8 @@ from __future__ import annotations
 
 import json
 import os
-import sys
 import zipfile
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -50,6 +49,7 @@ from . import _core, _inputs, _portrait_refine, boundaries, paths
 from ._display import Displayed, Report
 from ._portrait_io import ARRAYS as _ARRAYS
 from ._atomic import atomic_path
+from ._progress import Progress
 from ._portrait_io import MARGINS as _MARGINS
 from ._portrait_io import Store, mmap_member, write_npz
 from ._run_key import run_key
@@ -487,39 +487,6 @@ class Portrait(Displayed):
 # -- running the core --------------------------------------------------------------
 
 
-class _Progress:
-    """tqdm when installed (terminal or notebook), else one line on stderr."""
-
-    def __init__(self, progress: Any, total: int, long: bool) -> None:
-        self.total, self.done = total, 0
-        self.callback: Callable[[int, int], Any] | None = progress if callable(progress) else None
-        self.bar = None
-        self.line = False
-        if self.callback is None and progress and long:
-            try:
-                from tqdm.auto import tqdm
-
-                self.bar = tqdm(total=total, unit="pt", desc="portrait")
-            except ImportError:
-                self.line = True
-
-    def update(self, n: int) -> None:
-        self.done += n
-        if self.callback is not None:
-            self.callback(self.done, self.total)
-        elif self.bar is not None:
-            self.bar.update(n)
-        elif self.line:
-            print(f"\rportrait: {self.done:,}/{self.total:,} points ({100 * self.done / self.total:.0f} %)",
-                  end="", file=sys.stderr, flush=True)
-
-    def close(self) -> None:
-        if self.bar is not None:
-            self.bar.close()
-        elif self.line:
-            print(file=sys.stderr, flush=True)
-
-
 def _solve(sc: Spacecraft, paths_: list[str], columns: list[Any], *, points: bool, axis: str | None, f: float,
            reference_time: float, track: int | None, translation: str | None, store: Store | None = None,
            done: Any = None, chunk: int = 4096, threads: int | None = None, mac_min: float = 0.8,
@@ -773,14 +740,14 @@ def portrait(
                   solver=solver)
     store = Store(out, shape, key, line=1 if t_axis is None else shape[t_axis])
     start = store.open()
-    bar = _Progress(progress, total, total > chunk)
+    bar = Progress(progress, total, desc="portrait", unit="points", long=total > chunk)
     try:
         if start:
-            bar.update(start)
+            bar.advance(start)
 
         def done(first: int, count: int) -> None:
             store.mark(first + count)
-            bar.update(count)
+            bar.advance(count)
 
         _solve(sc, paths_, columns, points=points, axis=axis, f=f, reference_time=reference_time,
                track=t_axis, translation=translation, store=store, done=done, chunk=chunk, threads=threads,

@@ -22,8 +22,6 @@ segment.
 
 from __future__ import annotations
 
-import sys
-from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from typing import Any
 
@@ -31,6 +29,7 @@ import numpy as np
 
 from . import _capture, _core
 from ._display import Displayed, Report
+from ._progress import Progress
 from ._inputs import finite_array, whole
 from .control import PD, PWPF, OpenLoop, Relay, Sampled
 from .errors import ModelError, SolverError
@@ -286,7 +285,7 @@ def simulate(
         if min_impulse_bit <= 0:
             raise ModelError("min_impulse_bit", f"must be > 0 N·m·s (None: no check), got {min_impulse_bit}")
     name = getattr(flown, "name", "")
-    bar = Progress(progress, t_end, "simulate", "s")
+    bar = Progress(progress, t_end, desc="simulate", unit="s")
     try:
         with np.errstate(over="raise"):
             sim = _run(pl, law, state0, t_end, t_eval, max_switches, chunk, bar, name)
@@ -321,46 +320,6 @@ def _run(pl: Plant, law: Any, state0: np.ndarray, t_end: float, t_eval: np.ndarr
         raise ModelError("law", f"must be OpenLoop, Relay, PWPF, PD or Sampled from flexcraft.control, "
                                 f"got {type(law).__name__}")
     return assemble(pl, state0, bounds, seg, t_eval, switches, firings, name)
-
-
-class Progress:
-    """Progress of long work: a callable gets ``(done, total)`` after every
-    chunk; True shows tqdm (or one line on stderr) from the second chunk on,
-    so that short work stays silent; False nothing."""
-
-    def __init__(self, progress: Any, total: float, desc: str, unit: str) -> None:
-        self.total, self.desc, self.unit = total, desc, unit
-        self.callback: Callable[[Any, Any], Any] | None = progress if callable(progress) else None
-        self.show = bool(progress) and self.callback is None
-        self.chunks, self.done = 0, 0.0
-        self.bar: Any = None
-        self.line = False
-
-    def update(self, done: float) -> None:
-        """Report ``done`` (of ``total``) after a chunk."""
-        self.chunks += 1
-        if self.callback is not None:
-            self.callback(done, self.total)
-        elif self.show and self.chunks >= 2 and done < self.total:
-            if self.bar is None and not self.line:
-                try:
-                    from tqdm.auto import tqdm
-
-                    self.bar = tqdm(total=self.total, unit=self.unit, desc=self.desc)
-                except ImportError:
-                    self.line = True
-            if self.bar is not None:
-                self.bar.update(done - self.done)
-            else:
-                print(f"\r{self.desc}: {done:,.6g}/{self.total:,.6g} {self.unit} ({100 * done / self.total:.0f} %)",
-                      end="", file=sys.stderr, flush=True)
-        self.done = done
-
-    def close(self) -> None:
-        if self.bar is not None:
-            self.bar.close()
-        elif self.line:
-            print(file=sys.stderr, flush=True)
 
 
 def _native(pl: Plant, law: Relay | PWPF, state0: np.ndarray, t_end: float, t_eval: np.ndarray, max_switches: int,
