@@ -15,7 +15,7 @@ from .control import PD, per_axis
 from .errors import ModelError, SolverError
 from .phase import Plant
 from ._progress import Progress
-from .simulate import Simulation
+from ._simulation import Simulation
 
 
 @dataclass
