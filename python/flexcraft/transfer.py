@@ -55,7 +55,7 @@ import numpy as np
 from . import _core, _inputs
 from ._validate import string
 from .errors import ModelError
-from .modal import ModalModel
+from ._modal_model import ModalModel
 
 __all__ = [
     "PartialFractionModel",
