@@ -19,7 +19,7 @@
 use crate::condense::Condensed;
 use crate::error::{CoreError, Result};
 use crate::linalg::{from_standard, sym_eigen, sym_eigen_generalized};
-use crate::modal::{has_soft_modes, refine_spread};
+use crate::soft_modes::{has_soft_modes, refine_spread};
 use nalgebra::{DMatrix, DVector};
 
 /// Ascending λ and M-normalised ψ of K ψ = λ M ψ; `flexibility` is K⁻¹ in

@@ -39,6 +39,7 @@ pub mod loop_analysis;
 pub mod modal;
 pub mod phase;
 pub mod portrait;
+pub mod soft_modes;
 pub mod structured;
 pub mod transfer;
 

@@ -27,7 +27,8 @@ use crate::description::Description;
 use crate::elements::{element_blocks_at, ElementBlocks};
 use crate::error::Result;
 use crate::linalg::{accumulate_factor, householder_reduce, project_factor, ql_implicit};
-use crate::modal::{find_clusters, has_soft_modes};
+use crate::modal::find_clusters;
+use crate::soft_modes::has_soft_modes;
 use nalgebra::{DMatrix, Matrix6};
 
 /// Where an element's condensed coordinates sit: mechanism offset in r' and
