@@ -28,6 +28,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod assembly;
+pub mod brent;
 pub mod condense;
 pub mod constrained;
 pub mod control;

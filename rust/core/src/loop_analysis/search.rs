@@ -1,6 +1,9 @@
 //! One-dimensional searches on the frequency axis: a bracketed root (Illinois
 //! false position) and a bracketed minimum (Brent's parabolic method).
 
+use crate::brent::{self, Start};
+use std::convert::Infallible;
+
 /// A root of `f` in [a, b] where f(a), f(b) have opposite signs, to about
 /// `rtol`·|b| in the abscissa.
 pub fn root(f: impl Fn(f64) -> f64, mut a: f64, mut b: f64, mut fa: f64, mut fb: f64, rtol: f64) -> f64 {
@@ -40,67 +43,16 @@ pub fn root(f: impl Fn(f64) -> f64, mut a: f64, mut b: f64, mut fa: f64, mut fb:
     }
 }
 
-/// The minimum of `f` on [a, b] from the interior point `x` (f(x) below both
-/// ends, or the best grid point), to about `rtol`·|x| (Brent 1973, ch. 5).
-pub fn minimum(f: impl Fn(f64) -> f64, mut a: f64, mut b: f64, x0: f64, rtol: f64) -> (f64, f64) {
-    const GOLD: f64 = 0.381_966_011_250_105;
-    let (mut x, mut w, mut v) = (x0, x0, x0);
-    let mut fx = f(x);
-    let (mut fw, mut fv) = (fx, fx);
-    let (mut d, mut e) = (0.0f64, 0.0f64);
-    for _ in 0..60 {
-        let m = 0.5 * (a + b);
-        let tol = rtol * x.abs() + 1e-300;
-        if (x - m).abs() <= 2.0 * tol - 0.5 * (b - a) {
-            break;
-        }
-        let mut golden = true;
-        if e.abs() > tol {
-            let r = (x - w) * (fx - fv);
-            let q0 = (x - v) * (fx - fw);
-            let mut p = (x - v) * q0 - (x - w) * r;
-            let mut q = 2.0 * (q0 - r);
-            if q > 0.0 {
-                p = -p;
-            }
-            q = q.abs();
-            if p.abs() < (0.5 * q * e).abs() && p > q * (a - x) && p < q * (b - x) {
-                e = d;
-                d = p / q;
-                let u = x + d;
-                if u - a < 2.0 * tol || b - u < 2.0 * tol {
-                    d = if x < m { tol } else { -tol };
-                }
-                golden = false;
-            }
-        }
-        if golden {
-            e = if x < m { b - x } else { a - x };
-            d = GOLD * e;
-        }
-        let u = if d.abs() >= tol { x + d } else { x + tol.copysign(d) };
-        let fu = f(u);
-        if fu <= fx {
-            if u < x {
-                b = x;
-            } else {
-                a = x;
-            }
-            (v, fv, w, fw, x, fx) = (w, fw, x, fx, u, fu);
-        } else {
-            if u < x {
-                a = u;
-            } else {
-                b = u;
-            }
-            if fu <= fw || w == x {
-                (v, fv, w, fw) = (w, fw, u, fu);
-            } else if fu <= fv || v == x || v == w {
-                (v, fv) = (u, fu);
-            }
-        }
+/// The minimum of `f` on [a, b] from the interior point `x0` (f(x0) below both
+/// ends, or the best grid point), to about `rtol`·|x| (Brent's method, at most
+/// 60 steps).
+pub fn minimum(f: impl Fn(f64) -> f64, a: f64, b: f64, x0: f64, rtol: f64) -> (f64, f64) {
+    let found: Result<(f64, f64), Infallible> =
+        brent::minimize(&mut (), |_, x| Ok(f(x)), a, b, Start::At(x0), |x| rtol * x.abs() + 1e-300, 60);
+    match found {
+        Ok(min) => min,
+        Err(never) => match never {},
     }
-    (x, fx)
 }
 
 #[cfg(test)]

@@ -19,6 +19,7 @@
 //! ([`Follow::Shapes`]: MAC against the start's shapes, [`tracking::match_modes`]).
 
 use super::{tracking, Sweep, Worker};
+use crate::brent::{minimize, Start, GOLD};
 use crate::error::{CoreError, Result};
 use crate::modal::ModalSolution;
 use nalgebra::DMatrix;
@@ -391,85 +392,24 @@ fn zeroin<P>(
     }
 }
 
-/// Brent's fmin on [lo, hi]: (x, f(x)) with x to about `tol`. With `start` =
+/// Brent's fmin on [lo, hi]: (x, f(x)) with x to about `tol` (and √ε
+/// relative, below which a minimum is flat in double precision). With `start` =
 /// (f(mid), f(lo), f(hi)) known, the search starts from those three points.
 fn fmin<P>(
     p: &mut P,
-    mut f: impl FnMut(&mut P, f64) -> Result<f64>,
+    f: impl FnMut(&mut P, f64) -> Result<f64>,
     lo: f64,
     hi: f64,
     tol: f64,
     start: Option<(f64, f64, f64)>,
 ) -> Result<(f64, f64)> {
-    const GOLD: f64 = 0.381_966_011_250_105_1; // (3 − √5)/2
-    let (mut a, mut b) = (lo, hi);
-    let (mut x, mut w, mut v, mut fx, mut fw, mut fv, mut e);
-    match start {
-        Some((fm, fl, fh)) if fm.is_finite() && fl.is_finite() && fh.is_finite() => {
-            // The previous steps "were" the whole interval: a parabolic step is allowed at once.
-            (x, w, v, fx, fw, fv, e) = (0.5 * (lo + hi), lo, hi, fm, fl, fh, hi - lo);
+    let start = match start {
+        Some((mid, fl, fh)) if mid.is_finite() && fl.is_finite() && fh.is_finite() => {
+            Start::Parabola { mid, lo: fl, hi: fh }
         }
-        _ => {
-            x = a + GOLD * (b - a);
-            fx = f(p, x)?;
-            (w, v, fw, fv, e) = (x, x, fx, fx, 0.0);
-        }
-    }
-    let mut d = 0.0_f64;
-    loop {
-        let xm = 0.5 * (a + b);
-        let tol1 = f64::EPSILON.sqrt() * x.abs() + tol / 3.0;
-        let tol2 = 2.0 * tol1;
-        if (x - xm).abs() <= tol2 - 0.5 * (b - a) {
-            return Ok((x, fx));
-        }
-        let mut golden = true;
-        if e.abs() > tol1 {
-            // Parabola through x, w, v.
-            let r = (x - w) * (fx - fv);
-            let mut q = (x - v) * (fx - fw);
-            let mut pp = (x - v) * q - (x - w) * r;
-            q = 2.0 * (q - r);
-            if q > 0.0 {
-                pp = -pp;
-            }
-            q = q.abs();
-            if pp.abs() < (0.5 * q * e).abs() && pp > q * (a - x) && pp < q * (b - x) {
-                e = d;
-                d = pp / q;
-                let u = x + d;
-                if u - a < tol2 || b - u < tol2 {
-                    d = tol1.copysign(xm - x);
-                }
-                golden = false;
-            }
-        }
-        if golden {
-            e = if x >= xm { a - x } else { b - x };
-            d = GOLD * e;
-        }
-        let u = x + if d.abs() >= tol1 { d } else { tol1.copysign(d) };
-        let fu = f(p, u)?;
-        if fu <= fx {
-            if u >= x {
-                a = x;
-            } else {
-                b = x;
-            }
-            (v, fv, w, fw, x, fx) = (w, fw, x, fx, u, fu);
-        } else {
-            if u < x {
-                a = u;
-            } else {
-                b = u;
-            }
-            if fu <= fw || w == x {
-                (v, fv, w, fw) = (w, fw, u, fu);
-            } else if fu <= fv || v == x || v == w {
-                (v, fv) = (u, fu);
-            }
-        }
-    }
+        _ => Start::At(lo + GOLD * (hi - lo)),
+    };
+    minimize(p, f, lo, hi, start, |x| f64::EPSILON.sqrt() * x.abs() + tol / 3.0, usize::MAX)
 }
 
 #[cfg(test)]
