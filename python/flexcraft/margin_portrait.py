@@ -223,10 +223,17 @@ class MarginPortrait(Displayed):
         else:
             raise ModelError("quantity", f"must be 'stable' or one of {list(WORST)}, got {quantity!r}")
 
-        def roots(start: np.ndarray, end: np.ndarray, t_tol: np.ndarray, index: np.ndarray) -> np.ndarray:
-            return self._bisect(signed, start, end, t_tol)
+        values = signed(self)
 
-        field_ = Field(quantity, signed(self), roots)
+        def roots(start: np.ndarray, end: np.ndarray, t_tol: np.ndarray, index: np.ndarray) -> np.ndarray:
+            # The ends are grid points, whose values the portrait holds: the
+            # neighbour differs from the start in one coordinate, one step up.
+            step = np.zeros_like(index)
+            step[np.arange(len(index)), np.argmax(end != start, axis=1)] = 1
+            low, high = values[tuple(index.T)] >= 0.0, values[tuple((index + step).T)] >= 0.0
+            return self._bisect(signed, start, end, t_tol, low, high)
+
+        field_ = Field(quantity, values, roots)
         return locate([np.asarray(self.coords[d]) for d in self.dims], field_, tol=tol)
 
     def _solve(self, at: np.ndarray) -> MarginPortrait:
@@ -234,12 +241,12 @@ class MarginPortrait(Displayed):
         points = [dict(zip(self.dims, map(float, row))) for row in at]
         return margin_portrait(self.spacecraft, points, axis=self.axis, progress=False, **self.options)
 
-    def _bisect(self, signed: Any, a: np.ndarray, b: np.ndarray, t_tol: np.ndarray) -> np.ndarray:
-        """Sign changes of ``signed`` on the segments a → b, to ``t_tol`` in t ∈ [0, 1]
-        (NaN where the ends have one sign): all segments bisected together."""
-        ends = signed(self._solve(np.concatenate([a, b]))) >= 0.0
-        low = ends[: len(a)]
-        bracket = low != ends[len(a):]
+    def _bisect(self, signed: Any, a: np.ndarray, b: np.ndarray, t_tol: np.ndarray, low: np.ndarray,
+                high: np.ndarray) -> np.ndarray:
+        """Sign changes of ``signed`` on the segments a → b, whose ends are ≥ 0 where
+        ``low`` and ``high``, to ``t_tol`` in t ∈ [0, 1] (NaN where the ends have one
+        sign): all segments bisected together."""
+        bracket = low != high
         lo, hi = np.zeros(len(a)), np.ones(len(a))
         steps = int(np.ceil(np.log2(1.0 / max(float(np.min(t_tol[bracket], initial=0.5)), 1e-15))))
         for _ in range(steps if bracket.any() else 0):
