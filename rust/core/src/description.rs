@@ -119,6 +119,47 @@ const BEAM: &[Field] = &[
     f("tip_inertia", &[3, 3]),
     f("elements", &[]),
 ];
+/// The beam's parameters that fix its coordinates: its element count and
+/// which planes it bends and twists in (offsets into [`BEAM`]).
+pub mod beam_layout {
+    /// Largest number of finite elements of one beam.
+    pub const MAX_ELEMENTS: usize = 2000;
+    /// Offset of `elements`.
+    pub(crate) const ELEMENTS_SLOT: usize = 25;
+    /// Offsets of `bending_2` and `torsion`.
+    pub(crate) const BENDING_2_SLOT: usize = 12;
+    pub(crate) const TORSION_SLOT: usize = 13;
+
+    /// The element count if `value` is a whole number in 1..=MAX_ELEMENTS.
+    pub fn element_count(value: f64) -> Option<usize> {
+        (value >= 1.0 && value <= MAX_ELEMENTS as f64 && value.fract() == 0.0).then_some(value as usize)
+    }
+
+    /// Names of the raw coordinates of a beam with parameters `p`, node by
+    /// node: `w1, dw1, …` along its normal, `v1, dv1, …` along the binormal
+    /// when it bends there, `phi1, …` when it twists; empty when `p` is not a
+    /// valid beam.
+    pub fn coord_names(p: &[f64]) -> Vec<String> {
+        let Some(n) = p.get(ELEMENTS_SLOT).copied().and_then(element_count) else {
+            return Vec::new();
+        };
+        let mut names = Vec::new();
+        let mut plane = |w: &str| {
+            for i in 1..=n {
+                names.push(format!("{w}{i}"));
+                names.push(format!("d{w}{i}"));
+            }
+        };
+        plane("w");
+        if p[BENDING_2_SLOT] > 0.0 {
+            plane("v");
+        }
+        if p[TORSION_SLOT] > 0.0 {
+            names.extend((1..=n).map(|i| format!("phi{i}")));
+        }
+        names
+    }
+}
 const MODAL_APPENDAGE: &[Field] = &[
     f("attach", &[3]),
     f("orientation", &[3, 3]),
@@ -203,7 +244,7 @@ impl ElementKind {
             ElementKind::SolarPanel => &["q1", "q2", "q3", "q4", "gamma"],
             ElementKind::Platform => &["qx", "qy", "phix", "phiy", "phiz"],
             ElementKind::HingedPanel => &["beta"],
-            ElementKind::Beam => return crate::elements::beam::coord_names(p),
+            ElementKind::Beam => return beam_layout::coord_names(p),
             ElementKind::ModalAppendage => {
                 let m = self.modes(p.len()).unwrap_or(0);
                 return (1..=m).map(|i| format!("eta{i}")).collect();
@@ -357,6 +398,24 @@ impl Description {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn beam_coordinates_follow_its_planes() {
+        use beam_layout::*;
+        let beam = ElementKind::Beam;
+        assert_eq!(beam.slot_name(0, ELEMENTS_SLOT), "elements");
+        assert_eq!(beam.slot_name(0, BENDING_2_SLOT), "bending_2");
+        assert_eq!(beam.slot_name(0, TORSION_SLOT), "torsion");
+        let mut p = vec![0.0; 26];
+        p[ELEMENTS_SLOT] = 2.0;
+        assert_eq!(coord_names(&p), ["w1", "dw1", "w2", "dw2"]);
+        p[BENDING_2_SLOT] = 1.0;
+        p[TORSION_SLOT] = 1.0;
+        assert_eq!(beam.coord_names(&p).len(), 10);
+        assert_eq!(coord_names(&p)[9], "phi2");
+        p[ELEMENTS_SLOT] = 2.5;
+        assert!(coord_names(&p).is_empty());
+    }
 
     #[test]
     fn slot_names_follow_the_layout() {

@@ -1,8 +1,7 @@
 //! The soft end of a dense modal solution, refined: Rayleigh–Ritz on the soft
 //! span, and the reciprocal problem M* φ = μ K φ beyond its reach. Serves the
-//! dense route ([`crate::modal`]) and each element's constrained modes
-//! ([`crate::constrained`]), which spread as widely when an element is stiff in
-//! bending and soft in torsion.
+//! dense route and each element's constrained modes, which spread as widely
+//! when an element is stiff in bending and soft in torsion.
 
 use crate::error::{CoreError, Result};
 use crate::linalg::{cholesky, solve_lower_in_place, sym_eigen, sym_eigen_generalized};

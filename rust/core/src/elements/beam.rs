@@ -23,17 +23,9 @@
 
 use super::params::Reader;
 use super::{Body, ElementBlocks};
+use crate::description::beam_layout::{element_count, MAX_ELEMENTS};
 use crate::error::Result;
 use nalgebra::{DMatrix, Matrix3, Matrix3xX, Vector3};
-
-/// Largest number of finite elements of one beam.
-pub const MAX_ELEMENTS: usize = 2000;
-
-/// Offset of `elements` in the parameter layout.
-const ELEMENTS_SLOT: usize = 25;
-/// Offsets of `bending_2` and `torsion`.
-const BENDING_2_SLOT: usize = 12;
-const TORSION_SLOT: usize = 13;
 
 /// Hermite cubic element: ∫N_i dξ and ∫ξ N_i dξ over [0, h], DOFs (w₀, w₀', w₁, w₁').
 fn shape_integrals(h: f64) -> ([f64; 4], [f64; 4]) {
@@ -58,34 +50,6 @@ fn hermite(h: f64) -> ([[f64; 4]; 4], [[f64; 4]; 4]) {
         [6.0 * h * k, 2.0 * h2 * k, -6.0 * h * k, 4.0 * h2 * k],
     ];
     (mass, stiff)
-}
-
-/// The element count if `value` is a whole number in 1..=MAX_ELEMENTS.
-fn element_count(value: f64) -> Option<usize> {
-    (value >= 1.0 && value <= MAX_ELEMENTS as f64 && value.fract() == 0.0).then_some(value as usize)
-}
-
-/// Names of the raw coordinates of a beam with parameters `p` (see the module
-/// documentation); empty when `p` is not a valid beam.
-pub fn coord_names(p: &[f64]) -> Vec<String> {
-    let Some(n) = p.get(ELEMENTS_SLOT).copied().and_then(element_count) else {
-        return Vec::new();
-    };
-    let mut names = Vec::new();
-    let mut plane = |w: &str| {
-        for i in 1..=n {
-            names.push(format!("{w}{i}"));
-            names.push(format!("d{w}{i}"));
-        }
-    };
-    plane("w");
-    if p[BENDING_2_SLOT] > 0.0 {
-        plane("v");
-    }
-    if p[TORSION_SLOT] > 0.0 {
-        names.extend((1..=n).map(|i| format!("phi{i}")));
-    }
-    names
 }
 
 /// Cantilevered Euler–Bernoulli beam.
@@ -261,8 +225,8 @@ impl Beam {
     /// sᵢ ≤ sⱼ, else sⱼ²/2 (w by a moment: the transpose); slope by a moment s<.
     /// Torsion: s</GJ. No entry cancels, where K's do: a smooth mode's strain
     /// energy is ~N⁴ below the sizes of K's entries, so K φ loses that many
-    /// digits and F never does (the soft modes come from F, see
-    /// [`crate::modal::constrained_modes`]).
+    /// digits and F never does (the soft modes of the element's constrained
+    /// modes come from F).
     pub fn flexibility(&self) -> DMatrix<f64> {
         let ne = self.elements;
         let h = self.length / ne as f64;
@@ -418,18 +382,5 @@ mod tests {
         let j_root = mu * l.powi(3) / 3.0 + b.tip_mass * l * l + (bn.transpose() * b.tip_inertia * bn)[(0, 0)];
         let j = (bn.transpose() * blocks.m_rr.fixed_view::<3, 3>(0, 0) * bn)[(0, 0)];
         assert!((j - j_root).abs() < 1e-12 * j_root);
-    }
-
-    #[test]
-    fn coordinate_names_follow_the_planes() {
-        let mut p = vec![0.0; 26];
-        p[ELEMENTS_SLOT] = 2.0;
-        assert_eq!(coord_names(&p), ["w1", "dw1", "w2", "dw2"]);
-        p[BENDING_2_SLOT] = 1.0;
-        p[TORSION_SLOT] = 1.0;
-        assert_eq!(coord_names(&p).len(), 10);
-        assert_eq!(coord_names(&p)[9], "phi2");
-        p[ELEMENTS_SLOT] = 2.5;
-        assert!(coord_names(&p).is_empty());
     }
 }

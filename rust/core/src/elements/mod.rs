@@ -34,11 +34,11 @@ pub struct ElementBlocks {
     /// A coordinate no spring holds (a zero rigidity) has an exactly zero row
     /// and column, and the stiffness over the other coordinates is positive
     /// definite: that is how the condensation finds mechanisms, whatever the
-    /// spread of the element's stiffnesses ([`crate::condense`]).
+    /// spread of the element's stiffnesses.
     pub k_ee: DMatrix<f64>,
     /// K_ee⁻¹ in closed form, from elements whose stiffness comes from a mesh
-    /// (beams): their soft modes are resolved from it (see
-    /// [`crate::modal::constrained_modes`]); `None` for the others.
+    /// (beams): the soft constrained modes are resolved from it; `None` for
+    /// the others.
     pub flexibility: Option<DMatrix<f64>>,
 }
 

@@ -6,7 +6,7 @@
 //! at tip + r3 w and tip + r4 w; all deflections are along n:
 //! δ = [r1 q1, l q1 + r2 q2, l q1 + r2 q2 + r3 (q3 + γ̃), l q1 + r2 q2 + r4 (q4 + γ̃)],
 //! l = r1 + r2. Four masses on five coordinates leave one massless combination,
-//! (0, 0, −1, −1, 1), which [`crate::condense`] removes.
+//! (0, 0, −1, −1, 1), which the static condensation removes.
 
 use super::params::Reader;
 use super::{Body, ElementBlocks};

@@ -18,8 +18,7 @@
 //! roots of a solution are refined together: one batched evaluation gives R and
 //! R' at every one of them.
 
-use super::roots::{packed_form, unpack};
-use super::secular::{Batch, Root, Secular, EPS};
+use super::secular::{packed_form, unpack, Batch, Root, Secular, EPS};
 use super::small::{ldl, ldl_solve, Pivot};
 use crate::linalg::sym_eigen;
 use nalgebra::{DMatrix, DVector};

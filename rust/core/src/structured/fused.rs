@@ -2,7 +2,7 @@
 //! T' (the weights formed in registers), and the scalar secular sums of
 //! `scalar.rs`.
 //!
-//! The portable route ([`super::secular::Secular::eval_many`]) stores the
+//! The portable route (`Secular::eval_many`, which calls this module) stores the
 //! weights λ/(p_g − λ) and p_g/(p_g − λ)² of every point and pole (2R × G) and
 //! multiplies them with the packed S_g: the product packs them again, and the
 //! weights, their packing and the product are a third of a continued solution.

@@ -15,7 +15,7 @@
 
 use super::beside::{BesideScratch, Pending};
 use super::scalar::ScalarScratch;
-use super::secular::{Batch, Root, Secular, EPS, MAX_ITER, POLISH_FRACTION};
+use super::secular::{packed_form, unpack, Batch, Root, Secular, EPS, MAX_ITER, POLISH_FRACTION};
 use super::small::{count_unpivoted, jacobi, ldl, ldl_solve, nonpositive_count, rational_step, Pivot};
 use crate::error::{CoreError, Result};
 use crate::linalg::sym_eigen;
@@ -713,37 +713,6 @@ fn eigenpair<const D: usize>(
     let col = order[k - 1];
     u.copy_from_slice(&v[col * d..(col + 1) * d]);
     Ok(diag(col))
-}
-
-/// T(x_r) (d × d, column-major, both triangles) from row r of a batch.
-#[inline(always)]
-pub(super) fn unpack(batch: &Batch, r: usize, d: usize, t: &mut [f64]) {
-    let mut k = 0;
-    for c in 0..d {
-        for rr in 0..=c {
-            let v = batch.t(r, k);
-            t[rr + c * d] = v;
-            t[c + rr * d] = v;
-            k += 1;
-        }
-        t[c + c * d] += 1.0;
-    }
-}
-
-/// uᵀT'(x_r)u from row r of a batch.
-#[inline(always)]
-pub(super) fn packed_form(batch: &Batch, r: usize, d: usize, u: &[f64]) -> f64 {
-    let mut k = 0;
-    let mut sum = 0.0;
-    for c in 0..d {
-        for rr in 0..c {
-            sum += 2.0 * batch.tp(r, k) * u[rr] * u[c];
-            k += 1;
-        }
-        sum += batch.tp(r, k) * u[c] * u[c];
-        k += 1;
-    }
-    sum
 }
 
 /// Scale `y` to unit length, by its largest entry first: a solve against a

@@ -384,6 +384,37 @@ const BLOCK_BYTES: usize = 1 << 20;
 /// Roots per step of [`weights`].
 const LANES: usize = 4;
 
+/// T(x_r) (d × d, column-major, both triangles) from row r of a batch.
+#[inline(always)]
+pub(super) fn unpack(batch: &Batch, r: usize, d: usize, t: &mut [f64]) {
+    let mut k = 0;
+    for c in 0..d {
+        for rr in 0..=c {
+            let v = batch.t(r, k);
+            t[rr + c * d] = v;
+            t[c + rr * d] = v;
+            k += 1;
+        }
+        t[c + c * d] += 1.0;
+    }
+}
+
+/// uᵀT'(x_r)u from row r of a batch.
+#[inline(always)]
+pub(super) fn packed_form(batch: &Batch, r: usize, d: usize, u: &[f64]) -> f64 {
+    let mut k = 0;
+    let mut sum = 0.0;
+    for c in 0..d {
+        for rr in 0..c {
+            sum += 2.0 * batch.tp(r, k) * u[rr] * u[c];
+            k += 1;
+        }
+        sum += batch.tp(r, k) * u[c] * u[c];
+        k += 1;
+    }
+    sum
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
