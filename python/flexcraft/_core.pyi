@@ -15,6 +15,8 @@ STRUCTURED_KERNELS: str
 # Tolerances of the core's physical checks, which Python's validation shares.
 INERTIA_RTOL: float
 PERPENDICULAR_RTOL: float
+# Largest number of finite elements of one beam.
+BEAM_MAX_ELEMENTS: int
 
 def layout() -> dict[str, list[tuple[str, list[int]]]]: ...
 def lagrange_model(

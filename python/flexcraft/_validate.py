@@ -359,8 +359,8 @@ def count(value: Any, path: str, low: int, high: int) -> int:
     return int(x)
 
 
-#: Largest number of finite elements of one beam (the Rust core's MAX_ELEMENTS).
-BEAM_MAX_ELEMENTS = 2000
+#: Largest number of finite elements of one beam (the Rust core's own limit).
+BEAM_MAX_ELEMENTS: int = _core.BEAM_MAX_ELEMENTS
 
 
 def beam(el: Any, path: str) -> dict[str, Any]:

@@ -37,11 +37,14 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from flexcraft import _validate as v
 from flexcraft.errors import ModelError
-from flexcraft.spacecraft import ARRAY_KINDS, LAYOUT, Field, Spacecraft
+from flexcraft._layout import ARRAY_ATTRIBUTES, LAYOUT, Field
+
+if TYPE_CHECKING:
+    from flexcraft.spacecraft import Spacecraft
 
 __all__ = ["Target", "assign", "describe", "locate", "resolve"]
 
@@ -100,9 +103,9 @@ def _select(sc: Spacecraft, kind: str, selector: str | None, prefix: str) -> tup
         if selector is not None:
             raise ModelError(prefix, f"there is only one {kind}; write {kind}.<field> without brackets")
         return (0,)
-    if kind not in ARRAY_KINDS:
-        raise ModelError(kind, f"unknown element kind; {v.did_you_mean(kind, (*_SINGLE, *ARRAY_KINDS))}")
-    items = getattr(sc, ARRAY_KINDS[kind][0])
+    if kind not in ARRAY_ATTRIBUTES:
+        raise ModelError(kind, f"unknown element kind; {v.did_you_mean(kind, (*_SINGLE, *ARRAY_ATTRIBUTES))}")
+    items = getattr(sc, ARRAY_ATTRIBUTES[kind])
     if selector is None:
         raise ModelError(kind, f"say which {kind}: {kind}[0], {kind}[<name>] or {kind}[*]")
     selector = selector.strip()
@@ -128,7 +131,7 @@ def _field(sc: Spacecraft, kind: str, element: int, name: str, prefix: str) -> F
     elif kind == "hub":
         layout, textual = LAYOUT["hub"], ()
     else:
-        layout, textual = getattr(sc, ARRAY_KINDS[kind][0])[element].layout(), ("name",)
+        layout, textual = getattr(sc, ARRAY_ATTRIBUTES[kind])[element].layout(), ("name",)
     fields = {f.name: f for f in layout}
     if name in textual:
         return None
@@ -303,7 +306,7 @@ def _resolve(sc: Spacecraft, path: str) -> tuple[Target, tuple[int, ...]]:
     first = [kind for kind, _ in sc.elements()].index(target.kind)
     out = []
     for i in target.elements:
-        element = sc.hub if target.kind == "hub" else getattr(sc, ARRAY_KINDS[target.kind][0])[i]
+        element = sc.hub if target.kind == "hub" else getattr(sc, ARRAY_ATTRIBUTES[target.kind])[i]
         base = int(offsets[first + i]) + element.field_offsets()[target.field]
         out.extend(base + _row_major(entry, target.shape) for entry in _entries(target))
     return target, tuple(out)

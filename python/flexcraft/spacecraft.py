@@ -32,14 +32,15 @@ import os
 import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any, ClassVar, NamedTuple
+from typing import Any, ClassVar
 
 import numpy as np
 import tomli_w
 
-from flexcraft import _fe_sources, _modal_table, _plausibility
+from flexcraft import _fe_sources, _modal_table, _plausibility, paths
 from flexcraft._atomic import write_bytes
 from flexcraft._display import Displayed, Report
+from flexcraft._layout import ARRAY_ATTRIBUTES, LAYOUT, MODES, Field
 from flexcraft import _validate as v
 from flexcraft.errors import ModelError
 
@@ -59,98 +60,6 @@ __all__ = [
     "loads",
 ]
 
-
-class Field(NamedTuple):
-    """One numeric field of an element's flat parameter block.
-
-    Attributes
-    ----------
-    name : str
-        The file key, e.g. ``"masses"``.
-    shape : tuple of int
-        ``()`` for a scalar, ``(n,)`` for a vector, ``(3, 3)`` for a matrix
-        (flattened row-major).
-    unit : str
-        SI unit, ``"deg"`` for ``*_deg`` keys, ``"dimensionless"`` for directions.
-    symmetric : bool
-        A symmetric matrix (an inertia): entry [i][j] moves together with [j][i].
-    """
-
-    name: str
-    shape: tuple[int, ...]
-    unit: str
-    symmetric: bool = False
-
-    @property
-    def size(self) -> int:
-        """Number of flat parameters the field occupies."""
-        return int(np.prod(self.shape, dtype=np.int64))
-
-
-_INERTIA = Field("inertia", (3, 3), "kg·m²", symmetric=True)
-
-#: A dimension of a :data:`LAYOUT` shape that stands for the element's mode
-#: count m (``modal_appendage``); :meth:`ModalAppendage.layout` gives the
-#: element's actual shapes.
-MODES = 0
-
-#: The flat parameter layout of every element kind, in the order the Rust core
-#: decodes it. Both :meth:`Spacecraft.flatten` and :mod:`flexcraft.paths` derive
-#: from this table; it is the only place the layout is written.
-LAYOUT: dict[str, tuple[Field, ...]] = {
-    "hub": (Field("mass", (), "kg"), _INERTIA),
-    "solar_panel": (
-        Field("root", (3,), "m"),
-        Field("axis", (3,), "dimensionless"),
-        Field("normal", (3,), "dimensionless"),
-        Field("drive_angle_deg", (), "deg"),
-        Field("masses", (4,), "kg"),
-        Field("lengths", (4,), "m"),
-        Field("bending", (4,), "N·m²"),
-        Field("torsion", (), "N·m/rad"),
-    ),
-    "platform": (
-        Field("attach", (3,), "m"),
-        Field("axis", (3,), "dimensionless"),
-        Field("length", (), "m"),
-        Field("bending", (), "N·m²"),
-        Field("torsion", (), "N·m²"),
-        Field("mass", (), "kg"),
-        _INERTIA,
-        Field("offset", (3,), "m"),
-    ),
-    "hinged_panel": (
-        Field("hinge", (3,), "m"),
-        Field("hinge_axis", (3,), "dimensionless"),
-        Field("arm", (3,), "m"),
-        Field("mass", (), "kg"),
-        _INERTIA,
-        Field("stiffness", (), "N·m/rad"),
-    ),
-    "beam": (
-        Field("root", (3,), "m"),
-        Field("axis", (3,), "dimensionless"),
-        Field("normal", (3,), "dimensionless"),
-        Field("length", (), "m"),
-        Field("mass_per_length", (), "kg/m"),
-        Field("bending", (), "N·m²"),
-        Field("bending_2", (), "N·m²"),
-        Field("torsion", (), "N·m²"),
-        Field("torsion_inertia", (), "kg·m"),
-        Field("tip_mass", (), "kg"),
-        Field("tip_inertia", (3, 3), "kg·m²", symmetric=True),
-        Field("elements", (), "count"),
-    ),
-    "modal_appendage": (
-        Field("attach", (3,), "m"),
-        Field("orientation", (3, 3), "dimensionless"),
-        Field("mass", (), "kg"),
-        Field("center_of_mass", (3,), "m"),
-        _INERTIA,
-        Field("frequencies_hz", (MODES,), "Hz"),
-        Field("participation", (6, MODES), "kg^½ (rows Tx, Ty, Tz), kg^½·m (rows Rx, Ry, Rz)"),
-    ),
-}
 
 TRANSLATIONS = ("free", "locked")
 
@@ -468,14 +377,17 @@ class ModalAppendage(_Element):
         )
 
 
+_CLASSES: dict[str, type[_Element]] = {
+    "solar_panel": SolarPanel,
+    "platform": Platform,
+    "hinged_panel": HingedPanel,
+    "beam": Beam,
+    "modal_appendage": ModalAppendage,
+}
 #: Kinds that come as arrays of tables, in canonical order (after the hub):
 #: file key -> (Spacecraft attribute, element class).
 ARRAY_KINDS: dict[str, tuple[str, type[_Element]]] = {
-    "solar_panel": ("solar_panels", SolarPanel),
-    "platform": ("platforms", Platform),
-    "hinged_panel": ("hinged_panels", HingedPanel),
-    "beam": ("beams", Beam),
-    "modal_appendage": ("modal_appendages", ModalAppendage),
+    kind: (attribute, _CLASSES[kind]) for kind, attribute in ARRAY_ATTRIBUTES.items()
 }
 
 _TOP_KEYS = ("spacecraft", "hub", *ARRAY_KINDS)
@@ -743,8 +655,6 @@ class Spacecraft(Displayed):
         >>> sc.with_values({"hub.mass": 12.5, "hub.inertia[0][1]": 0.5}).hub.inertia[1]
         (0.5, 3.0, 0.0)
         """
-        from flexcraft import paths  # paths imports this module
-
         d = self.to_dict()
         for path, value in values.items():
             paths.assign(d, paths.locate(self, path), _plain(value))

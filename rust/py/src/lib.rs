@@ -58,6 +58,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("STRUCTURED_FROM", flexcraft_core::structured::AUTO_THRESHOLD)?;
     m.add("INERTIA_RTOL", flexcraft_core::elements::params::INERTIA_RTOL)?;
     m.add("PERPENDICULAR_RTOL", flexcraft_core::elements::params::PERPENDICULAR_RTOL)?;
+    m.add("BEAM_MAX_ELEMENTS", flexcraft_core::description::beam_layout::MAX_ELEMENTS)?;
     m.add("STRUCTURED_KERNELS", flexcraft_core::structured::kernels())?;
     Ok(())
 }
