@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 
 from flexcraft import _validate as v
-from flexcraft.craig_bampton import CraigBampton
+from flexcraft._craig_bampton_model import CraigBampton
 from flexcraft.errors import ModelError
 
 __all__ = ["load_extseout", "load_nas2cam"]
