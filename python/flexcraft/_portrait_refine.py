@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from . import _core, _inputs
+from ._sweep import SweepSpec, resolved
 from .boundaries import Field
 from .errors import FlexcraftError, ModelError
 
@@ -28,6 +29,46 @@ _MINIMUM_TOL = 1e-9
 # Endpoints of a sweep closer than this fraction of its period are one angle.
 _PERIOD_TOL = 1e-9
 _FULL_TURN_DEG = 360.0
+
+
+@dataclass(frozen=True)
+class Minimum:
+    """A minimum of one tracked mode's quantity along the tracked axis.
+
+    Attributes
+    ----------
+    mode : int
+        Tracked mode index.
+    quantity : {"alpha_c", "k", "omega"}
+    value : float
+        The refined minimum (rad for α_c, dimensionless for k, rad/s for ω).
+    coords : dict of str to float
+        Parameter values at the minimum: the path followed refined (wrapped
+        into the sweep's period when periodic), the others at their grid values.
+    grid_index : tuple of int
+        The grid point nearest below the refined location.
+    uncontrollable : bool
+        ``value`` ≤ ``rel_tol`` × the largest value of that quantity on the line:
+        the mode is (nearly) not excited about the axis (α_c ≈ 0).
+    refined : bool
+        Whether Brent's method refined it (False if refinement was skipped).
+    """
+
+    mode: int
+    quantity: str
+    value: float
+    coords: dict[str, float]
+    grid_index: tuple[int, ...]
+    uncontrollable: bool
+    refined: bool
+
+
+
+def sweep_of(p: Any) -> SweepSpec:
+    """The sweep of a portrait's grid, its paths resolved on its spacecraft (which it must hold)."""
+    points = p.dims == ("point",)
+    return resolved(p.spacecraft, p.paths, p.coords.values(), points=points,
+                    track=None if p.track is None else p.dims.index(p.track))
 
 
 def core_refine(p: Any, what: str, points: np.ndarray, quantity: str, ranks: np.ndarray, tol: np.ndarray,
@@ -58,17 +99,15 @@ def core_refine(p: Any, what: str, points: np.ndarray, quantity: str, ranks: np.
 
 def _call(p: Any, what: str, points: np.ndarray, quantity: str, ranks: np.ndarray, tol: np.ndarray, axis: int,
           follow: str, ends: np.ndarray | None) -> tuple[np.ndarray, np.ndarray, int]:
-    from .portrait import _target
-
     sc = p.spacecraft
     if sc is None:
         raise ModelError("spacecraft", "refining needs the portrait's spacecraft (this one was saved without it)")
     flat = sc.flatten()
-    groups = [_target(sc, path) for path in p.paths]
+    spec = sweep_of(p)
     try:
         pos, val, solves = _core.refine(
             _inputs.translation(p.translation, flat.translation), list(flat.kinds), flat.offsets, flat.params,
-            [g[0] for g in groups], [g[1] for g in groups], list(p.paths), what,
+            [list(i) for i in spec.indices], [list(s) for s in spec.scales], list(spec.paths), what,
             np.ascontiguousarray(points, dtype=float), quantity, np.ascontiguousarray(ranks, dtype=np.int64),
             np.ascontiguousarray(tol, dtype=float), ends=None if ends is None else np.ascontiguousarray(ends, dtype=float),
             axis=axis, follow=follow, f=p.f, reference_time=p.reference_time)
@@ -163,8 +202,6 @@ def period(p: Any, dim: str, periodic: Any) -> float | None:
 def minima(p: Any, quantity: str, modes: list[int], control_axis: str | None, along: str | None, periodic: Any,
            refine: bool, rel_tol: float) -> list[Any]:
     """:meth:`Portrait.minima` (see there), every candidate refined in one core batch."""
-    from .portrait import Minimum
-
     if quantity not in (*VALUE_QUANTITIES, "gap"):
         raise ModelError("quantity", f"must be one of {', '.join(VALUE_QUANTITIES)}, got {quantity!r}")
     # The gap ω_{r+1} − ω_r belongs to frequency branches, not to tracked modes.

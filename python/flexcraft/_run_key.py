@@ -10,18 +10,19 @@ from typing import Any
 
 import numpy as np
 
+from ._sweep import SweepSpec
 
-def run_key(sc: Any, paths: list[str], columns: list[Any], *, points: bool, t_axis: int | None, order: str,
-            axis: str | None, f: float, reference_time: float, translation: str | None, mac_min: float,
-            cluster_tol: float, solver: str) -> str:
+
+def run_key(sc: Any, spec: SweepSpec, *, axis: str | None, f: float, reference_time: float,
+            translation: str | None) -> str:
     """Hex SHA-256 of the spacecraft, the sweep and the modal options (not of how
     the run is split into chunks or blocks, which do not change the values)."""
     h = hashlib.sha256(json.dumps({
-        "spacecraft": sc.to_toml(), "paths": list(paths), "points": points, "t_axis": t_axis, "order": order,
-        "axis": axis, "f": f, "reference_time": reference_time, "translation": translation, "mac_min": mac_min,
-        "cluster_tol": cluster_tol, "solver": solver,
+        "spacecraft": sc.to_toml(), "paths": list(spec.paths), "points": spec.points, "t_axis": spec.track,
+        "order": spec.order, "axis": axis, "f": f, "reference_time": reference_time, "translation": translation,
+        "mac_min": spec.mac_min, "cluster_tol": spec.cluster_tol, "solver": spec.solver,
     }, sort_keys=True).encode())
-    for c in columns:
+    for c in spec.columns:
         h.update(np.ascontiguousarray(c, dtype=float).tobytes())
         h.update(b"|")
     return h.hexdigest()

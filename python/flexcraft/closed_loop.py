@@ -33,8 +33,8 @@ import numpy as np
 from . import _core, _inputs
 from .control import PWPF, Relay
 from .errors import ModelError
-from .portrait import _label, _sweeps, _target
 from ._progress import Progress
+from ._sweep import SweepSpec, label, sweep_spec
 
 __all__ = ["ClosedLoopSweep", "sweep_closed_loop"]
 
@@ -105,10 +105,10 @@ def _law_field(law: Any, key: str) -> str:
     return name
 
 
-def _split(sc: Any, sweeps: Any, law: Any) -> tuple[list[str], list[np.ndarray], bool, list[str], list[np.ndarray], list[str]]:
-    """Structural (paths, columns, points) and law (fields, columns), and every key in order."""
+def _split(sc: Any, sweeps: Any, law: Any) -> tuple[SweepSpec, list[str], list[np.ndarray], list[str]]:
+    """The structural sweep, the law's (fields, columns), and every key in order."""
     if isinstance(sweeps, Mapping):
-        keys = [_label(k) for k in sweeps]
+        keys = [label(k) for k in sweeps]
         if not keys:
             raise ModelError("sweeps", "give at least one parameter path or law.<field> to sweep")
         items = dict(zip(keys, sweeps.values()))
@@ -119,12 +119,12 @@ def _split(sc: Any, sweeps: Any, law: Any) -> tuple[list[str], list[np.ndarray],
         for k, c in zip(law_keys, cols):
             if c.size == 0:
                 raise ModelError(k, "needs at least one value")
-        paths_, columns, points = _sweeps(sc, struct) if struct else ([], [], False)
-        return paths_, columns, points, fields, cols, keys
-    if any(_label(k).startswith(LAW) for s in (sweeps if isinstance(sweeps, (list, tuple)) else []) for k in s):
+        spec = sweep_spec(sc, struct, order="frequency") if struct else SweepSpec.empty()
+        return spec, fields, cols, keys
+    if any(label(k).startswith(LAW) for s in (sweeps if isinstance(sweeps, (list, tuple)) else []) for k in s):
         raise ModelError("sweeps", "law parameters are swept on a product grid: give a mapping {key: values}")
-    paths_, columns, points = _sweeps(sc, sweeps)
-    return paths_, columns, points, [], [], list(paths_)
+    spec = sweep_spec(sc, sweeps, order="frequency")
+    return spec, [], [], list(spec.paths)
 
 
 def sweep_closed_loop(
@@ -221,7 +221,7 @@ def sweep_closed_loop(
     samples = _inputs.whole(samples, "samples", 2, 2**31)
     max_switches = _inputs.whole(max_switches, "max_switches", 1, 2**62)
     threads = _inputs.threads(threads)
-    paths_, columns, points, fields, law_cols, keys = _split(sc, sweeps, law)
+    spec, fields, law_cols, keys = _split(sc, sweeps, law)
     laws, bands = [], []
     for values in itertools.product(*law_cols):
         one = dataclasses.replace(law, **dict(zip(fields, map(float, values))))
@@ -236,11 +236,11 @@ def sweep_closed_loop(
         raise ModelError("band", f"must be > 0 rad, got {bands[0]}")
     chunk = _inputs.whole(chunk, "chunk")
     flat = sc.flatten()
-    groups = [_target(sc, p) for p in paths_]
     # The structural grid as explicit points (the core's row-major order), so that it
     # runs in chunks: every run is independent, so the chunks give the same numbers.
-    pts = np.array(list(itertools.product(*columns)) if not points else list(zip(*columns)), dtype=float)
-    n_pts = len(pts) if paths_ else 1
+    pts = np.array(list(itertools.product(*spec.columns)) if not spec.points else list(zip(*spec.columns)),
+                   dtype=float)
+    n_pts = len(pts) if spec.paths else 1
     per = max(1, chunk // len(laws)) if n_pts > 1 else n_pts
     law_per = len(laws) if n_pts > 1 else chunk
     bar = Progress(progress, n_pts * len(laws), desc="closed-loop sweep", unit="runs")
@@ -249,10 +249,11 @@ def sweep_closed_loop(
         for lo in range(0, n_pts, per):
             rows: dict[str, list[Any]] = {}
             for l0 in range(0, len(laws), law_per):
-                cols = [pts[lo : lo + per, j].tolist() for j in range(len(paths_))]
+                cols = [pts[lo : lo + per, j].tolist() for j in range(len(spec.paths))]
                 raw = _core.control_sweep(
                     _inputs.translation(translation, flat.translation), list(flat.kinds), flat.offsets,
-                    flat.params, [g[0] for g in groups], [g[1] for g in groups], list(paths_), cols, True, ax,
+                    flat.params, [list(i) for i in spec.indices], [list(s) for s in spec.scales], list(spec.paths),
+                    cols, True, ax,
                     laws[l0 : l0 + law_per], (float(start[0]), float(start[1])), t_end, bands[l0 : l0 + law_per],
                     damping=damping, samples=samples, max_switches=max_switches, threads=threads,
                 )
@@ -264,19 +265,18 @@ def sweep_closed_loop(
     finally:
         bar.close()
     raw = {k: np.concatenate(v, axis=1) for k, v in parts.items()}  # grid points on axis 1
-    struct_shape = (len(columns[0]),) if points else tuple(len(c) for c in columns)
     law_shape = tuple(len(c) for c in law_cols)
     # The core's order is (law grid, structural grid); the sweeps' order interleaves them.
-    core_dims = [f"{LAW}{f}" for f in fields] + (["point"] if points else list(paths_))
-    dims = ("point",) if points else tuple(keys)
+    core_dims = [f"{LAW}{f}" for f in fields] + list(spec.dims)
+    dims = ("point",) if spec.points else tuple(keys)
     perm = [core_dims.index(d) for d in dims]
 
     def arrange(a: Any) -> np.ndarray:
         a = np.asarray(a)
-        a = a.reshape(law_shape + struct_shape + a.shape[2:])
+        a = a.reshape(law_shape + spec.shape + a.shape[2:])
         return np.transpose(a, perm + list(range(len(perm), a.ndim)))
 
-    coords = {p: np.asarray(c) for p, c in zip(paths_, columns)}
+    coords = spec.coords
     coords.update({f"{LAW}{f}": c for f, c in zip(fields, law_cols)})
     return ClosedLoopSweep(
         dims=dims, coords={k: coords[k] for k in keys},

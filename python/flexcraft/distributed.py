@@ -31,6 +31,7 @@ client and all workers share.
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import gc
 import json
 import math
@@ -43,17 +44,18 @@ from typing import Any
 import numpy as np
 
 from . import _inputs
-from ._portrait_io import ARRAYS, MARGINS, Store
-from ._run_key import run_key
-from .errors import FlexcraftError, ModelError
+from ._portrait_io import MARGINS, Store
+from ._portrait_result import Portrait, computed, load_portrait, load_zarr
+from ._portrait_solve import solve
+from ._portrait_zarr import AXES, DONE, open_dataset
 from ._progress import Progress
-from .portrait import Portrait, _solve, _sweeps, load_portrait
+from ._run_key import run_key
+from ._sweep import CLUSTER_TOL, MAC_MIN, SweepSpec, sweep_spec
+from .errors import FlexcraftError, ModelError
 from .spacecraft import Spacecraft
 
 __all__ = ["client_for", "dataset", "load_zarr", "open_dataset"]
 
-_AXES = ("x", "y", "z")
-_DONE = "flexcraft_progress/done"  # a subgroup: invisible to xarray
 _BLOCK_BYTES = 64 * 2**20  # results of one block, at most (default chunks)
 
 
@@ -70,29 +72,18 @@ class _Job:
     """Everything a worker needs, shipped once per worker."""
 
     sc: Spacecraft
-    paths: list[str]
-    columns: list[np.ndarray]
-    points: bool
-    t_axis: int | None
-    order: str
+    spec: SweepSpec
     axis: str | None
     f: float
     reference_time: float
     translation: str | None
-    mac_min: float
-    cluster_tol: float
-    solver: str
     threads: int
     block: tuple[int, ...]
     out: str | None = None
 
     @property
     def shape(self) -> tuple[int, ...]:
-        return (len(self.columns[0]),) if self.points else tuple(len(c) for c in self.columns)
-
-    @property
-    def dims(self) -> tuple[str, ...]:
-        return ("point",) if self.points else tuple(self.paths)
+        return self.spec.shape
 
     @property
     def n_blocks(self) -> tuple[int, ...]:
@@ -104,30 +95,20 @@ class _Job:
     def slices(self, b: tuple[int, ...]) -> tuple[slice, ...]:
         return tuple(slice(i * s, min((i + 1) * s, n)) for i, s, n in zip(b, self.block, self.shape))
 
-    def solve(self, columns: list[np.ndarray], *, points: bool, track: int | None) -> dict[str, np.ndarray]:
-        """The local backend's chunk function on the given value lists, as one engine chunk."""
-        n = len(columns[0]) if points else math.prod(len(c) for c in columns)
-        return _solve(self.sc, self.paths, columns, points=points, axis=self.axis, f=self.f,
-                      reference_time=self.reference_time, track=track, translation=self.translation,
-                      chunk=max(n, 1), threads=self.threads, mac_min=self.mac_min,
-                      cluster_tol=self.cluster_tol, solver=self.solver)
+    def solve(self, spec: SweepSpec) -> dict[str, np.ndarray]:
+        """The local backend's chunk function on the grid of ``spec``, as one engine chunk."""
+        return solve(self.sc, spec, axis=self.axis, f=self.f, reference_time=self.reference_time,
+                     translation=self.translation, chunk=max(spec.n_points, 1), threads=self.threads)
 
     def key(self) -> str:
         """A digest of every input that determines the values (not the block shape)."""
-        return run_key(self.sc, self.paths, self.columns, points=self.points, t_axis=self.t_axis, order=self.order,
-                       axis=self.axis, f=self.f, reference_time=self.reference_time, translation=self.translation,
-                       mac_min=self.mac_min, cluster_tol=self.cluster_tol, solver=self.solver)
+        return run_key(self.sc, self.spec, axis=self.axis, f=self.f, reference_time=self.reference_time,
+                       translation=self.translation)
 
     def portrait(self, arrays: Mapping[str, Any]) -> Portrait:
         """A :class:`Portrait` of these inputs holding ``arrays``."""
-        dims = self.dims
-        return Portrait(
-            dims=dims, coords={p: np.asarray(c) for p, c in zip(self.paths, self.columns)}, axis=self.axis,
-            f=self.f, reference_time=self.reference_time, order=self.order,
-            track=None if self.t_axis is None else dims[self.t_axis], name=self.sc.name, spacecraft=self.sc,
-            translation=_inputs.translation(self.translation, self.sc.translation),
-            **{name: arrays.get(name) for name in ARRAYS},
-        )
+        return computed(self.sc, self.spec, arrays, axis=self.axis, f=self.f, reference_time=self.reference_time,
+                        translation=self.translation)
 
 
 # -- one block, on a worker -------------------------------------------------------------
@@ -147,9 +128,8 @@ def _raw_block(job: _Job, b: tuple[int, ...]) -> dict[str, np.ndarray]:
     """The engine's results for block ``b``: per point in visiting order, ``index`` the
     flat row-major index in the whole grid."""
     sl = job.slices(b)
-    columns = [c[sl[0]] for c in job.columns] if job.points else [c[s] for c, s in zip(job.columns, sl)]
     try:
-        raw = job.solve(columns, points=job.points, track=job.t_axis)
+        raw = job.solve(job.spec.block(sl))
     except FlexcraftError as err:
         raise _relocate(err, job, b) from None
     shape = tuple(s.stop - s.start for s in sl)
@@ -179,7 +159,7 @@ def _zarr_block(job: _Job, b: tuple[int, ...]) -> int:
     sl = job.slices(b)
     for name, arr in arrays.items():
         zarr.open_array(store=job.out, path=name, mode="r+")[sl] = arr
-    zarr.open_array(store=job.out, path=_DONE, mode="r+")[b] = True
+    zarr.open_array(store=job.out, path=DONE, mode="r+")[b] = True
     return int(arrays["omega"][..., 0].size)
 
 
@@ -232,22 +212,17 @@ def _block_shape(chunks: Any, shape: tuple[int, ...], dims: tuple[str, ...], t_a
     return tuple(block)
 
 
-def _plan(sc: Spacecraft, paths_: list[str], columns: list[np.ndarray], *, points: bool, t_axis: int | None,
-          order: str, axis: str | None, f: float, reference_time: float, translation: str | None,
-          mac_min: float, cluster_tol: float, solver: str, threads: int | None, chunks: Any,
-          n_threads: int, out: str | None) -> tuple[_Job, int]:
+def _plan(sc: Spacecraft, spec: SweepSpec, *, axis: str | None, f: float, reference_time: float,
+          translation: str | None, threads: int | None, chunks: Any, n_threads: int,
+          out: str | None) -> tuple[_Job, int]:
     """The job and the number of modes, found (and every option checked) at the first grid point."""
-    threads = 1 if threads is None else threads
-    job = _Job(sc, list(paths_), [np.asarray(c, dtype=float) for c in columns], points, t_axis, order, axis,
-               float(f), float(reference_time), translation, float(mac_min), float(cluster_tol), solver,
-               threads, (1,) * len(columns), out)
-    probe = job.solve([c[:1] for c in job.columns], points=True, track=None)
-    n_modes = int(probe["omega"].shape[1])
-    total = math.prod(job.shape)
-    per_point = _point_bytes(n_modes, 1 if axis else 3, t_axis is not None)
-    default = int(np.clip(-(-total // (8 * max(n_threads, 1))), 256, max(_BLOCK_BYTES // per_point, 1)))
-    block = _block_shape(chunks, job.shape, job.dims, t_axis, default)
-    return _Job(**{**job.__dict__, "block": block}), n_modes
+    job = _Job(sc, spec, axis, float(f), float(reference_time), translation, 1 if threads is None else threads,
+               (1,) * len(spec.shape), out)
+    n_modes = int(job.solve(spec.first())["omega"].shape[1])
+    per_point = _point_bytes(n_modes, 1 if axis else 3, spec.track is not None)
+    default = int(np.clip(-(-spec.n_points // (8 * max(n_threads, 1))), 256, max(_BLOCK_BYTES // per_point, 1)))
+    block = _block_shape(chunks, spec.shape, spec.dims, spec.track, default)
+    return dataclasses.replace(job, block=block), n_modes
 
 
 # -- Zarr -------------------------------------------------------------------------------
@@ -255,7 +230,7 @@ def _plan(sc: Spacecraft, paths_: list[str], columns: list[np.ndarray], *, point
 
 def _variables(job: _Job, n_modes: int) -> dict[str, tuple[list[str], tuple[int, ...], Any]]:
     """Name → (dims, shape, dtype) of the Zarr arrays, as :meth:`Portrait.to_xarray` names them."""
-    grid, shape = list(job.dims), job.shape
+    grid, shape = list(job.spec.dims), job.shape
     modes, per = [*grid, "mode"], ([] if job.axis else ["axis"])
     out = {
         "omega": (modes, (*shape, n_modes), np.float64),
@@ -266,7 +241,7 @@ def _variables(job: _Job, n_modes: int) -> dict[str, tuple[list[str], tuple[int,
         **{name: ([*modes, *per], (*shape, n_modes, *([3] * len(per))), np.float64) for name in MARGINS[:-1]},
         "lfs_margin": ([*grid, *per], (*shape, *([3] * len(per))), np.float64),
     }
-    if job.t_axis is not None:
+    if job.spec.track is not None:
         out["mac"] = (modes, (*shape, n_modes), np.float64)
     return out
 
@@ -280,16 +255,13 @@ def _zarr_create(job: _Job, n_modes: int) -> None:
     for name, (dims, shape, dtype) in _variables(job, n_modes).items():
         chunks = job.block + shape[len(job.block):]
         data[name] = (dims, da.zeros(shape, chunks=chunks, dtype=dtype))
-    if job.points:
-        coords: dict[str, Any] = {p: ("point", c) for p, c in zip(job.paths, job.columns)}
-    else:
-        coords = dict(zip(job.paths, job.columns))
+    coords = _coords(job.spec)
     coords["mode"] = np.arange(n_modes)  # the axis labels are set on reading: zarr has no stable string type
     meta = job.portrait({})._meta()
     attrs = {"flexcraft": json.dumps(meta), "flexcraft_key": job.key(), "flexcraft_block": list(job.block)}
     xr.Dataset(data, coords=coords, attrs=attrs).to_zarr(job.out, compute=False, consolidated=False, mode="w-")
     group = zarr.open_group(job.out, mode="r+")
-    group.create_array(_DONE, shape=job.n_blocks, chunks=(1,) * len(job.block), dtype=bool, fill_value=False)
+    group.create_array(DONE, shape=job.n_blocks, chunks=(1,) * len(job.block), dtype=bool, fill_value=False)
 
 
 def _zarr_resume(job: _Job, chunks: Any, n_modes: int) -> tuple[_Job, np.ndarray]:
@@ -317,72 +289,8 @@ def _zarr_resume(job: _Job, chunks: Any, n_modes: int) -> tuple[_Job, np.ndarray
     if chunks is not None and block != job.block:
         raise ModelError("chunks", f"{job.out} was started with chunks {block}, not {job.block}: resume with "
                                    "chunks=None (or the same chunks)")
-    job = _Job(**{**job.__dict__, "block": block})
-    return job, np.asarray(zarr.open_array(store=job.out, path=_DONE, mode="r")[...], dtype=bool)
-
-
-def open_dataset(path: str | os.PathLike[str]) -> Any:
-    """A Zarr portrait as a lazy, dask-backed ``xarray.Dataset``.
-
-    Parameters
-    ----------
-    path : str or os.PathLike
-        A store written by ``portrait(..., backend="dask", out="p.zarr")``.
-
-    Returns
-    -------
-    xarray.Dataset
-        Variables ``omega`` (rad/s), ``k`` (dimensionless), ``alpha_c`` (rad),
-        ``lfs``, ``dominant`` (and ``mac`` when tracked) over the grid dims,
-        ``mode`` (and ``axis``); attribute ``flexcraft`` holds the portrait's
-        metadata as JSON.
-
-    Raises
-    ------
-    ModelError
-        When the store is not a flexcraft portrait, or the run that writes it
-        has not finished (run the same ``portrait`` call again to resume it).
-    """
-    import xarray as xr
-    import zarr
-
-    path = os.fspath(path)
-    attrs = dict(zarr.open_group(path, mode="r").attrs)
-    if "flexcraft_key" not in attrs:
-        raise ModelError(path, "not a flexcraft Zarr portrait")
-    done = np.asarray(zarr.open_array(store=path, path=_DONE, mode="r")[...])
-    if not done.all():
-        raise ModelError(path, f"unfinished: {int(done.sum())} of {done.size} chunks written; run the same "
-                               "portrait(..., out=path) call again to resume it")
-    ds = xr.open_zarr(path, consolidated=False)
-    return ds.assign_coords(axis=list(_AXES)) if "axis" in ds.dims else ds
-
-
-def load_zarr(path: str | os.PathLike[str], *, lazy: bool = True) -> Portrait:
-    """A Zarr portrait as a :class:`~flexcraft.Portrait`.
-
-    Parameters
-    ----------
-    path : str or os.PathLike
-        A finished store (see :func:`open_dataset`).
-    lazy : bool, default True
-        Hold dask arrays over the store (read on demand, for grids larger than
-        memory) instead of numpy arrays read whole.
-
-    Returns
-    -------
-    Portrait
-
-    Raises
-    ------
-    ModelError
-        As :func:`open_dataset`.
-    """
-    ds = open_dataset(path)
-    meta = json.loads(ds.attrs["flexcraft"])
-    arrays = {name: (ds[name].data if lazy else ds[name].values) if name in ds else None for name in ARRAYS}
-    coords = {p: np.asarray(ds[p].values) for p in meta["paths"]}
-    return Portrait._stored(os.fspath(path), meta, coords, arrays)
+    job = dataclasses.replace(job, block=block)
+    return job, np.asarray(zarr.open_array(store=job.out, path=DONE, mode="r")[...], dtype=bool)
 
 
 # -- running ----------------------------------------------------------------------------
@@ -403,10 +311,9 @@ def _total_threads(client: Any) -> int:
     return sum(w.get("nthreads", 1) for w in client.scheduler_info(n_workers=-1)["workers"].values()) or 1
 
 
-def run(sc: Spacecraft, paths_: list[str], columns: list[np.ndarray], *, points: bool, t_axis: int | None,
-        order: str, axis: str | None, f: float, reference_time: float, translation: str | None, mac_min: float,
-        cluster_tol: float, solver: str, threads: int | None, progress: Any, out: Any, backend: str,
-        client: Any, chunks: Any) -> Portrait:
+def run(sc: Spacecraft, spec: SweepSpec, *, axis: str | None, f: float, reference_time: float,
+        translation: str | None, threads: int | None, progress: Any, out: Any, backend: str, client: Any,
+        chunks: Any) -> Portrait:
     """The Dask backend of :func:`flexcraft.portrait` (validated arguments, see there)."""
     if backend != "dask":
         if backend == "local":
@@ -415,10 +322,8 @@ def run(sc: Spacecraft, paths_: list[str], columns: list[np.ndarray], *, points:
     client = _client(client)
     out = None if out is None else os.fspath(out)
     zarr_out = out if out is not None and out.rstrip("/").endswith(".zarr") else None
-    job, n_modes = _plan(sc, paths_, columns, points=points, t_axis=t_axis, order=order, axis=axis, f=f,
-                         reference_time=reference_time, translation=translation, mac_min=mac_min,
-                         cluster_tol=cluster_tol, solver=solver, threads=threads, chunks=chunks,
-                         n_threads=_total_threads(client), out=zarr_out)
+    job, n_modes = _plan(sc, spec, axis=axis, f=f, reference_time=reference_time, translation=translation,
+                         threads=threads, chunks=chunks, n_threads=_total_threads(client), out=zarr_out)
     if zarr_out is not None:
         job, done = _zarr_resume(job, chunks, n_modes)
         _gather(client, job, _zarr_block, [b for b in job.blocks() if not done[b]], progress,
@@ -496,7 +401,7 @@ def _gather(client: Any, job: _Job, task: Any, blocks: list[tuple[int, ...]], pr
 
 def dataset(sc: Any, sweeps: Any, *, axis: str | None = "x", f: float = 1.0, order: str = "tracked",
             track: str | None = None, reference_time: float = 1.0, translation: str | None = None,
-            mac_min: float = 0.8, cluster_tol: float = 1e-9, chunks: Any = None, threads: int | None = None,
+            mac_min: float = MAC_MIN, cluster_tol: float = CLUSTER_TOL, chunks: Any = None, threads: int | None = None,
             solver: str = "auto") -> Any:
     """The portrait as a lazy, dask-backed ``xarray.Dataset``: nothing is computed
     until the dataset (or a part of it) is.
@@ -530,14 +435,11 @@ def dataset(sc: Any, sweeps: Any, *, axis: str | None = "x", f: float = 1.0, ord
     import xarray as xr
 
     sc = _inputs.spacecraft(sc)
-    paths_, columns, points = _sweeps(sc, sweeps)
+    spec = sweep_spec(sc, sweeps, order=order, track=track, mac_min=mac_min, cluster_tol=cluster_tol, solver=solver)
     _inputs.axis_index(axis)
-    t_axis = _track_axis(paths_, points, order, track)
     f = float(_inputs.finite_array(f, "f", ndim=0))
-    job, n_modes = _plan(sc, paths_, columns, points=points, t_axis=t_axis, order=order, axis=axis, f=f,
-                         reference_time=reference_time, translation=translation, mac_min=mac_min,
-                         cluster_tol=cluster_tol, solver=solver, threads=threads, chunks=chunks,
-                         n_threads=os.cpu_count() or 1, out=None)
+    job, n_modes = _plan(sc, spec, axis=axis, f=f, reference_time=reference_time, translation=translation,
+                         threads=threads, chunks=chunks, n_threads=os.cpu_count() or 1, out=None)
     shipped = dask.delayed(job, pure=True)
     blocks = {b: dask.delayed(_block_arrays, pure=True)(shipped, b) for b in job.blocks()}
     data = {}
@@ -549,13 +451,10 @@ def dataset(sc: Any, sweeps: Any, *, axis: str | None = "x", f: float = 1.0, ord
             return da.from_delayed(blocks[b][name], shape=block_shape, dtype=dtype)
 
         data[name] = (dims, da.block(_nested((*job.n_blocks, *(1 for _ in tail)), piece, len(job.block))))
-    if points:
-        coords: dict[str, Any] = {p: ("point", c) for p, c in zip(job.paths, job.columns)}
-    else:
-        coords = dict(zip(job.paths, job.columns))
+    coords = _coords(spec)
     coords["mode"] = np.arange(n_modes)
     if axis is None:
-        coords["axis"] = list(_AXES)
+        coords["axis"] = list(AXES)
     return xr.Dataset(data, coords=coords, attrs={"flexcraft": json.dumps(job.portrait({})._meta())})
 
 
@@ -568,20 +467,9 @@ def _nested(n_blocks: tuple[int, ...], piece: Any, n_grid: int, prefix: tuple[in
     return [_nested(n_blocks, piece, n_grid, (*prefix, i)) for i in range(n_blocks[d])]
 
 
-def _track_axis(paths_: list[str], points: bool, order: str, track: str | None) -> int | None:
-    """The tracked grid axis, checked as :func:`flexcraft.portrait` checks it."""
-    if order not in ("frequency", "tracked"):
-        raise ModelError("order", f"must be 'frequency' or 'tracked', got {order!r}")
-    if order == "frequency":
-        if track is not None:
-            raise ModelError("track", "only used with order='tracked'")
-        return None
-    if points:
-        return 0
-    dim = paths_[-1] if track is None else str(track).strip()
-    if dim not in paths_:
-        raise ModelError("track", f"must be one of the swept paths {paths_}, got {track!r}")
-    return paths_.index(dim)
+def _coords(spec: SweepSpec) -> dict[str, Any]:
+    """The grid's coordinates as xarray takes them: a list of points along ``"point"``."""
+    return {p: ("point", c) for p, c in spec.coords.items()} if spec.points else spec.coords
 
 
 #: Seconds to wait for a scheduler to answer before giving up.

@@ -36,7 +36,7 @@ from ._loop_spec import DEFAULT_DAMPING, lag
 from .errors import ModelError
 from .loop import CLASSES
 from ._progress import Progress
-from .portrait import _sweeps, _target
+from ._sweep import CLUSTER_TOL, sweep_spec
 from .spacecraft import Spacecraft
 
 __all__ = ["MarginPortrait", "margin_portrait"]
@@ -287,7 +287,7 @@ def margin_portrait(
     progress: Any = True,
     chunk: int = 2048,
     threads: int | None = None,
-    cluster_tol: float = 1e-9,
+    cluster_tol: float = CLUSTER_TOL,
 ) -> MarginPortrait:
     """The loop of :func:`flexcraft.loop_analysis` at every point of a portrait grid.
 
@@ -327,7 +327,7 @@ def margin_portrait(
         A numerical failure at a grid point.
     """
     sc = _inputs.spacecraft(sc)
-    paths_, columns, points = _sweeps(sc, sweeps)
+    spec = sweep_spec(sc, sweeps, order="frequency", cluster_tol=cluster_tol)
     ax = _inputs.axis_index(axis)
     if ax is None:
         raise ModelError("axis", "the loop is single-axis: give axis='x', 'y' or 'z'")
@@ -338,20 +338,18 @@ def margin_portrait(
     if z.ndim > 1 or np.any(z <= 0) or np.any(z >= 1):
         raise ModelError("damping", "give one ζ or one per mode, each in (0, 1)")
     flat = sc.flatten()
-    groups = [_target(sc, p) for p in paths_]
-    shape = (len(columns[0]),) if points else tuple(len(c) for c in columns)
-    total = int(np.prod(shape))
+    shape, total = spec.shape, spec.n_points
     chunk = _inputs.whole(chunk, "chunk", 1, 2**31)
     bar = Progress(progress, total, desc="margin portrait", unit="points", long=total > chunk)
     try:
         raw = _core.loop_portrait(
             _inputs.translation(translation, flat.translation), list(flat.kinds), flat.offsets, flat.params,
-            [g[0] for g in groups], [g[1] for g in groups], list(paths_),
-            [np.asarray(c, dtype=float).tolist() for c in columns], points, ax, np.atleast_1d(z).tolist(),
+            [list(i) for i in spec.indices], [list(s) for s in spec.scales], list(spec.paths),
+            [c.tolist() for c in spec.columns], spec.points, ax, np.atleast_1d(z).tolist(),
             gain, (zeros.real.tolist(), zeros.imag.tolist()), (poles.real.tolist(), poles.imag.tolist()),
             lambda start, count: bar.advance(count), sample_time=t, delay=d,
             actuator_lag=lag(actuator_lag, "actuator_lag"), sensor_lag=lag(sensor_lag, "sensor_lag"),
-            chunk=chunk, threads=_inputs.threads(threads), cluster_tol=_inputs.fraction(cluster_tol, "cluster_tol"),
+            chunk=chunk, threads=_inputs.threads(threads), cluster_tol=spec.cluster_tol,
         )
     finally:
         bar.close()
@@ -361,7 +359,7 @@ def margin_portrait(
     arrays["crossovers"] = arrays["crossovers"].astype(np.int64)
     arrays.update({q: raw[q].reshape(shape + (n_modes,)) for q in PER_MODE})
     return MarginPortrait(
-        dims=("point",) if points else tuple(paths_), coords={p: np.asarray(c) for p, c in zip(paths_, columns)},
+        dims=spec.dims, coords=spec.coords,
         axis=str(axis), sample_time=t, delay=d, damping=np.broadcast_to(z, (n_modes,)).copy(), name=sc.name,
         spacecraft=sc, options={
             "controller": controller, "damping": damping, "sample_time": sample_time, "delay": delay,

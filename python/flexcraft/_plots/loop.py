@@ -202,7 +202,7 @@ def margin_map(mp: Any, quantity: str = "phase_margin_deg", *, ax: Any = None, *
     matplotlib Axes
     """
     from ..errors import ModelError
-    from ..portrait import describe_sweep
+    from .._sweep import describe_sweep
 
     mp = _portrait(mp)
     if quantity not in _LABELS:
@@ -256,7 +256,7 @@ def mode_damping(mp: Any, *, modes: Any = None, ax: Any = None, **style: Any) ->
     """
     from ..errors import ModelError
     from ..loop import CLASSES
-    from ..portrait import describe_sweep
+    from .._sweep import describe_sweep
 
     mp = _portrait(mp)
     if len(mp.shape) != 1:

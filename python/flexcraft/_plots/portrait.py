@@ -49,7 +49,7 @@ def _x_label(result: Any, dim: str, label: Any = None) -> str:
         return "point"
     unit = None
     if result.spacecraft is not None:
-        from ..portrait import describe_sweep
+        from .._sweep import describe_sweep
 
         unit = describe_sweep(result.spacecraft, dim).rsplit("(", 1)[-1].rstrip(")")
     return _readable(dim, unit)
