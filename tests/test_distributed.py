@@ -21,6 +21,7 @@ import flexcraft  # noqa: E402
 from craft import hinged_panel, hub  # noqa: E402
 from flexcraft import ModelError, load_portrait, portrait  # noqa: E402
 from flexcraft import distributed as fd  # noqa: E402
+from flexcraft._portrait_zarr import DONE  # noqa: E402
 from flexcraft.cli import main  # noqa: E402
 
 ARRAYS = ("omega", "k", "alpha_c", "lfs", "dominant", "mac")
@@ -195,7 +196,7 @@ def test_zarr_run_interrupted_then_resumed(client, sc, tmp_path):
     assert_same(local, resumed)
     # A block whose arrays were written but whose done marker was not is computed again.
     zarr.open_array(store=out, path="omega", mode="r+")[2] = -1.0
-    zarr.open_array(store=out, path=fd._DONE, mode="r+")[2, 0] = False
+    zarr.open_array(store=out, path=DONE, mode="r+")[2, 0] = False
     seen.clear()
     portrait(sc, grid(), progress=lambda d, t: seen.append(d), **kw)
     again = fd.load_zarr(out, lazy=False)

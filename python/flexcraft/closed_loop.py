@@ -111,6 +111,9 @@ def _split(sc: Any, sweeps: Any, law: Any) -> tuple[SweepSpec, list[str], list[n
         keys = [label(k) for k in sweeps]
         if not keys:
             raise ModelError("sweeps", "give at least one parameter path or law.<field> to sweep")
+        repeated = next((k for i, k in enumerate(keys) if k in keys[:i]), None)
+        if repeated is not None:
+            raise ModelError(repeated, "is swept twice")
         items = dict(zip(keys, sweeps.values()))
         struct = {k: v for k, v in items.items() if not k.startswith(LAW)}
         law_keys = [k for k in keys if k.startswith(LAW)]
