@@ -63,7 +63,6 @@ class Minimum:
     refined: bool
 
 
-
 def sweep_of(p: Any) -> SweepSpec:
     """The sweep of a portrait's grid, its paths resolved on its spacecraft (which it must hold)."""
     points = p.dims == ("point",)

@@ -34,7 +34,6 @@ mechanism torques act elsewhere than at the hub's actuators). A mode the
 actuators cannot excite, they cannot damp either.
 """
 
-
 from __future__ import annotations
 
 import os
