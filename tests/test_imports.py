@@ -1,6 +1,7 @@
 """The package's import structure, read from the source with ``ast``: for the
 modules in ``CHECKED``, no private name imported from a public module and no
-import cycle (imports inside functions count)."""
+import cycle (imports inside functions count; those under ``if TYPE_CHECKING:``,
+which never run, do not)."""
 
 from __future__ import annotations
 
@@ -31,13 +32,30 @@ def _modules() -> dict[str, Path]:
 MODULES = _modules()
 
 
+def _executed(tree: ast.AST) -> list[ast.AST]:
+    """Every node of ``tree`` but those under ``if TYPE_CHECKING:`` (imports for annotations, never run)."""
+    out: list[ast.AST] = []
+    todo = [tree]
+    while todo:
+        node = todo.pop()
+        out.append(node)
+        for child in ast.iter_child_nodes(node):
+            test = child.test if isinstance(child, ast.If) else None
+            if isinstance(test, ast.Name) and test.id == "TYPE_CHECKING" or \
+                    isinstance(test, ast.Attribute) and test.attr == "TYPE_CHECKING":
+                todo.extend(child.orelse)
+            else:
+                todo.append(child)
+    return out
+
+
 def _imports(name: str) -> list[tuple[str, str | None]]:
     """(module imported, name taken from it or None) of every import in module ``name``,
     at any depth, resolved to the package's modules (others left out)."""
     path = MODULES[name]
     package = name if path.name == "__init__.py" else name.rpartition(".")[0]
     found: list[tuple[str, str | None]] = []
-    for node in ast.walk(ast.parse(path.read_text(), str(path))):
+    for node in _executed(ast.parse(path.read_text(), str(path))):
         if isinstance(node, ast.Import):
             found += [(a.name, None) for a in node.names if a.name in MODULES]
         elif isinstance(node, ast.ImportFrom):
@@ -99,6 +117,8 @@ def test_the_walk_finds_the_imports_it_checks():
     assert "flexcraft.portrait" in GRAPH["flexcraft"]
     assert _cycles({"a": {"b"}, "b": {"a"}, "c": {"a"}}) == [["a", "b"]]
     assert _cycles({"a": {"a"}, "b": set()}) == [["a"]]
+    hidden = ast.parse("from typing import TYPE_CHECKING\nif TYPE_CHECKING:\n    import a\nelse:\n    import b\n")
+    assert [n.names[0].name for n in _executed(hidden) if isinstance(n, ast.Import)] == ["b"]
     assert not _public("flexcraft._plots.base") and _public("flexcraft.portrait") and not _private("__version__")
 
 
