@@ -1,5 +1,5 @@
 """The package's import structure, read from the source with ``ast``: for the
-modules in ``CHECKED``, no private name imported from a public module and no
+whole package, no private name imported from a public module and no
 import cycle (imports inside functions count; those under ``if TYPE_CHECKING:``,
 which never run, do not)."""
 
@@ -12,11 +12,6 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1] / "python" / "flexcraft"
 PACKAGE = "flexcraft"
-# The modules held to both rules; None holds the whole package to them.
-CHECKED: set[str] | None = {
-    f"{PACKAGE}.{m}" for m in ("portrait", "distributed", "closed_loop", "margin_portrait", "_portrait_refine",
-                               "_portrait_result", "_portrait_solve", "_portrait_zarr", "_run_key", "_sweep")
-}
 
 
 def _modules() -> dict[str, Path]:
@@ -122,10 +117,6 @@ def test_the_walk_finds_the_imports_it_checks():
     assert not _public("flexcraft._plots.base") and _public("flexcraft.portrait") and not _private("__version__")
 
 
-def _checked(*modules: str) -> bool:
-    return CHECKED is None or bool(CHECKED & set(modules))
-
-
 def _private(name: str) -> bool:
     return name.startswith("_") and not name.startswith("__")  # a dunder (``__version__``) is public
 
@@ -133,10 +124,10 @@ def _private(name: str) -> bool:
 @pytest.mark.parametrize("module", sorted(MODULES))
 def test_no_private_name_is_imported_from_a_public_module(module):
     taken = [f"{origin}.{name}" for origin, name in _imports(module)
-             if name is not None and _private(name) and _public(origin) and _checked(module, origin)]
+             if name is not None and _private(name) and _public(origin)]
     assert not taken, f"{module} imports private names {taken}: move them to a private module both import"
 
 
-def test_no_import_cycle_runs_through_the_checked_modules():
-    cycles = [c for c in _cycles(GRAPH) if _checked(*c)]
+def test_no_import_cycle_in_the_package():
+    cycles = _cycles(GRAPH)
     assert not cycles, f"import cycles (imports inside functions count): {cycles}"

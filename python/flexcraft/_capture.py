@@ -18,6 +18,8 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from ._inputs import law_value
+from .control import Relay, per_axis
 from .errors import ClosedLoopWarning
 
 #: Excess growth above which a run is called diverging, and below which it is
@@ -101,11 +103,9 @@ def warn(capture: Capture, pulse_impulse: np.ndarray, min_impulse_bit: float | N
 
 def band_of(law: Any, band: Any, axes: int) -> np.ndarray | None:
     """The capture band per axis (rad): ``band`` if given, else a relay's dead band, else None."""
-    from .control import Relay, _param, per_axis
-
     if band is None:
         return per_axis(law.deadband, axes, "deadband") if isinstance(law, Relay) else None
-    return per_axis(_param(band, "band", strict=True), axes, "band")
+    return per_axis(law_value(band, "band", strict=True), axes, "band")
 
 
 def _longest_passage(t: np.ndarray, outside: np.ndarray) -> float:

@@ -129,3 +129,29 @@ def damping_ratios(value: Any, n: int) -> np.ndarray:
     if not ((zeta >= 0) & (zeta < 1)).all():
         raise ModelError("damping", f"modal damping ratios must be in [0, 1), got {value!r}")
     return zeta
+
+
+def plane_mode(model: Any, mode: int) -> tuple[float, float]:
+    """(ω_i, k_i) of mode ``mode`` of a single-axis modal model, for a double phase plane."""
+    if model.axis is None:
+        raise ModelError("model", "the double phase plane is per axis: use modal_model(sc, axis=...)")
+    if model.n_modes == 0:
+        raise ModelError("model", "has no flexible mode")
+    mode = whole(mode, "mode", 0, model.n_modes - 1)
+    return float(model.omega[mode]), float(model.k[mode])
+
+
+def law_value(value: Any, name: str, *, low: float | None = 0.0, strict: bool = False,
+           infinite: bool = False) -> np.ndarray:
+    """A float or (3,) array of finite values above ``low`` (+inf too when ``infinite``)."""
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError, OverflowError):
+        raise ModelError(name, f"must be numeric (and within the float range), got {show(value)}") from None
+    if arr.ndim > 1 or (arr.ndim == 1 and arr.shape != (3,)):
+        raise ModelError(name, f"must be a scalar or a (3,) array (one value per axis), got shape {arr.shape}")
+    if not np.all(np.isfinite(arr) | (infinite & (arr == np.inf))):
+        raise ModelError(name, "must not be NaN (np.inf for no limit)" if infinite else "must be finite (found NaN or inf)")
+    if low is not None and (np.any(arr <= low) if strict else np.any(arr < low)):
+        raise ModelError(name, f"must be {'>' if strict else '≥'} {low:g}, got {show(value)}")
+    return arr

@@ -320,3 +320,20 @@ def _block_diag(blocks: list[np.ndarray]) -> np.ndarray:
         out[at : at + m, at : at + m] = b
         at += m
     return out
+
+
+def require_single_axis(model: Any, what: str) -> None:
+    """Refuse anything but a single-axis :class:`ModalModel` as the argument ``model`` of ``what``."""
+    if not isinstance(model, ModalModel):
+        raise ModelError(
+            "model",
+            f"{what} takes a ModalModel, got {type(model).__name__}; "
+            "build one with modal_model(sc, axis='x'|'y'|'z')"
+            + (" or use classify_spacecraft(sc) for all three axes" if what == "classify" else ""),
+        )
+    if model.axis is None:
+        raise ModelError(
+            "model.axis",
+            f"{what} takes a single-axis model, got the three-axis one; use modal_model(sc, axis='x'|'y'|'z')"
+            + (" or classify_spacecraft(sc) for all three axes" if what == "classify" else ""),
+        )

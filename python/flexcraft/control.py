@@ -30,26 +30,11 @@ from typing import Any
 import numpy as np
 
 from ._linear_controller import LinearController, Notch
+from ._inputs import law_value
 from ._validate import show
 from .errors import ModelError
 
 __all__ = ["PD", "PWPF", "LinearController", "Notch", "OpenLoop", "Relay", "Sampled"]
-
-
-def _param(value: Any, name: str, *, low: float | None = 0.0, strict: bool = False,
-           infinite: bool = False) -> np.ndarray:
-    """A float or (3,) array of finite values above ``low`` (+inf too when ``infinite``)."""
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError, OverflowError):
-        raise ModelError(name, f"must be numeric (and within the float range), got {show(value)}") from None
-    if arr.ndim > 1 or (arr.ndim == 1 and arr.shape != (3,)):
-        raise ModelError(name, f"must be a scalar or a (3,) array (one value per axis), got shape {arr.shape}")
-    if not np.all(np.isfinite(arr) | (infinite & (arr == np.inf))):
-        raise ModelError(name, "must not be NaN (np.inf for no limit)" if infinite else "must be finite (found NaN or inf)")
-    if low is not None and (np.any(arr <= low) if strict else np.any(arr < low)):
-        raise ModelError(name, f"must be {'>' if strict else '≥'} {low:g}, got {show(value)}")
-    return arr
 
 
 def per_axis(value: np.ndarray, m: int, name: str) -> np.ndarray:
@@ -86,7 +71,7 @@ class OpenLoop:
 
     def __post_init__(self) -> None:
         if self.period is not None:
-            _param(self.period, "period", strict=True)
+            law_value(self.period, "period", strict=True)
         if callable(self.torque):
             if self.period is None:
                 raise ModelError("period", "a callable torque needs the hold period (s) it is sampled at")
@@ -141,11 +126,11 @@ class Relay:
     min_on: Any = 0.0
 
     def __post_init__(self) -> None:
-        _param(self.torque, "torque", strict=True)
-        db = _param(self.deadband, "deadband", strict=True)
-        hy = _param(self.hysteresis, "hysteresis")
-        _param(self.lead, "lead")
-        _param(self.min_on, "min_on")
+        law_value(self.torque, "torque", strict=True)
+        db = law_value(self.deadband, "deadband", strict=True)
+        hy = law_value(self.hysteresis, "hysteresis")
+        law_value(self.lead, "lead")
+        law_value(self.min_on, "min_on")
         if np.any(hy > db):
             raise ModelError("hysteresis", f"must be ≤ deadband ({self.deadband!r}), got {self.hysteresis!r}")
 
@@ -192,13 +177,13 @@ class PWPF:
     off: Any = 0.1
 
     def __post_init__(self) -> None:
-        _param(self.torque, "torque", strict=True)
-        _param(self.kp, "kp", low=None)
-        _param(self.kd, "kd", low=None)
-        _param(self.gain, "gain", strict=True)
-        _param(self.time_constant, "time_constant", strict=True)
-        on = _param(self.on, "on", strict=True)
-        off = _param(self.off, "off")
+        law_value(self.torque, "torque", strict=True)
+        law_value(self.kp, "kp", low=None)
+        law_value(self.kd, "kd", low=None)
+        law_value(self.gain, "gain", strict=True)
+        law_value(self.time_constant, "time_constant", strict=True)
+        on = law_value(self.on, "on", strict=True)
+        off = law_value(self.off, "off")
         if np.any(off >= on):
             raise ModelError("off", f"must be < on ({self.on!r}), got {self.off!r}")
 
@@ -230,11 +215,11 @@ class PD:
     momentum_limit: Any = None
 
     def __post_init__(self) -> None:
-        _param(self.kp, "kp", strict=True)
-        _param(self.kd, "kd")
-        _param(self.torque_limit, "torque_limit", strict=True, infinite=True)
+        law_value(self.kp, "kp", strict=True)
+        law_value(self.kd, "kd")
+        law_value(self.torque_limit, "torque_limit", strict=True, infinite=True)
         if self.momentum_limit is not None:
-            _param(self.momentum_limit, "momentum_limit", strict=True)
+            law_value(self.momentum_limit, "momentum_limit", strict=True)
 
 
 @dataclass(frozen=True)
@@ -257,4 +242,4 @@ class Sampled:
     def __post_init__(self) -> None:
         if not callable(self.fn):
             raise ModelError("fn", f"must be a callable fn(t, measurement) -> torque, got {self.fn!r}")
-        _param(self.period, "period", strict=True)
+        law_value(self.period, "period", strict=True)

@@ -40,7 +40,8 @@ from flexcraft import _fit_layout as layout
 from flexcraft import _inputs
 from flexcraft.errors import ModelError, SolverError
 from flexcraft.lumped_panel import MODE_TYPES, PanelModes, modes_of, panel_inertia
-from flexcraft.spacecraft import SolarPanel, _toml_table
+from flexcraft._toml_text import toml_table
+from flexcraft.spacecraft import SolarPanel
 
 __all__ = ["SYMMETRIC_TIP", "PanelFit", "fit_solar_panel"]
 
@@ -131,7 +132,7 @@ class PanelFit:
         panel = self.solar_panel(root=root, axis=axis, normal=normal, drive_angle_deg=drive_angle_deg, name=name)
         table = {k: v for k, v in panel.to_dict().items() if v is not None}
         modes = ", ".join(f"{label} {f:.4g} Hz" for label, f in zip(self.modes.labels(), self.modes.frequencies_hz))
-        return f"# lumped panel, root held: {modes}\n" + _toml_table("[[solar_panel]]", table)
+        return f"# lumped panel, root held: {modes}\n" + toml_table("[[solar_panel]]", table)
 
 
 def _targets(frequencies_hz: Any) -> list[tuple[str, float]]:

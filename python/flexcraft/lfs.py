@@ -49,6 +49,7 @@ import numpy as np
 from . import _inputs
 from ._display import Displayed, Report
 from .errors import ModelError
+from ._modal_model import require_single_axis
 from .modal import ModalModel, modal_model
 from .spacecraft import Spacecraft
 
@@ -193,7 +194,7 @@ def classify(model: ModalModel, *, reference_time: float = 1.0) -> Classificatio
     >>> classify(m, reference_time=3.0).is_lfs   # mode 1: ω² t² = 9 > 2k = 6
     False
     """
-    _single_axis(model, "classify")
+    require_single_axis(model, "classify")
     t_ref = positive_time(reference_time, "reference_time")
     omega = np.asarray(model.omega, dtype=float)
     k = np.asarray(model.k, dtype=float)
@@ -360,19 +361,3 @@ def positive_time(value: Any, name: str) -> float:
     if t <= 0:
         raise ModelError(name, f"must be a finite time > 0 s, got {value!r}")
     return t
-
-
-def _single_axis(model: Any, what: str) -> None:
-    if not isinstance(model, ModalModel):
-        raise ModelError(
-            "model",
-            f"{what} takes a ModalModel, got {type(model).__name__}; "
-            "build one with modal_model(sc, axis='x'|'y'|'z')"
-            + (" or use classify_spacecraft(sc) for all three axes" if what == "classify" else ""),
-        )
-    if model.axis is None:
-        raise ModelError(
-            "model.axis",
-            f"{what} takes a single-axis model, got the three-axis one; use modal_model(sc, axis='x'|'y'|'z')"
-            + (" or classify_spacecraft(sc) for all three axes" if what == "classify" else ""),
-        )

@@ -27,7 +27,7 @@ import numpy as np
 from scipy.special import ndtr, ndtri
 
 from . import _core
-from ._inputs import damping_ratios, finite_array, number, whole
+from ._inputs import damping_ratios, finite_array, number, plane_mode, whole
 from .errors import ModelError
 
 __all__ = [
@@ -221,17 +221,8 @@ def alpha_star(model: Any, f: float = 1.0, *, mode: int = 0) -> float:
     >>> round(alpha_star(m, 0.01), 12)   # 2 · 0.01 · (3 − 1) / 0.25
     0.16
     """
-    w, k = _mode(model, mode)
+    w, k = plane_mode(model, mode)
     return 2.0 * float(finite_array(f, "f", ndim=0)) * (k - 1.0) / w**2
-
-
-def _mode(model: Any, mode: int) -> tuple[float, float]:
-    if model.axis is None:
-        raise ModelError("model", "the double phase plane is per axis: use modal_model(sc, axis=...)")
-    if model.n_modes == 0:
-        raise ModelError("model", "has no flexible mode")
-    mode = whole(mode, "mode", 0, model.n_modes - 1)
-    return float(model.omega[mode]), float(model.k[mode])
 
 
 def washout(model: Any, f: float = 1.0) -> dict[str, Any]:
@@ -358,7 +349,7 @@ def double_phase_plane(sim: Any, model: Any, *, mode: int | None = None,
     """
     ring = washout(model)
     d = ring["dominant"] if mode is None else mode
-    w, k = _mode(model, d)
+    w, k = plane_mode(model, d)
     if sim.modal.ndim != 2 or sim.modal.shape[1] != model.n_modes:
         raise ModelError("sim", f"must be a single-axis simulation of this model ({model.n_modes} modes)")
     spp = whole(samples_per_period, "samples_per_period", 4, MAX_SAMPLES)

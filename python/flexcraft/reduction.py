@@ -37,7 +37,8 @@ import numpy as np
 from . import _inputs
 from ._display import Displayed, Report
 from .errors import ModelError
-from .lfs import _single_axis, dominant_mode, positive_time
+from ._modal_model import require_single_axis
+from .lfs import dominant_mode, positive_time
 from .modal import ModalModel
 
 __all__ = ["METHODS", "Reduction", "reduce", "worst_step_error"]
@@ -235,7 +236,7 @@ def reduce(
     >>> reduce(m, method="frequency").kept.tolist()  # the lowest mode, not the dominant one
     [0]
     """
-    _single_axis(model, "reduce")
+    require_single_axis(model, "reduce")
     if model.n_modes == 0:
         raise ModelError("model", "has no flexure modes: nothing to reduce (the rigid model is already minimal)")
     threshold = _inputs.number(threshold, "threshold", ">= 0")

@@ -35,11 +35,11 @@ from dataclasses import dataclass
 from typing import Any, ClassVar
 
 import numpy as np
-import tomli_w
 
 from flexcraft import _fe_sources, _modal_table, _plausibility, paths
 from flexcraft._atomic import write_bytes
 from flexcraft._display import Displayed, Report
+from flexcraft._toml_text import toml_table
 from flexcraft._layout import ARRAY_ATTRIBUTES, LAYOUT, MODES, Field
 from flexcraft import _validate as v
 from flexcraft.errors import ModelError
@@ -545,9 +545,9 @@ class Spacecraft(Displayed):
 
     def to_toml(self) -> str:
         """The spacecraft file as TOML text; ``loads(sc.to_toml()) == sc`` exactly."""
-        chunks = [_toml_table("[spacecraft]", self.to_dict()["spacecraft"])]
+        chunks = [toml_table("[spacecraft]", self.to_dict()["spacecraft"])]
         for kind, el in self.elements():
-            chunks.append(_toml_table(f"[{kind}]" if kind == "hub" else f"[[{kind}]]", el.to_dict()))
+            chunks.append(toml_table(f"[{kind}]" if kind == "hub" else f"[[{kind}]]", el.to_dict()))
         return "\n".join(chunks)
 
     def save(self, path: str | os.PathLike[str]) -> None:
@@ -688,22 +688,6 @@ def _from_table(cls: type[_Element], raw: Any, path: str, how: str) -> _Element:
     table = v.table(raw, path, how)
     v.check_keys(table, path, [f.name for f in fields], required)
     return cls(**table)
-
-
-def _toml_table(header: str, table: Mapping[str, Any]) -> str:
-    """One TOML table, keys in layout order, vectors and matrices inline."""
-    lines = [header]
-    for key, value in table.items():
-        if isinstance(value, list):
-            lines.append(f"{key} = {_toml_array(value)}")
-        else:
-            # tomli_w quotes strings and formats scalars exactly (repr for floats).
-            lines.append(tomli_w.dumps({key: value}).rstrip("\n"))
-    return "\n".join(lines) + "\n"
-
-
-def _toml_array(value: list[Any]) -> str:
-    return "[" + ", ".join(_toml_array(x) if isinstance(x, list) else repr(float(x)) for x in value) + "]"
 
 
 def _parse_toml(text: str, source: str | None) -> Spacecraft:

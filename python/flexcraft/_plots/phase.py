@@ -152,10 +152,11 @@ def lfs_phase(model: Any, f: float = 1.0, *, mode: int = 0, ax: Any = None, **st
     matplotlib Axes
         The axes drawn on.
     """
-    from ..phase import _mode, alpha_star
+    from .._inputs import plane_mode
+    from ..phase import alpha_star
 
     f = float(finite_array(f, "f", ndim=0))
-    w, k = _mode(model, mode)
+    w, k = plane_mode(model, mode)
     ac = f * k / w**2
     if not np.isfinite(2 * abs(f) * max(2.2 * abs(ac), abs(f))):  # the parabola's α̇² = 2fα at its far end
         raise ModelError("f", f"is too large to draw: {f!r} rad/s² (α̃_c = {ac:.3g} rad)")
