@@ -24,10 +24,9 @@
 
 mod common;
 
-use common::{build, hub};
+use common::{build, clamped_beam_modes, hub};
 use flexcraft_core::elements::beam::Beam;
 use flexcraft_core::elements::element_blocks;
-use flexcraft_core::linalg::{cholesky, sym_eigen};
 use flexcraft_core::modal::{ModalOptions, ModalSolution};
 use flexcraft_core::structured::{self, ElementCache, StructuredOptions};
 use flexcraft_core::{Description, ElementKind, Translation};
@@ -292,13 +291,7 @@ fn sum_of_k_tends_to_total_over_hub_inertia_at_first_order() {
 /// participation bᵀ m_re,θ φ of each mass-normalised mode in a rotation about
 /// b = a × n through the root (the origin).
 fn cantilever(beam: &[f64]) -> (Vec<f64>, Vec<f64>) {
-    let desc = build(Translation::Locked, vec![hub(1.0, [1.0; 3]), (ElementKind::Beam, beam.to_vec())]);
-    let blocks = element_blocks(&desc, 1).unwrap();
-    let chol = cholesky(&blocks.m_ee, "m").unwrap();
-    let l_inv = chol.l().try_inverse().unwrap();
-    let a = &l_inv * &blocks.k_ee * l_inv.transpose();
-    let (lam, v) = sym_eigen(&((&a + a.transpose()) * 0.5), "k").unwrap();
-    let phi = l_inv.transpose() * v;
+    let (blocks, lam, phi) = clamped_beam_modes(beam);
     let b = Beam::from_params(beam, "b").unwrap().binormal();
     let coupling = blocks.m_re.rows(0, 3).transpose() * b;
     let part = (0..lam.len()).map(|i| coupling.dot(&phi.column(i))).collect();
@@ -335,12 +328,7 @@ fn second_plane_and_torsion_have_their_own_closed_forms() {
     p[14] = 0.5;
     let beam = Beam::from_params(&p, "b").unwrap();
     assert_eq!(beam.n_coords(), 40 * 5);
-    let desc = build(Translation::Locked, vec![hub(1.0, [1.0; 3]), (ElementKind::Beam, p.clone())]);
-    let blocks = element_blocks(&desc, 1).unwrap();
-    let chol = cholesky(&blocks.m_ee, "m").unwrap();
-    let l_inv = chol.l().try_inverse().unwrap();
-    let a = &l_inv * &blocks.k_ee * l_inv.transpose();
-    let (lam, _) = sym_eigen(&((&a + a.transpose()) * 0.5), "k").unwrap();
+    let (blocks, lam, _) = clamped_beam_modes(&p);
     let w: Vec<f64> = lam.iter().map(|x| x.sqrt()).collect();
     let has = |target: f64, tol: f64| w.iter().any(|x| (x / target - 1.0).abs() < tol);
     let b1 = 1.875_104_07_f64.powi(2) * omega_scale();

@@ -1,7 +1,10 @@
 //! Builders for test spacecraft (parameter layouts of `ElementKind::layout`).
 #![allow(dead_code)]
 
+use flexcraft_core::elements::{element_blocks, ElementBlocks};
+use flexcraft_core::linalg::{cholesky, sym_eigen};
 use flexcraft_core::{Description, ElementKind, Translation};
+use nalgebra::DMatrix;
 
 pub fn hub(mass: f64, j: [f64; 3]) -> (ElementKind, Vec<f64>) {
     let mut p = vec![mass];
@@ -146,4 +149,18 @@ pub fn hinged_point_mass() -> (Description, f64, f64, f64) {
     );
     let r = a + d;
     (desc, c / (m * d * d) * (j0 + m * r * r) / j0, m * r * r / j0, j0 + m * r * r)
+}
+
+/// Cantilever modes of one beam (parameters `beam`) clamped to a fixed hub: its
+/// element blocks, ω² ascending and the modes φ (K φ = ω² M_ee φ, φᵀ M_ee φ = 1),
+/// one per column.
+pub fn clamped_beam_modes(beam: &[f64]) -> (ElementBlocks, Vec<f64>, DMatrix<f64>) {
+    let desc = build(Translation::Locked, vec![hub(1.0, [1.0; 3]), (ElementKind::Beam, beam.to_vec())]);
+    let blocks = element_blocks(&desc, 1).unwrap();
+    let chol = cholesky(&blocks.m_ee, "m").unwrap();
+    let l_inv = chol.l().try_inverse().unwrap();
+    let a = &l_inv * &blocks.k_ee * l_inv.transpose();
+    let (lam, v) = sym_eigen(&((&a + a.transpose()) * 0.5), "k").unwrap();
+    let phi = l_inv.transpose() * v;
+    (blocks, lam, phi)
 }

@@ -10,9 +10,7 @@
 
 mod common;
 
-use common::{build, hub};
-use flexcraft_core::elements::element_blocks;
-use flexcraft_core::linalg::{cholesky, sym_eigen};
+use common::{build, clamped_beam_modes, hub};
 use flexcraft_core::modal::ModalSolution;
 use flexcraft_core::{Description, ElementKind, Translation};
 use nalgebra::{DMatrix, Matrix3, Vector3};
@@ -37,13 +35,7 @@ const NORMAL: [f64; 3] = [0.0, 1.0, 0.0];
 /// mass, CoM, inertia about the CoM).
 fn fe_export(tip: f64, elements: usize) -> (Vec<f64>, DMatrix<f64>, f64, Vector3<f64>, Matrix3<f64>) {
     let p = beam(Vector3::zeros(), Vector3::from(AXIS), Vector3::from(NORMAL), tip, elements);
-    let desc = build(Translation::Free, vec![hub(1.0, [1.0; 3]), (ElementKind::Beam, p)]);
-    let blocks = element_blocks(&desc, 1).unwrap();
-    let chol = cholesky(&blocks.m_ee, "m").unwrap();
-    let l_inv = chol.l().try_inverse().unwrap();
-    let a = &l_inv * &blocks.k_ee * l_inv.transpose();
-    let (lam, v) = sym_eigen(&((&a + a.transpose()) * 0.5), "k").unwrap();
-    let phi = l_inv.transpose() * v;
+    let (blocks, lam, phi) = clamped_beam_modes(&p);
     let coupling = &blocks.m_re * &phi;
     let mut gamma = DMatrix::zeros(6, lam.len());
     gamma.rows_mut(0, 3).copy_from(&coupling.rows(3, 3));
