@@ -8,6 +8,28 @@ import numpy as np
 from hypothesis import strategies as st
 
 
+def example() -> dict:
+    """One named element of each panel kind on a diagonal hub, every optional field
+    set: the craft of the schema and parameter-path tests."""
+    return {
+        "spacecraft": {"name": "example", "translation": "free"},
+        "hub": {"mass": 1000.0, "inertia": [[900, 0, 0], [0, 800, 0], [0, 0, 600]]},
+        "solar_panel": [{
+            "name": "wing+y", "root": [0, 1.0, 0], "axis": [0, 1, 0], "normal": [1, 0, 0], "drive_angle_deg": 30.0,
+            "masses": [20, 21, 10, 11], "lengths": [2.5, 2.4, 1.0, -1.1], "bending": [2000, 2001, 500, 501],
+            "torsion": 300,
+        }],
+        "platform": [{
+            "name": "antenna", "attach": [0, 0, 1.0], "axis": [0, 0, 1], "length": 1.5, "bending": 5000,
+            "torsion": 3000, "mass": 50, "inertia": [[5, 0, 0], [0, 6, 0], [0, 0, 8]], "offset": [0.1, 0.2, 0.3],
+        }],
+        "hinged_panel": [{
+            "name": "radiator", "hinge": [1.0, 0, 0], "hinge_axis": [0, 1, 0], "arm": [1.5, 0, 0], "mass": 100,
+            "inertia": [[33.3, 0, 0], [0, 75, 0], [0, 0, 108.3]], "stiffness": 300,
+        }],
+    }
+
+
 def hub(mass=800.0, inertia=((600.0, 12.0, -5.0), (12.0, 500.0, 8.0), (-5.0, 8.0, 450.0))):
     return {"mass": mass, "inertia": [list(r) for r in inertia]}
 

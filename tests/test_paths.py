@@ -2,63 +2,36 @@
 
 from __future__ import annotations
 
-import tomllib
-
 import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
+from craft import example
 from flexcraft.errors import ModelError
 from flexcraft.paths import describe, locate, resolve
 from flexcraft.spacecraft import LAYOUT, Spacecraft
 
-TWO_WINGS = """
-[hub]
-mass = 1000.0
-inertia = [[900, 10, 20], [10, 800, 30], [20, 30, 600]]
-[[solar_panel]]
-name = "wing+y"
-root = [0, 1.0, 0]
-axis = [0, 1, 0]
-normal = [1, 0, 0]
-drive_angle_deg = 15.0
-masses = [20, 21, 10, 11]
-lengths = [2.5, 2.4, 1.0, -1.1]
-bending = [2000, 2001, 500, 501]
-torsion = 300
-[[solar_panel]]
-name = "wing-y"
-root = [0, -1.0, 0]
-axis = [0, -1, 0]
-normal = [1, 0, 0]
-drive_angle_deg = -15.0
-masses = [30, 31, 12, 13]
-lengths = [3.5, 3.4, 1.2, -1.3]
-bending = [3000, 3001, 600, 601]
-torsion = 400
-[[platform]]
-name = "antenna"
-attach = [0, 0, 1.0]
-axis = [0, 0, 1]
-length = 1.5
-bending = 5000
-torsion = 3000
-mass = 50
-inertia = [[5, 0.5, 0], [0.5, 6, 0], [0, 0, 8]]
-[[hinged_panel]]
-hinge = [1.0, 0, 0]
-hinge_axis = [0, 1, 0]
-arm = [1.5, 0, 0]
-mass = 100
-inertia = [[33.3, 0, 0], [0, 75, 0], [0, 0, 108.3]]
-stiffness = 300
-"""
+
+def two_wings() -> dict:
+    """The example craft with products of inertia on the hub and the antenna, a
+    second wing, and the default antenna offset and hinged-panel name."""
+    d = example()
+    d["hub"]["inertia"] = [[900, 10, 20], [10, 800, 30], [20, 30, 600]]
+    wing = d["solar_panel"][0]
+    wing["drive_angle_deg"] = 15.0
+    d["solar_panel"].append(dict(
+        wing, name="wing-y", root=[0, -1.0, 0], axis=[0, -1, 0], drive_angle_deg=-15.0, masses=[30, 31, 12, 13],
+        lengths=[3.5, 3.4, 1.2, -1.3], bending=[3000, 3001, 600, 601], torsion=400))
+    d["platform"][0]["inertia"] = [[5, 0.5, 0], [0.5, 6, 0], [0, 0, 8]]
+    del d["platform"][0]["offset"]
+    del d["hinged_panel"][0]["name"]
+    return d
 
 
 @pytest.fixture(scope="module")
 def sc() -> Spacecraft:
-    return Spacecraft.from_dict(tomllib.loads(TWO_WINGS))
+    return Spacecraft.from_dict(two_wings())
 
 
 def values(sc, path):
@@ -98,7 +71,7 @@ def test_flat_offsets_assumed_above(sc):
 
 @given(st.data())
 def test_every_scalar_path_reads_its_own_value(data):
-    sc = Spacecraft.from_dict(tomllib.loads(TWO_WINGS))
+    sc = Spacecraft.from_dict(two_wings())
     pairs = sc.elements()
     position = data.draw(st.integers(0, len(pairs) - 1))
     kind, element = pairs[position]

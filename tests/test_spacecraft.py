@@ -12,6 +12,7 @@ import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
+from craft import example
 from flexcraft.errors import FlexcraftError, ModelError, SolverError
 from flexcraft.spacecraft import (
     LAYOUT,
@@ -24,49 +25,8 @@ from flexcraft.spacecraft import (
     loads,
 )
 
-EXAMPLE = """
-[spacecraft]
-name = "example"
-translation = "free"
-[hub]
-mass = 1000.0
-inertia = [[900, 0, 0], [0, 800, 0], [0, 0, 600]]
-[[solar_panel]]
-name = "wing+y"
-root = [0, 1.0, 0]
-axis = [0, 1, 0]
-normal = [1, 0, 0]
-drive_angle_deg = 30.0
-masses = [20, 21, 10, 11]
-lengths = [2.5, 2.4, 1.0, -1.1]
-bending = [2000, 2001, 500, 501]
-torsion = 300
-[[platform]]
-name = "antenna"
-attach = [0, 0, 1.0]
-axis = [0, 0, 1]
-length = 1.5
-bending = 5000
-torsion = 3000
-mass = 50
-inertia = [[5, 0, 0], [0, 6, 0], [0, 0, 8]]
-offset = [0.1, 0.2, 0.3]
-[[hinged_panel]]
-name = "radiator"
-hinge = [1.0, 0, 0]
-hinge_axis = [0, 1, 0]
-arm = [1.5, 0, 0]
-mass = 100
-inertia = [[33.3, 0, 0], [0, 75, 0], [0, 0, 108.3]]
-stiffness = 300
-"""
-
 MINIMAL_HUB = {"mass": 10, "inertia": [[3, 0, 0], [0, 4, 0], [0, 0, 5]]}
 DELETE = object()
-
-
-def example() -> dict:
-    return tomllib.loads(EXAMPLE)
 
 
 def mutated(keys: tuple, value: object) -> dict:
@@ -107,14 +67,14 @@ def test_error_hierarchy_and_format():
 
 
 def test_dict_and_toml_round_trips_are_exact():
-    sc = loads(EXAMPLE)
+    sc = Spacecraft.from_dict(example())
     assert Spacecraft.from_dict(sc.to_dict()) == sc
     assert loads(sc.to_toml()) == sc
     assert tomllib.loads(sc.to_toml()) == sc.to_dict()
 
 
 def test_save_and_load(tmp_path):
-    sc = loads(EXAMPLE)
+    sc = Spacecraft.from_dict(example())
     target = tmp_path / "craft.toml"
     sc.save(target)
     assert load(target) == sc
@@ -131,7 +91,7 @@ def test_interrupted_save_keeps_the_old_file(tmp_path, monkeypatch):
 
     monkeypatch.setattr(os, "fsync", fail)
     with pytest.raises(OSError, match="disk full"):
-        loads(EXAMPLE).save(target)
+        Spacecraft.from_dict(example()).save(target)
     assert target.read_text() == "old contents"
     assert os.listdir(tmp_path) == ["craft.toml"]
 
@@ -354,7 +314,7 @@ def test_elements_order_and_elastic_count():
 
 
 def test_flatten_offsets_and_values():
-    flat = loads(EXAMPLE).flatten()
+    flat = Spacecraft.from_dict(example()).flatten()
     assert flat.translation == "free"
     assert flat.kinds == ("hub", "solar_panel", "platform", "hinged_panel")
     assert flat.names == ("hub", "wing+y", "antenna", "radiator")
@@ -566,7 +526,7 @@ def test_with_values():
 
 
 def test_with_values_revalidates_and_checks_paths():
-    sc = loads(EXAMPLE)
+    sc = Spacecraft.from_dict(example())
     with pytest.raises(ModelError, match=r"^solar_panel\[0\]\.masses\[1\]: must be > 0, got -1$"):
         sc.with_values({"solar_panel[0].masses[1]": -1})
     with pytest.raises(ModelError, match="did you mean 'masses'"):
