@@ -39,6 +39,22 @@ def _phase(l: np.ndarray, w: np.ndarray, a: Any) -> np.ndarray:
     return ph - 360.0 * np.floor((at + 360.0) / 360.0)
 
 
+def _response(a: Any, ax: Any, n: int = 3000) -> tuple[Any, Any, np.ndarray, np.ndarray]:
+    """The checked analysis, the axes to draw on, the plotting grid ω (rad/s) and L(iω) on it."""
+    a = _loop(a)
+    w = frequencies(a, n)
+    return a, axes(ax), w, a.frequency_response(w)
+
+
+def _finish(ax: Any, a: Any, xlabel: str, ylabel: str, chart: str) -> Any:
+    """Axis labels, the title naming the loop and the chart, and the legend."""
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(f"{a.name}, axis {a.axis}: {chart}")
+    ax.legend(loc="best", fontsize="small")
+    return ax
+
+
 def _curve(ax: Any, a: Any, x: np.ndarray, y: np.ndarray, w: np.ndarray, label: str, style: dict[str, Any]) -> None:
     """The loop's curve (x, y) over ``w``, then its stretches around the modes by class."""
     ax.plot(x, y, color=style.pop("color", "k"), lw=style.pop("lw", 1.0), label=label, **style)
@@ -77,23 +93,16 @@ def loop_bode(a: Any, *, quantity: str = "gain", ax: Any = None, **style: Any) -
     """
     from ..errors import ModelError
 
-    a = _loop(a)
     if quantity not in ("gain", "phase"):
         raise ModelError("quantity", f"must be 'gain' or 'phase', got {quantity!r}")
-    ax = axes(ax)
-    w = frequencies(a)
-    l = a.frequency_response(w)
+    a, ax, w, l = _response(a, ax)
     y = 20 * np.log10(np.abs(l)) if quantity == "gain" else _phase(l, w, a)
     _curve(ax, a, w, y, w, "L", style)
     ax.set_xscale("log")
     ax.axhline(0.0 if quantity == "gain" else -180.0, color="0.5", lw=0.8, ls="--")
     if a.nyquist_frequency is not None:
         ax.axvline(a.nyquist_frequency, color="0.3", lw=0.8, ls=":", label="π/T")
-    ax.set_xlabel("frequency ω (rad/s)")
-    ax.set_ylabel("|L| (dB)" if quantity == "gain" else "arg L (deg)")
-    ax.set_title(f"{a.name}, axis {a.axis}: open loop")
-    ax.legend(loc="best", fontsize="small")
-    return ax
+    return _finish(ax, a, "frequency ω (rad/s)", "|L| (dB)" if quantity == "gain" else "arg L (deg)", "open loop")
 
 
 def nichols(a: Any, *, requirement: tuple[float, float] = (6.0, 30.0), ax: Any = None, **style: Any) -> Any:
@@ -115,10 +124,7 @@ def nichols(a: Any, *, requirement: tuple[float, float] = (6.0, 30.0), ax: Any =
     """
     from matplotlib.patches import Rectangle
 
-    a = _loop(a)
-    ax = axes(ax)
-    w = frequencies(a)
-    l = a.frequency_response(w)
+    a, ax, w, l = _response(a, ax)
     gain, phase = 20 * np.log10(np.abs(l)), _phase(l, w, a)
     _curve(ax, a, phase, gain, w, "L", style)
     gm, pm = requirement
@@ -127,11 +133,7 @@ def nichols(a: Any, *, requirement: tuple[float, float] = (6.0, 30.0), ax: Any =
             ax.add_patch(Rectangle((centre - pm, -gm), 2 * pm, 2 * gm, color="tab:red", alpha=0.15,
                                    label=f"±{gm:g} dB, ±{pm:g}°" if centre == -180.0 else None))
             ax.plot([centre], [0.0], "r+", ms=10)
-    ax.set_xlabel("arg L (deg)")
-    ax.set_ylabel("|L| (dB)")
-    ax.set_title(f"{a.name}, axis {a.axis}: Nichols")
-    ax.legend(loc="best", fontsize="small")
-    return ax
+    return _finish(ax, a, "arg L (deg)", "|L| (dB)", "Nichols")
 
 
 def nyquist(a: Any, *, radius: float = 3.0, ax: Any = None, **style: Any) -> Any:
@@ -150,10 +152,7 @@ def nyquist(a: Any, *, radius: float = 3.0, ax: Any = None, **style: Any) -> Any
     -------
     matplotlib Axes
     """
-    a = _loop(a)
-    ax = axes(ax)
-    w = frequencies(a, n=6000)
-    l = a.frequency_response(w)
+    a, ax, w, l = _response(a, ax, n=6000)
     _curve(ax, a, l.real, l.imag, w, "L(iω), ω > 0", style)
     ax.plot(l.real, -l.imag, color="0.6", lw=0.8, ls="--", label="ω < 0")
     t = np.linspace(0, 2 * np.pi, 400)
@@ -163,11 +162,7 @@ def nyquist(a: Any, *, radius: float = 3.0, ax: Any = None, **style: Any) -> Any
     ax.set_xlim(-1 - radius, -1 + radius)
     ax.set_ylim(-radius, radius)
     ax.set_aspect("equal")
-    ax.set_xlabel("Re L")
-    ax.set_ylabel("Im L")
-    ax.set_title(f"{a.name}, axis {a.axis}: Nyquist near −1")
-    ax.legend(loc="best", fontsize="small")
-    return ax
+    return _finish(ax, a, "Re L", "Im L", "Nyquist near −1")
 
 
 def _portrait(mp: Any) -> Any:
