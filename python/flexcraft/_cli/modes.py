@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 
 from ..errors import ModelError
-from .._display import text
+from .._display import text, text_table
 from .common import add_axes, add_json, add_translation, load_spacecraft, print_json
 
 
@@ -41,9 +41,7 @@ def run(args: argparse.Namespace) -> int:
     from ..modal import modal_model
 
     if args.from_tf is not None:
-        from .tf import run_from_tf
-
-        return run_from_tf(args)
+        return _run_from_tf(args)
     if args.file is None:
         raise ModelError("FILE", "give a spacecraft file or example name, or --from-tf JSON")
     sc = load_spacecraft(args.file)
@@ -56,4 +54,31 @@ def run(args: argparse.Namespace) -> int:
     print(f"{sc.name}: {models[0].n_modes} flexure modes, translation {models[0].translation}")
     for m in models:
         print(f"\n{text(m._report(args.force))}")
+    return 0
+
+
+def _run_from_tf(args: argparse.Namespace) -> int:
+    """``flexcraft modes --from-tf FILE.json``: modes of given coefficients."""
+    from ..transfer import load_transfer_function, modal_from_transfer_function
+
+    model = modal_from_transfer_function(**load_transfer_function(args.from_tf))
+    f = args.force
+    if args.json:
+        print_json({
+            **axis_record(model, f),
+            "omega_error": model.omega_error,
+            "k_error": model.k_error,
+            "condition": model.condition,
+            "merged": [list(m) for m in model.merged],
+            "method": model.method,
+        })
+        return 0
+    print(f"{model.name}: {model.n_modes} flexure modes by partial fractions, rigid gain g = {model.rigid_gain:.6g}")
+    rows = [
+        [i + 1, w, k, model.alpha_c(f)[i], ew, ek]
+        for i, (w, k, ew, ek) in enumerate(zip(model.omega, model.k, model.omega_error, model.k_error))
+    ]
+    print(text_table(["mode", "ω (rad/s)", "k", f"α_c (rad, f={f:g})", "δω/ω bound", "δk bound"], rows))
+    for at, mult, spread in model.merged:
+        print(f"merged: modes {at + 1}..{at + mult} are one root of multiplicity {mult} (spread {spread:.1e})")
     return 0

@@ -1,5 +1,5 @@
-"""``flexcraft tf FILE --axis x``: the polynomials C(s), D(s) and W(s) of one axis;
-and the ``modes --from-tf FILE.json`` path that goes back from coefficients."""
+"""``flexcraft tf FILE --axis x``: the polynomials C(s), D(s) and W(s) of one axis
+(``flexcraft modes --from-tf`` goes back from the coefficients)."""
 
 from __future__ import annotations
 
@@ -67,37 +67,4 @@ def run(args: argparse.Namespace) -> int:
     print(f"D(s) = {_poly(tf.d, 's²')}")
     print(f"num  = {list(map(float, tf.num))}")
     print(f"den  = {list(map(float, tf.den))}")
-    return 0
-
-
-def run_from_tf(args: argparse.Namespace) -> int:
-    """``flexcraft modes --from-tf FILE.json``: modes of given coefficients."""
-    from ..transfer import load_transfer_function, modal_from_transfer_function
-    from .._display import text_table as table
-
-    model = modal_from_transfer_function(**load_transfer_function(args.from_tf))
-    f = args.force
-    if args.json:
-        print_json({
-            "axis": model.axis,
-            "inertia": model.inertia,
-            "omega": model.omega,
-            "k": model.k,
-            "alpha_c": model.alpha_c(f),
-            "mechanism_k": model.mechanism_k,
-            "omega_error": model.omega_error,
-            "k_error": model.k_error,
-            "condition": model.condition,
-            "merged": [list(m) for m in model.merged],
-            "method": model.method,
-        })
-        return 0
-    print(f"{model.name}: {model.n_modes} flexure modes by partial fractions, rigid gain g = {model.rigid_gain:.6g}")
-    rows = [
-        [i + 1, w, k, model.alpha_c(f)[i], ew, ek]
-        for i, (w, k, ew, ek) in enumerate(zip(model.omega, model.k, model.omega_error, model.k_error))
-    ]
-    print(table(["mode", "ω (rad/s)", "k", f"α_c (rad, f={f:g})", "δω/ω bound", "δk bound"], rows))
-    for at, mult, spread in model.merged:
-        print(f"merged: modes {at + 1}..{at + mult} are one root of multiplicity {mult} (spread {spread:.1e})")
     return 0
