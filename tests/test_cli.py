@@ -10,13 +10,8 @@ import numpy as np
 import pytest
 
 import flexcraft
+from cli_run import one_line_error, run_cli
 from flexcraft.cli import main
-
-
-def run_cli(capsys, *argv):
-    code = main(list(argv))
-    out, err = capsys.readouterr()
-    return code, out, err
 
 
 def test_modes_json_matches_the_python_api(capsys):
@@ -71,9 +66,7 @@ def test_examples_lists_the_bundled_files(capsys):
 def test_bad_files_exit_2_with_one_line(capsys, tmp_path, text, fragment):
     path = tmp_path / "bad.toml"
     path.write_text(text)
-    code, out, err = run_cli(capsys, "modes", str(path))
-    assert code == 2 and out == ""
-    assert err.count("\n") == 1 and fragment in err and "Traceback" not in err
+    assert fragment in one_line_error(capsys, "modes", str(path))
 
 
 def test_missing_file_and_unknown_example(capsys):

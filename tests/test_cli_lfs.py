@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 import flexcraft
+from cli_run import one_line_error, run_cli
 from flexcraft import classify, classify_spacecraft, reduce
 from flexcraft._cli.classify import lfs_section
 from flexcraft.cli import main
@@ -22,12 +23,6 @@ def craft(tmp_path):
     path = tmp_path / "second_dominant.toml"
     second_dominant().save(path)
     return str(path)
-
-
-def run_cli(capsys, *argv):
-    code = main(list(argv))
-    out, err = capsys.readouterr()
-    return code, out, err
 
 
 def test_classify_json_of_one_axis_matches_the_api(capsys, craft):
@@ -106,9 +101,7 @@ def test_bad_input_exits_2_with_one_line(capsys, craft, argv, fragment):
         hub_only = craft.replace("second_dominant.toml", "hub.toml")
         flexcraft.loads("[hub]\nmass = 10.0\ninertia = [[1, 0, 0], [0, 1, 0], [0, 0, 1]]\n").save(hub_only)
         argv = [a.replace("{craft}", hub_only) for a in argv]
-    code, out, err = run_cli(capsys, *[a.replace("{craft}", craft) for a in argv])
-    assert code == 2 and out == ""
-    assert fragment in err and err.count("\n") == 1
+    assert fragment in one_line_error(capsys, *[a.replace("{craft}", craft) for a in argv])
 
 
 def test_reduce_requires_an_axis(capsys, craft):

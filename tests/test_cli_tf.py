@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 import flexcraft as fc
+from cli_run import one_line_error
 from flexcraft.cli import main
 
 
@@ -63,9 +64,7 @@ def test_modes_from_tf_text_reports_merged_roots(capsys, tmp_path):
 def test_bad_tf_files_exit_2_with_one_line(capsys, tmp_path, content, needle):
     path = tmp_path / "w.json"
     path.write_text(content)
-    assert main(["modes", "--from-tf", str(path)]) == 2
-    err = capsys.readouterr().err
-    assert needle in err and err.count("\n") == 1
+    assert needle in one_line_error(capsys, "modes", "--from-tf", str(path))
 
 
 def test_modes_without_file_or_from_tf_is_an_error(capsys):
