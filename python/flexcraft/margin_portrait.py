@@ -23,13 +23,15 @@ are in ascending frequency at every point (not tracked through crossings).
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
-from . import _core, _inputs
+from . import _core, _inputs, _margin_minima
 from ._display import Displayed, Report
+from ._margin_minima import MarginMinimum
 from .boundaries import Field, locate
 from ._linear_controller import zpk_of
 from ._loop_spec import DEFAULT_DAMPING, lag
@@ -39,7 +41,7 @@ from ._progress import Progress
 from ._sweep import CLUSTER_TOL, sweep_spec
 from .spacecraft import Spacecraft
 
-__all__ = ["MarginPortrait", "margin_portrait"]
+__all__ = ["MarginMinimum", "MarginPortrait", "margin_portrait"]
 
 #: Grid-shaped results (the first group) and per-mode results (grid + (n_modes,)).
 SCALARS = ("stable", "gain_margin_db", "gain_margin_frequency", "phase_margin_deg", "phase_margin_frequency",
@@ -235,6 +237,79 @@ class MarginPortrait(Displayed):
 
         field_ = Field(quantity, values, roots)
         return locate([np.asarray(self.coords[d]) for d in self.dims], field_, tol=tol)
+
+    def minima(self, quantity: str | Sequence[str] | None = None, *, along: str | None = None,
+               periodic: bool | float | None = None, refine: bool = True, tol: float = 1e-6) -> list[MarginMinimum]:
+        """Minima of the margins along a grid dim, refined between grid points.
+
+        On every grid line along ``along``, each local minimum of a margin at a
+        stable grid point whose two neighbours are stable is refined within
+        those two grid steps by new loop solves (Chandrupatla's bracketing
+        minimiser, all minima together, one batched solve per step). The gain
+        and phase margins are minimised in magnitude, as :meth:`worst` ranks them.
+
+        Parameters
+        ----------
+        quantity : str or sequence of str, optional
+            Among ``gain_margin_db``, ``phase_margin_deg``, ``delay_margin``,
+            ``modulus_margin``, ``disk_margin``; all by default.
+        along : str, optional
+            The grid dim to follow (default: the last; ``"point"`` for a list of
+            points, refined on the segments between consecutive points).
+        periodic : bool or float, optional
+            Whether the sweep ``along`` closes on itself, so that its first point
+            neighbours its last, as in :meth:`flexcraft.Portrait.minima`: ``None``
+            detects an angle sweep (``*_deg``) over a full turn, ``True``
+            insists, ``False`` never wraps, a number is the period in the
+            sweep's unit.
+        refine : bool, default True
+            False: the grid minima, unrefined.
+        tol : float, default 1e-6
+            Accuracy of each location, a fraction of the dim's range (its
+            period when periodic). A smooth minimum's value is then exact to
+            about (tol × range / step)² of its curvature; a kink's to tol.
+
+        Returns
+        -------
+        list of MarginMinimum
+            Ordered by quantity (in the order above), then grid line, then
+            position. ``abs(m.value) <= abs(m.grid_value)`` always.
+
+        Raises
+        ------
+        ModelError
+            A bad argument, or a portrait whose loop options are unknown.
+
+        Notes
+        -----
+        A margin's minimum at a grid line's end (not periodic), or beside an
+        unstable grid point, is not a minimum between grid points: the first is
+        in :meth:`worst`, the second is where the margin falls to zero at the
+        stability boundary (:meth:`boundary`). A margin that jumps (a crossover
+        appearing between two grid points) is still bracketed: the refined
+        value is the smallest the minimiser met, at worst the grid value.
+
+        Examples
+        --------
+        >>> import numpy as np, flexcraft
+        >>> from flexcraft.control import LinearController
+        >>> sc = flexcraft.examples.load("geo_comsat")
+        >>> j = flexcraft.modal_model(sc, axis="z").inertia
+        >>> pd = LinearController.from_bandwidth(j, 0.05, 0.7, rolloff=(2, 0.5))
+        >>> wings = "solar_panel[0].drive_angle_deg|-solar_panel[1].drive_angle_deg"
+        >>> mp = flexcraft.margin_portrait(sc, {wings: np.arange(3.0, 360.0, 10.0)}, pd, axis="z",
+        ...                                sample_time=0.1, progress=False)
+        >>> found = mp.minima("modulus_margin")   # every 180°: the wings are symmetric
+        >>> [(m.grid_index, round(m.coords[wings], 1)) for m in found]
+        [((9,), 90.4), ((27,), 270.4)]
+        >>> round(found[0].grid_value, 6), round(found[0].value, 6)
+        (0.792424, 0.792402)
+        """
+        if refine and not self.options:
+            raise ModelError("refine", "needs the loop's options: make the portrait with margin_portrait()")
+        quantities = _margin_minima.checked_quantities(quantity)
+        tol = _inputs.number(tol, "tol", "> 0")
+        return _margin_minima.minima(self, quantities, along, periodic, bool(refine), tol)
 
     def _solve(self, at: np.ndarray) -> MarginPortrait:
         """The loop at the (m, N) parameter points ``at`` (a list of points)."""

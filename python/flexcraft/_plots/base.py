@@ -24,12 +24,14 @@ def instance(value: Any, name: str, cls: type, what: str) -> Any:
     return value
 
 
-def minima_list(value: Any) -> list[Any]:
-    """The ``minima`` of a figure: None or a sequence of :class:`~flexcraft.portrait.Minimum`."""
+def minima_list(value: Any, cls: type | None = None, source: str = "Portrait.minima()") -> list[Any]:
+    """The ``minima`` of a figure: None or a sequence of ``cls`` (default
+    :class:`~flexcraft.portrait.Minimum`), as ``source`` returns them."""
     from ..errors import ModelError
-    from ..portrait import Minimum
 
+    if cls is None:
+        from ..portrait import Minimum as cls
     items = [] if value is None else value
-    if not isinstance(items, (list, tuple)) or not all(isinstance(m, Minimum) for m in items):
-        raise ModelError("minima", f"must be a list of Minimum (from Portrait.minima()), got {value!r}")
+    if not isinstance(items, (list, tuple)) or not all(isinstance(m, cls) for m in items):
+        raise ModelError("minima", f"must be a list of {cls.__name__} (from {source}), got {value!r}")
     return list(items)

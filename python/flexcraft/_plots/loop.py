@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from .base import axes, instance
+from .base import axes, instance, minima_list
 
 #: Colour of each mode class.
 CLASS_COLOURS = {"gain": "tab:green", "phase": "tab:blue", "unstable": "tab:red"}
@@ -177,10 +177,12 @@ _LABELS = {
 }
 
 
-def margin_map(mp: Any, quantity: str = "phase_margin_deg", *, ax: Any = None, **style: Any) -> Any:
+def margin_map(mp: Any, quantity: str = "phase_margin_deg", *, minima: Any = None, ax: Any = None,
+               **style: Any) -> Any:
     """A margin over the portrait: a curve for a 1-D grid, a coloured map for 2-D.
 
-    Unstable points are drawn as crosses (1-D) or hatched (2-D).
+    Unstable points are drawn as crosses (1-D) or hatched (2-D); refined minima
+    of this margin as black diamonds, at their value (1-D) or location (2-D).
 
     Parameters
     ----------
@@ -188,6 +190,8 @@ def margin_map(mp: Any, quantity: str = "phase_margin_deg", *, ax: Any = None, *
     quantity : str, default "phase_margin_deg"
         One of ``gain_margin_db``, ``phase_margin_deg``, ``delay_margin``,
         ``modulus_margin``, ``disk_margin``.
+    minima : sequence of MarginMinimum, optional
+        From :meth:`MarginPortrait.minima`; those of other margins are left out.
     ax : matplotlib Axes, optional
     **style
         Passed to ``plot`` (1-D) or ``pcolormesh`` (2-D).
@@ -198,10 +202,12 @@ def margin_map(mp: Any, quantity: str = "phase_margin_deg", *, ax: Any = None, *
     """
     from ..errors import ModelError
     from .._sweep import describe_sweep
+    from ..margin_portrait import MarginMinimum
 
     mp = _portrait(mp)
     if quantity not in _LABELS:
         raise ModelError("quantity", f"must be one of {', '.join(_LABELS)}, got {quantity!r}")
+    shown = [m for m in minima_list(minima, MarginMinimum, "MarginPortrait.minima()") if m.quantity == quantity]
     ax = axes(ax)
     v = np.asarray(getattr(mp, quantity), float)
     v = np.where(np.isfinite(v), v, np.nan)
@@ -213,6 +219,8 @@ def margin_map(mp: Any, quantity: str = "phase_margin_deg", *, ax: Any = None, *
         bad = ~mp.stable
         if bad.any():
             ax.plot(x[bad], np.nan_to_num(v[bad]), "rx", label="unstable")
+        if shown:
+            ax.plot([m.coords[path] for m in shown], [m.value for m in shown], "kD", ms=6, label="refined minimum")
         ax.set_xlabel(describe_sweep(sc, path))
         ax.set_ylabel(_LABELS[quantity])
         ax.legend(loc="best", fontsize="small")
@@ -223,6 +231,10 @@ def margin_map(mp: Any, quantity: str = "phase_margin_deg", *, ax: Any = None, *
         if (~mp.stable).any():
             ax.contourf(mp.coords[p1], mp.coords[p0], (~mp.stable).astype(float), levels=[0.5, 1.5],
                         colors="none", hatches=["xx"])
+        if shown:
+            ax.plot([m.coords[p1] for m in shown], [m.coords[p0] for m in shown], "kD", ms=6,
+                    label="refined minimum")
+            ax.legend(loc="best", fontsize="small")
         ax.set_xlabel(describe_sweep(sc, p1))
         ax.set_ylabel(describe_sweep(sc, p0))
     else:
