@@ -313,7 +313,7 @@ class MarginPortrait(Displayed):
 
     def _solve(self, at: np.ndarray) -> MarginPortrait:
         """The loop at the (m, N) parameter points ``at`` (a list of points)."""
-        points = [dict(zip(self.dims, map(float, row))) for row in at]
+        points = [dict(zip(self.coords, map(float, row))) for row in at]
         return margin_portrait(self.spacecraft, points, axis=self.axis, progress=False, **self.options)
 
     def _bisect(self, signed: Any, a: np.ndarray, b: np.ndarray, t_tol: np.ndarray, low: np.ndarray,
