@@ -18,7 +18,7 @@ from .errors import (
 )
 from .lagrange import LagrangeModel, lagrange_model
 from .loop import LoopAnalysis, loop_analysis
-from .margin_portrait import MarginPortrait, margin_portrait
+from .margin_portrait import MarginMinimum, MarginPortrait, load_margin_portrait, margin_portrait
 from .lfs import Classification, SpacecraftClassification, classify, classify_spacecraft
 from .modal import ModalModel, StepResponse, modal_model
 from ._modal_table import read_modes
@@ -50,6 +50,7 @@ __all__ = [
     "FlexcraftWarning",
     "LagrangeModel",
     "LoopAnalysis",
+    "MarginMinimum",
     "MarginPortrait",
     "ModalModel",
     "Minimum",
@@ -78,6 +79,7 @@ __all__ = [
     "fit_solar_panel",
     "lagrange_model",
     "load",
+    "load_margin_portrait",
     "load_portrait",
     "loads",
     "loop_analysis",

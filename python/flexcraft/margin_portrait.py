@@ -23,30 +23,29 @@ are in ascending frequency at every point (not tracked through crossings).
 
 from __future__ import annotations
 
+import os
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
-from . import _core, _inputs, _margin_minima
+from . import _core, _inputs, _margin_io, _margin_minima
 from ._display import Displayed, Report
+from ._margin_io import ARRAYS, PER_MODE, SCALARS
 from ._margin_minima import MarginMinimum
 from .boundaries import Field, locate
 from ._linear_controller import zpk_of
 from ._loop_spec import DEFAULT_DAMPING, lag
 from .errors import ModelError
 from .loop import CLASSES
+from ._portrait_io import write_npz
 from ._progress import Progress
 from ._sweep import CLUSTER_TOL, sweep_spec
-from .spacecraft import Spacecraft
+from .spacecraft import Spacecraft, loads
 
-__all__ = ["MarginMinimum", "MarginPortrait", "margin_portrait"]
+__all__ = ["MarginMinimum", "MarginPortrait", "load_margin_portrait", "margin_portrait"]
 
-#: Grid-shaped results (the first group) and per-mode results (grid + (n_modes,)).
-SCALARS = ("stable", "gain_margin_db", "gain_margin_frequency", "phase_margin_deg", "phase_margin_frequency",
-           "delay_margin", "modulus_margin", "modulus_frequency", "disk_margin", "unstable_poles", "crossovers")
-PER_MODE = ("mode_class", "mode_peak_gain_db", "mode_phase_deg", "mode_cl_frequency", "mode_cl_damping")
 #: Quantities whose smallest value is the worst case (|·| for the gain and phase margins).
 WORST = ("gain_margin_db", "phase_margin_deg", "delay_margin", "modulus_margin", "disk_margin")
 
@@ -311,6 +310,39 @@ class MarginPortrait(Displayed):
         tol = _inputs.number(tol, "tol", "> 0")
         return _margin_minima.minima(self, quantities, along, periodic, bool(refine), tol)
 
+    # -- persistence -----------------------------------------------------------------
+
+    def _meta(self) -> dict[str, Any]:
+        return {
+            "format": _margin_io.FORMAT, "dims": list(self.dims), "paths": list(self.coords), "axis": self.axis,
+            "sample_time": self.sample_time, "delay": self.delay, "damping": np.asarray(self.damping).tolist(),
+            "name": self.name, "spacecraft": self.spacecraft.to_toml(),
+            "options": _margin_io.options_to_json(self.options) if self.options else {},
+        }
+
+    @classmethod
+    def _stored(cls, meta: dict[str, Any], coords: dict[str, np.ndarray],
+                arrays: dict[str, np.ndarray]) -> MarginPortrait:
+        """The margin portrait of stored metadata ``meta`` (as :meth:`_meta` writes it) and arrays."""
+        options = _margin_io.options_from_json(meta["options"]) if meta["options"] else {}
+        return cls(dims=tuple(meta["dims"]), coords=coords, axis=meta["axis"], sample_time=meta["sample_time"],
+                   delay=float(meta["delay"]), damping=np.asarray(meta["damping"], dtype=float), name=meta["name"],
+                   spacecraft=loads(meta["spacecraft"]), options=options, **arrays)
+
+    def save(self, path: str | os.PathLike[str]) -> None:
+        """Write the margin portrait to an ``.npz`` file atomically (temporary name, then rename).
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            Read it back with :func:`load_margin_portrait`. The file holds the
+            spacecraft and the loop's options (the controller as its fields or
+            transfer function), so the loaded portrait refines as this one does.
+        """
+        arrays = {name: np.asarray(getattr(self, name)) for name in ARRAYS}
+        arrays.update({f"coord_{i}": np.asarray(v) for i, v in enumerate(self.coords.values())})
+        write_npz(os.fspath(path), arrays, self._meta())
+
     def _solve(self, at: np.ndarray) -> MarginPortrait:
         """The loop at the (m, N) parameter points ``at`` (a list of points)."""
         points = [dict(zip(self.coords, map(float, row))) for row in at]
@@ -345,6 +377,32 @@ class MarginPortrait(Displayed):
             counts = [int(np.sum(self.mode_class[..., m] == c)) for c in range(len(CLASSES))]
             notes.append(f"  mode {m + 1}: " + ", ".join(f"{name} at {k}" for name, k in zip(CLASSES, counts) if k))
         return Report(title, ["quantity", "worst", "at"], rows, notes)
+
+
+def load_margin_portrait(path: str | os.PathLike[str], *, mmap: bool = False) -> MarginPortrait:
+    """Read a margin portrait written by :meth:`MarginPortrait.save` or
+    ``margin_portrait(..., out=path)``.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+    mmap : bool, default False
+        Memory-map the arrays instead of reading them whole (grids larger than memory).
+
+    Returns
+    -------
+    MarginPortrait
+
+    Raises
+    ------
+    FileNotFoundError
+        When nothing is at ``path``.
+    ModelError
+        When ``path`` is not a flexcraft margin portrait (a dynamic portrait
+        reads with :func:`flexcraft.load_portrait`).
+    """
+    meta, coords, arrays = _margin_io.read(os.fspath(path), mmap=mmap)
+    return MarginPortrait._stored(meta, coords, arrays)
 
 
 def margin_portrait(
