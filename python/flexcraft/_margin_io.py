@@ -22,13 +22,9 @@ SCALARS = ("stable", "gain_margin_db", "gain_margin_frequency", "phase_margin_de
            "delay_margin", "modulus_margin", "modulus_frequency", "disk_margin", "unstable_poles", "crossovers")
 PER_MODE = ("mode_class", "mode_peak_gain_db", "mode_phase_deg", "mode_cl_frequency", "mode_cl_damping")
 ARRAYS = SCALARS + PER_MODE
-#: Stored dtype of each array (the rest are float64).
-DTYPES: dict[str, Any] = {"stable": np.bool_, "unstable_poles": np.int64, "crossovers": np.int64,
-                          "mode_class": np.int8}
-
-
-def dtype(name: str) -> Any:
-    return DTYPES.get(name, np.float64)
+_INTEGER = {"stable": np.bool_, "unstable_poles": np.int64, "crossovers": np.int64, "mode_class": np.int8}
+#: The stored dtype of every array.
+DTYPES: dict[str, Any] = {name: _INTEGER.get(name, np.float64) for name in ARRAYS}
 
 
 def controller_to_json(controller: Any) -> dict[str, Any]:

@@ -1,6 +1,7 @@
-"""Storage of portraits: output arrays in memory or streamed to memory-mapped
-``.npy`` files, and atomic uncompressed ``.npz`` files (written under a temporary
-name, then renamed), memory-mappable member by member.
+"""Storage of portraits (dynamic and margin portraits alike): output arrays in
+memory or streamed to memory-mapped ``.npy`` files, and atomic uncompressed
+``.npz`` files (written under a temporary name, then renamed), memory-mappable
+member by member.
 
 A streamed run keeps its arrays in a hidden folder beside ``out`` named by the
 digest of its inputs (``.p.npz.<key>.partial``), with the number of points
@@ -52,9 +53,13 @@ class Store:
     line : int
         Points per tracked line in visiting order (1 untracked): a resumed run
         starts at a line's first point, where tracking needs no predecessor.
+    dtypes : mapping of str to dtype, optional
+        The stored dtype of every array :meth:`write` allocates (default: a
+        dynamic portrait's).
     """
 
-    def __init__(self, out: Any, shape: tuple[int, ...], key: str = "", line: int = 1) -> None:
+    def __init__(self, out: Any, shape: tuple[int, ...], key: str = "", line: int = 1,
+                 dtypes: dict[str, Any] | None = None) -> None:
         self.out = None if out is None else os.fspath(out)
         if self.out is not None and not os.path.isdir(os.path.dirname(os.path.abspath(self.out))):
             raise FileNotFoundError(2, "No such directory", os.path.dirname(os.path.abspath(self.out)))
@@ -62,6 +67,7 @@ class Store:
         self.line = line
         self.dir = None if self.out is None else hidden_name(self.out, f"{key[:16]}.partial")
         self.resumed = False
+        self.dtypes = DTYPES if dtypes is None else dtypes
         self.data: dict[str, np.ndarray] = {}
 
     def open(self, *, resume: bool = True) -> int:
@@ -139,13 +145,19 @@ class Store:
         write_bytes(os.path.join(self.dir, _PROGRESS), json.dumps({"done": stop}).encode())
 
     def write(self, c: dict[str, Any]) -> None:
-        """Store one chunk of results at its grid indices ``c["index"]``."""
+        """Store one chunk of results at its grid indices ``c["index"]``: every
+        array of ``dtypes`` that ``c`` holds (allocated at the first chunk, per
+        point as there; a resumed run reopens them)."""
         n = int(np.prod(self.shape))
         if not self.data:
-            for name in CORE:
-                if c[name] is not None:
-                    self.data[name] = self._alloc(name, (n, *c[name].shape[1:]), DTYPES[name])
+            for name, dtype in self.dtypes.items():
+                if c.get(name) is not None:
+                    self.data[name] = self._alloc(name, (n, *c[name].shape[1:]), dtype)
         for name, arr in self.data.items():
+            if c[name].shape[1:] != arr.shape[1:]:
+                raise ModelError("sweeps", f"{name} has per-point shape {c[name].shape[1:]} here, "
+                                           f"{arr.shape[1:]} elsewhere: the number of flexure modes changes "
+                                           "across the grid; keep the sweep inside the physical range")
             arr[c["index"]] = c[name]
 
     def add_margins(self, reference_time: float) -> None:
@@ -164,14 +176,15 @@ class Store:
                 out[name][block] = values
         self.data.update(out)
 
+    def grid_arrays(self) -> dict[str, np.ndarray]:
+        """The arrays reshaped to grid + per-point shape."""
+        return {name: arr.reshape(*self.shape, *arr.shape[1:]) for name, arr in self.data.items()}
+
     def arrays(self, axis: str | None) -> dict[str, Any]:
-        """The arrays reshaped to grid + per-point shape (single-axis ones squeezed)."""
+        """A dynamic portrait's arrays reshaped to grid + per-point shape (single-axis ones squeezed)."""
         out: dict[str, Any] = {"mac": None}
-        for name, arr in self.data.items():
-            a = arr.reshape(*self.shape, *arr.shape[1:])
-            if axis is not None and name in PER_AXIS:
-                a = a[..., 0]
-            out[name] = a
+        for name, a in self.grid_arrays().items():
+            out[name] = a[..., 0] if axis is not None and name in PER_AXIS else a
         return out
 
     def finish(self, result: Any) -> None:
@@ -179,7 +192,7 @@ class Store:
         coordinates, metadata and array shapes) into the ``.npz`` at ``out``."""
         assert self.out is not None and self.dir is not None
         coords, meta = result.coords, result._meta()
-        shapes = {name: getattr(result, name).shape for name in ARRAYS if getattr(result, name) is not None}
+        shapes = {name: getattr(result, name).shape for name in self.data}
         for arr in self.data.values():
             if isinstance(arr, np.memmap):
                 arr.flush()

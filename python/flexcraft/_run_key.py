@@ -13,14 +13,15 @@ import numpy as np
 from ._sweep import SweepSpec
 
 
-def run_key(sc: Any, spec: SweepSpec, *, axis: str | None, f: float, reference_time: float,
-            translation: str | None) -> str:
-    """Hex SHA-256 of the spacecraft, the sweep and the modal options (not of how
-    the run is split into chunks or blocks, which do not change the values)."""
+def run_key(sc: Any, spec: SweepSpec, **options: Any) -> str:
+    """Hex SHA-256 of the spacecraft, the sweep and the run's other ``options``
+    (JSON values: a portrait's axis, f, reference_time and translation; a margin
+    portrait's loop and a ``kind`` of its own), not of how the run is split into
+    chunks or blocks, which do not change the values."""
     h = hashlib.sha256(json.dumps({
         "spacecraft": sc.to_toml(), "paths": list(spec.paths), "points": spec.points, "t_axis": spec.track,
-        "order": spec.order, "axis": axis, "f": f, "reference_time": reference_time, "translation": translation,
-        "mac_min": spec.mac_min, "cluster_tol": spec.cluster_tol, "solver": spec.solver,
+        "order": spec.order, "mac_min": spec.mac_min, "cluster_tol": spec.cluster_tol, "solver": spec.solver,
+        **options,
     }, sort_keys=True).encode())
     for c in spec.columns:
         h.update(np.ascontiguousarray(c, dtype=float).tobytes())

@@ -34,21 +34,19 @@ import contextlib
 import dataclasses
 import gc
 import json
-import math
 import os
-import sys
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from . import _inputs
+from ._blocks import Blocks, block_shape, client_of, default_points, gather, relocate, require, total_threads
 from ._portrait_io import MARGINS, Store
 from ._portrait_result import Portrait, computed, load_portrait, load_zarr
 from ._portrait_solve import solve
 from ._portrait_zarr import AXES, DONE, open_dataset
-from ._progress import Progress
 from ._run_key import run_key
 from ._sweep import CLUSTER_TOL, MAC_MIN, SweepSpec, sweep_spec
 from .errors import FlexcraftError, ModelError
@@ -56,19 +54,8 @@ from .spacecraft import Spacecraft
 
 __all__ = ["client_for", "dataset", "load_zarr", "open_dataset"]
 
-_BLOCK_BYTES = 64 * 2**20  # results of one block, at most (default chunks)
-
-
-def _require() -> Any:
-    try:
-        import distributed
-    except ImportError as exc:
-        raise ImportError("the Dask backend needs the distributed extra: pip install 'flexcraft[distributed]'") from exc
-    return distributed
-
-
 @dataclass(frozen=True, eq=False)
-class _Job:
+class _Job(Blocks):
     """Everything a worker needs, shipped once per worker."""
 
     sc: Spacecraft
@@ -84,16 +71,6 @@ class _Job:
     @property
     def shape(self) -> tuple[int, ...]:
         return self.spec.shape
-
-    @property
-    def n_blocks(self) -> tuple[int, ...]:
-        return tuple(-(-n // b) for n, b in zip(self.shape, self.block))
-
-    def blocks(self) -> list[tuple[int, ...]]:
-        return list(np.ndindex(*self.n_blocks))
-
-    def slices(self, b: tuple[int, ...]) -> tuple[slice, ...]:
-        return tuple(slice(i * s, min((i + 1) * s, n)) for i, s, n in zip(b, self.block, self.shape))
 
     def solve(self, spec: SweepSpec) -> dict[str, np.ndarray]:
         """The local backend's chunk function on the grid of ``spec``, as one engine chunk."""
@@ -114,16 +91,6 @@ class _Job:
 # -- one block, on a worker -------------------------------------------------------------
 
 
-def _relocate(err: FlexcraftError, job: _Job, b: tuple[int, ...]) -> FlexcraftError:
-    """The same error, its grid point numbered in the whole grid rather than the block."""
-    if err.grid_index is not None:
-        shape = tuple(s.stop - s.start for s in job.slices(b))
-        local = np.array(np.unravel_index(err.grid_index, shape))
-        starts = np.array([s.start for s in job.slices(b)])
-        err._at_point(int(np.ravel_multi_index(tuple(local + starts), job.shape)), err.point or {})
-    return err
-
-
 def _raw_block(job: _Job, b: tuple[int, ...]) -> dict[str, np.ndarray]:
     """The engine's results for block ``b``: per point in visiting order, ``index`` the
     flat row-major index in the whole grid."""
@@ -131,10 +98,8 @@ def _raw_block(job: _Job, b: tuple[int, ...]) -> dict[str, np.ndarray]:
     try:
         raw = job.solve(job.spec.block(sl))
     except FlexcraftError as err:
-        raise _relocate(err, job, b) from None
-    shape = tuple(s.stop - s.start for s in sl)
-    local = np.unravel_index(raw["index"], shape)
-    raw["index"] = np.ravel_multi_index(tuple(i + s.start for i, s in zip(local, sl)), job.shape)
+        raise relocate(err, job, b) from None
+    raw["index"] = job.block_index(b, raw["index"])
     raw.setdefault("mac", None)  # as the engine hands it to the local backend's store
     return raw
 
@@ -171,47 +136,6 @@ def _point_bytes(n_modes: int, n_axes: int, tracked: bool) -> int:
     return 8 * n_modes * (1 + 5 * n_axes + tracked) + n_modes * n_axes + 16 * n_axes + 8
 
 
-def _block_shape(chunks: Any, shape: tuple[int, ...], dims: tuple[str, ...], t_axis: int | None,
-                 default_points: int) -> tuple[int, ...]:
-    """The block shape from ``chunks``: points per block (int), one size per axis
-    (sequence, -1 or None for the whole axis) or ``{dim: size}``; None for the default."""
-    if chunks is None or (isinstance(chunks, (int, np.integer)) and not isinstance(chunks, bool)):
-        target = default_points if chunks is None else int(chunks)
-        if target < 1:
-            raise ModelError("chunks", f"must be >= 1 points per chunk, got {chunks}")
-        block = list(shape)
-        room = target if t_axis is None else max(1, target // shape[t_axis])
-        for d in reversed(range(len(shape))):
-            if d == t_axis:
-                continue
-            block[d] = min(shape[d], room)
-            room = max(1, room // block[d])
-        return tuple(block)
-    if isinstance(chunks, Mapping):
-        unknown = [k for k in chunks if k not in dims]
-        if unknown:
-            raise ModelError("chunks", f"{unknown[0]!r} is not a grid axis; the axes are {list(dims)}")
-        sizes = [chunks.get(d) for d in dims]
-    elif isinstance(chunks, Sequence) and not isinstance(chunks, str):
-        sizes = list(chunks)
-        if len(sizes) != len(shape):
-            raise ModelError("chunks", f"give one size per grid axis {list(dims)}, got {len(sizes)}")
-    else:
-        raise ModelError("chunks", f"give points per chunk (int), one size per axis or {{axis: size}}, got {chunks!r}")
-    block = []
-    for d, (s, n) in enumerate(zip(sizes, shape)):
-        if s is None or (isinstance(s, (int, np.integer)) and s == -1):
-            block.append(n)
-        elif isinstance(s, (int, np.integer)) and not isinstance(s, bool) and s >= 1:
-            block.append(min(int(s), n))
-        else:
-            raise ModelError(f"chunks[{dims[d]!r}]", f"must be an int >= 1, or -1 for the whole axis, got {s!r}")
-    if t_axis is not None and block[t_axis] != shape[t_axis]:
-        raise ModelError(f"chunks[{dims[t_axis]!r}]", f"modes are tracked along this axis: a chunk must hold its "
-                         f"whole length {shape[t_axis]}; give -1 for it")
-    return tuple(block)
-
-
 def _plan(sc: Spacecraft, spec: SweepSpec, *, axis: str | None, f: float, reference_time: float,
           translation: str | None, threads: int | None, chunks: Any, n_threads: int,
           out: str | None) -> tuple[_Job, int]:
@@ -220,8 +144,7 @@ def _plan(sc: Spacecraft, spec: SweepSpec, *, axis: str | None, f: float, refere
                (1,) * len(spec.shape), out)
     n_modes = int(job.solve(spec.first())["omega"].shape[1])
     per_point = _point_bytes(n_modes, 1 if axis else 3, spec.track is not None)
-    default = int(np.clip(-(-spec.n_points // (8 * max(n_threads, 1))), 256, max(_BLOCK_BYTES // per_point, 1)))
-    block = _block_shape(chunks, spec.shape, spec.dims, spec.track, default)
+    block = block_shape(chunks, spec.shape, spec.dims, spec.track, default_points(spec.n_points, n_threads, per_point))
     return dataclasses.replace(job, block=block), n_modes
 
 
@@ -296,21 +219,6 @@ def _zarr_resume(job: _Job, chunks: Any, n_modes: int) -> tuple[_Job, np.ndarray
 # -- running ----------------------------------------------------------------------------
 
 
-def _client(client: Any) -> Any:
-    distributed = _require()
-    if client is not None:
-        return client
-    try:
-        return distributed.get_client()
-    except ValueError:
-        raise ModelError("client", "no Dask client is running: pass client=distributed.Client(address), or start "
-                                   "one first (flexcraft.distributed.client_for(workers=2))") from None
-
-
-def _total_threads(client: Any) -> int:
-    return sum(w.get("nthreads", 1) for w in client.scheduler_info(n_workers=-1)["workers"].values()) or 1
-
-
 def run(sc: Spacecraft, spec: SweepSpec, *, axis: str | None, f: float, reference_time: float,
         translation: str | None, threads: int | None, progress: Any, out: Any, backend: str, client: Any,
         chunks: Any) -> Portrait:
@@ -319,20 +227,20 @@ def run(sc: Spacecraft, spec: SweepSpec, *, axis: str | None, f: float, referenc
         if backend == "local":
             raise ModelError("backend", "client= and chunks= are used by backend='dask' only")
         raise ModelError("backend", f"must be 'local' or 'dask', got {backend!r}")
-    client = _client(client)
+    client = client_of(client)
     out = None if out is None else os.fspath(out)
     zarr_out = out if out is not None and out.rstrip("/").endswith(".zarr") else None
     job, n_modes = _plan(sc, spec, axis=axis, f=f, reference_time=reference_time, translation=translation,
-                         threads=threads, chunks=chunks, n_threads=_total_threads(client), out=zarr_out)
+                         threads=threads, chunks=chunks, n_threads=total_threads(client), out=zarr_out)
     if zarr_out is not None:
         job, done = _zarr_resume(job, chunks, n_modes)
-        _gather(client, job, _zarr_block, [b for b in job.blocks() if not done[b]], progress,
-                lambda b, n: None, int(sum(_size(job, b) for b in job.blocks() if done[b])))
+        gather(client, job, _zarr_block, [b for b in job.blocks() if not done[b]], progress,
+               lambda b, n: None, int(sum(job.size(b) for b in job.blocks() if done[b])))
         return load_zarr(zarr_out)
     store = Store(out, job.shape, job.key())
     store.open(resume=False)
     try:
-        _gather(client, job, _raw_block, job.blocks(), progress, lambda b, raw: store.write(raw), 0)
+        gather(client, job, _raw_block, job.blocks(), progress, lambda b, raw: store.write(raw), 0)
         store.add_margins(job.reference_time)
         result = job.portrait(store.arrays(axis))
         if out is not None:
@@ -342,61 +250,6 @@ def run(sc: Spacecraft, spec: SweepSpec, *, axis: str | None, f: float, referenc
     except BaseException:
         store.abort()
         raise
-
-
-def _failing_point(err: FlexcraftError) -> int:
-    """The whole-grid point an engine error names (the largest index if none)."""
-    return sys.maxsize if err.grid_index is None else err.grid_index
-
-
-def _start(job: _Job, b: tuple[int, ...]) -> int:
-    """Flat row-major index of block ``b``'s first point: no point of it comes earlier."""
-    return int(np.ravel_multi_index(tuple(s.start for s in job.slices(b)), job.shape))
-
-
-def _size(job: _Job, b: tuple[int, ...]) -> int:
-    return math.prod(s.stop - s.start for s in job.slices(b))
-
-
-def _gather(client: Any, job: _Job, task: Any, blocks: list[tuple[int, ...]], progress: Any,
-            receive: Any, already: int) -> None:
-    """Run ``task(job, b)`` for every block on the cluster, handing each result to
-    ``receive(b, result)`` as it arrives; cancel the rest on the first failure."""
-    distributed = _require()
-    total = math.prod(job.shape)
-    bar = Progress(progress, total, desc="portrait", unit="points", long=len(blocks) > 1)
-    if already:  # a resumed Zarr run starts from the chunks already written
-        bar.advance(already)
-    shipped = client.scatter(job, broadcast=True, hash=False)
-    token = job.key()[:12]
-    futures = client.map(task, [shipped] * len(blocks), blocks, pure=False,
-                         key=[f"flexcraft-portrait-{token}-{'.'.join(map(str, b))}" for b in blocks])
-    by_key = dict(zip((fut.key for fut in futures), blocks))
-    # On failure, report the error at the lowest grid point, as the local backend
-    # does: blocks that start beyond it are cancelled, the others still run.
-    first: tuple[int, FlexcraftError] | None = None
-    try:
-        for fut in distributed.as_completed(futures):
-            b = by_key[fut.key]
-            if fut.cancelled():  # started beyond an earlier failure: not needed
-                continue
-            try:
-                result = fut.result()
-            except FlexcraftError as err:
-                point = _failing_point(err)
-                if first is None or point < first[0]:
-                    first = (point, err)
-                    client.cancel([f for f in futures if not f.done() and _start(job, by_key[f.key]) > point])
-                continue
-            receive(b, result)  # still valid: a Zarr store keeps it for the resumed run
-            bar.advance(_size(job, b))
-            fut.release()
-        if first is not None:
-            raise first[1]
-    finally:
-        client.cancel([fut for fut in futures if not fut.done()])
-        shipped.release()
-        bar.close()
 
 
 def dataset(sc: Any, sweeps: Any, *, axis: str | None = "x", f: float = 1.0, order: str = "tracked",
@@ -501,7 +354,7 @@ def client_for(*, scheduler: str | None = None, workers: int | None = None) -> I
         to ``MAX_LOCAL_WORKERS``, or no scheduler
         answers at ``scheduler`` within ``SCHEDULER_TIMEOUT`` seconds.
     """
-    distributed = _require()
+    distributed = require()
     if (scheduler is None) == (workers is None):
         raise ModelError("scheduler", "give a scheduler address or a number of local workers (one of the two)")
     if scheduler is not None:

@@ -1,0 +1,109 @@
+"""The margin portrait's engine call, shared by the local run (streamed or not)
+and every Dask block: the loop of one controller closed at every point of a
+grid, in the Rust core, into a :class:`~flexcraft._portrait_io.Store`."""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from . import _core, _inputs
+from ._linear_controller import zpk_of
+from ._loop_spec import lag
+from ._margin_io import ARRAYS, DTYPES
+from ._portrait_io import Store
+from ._run_key import run_key
+from ._sweep import SweepSpec
+from .errors import FlexcraftError, ModelError
+from .spacecraft import Spacecraft
+
+__all__ = ["Loop", "loop", "solve", "stream"]
+
+
+@dataclass(frozen=True)
+class Loop:
+    """The checked loop options of a margin portrait, as the core takes them (SI;
+    the controller's zeros and poles in s, or in z when sampled)."""
+
+    axis: int
+    damping: tuple[float, ...]
+    gain: float
+    zeros: tuple[complex, ...]
+    poles: tuple[complex, ...]
+    sample_time: float | None
+    delay: float
+    actuator_lag: float
+    sensor_lag: float
+    translation: str | None
+
+    def key(self, sc: Spacecraft, spec: SweepSpec) -> str:
+        """The digest of every input that determines the values (names a resumable run)."""
+        return run_key(sc, spec, kind="margin_portrait", axis=self.axis, damping=list(self.damping),
+                       gain=self.gain, zeros=[[z.real, z.imag] for z in self.zeros],
+                       poles=[[p.real, p.imag] for p in self.poles], sample_time=self.sample_time, delay=self.delay,
+                       actuator_lag=self.actuator_lag, sensor_lag=self.sensor_lag, translation=self.translation)
+
+
+def loop(controller: Any, *, axis: str, damping: Any, sample_time: Any, delay: Any, sensor_lag: Any,
+         actuator_lag: Any, translation: str | None) -> Loop:
+    """The :class:`Loop` of :func:`flexcraft.margin_portrait`'s arguments, checked."""
+    ax = _inputs.axis_index(axis)
+    if ax is None:
+        raise ModelError("axis", "the loop is single-axis: give axis='x', 'y' or 'z'")
+    t = None if sample_time is None else _inputs.number(sample_time, "sample_time", "> 0")
+    d = _inputs.number(delay, "delay", ">= 0")
+    gain, zeros, poles, t = zpk_of(controller, t)
+    z = _inputs.finite_array(damping, "damping")
+    if z.ndim > 1 or np.any(z <= 0) or np.any(z >= 1):
+        raise ModelError("damping", "give one ζ or one per mode, each in (0, 1)")
+    return Loop(ax, tuple(float(x) for x in np.atleast_1d(z)), float(gain), tuple(complex(x) for x in zeros),
+                tuple(complex(x) for x in poles), t, d, lag(actuator_lag, "actuator_lag"),
+                lag(sensor_lag, "sensor_lag"), translation)
+
+
+def solve(sc: Spacecraft, spec: SweepSpec, lp: Loop, *, chunk: int, threads: int | None,
+          done: Any = None) -> dict[str, np.ndarray]:
+    """The core over ``spec``'s grid: every array flat in row-major grid order
+    (per-mode ones (n, n_modes)), stored dtypes; ``done(start, count)`` after each
+    of the core's chunks."""
+    flat = sc.flatten()
+    zeros, poles = np.asarray(lp.zeros, dtype=complex), np.asarray(lp.poles, dtype=complex)
+    raw = _core.loop_portrait(
+        _inputs.translation(lp.translation, flat.translation), list(flat.kinds), flat.offsets, flat.params,
+        [list(i) for i in spec.indices], [list(s) for s in spec.scales], list(spec.paths),
+        [c.tolist() for c in spec.columns], spec.points, lp.axis, list(lp.damping), lp.gain,
+        (zeros.real.tolist(), zeros.imag.tolist()), (poles.real.tolist(), poles.imag.tolist()),
+        done if done is not None else (lambda start, count: None), sample_time=lp.sample_time, delay=lp.delay,
+        actuator_lag=lp.actuator_lag, sensor_lag=lp.sensor_lag, chunk=chunk, threads=threads,
+        cluster_tol=spec.cluster_tol)
+    return {name: np.asarray(raw[name]).astype(DTYPES[name], copy=False) for name in ARRAYS}
+
+
+def stream(sc: Spacecraft, spec: SweepSpec, lp: Loop, store: Store, *, start: int, chunk: int,
+           threads: int | None, done: Any) -> None:
+    """The grid's points from row-major position ``start`` on into ``store``, ``chunk``
+    at a time (each one core call on its points, listed), calling
+    ``done(first, count)`` once a chunk is stored."""
+    for first in range(start, spec.n_points, chunk):
+        index = np.arange(first, min(first + chunk, spec.n_points))
+        if spec.points:
+            columns = tuple(c[index] for c in spec.columns)
+        else:
+            columns = tuple(c[i] for c, i in zip(spec.columns, np.unravel_index(index, spec.shape)))
+        try:
+            raw = solve(sc, dataclasses.replace(spec, columns=columns, points=True, track=None), lp,
+                        chunk=len(index), threads=threads)
+        except FlexcraftError as err:
+            if err.grid_index is not None:  # numbered in the whole grid, not the chunk
+                err._at_point(first + err.grid_index, err.point or {})
+            raise
+        store.write({"index": index, **raw})
+        done(first, len(index))
+
+
+def store(out: Any, sc: Spacecraft, spec: SweepSpec, lp: Loop) -> Store:
+    """The :class:`Store` of a margin portrait's run (streamed to ``out``, or in memory)."""
+    return Store(out, spec.shape, lp.key(sc, spec), dtypes=DTYPES)
