@@ -30,13 +30,12 @@ from typing import Any
 
 import numpy as np
 
-from . import _core, _inputs, _margin_io, _margin_minima
+from . import _inputs, _margin_dask, _margin_io, _margin_minima, _margin_solve
 from ._display import Displayed, Report
-from ._margin_io import ARRAYS, PER_MODE, SCALARS
+from ._margin_io import ARRAYS
 from ._margin_minima import MarginMinimum
 from .boundaries import Field, locate
-from ._linear_controller import zpk_of
-from ._loop_spec import DEFAULT_DAMPING, lag
+from ._loop_spec import DEFAULT_DAMPING
 from .errors import ModelError
 from .loop import CLASSES
 from ._portrait_io import write_npz
@@ -418,9 +417,13 @@ def margin_portrait(
     actuator_lag: float | None = None,
     translation: str | None = None,
     progress: Any = True,
+    out: str | os.PathLike[str] | None = None,
     chunk: int = 2048,
     threads: int | None = None,
     cluster_tol: float = CLUSTER_TOL,
+    backend: str = "local",
+    client: Any = None,
+    chunks: Any = None,
 ) -> MarginPortrait:
     """The loop of :func:`flexcraft.loop_analysis` at every point of a portrait grid.
 
@@ -440,12 +443,31 @@ def margin_portrait(
     progress : bool or callable, default True
         A bar (tqdm, or a line on stderr) for more than one chunk; a callable
         receives ``(done, total)`` after every chunk.
+    out : str or os.PathLike, optional
+        Stream the results to this ``.npz`` file, as :func:`flexcraft.portrait`
+        does: memory-mapped arrays in a hidden partial folder beside it while
+        the run lasts, one rename at the end (the file is absent, the previous
+        one, or complete). A killed run of the same inputs resumes from its
+        last finished chunk; an interrupted one (Ctrl-C, an error) leaves
+        nothing. The returned portrait reads the file memory-mapped
+        (:func:`load_margin_portrait`).
     chunk : int, default 2048
-        Points per chunk (between progress reports and Ctrl-C checks).
+        Points per chunk (between progress reports, Ctrl-C checks and, with
+        ``out``, the points a resumed run can start from).
     threads : int, optional
-        Worker threads (default: one per core).
+        Worker threads (default: one per core); per task with ``backend="dask"``
+        (default 1).
     cluster_tol : float, default 1e-9
         Relative ω² gap of equal-frequency clusters.
+    backend : {"local", "dask"}, default "local"
+        ``"dask"``: the grid in blocks on a Dask cluster, each block solved on a
+        worker by the same engine call, bit for bit the local values; gathered
+        into memory, or into ``out`` (not resumable: blocks arrive in any order).
+    client : distributed.Client, optional
+        The Dask client (default: the current one).
+    chunks : int, sequence or mapping, optional
+        Dask blocks of the grid, as for :func:`flexcraft.portrait`: points per
+        block, one size per grid axis (-1 for the whole axis) or ``{axis: size}``.
 
     Returns
     -------
@@ -455,48 +477,52 @@ def margin_portrait(
     ------
     ModelError
         A bad path, value, controller or option; a grid point the spacecraft
-        rejects (the message names its values).
+        rejects (the message names its values); ``out`` being written by
+        another live process.
     SolverError
         A numerical failure at a grid point.
     """
     sc = _inputs.spacecraft(sc)
     spec = sweep_spec(sc, sweeps, order="frequency", cluster_tol=cluster_tol)
-    ax = _inputs.axis_index(axis)
-    if ax is None:
-        raise ModelError("axis", "the loop is single-axis: give axis='x', 'y' or 'z'")
-    t = None if sample_time is None else _inputs.number(sample_time, "sample_time", "> 0")
-    d = _inputs.number(delay, "delay", ">= 0")
-    gain, zeros, poles, t = zpk_of(controller, t)
-    z = _inputs.finite_array(damping, "damping")
-    if z.ndim > 1 or np.any(z <= 0) or np.any(z >= 1):
-        raise ModelError("damping", "give one ζ or one per mode, each in (0, 1)")
-    flat = sc.flatten()
-    shape, total = spec.shape, spec.n_points
+    lp = _margin_solve.loop(controller, axis=axis, damping=damping, sample_time=sample_time, delay=delay,
+                            sensor_lag=sensor_lag, actuator_lag=actuator_lag, translation=translation)
+    threads = _inputs.threads(threads)
     chunk = _inputs.whole(chunk, "chunk", 1, 2**31)
-    bar = Progress(progress, total, desc="margin portrait", unit="points", long=total > chunk)
+    dask = backend != "local" or client is not None or chunks is not None
+    if dask and backend != "dask":
+        raise ModelError("backend", "client= and chunks= are used by backend='dask' only" if backend == "local"
+                         else f"must be 'local' or 'dask', got {backend!r}")
+    options = {"controller": controller, "damping": damping, "sample_time": sample_time, "delay": delay,
+               "sensor_lag": sensor_lag, "actuator_lag": actuator_lag, "translation": translation,
+               "threads": threads if not dask else None, "cluster_tol": cluster_tol}
+    store = _margin_solve.store(out, sc, spec, lp)
+    start = store.open(resume=not dask)
     try:
-        raw = _core.loop_portrait(
-            _inputs.translation(translation, flat.translation), list(flat.kinds), flat.offsets, flat.params,
-            [list(i) for i in spec.indices], [list(s) for s in spec.scales], list(spec.paths),
-            [c.tolist() for c in spec.columns], spec.points, ax, np.atleast_1d(z).tolist(),
-            gain, (zeros.real.tolist(), zeros.imag.tolist()), (poles.real.tolist(), poles.imag.tolist()),
-            lambda start, count: bar.advance(count), sample_time=t, delay=d,
-            actuator_lag=lag(actuator_lag, "actuator_lag"), sensor_lag=lag(sensor_lag, "sensor_lag"),
-            chunk=chunk, threads=_inputs.threads(threads), cluster_tol=spec.cluster_tol,
-        )
-    finally:
-        bar.close()
-    n_modes = raw["mode_class"].shape[1]
-    arrays = {q: raw[q].reshape(shape) for q in SCALARS}
-    arrays["unstable_poles"] = arrays["unstable_poles"].astype(np.int64)
-    arrays["crossovers"] = arrays["crossovers"].astype(np.int64)
-    arrays.update({q: raw[q].reshape(shape + (n_modes,)) for q in PER_MODE})
-    return MarginPortrait(
-        dims=spec.dims, coords=spec.coords,
-        axis=str(axis), sample_time=t, delay=d, damping=np.broadcast_to(z, (n_modes,)).copy(), name=sc.name,
-        spacecraft=sc, options={
-            "controller": controller, "damping": damping, "sample_time": sample_time, "delay": delay,
-            "sensor_lag": sensor_lag, "actuator_lag": actuator_lag, "translation": translation,
-            "threads": threads, "cluster_tol": cluster_tol,
-        }, **arrays,
-    )
+        if dask:
+            _margin_dask.run(sc, spec, lp, store, threads=threads, progress=progress, client=client, chunks=chunks)
+        else:
+            bar = Progress(progress, spec.n_points, desc="margin portrait", unit="points", long=spec.n_points > chunk)
+            try:
+                if start:
+                    bar.advance(start)
+
+                def done(first: int, count: int) -> None:
+                    store.mark(first + count)
+                    bar.advance(count)
+
+                _margin_solve.stream(sc, spec, lp, store, start=start, chunk=chunk, threads=threads, done=done)
+            finally:
+                bar.close()
+        arrays = store.grid_arrays()
+        n_modes = arrays["mode_class"].shape[-1]
+        result = MarginPortrait(
+            dims=spec.dims, coords=spec.coords, axis=str(axis), sample_time=lp.sample_time, delay=lp.delay,
+            damping=np.broadcast_to(np.asarray(lp.damping), (n_modes,)).copy(), name=sc.name, spacecraft=sc,
+            options=options, **arrays)
+        if out is None:
+            return result
+        store.finish(result)
+    except BaseException:
+        store.abort()
+        raise
+    return load_margin_portrait(out, mmap=True)

@@ -69,7 +69,12 @@ impl LoopGrid {
                 ws.set(i, s * v)?;
             }
         }
-        let at = |e: CoreError| locate(e, &self.targets, &values);
+        // The error of grid point g, with its values as data (err.grid_index, err.point).
+        let at = |e: CoreError| CoreError::AtPoint {
+            source: Box::new(e),
+            index: g,
+            values: self.targets.iter().zip(&values).map(|(t, &v)| (t.name.clone(), v)).collect(),
+        };
         let model = ModalSolution::compute(&ws, &self.modal).map_err(at)?.axis(self.axis);
         let n = model.omega.len();
         let given = &self.closing.damping;
@@ -88,24 +93,5 @@ impl LoopGrid {
             damping: &damping,
         };
         analyse(&axis, &self.closing.controller, &self.closing.opts).map_err(at)
-    }
-}
-
-/// The error with the point's swept values appended.
-fn locate(err: CoreError, targets: &[Target], values: &[f64]) -> CoreError {
-    let at: Vec<String> = targets.iter().zip(values).map(|(t, v)| format!("{} = {v}", t.name)).collect();
-    let at = format!("(at {})", at.join(", "));
-    match err {
-        CoreError::InvalidParameter { path, reason } => {
-            CoreError::InvalidParameter { path, reason: format!("{reason} {at}") }
-        }
-        CoreError::Degenerate { path, reason } => CoreError::Degenerate { path, reason: format!("{reason} {at}") },
-        CoreError::NoConvergence { what, iterations } => {
-            CoreError::NoConvergence { what: format!("{what} {at}"), iterations }
-        }
-        CoreError::IllConditioned { what, reason } => {
-            CoreError::IllConditioned { what, reason: format!("{reason} {at}") }
-        }
-        other => other,
     }
 }
