@@ -4,9 +4,11 @@ Margins across the drive angle: the margin portrait
 
 The same PD with roll-off on ``geo_comsat`` about yaw, sampled at 10 Hz, over
 the wings' drive angle (linked so that both turn alike): the phase margin and
-the disk margin at every angle, and the closed-loop damping of the flexible
+the gain margin at every angle, and the closed-loop damping of the flexible
 modes the loop moves, without and with the notch at 1.1 rad/s. Unstable
-angles are crosses; points are coloured by the mode's class.
+angles are crosses; points are coloured by the mode's class; the diamonds are
+the gain margin's minima between grid points, refined by new loop solves
+(:meth:`flexcraft.MarginPortrait.minima`).
 """
 
 import matplotlib.pyplot as plt
@@ -29,7 +31,10 @@ for row, (name, ctl) in zip(axes, [("PD", pd), ("PD + notch", notched)]):
     print(name)
     print(mp)
     plot.margin_map(mp, "phase_margin_deg", ax=row[0])
-    plot.margin_map(mp, "disk_margin", ax=row[1])
+    minima = mp.minima("gain_margin_db")
+    for found in minima:
+        print(f"  gain margin {found.value:.4f} dB at {found.coords[wings]:.3f}° (grid {found.grid_value:.4f} dB)")
+    plot.margin_map(mp, "gain_margin_db", minima=minima, ax=row[1])
     plot.mode_damping(mp, modes=[1, 5, 6], ax=row[2])
     for ax in row:
         ax.set_title(f"{name}: {ax.get_title()}", fontsize="small")
