@@ -150,6 +150,8 @@ def test_saved_and_loaded_it_refines_as_before(tmp_path, craft):
         load_margin_portrait(tmp_path / "notes.npz")
     with pytest.raises(FileNotFoundError):
         load_margin_portrait(tmp_path / "none.npz")
+    with pytest.raises(ModelError, match="load_margin_portrait"):
+        flexcraft.load_portrait(tmp_path / "mp.npz")
 
 
 # -- Dask ----------------------------------------------------------------------------

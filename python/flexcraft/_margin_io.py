@@ -5,15 +5,12 @@ such a file is :class:`flexcraft._portrait_io.Store`'s, as for portraits."""
 
 from __future__ import annotations
 
-import json
-import os
-import zipfile
 from typing import Any
 
 import numpy as np
 
 from ._linear_controller import LinearController
-from ._portrait_io import mmap_member
+from ._portrait_io import read_npz
 from .errors import ModelError
 
 FORMAT = "flexcraft-margin-portrait-1"
@@ -67,27 +64,12 @@ def options_from_json(d: dict[str, Any]) -> dict[str, Any]:
 
 def read(path: str, *, mmap: bool) -> tuple[dict[str, Any], dict[str, np.ndarray], dict[str, np.ndarray]]:
     """Metadata, coordinates and arrays of a margin portrait ``.npz``."""
-    if not os.path.exists(path):
-        raise FileNotFoundError(2, "No such file or directory", path)
-    if not zipfile.is_zipfile(path):
-        raise ModelError(path, "not a flexcraft margin portrait: expected an .npz file written by "
-                               "MarginPortrait.save or margin_portrait(out=...)")
-    with zipfile.ZipFile(path) as z:
-        members = {os.path.splitext(i.filename)[0]: i for i in z.infolist()}
-        meta = json.loads(str(np.load(z.open(members["meta"]), allow_pickle=False))) if "meta" in members else {}
-        if meta.get("format") != FORMAT:
-            raise ModelError(path, f"not a flexcraft margin portrait (format {meta.get('format')!r}); a dynamic "
-                                   "portrait reads with flexcraft.load_portrait")
-
-        def load(name: str) -> np.ndarray:
-            info = members[name]
-            if mmap and info.compress_type == zipfile.ZIP_STORED:
-                return mmap_member(path, z, info)
-            return np.load(z.open(info), allow_pickle=False)
-
-        missing = [name for name in ARRAYS if name not in members]
-        if missing:
-            raise ModelError(path, f"a margin portrait without {', '.join(missing)}: the file is damaged")
-        arrays = {name: load(name) for name in ARRAYS}
-        coords = {p: load(f"coord_{i}") for i, p in enumerate(meta["paths"])}
+    meta, arrays, coords = read_npz(path, ARRAYS, mmap=mmap, not_zip="not a flexcraft margin portrait: expected an "
+                                    ".npz file written by MarginPortrait.save or margin_portrait(out=...)")
+    if (meta or {}).get("format") != FORMAT:
+        raise ModelError(path, f"not a flexcraft margin portrait (format {(meta or {}).get('format')!r}); a "
+                               "dynamic portrait reads with flexcraft.load_portrait")
+    missing = [name for name, arr in arrays.items() if arr is None]
+    if missing:
+        raise ModelError(path, f"a margin portrait without {', '.join(missing)}: the file is damaged")
     return meta, coords, arrays

@@ -19,6 +19,7 @@ import os
 import shutil
 import warnings
 import zipfile
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -269,6 +270,35 @@ def write_npz(path: str, arrays: dict[str, np.ndarray], meta: dict[str, Any], *,
             with z.open(f"{name}.npy", "w", force_zip64=True) as fh:
                 np.lib.format.write_array(fh, arr, allow_pickle=False)
             del arr
+
+
+def read_npz(path: str, names: Sequence[str], *, mmap: bool,
+             not_zip: str) -> tuple[dict[str, Any] | None, dict[str, Any], dict[str, np.ndarray]]:
+    """The metadata (None without one), the members ``names`` (None where absent)
+    and the coordinates (by the metadata's ``paths``) of an .npz that
+    :func:`write_npz` wrote; memory-mapped where ``mmap`` and stored uncompressed.
+
+    Raises FileNotFoundError when nothing is at ``path``, and a ModelError
+    saying ``not_zip`` when it is no zip file."""
+    if not os.path.exists(path):
+        raise FileNotFoundError(2, "No such file or directory", path)
+    if not zipfile.is_zipfile(path):
+        raise ModelError(path, not_zip)
+    with zipfile.ZipFile(path) as z:
+        members = {os.path.splitext(i.filename)[0]: i for i in z.infolist()}
+        if "meta" not in members:
+            return None, {}, {}
+        meta = json.loads(str(np.load(z.open(members["meta"]), allow_pickle=False)))
+
+        def read(name: str) -> np.ndarray:
+            info = members[name]
+            if mmap and info.compress_type == zipfile.ZIP_STORED:
+                return mmap_member(path, z, info)
+            return np.load(z.open(info), allow_pickle=False)
+
+        arrays = {name: read(name) if name in members else None for name in names}
+        coords = {p: read(f"coord_{i}") for i, p in enumerate(meta.get("paths", []))}
+    return meta, arrays, coords
 
 
 def _npy_bytes(arr: np.ndarray) -> bytes:

@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import json
 import os
-import zipfile
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -17,7 +16,7 @@ import numpy as np
 from . import _inputs, _portrait_refine, _portrait_zarr, boundaries
 from ._atomic import atomic_path
 from ._display import Displayed, Report
-from ._portrait_io import ARRAYS, MARGINS, mmap_member, write_npz
+from ._portrait_io import ARRAYS, MARGINS, read_npz, write_npz
 from ._portrait_refine import Approach, Minimum
 from ._sweep import SweepSpec
 from .errors import ModelError
@@ -169,7 +168,8 @@ class Portrait(Displayed):
     def _stored(cls, path: str, meta: dict[str, Any], coords: dict[str, Any], arrays: dict[str, Any]) -> Portrait:
         """The portrait of stored metadata ``meta`` (as :meth:`_meta` writes it) and arrays."""
         if meta.get("format") != _FORMAT:
-            raise ModelError(path, f"not a flexcraft portrait (format {meta.get('format')!r})")
+            raise ModelError(path, f"not a flexcraft portrait (format {meta.get('format')!r}); a margin portrait "
+                                   "reads with flexcraft.load_margin_portrait")
         sc = None if meta["spacecraft"] is None else loads(meta["spacecraft"])
         return cls(
             dims=tuple(meta["dims"]), coords=coords, axis=meta["axis"], f=float(meta["f"]),
@@ -465,25 +465,10 @@ def load_portrait(path: str | os.PathLike[str], *, mmap: bool = False) -> Portra
         except ImportError as exc:  # pragma: no cover - the test extra has them
             raise ModelError(path, f"reading a Zarr portrait needs the distributed extra "
                                    f"(pip install 'flexcraft[distributed]'): {exc}") from None
-    if not os.path.exists(path):
-        raise FileNotFoundError(2, "No such file or directory", path)
-    if not zipfile.is_zipfile(path):
-        raise ModelError(path, "not a flexcraft portrait: expected an .npz file written by Portrait.save or "
-                               "portrait(out=...), or a Zarr store folder")
-    with zipfile.ZipFile(path) as z:
-        members = {os.path.splitext(i.filename)[0]: i for i in z.infolist()}
-        if "meta" not in members:
-            raise ModelError(path, "not a flexcraft portrait (no meta)")
-        meta = json.loads(str(np.load(z.open(members["meta"]), allow_pickle=False)))
-
-        def read(name: str) -> np.ndarray:
-            info = members[name]
-            if mmap and info.compress_type == zipfile.ZIP_STORED:
-                return mmap_member(path, z, info)
-            return np.load(z.open(info), allow_pickle=False)
-
-        arrays = {name: read(name) if name in members else None for name in ARRAYS}
-        coords = {p: read(f"coord_{i}") for i, p in enumerate(meta.get("paths", []))}
+    meta, arrays, coords = read_npz(path, ARRAYS, mmap=mmap, not_zip="not a flexcraft portrait: expected an .npz "
+                                    "file written by Portrait.save or portrait(out=...), or a Zarr store folder")
+    if meta is None:
+        raise ModelError(path, "not a flexcraft portrait (no meta)")
     return Portrait._stored(path, meta, coords, arrays)
 
 
