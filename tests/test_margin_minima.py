@@ -100,8 +100,11 @@ def test_a_list_of_points_and_a_two_dimensional_grid_refine_as_the_line_does(cra
     by_row = {m.grid_index[0]: m for m in hub.minima("modulus_margin", along=WINGS)}
     assert by_row[1].grid_index == (1, 3) and by_row[1].coords["hub.mass"] == float(sc.hub.mass)
     assert by_row[1].value == pytest.approx(line[0].value, rel=1e-12)
-    for m in hub.minima(along="hub.mass"):  # two masses: no interior point, no minimum
-        raise AssertionError(m)
+    assert hub.minima(along="hub.mass") == []  # two masses: no interior point, no minimum
+    first = flexcraft.margin_portrait(sc, {WINGS: near, "hub.mass": [2500.0, float(sc.hub.mass)]}, c, **LOOP)
+    by_column = {m.grid_index[1]: m for m in first.minima("modulus_margin", along=WINGS)}
+    assert by_column[1].grid_index == (3, 1) and by_column[1].value == pytest.approx(line[0].value, rel=1e-12)
+    assert by_column[0].coords == {**hub.minima("modulus_margin")[0].coords}
 
 
 def test_no_minimum_beside_an_unstable_point_and_unrefined_minima(craft, swept):
