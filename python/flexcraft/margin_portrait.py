@@ -9,6 +9,11 @@ solves the modes and analyses the loop at every point in parallel, chunk by
 chunk with the GIL released (progress between chunks, Ctrl-C stops it). Modes
 are in ascending frequency at every point (not tracked through crossings).
 
+As for the dynamic portrait, ``out="mp.npz"`` streams the arrays to disk (a
+killed run resumes; the file appears whole or not at all), ``backend="dask"``
+solves the grid in blocks on a Dask cluster, and the margins' minima between
+grid points are refined by new loop solves (:meth:`MarginPortrait.minima`).
+
 >>> import numpy as np, flexcraft
 >>> from flexcraft.control import LinearController
 >>> sc = flexcraft.examples.load("geo_comsat")
@@ -46,7 +51,7 @@ from .spacecraft import Spacecraft, loads
 __all__ = ["MarginMinimum", "MarginPortrait", "load_margin_portrait", "margin_portrait"]
 
 #: Quantities whose smallest value is the worst case (|·| for the gain and phase margins).
-WORST = ("gain_margin_db", "phase_margin_deg", "delay_margin", "modulus_margin", "disk_margin")
+WORST = _margin_minima.MARGINS
 
 
 @dataclass(frozen=True, eq=False)
@@ -150,7 +155,7 @@ class MarginPortrait(Displayed):
         out: dict[str, tuple[float, dict[str, float]]] = {}
         for q in WORST:
             arr = np.asarray(getattr(self, q))
-            key = np.abs(arr) if q in ("gain_margin_db", "phase_margin_deg") else arr
+            key = np.abs(arr) if q in _margin_minima.SIGNED else arr
             i = np.unravel_index(int(np.argmin(key)), arr.shape)
             out[q] = (float(arr[i]), self.point(i))
         for m in range(self.n_modes):
