@@ -82,6 +82,12 @@ def test_a_minimum_across_the_wrap_of_a_full_turn(craft, swept):
     assert abs((m.coords[WINGS] - ref.coords[WINGS] + 90.0) % 180.0 - 90.0) <= 2 * tol
     assert m.value == pytest.approx(ref.value, rel=1e-9)
     assert all(m.grid_index != (0,) for m in mp.minima("delay_margin", periodic=False))
+    # The same turn swept backwards, closed (445° … 85°, the last repeating the
+    # first): the grid minimum at 95° is its last distinct point, 85° ≡ 445° its neighbour.
+    back = flexcraft.margin_portrait(sc, {WINGS: np.arange(445.0, 84.0, -10.0)}, c, **LOOP)
+    (b,) = [m for m in back.minima("delay_margin") if m.grid_index == (35,)]
+    assert b.value == pytest.approx(ref.value, rel=1e-9)
+    assert abs(b.coords[WINGS] - ref.coords[WINGS]) <= 2 * tol  # 90.4°: within the sweep's 85° … 445°
     with pytest.raises(ModelError, match="periodic"):
         flexcraft.margin_portrait(sc, {WINGS: [0.0, 10.0, 20.0]}, c, **LOOP).minima(periodic=True)
 
