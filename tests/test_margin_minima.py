@@ -7,6 +7,8 @@ from __future__ import annotations
 import matplotlib
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import flexcraft
 from flexcraft import plot
@@ -64,6 +66,19 @@ def test_refined_minima_match_a_scan_fifty_times_finer(craft, swept):
         change = max(abs(y[j + 1] - y[j]), abs(y[j - 1] - y[j]))
         assert y[j] - change <= m.value <= y[j] + 1e-12 * y[j]
         assert m.value < m.grid_value - change  # the grid point was off the minimum by more than the scan's step
+
+
+@settings(max_examples=6, deadline=None)
+@given(offset=st.floats(0.0, 1.0), step=st.sampled_from([4.0, 6.5, 10.0]))
+def test_the_refined_minimum_does_not_depend_on_the_grid(craft, swept, offset, step):
+    """Any grid around the delay margin's minimum near 90.4° refines it to the same
+    value and place (to the minimiser's tolerance), however far its grid points are."""
+    sc, c = craft
+    (ref,) = [m for m in swept.minima("delay_margin") if m.grid_index == (9,)]
+    angles = 60.0 + step * (offset + np.arange(int(60.0 / step)))
+    (m,) = flexcraft.margin_portrait(sc, {WINGS: angles}, c, **LOOP).minima("delay_margin")
+    assert m.value == pytest.approx(ref.value, rel=1e-9) and m.value <= m.grid_value
+    assert abs(m.coords[WINGS] - ref.coords[WINGS]) <= 2e-6 * 360.0 + 2e-6 * np.ptp(angles)
 
 
 def test_a_minimum_across_the_wrap_of_a_full_turn(craft, swept):
