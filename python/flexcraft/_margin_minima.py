@@ -41,16 +41,16 @@ class MarginMinimum:
     quantity : str
         The margin (one of ``gain_margin_db``, ``phase_margin_deg``,
         ``delay_margin``, ``modulus_margin``, ``disk_margin``).
-    value : float
-        The margin at ``coords``, in its unit (dB, deg, s or dimensionless;
+    value : float, dB, deg, s or dimensionless
+        The margin at ``coords``, in its unit (by ``quantity``;
         signed for the gain and phase margins, whose magnitude is minimised).
     coords : dict of str to float
         Parameter values at the minimum: the dim followed refined (wrapped into
         the sweep's period when periodic), the others at their grid values.
     grid_index : tuple of int
         The grid point of the grid minimum the refinement started from.
-    grid_value : float
-        The margin there; ``abs(value) <= abs(grid_value)``.
+    grid_value : float, dB, deg, s or dimensionless
+        The margin there, in the unit of ``value``; ``abs(value) <= abs(grid_value)``.
     stable : bool
         Whether the loop is stable at ``coords`` (False: it turns unstable
         between the grid points, and the margin there is no margin).
