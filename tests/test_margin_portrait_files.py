@@ -5,13 +5,8 @@ against the local run."""
 
 from __future__ import annotations
 
-import json
 import os
-import signal
-import subprocess
-import sys
 import textwrap
-import time
 
 import numpy as np
 import pytest
@@ -20,6 +15,7 @@ import flexcraft
 from flexcraft import FlexcraftWarning, ModelError, load_margin_portrait, margin_portrait
 from flexcraft._margin_io import ARRAYS
 from flexcraft.control import LinearController
+from killed_run import done, kill_when_done, partials
 
 WINGS = "solar_panel[0].drive_angle_deg|-solar_panel[1].drive_angle_deg"
 GRID = {WINGS: np.linspace(0.0, 180.0, 30), "hub.mass": [2500.0, 3000.0, 3500.0]}
@@ -60,20 +56,6 @@ def assert_same(a, b):
         np.testing.assert_array_equal(a.coords[p], b.coords[p])
 
 
-def _partials(folder):
-    return [n for n in os.listdir(folder) if n.endswith(".partial")]
-
-
-def _done(folder):
-    for name in _partials(folder):
-        try:
-            with open(os.path.join(folder, name, "progress.json")) as fh:
-                return json.load(fh)["done"]
-        except (OSError, ValueError):
-            return 0
-    return 0
-
-
 def test_a_killed_streamed_run_resumes_and_equals_an_uninterrupted_one(tmp_path, craft, whole):
     out_dir = tmp_path / "out"
     out_dir.mkdir()
@@ -81,20 +63,9 @@ def test_a_killed_streamed_run_resumes_and_equals_an_uninterrupted_one(tmp_path,
     script = tmp_path / "run.py"
     grid = "{%r: np.linspace(0.0, 180.0, 30), 'hub.mass': [2500.0, 3000.0, 3500.0]}" % WINGS
     script.write_text(textwrap.dedent(SCRIPT.format(grid=grid, loop=LOOP)))
-    proc = subprocess.Popen([sys.executable, str(script), str(out)])
-    try:
-        deadline = time.monotonic() + 120
-        while _done(out_dir) < 30:
-            assert proc.poll() is None, "the run ended before it could be killed"
-            assert time.monotonic() < deadline
-            time.sleep(0.02)
-        proc.send_signal(signal.SIGKILL)
-        proc.wait()
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-    assert not out.exists() and len(_partials(out_dir)) == 1
-    killed_at = _done(out_dir)
+    kill_when_done(script, out, 30)
+    assert not out.exists() and len(partials(out_dir)) == 1
+    killed_at = done(out_dir)
     assert 30 <= killed_at < 90
 
     sc, c = craft

@@ -5,17 +5,14 @@ other inputs are removed), and a wrong path to load says what was expected
 from __future__ import annotations
 
 import os
-import signal
-import subprocess
-import sys
 import textwrap
-import time
 
 import numpy as np
 import pytest
 
 import flexcraft
 from flexcraft import FlexcraftWarning, ModelError, load_portrait, portrait
+from killed_run import kill_when_done, partials
 
 # Portrait values are accurate to ~1e-13 relative in ω and normwise per mode in k
 # (docs: accuracy); a resumed run may continue a grid line from another point.
@@ -38,24 +35,6 @@ flexcraft.portrait(sc, {sweeps}, axis="z", out=sys.argv[1], progress=slow, **{op
 """
 
 
-def _partials(folder):
-    return [n for n in os.listdir(folder) if n.endswith(".partial")]
-
-
-def _progress(folder):
-    for name in _partials(folder):
-        path = os.path.join(folder, name, "progress.json")
-        if os.path.exists(path):
-            try:
-                import json
-
-                with open(path) as fh:
-                    return json.load(fh)["done"]
-            except ValueError:
-                return 0
-    return 0
-
-
 def _assert_same(a, b):
     np.testing.assert_allclose(a.omega, b.omega, rtol=RTOL)
     scale = np.max(np.abs(b.k), axis=-1, keepdims=True)
@@ -71,19 +50,8 @@ def test_a_killed_streamed_run_resumes_and_equals_an_uninterrupted_one(tmp_path,
     out = out_dir / "p.npz"
     script = tmp_path / "run.py"
     script.write_text(textwrap.dedent(SCRIPT.format(sweeps=sweeps_src, options=options)))
-    proc = subprocess.Popen([sys.executable, str(script), str(out)])
-    try:
-        deadline = time.monotonic() + 120
-        while _progress(out_dir) < 40:
-            assert proc.poll() is None, "the run ended before it could be killed"
-            assert time.monotonic() < deadline
-            time.sleep(0.02)
-        proc.send_signal(signal.SIGKILL)
-        proc.wait()
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-    assert not out.exists() and len(_partials(out_dir)) == 1
+    kill_when_done(script, out, 40)
+    assert not out.exists() and len(partials(out_dir)) == 1
 
     sc = flexcraft.examples.load("geo_comsat")
     sweeps = eval(sweeps_src, {"np": np})
@@ -119,7 +87,7 @@ def test_a_run_another_live_process_writes_is_refused_and_left_alone(tmp_path):
     names = []
 
     def spy(done, total):
-        names.extend(_partials(tmp_path))
+        names.extend(partials(tmp_path))
 
     portrait(sc, sweeps, axis="z", out=out, progress=spy, chunk=1)
     assert len(set(names)) == 1

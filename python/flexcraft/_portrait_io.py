@@ -25,6 +25,7 @@ from typing import Any
 import numpy as np
 
 from ._atomic import atomic_path, hidden_name, write_bytes
+from ._progress import Progress
 from .errors import FlexcraftWarning, ModelError
 
 CORE = ("omega", "k", "alpha_c", "lfs", "dominant", "mac")
@@ -144,6 +145,24 @@ class Store:
             if isinstance(arr, np.memmap):
                 arr.flush()
         write_bytes(os.path.join(self.dir, _PROGRESS), json.dumps({"done": stop}).encode())
+
+    def fill(self, start: int, progress: Any, *, desc: str, long: bool, run: Any) -> None:
+        """Compute the points from ``start`` (what :meth:`open` returned) on:
+        ``run(done)`` calls ``done(first, count)`` once a chunk is stored, which
+        records it (:meth:`mark`) and advances the progress bar (``progress``
+        as the sweeps take it; ``long``: more than one chunk)."""
+        bar = Progress(progress, int(np.prod(self.shape)), desc=desc, unit="points", long=long)
+        try:
+            if start:
+                bar.advance(start)
+
+            def done(first: int, count: int) -> None:
+                self.mark(first + count)
+                bar.advance(count)
+
+            run(done)
+        finally:
+            bar.close()
 
     def write(self, c: dict[str, Any]) -> None:
         """Store one chunk of results at its grid indices ``c["index"]``: every

@@ -44,7 +44,6 @@ from ._loop_spec import DEFAULT_DAMPING
 from .errors import ModelError
 from .loop import CLASSES
 from ._portrait_io import write_npz
-from ._progress import Progress
 from ._sweep import CLUSTER_TOL, sweep_spec
 from .spacecraft import Spacecraft, loads
 
@@ -506,18 +505,8 @@ def margin_portrait(
         if dask:
             _margin_dask.run(sc, spec, lp, store, threads=threads, progress=progress, client=client, chunks=chunks)
         else:
-            bar = Progress(progress, spec.n_points, desc="margin portrait", unit="points", long=spec.n_points > chunk)
-            try:
-                if start:
-                    bar.advance(start)
-
-                def done(first: int, count: int) -> None:
-                    store.mark(first + count)
-                    bar.advance(count)
-
-                _margin_solve.stream(sc, spec, lp, store, start=start, chunk=chunk, threads=threads, done=done)
-            finally:
-                bar.close()
+            store.fill(start, progress, desc="margin portrait", long=spec.n_points > chunk, run=lambda done:
+                       _margin_solve.stream(sc, spec, lp, store, start=start, chunk=chunk, threads=threads, done=done))
         arrays = store.grid_arrays()
         n_modes = arrays["mode_class"].shape[-1]
         result = MarginPortrait(

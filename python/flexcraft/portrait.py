@@ -47,7 +47,6 @@ from ._portrait_io import Store
 from ._portrait_refine import Minimum
 from ._portrait_result import Portrait, computed, load_portrait
 from ._portrait_solve import solve
-from ._progress import Progress
 from ._run_key import run_key
 from ._sweep import CLUSTER_TOL, MAC_MIN, sweep_spec
 from .errors import ModelError
@@ -199,17 +198,10 @@ def portrait(
     key = run_key(sc, spec, axis=axis, f=f, reference_time=reference_time, translation=translation)
     store = Store(out, spec.shape, key, line=1 if spec.track is None else spec.shape[spec.track])
     start = store.open()
-    bar = Progress(progress, total, desc="portrait", unit="points", long=total > chunk)
     try:
-        if start:
-            bar.advance(start)
-
-        def done(first: int, count: int) -> None:
-            store.mark(first + count)
-            bar.advance(count)
-
-        solve(sc, spec, axis=axis, f=f, reference_time=reference_time, translation=translation, store=store,
-              done=done, chunk=chunk, threads=threads, start=start)
+        store.fill(start, progress, desc="portrait", long=total > chunk, run=lambda done: solve(
+            sc, spec, axis=axis, f=f, reference_time=reference_time, translation=translation, store=store,
+            done=done, chunk=chunk, threads=threads, start=start))
         store.add_margins(reference_time)
         result = computed(sc, spec, store.arrays(axis), axis=axis, f=f, reference_time=reference_time,
                           translation=translation)
@@ -219,8 +211,6 @@ def portrait(
     except BaseException:
         store.abort()
         raise
-    finally:
-        bar.close()
     return _refined(result, wanted, tol)
 
 
