@@ -76,11 +76,12 @@ def default_points(n_points: int, n_threads: int, point_bytes: int) -> int:
 
 
 def block_shape(chunks: Any, shape: tuple[int, ...], dims: tuple[str, ...], t_axis: int | None,
-                 default_points: int) -> tuple[int, ...]:
+                default: int) -> tuple[int, ...]:
     """The block shape from ``chunks``: points per block (int), one size per axis
-    (sequence, -1 or None for the whole axis) or ``{dim: size}``; None for the default."""
+    (sequence, -1 or None for the whole axis) or ``{dim: size}``; None for
+    ``default`` points per block. A tracked axis ``t_axis`` is whole in every block."""
     if chunks is None or (isinstance(chunks, (int, np.integer)) and not isinstance(chunks, bool)):
-        target = default_points if chunks is None else int(chunks)
+        target = default if chunks is None else int(chunks)
         if target < 1:
             raise ModelError("chunks", f"must be >= 1 points per chunk, got {chunks}")
         block = list(shape)
