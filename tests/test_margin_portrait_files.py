@@ -175,3 +175,5 @@ def test_backend_options(craft):
         margin_portrait(sc, GRID, c, chunks=4, progress=False, **LOOP)
     with pytest.raises(ModelError, match="'local' or 'dask'"):
         margin_portrait(sc, GRID, c, backend="ray", progress=False, **LOOP)
+    with pytest.raises(ModelError, match="npz"):
+        margin_portrait(sc, GRID, c, out="mp.zarr", progress=False, **LOOP)

@@ -499,6 +499,9 @@ def margin_portrait(
     options = {"controller": controller, "damping": damping, "sample_time": sample_time, "delay": delay,
                "sensor_lag": sensor_lag, "actuator_lag": actuator_lag, "translation": translation,
                "threads": threads if not dask else None, "cluster_tol": cluster_tol}
+    if out is not None and os.fspath(out).rstrip("/").endswith(".zarr"):
+        raise ModelError("out", "margin portraits stream to an .npz file (out='mp.npz'); Zarr stores are "
+                                "written for dynamic portraits only")
     store = _margin_solve.store(out, sc, spec, lp)
     start = store.open(resume=not dask)
     try:
