@@ -211,6 +211,25 @@ def test_a_minimum_at_the_end_of_a_full_turn_is_found(order, stop, count):
     assert len(p.minima()) == len(q.minima())
 
 
+@pytest.mark.parametrize("stop, count", [(360.0, 37), (350.0, 36)])
+def test_a_descending_sweep_finds_the_minima_of_the_ascending_one(stop, count):
+    """The wrap of a sweep that runs backwards joins its first point to the one a
+    step before it, on the other side of the period: the same minima, refined to the
+    same angles (mod 360°)."""
+    sc = flexcraft.examples.load("geo_comsat")
+    up, down = (portrait(sc, {ANGLE: np.linspace(a, b, count)}, axis="z", progress=False).minima()
+                for a, b in ((0.0, stop), (stop, 0.0)))
+
+    def key(m):
+        return m.mode, m.coords[ANGLE] % 360.0
+
+    up, down = sorted(up, key=key), sorted(down, key=key)
+    assert [m.mode for m in up] == [m.mode for m in down] and 0 in [m.mode for m in up]
+    for a, b in zip(up, down):
+        assert a.coords[ANGLE] % 360.0 == pytest.approx(b.coords[ANGLE] % 360.0, abs=1e-4)
+        assert a.uncontrollable == b.uncontrollable  # these minima are zeros of α_c: values are rounding
+
+
 def test_periodic_declared_by_the_user():
     sc = flexcraft.examples.load("geo_comsat")
     p = portrait(sc, {"solar_panel[*].lengths[1]": np.linspace(5.0, 10.0, 6)}, axis="z", progress=False)

@@ -259,9 +259,10 @@ def minima(p: Any, quantity: str, modes: list[int], control_axis: str | None, al
         lo_index, hi_index = grid_index.copy(), grid_index.copy()
         lo_index[:, t], hi_index[:, t] = (i - 1) % m_pts, (i + 1) % m_pts
         lo, hi = _values_at(p, lo_index), _values_at(p, hi_index)
-        if P is not None and p.dims != ("point",):
-            lo[i == 0, t] -= P
-            hi[i == m_pts - 1, t] += P
+        if P is not None and p.dims != ("point",):  # across the wrap, one period on (a descending sweep: back)
+            turn = P if v[-1] >= v[0] else -P
+            lo[i == 0, t] -= turn
+            hi[i == m_pts - 1, t] += turn
         if p.dims == ("point",):
             s_tol = np.full(len(i), _MINIMUM_TOL * max(n - 1, 1))
         else:
@@ -278,8 +279,8 @@ def minima(p: Any, quantity: str, modes: list[int], control_axis: str | None, al
                                     s_tol, axis, by_rank=by_rank,
                                     ends=np.column_stack([left[(*lines.T, i, mode_of)], right[(*lines.T, i, mode_of)]]))
         at = at + np.where(pos >= 0, pos, -pos)[:, None] * np.where((pos >= 0)[:, None], hi - at, lo - at)
-        if P is not None:
-            at[:, t] = v[0] + np.mod(at[:, t] - v[0], P)
+        if P is not None:  # into the sweep's period, from its lowest value
+            at[:, t] = v.min() + np.mod(at[:, t] - v.min(), P)
     out = []
     for r in range(len(i)):
         coords = {path: float(at[r, j]) for j, path in enumerate(p.paths)}
