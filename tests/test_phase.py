@@ -221,7 +221,7 @@ def test_core_outputs_match_numpy_on_three_axes_and_reject_bad_shapes():
     omega = np.array([0.5, 1.2, 2.0, 3.3])
     pl = Plant(3, np.linalg.inv(inertia), omega, np.zeros(4), gain)
     states = rng.normal(size=(5, 14))
-    out = _core.phase_outputs(pl.arrays, states)
+    out = _core.phase_outputs(pl.native, states)
     eta, deta = states[:, 6::2], states[:, 7::2]
     np.testing.assert_allclose(out["alpha"], states[:, :3] + eta @ gain, rtol=1e-14, atol=1e-15)
     np.testing.assert_allclose(out["rate"], states[:, 3:6] + deta @ gain, rtol=1e-14, atol=1e-15)
@@ -231,7 +231,7 @@ def test_core_outputs_match_numpy_on_three_axes_and_reject_bad_shapes():
     np.testing.assert_allclose(out["energy"], energy, rtol=1e-12)
     assert "work" not in out
     with pytest.raises(ModelError, match="states"):
-        _core.phase_outputs(pl.arrays, states[:, :10])
+        _core.phase_outputs(pl.native, states[:, :10])
     seg = (np.array([0.0, 1.0]), np.ones((1, 3)), np.zeros((3, 3)), np.array([0.0, 0.5, 1.0, 1.0, 1.0]))
     with pytest.raises(ModelError, match="bound_attitude"):
-        _core.phase_outputs(pl.arrays, states, seg)
+        _core.phase_outputs(pl.native, states, seg)

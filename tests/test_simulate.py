@@ -204,7 +204,8 @@ SIM_FIELDS = ("t", "alpha", "rate", "torque", "rigid", "rigid_rate", "modal", "m
 
 
 @pytest.mark.parametrize("law", [Relay(0.8, 0.005, hysteresis=0.002, lead=3.0, min_on=0.05),
-                                 PWPF(0.8, 20.0, 60.0, time_constant=0.3, on=0.4, off=0.1)])
+                                 PWPF(0.8, 20.0, 60.0, time_constant=0.3, on=0.4, off=0.1),
+                                 PD(20.0, 200.0, torque_limit=0.05, momentum_limit=0.3)])
 def test_a_chunked_run_equals_the_unchunked_one_to_the_bit(law):
     t_eval = np.linspace(0.0, 120.0, 1201)
     whole = simulate(FLEX, law, t_end=120.0, t_eval=t_eval, x0=(0.03, 0.0), progress=False)

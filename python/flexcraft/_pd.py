@@ -317,7 +317,7 @@ def _advance(pl: Plant, kind: str, tq: float, state: np.ndarray, h: float, dt: f
         amp = -(g @ vec) * w
         # h = −∫Γ dt with Γ = Re Σ amp e^{λt}.
         return new, h - float(np.real(np.sum(amp * _phi1(lam, dt))))
-    out = _core.phase_propagate(pl.arrays, state, np.array([[tq]]), np.array([dt]))["state"]
+    out = _core.phase_propagate(pl.native, state, np.array([[tq]]), np.array([dt]))["state"]
     return out, h - tq * dt
 
 
@@ -350,7 +350,7 @@ def _pd_result(pl: Plant, arcs: list, final: np.ndarray, t_eval: np.ndarray, swi
             tqs = -(zs @ g)
             impulse += _abs_integral(p, lam, t1 - t0)
         else:
-            zs = _core.phase_sample(pl.arrays, z0, np.array([t0, t1]), np.array([[tq]]), np.append(t_eval[sel], t1))
+            zs = _core.phase_sample(pl.native, z0, np.array([t0, t1]), np.array([[tq]]), np.append(t_eval[sel], t1))
             att = zs[:, 0] + zs[:, 2::2] @ pl.gain[:, 0]
             att0 = z0[0] + z0[2::2] @ pl.gain[:, 0]
             works = tq * (att - att0)
@@ -359,7 +359,7 @@ def _pd_result(pl: Plant, arcs: list, final: np.ndarray, t_eval: np.ndarray, swi
             seg_torque[j] = tq
         states[sel], torque[sel], work[sel] = zs[:-1], tqs[:-1], done + works[:-1]
         done += works[-1]
-    out = _core.phase_outputs(pl.arrays, states)
+    out = _core.phase_outputs(pl.native, states)
     eta, deta = final[2::2], final[3::2]
     return Simulation(
         t=t_eval, alpha=out["alpha"][:, 0], rate=out["rate"][:, 0], torque=torque, rigid=states[:, 0],

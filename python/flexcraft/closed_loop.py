@@ -228,7 +228,7 @@ def sweep_closed_loop(
     laws, bands = [], []
     for values in itertools.product(*law_cols):
         one = dataclasses.replace(law, **dict(zip(fields, map(float, values))))
-        laws.append(one.native(1)[0])
+        laws.append(one)
         if band is not None:
             bands.append(float(_inputs.finite_array(band, "band", ndim=0)))
         elif isinstance(one, Relay):

@@ -134,15 +134,6 @@ class Relay:
         if np.any(hy > db):
             raise ModelError("hysteresis", f"must be ≤ deadband ({self.deadband!r}), got {self.hysteresis!r}")
 
-    def native(self, m: int) -> list[tuple[str, list[float]]]:
-        """The per-axis parameters of the Rust law."""
-        fields = ("torque", "deadband", "hysteresis", "lead", "min_on")
-        values = [getattr(self, f) for f in fields]
-        if m == 1 and all(isinstance(v, (float, int)) for v in values):  # the common case, without numpy
-            return [("relay", [float(v) for v in values])]
-        cols = [per_axis(v, m, f) for v, f in zip(values, fields)]
-        return [("relay", [float(c[a]) for c in cols]) for a in range(m)]
-
 
 @dataclass(frozen=True)
 class PWPF:
@@ -186,12 +177,6 @@ class PWPF:
         off = law_value(self.off, "off")
         if np.any(off >= on):
             raise ModelError("off", f"must be < on ({self.on!r}), got {self.off!r}")
-
-    def native(self, m: int) -> list[tuple[str, list[float]]]:
-        """The per-axis parameters of the Rust law."""
-        names = ("torque", "kp", "kd", "gain", "time_constant", "on", "off")
-        cols = [per_axis(getattr(self, f), m, f) for f in names]
-        return [("pwpf", [float(c[a]) for c in cols]) for a in range(m)]
 
 
 @dataclass(frozen=True)

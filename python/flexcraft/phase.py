@@ -21,6 +21,7 @@ process (:func:`equivalent_process`).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Any
 
 import numpy as np
@@ -57,9 +58,10 @@ class Plant:
     zeta: np.ndarray
     gain: np.ndarray  # (n, m): input = output
 
-    @property
-    def arrays(self) -> tuple[np.ndarray, ...]:
-        return (self.rigid, self.omega, self.zeta, self.gain, self.gain)
+    @cached_property
+    def native(self) -> _core.Plant:
+        """The core's plant, built once (every propagation and closed-loop call takes it)."""
+        return _core.Plant(self.rigid, self.omega, self.zeta, self.gain, self.gain)
 
     @property
     def n(self) -> int:
@@ -180,7 +182,7 @@ def propagate(model: Any, torque: Any, dt: Any, *, x0: Any = None, damping: Any 
     if tq.size != len(dt) * pl.axes or tq.ndim > 2:
         raise ModelError("torque", f"must have shape ({len(dt)},{' 3' if pl.axes == 3 else ''}) for {len(dt)} intervals")
     tq = tq.reshape(len(dt), pl.axes)
-    out = _core.phase_propagate(pl.arrays, pl.state_from_user(x0), np.ascontiguousarray(tq), dt)
+    out = _core.phase_propagate(pl.native, pl.state_from_user(x0), np.ascontiguousarray(tq), dt)
     squeeze = (lambda a: a[:, 0]) if pl.axes == 1 else (lambda a: a)
     t = np.concatenate([[0.0], np.cumsum(dt)])
     return Propagation(t=t, alpha=squeeze(out["attitude"]), rate=squeeze(out["rate"]), state=out["state"])
@@ -399,7 +401,7 @@ def _fine(sim: Any, model: Any, step: float) -> tuple[np.ndarray, ...]:
     fine = np.linspace(t[0], t[-1], n)
     pl = plant(model, sim.damping)
     seg = np.reshape(sim.segment_torque, (-1, 1))
-    states = _core.phase_sample(pl.arrays, sim.initial_state, sim.bounds, seg, fine)
+    states = _core.phase_sample(pl.native, sim.initial_state, sim.bounds, seg, fine)
     gain = pl.gain[:, 0]
     held = seg[np.clip(np.searchsorted(sim.bounds, fine, side="right") - 1, 0, len(seg) - 1), 0]
     return fine, states[:, 0], states[:, 1], states[:, 2::2] * gain, states[:, 3::2] * gain, held

@@ -4,17 +4,18 @@
 the model, exactly: between switches the torque is constant and the response
 is the closed form of eq. 16–17; relay and PWPF switches are located on that
 closed form by a search that cannot step over one (Rust core); sampled laws
-switch only at their samples; the PD law is propagated exactly through the
-refined eigen-decomposition of the closed loop, or its matrix exponential
-where that would cancel (see :mod:`flexcraft._pd`).
+switch only at their samples; the PD law is propagated exactly (Rust core)
+through the refined eigen-decomposition of the closed loop, or its matrix
+exponential where that would cancel, its saturation and wheel-limit arcs
+ending at events found by the same search as the relay's switches.
 ``truth=`` flies the law designed on one model (e.g. a reduced one) on
 another (the full one): the spillover check.
 
-Long runs are safe: the core runs a relay or PWPF loop in chunks of
-``chunk`` constant-torque segments, continuing each chunk exactly where the
-last stopped (the result is the same, to the bit, for any chunk size); between
-chunks (and between PD arcs or sampled-law samples, in Python) it reports
-progress and Ctrl-C raises ``KeyboardInterrupt``; nothing is written anywhere.
+Long runs are safe: the core runs a relay, PWPF or PD loop in chunks of
+``chunk`` segments (PD: arcs), continuing each chunk exactly where the last
+stopped (the result is the same, to the bit, for any chunk size); between
+chunks (and between sampled-law samples, in Python) it reports progress and
+Ctrl-C raises ``KeyboardInterrupt``; nothing is written anywhere.
 Memory: the output, O(n_t·(2m + 2n)) for the states at ``t_eval`` plus
 O(n_seg·m) for the segment boundaries and torques; no state is stored per
 segment.
@@ -29,7 +30,6 @@ import numpy as np
 
 from . import _capture, _core
 from ._inputs import finite_array, whole
-from ._pd import run_pd
 from ._progress import Progress
 from ._simulation import Simulation
 from .control import PD, PWPF, OpenLoop, Relay, Sampled
@@ -161,10 +161,8 @@ def simulate(
 def _run(pl: Plant, law: Any, state0: np.ndarray, t_end: float, t_eval: np.ndarray, max_switches: int, chunk: int,
          bar: Progress, name: str) -> Simulation:
     """Dispatch on the law's kind."""
-    if isinstance(law, (Relay, PWPF)):
+    if isinstance(law, (Relay, PWPF, PD)):
         return _native(pl, law, state0, t_end, t_eval, max_switches, chunk, bar, name)
-    if isinstance(law, PD):
-        return run_pd(pl, law, state0, t_end, t_eval, name, chunk, bar)
     if isinstance(law, OpenLoop):
         bounds, seg = _open_loop(law, pl.axes, t_end)
         switches, firings = _changes(bounds, seg), 0
@@ -177,34 +175,36 @@ def _run(pl: Plant, law: Any, state0: np.ndarray, t_end: float, t_eval: np.ndarr
     return assemble(pl, state0, bounds, seg, t_eval, switches, firings, name)
 
 
-def _native(pl: Plant, law: Relay | PWPF, state0: np.ndarray, t_end: float, t_eval: np.ndarray, max_switches: int,
-            chunk: int, bar: Progress, name: str) -> Simulation:
-    """A relay or PWPF run by the core, in chunks of ``chunk`` segments, each continued from the last's carry."""
-    native = law.native(pl.axes)
+def _native(pl: Plant, law: Relay | PWPF | PD, state0: np.ndarray, t_end: float, t_eval: np.ndarray,
+            max_switches: int, chunk: int, bar: Progress, name: str) -> Simulation:
+    """A relay, PWPF or PD run by the core, in spans of ``chunk`` segments (PD: arcs), each
+    continued from the last's carry."""
+    options = _core.RunOptions(max_segments=chunk, max_switches=max_switches)
     parts = []
-    carry = None
+    start: Any = state0
     taken = 0
     while True:
-        raw = _core.control_run(pl.arrays, native, state0, t_end, t_eval[taken:], carry=carry, max_segments=chunk,
-                                max_switches=max_switches)
+        raw = _core.control_run(pl.native, law, start, t_end, t_eval[taken:], options)
         parts.append(raw)
         taken += len(raw["samples"])
-        carry = raw["carry"]
-        bar.update(min(carry[0], t_end))
-        if carry[0] >= t_end:
+        start = raw["carry"]
+        bar.update(min(start.t, t_end))
+        if start.t >= t_end:
             break
-    if len(parts) == 1:
-        raw = parts[0]
-        bounds, att_b = raw["bounds"], raw["attitude"]
-        seg, states = raw["torques"], raw["samples"]
-        switches, switch_state = raw["switch_time"], raw["switch_state"]
-    else:  # each span starts at the last one's final bound
-        bounds = np.concatenate([parts[0]["bounds"]] + [p["bounds"][1:] for p in parts[1:]])
-        att_b = np.concatenate([parts[0]["attitude"]] + [p["attitude"][1:] for p in parts[1:]])
-        seg, states, switches, switch_state = (np.concatenate([p[k] for p in parts])
-                                               for k in ("torques", "samples", "switch_time", "switch_state"))
-    firings = int(np.count_nonzero(switch_state))
-    return _finish(pl, states, att_b, parts[-1]["state"], bounds, seg, t_eval, switches, firings, name)
+
+    def joined(key: str) -> np.ndarray:
+        return parts[0][key] if len(parts) == 1 else np.concatenate([p[key] for p in parts])
+
+    # Each span starts at the last one's final bound.
+    bounds = np.concatenate([parts[0]["bounds"]] + [p["bounds"][1:] for p in parts[1:]])
+    seg, states, switches = joined("torques"), joined("samples"), joined("switch_time")
+    final = parts[-1]["state"]
+    if isinstance(law, PD):
+        return _pd_simulation(pl, states, final, bounds, seg[:, 0], joined("torque"), joined("work"),
+                              parts[-1]["impulse"], t_eval, switches, name)
+    att_b = np.concatenate([parts[0]["attitude"]] + [p["attitude"][1:] for p in parts[1:]])
+    firings = int(np.count_nonzero(joined("switch_state")))
+    return _finish(pl, states, att_b, final, bounds, seg, t_eval, switches, firings, name)
 
 
 #: Most hold periods one run takes (a period of 1e-300 s would allocate for ever).
@@ -271,7 +271,7 @@ def _sampled(law: Sampled, pl: Plant, state0: np.ndarray, t_end: float, chunk: i
         meas = np.array([att[0, 0], rate[0, 0]]) if pl.axes == 1 else np.vstack([att[0], rate[0]])
         values[j] = _torque_value(law.fn(float(t), meas), pl.axes, f"fn({t:g}, ...)")
         h = bounds[j + 1] - bounds[j]
-        state = _core.phase_propagate(pl.arrays, state, values[j : j + 1], np.array([h]))["state"]
+        state = _core.phase_propagate(pl.native, state, values[j : j + 1], np.array([h]))["state"]
     return bounds, values
 
 
@@ -292,7 +292,7 @@ def assemble(
     times = np.concatenate([t_eval, bounds])
     order = np.argsort(times, kind="stable")
     sampled = np.empty((len(times), 2 * pl.axes + 2 * pl.n))
-    sampled[order] = _core.phase_sample(pl.arrays, state0, bounds, seg, times[order])
+    sampled[order] = _core.phase_sample(pl.native, state0, bounds, seg, times[order])
     states, at_bounds = sampled[: len(t_eval)], sampled[len(t_eval) :]
     att_b, _ = pl.sensor(at_bounds)
     return _finish(pl, states, att_b, at_bounds[-1], bounds, seg, t_eval, switches, firings, name)
@@ -306,7 +306,7 @@ def _finish(pl: Plant, states: np.ndarray, att_b: np.ndarray, final: np.ndarray,
     The sensor, modal deflections, energy, torque held, work (∫Γ·α̇ dt, exact per
     segment: Γ_k·Δα) and impulse come from one pass of the core."""
     m = pl.axes
-    out = _core.phase_outputs(pl.arrays, states, (bounds, seg, att_b, t_eval))
+    out = _core.phase_outputs(pl.native, states, (bounds, seg, att_b, t_eval))
     eta, deta = final[2 * m :: 2], final[2 * m + 1 :: 2]
     one = m == 1
     sq = (lambda a: a[:, 0]) if one else (lambda a: a)
@@ -329,5 +329,21 @@ def _finish(pl: Plant, states: np.ndarray, att_b: np.ndarray, final: np.ndarray,
         work=out["work"],
         modal_energy=0.5 * (deta**2 + (pl.omega * eta) ** 2),
         model_name=name,
+        state=final,
+    )
+
+
+def _pd_simulation(pl: Plant, states: np.ndarray, final: np.ndarray, bounds: np.ndarray, seg: np.ndarray,
+                   torque: np.ndarray, work: np.ndarray, impulse: float, t_eval: np.ndarray, switches: np.ndarray,
+                   name: str) -> Simulation:
+    """The :class:`Simulation` of a PD run: the core's states, torque and work (exact per
+    arc) at t_eval, its arc bounds and the torque of its saturated arcs."""
+    out = _core.phase_outputs(pl.native, states)
+    eta, deta = final[2::2], final[3::2]
+    return Simulation(
+        t=t_eval, alpha=out["alpha"][:, 0], rate=out["rate"][:, 0], torque=torque, rigid=states[:, 0],
+        rigid_rate=states[:, 1], modal=out["modal"][:, :, 0], modal_rate=out["modal_rate"][:, :, 0],
+        switch_times=switches, firings=0, impulse=float(impulse), bounds=bounds, segment_torque=seg,
+        energy=out["energy"], work=work, modal_energy=0.5 * (deta**2 + (pl.omega * eta) ** 2), model_name=name,
         state=final,
     )

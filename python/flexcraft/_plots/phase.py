@@ -54,11 +54,11 @@ def double_phase_plane(dpp: Any, *, ax: Any = None, **style: Any) -> Any:
 
 def _switching_lines(ax: Any, dpp: Any) -> None:
     """A relay's lines σ = α + τ α̇ = ±δ and ±(δ − h) in the (α, β = α̇/ω_d) plane."""
-    from ..control import Relay
+    from ..control import Relay, per_axis
 
     if not isinstance(dpp.law, Relay):
         return
-    (_, db, hy, lead, _), = (values for _, values in dpp.law.native(1))
+    db, hy, lead = (float(per_axis(getattr(dpp.law, f), 1, f)[0]) for f in ("deadband", "hysteresis", "lead"))
     for level, style, what in ((db, "-", f"fire: σ = ±δ = ±{db:.3g} rad"),
                                (db - hy, ":", f"stop: σ = ±(δ − h) = ±{db - hy:.3g} rad")):
         if what.startswith("stop") and hy == 0:

@@ -9,9 +9,17 @@
 //!   trigger on y: fires u = ±1 when |y| reaches U_on, stops when it falls back
 //!   to U_off.
 //!
-//! Between switches the torque is constant, so the sensor and the filter output
-//! are closed-form [`Signal`]s and [`first_event`](crate::phase::first_event) finds the next switch without
+//! - **PD** (continuous, [`pd`]): Γ = −(k_p θ + k_d θ̇) saturated at ±Γ_max,
+//!   with a reaction wheel momentum limit; its arcs (linear, saturated, wheel
+//!   full) end at events of the same kind.
+//!
+//! Between switches the torque is constant (the PD's linear arcs: a closed-form
+//! loop), so the sensor and the filter output are closed-form [`Signal`]s and
+//! [`first_event`](crate::phase::first_event) finds the next switch without
 //! stepping over it.
+
+mod linear_loop;
+pub mod pd;
 
 use crate::description::Description;
 use crate::error::{CoreError, Result};

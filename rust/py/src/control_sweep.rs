@@ -4,7 +4,7 @@
 
 use crate::convert::{description, modal_options, sweep_grid};
 use crate::errors::{to_py_err, ModelError};
-use crate::phase::axis_law;
+use crate::phase::{axis_law, OnOffLaw};
 use flexcraft_core::control::{grid_plants, run_many, AxisLaw, RunOptions, Settle};
 use flexcraft_core::phase::EventOptions;
 use flexcraft_core::portrait::Workers;
@@ -17,7 +17,7 @@ use pyo3::types::PyDict;
 ///
 /// `targets`, `scales`, `names`, `columns`, `points` describe the structural
 /// grid as for `portrait` (empty targets: the base spacecraft alone);
-/// `law_sets[j]` is one `(kind, params)` law, settled within `bands[j]` (rad)
+/// `law_sets[j]` is one `control.Relay` or `PWPF` law, settled within `bands[j]` (rad)
 /// on `samples` equally spaced times. Returns arrays of shape
 /// (n_laws, n_points): `impulse`, `firings`, `last_switch`, `settling`,
 /// `modal_energy` (…, n_modes), and `error` (a list of lists of messages,
@@ -39,7 +39,7 @@ pub fn control_sweep<'py>(
     columns: Vec<Vec<f64>>,
     points: bool,
     axis: usize,
-    law_sets: Vec<(String, Vec<f64>)>,
+    law_sets: Vec<OnOffLaw>,
     x0: (f64, f64),
     t_end: f64,
     bands: Vec<f64>,
@@ -52,7 +52,7 @@ pub fn control_sweep<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let desc = description(translation, kinds, offsets, params)?;
     let (targets, grid) = sweep_grid(names, targets, scales, columns, points)?;
-    let laws = law_sets.iter().map(|(k, v)| axis_law(k, v)).collect::<PyResult<Vec<AxisLaw>>>()?;
+    let laws = law_sets.iter().map(|l| axis_law(l, 0, 1)).collect::<PyResult<Vec<AxisLaw>>>()?;
     let opts = RunOptions { events: EventOptions { rel_tol, ..EventOptions::default() }, max_switches };
     if bands.len() != laws.len() {
         return Err(ModelError::new_err((

@@ -37,6 +37,9 @@ fn layout(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(layout, m)?)?;
+    m.add_class::<phase::PyPlant>()?;
+    m.add_class::<phase::PyCarry>()?;
+    m.add_class::<phase::PyRunOptions>()?;
     m.add_function(wrap_pyfunction!(modal::lagrange_model, m)?)?;
     m.add_function(wrap_pyfunction!(modal::modal, m)?)?;
     m.add_function(wrap_pyfunction!(phase::phase_propagate, m)?)?;

@@ -250,6 +250,14 @@ impl EventSearch {
                     own.fill(&rates[idx], t);
                     coeffs[idx].sums(own, &rates[idx].norm)
                 };
+                let grow = rates[if shared[idx] { 0 } else { idx }].growth;
+                let osc = if grow > 0.0 {
+                    // A growing term's bounds over [t, t_max] are its bounds at t_max.
+                    let f = (grow * (t_max - t)).exp();
+                    Eval { d1: f * osc.d1, d2: f * osc.d2, d3: f * osc.d3, ..osc }
+                } else {
+                    osc
+                };
                 let ev = sig.evaluate(t, t_max, &osc);
                 let (s, ds) = (ev.value, ev.slope);
                 let tol = opts.rel_tol * ev.scale;

@@ -23,6 +23,10 @@ pub(super) struct Rates {
     pub(super) wd_max: f64,
     /// Some σ ≠ 0.
     pub(super) damped: bool,
+    /// max(0, max −σ): the fastest growth of a term (a closed loop's pole on
+    /// the right of the axis by round-off), which the derivative bounds over a
+    /// later time must carry.
+    pub(super) growth: f64,
 }
 
 impl Rates {
@@ -43,6 +47,7 @@ impl Rates {
         // (A NaN frequency keeps wd_max NaN: the phases then take the checked path.)
         self.wd_max = self.wd.iter().fold(0.0, |m, w| if w.abs() <= m || m.is_nan() { m } else { w.abs() });
         self.damped = self.sigma.iter().any(|&s| s != 0.0);
+        self.growth = self.sigma.iter().fold(0.0, |g, &s| if -s > g { -s } else { g });
     }
 }
 
@@ -95,7 +100,7 @@ impl Coeffs {
         });
     }
 
-    /// The oscillations' part of [`Signal::evaluate`] in one pass, from their
+    /// The oscillations' part of a signal's evaluation in one pass, from their
     /// decays and phases `trig` at t and their rates |σ + iω_d|.
     pub(super) fn sums(&self, trig: &Trig, rates: &[f64]) -> Eval {
         let n = self.amp.len();
