@@ -58,7 +58,10 @@ pub(super) struct LinearLoop {
 pub(super) struct Amplitudes {
     w: Vec<C64>,
     pub(super) torque: Vec<C64>,
-    rate: Vec<C64>,
+    /// Per pair (j, k) of poles, row-major: λ_j + λ_k, p_j q_k and p_j q_k/(λ_j + λ_k) (the work's terms).
+    pair: Vec<C64>,
+    pq: Vec<C64>,
+    ratio: Vec<C64>,
     /// Whether V e^{Λt} w would cancel (see [`CANCEL`]): the states then come from e^{Ft}.
     cancels: bool,
 }
@@ -172,27 +175,56 @@ impl LinearLoop {
     pub(super) fn amplitudes(&self, state: &[f64]) -> Amplitudes {
         let size = state.len();
         let w: Vec<C64> = (0..size).map(|j| (0..size).map(|c| self.inv[(j, c)] * state[c]).sum::<C64>()).collect();
-        let torque = w.iter().zip(&self.gv).map(|(w, gv)| -gv * w).collect();
-        let rate = w.iter().zip(&self.rv).map(|(w, rv)| rv * w).collect();
+        let torque: Vec<C64> = w.iter().zip(&self.gv).map(|(w, gv)| -gv * w).collect();
+        let rate: Vec<C64> = w.iter().zip(&self.rv).map(|(w, rv)| rv * w).collect();
+        let mut pair = Vec::with_capacity(size * size);
+        let mut pq = Vec::with_capacity(size * size);
+        for (&p, &lj) in torque.iter().zip(&self.lam) {
+            for (&q, &lk) in rate.iter().zip(&self.lam) {
+                pair.push(lj + lk);
+                pq.push(p * q);
+            }
+        }
+        let ratio = pq.iter().zip(&pair).map(|(pq, s)| if s.norm() > 0.0 { pq / s } else { C64::new(0.0, 0.0) }).collect();
         let total: f64 = w.iter().map(|w| w.norm()).sum();
         let cancels = total > CANCEL * state.iter().map(|z| z.abs()).sum::<f64>();
-        Amplitudes { w, torque, rate, cancels }
+        Amplitudes { w, torque, pair, pq, ratio, cancels }
     }
 
-    /// The state at local time `tau` of an arc from `state`.
-    pub(super) fn state_at(&self, state: &[f64], amp: &Amplitudes, tau: f64, out: &mut [f64]) {
+    /// The state (into `out`) and the work ∫₀^τ Γ θ̇ dt at local time `tau` of
+    /// an arc from `state`.
+    ///
+    /// The work is exact: Re Σ_jk p_j q_k (e^{(λ_j+λ_k)τ} − 1)/(λ_j + λ_k), each
+    /// pair with |λ_j + λ_k|τ < 1 (a mode with its conjugate, slow poles) by
+    /// [`phi1`], the others as r_jk (e^{λ_jτ}e^{λ_kτ} − 1) from the phases
+    /// e^{λτ} of the state, whose rounding is then that of the argument.
+    pub(super) fn at(&self, state: &[f64], amp: &Amplitudes, tau: f64, out: &mut [f64]) -> f64 {
+        let phases: Vec<C64> = self.lam.iter().map(|l| (l * tau).exp()).collect();
         if amp.cancels {
             let scaled = DVector::from_iterator(state.len(), state.iter().zip(&self.d).map(|(z, d)| z / d));
             let e = (&self.bal * tau).exp() * scaled;
             for ((o, e), d) in out.iter_mut().zip(&e).zip(&self.d) {
                 *o = e * d;
             }
-            return;
+        } else {
+            let modal: Vec<C64> = phases.iter().zip(&amp.w).map(|(e, w)| e * w).collect();
+            for (r, o) in out.iter_mut().enumerate() {
+                *o = (0..modal.len()).map(|j| self.vec[(r, j)] * modal[j]).sum::<C64>().re;
+            }
         }
-        let phase: Vec<C64> = self.lam.iter().zip(&amp.w).map(|(l, w)| (l * tau).exp() * w).collect();
-        for (r, o) in out.iter_mut().enumerate() {
-            *o = (0..phase.len()).map(|j| self.vec[(r, j)] * phase[j]).sum::<C64>().re;
+        let size = phases.len();
+        let mut sum = C64::new(0.0, 0.0);
+        for (j, ej) in phases.iter().enumerate() {
+            for (k, ek) in phases.iter().enumerate() {
+                let i = j * size + k;
+                sum += if amp.pair[i].norm() * tau < 1.0 {
+                    amp.pq[i] * phi1(amp.pair[i], tau)
+                } else {
+                    amp.ratio[i] * (ej * ek - 1.0)
+                };
+            }
         }
+        sum.re
     }
 
     /// The torque demand Γ(t) of an arc, as a signal.
@@ -223,26 +255,19 @@ impl LinearLoop {
         amp.torque.iter().zip(&self.lam).map(|(&p, &l)| p * phi1(l, tau)).sum::<C64>().re
     }
 
-    /// Work ∫₀^τ Γ θ̇ dt over an arc, exact: Re Σ_jk p_j q_k (e^{(λ_j+λ_k)τ} − 1)/(λ_j + λ_k).
-    pub(super) fn work(&self, amp: &Amplitudes, tau: f64) -> f64 {
-        let mut sum = C64::new(0.0, 0.0);
-        for (&p, &lj) in amp.torque.iter().zip(&self.lam) {
-            for (&q, &lk) in amp.rate.iter().zip(&self.lam) {
-                sum += p * q * phi1(lj + lk, tau);
-            }
-        }
-        sum.re
-    }
-
-    /// ∫₀^L |Γ| dt over an arc (composite Simpson on the closed form).
+    /// ∫₀^L |Γ| dt over an arc (composite Simpson on the closed form, its
+    /// phases stepped by the factors e^{λh} of the fixed step h).
     pub(super) fn impulse(&self, amp: &Amplitudes, length: f64) -> f64 {
-        let n = IMPULSE_PANELS;
-        let at = |k: usize| {
-            let tau = length * k as f64 / (2 * n) as f64;
-            amp.torque.iter().zip(&self.lam).map(|(&p, &l)| p * (l * tau).exp()).sum::<C64>().re.abs()
-        };
-        let inner: f64 = (1..2 * n).map(|k| if k % 2 == 1 { 4.0 * at(k) } else { 2.0 * at(k) }).sum();
-        length / (6 * n) as f64 * (at(0) + at(2 * n) + inner)
+        let n = 2 * IMPULSE_PANELS;
+        let step: Vec<C64> = self.lam.iter().map(|l| (l * (length / n as f64)).exp()).collect();
+        let mut terms = amp.torque.clone();
+        let mut sum = 0.0;
+        for k in 0..=n {
+            let y = terms.iter().sum::<C64>().re.abs();
+            sum += y * if k == 0 || k == n { 1.0 } else if k % 2 == 1 { 4.0 } else { 2.0 };
+            terms.iter_mut().zip(&step).for_each(|(t, s)| *t *= s);
+        }
+        length / (3 * n) as f64 * sum
     }
 }
 

@@ -313,8 +313,8 @@ fn arc_at(
 ) -> (f64, f64) {
     match form {
         Form::Linear(amp) => {
-            lin.state_at(z0, amp, tau, out);
-            (lin.torque(out), lin.work(amp, tau))
+            let work = lin.at(z0, amp, tau, out);
+            (lin.torque(out), work)
         }
         Form::Constant(tq) => {
             out.copy_from_slice(z0);
