@@ -323,3 +323,93 @@ fn arc_at(
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const J: f64 = 400.0;
+
+    fn rigid() -> Plant {
+        Plant::new(1, vec![1.0 / J], vec![], vec![], vec![], vec![]).unwrap()
+    }
+
+    fn run(plant: &Plant, law: PdLaw, x0: &[f64], t_end: f64, t_eval: &[f64]) -> (PdSpan, PdCarry) {
+        let mut carry = PdCarry::start(plant, x0).unwrap();
+        let span = run_span(plant, &law, &mut carry, t_end, &RunOptions::default(), usize::MAX, t_eval).unwrap();
+        (span, carry)
+    }
+
+    /// A rigid body under an unsaturated, underdamped PD: θ = e^{−ζωt}(θ₀ cos ω_d t
+    /// + (ζω θ₀/ω_d) sin ω_d t) with ω² = k_p/J, 2ζω = k_d/J; the work is the
+    /// kinetic energy given.
+    #[test]
+    fn a_rigid_linear_loop_is_the_damped_oscillator() {
+        let (kp, kd, th0) = (4.0, 16.0, 0.02);
+        let (w, zeta) = ((kp / J).sqrt(), kd / J / (2.0 * (kp / J).sqrt()));
+        let wd = w * (1.0 - zeta * zeta).sqrt();
+        let law = PdLaw { kp, kd, torque_limit: f64::INFINITY, momentum_limit: f64::INFINITY };
+        let times: Vec<f64> = (0..=40).map(|k| k as f64 * 2.5).collect();
+        let (span, carry) = run(&rigid(), law, &[th0, 0.0], 100.0, &times);
+        assert_eq!(span.bounds, vec![0.0, 100.0]);
+        for (j, &t) in times.iter().enumerate() {
+            let want = (-zeta * w * t).exp() * th0 * ((wd * t).cos() + zeta * w / wd * (wd * t).sin());
+            assert!((span.samples[2 * j] - want).abs() <= 1e-14, "θ({t}) = {} vs {want}", span.samples[2 * j]);
+            let (th, om) = (span.samples[2 * j], span.samples[2 * j + 1]);
+            // Work of the torque = change of kinetic energy ½Jθ̇² (it starts at rest).
+            assert!((span.work[j] - 0.5 * J * om * om).abs() <= 1e-15, "work({t})");
+            assert!((span.torque[j] + kp * th + kd * om).abs() <= 1e-15);
+        }
+        // The torque integral: the wheel holds what the body gained, h = −Jθ̇.
+        assert!((carry.wheel + J * carry.state[1]).abs() <= 1e-14);
+    }
+
+    /// A rigid body far out saturates at once (Γ = −Γ_max) and leaves saturation
+    /// where −k_p θ − k_d θ̇ = −Γ_max on θ = θ₀ − ½aT², θ̇ = −aT (a = Γ_max/J).
+    #[test]
+    fn saturation_ends_where_the_demand_comes_back_to_the_limit() {
+        let (kp, kd, lim, th0) = (4.0, 40.0, 0.01, 0.05);
+        let law = PdLaw { kp, kd, torque_limit: lim, momentum_limit: f64::INFINITY };
+        let (span, _) = run(&rigid(), law, &[th0, 0.0], 60.0, &[]);
+        let a = lim / J;
+        // kp(θ₀ − ½aT²) − kd·aT = lim: ½kp a T² + kd a T − (kp θ₀ − lim) = 0.
+        let (qa, qb, qc) = (0.5 * kp * a, kd * a, -(kp * th0 - lim));
+        let t = (-qb + (qb * qb - 4.0 * qa * qc).sqrt()) / (2.0 * qa);
+        assert!((span.switches[0] - t).abs() <= 1e-9 * t, "{} vs {t}", span.switches[0]);
+        assert_eq!(span.torques[0], -lim);
+    }
+
+    /// Saturated at −Γ_max the wheel fills at Γ_max per second and blocks at H:
+    /// the torque stops (Γ = 0) at t = H/Γ_max, and the wheel never passes H.
+    #[test]
+    fn a_full_wheel_blocks_the_torque() {
+        let (lim, h) = (0.01, 0.05);
+        let law = PdLaw { kp: 4.0, kd: 40.0, torque_limit: lim, momentum_limit: h };
+        let times: Vec<f64> = (0..=600).map(|k| k as f64 * 0.1).collect();
+        let (span, carry) = run(&rigid(), law, &[0.05, 0.0], 60.0, &times);
+        assert!((span.switches[0] - h / lim).abs() <= 1e-9 * h / lim, "{:?}", span.switches);
+        assert_eq!(&span.torques[..2], &[-lim, 0.0]);
+        assert!(carry.wheel <= h * (1.0 + 1e-9));
+        let mut blocked = times.iter().zip(&span.torque).filter(|(t, _)| **t > h / lim && **t < span.bounds[2]);
+        assert!(blocked.clone().count() > 0 && blocked.all(|(_, tq)| *tq == 0.0));
+    }
+
+    /// A three-axis plant and bad laws are refused with the field named.
+    #[test]
+    fn bad_inputs_name_the_field() {
+        let p3 = Plant::new(3, vec![1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0], vec![], vec![], vec![], vec![]);
+        let law = PdLaw { kp: 1.0, kd: 1.0, torque_limit: 1.0, momentum_limit: f64::INFINITY };
+        let p3 = p3.unwrap();
+        let mut c = PdCarry::start(&p3, &[0.0; 6]).unwrap();
+        let err = run_span(&p3, &law, &mut c, 1.0, &RunOptions::default(), 1, &[]).unwrap_err();
+        assert!(err.to_string().contains("single-axis"));
+        for (bad, path) in [
+            (PdLaw { kp: 0.0, ..law }, "kp"),
+            (PdLaw { kd: f64::NAN, ..law }, "kd"),
+            (PdLaw { torque_limit: -1.0, ..law }, "torque_limit"),
+            (PdLaw { momentum_limit: f64::NAN, ..law }, "momentum_limit"),
+        ] {
+            assert!(bad.check().unwrap_err().to_string().contains(path), "{path}");
+        }
+    }
+}
