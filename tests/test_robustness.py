@@ -354,7 +354,7 @@ def test_a_stiff_pd_loop_below_the_refusal_keeps_the_energy_balance():
     # kp = 1e14 N·m/rad (a 4e5 rad/s loop, ε‖F‖₁ = 2.6e-4 of the hub-fixed mode) is
     # accepted: the energy the loop removes is the work its torque did (independent
     # bookkeeping) to the 1e-3 of the hub-fixed mode the refusal guarantees
-    # (measured 1.3e-6; 1e-13 at kp = 1e6).
+    # (measured 1.6e-6; 5e-14 at kp = 1e6).
     sim = flexcraft.simulate(LIGHT, PD(1e14, 1.0), t_end=2.0, x0=(0.0, 0.01), progress=False)
     np.testing.assert_allclose(sim.energy - sim.energy[0], sim.work, rtol=0, atol=1e-3 * sim.energy[0])
     assert sim.work[-1] < 0  # the loop did take energy out

@@ -18,12 +18,16 @@ if not STUB.exists():  # installed non-editable: the stub ships beside the packa
 
 
 def stub_functions() -> dict[str, list[str]]:
+    """Every stubbed function's parameters, and every class's constructor's (without self)."""
     tree = ast.parse(STUB.read_text())
-    return {
-        node.name: [a.arg for a in node.args.args + node.args.kwonlyargs]
-        for node in tree.body
-        if isinstance(node, ast.FunctionDef)
-    }
+    out = {}
+    for node in tree.body:
+        if isinstance(node, ast.FunctionDef):
+            out[node.name] = [a.arg for a in node.args.args + node.args.kwonlyargs]
+        elif isinstance(node, ast.ClassDef):
+            init = [f for f in node.body if isinstance(f, ast.FunctionDef) and f.name == "__init__"]
+            out[node.name] = [a.arg for a in init[0].args.args[1:] + init[0].args.kwonlyargs] if init else []
+    return out
 
 
 def test_every_native_function_is_stubbed_with_its_parameters():

@@ -7,6 +7,8 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from .control import PD, PWPF, Relay
+
 __version__: str
 # Raw elastic coordinates from which solver="auto" takes the structured route.
 STRUCTURED_FROM: int
@@ -120,43 +122,60 @@ def refine(
     solver: str = "auto",
 ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], int]: ...
 
-_Plant = tuple[
-    npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64],
-    npt.NDArray[np.float64], npt.NDArray[np.float64],
-]
+class Plant:
+    """The core's plant (see ``flexcraft.phase.Plant.native``)."""
+
+    def __init__(
+        self,
+        rigid: npt.NDArray[np.float64],
+        omega: npt.NDArray[np.float64],
+        zeta: npt.NDArray[np.float64],
+        input: npt.NDArray[np.float64],
+        output: npt.NDArray[np.float64],
+    ) -> None: ...
+    @property
+    def axes(self) -> int: ...
+    @property
+    def n_modes(self) -> int: ...
+
+class Carry:
+    """Where a closed-loop run stopped, to continue it from."""
+
+    @property
+    def t(self) -> float: ...
+
+class RunOptions:
+    def __init__(
+        self, *, max_segments: int = ..., rel_tol: float = 1e-12, max_switches: int = 1000000, max_iter: int = 1000000
+    ) -> None: ...
 
 def phase_propagate(
-    plant_arrays: _Plant,
+    plant: Plant,
     x0: npt.NDArray[np.float64],
     torques: npt.NDArray[np.float64],
     dt: npt.NDArray[np.float64],
 ) -> dict[str, Any]: ...
 def phase_sample(
-    plant_arrays: _Plant,
+    plant: Plant,
     x0: npt.NDArray[np.float64],
     bounds: npt.NDArray[np.float64],
     torques: npt.NDArray[np.float64],
     t_eval: npt.NDArray[np.float64],
 ) -> npt.NDArray[np.float64]: ...
 def phase_outputs(
-    plant_arrays: _Plant,
+    plant: Plant,
     states: npt.NDArray[np.float64],
     segments: tuple[
         npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64]
     ] | None = None,
 ) -> dict[str, npt.NDArray[np.float64]]: ...
 def control_run(
-    plant_arrays: _Plant,
-    laws: list[tuple[str, list[float]]],
-    x0: npt.NDArray[np.float64],
+    plant: Plant,
+    law: Relay | PWPF | PD,
+    start: npt.NDArray[np.float64] | Carry,
     t_end: float,
     t_eval: npt.NDArray[np.float64] | None = None,
-    *,
-    carry: tuple[float, list[float], list[int], list[float], list[float], int] | None = None,
-    max_segments: int = ...,
-    rel_tol: float = 1e-12,
-    max_switches: int = 1000000,
-    max_iter: int = 1000000,
+    options: RunOptions | None = None,
 ) -> dict[str, Any]: ...
 def control_sweep(
     translation: str,
@@ -169,7 +188,7 @@ def control_sweep(
     columns: list[list[float]],
     points: bool,
     axis: int,
-    law_sets: list[tuple[str, list[float]]],
+    law_sets: list[Relay | PWPF],
     x0: tuple[float, float],
     t_end: float,
     bands: list[float],

@@ -1,6 +1,5 @@
 """The result of a closed-loop run, :class:`Simulation`: time histories,
-totals and the capture verdict (:func:`flexcraft.simulate` makes it; the PD
-route of :mod:`flexcraft._pd` too)."""
+totals and the capture verdict (:func:`flexcraft.simulate` makes it)."""
 
 from __future__ import annotations
 

@@ -185,7 +185,8 @@ impl LinearLoop {
                 pq.push(p * q);
             }
         }
-        let ratio = pq.iter().zip(&pair).map(|(pq, s)| if s.norm() > 0.0 { pq / s } else { C64::new(0.0, 0.0) }).collect();
+        let ratio =
+            pq.iter().zip(&pair).map(|(pq, s)| if s.norm() > 0.0 { pq / s } else { C64::new(0.0, 0.0) }).collect();
         let total: f64 = w.iter().map(|w| w.norm()).sum();
         let cancels = total > CANCEL * state.iter().map(|z| z.abs()).sum::<f64>();
         Amplitudes { w, torque, pair, pq, ratio, cancels }
@@ -264,7 +265,13 @@ impl LinearLoop {
         let mut sum = 0.0;
         for k in 0..=n {
             let y = terms.iter().sum::<C64>().re.abs();
-            sum += y * if k == 0 || k == n { 1.0 } else if k % 2 == 1 { 4.0 } else { 2.0 };
+            sum += y * if k == 0 || k == n {
+                1.0
+            } else if k % 2 == 1 {
+                4.0
+            } else {
+                2.0
+            };
             terms.iter_mut().zip(&step).for_each(|(t, s)| *t *= s);
         }
         length / (3 * n) as f64 * sum

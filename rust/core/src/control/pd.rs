@@ -340,9 +340,9 @@ mod tests {
         (span, carry)
     }
 
-    /// A rigid body under an unsaturated, underdamped PD: θ = e^{−ζωt}(θ₀ cos ω_d t
-    /// + (ζω θ₀/ω_d) sin ω_d t) with ω² = k_p/J, 2ζω = k_d/J; the work is the
-    /// kinetic energy given.
+    /// A rigid body under an unsaturated, underdamped PD (ω² = k_p/J, 2ζω = k_d/J):
+    /// θ = θ₀ e^{−ζωt}(cos ω_d t + (ζω/ω_d) sin ω_d t); the work is the kinetic
+    /// energy given.
     #[test]
     fn a_rigid_linear_loop_is_the_damped_oscillator() {
         let (kp, kd, th0) = (4.0, 16.0, 0.02);
