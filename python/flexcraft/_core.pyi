@@ -7,8 +7,6 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from .control import PD, PWPF, Relay
-
 __version__: str
 # Raw elastic coordinates from which solver="auto" takes the structured route.
 STRUCTURED_FROM: int
@@ -171,7 +169,7 @@ def phase_outputs(
 ) -> dict[str, npt.NDArray[np.float64]]: ...
 def control_run(
     plant: Plant,
-    law: Relay | PWPF | PD,
+    law: Any,  # flexcraft.control.Relay, PWPF or PD
     start: npt.NDArray[np.float64] | Carry,
     t_end: float,
     t_eval: npt.NDArray[np.float64] | None = None,
@@ -188,7 +186,7 @@ def control_sweep(
     columns: list[list[float]],
     points: bool,
     axis: int,
-    law_sets: list[Relay | PWPF],
+    law_sets: list[Any],  # flexcraft.control.Relay or PWPF
     x0: tuple[float, float],
     t_end: float,
     bands: list[float],
