@@ -163,17 +163,22 @@ pub fn phase_outputs<'py>(
     Ok(d)
 }
 
-/// A law parameter: one value for every axis, or one per axis.
+/// A law parameter: one value for every axis, or one per axis; anything the
+/// law's own check took, `numpy.asarray(value, dtype=float)` (e.g. a numeric string).
 pub(crate) struct PerAxis(Vec<f64>);
 
 impl<'a, 'py> FromPyObject<'a, 'py> for PerAxis {
     type Error = PyErr;
 
     fn extract(obj: Borrowed<'a, 'py, PyAny>) -> PyResult<Self> {
-        match obj.extract::<f64>() {
-            Ok(v) => Ok(PerAxis(vec![v])),
-            Err(_) => Ok(PerAxis(obj.extract::<Vec<f64>>()?)),
+        if let Ok(v) = obj.extract::<f64>() {
+            return Ok(PerAxis(vec![v]));
         }
+        let py = obj.py();
+        let dtype = PyDict::new(py);
+        dtype.set_item("dtype", "float64")?;
+        let values = py.import("numpy")?.call_method("asarray", (obj,), Some(&dtype))?.call_method0("ravel")?;
+        Ok(PerAxis(values.extract::<Vec<f64>>()?))
     }
 }
 

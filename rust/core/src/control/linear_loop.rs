@@ -57,7 +57,7 @@ pub(super) struct LinearLoop {
 #[derive(Debug, Clone)]
 pub(super) struct Amplitudes {
     w: Vec<C64>,
-    pub(super) torque: Vec<C64>,
+    torque: Vec<C64>,
     /// Per pair (j, k) of poles, row-major: λ_j + λ_k, p_j q_k and p_j q_k/(λ_j + λ_k) (the work's terms).
     pair: Vec<C64>,
     pq: Vec<C64>,
@@ -333,4 +333,47 @@ fn newton(f: &DMatrix<C64>, lam: &mut C64, x: DVector<C64>) -> DVector<C64> {
     }
     *lam = mu;
     x
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Two flexible modes under PD: the modal form against the matrix
+    /// exponential of F (an independent route), and the work against the
+    /// energy change of the undamped plant (½Jθ̄̇² + Σ ½(η̇² + ω²η²)).
+    #[test]
+    fn the_modal_form_is_the_matrix_exponential_and_the_work_the_energy() {
+        let j = 100.0;
+        let (omega, c) = (vec![0.5, 2.0], vec![(3.0f64 / j).sqrt(), (0.3f64 / j).sqrt()]);
+        let plant = Plant::new(1, vec![1.0 / j], omega.clone(), vec![0.0; 2], c.clone(), c.clone()).unwrap();
+        let (kp, kd) = (5.0, 40.0);
+        let lin = LinearLoop::new(&plant, kp, kd).unwrap();
+        let z0 = [0.02, -1e-3, 0.01, 0.0, 0.0, 2e-3];
+        let amp = lin.amplitudes(&z0);
+        assert!(!amp.cancels);
+        let mut f = DMatrix::<f64>::zeros(6, 6);
+        let g = [kp, kd, kp * c[0], kd * c[0], kp * c[1], kd * c[1]];
+        let b = [0.0, 1.0 / j, 0.0, c[0], 0.0, c[1]];
+        f[(0, 1)] = 1.0;
+        for i in 0..2 {
+            f[(2 + 2 * i, 3 + 2 * i)] = 1.0;
+            f[(3 + 2 * i, 2 + 2 * i)] = -omega[i] * omega[i];
+        }
+        let f = DMatrix::from_fn(6, 6, |r, col| f[(r, col)] - b[r] * g[col]);
+        let energy = |z: &[f64]| {
+            0.5 * j * z[1] * z[1]
+                + (0..2).map(|i| 0.5 * (z[3 + 2 * i].powi(2) + (omega[i] * z[2 + 2 * i]).powi(2))).sum::<f64>()
+        };
+        let mut z = [0.0; 6];
+        for t in [0.0, 0.7, 3.0, 12.5, 40.0] {
+            let work = lin.at(&z0, &amp, t, &mut z);
+            let want = (&f * t).exp() * DVector::from_column_slice(&z0);
+            for (r, (got, want)) in z.iter().zip(want.iter()).enumerate() {
+                assert!((got - want).abs() <= 1e-13, "z[{r}]({t}) = {got} vs {want}");
+            }
+            assert!((work - (energy(&z) - energy(&z0))).abs() <= 1e-12 * energy(&z0), "work({t})");
+            assert!((lin.torque(&z) + g.iter().zip(&z).map(|(g, z)| g * z).sum::<f64>()).abs() <= 1e-18);
+        }
+    }
 }
