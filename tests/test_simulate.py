@@ -195,6 +195,12 @@ def test_bad_arguments():
         simulate(FLEX, "relay", t_end=1.0)
     with pytest.raises(ModelError, match="x0"):
         simulate(FLEX, OpenLoop(1.0), t_end=1.0, x0=[1.0, 2.0, 3.0])
+    # PD runs on one axis: a three-axis model is refused with the way out, whether
+    # its gains are scalars or one per axis.
+    three = flexcraft.modal_model(flexcraft.examples.load("eo_smallsat"), axis=None)
+    for law in (PD(1.0, 1.0), PD([1.0, 2.0, 3.0], 1.0)):
+        with pytest.raises(ModelError, match="^law: PD runs on a single-axis model; for three axes use Sampled"):
+            simulate(three, law, t_end=1.0, progress=False)
 
 
 # -- long runs: chunks, progress, Ctrl-C ---------------------------------------------------

@@ -280,13 +280,13 @@ pub(crate) fn axis_law(law: &OnOffLaw, a: usize, m: usize) -> PyResult<AxisLaw> 
     })
 }
 
-/// The core PD law of a one-axis plant.
-fn pd_law(p: &PdFields) -> PyResult<PdLaw> {
-    let momentum_limit = p.momentum_limit.as_ref().map_or(Ok(f64::INFINITY), |h| h.at("momentum_limit", 0, 1))?;
+/// The core PD law of axis 0 of `m` (the core refuses m > 1 with the reason).
+fn pd_law(p: &PdFields, m: usize) -> PyResult<PdLaw> {
+    let momentum_limit = p.momentum_limit.as_ref().map_or(Ok(f64::INFINITY), |h| h.at("momentum_limit", 0, m))?;
     Ok(PdLaw {
-        kp: p.kp.at("kp", 0, 1)?,
-        kd: p.kd.at("kd", 0, 1)?,
-        torque_limit: p.torque_limit.at("torque_limit", 0, 1)?,
+        kp: p.kp.at("kp", 0, m)?,
+        kd: p.kd.at("kd", 0, m)?,
+        torque_limit: p.torque_limit.at("torque_limit", 0, m)?,
         momentum_limit,
     })
 }
@@ -395,7 +395,7 @@ pub fn control_run<'py>(
             Carried::OnOff(c)
         }
         (Law::Pd(law), Carried::Pd(mut c)) => {
-            let law = pd_law(&law)?;
+            let law = pd_law(&law, p.axes)?;
             let span =
                 py.detach(|| pd::run_span(p, &law, &mut c, t_end, &opts, max_segments, &te)).map_err(to_py_err)?;
             d.set_item("bounds", span.bounds.into_pyarray(py))?;
