@@ -429,9 +429,11 @@ def test_the_native_module_takes_any_flat_description(kinds, offsets, params, fi
     if fit and offsets:
         params = (params + [1.0] * 90)[: max(offsets[-1], 0)]
     offs, par = np.array(offsets, dtype=np.int64), np.array(params, dtype=float)
-    call(_core.lagrange_model, translation, kinds, offs, par, False)
-    call(_core.modal, translation, kinds, offs, par, 1e-9)
-    call(_core.structured_modal, translation, kinds, offs, par, 1e-9)
+    craft = call(_core.Craft, translation, kinds, offs, par, nan_check=False)
+    if craft is not None:
+        call(_core.lagrange_model, craft, False)
+        call(_core.modal, craft, 1e-9)
+        call(_core.structured_modal, craft, 1e-9)
 
 
 # -- the command line ------------------------------------------------------------------------

@@ -17,8 +17,7 @@ from flexcraft import ModelError, Spacecraft, _core
 
 
 def _raw(sc, solver, shapes=False):
-    flat = sc.flatten()
-    return _core.structured_modal(flat.translation, list(flat.kinds), flat.offsets, flat.params, 1e-9, solver, shapes)
+    return _core.structured_modal(sc.native(), 1e-9, solver, shapes)
 
 
 def assert_same(sc):

@@ -2,10 +2,15 @@
 typed Python API of the flexcraft package."""
 
 from collections.abc import Callable, Mapping
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import numpy.typing as npt
+
+if TYPE_CHECKING:  # the option objects the bindings read by attribute (they import this module)
+    from ._loop_spec import Closing, LoopSpec
+    from ._native import Chunks, Criterion, RefineTasks, Runs, Tolerances
+    from ._sweep import SweepSpec
 
 __version__: str
 # Raw elastic coordinates from which solver="auto" takes the structured route.
@@ -18,106 +23,47 @@ PERPENDICULAR_RTOL: float
 # Largest number of finite elements of one beam.
 BEAM_MAX_ELEMENTS: int
 
+class Craft:
+    """The core's checked description of one spacecraft (``Spacecraft.native()``)."""
+
+    def __init__(
+        self,
+        translation: str,
+        kinds: list[str],
+        offsets: npt.NDArray[np.int64],
+        params: npt.NDArray[np.float64],
+    ) -> None: ...
+    @property
+    def translation(self) -> str: ...
+    def with_translation(self, translation: str) -> Craft: ...
+
 def layout() -> dict[str, list[tuple[str, list[int]]]]: ...
-def lagrange_model(
-    translation: str,
-    kinds: list[str],
-    offsets: npt.NDArray[np.int64],
-    params: npt.NDArray[np.float64],
-    condensed: bool = False,
-) -> dict[str, Any]: ...
-def modal(
-    translation: str,
-    kinds: list[str],
-    offsets: npt.NDArray[np.int64],
-    params: npt.NDArray[np.float64],
-    cluster_tol: float = 1e-9,
-) -> dict[str, Any]: ...
+def lagrange_model(craft: Craft, condensed: bool = False) -> dict[str, Any]: ...
+def modal(craft: Craft, cluster_tol: float = 1e-9) -> dict[str, Any]: ...
 def structured_modal(
-    translation: str,
-    kinds: list[str],
-    offsets: npt.NDArray[np.int64],
-    params: npt.NDArray[np.float64],
-    cluster_tol: float = 1e-9,
-    solver: str = "auto",
-    shapes: bool = True,
+    craft: Craft, cluster_tol: float = 1e-9, solver: str = "auto", shapes: bool = True
 ) -> dict[str, Any]: ...
 def transfer_polynomials(
     omega: npt.NDArray[np.float64], k: npt.NDArray[np.float64], rigid_gain: float
 ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
 def structure_polynomials(
-    translation: str,
-    kinds: list[str],
-    offsets: npt.NDArray[np.int64],
-    params: npt.NDArray[np.float64],
-    axis: int,
+    craft: Craft, axis: int
 ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], float]: ...
 def partial_fractions(
-    c: npt.NDArray[np.float64],
-    d: npt.NDArray[np.float64],
-    *,
-    cluster_tol: float,
-    precision: float,
-    rtol: float,
-    k_tol: float,
+    c: npt.NDArray[np.float64], d: npt.NDArray[np.float64], tolerances: Tolerances
 ) -> dict[str, Any]: ...
 def transfer_function_modes(
-    num: npt.NDArray[np.float64],
-    den: npt.NDArray[np.float64],
-    *,
-    odd_tol: float,
-    cluster_tol: float,
-    precision: float,
-    rtol: float,
-    k_tol: float,
+    num: npt.NDArray[np.float64], den: npt.NDArray[np.float64], odd_tol: float, tolerances: Tolerances
 ) -> dict[str, Any]: ...
 def portrait(
-    translation: str,
-    kinds: list[str],
-    offsets: npt.NDArray[np.int64],
-    params: npt.NDArray[np.float64],
-    targets: list[list[int]],
-    scales: list[list[float]],
-    names: list[str],
-    columns: list[list[float]],
-    points: bool,
-    axes: list[int],
+    craft: Craft,
+    sweep: SweepSpec,
+    criterion: Criterion,
     allocate: Callable[[int], Mapping[str, npt.NDArray[Any]]],
-    done: Callable[[int, int], Any],
-    *,
-    f: float = 1.0,
-    reference_time: float = 1.0,
-    track: int | None = None,
-    mac_min: float = 0.8,
-    cluster_tol: float = 1e-9,
-    chunk: int = 2048,
-    threads: int | None = None,
-    solver: str = "auto",
-    start: int = 0,
+    chunks: Chunks,
 ) -> tuple[list[int], int]: ...
 def refine(
-    translation: str,
-    kinds: list[str],
-    offsets: npt.NDArray[np.int64],
-    params: npt.NDArray[np.float64],
-    targets: list[list[int]],
-    scales: list[list[float]],
-    names: list[str],
-    what: str,
-    points: npt.NDArray[np.float64],
-    quantity_name: str,
-    ranks: npt.NDArray[np.int64],
-    tol: npt.NDArray[np.float64],
-    *,
-    ends: npt.NDArray[np.float64] | None = None,
-    axis: int = 0,
-    follow: str = "frequency",
-    f: float = 1.0,
-    reference_time: float = 1.0,
-    mac_min: float = 0.8,
-    cluster_tol: float = 1e-9,
-    threads: int | None = None,
-    solver: str = "auto",
+    craft: Craft, sweep: SweepSpec, criterion: Criterion, tasks: RefineTasks, *, threads: int | None = None
 ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], int]: ...
 
 class Plant:
@@ -176,84 +122,20 @@ def control_run(
     options: RunOptions | None = None,
 ) -> dict[str, Any]: ...
 def control_sweep(
-    translation: str,
-    kinds: list[str],
-    offsets: npt.NDArray[np.int64],
-    params: npt.NDArray[np.float64],
-    targets: list[list[int]],
-    scales: list[list[float]],
-    names: list[str],
-    columns: list[list[float]],
-    points: bool,
+    craft: Craft,
+    sweep: SweepSpec,
     axis: int,
+    damping: float,
     law_sets: list[Any],  # flexcraft.control.Relay or PWPF
-    x0: tuple[float, float],
-    t_end: float,
-    bands: list[float],
-    *,
-    damping: float = 0.0,
-    samples: int = 2001,
-    rel_tol: float = 1e-12,
-    max_switches: int = 1000000,
-    cluster_tol: float = 1e-9,
-    threads: int | None = None,
+    runs: Runs,
 ) -> dict[str, Any]: ...
-
-_Roots = tuple[list[float], list[float]]
-
-def loop_analyse(
-    inertia: float,
-    rigid_gain: float,
-    omega: list[float],
-    k: list[float],
-    damping: list[float],
-    gain: float,
-    zeros: _Roots,
-    poles: _Roots,
-    *,
-    sample_time: float | None = None,
-    delay: float = 0.0,
-    actuator_lag: float = 0.0,
-    sensor_lag: float = 0.0,
-) -> dict[str, Any]: ...
-def loop_response(
-    inertia: float,
-    rigid_gain: float,
-    omega: list[float],
-    k: list[float],
-    damping: list[float],
-    gain: float,
-    zeros: _Roots,
-    poles: _Roots,
-    frequencies: list[float],
-    *,
-    sample_time: float | None = None,
-    delay: float = 0.0,
-    actuator_lag: float = 0.0,
-    sensor_lag: float = 0.0,
-) -> tuple[list[float], list[float]]: ...
+def loop_analyse(spec: LoopSpec) -> dict[str, Any]: ...
+def loop_response(spec: LoopSpec, frequencies: list[float]) -> tuple[list[float], list[float]]: ...
 def loop_portrait(
-    translation: str,
-    kinds: list[str],
-    offsets: npt.NDArray[np.int64],
-    params: npt.NDArray[np.float64],
-    targets: list[list[int]],
-    scales: list[list[float]],
-    names: list[str],
-    columns: list[list[float]],
-    points: bool,
+    craft: Craft,
+    sweep: SweepSpec,
     axis: int,
     damping: list[float],
-    gain: float,
-    zeros: _Roots,
-    poles: _Roots,
-    done: Callable[[int, int], Any],
-    *,
-    sample_time: float | None = None,
-    delay: float = 0.0,
-    actuator_lag: float = 0.0,
-    sensor_lag: float = 0.0,
-    chunk: int = 4096,
-    threads: int | None = None,
-    cluster_tol: float = 1e-9,
+    closing: Closing,
+    chunks: Chunks,
 ) -> dict[str, npt.NDArray[Any]]: ...

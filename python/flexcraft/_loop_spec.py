@@ -40,14 +40,11 @@ def lag(value: Any, name: str) -> float:
 
 
 @dataclass(frozen=True)
-class LoopSpec:
-    """Everything the core needs for one loop (SI units; roots in s or z)."""
+class Closing:
+    """The loop around the plant of one axis: the controller in zero-pole-gain form
+    (roots in s, or in z when sampled), the sample time, the computation delay and
+    the lags (all s). The core reads it by attribute."""
 
-    inertia: float
-    rigid_gain: float
-    omega: np.ndarray
-    k: np.ndarray
-    damping: np.ndarray
     gain: float
     zeros: np.ndarray
     poles: np.ndarray
@@ -57,41 +54,47 @@ class LoopSpec:
     sensor_lag: float
 
     @classmethod
+    def build(cls, controller: Any, *, sample_time: Any, delay: Any, sensor_lag: Any, actuator_lag: Any) -> Closing:
+        t = None if sample_time is None else _inputs.number(sample_time, "sample_time", "> 0")
+        d = _inputs.number(delay, "delay", ">= 0")
+        gain, zeros, poles, t = zpk_of(controller, t)
+        return cls(gain=gain, zeros=np.asarray(zeros, complex), poles=np.asarray(poles, complex), sample_time=t,
+                   delay=d, actuator_lag=lag(actuator_lag, "actuator_lag"), sensor_lag=lag(sensor_lag, "sensor_lag"))
+
+
+@dataclass(frozen=True)
+class LoopSpec:
+    """Everything the core needs for one loop (SI units): the plant of one axis
+    and the loop closing it. The core reads it by attribute."""
+
+    inertia: float
+    rigid_gain: float
+    omega: np.ndarray
+    k: np.ndarray
+    damping: np.ndarray
+    closing: Closing
+
+    @classmethod
     def build(cls, model: Any, controller: Any, *, damping: Any, sample_time: Any, delay: Any,
               sensor_lag: Any, actuator_lag: Any) -> LoopSpec:
         if getattr(model, "axis", None) is None or not hasattr(model, "omega"):
             raise ModelError("model", "needs a single-axis ModalModel (modal_model(sc, axis='x'|'y'|'z'))")
-        t = None if sample_time is None else _inputs.number(sample_time, "sample_time", "> 0")
-        d = _inputs.number(delay, "delay", ">= 0")
-        gain, zeros, poles, t = zpk_of(controller, t)
+        closing = Closing.build(controller, sample_time=sample_time, delay=delay, sensor_lag=sensor_lag,
+                                actuator_lag=actuator_lag)
         return cls(
             inertia=float(model.inertia), rigid_gain=float(model.rigid_gain),
             omega=np.asarray(model.omega, float), k=np.asarray(model.k, float),
-            damping=damping_array(damping, model.n_modes), gain=gain, zeros=zeros, poles=poles,
-            sample_time=t, delay=d, actuator_lag=lag(actuator_lag, "actuator_lag"),
-            sensor_lag=lag(sensor_lag, "sensor_lag"),
+            damping=damping_array(damping, model.n_modes), closing=closing,
         )
 
-    def controller_args(self) -> tuple[float, tuple[list[float], list[float]], tuple[list[float], list[float]]]:
-        """gain, (re, im) of the zeros, (re, im) of the poles."""
-        return (self.gain, (self.zeros.real.tolist(), self.zeros.imag.tolist()),
-                (self.poles.real.tolist(), self.poles.imag.tolist()))
-
-    def options(self) -> dict[str, Any]:
-        return {"sample_time": self.sample_time, "delay": self.delay, "actuator_lag": self.actuator_lag,
-                "sensor_lag": self.sensor_lag}
-
-    def model_args(self) -> tuple[float, float, list[float], list[float], list[float]]:
-        return self.inertia, self.rigid_gain, self.omega.tolist(), self.k.tolist(), self.damping.tolist()
-
     def analyse(self) -> dict[str, Any]:
-        return _core.loop_analyse(*self.model_args(), *self.controller_args(), **self.options())
+        return _core.loop_analyse(self)
 
     def response(self, frequencies: Any) -> np.ndarray:
         """L at ``frequencies`` (rad/s, > 0; below π/T when sampled): complex ndarray of the same shape."""
         w = _inputs.finite_array(frequencies, "frequencies")
-        if np.any(w <= 0) or (self.sample_time is not None and np.any(w > np.pi / self.sample_time)):
+        t = self.closing.sample_time
+        if np.any(w <= 0) or (t is not None and np.any(w > np.pi / t)):
             raise ModelError("frequencies", "must be > 0 (and ≤ π/T when sampled)")
-        re, im = _core.loop_response(*self.model_args(), *self.controller_args(), np.ravel(w).tolist(),
-                                     **self.options())
+        re, im = _core.loop_response(self, np.ravel(w).tolist())
         return (np.asarray(re) + 1j * np.asarray(im)).reshape(w.shape)

@@ -12,8 +12,9 @@ import numpy as np
 
 from . import _core, _inputs
 from ._linear_controller import zpk_of
-from ._loop_spec import lag
+from ._loop_spec import Closing, lag
 from ._margin_io import ARRAYS, DTYPES
+from ._native import Chunks
 from ._portrait_io import Store
 from ._run_key import run_key
 from ._sweep import SweepSpec
@@ -69,16 +70,10 @@ def solve(sc: Spacecraft, spec: SweepSpec, lp: Loop, *, chunk: int, threads: int
     """The core over ``spec``'s grid: every array flat in row-major grid order
     (per-mode ones (n, n_modes)), stored dtypes; ``done(start, count)`` after each
     of the core's chunks."""
-    flat = sc.flatten()
-    zeros, poles = np.asarray(lp.zeros, dtype=complex), np.asarray(lp.poles, dtype=complex)
-    raw = _core.loop_portrait(
-        _inputs.translation(lp.translation, flat.translation), list(flat.kinds), flat.offsets, flat.params,
-        [list(i) for i in spec.indices], [list(s) for s in spec.scales], list(spec.paths),
-        [c.tolist() for c in spec.columns], spec.points, lp.axis, list(lp.damping), lp.gain,
-        (zeros.real.tolist(), zeros.imag.tolist()), (poles.real.tolist(), poles.imag.tolist()),
-        done if done is not None else (lambda start, count: None), sample_time=lp.sample_time, delay=lp.delay,
-        actuator_lag=lp.actuator_lag, sensor_lag=lp.sensor_lag, chunk=chunk, threads=threads,
-        cluster_tol=spec.cluster_tol)
+    closing = Closing(lp.gain, np.asarray(lp.zeros, dtype=complex), np.asarray(lp.poles, dtype=complex),
+                      lp.sample_time, lp.delay, lp.actuator_lag, lp.sensor_lag)
+    raw = _core.loop_portrait(sc.native(lp.translation), spec, lp.axis, list(lp.damping), closing,
+                              Chunks(done, chunk, threads))
     return {name: np.asarray(raw[name]).astype(DTYPES[name], copy=False) for name in ARRAYS}
 
 

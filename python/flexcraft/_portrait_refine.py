@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from . import _core, _inputs
+from ._native import Criterion, RefineTasks
 from ._sweep import SweepSpec, resolved
 from .boundaries import Field
 from .errors import FlexcraftError, ModelError
@@ -101,15 +102,10 @@ def _call(p: Any, what: str, points: np.ndarray, quantity: str, ranks: np.ndarra
     sc = p.spacecraft
     if sc is None:
         raise ModelError("spacecraft", "refining needs the portrait's spacecraft (this one was saved without it)")
-    flat = sc.flatten()
-    spec = sweep_of(p)
+    tasks = RefineTasks(what, points, quantity, ranks, tol, ends, follow)
     try:
-        pos, val, solves = _core.refine(
-            _inputs.translation(p.translation, flat.translation), list(flat.kinds), flat.offsets, flat.params,
-            [list(i) for i in spec.indices], [list(s) for s in spec.scales], list(spec.paths), what,
-            np.ascontiguousarray(points, dtype=float), quantity, np.ascontiguousarray(ranks, dtype=np.int64),
-            np.ascontiguousarray(tol, dtype=float), ends=None if ends is None else np.ascontiguousarray(ends, dtype=float),
-            axis=axis, follow=follow, f=p.f, reference_time=p.reference_time)
+        pos, val, solves = _core.refine(sc.native(p.translation), sweep_of(p), Criterion.of(axis, p.f, p.reference_time),
+                                        tasks)
     except FlexcraftError as err:
         err.add_note(f"while refining {quantity} {'zeros' if what == 'roots' else 'minima'} between the grid "
                      f"points of {' × '.join(p.dims)}: a point between two grid points failed")

@@ -33,6 +33,7 @@ import numpy as np
 from . import _core, _inputs
 from .control import PWPF, Relay
 from .errors import ModelError
+from ._native import Runs
 from ._progress import Progress
 from ._sweep import SweepSpec, label, sweep_spec
 
@@ -238,7 +239,7 @@ def sweep_closed_loop(
     if bands and bands[0] <= 0:
         raise ModelError("band", f"must be > 0 rad, got {bands[0]}")
     chunk = _inputs.whole(chunk, "chunk")
-    flat = sc.flatten()
+    craft = sc.native(translation)
     # The structural grid as explicit points (the core's row-major order), so that it
     # runs in chunks: every run is independent, so the chunks give the same numbers.
     pts = np.array(list(itertools.product(*spec.columns)) if not spec.points else list(zip(*spec.columns)),
@@ -252,14 +253,11 @@ def sweep_closed_loop(
         for lo in range(0, n_pts, per):
             rows: dict[str, list[Any]] = {}
             for l0 in range(0, len(laws), law_per):
-                cols = [pts[lo : lo + per, j].tolist() for j in range(len(spec.paths))]
-                raw = _core.control_sweep(
-                    _inputs.translation(translation, flat.translation), list(flat.kinds), flat.offsets,
-                    flat.params, [list(i) for i in spec.indices], [list(s) for s in spec.scales], list(spec.paths),
-                    cols, True, ax,
-                    laws[l0 : l0 + law_per], (float(start[0]), float(start[1])), t_end, bands[l0 : l0 + law_per],
-                    damping=damping, samples=samples, max_switches=max_switches, threads=threads,
-                )
+                block = dataclasses.replace(spec, columns=tuple(pts[lo : lo + per, j] for j in range(len(spec.paths))),
+                                            points=True, track=None)
+                runs = Runs((float(start[0]), float(start[1])), t_end, tuple(bands[l0 : l0 + law_per]), samples,
+                            max_switches=max_switches, threads=threads)
+                raw = _core.control_sweep(craft, block, ax, damping, laws[l0 : l0 + law_per], runs)
                 for k, v in raw.items():
                     rows.setdefault(k, []).append(np.array(v, dtype=object) if k == "error" else v)
                 bar.update(min(lo + per, n_pts) * len(laws) if n_pts > 1 else min(l0 + law_per, len(laws)))

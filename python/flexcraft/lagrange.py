@@ -61,11 +61,10 @@ def lagrange_model(sc: Any, *, translation: str | None = None, condensed: bool =
     LagrangeModel
     """
     sc = _inputs.spacecraft(sc)
-    flat = sc.flatten()
-    trans = _inputs.translation(translation, flat.translation)
+    craft = sc.native(translation)
     if not isinstance(condensed, bool):
         raise ModelError("condensed", f"must be True or False, got {condensed!r}")
-    raw = _core.lagrange_model(trans, list(flat.kinds), flat.offsets, flat.params, condensed)
+    raw = _core.lagrange_model(craft, condensed)
     return LagrangeModel(
         mass=raw["mass"],
         stiffness=raw["stiffness"],

@@ -278,7 +278,7 @@ def loop_analysis(
     gm_i = int(np.argmin(np.abs(gm[:, 0]))) if gm.size else None
     pm_i = int(np.argmin(np.abs(pm[:, 0]))) if pm.size else None
     wd = spec.omega * np.sqrt(1 - spec.damping**2)
-    aliased = wd if spec.sample_time is None else _alias(wd, spec.sample_time)
+    aliased = wd if spec.closing.sample_time is None else _alias(wd, spec.closing.sample_time)
     return LoopAnalysis(
         stable=bool(r["stable"]),
         closed_loop_poles=np.asarray(r["poles"][0]) + 1j * np.asarray(r["poles"][1]),
@@ -298,7 +298,7 @@ def loop_analysis(
         mode_cl_pole=np.asarray(r["mode_pole"][0]) + 1j * np.asarray(r["mode_pole"][1]),
         mode_cl_frequency=np.asarray(r["mode_cl_frequency"]),
         mode_cl_damping=np.asarray(r["mode_cl_damping"]),
-        sample_time=spec.sample_time, delay=spec.delay, damping=spec.damping,
+        sample_time=spec.closing.sample_time, delay=spec.closing.delay, damping=spec.damping,
         name=str(getattr(model, "name", "")), axis=str(model.axis), spec=spec,
     )
 

@@ -129,7 +129,8 @@ def _stiffness_on_displacements(x: np.ndarray) -> np.ndarray:
     """
     params = _FLAT.params.copy()
     params[_AT:_AT + 13] = x
-    k = _core.lagrange_model("locked", list(_FLAT.kinds), _FLAT.offsets, params, False)["stiffness"][3:, 3:]
+    craft = _core.Craft("locked", list(_FLAT.kinds), _FLAT.offsets, params)
+    k = _core.lagrange_model(craft, False)["stiffness"][3:, 3:]
     r1, r2, r3, r4 = x[4:8]
     l = r1 + r2
     t4 = np.array([[r1, 0, 0, 0], [l, r2, 0, 0], [l, r2, r3, 0], [l, r2, 0, r4]])

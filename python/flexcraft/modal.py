@@ -98,20 +98,19 @@ def modal_model(
     """
     sc = _inputs.spacecraft(sc)
     ax = _inputs.axis_index(axis)
-    flat = sc.flatten()
-    trans = _inputs.translation(translation, flat.translation)
+    craft = sc.native(translation)
     cluster_tol = _inputs.fraction(cluster_tol, "cluster_tol", below_one=True)
     solver = _inputs.solver(solver)
     if method == "partial_fraction":
         if ax is None:
             raise ModelError("method", "the partial-fraction route is per axis: give axis='x', 'y' or 'z'")
-        return structure_modal_model(sc, ax, trans, cluster_tol)
+        return structure_modal_model(sc, ax, craft.translation, cluster_tol)
     if method != "eigen":
         raise ModelError("method", f"must be 'eigen' or 'partial_fraction', got {method!r}")
     if solver == "dense":
-        raw = _core.modal(trans, list(flat.kinds), flat.offsets, flat.params, cluster_tol)
+        raw = _core.modal(craft, cluster_tol)
     else:
-        raw = _core.structured_modal(trans, list(flat.kinds), flat.offsets, flat.params, cluster_tol, solver, False)
+        raw = _core.structured_modal(craft, cluster_tol, solver, False)
     clusters = tuple((int(a), int(b)) for a, b in raw["clusters"])
     _check_frequencies(sc, raw["omega"])
     if ax is None:
@@ -124,7 +123,7 @@ def modal_model(
             mechanism_k=raw["axis_mechanism_k"].T.copy(),
             mechanism_participation=raw["mechanisms"][:3].T.copy(),
             clusters=clusters,
-            translation=trans,
+            translation=craft.translation,
             name=sc.name,
         )
     return ModalModel(
@@ -136,6 +135,6 @@ def modal_model(
         mechanism_k=raw["axis_mechanism_k"][ax].copy(),
         mechanism_participation=np.sqrt(raw["axis_mechanism_k"][ax] / raw["axis_inertia"][ax]),
         clusters=clusters,
-        translation=trans,
+        translation=craft.translation,
         name=sc.name,
     )

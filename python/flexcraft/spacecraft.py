@@ -36,7 +36,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from flexcraft import _fe_sources, _modal_table, _plausibility, paths
+from flexcraft import _core, _fe_sources, _modal_table, _plausibility, paths
 from flexcraft._atomic import write_bytes
 from flexcraft._display import Displayed, Report
 from flexcraft._toml_text import toml_table
@@ -600,7 +600,7 @@ class Spacecraft(Displayed):
         return Report(title, ["element", "kind", "mass (kg)", "coordinates"], rows)
 
     def flatten(self) -> FlatDescription:
-        """The flat description handed to the Rust core, laid out as :data:`LAYOUT`.
+        """The flat description the Rust core is built from (:meth:`native`), laid out as :data:`LAYOUT`.
 
         Computed once per (immutable) spacecraft; the arrays are read-only.
         """
@@ -611,6 +611,35 @@ class Spacecraft(Displayed):
         # Frozen dataclass: cache through __dict__, as functools.cached_property does.
         self.__dict__["_flat"] = flat
         return flat
+
+    def native(self, translation: str | None = None) -> _core.Craft:
+        """The Rust core's checked description of this spacecraft, as every native call takes it.
+
+        Built once from :meth:`flatten` and cached, like it, on the (immutable)
+        spacecraft; the other translation shares its parameters.
+
+        Parameters
+        ----------
+        translation : {"free", "locked"}, optional
+            Overrides the spacecraft's own :attr:`translation`.
+
+        Returns
+        -------
+        flexcraft._core.Craft
+
+        Raises
+        ------
+        ModelError
+            For a translation other than "free" or "locked".
+        """
+        trans = self.translation if translation is None else v.choice(translation, "translation", TRANSLATIONS)
+        crafts = self.__dict__.setdefault("_native", {})
+        if trans not in crafts:
+            if self.translation not in crafts:
+                flat = self.flatten()
+                crafts[self.translation] = _core.Craft(flat.translation, list(flat.kinds), flat.offsets, flat.params)
+            crafts[trans] = crafts[self.translation].with_translation(trans)
+        return crafts[trans]
 
     def _flatten(self) -> FlatDescription:
         pairs = self.elements()

@@ -53,6 +53,7 @@ from typing import Any
 import numpy as np
 
 from . import _core, _inputs
+from ._native import Tolerances
 from ._validate import string
 from .errors import ModelError
 from ._modal_model import ModalModel
@@ -373,10 +374,10 @@ def modal_from_transfer_function(
     if inertia is not None and not (_inputs.finite_array(inertia, "inertia", ndim=0) > 0):
         raise ModelError("inertia", f"must be finite and > 0 kg·m², got {inertia!r}")
     name = string(name, "name")
-    tols = {key: _inputs.number(value, key) for key, value in
-            (("odd_tol", odd_tol), ("cluster_tol", cluster_tol), ("precision", precision), ("rtol", rtol),
-             ("k_tol", k_tol))}
-    raw = _core.transfer_function_modes(_coefficients(num, "num"), _coefficients(den, "den"), **tols)
+    odd = _inputs.number(odd_tol, "odd_tol")
+    tols = Tolerances(*(_inputs.number(value, key) for key, value in
+                        (("cluster_tol", cluster_tol), ("precision", precision), ("rtol", rtol), ("k_tol", k_tol))))
+    raw = _core.transfer_function_modes(_coefficients(num, "num"), _coefficients(den, "den"), odd, tols)
     gain = float(raw["rigid_gain"])
     if input == "torque":
         j = 1.0 / gain if inertia is None else float(inertia)
@@ -385,7 +386,7 @@ def modal_from_transfer_function(
         gain *= j
     else:
         j = 1.0 if inertia is None else float(inertia)
-    return _model(raw, gain, j, name=name, axis=None, translation="unknown", precision=tols["precision"])
+    return _model(raw, gain, j, name=name, axis=None, translation="unknown", precision=tols.precision)
 
 
 def _model(raw: dict, gain: float, inertia: float, *, name: str, axis: str | None, translation: str,
@@ -440,10 +441,9 @@ def structure_modal_model(sc: Any, axis: int, translation: str, cluster_tol: flo
     -------
     PartialFractionModel
     """
-    flat = sc.flatten()
-    c_u, d_u, inertia = _core.structure_polynomials(translation, list(flat.kinds), flat.offsets, flat.params, axis)
+    c_u, d_u, inertia = _core.structure_polynomials(sc.native(translation), axis)
     precision = 2.0**-53
-    raw = _core.partial_fractions(c_u, d_u, cluster_tol=cluster_tol, precision=precision, rtol=1e-6, k_tol=1e-6)
+    raw = _core.partial_fractions(c_u, d_u, Tolerances(cluster_tol, precision, rtol=1e-6, k_tol=1e-6))
     return _model(raw, float(raw["rigid_gain"]), float(inertia), name=sc.name, axis=_inputs.AXES[axis],
                   translation=translation, precision=precision)
 

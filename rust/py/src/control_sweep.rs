@@ -2,57 +2,61 @@
 //! closed-loop runs over a portrait grid of the spacecraft (single axis) and a
 //! list of law parameter sets, with the GIL released.
 
-use crate::convert::{description, modal_options, sweep_grid};
+use crate::convert::SweepSpec;
+use crate::craft::Craft;
 use crate::errors::{to_py_err, ModelError};
 use crate::phase::{axis_law, OnOffLaw};
 use flexcraft_core::control::{grid_plants, run_many, AxisLaw, RunOptions, Settle};
 use flexcraft_core::phase::EventOptions;
 use flexcraft_core::portrait::Workers;
 use numpy::ndarray::{Array2, Array3};
-use numpy::{IntoPyArray, PyReadonlyArray1};
+use numpy::IntoPyArray;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-/// Run every law set on the plant of every grid point.
+/// `flexcraft._native.Runs`: how every closed-loop run of a sweep goes: from
+/// (α, α̇) = `x0` (rad, rad/s), flexure at rest, to `t_end` (s); law set j
+/// settled within `bands[j]` (rad) on `samples` equally spaced times; event
+/// tolerance `rel_tol`, at most `max_switches` switches; `threads` workers.
+#[derive(FromPyObject)]
+pub struct Runs {
+    #[pyo3(attribute)]
+    x0: (f64, f64),
+    #[pyo3(attribute)]
+    t_end: f64,
+    #[pyo3(attribute)]
+    bands: Vec<f64>,
+    #[pyo3(attribute)]
+    samples: usize,
+    #[pyo3(attribute)]
+    rel_tol: f64,
+    #[pyo3(attribute)]
+    max_switches: usize,
+    #[pyo3(attribute)]
+    threads: Option<usize>,
+}
+
+/// Run every law set on the plant of every point of `sweep` (no paths: the
+/// base spacecraft alone) about `axis`, with modal damping ratio `damping`.
 ///
-/// `targets`, `scales`, `names`, `columns`, `points` describe the structural
-/// grid as for `portrait` (empty targets: the base spacecraft alone);
-/// `law_sets[j]` is one `control.Relay` or `PWPF` law, settled within `bands[j]` (rad)
-/// on `samples` equally spaced times. Returns arrays of shape
+/// `law_sets[j]` is one `control.Relay` or `PWPF` law. Returns arrays of shape
 /// (n_laws, n_points): `impulse`, `firings`, `last_switch`, `settling`,
 /// `modal_energy` (…, n_modes), and `error` (a list of lists of messages,
 /// empty where the run succeeded).
 #[pyfunction]
-#[pyo3(signature = (translation, kinds, offsets, params, targets, scales, names, columns, points, axis, law_sets,
-    x0, t_end, bands, *, damping = 0.0, samples = 2001, rel_tol = 1e-12, max_switches = 1_000_000,
-    cluster_tol = 1e-9, threads = None))]
-#[allow(clippy::too_many_arguments)]
 pub fn control_sweep<'py>(
     py: Python<'py>,
-    translation: &str,
-    kinds: Vec<String>,
-    offsets: PyReadonlyArray1<'py, i64>,
-    params: PyReadonlyArray1<'py, f64>,
-    targets: Vec<Vec<usize>>,
-    scales: Vec<Vec<f64>>,
-    names: Vec<String>,
-    columns: Vec<Vec<f64>>,
-    points: bool,
+    craft: PyRef<'py, Craft>,
+    sweep: SweepSpec<'py>,
     axis: usize,
-    law_sets: Vec<OnOffLaw>,
-    x0: (f64, f64),
-    t_end: f64,
-    bands: Vec<f64>,
     damping: f64,
-    samples: usize,
-    rel_tol: f64,
-    max_switches: usize,
-    cluster_tol: f64,
-    threads: Option<usize>,
+    law_sets: Vec<OnOffLaw>,
+    runs: Runs,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let desc = description(translation, kinds, offsets, params)?;
-    let (targets, grid) = sweep_grid(names, targets, scales, columns, points)?;
+    let desc = craft.description();
+    let (targets, grid) = sweep.grid()?;
     let laws = law_sets.iter().map(|l| axis_law(l, 0, 1)).collect::<PyResult<Vec<AxisLaw>>>()?;
+    let Runs { x0, t_end, bands, samples, rel_tol, max_switches, threads } = runs;
     let opts = RunOptions { events: EventOptions { rel_tol, ..EventOptions::default() }, max_switches };
     if bands.len() != laws.len() {
         return Err(ModelError::new_err((
@@ -60,12 +64,12 @@ pub fn control_sweep<'py>(
             format!("needs one settling band per law set ({}), got {}", laws.len(), bands.len()),
         )));
     }
-    let modal = modal_options(cluster_tol)?;
+    let modal = sweep.modal()?;
     let workers = Workers::new(threads).map_err(to_py_err)?;
     let runs = py
         .detach(|| {
             workers.install(|| {
-                let plants = grid_plants(&desc, &targets, &grid, axis, damping, &modal)?;
+                let plants = grid_plants(desc, &targets, &grid, axis, damping, &modal)?;
                 let n_modes = plants.iter().find_map(|p| p.as_ref().ok()).map_or(0, |p| p.n_modes());
                 let ok: Vec<usize> = (0..plants.len()).filter(|&i| plants[i].is_ok()).collect();
                 let good: Vec<_> = ok.iter().filter_map(|&i| plants[i].as_ref().ok().cloned()).collect();

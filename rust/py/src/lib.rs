@@ -1,9 +1,11 @@
 //! `flexcraft._core`: a thin pyo3 binding of flexcraft-core, one file per core
-//! module. Inputs are the flat description of `Spacecraft.flatten()`; work runs
-//! with the GIL released; results come back as numpy arrays.
+//! module. A spacecraft crosses once, as the `Craft` handle of its checked
+//! description; sweeps and options as the Python objects that hold them, read by
+//! attribute; work runs with the GIL released; results come back as numpy arrays.
 
 mod control_sweep;
 mod convert;
+mod craft;
 mod errors;
 mod loop_analysis;
 mod modal;
@@ -36,6 +38,7 @@ fn layout(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
 
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<craft::Craft>()?;
     m.add_function(wrap_pyfunction!(layout, m)?)?;
     m.add_class::<phase::PyPlant>()?;
     m.add_class::<phase::PyCarry>()?;

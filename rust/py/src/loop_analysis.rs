@@ -2,7 +2,8 @@
 //! point of a portrait grid (chunk by chunk with the GIL released, progress and
 //! Ctrl-C between chunks).
 
-use crate::convert::{description, modal_options, sweep_grid};
+use crate::convert::{Chunks, SweepSpec};
+use crate::craft::Craft;
 use crate::errors::{to_py_err, ModelError};
 use flexcraft_core::loop_analysis::portrait::{LoopGrid, PointLoop};
 use flexcraft_core::loop_analysis::{analyse, response, AxisModel, Controller, LoopOptions, LoopResult, Sampling, C64};
@@ -12,56 +13,83 @@ use numpy::{IntoPyArray, PyReadonlyArray1};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-/// The controller from its gain and the real and imaginary parts of its zeros and poles.
-fn controller(gain: f64, zeros: (Vec<f64>, Vec<f64>), poles: (Vec<f64>, Vec<f64>)) -> PyResult<Controller> {
-    let join = |(re, im): (Vec<f64>, Vec<f64>)| -> PyResult<Vec<C64>> {
-        if re.len() != im.len() {
-            return Err(ModelError::new_err(("controller", "real and imaginary parts differ in length")));
-        }
-        Ok(re.into_iter().zip(im).map(|(r, i)| C64::new(r, i)).collect())
-    };
-    Controller::new(gain, join(zeros)?, join(poles)?).map_err(to_py_err)
+/// `flexcraft._loop_spec.Closing`: the controller in zero-pole-gain form (roots
+/// in s, or in z with `sample_time`), the computation delay and the lags (s).
+#[derive(FromPyObject)]
+pub struct Closing<'py> {
+    #[pyo3(attribute)]
+    gain: f64,
+    #[pyo3(attribute)]
+    zeros: PyReadonlyArray1<'py, C64>,
+    #[pyo3(attribute)]
+    poles: PyReadonlyArray1<'py, C64>,
+    #[pyo3(attribute)]
+    sample_time: Option<f64>,
+    #[pyo3(attribute)]
+    delay: f64,
+    #[pyo3(attribute)]
+    actuator_lag: f64,
+    #[pyo3(attribute)]
+    sensor_lag: f64,
 }
 
-fn options(sample_time: Option<f64>, delay: f64, actuator_lag: f64, sensor_lag: f64) -> PyResult<LoopOptions> {
-    let sampling = match sample_time {
-        Some(t) => Some(Sampling::new(t, delay).map_err(to_py_err)?),
-        None if delay != 0.0 => {
-            return Err(ModelError::new_err((
-                "delay",
-                "a computation delay needs sample_time (a continuous loop's pure delay has infinitely many \
-                 closed-loop poles); the delay margin says how much delay the continuous loop tolerates",
-            )))
-        }
-        None => None,
-    };
-    Ok(LoopOptions { sampling, actuator_lag, sensor_lag })
+impl Closing<'_> {
+    fn controller(&self) -> PyResult<Controller> {
+        let (zeros, poles) = (self.zeros.as_array().to_vec(), self.poles.as_array().to_vec());
+        Controller::new(self.gain, zeros, poles).map_err(to_py_err)
+    }
+
+    fn options(&self) -> PyResult<LoopOptions> {
+        let sampling = match self.sample_time {
+            Some(t) => Some(Sampling::new(t, self.delay).map_err(to_py_err)?),
+            None if self.delay != 0.0 => {
+                return Err(ModelError::new_err((
+                    "delay",
+                    "a computation delay needs sample_time (a continuous loop's pure delay has infinitely many \
+                     closed-loop poles); the delay margin says how much delay the continuous loop tolerates",
+                )))
+            }
+            None => None,
+        };
+        Ok(LoopOptions { sampling, actuator_lag: self.actuator_lag, sensor_lag: self.sensor_lag })
+    }
+}
+
+/// `flexcraft._loop_spec.LoopSpec`: the plant of one axis, (1/J)[g/s² +
+/// Σ k_i/(s² + 2ζ_iω_i s + ω_i²)], and the loop closing it.
+#[derive(FromPyObject)]
+pub struct LoopSpec<'py> {
+    #[pyo3(attribute)]
+    inertia: f64,
+    #[pyo3(attribute)]
+    rigid_gain: f64,
+    #[pyo3(attribute)]
+    omega: PyReadonlyArray1<'py, f64>,
+    #[pyo3(attribute)]
+    k: PyReadonlyArray1<'py, f64>,
+    #[pyo3(attribute)]
+    damping: PyReadonlyArray1<'py, f64>,
+    #[pyo3(attribute)]
+    closing: Closing<'py>,
+}
+
+/// The parts of a loop the core takes: model arrays, controller and options.
+type Parts = (Vec<f64>, Vec<f64>, Vec<f64>, Controller, LoopOptions);
+
+impl LoopSpec<'_> {
+    fn parts(&self) -> PyResult<Parts> {
+        let arrays = (self.omega.as_array().to_vec(), self.k.as_array().to_vec(), self.damping.as_array().to_vec());
+        Ok((arrays.0, arrays.1, arrays.2, self.closing.controller()?, self.closing.options()?))
+    }
 }
 
 /// One loop: the plant of one axis closed by a zero-pole-gain controller (in s,
-/// or in z with `sample_time`). Returns a dict of the results (see `loop.py`).
+/// or in z when sampled). Returns a dict of the results (see `loop.py`).
 #[pyfunction]
-#[pyo3(signature = (inertia, rigid_gain, omega, k, damping, gain, zeros, poles, *, sample_time = None, delay = 0.0,
-    actuator_lag = 0.0, sensor_lag = 0.0))]
-#[allow(clippy::too_many_arguments)]
-pub fn loop_analyse<'py>(
-    py: Python<'py>,
-    inertia: f64,
-    rigid_gain: f64,
-    omega: Vec<f64>,
-    k: Vec<f64>,
-    damping: Vec<f64>,
-    gain: f64,
-    zeros: (Vec<f64>, Vec<f64>),
-    poles: (Vec<f64>, Vec<f64>),
-    sample_time: Option<f64>,
-    delay: f64,
-    actuator_lag: f64,
-    sensor_lag: f64,
-) -> PyResult<Bound<'py, PyDict>> {
-    let ctl = controller(gain, zeros, poles)?;
-    let opts = options(sample_time, delay, actuator_lag, sensor_lag)?;
-    let model = AxisModel { inertia, rigid_gain, omega: &omega, k: &k, damping: &damping };
+pub fn loop_analyse<'py>(py: Python<'py>, spec: LoopSpec<'py>) -> PyResult<Bound<'py, PyDict>> {
+    let (omega, k, damping, ctl, opts) = spec.parts()?;
+    let model =
+        AxisModel { inertia: spec.inertia, rigid_gain: spec.rigid_gain, omega: &omega, k: &k, damping: &damping };
     let r = py.detach(|| analyse(&model, &ctl, &opts)).map_err(to_py_err)?;
     let d = PyDict::new(py);
     d.set_item("stable", r.stable)?;
@@ -90,28 +118,10 @@ pub fn loop_analyse<'py>(
 
 /// The loop's frequency response at `frequencies` (rad/s): (real, imaginary) parts.
 #[pyfunction]
-#[pyo3(signature = (inertia, rigid_gain, omega, k, damping, gain, zeros, poles, frequencies, *, sample_time = None,
-    delay = 0.0, actuator_lag = 0.0, sensor_lag = 0.0))]
-#[allow(clippy::too_many_arguments)]
-pub fn loop_response(
-    py: Python<'_>,
-    inertia: f64,
-    rigid_gain: f64,
-    omega: Vec<f64>,
-    k: Vec<f64>,
-    damping: Vec<f64>,
-    gain: f64,
-    zeros: (Vec<f64>, Vec<f64>),
-    poles: (Vec<f64>, Vec<f64>),
-    frequencies: Vec<f64>,
-    sample_time: Option<f64>,
-    delay: f64,
-    actuator_lag: f64,
-    sensor_lag: f64,
-) -> PyResult<(Vec<f64>, Vec<f64>)> {
-    let ctl = controller(gain, zeros, poles)?;
-    let opts = options(sample_time, delay, actuator_lag, sensor_lag)?;
-    let model = AxisModel { inertia, rigid_gain, omega: &omega, k: &k, damping: &damping };
+pub fn loop_response(py: Python<'_>, spec: LoopSpec<'_>, frequencies: Vec<f64>) -> PyResult<(Vec<f64>, Vec<f64>)> {
+    let (omega, k, damping, ctl, opts) = spec.parts()?;
+    let model =
+        AxisModel { inertia: spec.inertia, rigid_gain: spec.rigid_gain, omega: &omega, k: &k, damping: &damping };
     let l = py.detach(|| response(&model, &ctl, &opts, &frequencies)).map_err(to_py_err)?;
     Ok((l.iter().map(|x| x.re).collect(), l.iter().map(|x| x.im).collect()))
 }
@@ -168,47 +178,26 @@ impl Columns {
     }
 }
 
-/// The loop at every point of a portrait grid (`targets` ... `points` as for
-/// `portrait`), about `axis`. `done(start, count)` is called after every chunk.
-/// Returns flat arrays: the scalars of `SCALARS` and `stable` (n_points,), and
-/// `mode_class` and the `PER_MODE` arrays (n_points, n_modes).
+/// The loop at every point of `sweep` on `craft`, about `axis` with the modal
+/// damping ratios `damping` (one, or one per mode), closed by `closing`, run in
+/// `chunks`. Returns flat arrays over the points from `chunks.start` on: the
+/// scalars of `SCALARS` and `stable` (n,), and `mode_class` and the `PER_MODE`
+/// arrays (n, n_modes).
 #[pyfunction]
-#[pyo3(signature = (translation, kinds, offsets, params, targets, scales, names, columns, points, axis, damping,
-    gain, zeros, poles, done, *, sample_time = None, delay = 0.0, actuator_lag = 0.0, sensor_lag = 0.0,
-    chunk = 4096, threads = None, cluster_tol = 1e-9))]
-#[allow(clippy::too_many_arguments)]
 pub fn loop_portrait<'py>(
     py: Python<'py>,
-    translation: &str,
-    kinds: Vec<String>,
-    offsets: PyReadonlyArray1<'py, i64>,
-    params: PyReadonlyArray1<'py, f64>,
-    targets: Vec<Vec<usize>>,
-    scales: Vec<Vec<f64>>,
-    names: Vec<String>,
-    columns: Vec<Vec<f64>>,
-    points: bool,
+    craft: PyRef<'py, Craft>,
+    sweep: SweepSpec<'py>,
     axis: usize,
     damping: Vec<f64>,
-    gain: f64,
-    zeros: (Vec<f64>, Vec<f64>),
-    poles: (Vec<f64>, Vec<f64>),
-    done: Bound<'py, PyAny>,
-    sample_time: Option<f64>,
-    delay: f64,
-    actuator_lag: f64,
-    sensor_lag: f64,
-    chunk: usize,
-    threads: Option<usize>,
-    cluster_tol: f64,
+    closing: Closing<'py>,
+    chunks: Chunks<'py>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let desc = description(translation, kinds, offsets, params)?;
-    let (targets, grid) = sweep_grid(names, targets, scales, columns, points)?;
-    let ctl = controller(gain, zeros, poles)?;
-    let opts = options(sample_time, delay, actuator_lag, sensor_lag)?;
-    let closing = PointLoop { damping, controller: ctl, opts };
-    let lg = LoopGrid::new(desc, targets, grid, axis, modal_options(cluster_tol)?, closing).map_err(to_py_err)?;
-    let workers = Workers::new(threads).map_err(to_py_err)?;
+    let (targets, grid) = sweep.grid()?;
+    let closing_ = PointLoop { damping, controller: closing.controller()?, opts: closing.options()? };
+    let desc = craft.description().clone();
+    let lg = LoopGrid::new(desc, targets, grid, axis, sweep.modal()?, closing_).map_err(to_py_err)?;
+    let workers = Workers::new(chunks.threads).map_err(to_py_err)?;
     let (n, n_modes) = (lg.n_points(), lg.n_modes());
     let mut cols = Columns {
         scalars: vec![Vec::with_capacity(n); SCALARS.len()],
@@ -216,8 +205,8 @@ pub fn loop_portrait<'py>(
         class: Vec::with_capacity(n * n_modes),
         per_mode: vec![Vec::with_capacity(n * n_modes); PER_MODE.len()],
     };
-    let chunk = chunk.max(1);
-    let mut start = 0;
+    let chunk = chunks.size.max(1);
+    let mut start = chunks.start.min(n);
     while start < n {
         let end = (start + chunk).min(n);
         let results = py.detach(|| workers.install(|| lg.run(start..end))).map_err(to_py_err)?;
@@ -228,10 +217,9 @@ pub fn loop_portrait<'py>(
                     "the number of flexure modes changes across the grid: keep the sweep inside the physical range",
                 )));
             }
-            cols.push(r, sample_time.is_some());
+            cols.push(r, closing.sample_time.is_some());
         }
-        done.call1((start, end - start))?;
-        py.check_signals()?;
+        chunks.done(py, start, end - start)?;
         start = end;
     }
     let d = PyDict::new(py);

@@ -1,28 +1,22 @@
 //! Binding of `flexcraft_core::modal` and `flexcraft_core::assembly`.
 
-use crate::convert::{description, matrix, modal_options};
+use crate::convert::{matrix, modal_options};
+use crate::craft::Craft;
 use crate::errors::to_py_err;
 use flexcraft_core::assembly;
 use flexcraft_core::modal::ModalSolution;
 use nalgebra::DMatrix;
-use numpy::{IntoPyArray, PyReadonlyArray1};
+use numpy::IntoPyArray;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 /// Lagrange model (mass, stiffness, labels, n_rigid) in raw or condensed coordinates.
 #[pyfunction]
-#[pyo3(signature = (translation, kinds, offsets, params, condensed = false))]
-pub fn lagrange_model<'py>(
-    py: Python<'py>,
-    translation: &str,
-    kinds: Vec<String>,
-    offsets: PyReadonlyArray1<'py, i64>,
-    params: PyReadonlyArray1<'py, f64>,
-    condensed: bool,
-) -> PyResult<Bound<'py, PyDict>> {
-    let desc = description(translation, kinds, offsets, params)?;
+#[pyo3(signature = (craft, condensed = false))]
+pub fn lagrange_model<'py>(py: Python<'py>, craft: PyRef<'py, Craft>, condensed: bool) -> PyResult<Bound<'py, PyDict>> {
+    let desc = craft.description();
     let model = py
-        .detach(|| if condensed { assembly::condensed_model(&desc) } else { assembly::lagrange_model(&desc) })
+        .detach(|| if condensed { assembly::condensed_model(desc) } else { assembly::lagrange_model(desc) })
         .map_err(to_py_err)?;
     let out = PyDict::new(py);
     out.set_item("mass", matrix(py, &model.mass))?;
@@ -35,18 +29,11 @@ pub fn lagrange_model<'py>(
 
 /// The three-axis modal solution and the three single-axis models, in one solve.
 #[pyfunction]
-#[pyo3(signature = (translation, kinds, offsets, params, cluster_tol = 1e-9))]
-pub fn modal<'py>(
-    py: Python<'py>,
-    translation: &str,
-    kinds: Vec<String>,
-    offsets: PyReadonlyArray1<'py, i64>,
-    params: PyReadonlyArray1<'py, f64>,
-    cluster_tol: f64,
-) -> PyResult<Bound<'py, PyDict>> {
-    let desc = description(translation, kinds, offsets, params)?;
+#[pyo3(signature = (craft, cluster_tol = 1e-9))]
+pub fn modal<'py>(py: Python<'py>, craft: PyRef<'py, Craft>, cluster_tol: f64) -> PyResult<Bound<'py, PyDict>> {
+    let desc = craft.description();
     let opts = modal_options(cluster_tol)?;
-    let sol = py.detach(|| ModalSolution::compute(&desc, &opts)).map_err(to_py_err)?;
+    let sol = py.detach(|| ModalSolution::compute(desc, &opts)).map_err(to_py_err)?;
     solution_dict(py, &sol)
 }
 

@@ -3,11 +3,11 @@
 //! of modes is known; between chunks a Python `done(start, count)` reports
 //! progress and Ctrl-C is checked.
 
-use crate::convert::{description, modal_options, sweep_grid};
+use crate::convert::{Chunks, Criterion, SweepSpec};
+use crate::craft::Craft;
 use crate::errors::to_py_err;
-use flexcraft_core::portrait::{Carry, Chunk, PortraitOptions, Rows, Sweep, Workers};
-use flexcraft_core::structured::Solver;
-use numpy::{PyReadonlyArray1, PyReadwriteArrayDyn};
+use flexcraft_core::portrait::{Carry, Chunk, Rows, Sweep, Workers};
+use numpy::PyReadwriteArrayDyn;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
@@ -85,62 +85,41 @@ fn copy_row<T: Copy>(to: &mut [T], from: &[T], g: usize, p: usize, width: usize)
     to[g * width..(g + 1) * width].copy_from_slice(&from[p * width..(p + 1) * width]);
 }
 
-/// Sweep a spacecraft over a parameter grid into the arrays of `allocate(n_modes)`.
+/// Sweep `craft` over the grid of `sweep`, reporting `criterion` at every
+/// point, into the arrays of `allocate(n_modes)`, run in `chunks`.
 ///
-/// `targets[t]` are the flat parameter indices set to `scales[t]` × the
-/// `columns[t]` values (a product grid, or explicit points when `points`).
 /// `allocate(n_modes)` returns a mapping of C-contiguous arrays flat over the
 /// grid: `omega` (n_points, n_modes), `k`, `alpha_c` (float) and `lfs` (bool)
 /// (n_points, n_modes, n_axes), `dominant` (int64, (n_points, n_axes)) and, when
-/// tracking, `mac` (n_points, n_modes). `done(start, count)` is called after
-/// every chunk. `start` skips the points visited before it (a resumed run; with
-/// tracking it must begin a tracked line). Returns the grid shape and the number
-/// of modes.
+/// tracking, `mac` (n_points, n_modes). `chunks.done(start, count)` is called
+/// after every chunk; `chunks.start` skips the points visited before it (a
+/// resumed run; with tracking it must begin a tracked line). Returns the grid
+/// shape and the number of modes.
 #[pyfunction]
-#[pyo3(signature = (translation, kinds, offsets, params, targets, scales, names, columns, points, axes, allocate, done,
-    *, f = 1.0, reference_time = 1.0, track = None, mac_min = 0.8, cluster_tol = 1e-9,
-    chunk = 2048, threads = None, solver = "auto", start = 0))]
-#[allow(clippy::too_many_arguments)]
 pub fn portrait<'py>(
     py: Python<'py>,
-    translation: &str,
-    kinds: Vec<String>,
-    offsets: PyReadonlyArray1<'py, i64>,
-    params: PyReadonlyArray1<'py, f64>,
-    targets: Vec<Vec<usize>>,
-    scales: Vec<Vec<f64>>,
-    names: Vec<String>,
-    columns: Vec<Vec<f64>>,
-    points: bool,
-    axes: Vec<usize>,
+    craft: PyRef<'py, Craft>,
+    sweep: SweepSpec<'py>,
+    criterion: Criterion,
     allocate: Bound<'py, PyAny>,
-    done: Bound<'py, PyAny>,
-    f: f64,
-    reference_time: f64,
-    track: Option<usize>,
-    mac_min: f64,
-    cluster_tol: f64,
-    chunk: usize,
-    threads: Option<usize>,
-    solver: &str,
-    start: usize,
+    chunks: Chunks<'py>,
 ) -> PyResult<(Vec<usize>, usize)> {
-    let desc = description(translation, kinds, offsets, params)?;
-    let (targets, grid) = sweep_grid(names, targets, scales, columns, points)?;
-    let n_axes = axes.len();
-    let solver = Solver::parse(solver).map_err(to_py_err)?;
-    let opts = PortraitOptions { axes, f, reference_time, track, mac_min, modal: modal_options(cluster_tol)?, solver };
-    let workers = Workers::new(threads).map_err(to_py_err)?;
+    let (targets, grid) = sweep.grid()?;
+    let n_axes = criterion.axes.len();
+    let track = sweep.track;
+    let opts = sweep.portrait_options(criterion)?;
+    let workers = Workers::new(chunks.threads).map_err(to_py_err)?;
+    let desc = craft.description().clone();
     let sweep = py.detach(|| workers.install(|| Sweep::new(desc, targets, grid, opts))).map_err(to_py_err)?;
     let (n, n_modes) = (sweep.n_points(), sweep.n_modes());
     let mut outputs = Outputs::new(&allocate.call1((n_modes,))?, track.is_some())?;
     let mut all = outputs.all(n, n_modes, n_axes)?;
+    let mut start = chunks.start;
     if start > n || track.is_some_and(|t| !start.is_multiple_of(sweep.shape()[t])) {
         return Err(PyValueError::new_err(format!("start {start} does not begin a line of the {n}-point sweep")));
     }
-    let chunk = chunk.max(1);
+    let chunk = chunks.size.max(1);
     let mut carry = Carry::default();
-    let mut start = start;
     while start < n {
         let range = start..(start + chunk).min(n);
         let count = range.len();
@@ -156,8 +135,7 @@ pub fn portrait<'py>(
             })
             .map_err(to_py_err)?;
         }
-        done.call1((start, count))?;
-        py.check_signals()?;
+        chunks.done(py, start, count)?;
         start += chunk;
     }
     Ok((sweep.shape().to_vec(), n_modes))

@@ -2,11 +2,11 @@
 //! two-piece paths, batched, in chunks with the GIL released and Ctrl-C checked
 //! between them.
 
-use crate::convert::{description, modal_options, sweep_grid};
+use crate::convert::{Criterion, SweepSpec};
+use crate::craft::Craft;
 use crate::errors::{to_py_err, ModelError};
 use flexcraft_core::portrait::refine::{Follow, MinimumTask, Quantity, RootTask, Value};
-use flexcraft_core::portrait::{PortraitOptions, Sweep, Workers};
-use flexcraft_core::structured::Solver;
+use flexcraft_core::portrait::{Grid, Sweep, Workers};
 use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1, PyReadonlyArray2, PyReadonlyArray3};
 use pyo3::prelude::*;
 
@@ -34,63 +34,72 @@ fn quantity(name: &str, rank: usize, axis: usize) -> PyResult<Quantity> {
 /// Positions (m,), values (m,) and the number of solves of a batch.
 type Refined<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, usize);
 
-/// Refine between grid points of a sweep (targets as in `portrait`).
+/// `flexcraft._native.RefineTasks`: a batch of refinements, each between grid
+/// points of a sweep.
 ///
-/// `what = "roots"`: `points` (m, 2, n_targets) are segments (start, end); the
+/// `what = "roots"`: `points` (m, 2, n_paths) are segments (start, end); the
 /// zero of the quantity at t ∈ [0, 1] (NaN when the ends do not bracket one).
-/// `what = "minima"`: `points` (m, 3, n_targets) are (lo, at, hi); the minimum at
+/// `what = "minima"`: `points` (m, 3, n_paths) are (lo, at, hi); the minimum at
 /// s ∈ [−1, 1] (s < 0 towards lo), started from the quantity's values `ends`
 /// (m, 2) at lo and hi when given. `ranks` (m,): the mode (frequency rank at the
 /// segment's start, or at `at`); `tol` (m,): the tolerance in t or s. `follow`:
-/// "frequency" or "shapes". Returns (position (m,), value (m,), solves).
+/// "frequency" or "shapes".
+#[derive(FromPyObject)]
+pub struct RefineTasks<'py> {
+    #[pyo3(attribute)]
+    what: String,
+    #[pyo3(attribute)]
+    points: PyReadonlyArray3<'py, f64>,
+    #[pyo3(attribute)]
+    quantity: String,
+    #[pyo3(attribute)]
+    ranks: PyReadonlyArray1<'py, i64>,
+    #[pyo3(attribute)]
+    tol: PyReadonlyArray1<'py, f64>,
+    #[pyo3(attribute)]
+    ends: Option<PyReadonlyArray2<'py, f64>>,
+    #[pyo3(attribute)]
+    follow: String,
+}
+
+/// Refine `tasks` on `craft` between points of `sweep` (its paths and modal
+/// options; its grid is not used), the quantity taken on `criterion`'s one
+/// axis. Returns (position (m,), value (m,), solves).
 #[pyfunction]
-#[pyo3(signature = (translation, kinds, offsets, params, targets, scales, names, what, points, quantity_name, ranks,
-    tol, *, ends = None, axis = 0, follow = "frequency", f = 1.0, reference_time = 1.0, mac_min = 0.8, cluster_tol = 1e-9,
-    threads = None, solver = "auto"))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (craft, sweep, criterion, tasks, *, threads = None))]
 pub fn refine<'py>(
     py: Python<'py>,
-    translation: &str,
-    kinds: Vec<String>,
-    offsets: PyReadonlyArray1<'py, i64>,
-    params: PyReadonlyArray1<'py, f64>,
-    targets: Vec<Vec<usize>>,
-    scales: Vec<Vec<f64>>,
-    names: Vec<String>,
-    what: &str,
-    points: PyReadonlyArray3<'py, f64>,
-    quantity_name: &str,
-    ranks: PyReadonlyArray1<'py, i64>,
-    tol: PyReadonlyArray1<'py, f64>,
-    ends: Option<PyReadonlyArray2<'py, f64>>,
-    axis: usize,
-    follow: &str,
-    f: f64,
-    reference_time: f64,
-    mac_min: f64,
-    cluster_tol: f64,
+    craft: PyRef<'py, Craft>,
+    sweep: SweepSpec<'py>,
+    criterion: Criterion,
+    tasks: RefineTasks<'py>,
     threads: Option<usize>,
-    solver: &str,
 ) -> PyResult<Refined<'py>> {
+    let RefineTasks { what, points, quantity: quantity_name, ranks, tol, ends, follow } = tasks;
     let pts = points.as_array();
     let (m, parts, n) = pts.dim();
-    let want = match what {
+    let want = match what.as_str() {
         "roots" => 2,
         "minima" => 3,
         other => return Err(ModelError::new_err(("what", format!("must be 'roots' or 'minima', got {other:?}")))),
+    };
+    let axis = match criterion.axes[..] {
+        [a] => a,
+        _ => return Err(ModelError::new_err(("axis", "a refinement takes its quantity on one control axis"))),
     };
     let (ranks, tol) = (ranks.as_array(), tol.as_array());
     let ends = ends.map(|e| e.as_array().to_owned());
     if ends.as_ref().is_some_and(|e| e.dim() != (m, 2)) {
         return Err(ModelError::new_err(("ends", format!("need ({m}, 2) values at lo and hi"))));
     }
+    let (targets, _) = sweep.grid()?;
     if parts != want || n != targets.len() || ranks.len() != m || tol.len() != m {
         return Err(ModelError::new_err((
             "points",
             format!("need ({m}, {want}, {}) points and {m} ranks and tolerances", targets.len()),
         )));
     }
-    let follow = match follow {
+    let follow = match follow.as_str() {
         "frequency" => Follow::Frequency,
         "shapes" => Follow::Shapes,
         other => {
@@ -101,25 +110,17 @@ pub fn refine<'py>(
     let quantities = (0..m)
         .map(|i| {
             let rank = usize::try_from(ranks[i]).map_err(|_| ModelError::new_err(("ranks", "must be >= 0")))?;
-            quantity(quantity_name, rank, axis)
+            quantity(&quantity_name, rank, axis)
         })
         .collect::<PyResult<Vec<_>>>()?;
-    let desc = description(translation, kinds, offsets, params)?;
     // A one-point grid (the first task's first point): the sweep only serves its solves.
     let columns: Vec<Vec<f64>> = (0..n).map(|j| vec![if m > 0 { pts[[0, 0, j]] } else { 0.0 }]).collect();
-    let (targets, grid) = sweep_grid(names, targets, scales, columns, true)?;
-    let track = (follow == Follow::Shapes).then_some(0);
-    let opts = PortraitOptions {
-        axes: vec![axis],
-        f,
-        reference_time,
-        track,
-        mac_min,
-        modal: modal_options(cluster_tol)?,
-        solver: Solver::parse(solver).map_err(to_py_err)?,
-    };
+    let mut opts = sweep.portrait_options(criterion)?;
+    opts.track = (follow == Follow::Shapes).then_some(0);
+    let desc = craft.description().clone();
     let workers = Workers::new(threads).map_err(to_py_err)?;
-    let sweep = py.detach(|| workers.install(|| Sweep::new(desc, targets, grid, opts))).map_err(to_py_err)?;
+    let sweep =
+        py.detach(|| workers.install(|| Sweep::new(desc, targets, Grid::Points(columns), opts))).map_err(to_py_err)?;
     let (mut position, mut value, mut solves) = (Vec::with_capacity(m), Vec::with_capacity(m), 0);
     for start in (0..m).step_by(CHUNK) {
         let range = start..(start + CHUNK).min(m);

@@ -1,34 +1,30 @@
 //! Binding of `flexcraft_core::structured`: the modal solution by a chosen
 //! eigen-solver route, returned in the same dictionary as `modal`.
 
-use crate::convert::{description, modal_options};
+use crate::convert::modal_options;
+use crate::craft::Craft;
 use crate::errors::to_py_err;
 use crate::modal::solution_dict;
 use flexcraft_core::structured::{self, ElementCache, Solver, StructuredOptions};
-use numpy::PyReadonlyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 /// The three-axis modal solution by `solver` ("auto", "dense", "structured");
 /// `shapes=False` skips the mode shapes (an empty (0, n_modes) array).
 #[pyfunction]
-#[pyo3(signature = (translation, kinds, offsets, params, cluster_tol = 1e-9, solver = "auto", shapes = true))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (craft, cluster_tol = 1e-9, solver = "auto", shapes = true))]
 pub fn structured_modal<'py>(
     py: Python<'py>,
-    translation: &str,
-    kinds: Vec<String>,
-    offsets: PyReadonlyArray1<'py, i64>,
-    params: PyReadonlyArray1<'py, f64>,
+    craft: PyRef<'py, Craft>,
     cluster_tol: f64,
     solver: &str,
     shapes: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let desc = description(translation, kinds, offsets, params)?;
+    let desc = craft.description();
     let solver = Solver::parse(solver).map_err(to_py_err)?;
     let opts = StructuredOptions { modal: modal_options(cluster_tol)?, shapes };
     let (sol, route) =
-        py.detach(|| structured::solve(&desc, &opts, solver, &mut ElementCache::new())).map_err(to_py_err)?;
+        py.detach(|| structured::solve(desc, &opts, solver, &mut ElementCache::new())).map_err(to_py_err)?;
     let out = solution_dict(py, &sol)?;
     out.set_item("solver", if route == Solver::Dense { "dense" } else { "structured" })?;
     Ok(out)

@@ -1,7 +1,7 @@
 //! Binding of `flexcraft_core::transfer`: polynomials in u = s² (ascending) and
 //! partial fractions, arrays in and out.
 
-use crate::convert::description;
+use crate::craft::Craft;
 use crate::errors::to_py_err;
 use flexcraft_core::transfer::{self, structure, Options, PartialFractions, Polynomials};
 use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1};
@@ -46,32 +46,45 @@ pub fn transfer_polynomials<'py>(
 #[pyfunction]
 pub fn structure_polynomials<'py>(
     py: Python<'py>,
-    translation: &str,
-    kinds: Vec<String>,
-    offsets: PyReadonlyArray1<'py, i64>,
-    params: PyReadonlyArray1<'py, f64>,
+    craft: PyRef<'py, Craft>,
     axis: usize,
 ) -> PyResult<WithInertia<'py>> {
-    let desc = description(translation, kinds, offsets, params)?;
-    let (p, inertia) = py.detach(|| structure::structure_polynomials(&desc, axis)).map_err(to_py_err)?;
+    let desc = craft.description();
+    let (p, inertia) = py.detach(|| structure::structure_polynomials(desc, axis)).map_err(to_py_err)?;
     let (c, d) = pair(py, p);
     Ok((c, d, inertia))
 }
 
+/// `flexcraft._native.Tolerances`: the partial-fraction route's tolerances
+/// (`flexcraft_core::transfer::Options`).
+#[derive(FromPyObject)]
+pub struct Tolerances {
+    #[pyo3(attribute)]
+    cluster_tol: f64,
+    #[pyo3(attribute)]
+    precision: f64,
+    #[pyo3(attribute)]
+    rtol: f64,
+    #[pyo3(attribute)]
+    k_tol: f64,
+}
+
+impl From<Tolerances> for Options {
+    fn from(t: Tolerances) -> Self {
+        Options { cluster_tol: t.cluster_tol, precision: t.precision, rtol: t.rtol, k_tol: t.k_tol }
+    }
+}
+
 /// Modes of D(u)/(u C(u)) (ascending coefficients in u).
 #[pyfunction]
-#[pyo3(signature = (c, d, *, cluster_tol, precision, rtol, k_tol))]
 pub fn partial_fractions<'py>(
     py: Python<'py>,
     c: PyReadonlyArray1<'py, f64>,
     d: PyReadonlyArray1<'py, f64>,
-    cluster_tol: f64,
-    precision: f64,
-    rtol: f64,
-    k_tol: f64,
+    tolerances: Tolerances,
 ) -> PyResult<Bound<'py, PyDict>> {
     let (c, d) = (c.as_array().to_vec(), d.as_array().to_vec());
-    let opts = Options { cluster_tol, precision, rtol, k_tol };
+    let opts = Options::from(tolerances);
     let pf = py.detach(|| transfer::partial_fractions(&c, &d, &opts)).map_err(to_py_err)?;
     modes_dict(py, pf)
 }
@@ -79,20 +92,15 @@ pub fn partial_fractions<'py>(
 /// Modes of num(s)/den(s), coefficients highest power first, checked for the
 /// double integrator and even powers.
 #[pyfunction]
-#[pyo3(signature = (num, den, *, odd_tol, cluster_tol, precision, rtol, k_tol))]
-#[allow(clippy::too_many_arguments)]
 pub fn transfer_function_modes<'py>(
     py: Python<'py>,
     num: PyReadonlyArray1<'py, f64>,
     den: PyReadonlyArray1<'py, f64>,
     odd_tol: f64,
-    cluster_tol: f64,
-    precision: f64,
-    rtol: f64,
-    k_tol: f64,
+    tolerances: Tolerances,
 ) -> PyResult<Bound<'py, PyDict>> {
     let (num, den) = (num.as_array().to_vec(), den.as_array().to_vec());
-    let opts = Options { cluster_tol, precision, rtol, k_tol };
+    let opts = Options::from(tolerances);
     let pf = py.detach(|| transfer::from_transfer_function(&num, &den, odd_tol, &opts)).map_err(to_py_err)?;
     modes_dict(py, pf)
 }
