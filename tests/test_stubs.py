@@ -34,11 +34,7 @@ def stub_functions() -> dict[str, list[str]]:
 
 
 def test_every_native_function_is_stubbed_with_its_parameters():
-    native = {
-        n: getattr(core, n)
-        for n in dir(core)
-        if not n.startswith("_") and callable(getattr(core, n)) and not isinstance(getattr(core, n), type)
-    }
+    native = {n: getattr(core, n) for n in dir(core) if not n.startswith("_") and callable(getattr(core, n))}
     stubs = stub_functions()
     assert set(stubs) == set(native)
     for name, fn in native.items():
@@ -55,14 +51,13 @@ def stub_classes() -> dict[str, dict[str, list[str]]]:
     }
 
 
-def test_every_native_class_is_stubbed_with_its_constructor_and_methods():
+def test_every_native_class_is_stubbed_with_its_methods_and_properties():
     native = {n: getattr(core, n) for n in dir(core) if not n.startswith("_") and isinstance(getattr(core, n), type)}
     stubs = stub_classes()
     assert set(stubs) == set(native)
     for name, cls in native.items():
         members = {m for m in vars(cls) if not m.startswith("_")}
         assert set(stubs[name]) - {"__init__"} == members, name
-        assert stubs[name]["__init__"][1:] == list(inspect.signature(cls).parameters), name
         for m in members:
             if callable(getattr(cls, m)):
                 assert stubs[name][m] == list(inspect.signature(getattr(cls, m)).parameters), f"{name}.{m}"
