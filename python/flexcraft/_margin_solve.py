@@ -11,8 +11,7 @@ from typing import Any
 import numpy as np
 
 from . import _core, _inputs
-from ._linear_controller import zpk_of
-from ._loop_spec import Closing, lag
+from ._loop_spec import Closing
 from ._margin_io import ARRAYS, DTYPES
 from ._native import Chunks
 from ._portrait_io import Store
@@ -26,26 +25,22 @@ __all__ = ["Loop", "loop", "solve", "stream"]
 
 @dataclass(frozen=True)
 class Loop:
-    """The checked loop options of a margin portrait, as the core takes them (SI;
-    the controller's zeros and poles in s, or in z when sampled)."""
+    """The checked loop options of a margin portrait, as the core takes them: the
+    control axis (0, 1, 2), the structural damping (one ζ or one per mode), the
+    :class:`~flexcraft._loop_spec.Closing` and the translation override."""
 
     axis: int
     damping: tuple[float, ...]
-    gain: float
-    zeros: tuple[complex, ...]
-    poles: tuple[complex, ...]
-    sample_time: float | None
-    delay: float
-    actuator_lag: float
-    sensor_lag: float
+    closing: Closing
     translation: str | None
 
     def key(self, sc: Spacecraft, spec: SweepSpec) -> str:
         """The digest of every input that determines the values (names a resumable run)."""
+        c = self.closing
         return run_key(sc, spec, kind="margin_portrait", axis=self.axis, damping=list(self.damping),
-                       gain=self.gain, zeros=[[z.real, z.imag] for z in self.zeros],
-                       poles=[[p.real, p.imag] for p in self.poles], sample_time=self.sample_time, delay=self.delay,
-                       actuator_lag=self.actuator_lag, sensor_lag=self.sensor_lag, translation=self.translation)
+                       gain=float(c.gain), zeros=[[float(z.real), float(z.imag)] for z in c.zeros],
+                       poles=[[float(p.real), float(p.imag)] for p in c.poles], sample_time=c.sample_time, delay=c.delay,
+                       actuator_lag=c.actuator_lag, sensor_lag=c.sensor_lag, translation=self.translation)
 
 
 def loop(controller: Any, *, axis: str, damping: Any, sample_time: Any, delay: Any, sensor_lag: Any,
@@ -54,15 +49,12 @@ def loop(controller: Any, *, axis: str, damping: Any, sample_time: Any, delay: A
     ax = _inputs.axis_index(axis)
     if ax is None:
         raise ModelError("axis", "the loop is single-axis: give axis='x', 'y' or 'z'")
-    t = None if sample_time is None else _inputs.number(sample_time, "sample_time", "> 0")
-    d = _inputs.number(delay, "delay", ">= 0")
-    gain, zeros, poles, t = zpk_of(controller, t)
+    closing = Closing.build(controller, sample_time=sample_time, delay=delay, sensor_lag=sensor_lag,
+                            actuator_lag=actuator_lag)
     z = _inputs.finite_array(damping, "damping")
     if z.ndim > 1 or np.any(z <= 0) or np.any(z >= 1):
         raise ModelError("damping", "give one ζ or one per mode, each in (0, 1)")
-    return Loop(ax, tuple(float(x) for x in np.atleast_1d(z)), float(gain), tuple(complex(x) for x in zeros),
-                tuple(complex(x) for x in poles), t, d, lag(actuator_lag, "actuator_lag"),
-                lag(sensor_lag, "sensor_lag"), translation)
+    return Loop(ax, tuple(float(x) for x in np.atleast_1d(z)), closing, translation)
 
 
 def solve(sc: Spacecraft, spec: SweepSpec, lp: Loop, *, chunk: int, threads: int | None,
@@ -70,9 +62,7 @@ def solve(sc: Spacecraft, spec: SweepSpec, lp: Loop, *, chunk: int, threads: int
     """The core over ``spec``'s grid: every array flat in row-major grid order
     (per-mode ones (n, n_modes)), stored dtypes; ``done(start, count)`` after each
     of the core's chunks."""
-    closing = Closing(lp.gain, np.asarray(lp.zeros, dtype=complex), np.asarray(lp.poles, dtype=complex),
-                      lp.sample_time, lp.delay, lp.actuator_lag, lp.sensor_lag)
-    raw = _core.loop_portrait(sc.native(lp.translation), spec, lp.axis, list(lp.damping), closing,
+    raw = _core.loop_portrait(sc.native(lp.translation), spec, lp.axis, list(lp.damping), lp.closing,
                               Chunks(done, chunk, threads))
     return {name: np.asarray(raw[name]).astype(DTYPES[name], copy=False) for name in ARRAYS}
 

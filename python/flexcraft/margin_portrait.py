@@ -513,7 +513,7 @@ def margin_portrait(
         arrays = store.grid_arrays()
         n_modes = arrays["mode_class"].shape[-1]
         result = MarginPortrait(
-            dims=spec.dims, coords=spec.coords, axis=str(axis), sample_time=lp.sample_time, delay=lp.delay,
+            dims=spec.dims, coords=spec.coords, axis=str(axis), sample_time=lp.closing.sample_time, delay=lp.closing.delay,
             damping=np.broadcast_to(np.asarray(lp.damping), (n_modes,)).copy(), name=sc.name, spacecraft=sc,
             options=options, **arrays)
         if out is None:
