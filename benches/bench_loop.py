@@ -65,14 +65,16 @@ def main() -> None:
     mp = flexcraft.margin_portrait(sc, grid, ctl, axis="z", damping=ZETA, sample_time=T, delay=DELAY, progress=False)
     ours = (time.perf_counter() - t0) / args.points
     ours_cpu = (time.process_time() - c0) / args.points
+    print(f"python benches/bench_loop.py --points {args.points} --reference {args.reference}")
     print(f"geo_comsat yaw, {m0.n_modes} modes, PD + roll-off 2 + notch, T = {T} s, delay {DELAY} s")
     # CPU time (all threads) as well as wall time: on a shared machine the wall time
-    # holds other people's work; two cores give at best half the CPU time in wall time.
+    # holds other people's work. CPU time per point is the cost per point and thread;
+    # two free cores run two threads, so 10^6 points take 10^6 × that / 2.
     print(f"python-control loop: {ref * 1e6:9.1f} µs/point wall, {ref_cpu * 1e6:9.1f} CPU ({args.reference} points)")
-    print(f"margin_portrait:     {ours * 1e6:9.2f} µs/point wall, {ours_cpu * 1e6:9.2f} CPU "
+    print(f"margin_portrait:     {ours * 1e6:9.2f} µs/point wall, {ours_cpu * 1e6:9.2f} µs CPU per point and thread "
           f"({args.points} points, stable at {int(mp.stable.sum())})")
-    print(f"ratio: {ref / ours:.0f}x wall, {ref_cpu / ours_cpu:.0f}x CPU; 10^6 points in {ours * 1e6:.0f} s wall "
-          f"at this rate, {ours_cpu * 1e6 / 2:.0f} s on two free cores")
+    print(f"ratio: {ref / ours:.0f}x wall, {ref_cpu / ours_cpu:.0f}x CPU; 10^6 points: {ours_cpu * 1e6 / 2:.0f} s on "
+          f"two free cores ({ours * 1e6:.0f} s of wall time at this run's rate)")
 
 
 if __name__ == "__main__":

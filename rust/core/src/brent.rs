@@ -11,6 +11,8 @@ pub const GOLD: f64 = 0.381_966_011_250_105_1;
 pub enum Start {
     /// From this interior point (its value is computed first).
     At(f64),
+    /// From the interior point `x` whose value `fx` the caller has already.
+    Known { x: f64, fx: f64 },
     /// From the bracket's midpoint, with f there and at both ends known
     /// (`mid`, `lo`, `hi`): as if the previous steps had spanned the whole
     /// bracket, so a parabolic step is allowed at once.
@@ -42,6 +44,9 @@ pub fn minimize<P, E>(
             x = x0;
             fx = f(p, x)?;
             (w, v, fw, fv, e) = (x, x, fx, fx, 0.0);
+        }
+        Start::Known { x: x0, fx: f0 } => {
+            (x, w, v, fx, fw, fv, e) = (x0, x0, x0, f0, f0, f0, 0.0);
         }
     }
     let mut d = 0.0_f64;

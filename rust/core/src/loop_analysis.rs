@@ -24,6 +24,20 @@ use std::f64::consts::PI;
 /// Complex numbers of the loop.
 pub type C64 = nalgebra::Complex<f64>;
 
+/// 1/d with one division (the library's takes two).
+#[inline]
+fn recip(d: C64) -> C64 {
+    let s = 1.0 / d.norm_sqr();
+    C64::new(d.re * s, -d.im * s)
+}
+
+/// |z| as √(|z|²): `norm`'s hypot guards against overflow at several times the
+/// cost, and the loop's values are far inside the range where |z|² is finite.
+#[inline]
+fn abs(z: C64) -> f64 {
+    z.norm_sqr().sqrt()
+}
+
 /// How a flexible mode is stabilised.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ModeClass {
@@ -181,9 +195,9 @@ pub fn analyse(model: &AxisModel<'_>, ctl: &Controller, opts: &LoopOptions) -> R
     } else {
         phase_margins.iter().map(|&(pm, w)| pm.to_radians().rem_euclid(2.0 * PI) / w).fold(f64::INFINITY, f64::min)
     };
-    let modulus_margin =
-        margins::minimise(&grid, &values, &near, |l| (l + 1.0).norm(), |w| (lp.response(w) + 1.0).norm());
-    let disk = |l: C64| 2.0 * (l + 1.0).norm() / (C64::new(1.0, 0.0) - l).norm();
+    let modulus = |l: C64| (l + 1.0).norm_sqr();
+    let modulus_margin = margins::minimise(&grid, &values, &near, modulus, |w| modulus(lp.response(w)));
+    let disk = |l: C64| 4.0 * (l + 1.0).norm_sqr() / (C64::new(1.0, 0.0) - l).norm_sqr();
     let disk_margin =
         if stable { margins::minimise(&grid, &values, &near, disk, |w| disk(lp.response(w))) } else { (0.0, f64::NAN) };
     let modes = mode_loops(&lp, model, &weak, &grid, &values, &mut poles);
@@ -316,19 +330,23 @@ fn mode_loops(
 }
 
 /// The largest |L| in [lo, hi] (around the mode's ω_a): (frequency, dB, phase deg).
+/// Searched as the minimum of 1/|L|², which a resonance makes a parabola in ω
+/// near its peak (|L| itself has a sharp Lorentzian top that Brent's parabolic
+/// steps fit poorly).
 fn peak(lp: &Loop<'_>, grid: &[f64], values: &[C64], lo: f64, hi: f64, w_a: f64) -> (f64, f64, f64) {
     let first = grid.partition_point(|&w| w < lo);
     let end = grid.partition_point(|&w| w <= hi);
-    let neg = |w: f64| -lp.response(w).norm();
+    let inv = |l: C64| 1.0 / l.norm_sqr();
     let (w, v) = if first < end {
         let (mut at, mut best) = (first, f64::INFINITY);
-        for (i, l) in values.iter().enumerate().take(end).skip(first) {
-            if -l.norm() < best {
-                (at, best) = (i, -l.norm());
+        for (i, &l) in values.iter().enumerate().take(end).skip(first) {
+            if inv(l) < best {
+                (at, best) = (i, inv(l));
             }
         }
         let (a, b) = (grid[at.saturating_sub(1)].max(lo.max(grid[0])), grid[(at + 1).min(grid.len() - 1)].min(hi));
-        let (w, v) = if a < b { search::minimum(neg, a, b, grid[at], 1e-7) } else { (grid[at], best) };
+        let f = |w: f64| inv(lp.response(w));
+        let (w, v) = if a < b { search::minimum(f, a, b, (grid[at], best), 1e-7) } else { (grid[at], best) };
         if v < best {
             (w, v)
         } else {
@@ -336,10 +354,10 @@ fn peak(lp: &Loop<'_>, grid: &[f64], values: &[C64], lo: f64, hi: f64, w_a: f64)
         }
     } else {
         let w = w_a.clamp(grid[0], grid[grid.len() - 1]);
-        (w, neg(w))
+        (w, inv(lp.response(w)))
     };
     let l = lp.response(w);
-    (w, 20.0 * (-v).log10(), l.arg().to_degrees())
+    (w, -10.0 * v.log10(), l.arg().to_degrees())
 }
 
 /// Closed-loop poles (indices into `poles`) matched to the coupled modes' open-loop

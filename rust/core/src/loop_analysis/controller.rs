@@ -2,7 +2,7 @@
 //! C(x) = K Π(x − z_i) / Π(x − p_i), evaluated in product form (no expanded
 //! polynomial coefficients, so lightly damped notches keep their accuracy).
 
-use super::C64;
+use super::{recip, C64};
 use crate::error::{CoreError, Result};
 
 /// A SISO controller in zero-pole-gain form; complex zeros and poles come in
@@ -45,7 +45,7 @@ impl Controller {
     pub fn eval(&self, x: C64) -> [C64; 3] {
         let (f, df) = product(&self.zeros, x);
         let (g, dg) = product(&self.poles, x);
-        let inv = g.inv();
+        let inv = recip(g);
         let c = f * inv * self.gain;
         [c, (df * self.gain - c * dg) * inv, dg * inv]
     }
@@ -54,7 +54,7 @@ impl Controller {
     #[inline]
     pub fn value(&self, x: C64) -> C64 {
         let f = self.zeros.iter().fold(C64::new(self.gain, 0.0), |acc, &r| acc * (x - r));
-        f / self.poles.iter().fold(C64::new(1.0, 0.0), |acc, &r| acc * (x - r))
+        f * recip(self.poles.iter().fold(C64::new(1.0, 0.0), |acc, &r| acc * (x - r)))
     }
 
     /// Zeros in excess of poles (negative for a strictly proper controller).

@@ -6,7 +6,7 @@
 //! that touches 0 dB): Brent's method on that bracket says whether the function
 //! changes sign inside, and the two roots are refined on either side.
 
-use super::{search, Loop, C64};
+use super::{abs, search, Loop, C64};
 
 /// (margin, frequency rad/s) pairs.
 type Margins = Vec<(f64, f64)>;
@@ -24,10 +24,10 @@ pub(super) fn crossings(lp: &Loop<'_>, grid: &[f64], values: &[C64]) -> (Margins
     // taken on its own, not as a sign change.
     let sine = |w: f64| {
         let l = lp.response(w);
-        l.im / l.norm()
+        l.im / abs(l)
     };
     let end = if lp.period.is_some() { grid.len() - 1 } else { grid.len() };
-    let sines: Vec<f64> = values[..end].iter().map(|l| l.im / l.norm()).collect();
+    let sines: Vec<f64> = values[..end].iter().map(|&l| l.im / abs(l)).collect();
     let mut gm: Margins = roots(&sine, &grid[..end], &sines, 0.3)
         .into_iter()
         .filter_map(|w| {
@@ -58,7 +58,7 @@ fn roots(f: &impl Fn(f64) -> f64, grid: &[f64], vals: &[f64], near: f64) -> Vec<
         let one_sign = (a > 0.0 && b > 0.0 && c > 0.0) || (a < 0.0 && b < 0.0 && c < 0.0);
         if one_sign && b.abs() < near && b.abs() <= a.abs() && b.abs() <= c.abs() {
             let s = b.signum();
-            let (x, fx) = search::minimum(|w| s * f(w), grid[i - 1], grid[i + 1], grid[i], 1e-12);
+            let (x, fx) = search::minimum(|w| s * f(w), grid[i - 1], grid[i + 1], (grid[i], s * b), 1e-12);
             if fx < 0.0 {
                 out.push(search::root(f, grid[i - 1], x, a, s * fx, 1e-14));
                 out.push(search::root(f, x, grid[i + 1], s * fx, c, 1e-14));
@@ -69,10 +69,12 @@ fn roots(f: &impl Fn(f64) -> f64, grid: &[f64], vals: &[f64], near: f64) -> Vec<
     out
 }
 
-/// The minimum of `g(L(ω))` over the grid, refined by Brent's method around the
-/// best grid point and around every frequency of `near` (the crossings, where a
+/// The minimum of a margin m(L(ω)) over the grid, refined by Brent's method around
+/// the best grid point and around every frequency of `near` (the crossings, where a
 /// near-critical loop's closest approach to −1 can be narrower than the grid):
-/// (value, frequency).
+/// (m, frequency). `g(L)` and `f(ω)` give m²: smooth as a parabola at a minimum
+/// where m itself, a distance, has a hyperbola's point, so that Brent's parabolic
+/// steps close in on it at once.
 pub(super) fn minimise(
     grid: &[f64],
     values: &[C64],
@@ -89,22 +91,23 @@ pub(super) fn minimise(
         }
     }
     let mut found = (best, grid[at]);
-    let refine = |found: &mut (f64, f64), lo: usize, hi: usize, x: f64| {
+    let refine = |found: &mut (f64, f64), lo: usize, hi: usize, start: (f64, f64)| {
         let (a, b) = (grid[lo], grid[hi]);
         if a < b {
-            let (w, v) = search::minimum(&f, a, b, x, 1e-10);
+            let (w, v) = search::minimum(&f, a, b, start, 1e-10);
             if v < found.0 {
                 *found = (v, w);
             }
         }
     };
-    refine(&mut found, at.saturating_sub(1), (at + 1).min(n - 1), grid[at]);
+    refine(&mut found, at.saturating_sub(1), (at + 1).min(n - 1), (grid[at], best));
     for &w in near {
         // Only where the crossing itself comes closer than the best so far.
-        if f(w) < found.0 {
+        let fw = f(w);
+        if fw < found.0 {
             let i = grid.partition_point(|&x| x < w);
-            refine(&mut found, i.saturating_sub(2), (i + 1).min(n - 1), w);
+            refine(&mut found, i.saturating_sub(2), (i + 1).min(n - 1), (w, fw));
         }
     }
-    found
+    (found.0.sqrt(), found.1)
 }

@@ -7,7 +7,7 @@
 //! a conjugate pair of poles (D quadratic) or a real lag pole (D linear, n2 = 0).
 //! The 1/x term carries the delayed part of the hold of a fractional delay.
 
-use super::C64;
+use super::{recip, C64};
 use crate::error::{CoreError, Result};
 
 /// One axis of the modal physical model.
@@ -85,7 +85,7 @@ impl Section {
     fn eval<const D: bool>(&self, x: C64, w: C64) -> [C64; 3] {
         let num = x * self.n2 + self.n1 + w * self.n0;
         let den = if self.quadratic { x * (x + self.d1) + self.d0 } else { x + self.d0 };
-        let inv = den.inv();
+        let inv = recip(den);
         let v = num * inv;
         if !D {
             return [v, C64::new(0.0, 0.0), C64::new(0.0, 0.0)];
@@ -275,7 +275,7 @@ impl Plant {
 
     #[inline]
     fn eval_with<const D: bool>(&self, x: C64) -> [C64; 3] {
-        let w = x.inv();
+        let w = recip(x);
         let (mut p, mut dp, mut logd) = (C64::new(0.0, 0.0), C64::new(0.0, 0.0), C64::new(0.0, 0.0));
         for sec in self.modes.iter().chain(&self.lags) {
             let [v, d, l] = sec.eval::<D>(x, w);
@@ -292,7 +292,7 @@ impl Plant {
                 logd += w * 2.0;
             }
             Some(s) => {
-                let v = (x - 1.0).inv();
+                let v = recip(x - 1.0);
                 let (gx, gv) = (w * c1 + c0, w * e1 + e0);
                 let (dgx, dgv) = (-w * w * c1, -w * w * e1);
                 p += v * (gx + v * gv);

@@ -44,11 +44,18 @@ pub fn root(f: impl Fn(f64) -> f64, mut a: f64, mut b: f64, mut fa: f64, mut fb:
 }
 
 /// The minimum of `f` on [a, b] from the interior point `x0` (f(x0) below both
-/// ends, or the best grid point), to about `rtol`·|x| (Brent's method, at most
-/// 60 steps).
-pub fn minimum(f: impl Fn(f64) -> f64, a: f64, b: f64, x0: f64, rtol: f64) -> (f64, f64) {
-    let found: Result<(f64, f64), Infallible> =
-        brent::minimize(&mut (), |_, x| Ok(f(x)), a, b, Start::At(x0), |x| rtol * x.abs() + 1e-300, 60);
+/// ends, or the best grid point) with f(x0) = `fx0` (known already: not
+/// evaluated again), to about `rtol`·|x| (Brent's method, at most 60 steps).
+pub fn minimum(f: impl Fn(f64) -> f64, a: f64, b: f64, (x0, fx0): (f64, f64), rtol: f64) -> (f64, f64) {
+    let found: Result<(f64, f64), Infallible> = brent::minimize(
+        &mut (),
+        |_, x| Ok(f(x)),
+        a,
+        b,
+        Start::Known { x: x0, fx: fx0 },
+        |x| rtol * x.abs() + 1e-300,
+        60,
+    );
     match found {
         Ok(min) => min,
         Err(never) => match never {},
@@ -64,7 +71,8 @@ mod tests {
         let f = |x: f64| x * x * x - 2.0;
         let r = root(f, 0.0, 3.0, f(0.0), f(3.0), 1e-14);
         assert!((r - 2f64.cbrt()).abs() < 1e-12);
-        let (x, fx) = minimum(|x| (x - 1.3).powi(4) + 0.5, 0.0, 3.0, 1.0, 1e-10);
+        let q = |x: f64| (x - 1.3).powi(4) + 0.5;
+        let (x, fx) = minimum(q, 0.0, 3.0, (1.0, q(1.0)), 1e-10);
         assert!((x - 1.3).abs() < 1e-2 && (fx - 0.5).abs() < 1e-8);
     }
 }
