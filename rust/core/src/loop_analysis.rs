@@ -162,6 +162,20 @@ impl LoopOptions {
 /// Analyse the loop of `model` closed by `ctl` (zeros and poles in s, or in z
 /// when `opts.sampling` is set).
 pub fn analyse(model: &AxisModel<'_>, ctl: &Controller, opts: &LoopOptions) -> Result<LoopResult> {
+    analyse_from(model, ctl, opts, None)
+}
+
+/// [`analyse`] with the closed-loop pole iteration started from the `poles` of
+/// a nearby loop's result (the previous point of a portrait's line), its first
+/// roots as many as this loop's degree: the same convergence test, the cold
+/// starts when it fails. Starts that are off (another set of coupled modes)
+/// cost steps, not accuracy.
+pub fn analyse_from(
+    model: &AxisModel<'_>,
+    ctl: &Controller,
+    opts: &LoopOptions,
+    warm: Option<&[C64]>,
+) -> Result<LoopResult> {
     let plant = Plant::new(model, &opts.lags(), opts.sampling)?;
     if ctl.excess() >= plant.relative_degree as isize {
         return Err(CoreError::invalid(
@@ -177,7 +191,9 @@ pub fn analyse(model: &AxisModel<'_>, ctl: &Controller, opts: &LoopOptions) -> R
     ol.extend(&ctl.poles);
     let scale = ol.iter().chain(&ctl.zeros).map(|p| lp.to_s_norm(*p)).fold(1e-300f64, f64::max);
     let scale_x = if lp.period.is_some() { 1.0 } else { scale };
-    let mut poles = poles::closed_loop_poles(&ol, |x| lp.at(x), scale_x)?;
+    // A result's poles begin with the roots of its χ (its uncoupled modes' poles follow).
+    let warm = warm.filter(|w| w.len() >= ol.len()).map(|w| &w[..ol.len()]);
+    let mut poles = poles::closed_loop_poles(&ol, |x| lp.at(x), scale_x, warm)?;
     let stable = poles.iter().all(|&p| match lp.period {
         None => p.re < 0.0,
         Some(_) => p.norm() < 1.0,
@@ -372,7 +388,7 @@ fn match_poles(lp: &Loop<'_>, poles: &[C64]) -> Vec<usize> {
         let scale = if lp.period.is_some() { 1.0 } else { p.norm() };
         for (j, &x) in poles.iter().enumerate() {
             if x.im >= 0.0 {
-                pairs.push(((x - p).norm() / scale, a, j));
+                pairs.push((abs(x - p) / scale, a, j));
             }
         }
     }
