@@ -30,18 +30,22 @@ const DRIVE_ANGLE: usize = 9;
 
 /// `LinearController.from_bandwidth(J_z, 0.02, 0.7, rolloff=(2, 0.2),
 /// notches=[(1.12, 0.05, 0.5)]).zpk(0.1)` for `geo_comsat`'s yaw inertia, as
-/// `bench_loop.py` builds it: gain, zeros and poles in z.
+/// `bench_loop.py` builds it: gain, zeros and poles in z, to the last bit (the
+/// first pole pair is conjugate to one unit in the last place only).
 fn controller() -> Controller {
-    let pair = |re: f64, im: f64| [C64::new(re, im), C64::new(re, -im)];
-    let zeros =
-        [vec![C64::new(0.998_572_448_251_249, 0.0)], pair(0.990_965_647_121_401_2, 0.111_419_736_385_15).to_vec()]
-            .concat();
-    let zeros = [zeros, vec![C64::new(-1.0, 0.0)]].concat();
-    let poles = [
-        pair(0.985_859_258_731_238_9, 0.013_943_549_697_857_83),
-        pair(0.941_140_786_700_073, 0.091_669_426_292_428_95),
-    ]
-    .concat();
+    let c = |re: f64, im: f64| C64::new(re, im);
+    let zeros = vec![
+        c(0.998_572_448_251_249, 0.0),
+        c(0.990_965_647_121_401_2, 0.111_419_736_385_15),
+        c(0.990_965_647_121_401_2, -0.111_419_736_385_15),
+        c(-1.0, 0.0),
+    ];
+    let poles = vec![
+        c(0.985_859_258_731_238_9, 0.013_943_549_697_857_83),
+        c(0.985_859_258_731_238_9, -0.013_943_549_697_857_828),
+        c(0.941_140_786_700_073, 0.091_669_426_292_428_95),
+        c(0.941_140_786_700_073, -0.091_669_426_292_428_95),
+    ];
     Controller::new(1.118_627_200_597_303_5, zeros, poles).expect("controller")
 }
 

@@ -26,6 +26,8 @@ use crate::error::{CoreError, Result};
 const MAX_ITER: usize = 400;
 /// Iteration limit of the conjugate-symmetric iteration before the full one takes over.
 const MAX_ITER_SYMMETRIC: usize = 100;
+/// Relative distance within which two poles are taken as conjugate (or one as real).
+const PAIR_TOL: f64 = 8.0 * f64::EPSILON;
 /// The golden angle (rad): it keeps the starts beside repeated poles apart.
 const GOLDEN_ANGLE: f64 = 2.399_963_229_728_653;
 
@@ -91,8 +93,10 @@ fn converged(size: f64, last: f64, x: C64, scale: f64) -> bool {
 
 /// Every open-loop pole's index in one of (lead, Some(conjugate partner)) or
 /// (lead, None) for a real pole left unpaired; equal real poles pair up (their
-/// closed-loop roots usually split into a complex pair). None when a complex
-/// pole has no exact conjugate.
+/// closed-loop roots usually split into a complex pair). Conjugate and real to
+/// [`PAIR_TOL`] relative: a controller's poles from roots of its coefficients
+/// are conjugate to the last bit or two only, which moves its closed-loop roots
+/// from exact pairs by as little. None when a complex pole has no conjugate.
 fn conjugate_pairs(ol: &[C64]) -> Option<Vec<(usize, Option<usize>)>> {
     let n = ol.len();
     let mut used = vec![false; n];
@@ -103,12 +107,13 @@ fn conjugate_pairs(ol: &[C64]) -> Option<Vec<(usize, Option<usize>)>> {
         }
         used[j] = true;
         let p = ol[j];
-        match (j + 1..n).find(|&i| !used[i] && ol[i] == p.conj()) {
+        let tol = PAIR_TOL * abs(p);
+        match (j + 1..n).find(|&i| !used[i] && abs(ol[i] - p.conj()) <= tol) {
             Some(i) => {
                 used[i] = true;
                 leads.push((j, Some(i)));
             }
-            None if p.im == 0.0 => leads.push((j, None)),
+            None if p.im.abs() <= tol => leads.push((j, None)),
             None => return None,
         }
     }
@@ -136,10 +141,12 @@ fn symmetric(
             let r = s - ol[j];
             match partner {
                 // Off the axis: a pair of equal real poles starts as a conjugate pair.
-                Some(_) if ol[j].im == 0.0 => ol[j] + C64::new(r.re, r.im.abs() + 0.5 * r.norm()),
+                Some(_) if ol[j].im.abs() <= PAIR_TOL * abs(ol[j]) => {
+                    ol[j] + C64::new(r.re, r.im.abs() + 0.5 * r.norm())
+                }
                 Some(_) => s,
                 // On the axis, where the iteration stays.
-                None => ol[j] + r.norm(),
+                None => C64::new(ol[j].re + r.norm(), 0.0),
             }
         })
         .collect();
@@ -312,6 +319,14 @@ mod tests {
         assert_eq!(leads, vec![(0, Some(1)), (2, Some(3))]);
         // A conjugate pair of iterates cannot become the two real roots.
         assert!(symmetric(&p, &leads, &loop_of(&p, &r), 1.0, None).is_none());
+        assert!(same_roots(&closed_loop_poles(&p, loop_of(&p, &r), 1.0, None).unwrap(), &r, 1e-10));
+    }
+
+    #[test]
+    fn poles_conjugate_to_the_last_bit_pair_up() {
+        let p = [C64::new(0.2, 0.3), C64::new(0.5, 1e-17), C64::new(0.2, -0.3 * (1.0 + 2.0 * f64::EPSILON))];
+        assert_eq!(conjugate_pairs(&p).unwrap(), vec![(0, Some(2)), (1, None)]);
+        let r = [C64::new(0.1, 0.2), C64::new(0.3, 0.0), C64::new(0.1, -0.2)];
         assert!(same_roots(&closed_loop_poles(&p, loop_of(&p, &r), 1.0, None).unwrap(), &r, 1e-10));
     }
 
