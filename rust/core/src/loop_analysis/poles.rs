@@ -131,7 +131,7 @@ fn symmetric(
     warm: Option<&[C64]>,
 ) -> Option<Vec<C64>> {
     let n = ol.len();
-    let mut x: Vec<C64> = leads
+    let x: Vec<C64> = leads
         .iter()
         .map(|&(j, partner)| {
             if let Some(w) = warm {
@@ -150,11 +150,55 @@ fn symmetric(
             }
         })
         .collect();
-    let m = leads.len();
+    let kinds: Vec<Kind> =
+        leads.iter().map(|&(_, partner)| Kind { mirrored: partner.is_some(), real: partner.is_none() }).collect();
+    let x = iterate(x, &kinds, eval, scale, MAX_ITER_SYMMETRIC, false)?;
+    let mut out = vec![C64::new(0.0, 0.0); n];
+    for (&xk, &(j, partner)) in x.iter().zip(leads) {
+        out[j] = xk;
+        if let Some(i) = partner {
+            out[i] = xk.conj();
+        }
+    }
+    Some(out)
+}
+
+/// The iteration on all n roots.
+fn full(ol: &[C64], eval: &impl Fn(C64) -> [C64; 3], scale: f64) -> Result<Vec<C64>> {
+    let n = ol.len();
+    let x: Vec<C64> = ol.iter().enumerate().map(|(j, &p)| start(p, j, n, scale)).collect();
+    let kinds = vec![Kind { mirrored: false, real: false }; n];
+    iterate(x, &kinds, eval, scale, MAX_ITER, true).ok_or_else(|| CoreError::NoConvergence {
+        what: "closed-loop poles (Aberth iteration)".into(),
+        iterations: MAX_ITER,
+    })
+}
+
+/// How an iterated root stands for the others.
+#[derive(Debug, Clone, Copy)]
+struct Kind {
+    /// Its conjugate is a root too, mirrored rather than iterated.
+    mirrored: bool,
+    /// It stays on the real axis.
+    real: bool,
+}
+
+/// Aberth–Ehrlich steps in Gauss–Seidel order from `x` until every root has
+/// converged: the roots, or None after `max_iter` sweeps (unless `relaxed` and
+/// every last step is below 1e-8 relative) or on a step that is not finite.
+fn iterate(
+    mut x: Vec<C64>,
+    kinds: &[Kind],
+    eval: &impl Fn(C64) -> [C64; 3],
+    scale: f64,
+    max_iter: usize,
+    relaxed: bool,
+) -> Option<Vec<C64>> {
+    let m = x.len();
     let mut done = vec![false; m];
     let mut last = vec![f64::INFINITY; m];
     let tiny = (1e-15 * scale).max(1e-300);
-    for _ in 0..MAX_ITER_SYMMETRIC {
+    for _ in 0..max_iter {
         let mut all = true;
         for k in 0..m {
             if done[k] {
@@ -162,24 +206,25 @@ fn symmetric(
             }
             all = false;
             let xk = x[k];
-            let real = leads[k].1.is_none();
+            let real = kinds[k].real;
             let newton = match newton_step(eval, xk) {
                 Step::Root => {
                     done[k] = true;
                     continue;
                 }
                 Step::OnPole => {
+                    // On an open-loop pole: step aside.
                     x[k] = xk + if real { C64::new(tiny, 0.0) } else { C64::new(tiny, tiny) };
                     continue;
                 }
                 Step::Newton(v) => v,
             };
             let mut rep = C64::new(0.0, 0.0);
-            for (j, (&xj, &(_, partner))) in x.iter().zip(leads).enumerate() {
+            for (j, (&xj, kind)) in x.iter().zip(kinds).enumerate() {
                 if j != k {
                     rep += recip(xk - xj);
                 }
-                if partner.is_some() {
+                if kind.mirrored {
                     rep += recip(xk - xj.conj());
                 }
             }
@@ -198,68 +243,11 @@ fn symmetric(
             last[k] = size;
         }
         if all {
-            let mut out = vec![C64::new(0.0, 0.0); n];
-            for (&xk, &(j, partner)) in x.iter().zip(leads) {
-                out[j] = xk;
-                if let Some(i) = partner {
-                    out[i] = xk.conj();
-                }
-            }
-            return Some(out);
+            return Some(x);
         }
     }
-    None
-}
-
-/// The iteration on all n roots.
-fn full(ol: &[C64], eval: &impl Fn(C64) -> [C64; 3], scale: f64) -> Result<Vec<C64>> {
-    let n = ol.len();
-    let mut x: Vec<C64> = ol.iter().enumerate().map(|(j, &p)| start(p, j, n, scale)).collect();
-    let mut done = vec![false; n];
-    let mut last = vec![f64::INFINITY; n];
-    let tiny = (1e-15 * scale).max(1e-300);
-    for _ in 0..MAX_ITER {
-        let mut all = true;
-        for k in 0..n {
-            if done[k] {
-                continue;
-            }
-            all = false;
-            let xk = x[k];
-            let newton = match newton_step(eval, xk) {
-                Step::Root => {
-                    done[k] = true;
-                    continue;
-                }
-                Step::OnPole => {
-                    // On an open-loop pole: step aside.
-                    x[k] = xk + C64::new(tiny, tiny);
-                    continue;
-                }
-                Step::Newton(v) => v,
-            };
-            let mut rep = C64::new(0.0, 0.0);
-            for (j, &xj) in x.iter().enumerate() {
-                if j != k {
-                    rep += recip(xk - xj);
-                }
-            }
-            let step = newton / (C64::new(1.0, 0.0) - newton * rep);
-            let size = abs(step);
-            x[k] = xk - step;
-            if converged(size, last[k], x[k], scale) {
-                done[k] = true;
-            }
-            last[k] = size;
-        }
-        if all {
-            return Ok(x);
-        }
-    }
-    if last.iter().zip(&x).all(|(&s, xi)| s <= 1e-8 * (xi.norm() + scale * 1e-6)) {
-        return Ok(x);
-    }
-    Err(CoreError::NoConvergence { what: "closed-loop poles (Aberth iteration)".into(), iterations: MAX_ITER })
+    let close = last.iter().zip(&x).all(|(&s, xi)| s <= 1e-8 * (xi.norm() + scale * 1e-6));
+    (relaxed && close).then_some(x)
 }
 
 #[cfg(test)]
