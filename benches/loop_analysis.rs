@@ -115,7 +115,7 @@ fn stages(desc: &Description, target: &Target, ctl: &Controller, opts: &LoopOpti
         let [c, dc, lc] = ctl.eval(x);
         [c * p, dc * p + c * dp, lp + lc]
     };
-    black_box(closed_loop_poles(&ol, lp, 1.0, None).expect("poles"));
+    black_box(closed_loop_poles(&ol, lp, 1.0).expect("poles"));
     let t3 = cpu_time();
     black_box(analyse(&axis, ctl, opts).expect("loop"));
     let t4 = cpu_time();

@@ -162,20 +162,6 @@ impl LoopOptions {
 /// Analyse the loop of `model` closed by `ctl` (zeros and poles in s, or in z
 /// when `opts.sampling` is set).
 pub fn analyse(model: &AxisModel<'_>, ctl: &Controller, opts: &LoopOptions) -> Result<LoopResult> {
-    analyse_from(model, ctl, opts, None)
-}
-
-/// [`analyse`] with the closed-loop pole iteration started from the `poles` of
-/// a nearby loop's result (the previous point of a portrait's line), its first
-/// roots as many as this loop's degree: the same convergence test, the cold
-/// starts when it fails. Starts that are off (another set of coupled modes)
-/// cost steps, not accuracy.
-pub fn analyse_from(
-    model: &AxisModel<'_>,
-    ctl: &Controller,
-    opts: &LoopOptions,
-    warm: Option<&[C64]>,
-) -> Result<LoopResult> {
     let plant = Plant::new(model, &opts.lags(), opts.sampling)?;
     if ctl.excess() >= plant.relative_degree as isize {
         return Err(CoreError::invalid(
@@ -191,9 +177,7 @@ pub fn analyse_from(
     ol.extend(&ctl.poles);
     let scale = ol.iter().chain(&ctl.zeros).map(|p| lp.to_s_norm(*p)).fold(1e-300f64, f64::max);
     let scale_x = if lp.period.is_some() { 1.0 } else { scale };
-    // A result's poles begin with the roots of its χ (its uncoupled modes' poles follow).
-    let warm = warm.filter(|w| w.len() >= ol.len()).map(|w| &w[..ol.len()]);
-    let mut poles = poles::closed_loop_poles(&ol, |x| lp.at(x), scale_x, warm)?;
+    let mut poles = poles::closed_loop_poles(&ol, |x| lp.at(x), scale_x)?;
     let stable = poles.iter().all(|&p| match lp.period {
         None => p.re < 0.0,
         Some(_) => p.norm() < 1.0,

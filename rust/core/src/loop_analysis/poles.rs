@@ -14,10 +14,6 @@
 //! conjugate starts cannot end as two real roots, nor a real start leave the
 //! axis: when that half iteration does not converge every root by the same test,
 //! the full iteration runs from its own starts.
-//!
-//! Across a portrait the roots of the previous point of a line are the starts
-//! of the next (a warm start): the same iteration and the same convergence
-//! test, the cold starts when it fails.
 
 use super::{abs, recip, C64};
 use crate::error::{CoreError, Result};
@@ -34,22 +30,10 @@ const GOLDEN_ANGLE: f64 = 2.399_963_229_728_653;
 /// The roots of D(x)(1 + L(x)), `eval(x)` = (L, L', D'/D), `ol` the open-loop
 /// poles (degree n = ol.len(); L must be strictly proper). `scale` is the size
 /// of the problem (largest |p| or 1), used for roots at the origin. Roots are
-/// in the order of `ol`: root j started beside pole j, or from `warm[j]` (the
-/// roots of a nearby loop in that order, with as many roots).
-pub fn closed_loop_poles(
-    ol: &[C64],
-    eval: impl Fn(C64) -> [C64; 3],
-    scale: f64,
-    warm: Option<&[C64]>,
-) -> Result<Vec<C64>> {
-    if let Some(leads) = conjugate_pairs(ol) {
-        let warm = warm.filter(|w| w.len() == ol.len());
-        if let Some(x) = warm.and_then(|w| symmetric(ol, &leads, &eval, scale, Some(w))) {
-            return Ok(x);
-        }
-        if let Some(x) = symmetric(ol, &leads, &eval, scale, None) {
-            return Ok(x);
-        }
+/// in the order of `ol`: root j started beside pole j.
+pub fn closed_loop_poles(ol: &[C64], eval: impl Fn(C64) -> [C64; 3], scale: f64) -> Result<Vec<C64>> {
+    if let Some(x) = conjugate_pairs(ol).and_then(|leads| symmetric(ol, &leads, &eval, scale)) {
+        return Ok(x);
     }
     full(ol, &eval, scale)
 }
@@ -120,23 +104,18 @@ fn conjugate_pairs(ol: &[C64]) -> Option<Vec<(usize, Option<usize>)>> {
     Some(leads)
 }
 
-/// The iteration on the leads of [`conjugate_pairs`], partners mirrored, from
-/// beside the open-loop poles or from `warm` (a real lead from its real part);
-/// None when it does not converge every root within [`MAX_ITER_SYMMETRIC`] steps.
+/// The iteration on the leads of [`conjugate_pairs`], partners mirrored; None
+/// when it does not converge every root within [`MAX_ITER_SYMMETRIC`] steps.
 fn symmetric(
     ol: &[C64],
     leads: &[(usize, Option<usize>)],
     eval: &impl Fn(C64) -> [C64; 3],
     scale: f64,
-    warm: Option<&[C64]>,
 ) -> Option<Vec<C64>> {
     let n = ol.len();
     let x: Vec<C64> = leads
         .iter()
         .map(|&(j, partner)| {
-            if let Some(w) = warm {
-                return if partner.is_some() { w[j] } else { C64::new(w[j].re, 0.0) };
-            }
             let s = start(ol[j], j, n, scale);
             let r = s - ol[j];
             match partner {
@@ -306,8 +285,8 @@ mod tests {
         let leads = conjugate_pairs(&p).unwrap();
         assert_eq!(leads, vec![(0, Some(1)), (2, Some(3))]);
         // A conjugate pair of iterates cannot become the two real roots.
-        assert!(symmetric(&p, &leads, &loop_of(&p, &r), 1.0, None).is_none());
-        assert!(same_roots(&closed_loop_poles(&p, loop_of(&p, &r), 1.0, None).unwrap(), &r, 1e-10));
+        assert!(symmetric(&p, &leads, &loop_of(&p, &r), 1.0).is_none());
+        assert!(same_roots(&closed_loop_poles(&p, loop_of(&p, &r), 1.0).unwrap(), &r, 1e-10));
     }
 
     #[test]
@@ -315,7 +294,7 @@ mod tests {
         let p = [C64::new(0.2, 0.3), C64::new(0.5, 1e-17), C64::new(0.2, -0.3 * (1.0 + 2.0 * f64::EPSILON))];
         assert_eq!(conjugate_pairs(&p).unwrap(), vec![(0, Some(2)), (1, None)]);
         let r = [C64::new(0.1, 0.2), C64::new(0.3, 0.0), C64::new(0.1, -0.2)];
-        assert!(same_roots(&closed_loop_poles(&p, loop_of(&p, &r), 1.0, None).unwrap(), &r, 1e-10));
+        assert!(same_roots(&closed_loop_poles(&p, loop_of(&p, &r), 1.0).unwrap(), &r, 1e-10));
     }
 
     #[test]
@@ -323,7 +302,7 @@ mod tests {
         let p = [C64::new(0.2, 0.3), C64::new(0.5, 0.0)];
         assert!(conjugate_pairs(&p).is_none());
         let r = [C64::new(0.1, 0.2), C64::new(0.3, -0.1)];
-        assert!(same_roots(&closed_loop_poles(&p, loop_of(&p, &r), 1.0, None).unwrap(), &r, 1e-10));
+        assert!(same_roots(&closed_loop_poles(&p, loop_of(&p, &r), 1.0).unwrap(), &r, 1e-10));
     }
 
     proptest! {
@@ -345,7 +324,7 @@ mod tests {
             let r = symmetric_set(&shifted);
             let eval = loop_of(&p, &r);
             let leads = conjugate_pairs(&p).unwrap();
-            let half = symmetric(&p, &leads, &eval, 1.0, None);
+            let half = symmetric(&p, &leads, &eval, 1.0);
             prop_assert!(half.is_some());
             let half = half.unwrap();
             prop_assert!(same_roots(&half, &r, 1e-9));
@@ -355,13 +334,6 @@ mod tests {
                     prop_assert_eq!(half[i], half[j].conj());
                 }
             }
-            // The next loop along a line, started from these roots.
-            let next: Vec<(f64, f64, bool)> =
-                shifted.iter().zip(&moves).map(|(&(re, im, real), &(dr, di))| (re + 0.1 * di, im + 0.1 * dr, real)).collect();
-            let r2 = symmetric_set(&next);
-            let warm = symmetric(&p, &leads, &loop_of(&p, &r2), 1.0, Some(&half));
-            prop_assert!(warm.is_some());
-            prop_assert!(same_roots(&warm.unwrap(), &r2, 1e-9));
         }
     }
 }

@@ -1,11 +1,7 @@
 //! The loop over a portrait grid: at every point the spacecraft with the swept
-//! values set, its modal model about one axis, and [`analyse_from`](super::analyse_from).
-//! The points run in segments of consecutive grid points, in parallel; along
-//! the last grid axis each point's closed-loop pole iteration starts from the
-//! previous point's poles (a warm start: fewer steps, the same test of
-//! convergence, the cold starts when it fails).
+//! values set, its modal model about one axis, and [`analyse`](super::analyse).
 
-use super::{analyse_from, AxisModel, Controller, LoopOptions, LoopResult, C64};
+use super::{analyse, AxisModel, Controller, LoopOptions, LoopResult};
 
 use crate::error::{CoreError, Result};
 use crate::modal::{ModalOptions, ModalSolution};
@@ -62,26 +58,10 @@ impl LoopGrid {
 
     /// The loops of grid points `range` (row-major order), in parallel.
     pub fn run(&self, range: Range<usize>) -> Result<Vec<LoopResult>> {
-        // Segments enough to balance the workers; each costs one cold start.
-        let size = (range.len() / (8 * rayon::current_num_threads())).max(16);
-        let starts: Vec<usize> = range.clone().step_by(size).collect();
-        let segments: Vec<Vec<LoopResult>> =
-            starts.into_par_iter().map(|s| self.segment(s..(s + size).min(range.end))).collect::<Result<_>>()?;
-        Ok(segments.concat())
+        range.into_par_iter().map(|g| self.point(g)).collect()
     }
 
-    /// Consecutive points, each warm-started from the one before on its line.
-    fn segment(&self, range: Range<usize>) -> Result<Vec<LoopResult>> {
-        let line = self.sweep.shape().last().copied().unwrap_or(1).max(1);
-        let mut out: Vec<LoopResult> = Vec::with_capacity(range.len());
-        for g in range {
-            let warm = out.last().filter(|_| g % line != 0).map(|r| r.poles.as_slice());
-            out.push(self.point(g, warm)?);
-        }
-        Ok(out)
-    }
-
-    fn point(&self, g: usize, warm: Option<&[C64]>) -> Result<LoopResult> {
+    fn point(&self, g: usize) -> Result<LoopResult> {
         let mut ws = self.base.clone();
         let values = self.sweep.values(g);
         for (t, &v) in self.targets.iter().zip(&values) {
@@ -112,6 +92,6 @@ impl LoopGrid {
             k: &model.k,
             damping: &damping,
         };
-        analyse_from(&axis, &self.closing.controller, &self.closing.opts, warm).map_err(at)
+        analyse(&axis, &self.closing.controller, &self.closing.opts).map_err(at)
     }
 }
