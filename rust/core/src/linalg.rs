@@ -118,7 +118,7 @@ fn pythag(a: f64, b: f64) -> f64 {
 /// (`e[0] = 0`), row i of `z` the vector u_i of P_i = I − u_i u_iᵀ/h_i (over
 /// indices < i), column i of `z` below the diagonal u_i/h_i, `d[i]` = h_i (0: no
 /// reflection). [`accumulate_factor`] or [`project_factor`] finish it.
-pub(crate) fn householder_reduce(z: &mut [f64], d: &mut [f64], e: &mut [f64], n: usize) {
+fn householder_reduce(z: &mut [f64], d: &mut [f64], e: &mut [f64], n: usize) {
     for i in (1..n).rev() {
         let l = i - 1;
         let mut h = 0.0;
@@ -171,7 +171,7 @@ pub(crate) fn householder_reduce(z: &mut [f64], d: &mut [f64], e: &mut [f64], n:
 }
 
 /// After [`householder_reduce`]: `d` the diagonal of T and `z` the factor Q.
-pub(crate) fn accumulate_factor(z: &mut [f64], d: &mut [f64], n: usize) {
+fn accumulate_factor(z: &mut [f64], d: &mut [f64], n: usize) {
     for i in 0..n {
         if d[i] != 0.0 {
             for j in 0..i {
@@ -193,7 +193,7 @@ pub(crate) fn accumulate_factor(z: &mut [f64], d: &mut [f64], n: usize) {
 /// After [`householder_reduce`]: `d` the diagonal of T and `w` (`rows` × n,
 /// column-major) replaced by W Q = W P_{n−1} ⋯ P_1, O(p n²) instead of the
 /// O(n³) of forming Q.
-pub(crate) fn project_factor(z: &[f64], d: &mut [f64], n: usize, w: &mut [f64], rows: usize) {
+fn project_factor(z: &[f64], d: &mut [f64], n: usize, w: &mut [f64], rows: usize) {
     for i in (1..n).rev() {
         if d[i] != 0.0 {
             for r in 0..rows {

@@ -719,7 +719,8 @@ const SAME_BLOCK_TOL: f64 = 1e-13;
 
 /// `a` equals `b` to [`SAME_BLOCK_TOL`] of `b`'s largest entry.
 fn same(a: &DMatrix<f64>, b: &DMatrix<f64>) -> bool {
-    a.shape() == b.shape() && (a - b).amax() <= SAME_BLOCK_TOL * b.amax()
+    let tol = SAME_BLOCK_TOL * b.amax();
+    a.shape() == b.shape() && a.iter().zip(b.iter()).all(|(x, y)| (x - y).abs() <= tol)
 }
 
 /// Condense an element for the dense route ([`in_constrained_modes`]).

@@ -21,12 +21,15 @@
 //! shapes are tracked, a swept element whose coordinate layout changes, and
 //! every failure (so that errors say what they always said).
 
-use super::kernels::{cholesky_in_place, cholesky_solve, lower_inverse, symmetrize, times, times_lower_transpose};
+use super::kernels::{
+    cholesky_in_place, cholesky_solve_transposed, lower_inverse, symmetrize, times, times_lower_transpose, times_tridiagonal_factor,
+    tridiagonal_factor, tridiagonalize,
+};
 use crate::condense::{Condensed, MASSLESS_TOL};
 use crate::description::Description;
 use crate::elements::{element_blocks_at, ElementBlocks};
 use crate::error::Result;
-use crate::linalg::{accumulate_factor, householder_reduce, project_factor, ql_implicit};
+use crate::linalg::ql_implicit;
 use crate::modal::find_clusters;
 use crate::soft_modes::has_soft_modes;
 use nalgebra::{DMatrix, Matrix6};
@@ -86,6 +89,8 @@ pub(super) struct DenseWork {
     b: Vec<f64>,
     m: Vec<f64>,
     k: Vec<f64>,
+    /// Bᵀ and (A⁻¹B)ᵀ (n × d).
+    bt: Vec<f64>,
     ab: Vec<f64>,
     linv: Vec<f64>,
     x: Vec<f64>,
@@ -96,6 +101,15 @@ pub(super) struct DenseWork {
     wy: Vec<f64>,
     diag: Vec<f64>,
     e: Vec<f64>,
+    /// Householder scalars of the tridiagonalisation, and its scratch vector.
+    tau: Vec<f64>,
+    p: Vec<f64>,
+    /// Reciprocals of the diagonals of A's and M*'s Cholesky factors.
+    ra: Vec<f64>,
+    rm: Vec<f64>,
+    /// An element mass matrix's factor and inverse ([`surely_massive`]).
+    scratch: Vec<f64>,
+    scratch_inv: Vec<f64>,
     order: Vec<usize>,
     lam: Vec<f64>,
     /// Eigenvectors of C (n × n), when shapes are tracked.
@@ -158,14 +172,16 @@ fn permutation(expand: &DMatrix<f64>) -> Option<Vec<usize>> {
 /// Whether the mass matrix surely has no combination the condensation would
 /// call massless (no eigenvalue ≤ [`MASSLESS_TOL`] of the largest): λ_min ≥
 /// 1/‖L⁻¹‖²_F and λ_max ≤ tr M bound them without an eigen-decomposition.
-fn surely_massive(m: &DMatrix<f64>) -> bool {
+fn surely_massive(m: &DMatrix<f64>, l: &mut Vec<f64>, inv: &mut Vec<f64>, rdiag: &mut Vec<f64>) -> bool {
     let n = m.nrows();
-    let mut l = m.as_slice().to_vec();
-    if !cholesky_in_place(&mut l, n) {
+    l.clear();
+    l.extend_from_slice(m.as_slice());
+    rdiag.resize(n, 0.0);
+    if !cholesky_in_place(l, n, rdiag) {
         return false;
     }
-    let mut inv = vec![0.0; n * n];
-    lower_inverse(&l, n, &mut inv);
+    inv.resize(n * n, 0.0);
+    lower_inverse(l, rdiag, n, inv);
     let inv2: f64 = inv.iter().map(|v| v * v).sum();
     let trace: f64 = (0..n).map(|i| m[(i, i)]).sum();
     1.0 / inv2 > MASSLESS_TOL * trace
@@ -188,6 +204,49 @@ fn scatter(
     m: &mut [f64],
     k: &mut [f64],
 ) {
+    fn at(x: &DMatrix<f64>) -> impl Fn(usize, usize) -> f64 + '_ {
+        move |r, c| x[(r, c)]
+    }
+    scatter_with(p, nr, d, n, m_rr, (at(m_re), at(m_ee), at(k_ee)), a, b, m, k);
+}
+
+/// [`scatter`] of an element whose condensation reorders its raw coordinates:
+/// condensed coordinate c is raw coordinate `order[c]` (M_ee and K_ee
+/// symmetrised, as a condensation gives them).
+#[allow(clippy::too_many_arguments)]
+fn scatter_reordered(
+    p: &Place,
+    nr: usize,
+    d: usize,
+    n: usize,
+    blocks: &ElementBlocks,
+    order: &[usize],
+    a: &mut [f64],
+    b: &mut [f64],
+    m: &mut [f64],
+    k: &mut [f64],
+) {
+    fn sym<'a>(x: &'a DMatrix<f64>, order: &'a [usize]) -> impl Fn(usize, usize) -> f64 + 'a {
+        move |r, c| 0.5 * (x[(order[r], order[c])] + x[(order[c], order[r])])
+    }
+    let re = |r: usize, c: usize| blocks.m_re[(r, order[c])];
+    scatter_with(p, nr, d, n, &blocks.m_rr, (re, sym(&blocks.m_ee, order), sym(&blocks.k_ee, order)), a, b, m, k);
+}
+
+/// [`scatter`] with M_re, M_ee and K_ee read through accessors (row, column).
+#[allow(clippy::too_many_arguments)]
+fn scatter_with(
+    p: &Place,
+    nr: usize,
+    d: usize,
+    n: usize,
+    m_rr: &Matrix6<f64>,
+    (m_re, m_ee, k_ee): (impl Fn(usize, usize) -> f64, impl Fn(usize, usize) -> f64, impl Fn(usize, usize) -> f64),
+    a: &mut [f64],
+    b: &mut [f64],
+    m: &mut [f64],
+    k: &mut [f64],
+) {
     for col in 0..nr {
         for row in 0..nr {
             a[row + col * d] += m_rr[(row, col)];
@@ -195,24 +254,24 @@ fn scatter(
     }
     for i in 0..p.nm {
         for row in 0..nr {
-            a[row + (p.om + i) * d] = m_re[(row, i)];
-            a[p.om + i + row * d] = m_re[(row, i)];
+            a[row + (p.om + i) * d] = m_re(row, i);
+            a[p.om + i + row * d] = m_re(row, i);
         }
         for i2 in 0..p.nm {
-            a[p.om + i2 + (p.om + i) * d] = m_ee[(i2, i)];
+            a[p.om + i2 + (p.om + i) * d] = m_ee(i2, i);
         }
     }
     for e in 0..p.ne {
         let col = p.oe + e;
         for row in 0..nr {
-            b[row + col * d] = m_re[(row, p.nm + e)];
+            b[row + col * d] = m_re(row, p.nm + e);
         }
         for i in 0..p.nm {
-            b[p.om + i + col * d] = m_ee[(i, p.nm + e)];
+            b[p.om + i + col * d] = m_ee(i, p.nm + e);
         }
         for e2 in 0..p.ne {
-            m[p.oe + e2 + col * n] = m_ee[(p.nm + e2, p.nm + e)];
-            k[p.oe + e2 + col * n] = k_ee[(p.nm + e2, p.nm + e)];
+            m[p.oe + e2 + col * n] = m_ee(p.nm + e2, p.nm + e);
+            k[p.oe + e2 + col * n] = k_ee(p.nm + e2, p.nm + e);
         }
     }
 }
@@ -297,7 +356,13 @@ impl DensePlan {
                 w.expand[s] = None;
                 continue;
             }
-            let Some(c) = self.condense(sw, blocks) else { return Ok(false) };
+            if self.reorders(sw, &blocks, w) {
+                let order = sw.order.as_deref().unwrap_or_default();
+                scatter_reordered(p, nr, d, n, &blocks, order, &mut w.a, &mut w.b, &mut w.m, &mut w.k);
+                w.expand[s] = None;
+                continue;
+            }
+            let Some(c) = super::condense_for_modes(blocks, &sw.path).ok() else { return Ok(false) };
             if c.n_mech != p.nm || c.n_coords() - c.n_mech != p.ne || c.expand.nrows() != p.n_raw {
                 return Ok(false);
             }
@@ -335,57 +400,52 @@ impl DensePlan {
         Ok(true)
     }
 
-    /// A swept element whose m_ee or k_ee moved, condensed as the general
-    /// route would (only reordered when nothing is massless at the base and
-    /// here); `None` when it has to be left to the general route.
-    fn condense(&self, sw: &Swept, blocks: ElementBlocks) -> Option<Condensed> {
-        if let Some(order) = &sw.order {
-            // With nothing massless and the same coordinates free, the
-            // condensation is the base's reordering.
-            let free = |i: usize| blocks.k_ee.row(i).iter().chain(blocks.k_ee.column(i).iter()).all(|&x| x == 0.0);
-            let nm = sw.base.n_mech;
-            let same_free = order.iter().enumerate().all(|(c, &i)| free(i) == (c < nm));
-            if same_free && surely_massive(&blocks.m_ee) {
-                let nc = order.len();
-                let pick = |m: &DMatrix<f64>| {
-                    let p = DMatrix::from_fn(nc, nc, |r, c| m[(order[r], order[c])]);
-                    (&p + p.transpose()) * 0.5
-                };
-                return Some(Condensed {
-                    m_rr: blocks.m_rr,
-                    m_re: DMatrix::from_fn(6, nc, |r, c| blocks.m_re[(r, order[c])]),
-                    m_ee: pick(&blocks.m_ee),
-                    k_ee: pick(&blocks.k_ee),
-                    n_mech: nm,
-                    expand: sw.base.expand.clone(),
-                    flexibility: None,
-                });
-            }
-        }
-        super::condense_for_modes(blocks, &sw.path).ok()
+    /// Whether a swept element whose m_ee or k_ee moved condenses, as the
+    /// general route would condense it, to the base's reordering of its raw
+    /// coordinates: nothing massless at the base and here (m_ee as the base's,
+    /// or surely massive), the same coordinates free.
+    fn reorders(&self, sw: &Swept, blocks: &ElementBlocks, w: &mut DenseWork) -> bool {
+        let Some(order) = &sw.order else { return false };
+        let free = |i: usize| blocks.k_ee.row(i).iter().chain(blocks.k_ee.column(i).iter()).all(|&x| x == 0.0);
+        let nm = sw.base.n_mech;
+        order.iter().enumerate().all(|(c, &i)| free(i) == (c < nm))
+            && (super::same(&blocks.m_ee, &sw.base_m)
+                || surely_massive(&blocks.m_ee, &mut w.scratch, &mut w.scratch_inv, &mut w.rm))
     }
 
     /// Standard form C = L⁻¹ K L⁻ᵀ, W = (A⁻¹B)[..rows] L⁻ᵀ and the attitude
     /// block of M_rr⁻¹'s diagonal; false where a factorisation fails.
     fn reduce(&self, w: &mut DenseWork, rows: usize) -> bool {
         let (nr, d, n) = (self.nr, self.d, self.n);
-        if !cholesky_in_place(&mut w.a, d) {
+        w.ra.resize(d, 0.0);
+        w.rm.resize(n, 0.0);
+        if !cholesky_in_place(&mut w.a, d, &mut w.ra) {
             return false;
         }
-        w.ab.clone_from(&w.b);
-        cholesky_solve(&w.a, d, &mut w.ab);
-        // M* = M_ee − Bᵀ A⁻¹ B, lower triangle.
-        for j in 0..n {
-            for i in j..n {
-                let s: f64 = w.b[i * d..(i + 1) * d].iter().zip(&w.ab[j * d..(j + 1) * d]).map(|(x, y)| x * y).sum();
-                w.m[i + j * n] -= s;
+        // Bᵀ and (A⁻¹B)ᵀ (n × d): every update below is a contiguous column.
+        w.bt.resize(n * d, 0.0);
+        for i in 0..n {
+            for k in 0..d {
+                w.bt[i + k * n] = w.b[k + i * d];
             }
         }
-        if !cholesky_in_place(&mut w.m, n) {
+        w.ab.clone_from(&w.bt);
+        cholesky_solve_transposed(&w.a, &w.ra, d, &mut w.ab, n);
+        // M* = M_ee − Bᵀ A⁻¹ B.
+        for j in 0..n {
+            let dst = &mut w.m[j * n..(j + 1) * n];
+            for k in 0..d {
+                let s = w.ab[j + k * n];
+                for (x, b) in dst.iter_mut().zip(&w.bt[k * n..(k + 1) * n]) {
+                    *x -= s * b;
+                }
+            }
+        }
+        if !cholesky_in_place(&mut w.m, n, &mut w.rm) {
             return false;
         }
         w.linv.resize(n * n, 0.0);
-        lower_inverse(&w.m, n, &mut w.linv);
+        lower_inverse(&w.m, &w.rm, n, &mut w.linv);
         // X = L⁻¹ K, block by block of K.
         w.x.resize(n * n, 0.0);
         w.x.fill(0.0);
@@ -408,7 +468,9 @@ impl DensePlan {
         // W over the first `rows` rows of A⁻¹B.
         w.z.resize(rows * n, 0.0);
         for j in 0..n {
-            w.z[j * rows..(j + 1) * rows].copy_from_slice(&w.ab[j * d..j * d + rows]);
+            for r in 0..rows {
+                w.z[r + j * rows] = w.ab[j + r * n];
+            }
         }
         w.w.resize(rows * n, 0.0);
         times_lower_transpose(&w.z, rows, &w.linv, n, &mut w.w);
@@ -420,7 +482,7 @@ impl DensePlan {
                 l_rr[r + c * nr] = if r >= c { w.a[r + c * d] } else { 0.0 };
             }
         }
-        lower_inverse(&l_rr[..nr * nr], nr, &mut w.rr_inv);
+        lower_inverse(&l_rr[..nr * nr], &w.ra[..nr], nr, &mut w.rr_inv);
         true
     }
 
@@ -428,23 +490,26 @@ impl DensePlan {
     /// and W y into `w.wy` either way; false if QL does not converge.
     fn eigen(&self, w: &mut DenseWork, rows: usize, vectors: bool) -> bool {
         let n = self.n;
-        // C is symmetric: its column-major buffer is its row-major lower triangle.
-        w.z.clone_from(&w.c);
+        // P C P with P the reversal (entry (i, j) at (n−1−i, n−1−j)): reduced
+        // from its first column, it gives the tridiagonal of a reduction from
+        // C's last row (as the general route's), whose QL iteration needs
+        // fewer sweeps than that of a reduction from C's first column.
+        w.z.clear();
+        w.z.extend(w.c.iter().rev());
         w.diag.resize(n, 0.0);
         w.e.resize(n, 0.0);
-        householder_reduce(&mut w.z, &mut w.diag, &mut w.e, n);
+        w.tau.resize(n, 0.0);
+        w.p.resize(n, 0.0);
+        tridiagonalize(&mut w.z, n, &mut w.diag, &mut w.e, &mut w.tau, &mut w.p);
         let (v, v_rows) = if vectors {
-            accumulate_factor(&mut w.z, &mut w.diag, n);
             w.x.resize(n * n, 0.0);
-            for j in 0..n {
-                for i in 0..n {
-                    w.x[i + j * n] = w.z[i * n + j];
-                }
-            }
+            tridiagonal_factor(&w.z, &w.tau, n, &mut w.x);
             (&mut w.x, n)
         } else {
-            w.x.clone_from(&w.w);
-            project_factor(&w.z, &mut w.diag, n, &mut w.x, rows);
+            // W P.
+            w.x.clear();
+            w.x.extend(w.w.chunks_exact(rows).rev().flatten());
+            times_tridiagonal_factor(&w.z, &w.tau, n, &mut w.x, rows);
             (&mut w.x, rows)
         };
         if ql_implicit(v, v_rows, &mut w.diag, &mut w.e, n).is_err() {
@@ -459,7 +524,13 @@ impl DensePlan {
         dst.resize(v_rows * n, 0.0);
         for (c, &o) in w.order.iter().enumerate() {
             w.lam[c] = w.diag[o];
-            dst[c * v_rows..(c + 1) * v_rows].copy_from_slice(&v[o * v_rows..(o + 1) * v_rows]);
+            let (to, from) = (&mut dst[c * v_rows..(c + 1) * v_rows], &v[o * v_rows..(o + 1) * v_rows]);
+            if vectors {
+                // P times the eigenvector of P C P.
+                to.iter_mut().zip(from.iter().rev()).for_each(|(t, f)| *t = *f);
+            } else {
+                to.copy_from_slice(from);
+            }
         }
         if vectors {
             w.wy.resize(rows * n, 0.0);

@@ -3,67 +3,76 @@
 //! worker: a sweep point calls them on the same buffers again and again.
 
 /// Cholesky factor L (A = L Lᵀ) of the n × n symmetric `a` in place, from its
-/// lower triangle (the strict upper triangle is left as it was); false if A is
-/// not positive definite.
-pub(super) fn cholesky_in_place(a: &mut [f64], n: usize) -> bool {
+/// lower triangle (the strict upper triangle is left as it was), and the
+/// reciprocals of L's diagonal into `rdiag` (the solves multiply by them: a
+/// division per entry costs more than the rest of a solve at these sizes);
+/// false if A is not positive definite. Left-looking, so that every update is
+/// a contiguous column.
+pub(super) fn cholesky_in_place(a: &mut [f64], n: usize, rdiag: &mut [f64]) -> bool {
     for j in 0..n {
-        let pivot = a[j + j * n];
+        let (done, rest) = a.split_at_mut(j * n);
+        let col = &mut rest[j..n];
+        for k in 0..j {
+            let lk = &done[k * n + j..(k + 1) * n];
+            let s = lk[0];
+            for (x, l) in col.iter_mut().zip(lk) {
+                *x -= s * l;
+            }
+        }
+        let pivot = col[0];
         if !(pivot > 0.0 && pivot.is_finite()) {
             return false;
         }
         let ljj = pivot.sqrt();
-        a[j + j * n] = ljj;
-        for x in &mut a[j + 1 + j * n..(j + 1) * n] {
-            *x /= ljj;
+        let r = 1.0 / ljj;
+        col[0] = ljj;
+        for x in &mut col[1..] {
+            *x *= r;
         }
-        // Right-looking update of the trailing lower triangle, column by column.
-        for c in j + 1..n {
-            let lcj = a[c + j * n];
-            if lcj != 0.0 {
-                let (head, tail) = a.split_at_mut(c * n);
-                for (x, l) in tail[c..n].iter_mut().zip(&head[c + j * n..(j + 1) * n]) {
-                    *x -= l * lcj;
-                }
-            }
-        }
+        rdiag[j] = r;
     }
     true
 }
 
-/// `x` (n × cols) ← A⁻¹ x for A = L Lᵀ, `l` from [`cholesky_in_place`].
-pub(super) fn cholesky_solve(l: &[f64], n: usize, x: &mut [f64]) {
-    if n == 0 {
-        return;
+/// `xt` ← (A⁻¹ X)ᵀ for `xt` = Xᵀ (cols × n, column-major: column k is row k
+/// of X) and A = L Lᵀ (n × n), `l` and `rdiag` from [`cholesky_in_place`]: the
+/// substitutions' row operations on X are contiguous columns of `xt`, of
+/// length cols, where a solve per column of X would run chains of length n.
+pub(super) fn cholesky_solve_transposed(l: &[f64], rdiag: &[f64], n: usize, xt: &mut [f64], cols: usize) {
+    for j in 0..n {
+        let (done, rest) = xt.split_at_mut(j * cols);
+        let xj = &mut rest[..cols];
+        for (k, xk) in done.chunks_exact(cols).enumerate() {
+            let s = l[j + k * n];
+            xj.iter_mut().zip(xk).for_each(|(x, y)| *x -= s * y);
+        }
+        let r = rdiag[j];
+        xj.iter_mut().for_each(|x| *x *= r);
     }
-    for col in x.chunks_exact_mut(n) {
-        for j in 0..n {
-            let v = col[j] / l[j + j * n];
-            col[j] = v;
-            for (xi, lij) in col[j + 1..].iter_mut().zip(&l[j + 1 + j * n..(j + 1) * n]) {
-                *xi -= lij * v;
-            }
+    for j in (0..n).rev() {
+        let (head, later) = xt.split_at_mut((j + 1) * cols);
+        let xj = &mut head[j * cols..];
+        for (k, xk) in later.chunks_exact(cols).enumerate() {
+            let s = l[j + 1 + k + j * n];
+            xj.iter_mut().zip(xk).for_each(|(x, y)| *x -= s * y);
         }
-        for j in (0..n).rev() {
-            let s: f64 = col[j + 1..].iter().zip(&l[j + 1 + j * n..(j + 1) * n]).map(|(x, l)| x * l).sum();
-            col[j] = (col[j] - s) / l[j + j * n];
-        }
+        let r = rdiag[j];
+        xj.iter_mut().for_each(|x| *x *= r);
     }
 }
 
 /// `inv` ← L⁻¹ (lower triangular, zero above the diagonal) for the lower
-/// triangular n × n `l`.
-pub(super) fn lower_inverse(l: &[f64], n: usize, inv: &mut [f64]) {
+/// triangular n × n `l` with the reciprocals `rdiag` of its diagonal.
+pub(super) fn lower_inverse(l: &[f64], rdiag: &[f64], n: usize, inv: &mut [f64]) {
     inv.fill(0.0);
     for j in 0..n {
         let col = &mut inv[j * n..(j + 1) * n];
         col[j] = 1.0;
         for k in j..n {
-            let v = col[k] / l[k + k * n];
+            let v = col[k] * rdiag[k];
             col[k] = v;
-            if v != 0.0 {
-                for (xi, lik) in col[k + 1..].iter_mut().zip(&l[k + 1 + k * n..(k + 1) * n]) {
-                    *xi -= lik * v;
-                }
+            for (xi, lik) in col[k + 1..].iter_mut().zip(&l[k + 1 + k * n..(k + 1) * n]) {
+                *xi -= lik * v;
             }
         }
     }
@@ -78,10 +87,8 @@ pub(super) fn times_lower_transpose(x: &[f64], rows: usize, linv: &[f64], n: usi
         let dst = &mut rest[..rows];
         for k in 0..=j {
             let s = linv[j + k * n];
-            if s != 0.0 {
-                for (o, v) in dst.iter_mut().zip(&x[k * rows..(k + 1) * rows]) {
-                    *o += s * v;
-                }
+            for (o, v) in dst.iter_mut().zip(&x[k * rows..(k + 1) * rows]) {
+                *o += s * v;
             }
         }
     }
@@ -98,6 +105,113 @@ pub(super) fn times(a: &[f64], rows: usize, b: &[f64], m: usize, n: usize, out: 
                 for (o, v) in dst.iter_mut().zip(&a[k * rows..(k + 1) * rows]) {
                     *o += s * v;
                 }
+            }
+        }
+    }
+}
+
+/// Householder tridiagonalisation T = Qᵀ A Q of the symmetric n × n `a` (both
+/// triangles, column-major), as LAPACK's `dsytd2` (lower): every step is a
+/// matrix–vector product and a rank-2 update over contiguous columns of the
+/// trailing block. On return `d` is T's diagonal, `e[i]` = T[i, i−1] (`e[0]` =
+/// 0), column k of `a` below the diagonal holds v_k (v_k[k+1] = 1) of
+/// H_k = I − τ_k v_k v_kᵀ, Q = H_0 H_1 ⋯ H_{n−3}, and `tau[k]` = τ_k. `p` is
+/// scratch of length n.
+pub(super) fn tridiagonalize(a: &mut [f64], n: usize, d: &mut [f64], e: &mut [f64], tau: &mut [f64], p: &mut [f64]) {
+    if n == 0 {
+        return;
+    }
+    e[0] = 0.0;
+    tau.fill(0.0);
+    for k in 0..n.saturating_sub(2) {
+        let m = n - k - 1;
+        let (head, trail) = a.split_at_mut((k + 1) * n);
+        let x = &mut head[k * n + k + 1..(k + 1) * n];
+        let alpha = x[0];
+        let xnorm2: f64 = x[1..].iter().map(|v| v * v).sum();
+        if xnorm2 == 0.0 {
+            e[k + 1] = alpha;
+            continue;
+        }
+        let beta = -(alpha * alpha + xnorm2).sqrt().copysign(alpha);
+        let t = (beta - alpha) / beta;
+        let scale = 1.0 / (alpha - beta);
+        x[0] = 1.0;
+        for v in &mut x[1..] {
+            *v *= scale;
+        }
+        e[k + 1] = beta;
+        tau[k] = t;
+        let v = &*x;
+        // p = τ A₂₂ v, then w = p − (τ/2)(pᵀv) v.
+        let p = &mut p[..m];
+        p.fill(0.0);
+        for (j, &vj) in v.iter().enumerate() {
+            let s = t * vj;
+            let col = &trail[j * n + k + 1..(j + 1) * n];
+            for (pi, c) in p.iter_mut().zip(col) {
+                *pi += s * c;
+            }
+        }
+        let pv: f64 = p.iter().zip(v).map(|(a, b)| a * b).sum();
+        let half = -0.5 * t * pv;
+        for (pi, vi) in p.iter_mut().zip(v) {
+            *pi += half * vi;
+        }
+        // A₂₂ −= v wᵀ + w vᵀ.
+        for j in 0..m {
+            let (wj, vj) = (p[j], v[j]);
+            let col = &mut trail[j * n + k + 1..(j + 1) * n];
+            for ((c, vi), pi) in col.iter_mut().zip(v).zip(&*p) {
+                *c -= vi * wj + pi * vj;
+            }
+        }
+    }
+    if n >= 2 {
+        e[n - 1] = a[(n - 2) * n + n - 1];
+    }
+    for (k, dk) in d.iter_mut().enumerate().take(n) {
+        *dk = a[k * n + k];
+    }
+}
+
+/// The factor Q (n × n, column-major) of [`tridiagonalize`] into `q`, from
+/// the reflectors it left in `a` and `tau`.
+pub(super) fn tridiagonal_factor(a: &[f64], tau: &[f64], n: usize, q: &mut [f64]) {
+    q.fill(0.0);
+    for i in 0..n {
+        q[i * n + i] = 1.0;
+    }
+    for k in (0..n.saturating_sub(2)).rev() {
+        let t = tau[k];
+        if t == 0.0 {
+            continue;
+        }
+        let v = &a[k * n + k + 1..(k + 1) * n];
+        for c in k + 1..n {
+            let col = &mut q[c * n + k + 1..(c + 1) * n];
+            let g = t * col.iter().zip(v).map(|(x, y)| x * y).sum::<f64>();
+            for (x, vi) in col.iter_mut().zip(v) {
+                *x -= g * vi;
+            }
+        }
+    }
+}
+
+/// `w` (rows × n, column-major) ← W Q for the factor Q of [`tridiagonalize`]:
+/// O(rows n²), without forming Q.
+pub(super) fn times_tridiagonal_factor(a: &[f64], tau: &[f64], n: usize, w: &mut [f64], rows: usize) {
+    for k in 0..n.saturating_sub(2) {
+        let t = tau[k];
+        if t == 0.0 {
+            continue;
+        }
+        let v = &a[k * n + k + 1..(k + 1) * n];
+        for r in 0..rows {
+            let g: f64 = v.iter().enumerate().map(|(j, vj)| w[r + (k + 1 + j) * rows] * vj).sum();
+            let g = t * g;
+            for (j, vj) in v.iter().enumerate() {
+                w[r + (k + 1 + j) * rows] -= g * vj;
             }
         }
     }
@@ -129,16 +243,20 @@ mod tests {
         let n = 7;
         let a = spd(n);
         let mut l = a.as_slice().to_vec();
-        assert!(cholesky_in_place(&mut l, n));
+        let mut rdiag = vec![0.0; n];
+        assert!(cholesky_in_place(&mut l, n, &mut rdiag));
         let chol = a.clone().cholesky().unwrap().l();
+        for i in 0..n {
+            assert!((chol[(i, i)] * rdiag[i] - 1.0).abs() < 1e-15);
+        }
         let mut linv = vec![0.0; n * n];
-        lower_inverse(&l, n, &mut linv);
+        lower_inverse(&l, &rdiag, n, &mut linv);
         let linv = DMatrix::from_column_slice(n, n, &linv);
         assert!((&linv - chol.try_inverse().unwrap()).amax() < 1e-13);
         let b = DMatrix::from_fn(n, 3, |i, j| (i + 2 * j) as f64);
-        let mut x = b.as_slice().to_vec();
-        cholesky_solve(&l, n, &mut x);
-        assert!((&a * DMatrix::from_column_slice(n, 3, &x) - &b).amax() < 1e-12);
+        let mut xt = b.transpose().as_slice().to_vec();
+        cholesky_solve_transposed(&l, &rdiag, n, &mut xt, 3);
+        assert!((&a * DMatrix::from_column_slice(3, n, &xt).transpose() - &b).amax() < 1e-12);
         let y = DMatrix::from_fn(3, n, |i, j| (i * j) as f64 - 2.0);
         let mut out = vec![0.0; 3 * n];
         times_lower_transpose(y.as_slice(), 3, linv.as_slice(), n, &mut out);
@@ -147,6 +265,45 @@ mod tests {
         times(y.as_slice(), 3, a.as_slice(), n, n, &mut p);
         assert!((DMatrix::from_column_slice(3, n, &p) - &y * &a).amax() < 1e-12);
         let mut bad = (-a).as_slice().to_vec();
-        assert!(!cholesky_in_place(&mut bad, n));
+        assert!(!cholesky_in_place(&mut bad, n, &mut rdiag));
+    }
+
+    /// The tridiagonal T (n × n) of `d`, `e`.
+    fn tridiagonal(d: &[f64], e: &[f64]) -> DMatrix<f64> {
+        let n = d.len();
+        DMatrix::from_fn(n, n, |i, j| match (i, j) {
+            _ if i == j => d[i],
+            _ if i == j + 1 => e[i],
+            _ if j == i + 1 => e[j],
+            _ => 0.0,
+        })
+    }
+
+    #[test]
+    fn tridiagonalisation_is_an_orthogonal_similarity() {
+        // Q orthogonal, Qᵀ A Q = T, and W Q without forming Q equal to W times it;
+        // sizes 0..=15, with a zero column (no reflection) among them.
+        for n in 0..=15 {
+            let mut a = spd(n);
+            if n > 4 {
+                for i in 3..n {
+                    a[(i, 1)] = 0.0;
+                    a[(1, i)] = 0.0;
+                }
+            }
+            let mut z = a.as_slice().to_vec();
+            let (mut d, mut e, mut tau, mut p) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+            tridiagonalize(&mut z, n, &mut d, &mut e, &mut tau, &mut p);
+            let mut q = vec![0.0; n * n];
+            tridiagonal_factor(&z, &tau, n, &mut q);
+            let q = DMatrix::from_column_slice(n, n, &q);
+            assert!((q.transpose() * &q - DMatrix::identity(n, n)).amax() < 1e-14, "n = {n}");
+            let scale = a.amax();
+            assert!((q.transpose() * &a * &q - tridiagonal(&d, &e)).amax() <= 1e-14 * scale * n as f64, "n = {n}");
+            let w = DMatrix::from_fn(3, n, |i, j| (i as f64 - 1.0) * (j as f64).sin());
+            let mut wq = w.as_slice().to_vec();
+            times_tridiagonal_factor(&z, &tau, n, &mut wq, 3);
+            assert!((DMatrix::from_column_slice(3, n, &wq) - &w * &q).amax() <= 1e-14 * n as f64, "n = {n}");
+        }
     }
 }

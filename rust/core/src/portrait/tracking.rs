@@ -29,12 +29,9 @@ use nalgebra::DMatrix;
 /// between two grid points counts as the same mode.
 pub const DEFAULT_MAC_MIN: f64 = 0.8;
 
-/// MAC between column `i` of `a` and column `j` of `b`; 0 if either is zero.
-pub fn mac(a: &DMatrix<f64>, i: usize, b: &DMatrix<f64>, j: usize) -> f64 {
-    let (x, y) = (a.column(i), b.column(j));
-    let (xx, yy) = (x.dot(&x), y.dot(&y));
+/// MAC of two shapes from aᵀb and the squared norms; 0 if either is zero.
+fn mac(xy: f64, xx: f64, yy: f64) -> f64 {
     if xx > 0.0 && yy > 0.0 {
-        let xy = x.dot(&y);
         xy * xy / (xx * yy)
     } else {
         0.0
@@ -48,10 +45,15 @@ pub fn mac(a: &DMatrix<f64>, i: usize, b: &DMatrix<f64>, j: usize) -> f64 {
 /// the previous mode it continues, and the MAC of that pair.
 pub fn match_modes(prev: &DMatrix<f64>, cur: &DMatrix<f64>, mac_min: f64) -> (Vec<usize>, Vec<f64>) {
     let n = cur.ncols().min(prev.ncols());
+    let (prev, cur) = (prev.columns(0, n), cur.columns(0, n));
+    // One product for every pair's aᵀb, each squared norm once.
+    let cross = prev.tr_mul(&cur);
+    let sq = |m: &nalgebra::DMatrixView<'_, f64>| m.column_iter().map(|c| c.norm_squared()).collect::<Vec<f64>>();
+    let (pp, cc) = (sq(&prev), sq(&cur));
     let mut table = Vec::with_capacity(n * n);
     for p in 0..n {
         for c in 0..n {
-            table.push((mac(prev, p, cur, c), p, c));
+            table.push((mac(cross[(p, c)], pp[p], cc[c]), p, c));
         }
     }
     let mut candidates: Vec<(f64, usize, usize)> = table.iter().copied().filter(|&(m, _, _)| m >= mac_min).collect();
