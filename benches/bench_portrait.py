@@ -37,7 +37,9 @@ beforehand for free: Cholesky M = L Lᵀ, C = L⁻¹ K L⁻ᵀ, ``numpy.linalg.e
 the whole stack, k from the attitude rows of the eigenvectors. The per-stage
 breakdown of the Rust pipeline is printed by ``cargo bench --bench portrait``.
 
-Run: ``python benches/bench_portrait.py`` (``--quick`` for a smaller run).
+Run: ``python benches/bench_portrait.py`` (``--quick`` for a smaller run, ``--fine`` for
+the fine portraits only, ``--repeats N`` runs of each). Each fine line prints wall and
+process CPU time per point (on a shared machine CPU time is the steadier of the two).
 Environment: the baselines use OpenBLAS through numpy/scipy as installed;
 ``OPENBLAS_CORETYPE=Haswell`` makes OpenBLAS take its AVX2 kernels on an AVX-512
 machine, to time them as on a CPU without AVX-512.
@@ -259,7 +261,7 @@ def baseline_prebuilt(sc: Spacecraft, points: list[dict[str, float]]) -> tuple[f
     return wall / len(points), np.sqrt(np.maximum(lam[:, nr:], 0.0)), kk
 
 
-def run_fine(name: str, n_line: int, n_grid: int, n_base: int) -> None:
+def run_fine(name: str, n_line: int, n_grid: int, n_base: int, repeats: int) -> None:
     sc = flexcraft.load(BENCH_CRAFT) if name == "panels_platforms" else flexcraft.examples.load(name)
     line = fine_sweeps(name, sc, False, n_line)
     (key, values), = line.items()
@@ -275,19 +277,37 @@ def run_fine(name: str, n_line: int, n_grid: int, n_base: int) -> None:
     print(f"  (c) batched numpy, matrices prebuilt  {per_c * 1e6:7.2f} µs/point")
     for label, sweeps in ((f"line {n_line}", line), (f"grid {n_grid}x{n_grid}", fine_sweeps(name, sc, True, n_grid))):
         for order in ("frequency", "tracked"):
-            times = []
-            for _ in range(3):
+            times, cpus = [], []
+            for _ in range(repeats):
                 t, p = timed(flexcraft.portrait, sc, sweeps, axis=None, order=order, solver="dense",
                              progress=False, threads=1)
-                times.append(t / int(np.prod(p.omega.shape[:-1])))
-            per = float(np.median(times))
-            print(f"  flexcraft {label:14s} {order:9s} 1 thread {per * 1e6:7.2f} µs/point   vs (c) {per_c / per:5.1f}x")
+                n_pts = int(np.prod(p.omega.shape[:-1]))
+                times.append(t / n_pts)
+                cpus.append(_CPU[id(p)] / n_pts)
+            per, cpu = float(np.median(times)), float(np.median(cpus))
+            print(f"  flexcraft {label:14s} {order:9s} 1 thread {per * 1e6:7.2f} µs/point (CPU {cpu * 1e6:6.2f})"
+                  f"   vs (c) {per_c / per:5.1f}x (CPU {per_c / cpu:5.1f}x)")
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--quick", action="store_true", help="smaller workloads (about a minute)")
-    quick = ap.parse_args().quick
+    ap.add_argument("--fine", action="store_true", help="only the fine portraits of small craft (dense route)")
+    ap.add_argument("--repeats", type=int, default=3, help="runs per fine workload (the median is printed)")
+    args = ap.parse_args()
+    quick = args.quick
+    if not args.fine:
+        baselines(quick)
+    print(f"fine portraits of small craft on the dense route (medians of {args.repeats})")
+    for name in ("geo_comsat", "panels_platforms"):
+        if quick:
+            run_fine(name, 2000, 60, 500, args.repeats)
+        else:
+            run_fine(name, 10_000, 200, 2000, args.repeats)
+
+
+def baselines(quick: bool) -> None:
+    """The drive-angle sweeps against the loop and batched baselines (a), (b)."""
     print("flexcraft portrait bench: drive-angle sweeps, three axes, frequency order")
     if quick:
         run("geo_comsat", 2000, 300, 2000, 100)
@@ -295,12 +315,6 @@ def main() -> None:
     else:
         run("geo_comsat", 10_000, 1000, 10_000, 500)
         run("station", 1000, 100, 1000, None)
-    print("fine portraits of small craft on the dense route (medians of 3)")
-    for name in ("geo_comsat", "panels_platforms"):
-        if quick:
-            run_fine(name, 2000, 60, 500)
-        else:
-            run_fine(name, 10_000, 200, 2000)
 
 
 if __name__ == "__main__":

@@ -22,8 +22,8 @@
 //! every failure (so that errors say what they always said).
 
 use super::kernels::{
-    cholesky_in_place, cholesky_solve_transposed, lower_inverse, symmetrize, times, times_lower_transpose, times_tridiagonal_factor,
-    tridiagonal_factor, tridiagonalize,
+    cholesky_in_place, cholesky_solve_transposed, lower_inverse, symmetrize, times, times_lower_transpose,
+    times_tridiagonal_factor, tridiagonal_factor, tridiagonalize,
 };
 use crate::condense::{Condensed, MASSLESS_TOL};
 use crate::description::Description;
@@ -490,10 +490,11 @@ impl DensePlan {
     /// and W y into `w.wy` either way; false if QL does not converge.
     fn eigen(&self, w: &mut DenseWork, rows: usize, vectors: bool) -> bool {
         let n = self.n;
-        // P C P with P the reversal (entry (i, j) at (n−1−i, n−1−j)): reduced
-        // from its first column, it gives the tridiagonal of a reduction from
-        // C's last row (as the general route's), whose QL iteration needs
-        // fewer sweeps than that of a reduction from C's first column.
+        // The reduction runs on P C P, P the reversal (entry (i, j) at
+        // (n−1−i, n−1−j)), and its result is reversed back: T = P T' P and
+        // Q = P Q' P are those of a reduction from C's last row up, the
+        // general route's (`linalg`'s tred2), on which the QL iteration needs
+        // fewer sweeps than on a reduction from the first column down.
         w.z.clear();
         w.z.extend(w.c.iter().rev());
         w.diag.resize(n, 0.0);
@@ -501,15 +502,24 @@ impl DensePlan {
         w.tau.resize(n, 0.0);
         w.p.resize(n, 0.0);
         tridiagonalize(&mut w.z, n, &mut w.diag, &mut w.e, &mut w.tau, &mut w.p);
+        w.diag.reverse();
+        if n > 1 {
+            w.e[1..].reverse();
+        }
         let (v, v_rows) = if vectors {
             w.x.resize(n * n, 0.0);
             tridiagonal_factor(&w.z, &w.tau, n, &mut w.x);
+            w.x.reverse();
             (&mut w.x, n)
         } else {
             // W P.
             w.x.clear();
             w.x.extend(w.w.chunks_exact(rows).rev().flatten());
             times_tridiagonal_factor(&w.z, &w.tau, n, &mut w.x, rows);
+            for j in 0..n / 2 {
+                let (head, tail) = w.x.split_at_mut((n - 1 - j) * rows);
+                head[j * rows..(j + 1) * rows].swap_with_slice(&mut tail[..rows]);
+            }
             (&mut w.x, rows)
         };
         if ql_implicit(v, v_rows, &mut w.diag, &mut w.e, n).is_err() {
@@ -524,13 +534,7 @@ impl DensePlan {
         dst.resize(v_rows * n, 0.0);
         for (c, &o) in w.order.iter().enumerate() {
             w.lam[c] = w.diag[o];
-            let (to, from) = (&mut dst[c * v_rows..(c + 1) * v_rows], &v[o * v_rows..(o + 1) * v_rows]);
-            if vectors {
-                // P times the eigenvector of P C P.
-                to.iter_mut().zip(from.iter().rev()).for_each(|(t, f)| *t = *f);
-            } else {
-                to.copy_from_slice(from);
-            }
+            dst[c * v_rows..(c + 1) * v_rows].copy_from_slice(&v[o * v_rows..(o + 1) * v_rows]);
         }
         if vectors {
             w.wy.resize(rows * n, 0.0);
