@@ -8,8 +8,10 @@
 //! the first platform's mass). Cold single points (scattered points, each run
 //! as a sweep of its own), and the bundled station (≥ 100 coordinates,
 //! structured route). Per-point cost is the time divided by the point count.
-//! After the timings the per-stage breakdown of one run of each dense workload
-//! and how many points took the pipeline or the general solution are printed.
+//! After the timings the per-stage breakdown of each dense workload (its first
+//! 2000 points, each chunk of 20 timed three times and its fastest run kept) and
+//! how many of all its points took the pipeline or fell back to the general
+//! solution are printed.
 //! Run: `cargo bench --bench portrait`.
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
@@ -137,23 +139,43 @@ fn portrait(c: &mut Criterion) {
     let station = sweep("station", 100, false, false, Solver::Auto);
     group.bench_function("station/line_100/threads_1", |b| b.iter(|| one.install(|| run(&station))));
     group.finish();
-    println!("per-point stages (µs, one worker, timed run) and how the points were solved:");
+    println!(
+        "per-point stages (µs, one worker: the sum over chunks of {CHUNK} points of each chunk's fastest of \
+         {REPEATS} timed runs, which a loaded host's preemptions do not reach) and how every point was solved \
+         (pipeline, or the general solution as fallback):"
+    );
     for (label, s) in &dense {
-        let b = s.breakdown(0..s.n_points()).expect("breakdown");
-        let per = |t: f64| t * 1e6 / s.n_points() as f64;
-        let st = b.stats;
+        let n = s.n_points().min(CHUNK * 100);
+        let mut best = [0.0; 4];
+        for c in (0..n).step_by(CHUNK) {
+            let mut fastest = [f64::INFINITY; 4];
+            for _ in 0..REPEATS {
+                let b = s.breakdown(c..(c + CHUNK).min(n)).expect("breakdown");
+                for (f, t) in fastest.iter_mut().zip([b.assembly, b.reduction, b.eigen, b.extraction]) {
+                    *f = f.min(t);
+                }
+            }
+            best.iter_mut().zip(fastest).for_each(|(b, f)| *b += f);
+        }
+        let st = s.breakdown(0..s.n_points()).expect("breakdown").stats;
+        let per = |t: f64| t * 1e6 / n as f64;
         println!(
-            "  {label:42} assembly {:5.2}  reduction {:5.2}  eigen {:5.2}  extraction {:5.2}   \
-             pipeline {} general {}",
-            per(b.assembly),
-            per(b.reduction),
-            per(b.eigen),
-            per(b.extraction),
+            "  {label:42} assembly {:5.2}  reduction {:5.2}  eigen {:5.2}  extraction {:5.2}  total {:5.2}   \
+             pipeline {} fallback {}",
+            per(best[0]),
+            per(best[1]),
+            per(best[2]),
+            per(best[3]),
+            per(best.iter().sum()),
             st.dense,
             st.general
         );
     }
 }
+
+/// Points per timed chunk of the stage breakdown, and runs per chunk.
+const CHUNK: usize = 20;
+const REPEATS: usize = 3;
 
 criterion_group!(benches, portrait);
 criterion_main!(benches);
