@@ -244,21 +244,21 @@ def fine_sweeps(name: str, sc: Spacecraft, two_d: bool, n: int) -> dict[str, np.
     return dict([second, first]) if two_d else dict([first])
 
 
-def baseline_prebuilt(sc: Spacecraft, points: list[dict[str, float]]) -> tuple[float, np.ndarray, np.ndarray]:
-    """(c): seconds per point of the batched solve on matrices assembled beforehand (untimed), ω and k."""
+def baseline_prebuilt(sc: Spacecraft, points: list[dict[str, float]]) -> tuple[float, float, np.ndarray, np.ndarray]:
+    """(c): wall and CPU seconds per point of the batched solve on matrices assembled beforehand (untimed), ω, k."""
     nr = 6 if sc.translation == "free" else 3
     models = [flexcraft.lagrange_model(sc.with_values(pt), condensed=True) for pt in points]
     m = np.stack([lm.mass for lm in models])
     k = np.stack([lm.stiffness for lm in models])
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     li = np.linalg.inv(np.linalg.cholesky(m))
     c = li @ k @ np.swapaxes(li, -1, -2)
     lam, y = np.linalg.eigh(c)
     x = np.swapaxes(li, -1, -2) @ y
     j_axes = 1.0 / np.diagonal(np.linalg.inv(m[:, :nr, :nr])[:, :3, :3], axis1=-2, axis2=-1)
     kk = np.swapaxes(x[:, :3, nr:] ** 2, -1, -2) * j_axes[:, None, :]
-    wall = time.perf_counter() - t0
-    return wall / len(points), np.sqrt(np.maximum(lam[:, nr:], 0.0)), kk
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+    return wall / len(points), cpu / len(points), np.sqrt(np.maximum(lam[:, nr:], 0.0)), kk
 
 
 def run_fine(name: str, n_line: int, n_grid: int, n_base: int, repeats: int) -> None:
@@ -270,11 +270,11 @@ def run_fine(name: str, n_line: int, n_grid: int, n_base: int, repeats: int) -> 
     if "[*]" in key:  # every hinge alike
         n_h = len(sc.to_dict()["hinged_panel"])
         pts = [{f"hinged_panel[{i}].stiffness": v for i in range(n_h) for v in p.values()} for p in pts]
-    per_c, w_c, k_c = baseline_prebuilt(sc, pts)
+    per_c, cpu_c, w_c, k_c = baseline_prebuilt(sc, pts)
     ref = flexcraft.portrait(sc, {key: values[:: max(1, n_line // n_base)]}, axis=None, progress=False, threads=1)
     print(f"{name}: {ref.n_modes} modes; check (c): max |Δω|/ω = {np.max(np.abs(w_c - ref.omega) / ref.omega):.1e}, "
           f"max |Δk|/k_max = {np.max(np.abs(k_c - ref.k)) / np.max(ref.k):.1e}")
-    print(f"  (c) batched numpy, matrices prebuilt  {per_c * 1e6:7.2f} µs/point")
+    print(f"  (c) batched numpy, matrices prebuilt  {per_c * 1e6:7.2f} µs/point (CPU {cpu_c * 1e6:6.2f})")
     for label, sweeps in ((f"line {n_line}", line), (f"grid {n_grid}x{n_grid}", fine_sweeps(name, sc, True, n_grid))):
         for order in ("frequency", "tracked"):
             times, cpus = [], []
@@ -286,7 +286,7 @@ def run_fine(name: str, n_line: int, n_grid: int, n_base: int, repeats: int) -> 
                 cpus.append(_CPU[id(p)] / n_pts)
             per, cpu = float(np.median(times)), float(np.median(cpus))
             print(f"  flexcraft {label:14s} {order:9s} 1 thread {per * 1e6:7.2f} µs/point (CPU {cpu * 1e6:6.2f})"
-                  f"   vs (c) {per_c / per:5.1f}x (CPU {per_c / cpu:5.1f}x)")
+                  f"   vs (c) {per_c / per:5.1f}x (CPU {cpu_c / cpu:5.1f}x)")
 
 
 def main() -> None:
