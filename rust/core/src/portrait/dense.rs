@@ -107,8 +107,10 @@ pub(super) struct DenseWork {
     /// Reciprocals of the diagonals of A's and M*'s Cholesky factors.
     ra: Vec<f64>,
     rm: Vec<f64>,
-    /// An element mass matrix's factor and inverse ([`surely_massive`]).
+    /// An element mass matrix's factor, its diagonal's reciprocals and its
+    /// inverse ([`surely_massive`]).
     scratch: Vec<f64>,
+    scratch_rdiag: Vec<f64>,
     scratch_inv: Vec<f64>,
     order: Vec<usize>,
     lam: Vec<f64>,
@@ -410,7 +412,7 @@ impl DensePlan {
         let nm = sw.base.n_mech;
         order.iter().enumerate().all(|(c, &i)| free(i) == (c < nm))
             && (super::same(&blocks.m_ee, &sw.base_m)
-                || surely_massive(&blocks.m_ee, &mut w.scratch, &mut w.scratch_inv, &mut w.rm))
+                || surely_massive(&blocks.m_ee, &mut w.scratch, &mut w.scratch_inv, &mut w.scratch_rdiag))
     }
 
     /// Standard form C = L⁻¹ K L⁻ᵀ, W = (A⁻¹B)[..rows] L⁻ᵀ and the attitude
