@@ -1,4 +1,5 @@
-"""Small spacecraft built in code for tests: dict builders and a rigid rotation."""
+"""Small spacecraft built in code for tests: dict builders, a rigid rotation, and the
+loop tests' craft with its controller."""
 
 from __future__ import annotations
 
@@ -6,6 +7,9 @@ import copy
 
 import numpy as np
 from hypothesis import strategies as st
+
+import flexcraft
+from flexcraft.control import LinearController
 
 
 def example() -> dict:
@@ -128,3 +132,11 @@ def random_craft(draw):
     if draw(st.booleans()):
         doc["solar_panel"] = [solar_panel(drive=draw(st.floats(-180, 180)))]
     return doc
+
+
+def geo_yaw_pd():
+    """geo_comsat and the PD with a second-order roll-off its loop tests close about
+    yaw: a 0.05 rad/s bandwidth, damping 0.7 on the rigid inertia."""
+    sc = flexcraft.examples.load("geo_comsat")
+    j = flexcraft.modal_model(sc, axis="z").inertia
+    return sc, LinearController.from_bandwidth(j, 0.05, 0.7, rolloff=(2, 0.5))

@@ -11,8 +11,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import flexcraft
+from craft import geo_yaw_pd
 from flexcraft import plot
-from flexcraft.control import LinearController
 from flexcraft.errors import ModelError
 from flexcraft.margin_portrait import MarginMinimum
 
@@ -26,9 +26,7 @@ LOOP = {"axis": "z", "sample_time": 0.1, "progress": False}
 
 @pytest.fixture(scope="module")
 def craft():
-    sc = flexcraft.examples.load("geo_comsat")
-    m = flexcraft.modal_model(sc, axis="z")
-    return sc, LinearController.from_bandwidth(m.inertia, 0.05, 0.7, rolloff=(2, 0.5))
+    return geo_yaw_pd()
 
 
 @pytest.fixture(scope="module")

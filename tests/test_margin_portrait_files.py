@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 import flexcraft
+from craft import geo_yaw_pd
 from flexcraft import FlexcraftWarning, ModelError, load_margin_portrait, margin_portrait
 from flexcraft._margin_io import ARRAYS
 from flexcraft.control import LinearController
@@ -36,9 +37,7 @@ flexcraft.margin_portrait(sc, {grid}, c, out=sys.argv[1], progress=slow, chunk=3
 
 @pytest.fixture(scope="module")
 def craft():
-    sc = flexcraft.examples.load("geo_comsat")
-    m = flexcraft.modal_model(sc, axis="z")
-    return sc, LinearController.from_bandwidth(m.inertia, 0.05, 0.7, rolloff=(2, 0.5))
+    return geo_yaw_pd()
 
 
 @pytest.fixture(scope="module")
