@@ -21,10 +21,12 @@
 
 mod dense;
 mod kernels;
+mod point_model;
 pub mod refine;
 mod rows;
 pub mod tracking;
 
+pub use point_model::{PointModel, PointScratch};
 pub use rows::{Chunk, Rows};
 
 use crate::condense::{condense, Condensed};

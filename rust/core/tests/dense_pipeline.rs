@@ -5,7 +5,7 @@
 //! them on the general solution's shapes); points it cannot take (soft modes)
 //! go to the general solution and agree as well.
 
-use flexcraft_core::modal::{ModalOptions, ModalSolution};
+use flexcraft_core::modal::{AxisModel, ModalOptions, ModalSolution};
 use flexcraft_core::portrait::tracking::{match_modes, DEFAULT_MAC_MIN};
 use flexcraft_core::portrait::{Carry, Grid, PortraitOptions, Sweep, SweepStats, Target, Workers};
 use flexcraft_core::structured::Solver;
@@ -91,33 +91,107 @@ fn check(name: &str, base: &Description, targets: Vec<Target>, grid: Grid, track
             };
         }
         let axes: Vec<_> = (0..na).map(|a| sol.axis(a)).collect();
-        let lam: Vec<f64> = sol.omega.iter().map(|w| w * w).collect();
-        let lam_max = lam.last().copied().unwrap_or(0.0);
         for (j, &slot) in labels.iter().enumerate() {
-            // Both routes are backward stable: each ω² is off by ~ε·ω²_max, each
-            // mode's vector by ~ε·ω²_max over its gap to the others.
-            let (w, w_ref) = (out.omega[p * n + slot], sol.omega[j]);
-            let tol_lam = TOL * lam[j] + ROUNDING * lam_max;
-            assert!((w * w - lam[j]).abs() <= tol_lam, "{name}, point {p}, mode {j}: ω {w} vs cold {w_ref}");
-            let gap = lam
-                .iter()
-                .enumerate()
-                .filter(|&(i, _)| i != j)
-                .map(|(_, l)| (l - lam[j]).abs())
-                .fold(f64::INFINITY, f64::min);
-            // k = J L², L linear in the mode's vector: compare √k per axis with
-            // the whole participation's scale √(1 + Σk) = √(J/J_hf).
-            let tol_vec = TOL + ROUNDING * lam_max / gap;
-            for (a, axis) in axes.iter().enumerate() {
-                let (k, k_ref) = (out.k[(p * n + slot) * na + a], axis.k[j]);
-                let err = (k.sqrt() - k_ref.sqrt()).abs();
-                let tol = tol_vec * (1.0 + axis.k.iter().sum::<f64>()).sqrt();
-                assert!(err <= tol, "{name}, point {p}, mode {j}, axis {a}: k {k} vs cold {k_ref}");
-            }
+            let k = &out.k[(p * n + slot) * na..(p * n + slot + 1) * na];
+            assert_mode(&format!("{name}, point {p}, mode {j}"), out.omega[p * n + slot], k, &sol, &axes, j);
         }
         prev = Some(sol);
     }
     carry.stats()
+}
+
+/// Mode `j` of a pipeline's point, ω and its k about each of `axes`, against the
+/// cold solution `sol` at that point.
+fn assert_mode(what: &str, w: f64, k: &[f64], sol: &ModalSolution, axes: &[AxisModel], j: usize) {
+    let lam: Vec<f64> = sol.omega.iter().map(|w| w * w).collect();
+    let lam_max = lam.last().copied().unwrap_or(0.0);
+    // Both routes are backward stable: each ω² is off by ~ε·ω²_max, each
+    // mode's vector by ~ε·ω²_max over its gap to the others.
+    let tol_lam = TOL * lam[j] + ROUNDING * lam_max;
+    assert!((w * w - lam[j]).abs() <= tol_lam, "{what}: ω {w} vs cold {}", sol.omega[j]);
+    let gap =
+        lam.iter().enumerate().filter(|&(i, _)| i != j).map(|(_, l)| (l - lam[j]).abs()).fold(f64::INFINITY, f64::min);
+    // k = J L², L linear in the mode's vector: compare √k per axis with
+    // the whole participation's scale √(1 + Σk) = √(J/J_hf).
+    let tol_vec = TOL + ROUNDING * lam_max / gap;
+    for (axis, &k) in axes.iter().zip(k) {
+        let (err, k_ref) = ((k.sqrt() - axis.k[j].sqrt()).abs(), axis.k[j]);
+        let tol = tol_vec * (1.0 + axis.k.iter().sum::<f64>()).sqrt();
+        assert!(err <= tol, "{what}, axis {}: k {k} vs cold {k_ref}", axis.axis);
+    }
+}
+
+/// The single-axis model a loop takes at each point of a line of `target`
+/// ([`Sweep::axis_model`]) against the cold solution's `axis(a)`, about every
+/// axis: J, the rigid gain 1 + Σ mechanism k, ω and k. The number of points
+/// the pipeline served.
+fn axis_models_agree(name: &str, base: &Description, target: &Target, values: &[f64]) -> usize {
+    let mut served = 0;
+    for a in 0..3 {
+        let opts = PortraitOptions { axes: vec![a], solver: Solver::Dense, ..PortraitOptions::default() };
+        let grid = Grid::Product(vec![values.to_vec()]);
+        let sweep = Sweep::new(base.clone(), vec![target.clone()], grid, opts).expect("sweep");
+        let mut scratch = sweep.point_scratch();
+        // Visited backwards: a point must not depend on the one the scratch served before.
+        for g in (0..values.len()).rev() {
+            let Some(m) = sweep.axis_model(g, a, &mut scratch) else { continue };
+            served += 1;
+            let sol = cold(base, std::slice::from_ref(target), &sweep.values(g));
+            let axis = sol.axis(a);
+            let what = format!("{name} {} = {}, axis {a}", target.name, values[g]);
+            let gain = 1.0 + axis.mechanism_k.iter().sum::<f64>();
+            assert!(
+                (m.inertia - axis.inertia).abs() <= TOL * axis.inertia,
+                "{what}: J {} vs {}",
+                m.inertia,
+                axis.inertia
+            );
+            assert!((m.rigid_gain - gain).abs() <= TOL * gain, "{what}: rigid gain {} vs {gain}", m.rigid_gain);
+            assert_eq!(m.omega.len(), sol.n_modes(), "{what}");
+            for j in 0..m.omega.len() {
+                assert_mode(&format!("{what}, mode {j}"), m.omega[j], &[m.k[j]], &sol, std::slice::from_ref(&axis), j);
+            }
+        }
+    }
+    served
+}
+
+/// Every swept parameter of `desc` at seven points of its range: the loop's models.
+fn axis_models_of(name: &str, desc: &Description) -> usize {
+    let mut served = 0;
+    for (target, v0, angle) in parameters(desc) {
+        let values: Vec<f64> =
+            (0..7).map(|i| if angle { 30.0 * i as f64 } else { v0 * (0.6 + 0.8 * i as f64 / 6.0) }).collect();
+        served += axis_models_agree(name, desc, &target, &values);
+    }
+    served
+}
+
+#[test]
+fn the_loop_models_of_every_example_equal_the_cold_solution() {
+    for (name, desc) in bench_craft() {
+        let n = parameters(&desc).len() * 7 * 3;
+        assert_eq!(axis_models_of(name, &desc), n, "{name}: every point by the pipeline");
+    }
+}
+
+#[test]
+fn the_loop_models_of_a_craft_with_a_free_hinge_equal_the_cold_solution() {
+    // A hinged panel of zero stiffness: a zero-frequency mechanism, whose k
+    // raises the rigid gain above 1 about the hinge axis.
+    let mut desc = flat::load("panels_platforms");
+    let (hinge, _) = every(&desc, ElementKind::HingedPanel, 19).expect("a hinged panel");
+    desc.set(hinge.indices[0], 0.0).unwrap();
+    let sol = ModalSolution::compute(&desc, &ModalOptions::default()).expect("modes");
+    assert_eq!(sol.mechanisms.ncols(), 1);
+    assert!((0..3).any(|a| sol.axis(a).mechanism_k[0] > 1e-3), "the mechanism reaches the hub");
+    let others: Vec<_> = parameters(&desc).into_iter().filter(|p| p.0.name != hinge.name).collect();
+    assert!(!others.is_empty());
+    for (target, v0, angle) in others {
+        let values: Vec<f64> =
+            (0..7).map(|i| if angle { 30.0 * i as f64 } else { v0 * (0.6 + 0.8 * i as f64 / 6.0) }).collect();
+        assert_eq!(axis_models_agree("free hinge", &desc, &target, &values), 7 * 3, "{}", target.name);
+    }
 }
 
 /// Every swept parameter of `desc` along a fine line, both orders.

@@ -117,6 +117,8 @@ pub(super) struct DenseWork {
     /// Eigenvectors of C (n × n), when shapes are tracked.
     y: Vec<f64>,
     rr_inv: Vec<f64>,
+    /// Column α of A's inverse factor L⁻¹ ([`DensePlan::axis_gains`]).
+    col: Vec<f64>,
     /// ω (n), k (n × n_axes, mode-major), raw shapes (n_raw × n).
     pub(super) omega: Vec<f64>,
     pub(super) k_out: Vec<f64>,
@@ -548,15 +550,14 @@ impl DensePlan {
     /// ω and k = J_α (W y)_α² per mode and axis (clusters' k concentrated in
     /// their first member, as [`crate::modal::ModalSolution::axis`] does).
     fn extract(&self, w: &mut DenseWork, axes: &[usize], rows: usize, clusters: &[std::ops::Range<usize>]) {
-        let (nr, n, na) = (self.nr, self.n, axes.len());
+        let (n, na) = (self.n, axes.len());
         w.omega.resize(n, 0.0);
         for (o, l) in w.omega.iter_mut().zip(&w.lam) {
             *o = l.sqrt();
         }
         w.k_out.resize(n * na, 0.0);
         for (ai, &a) in axes.iter().enumerate() {
-            let inv_aa: f64 = (0..nr).map(|r| w.rr_inv[r + a * nr].powi(2)).sum();
-            let inertia = 1.0 / inv_aa;
+            let inertia = self.inertia(w, a);
             for i in 0..n {
                 let l = w.wy[a + i * rows];
                 w.k_out[i * na + ai] = inertia * l * l;
@@ -568,6 +569,32 @@ impl DensePlan {
                 }
             }
         }
+    }
+
+    /// J_α = 1/[M_rr⁻¹]_αα of the point solved last, from the leading factor of A.
+    fn inertia(&self, w: &DenseWork, a: usize) -> f64 {
+        let nr = self.nr;
+        1.0 / (0..nr).map(|r| w.rr_inv[r + a * nr].powi(2)).sum::<f64>()
+    }
+
+    /// J_α and the rigid gain 1 + Σ k of the mechanism modes about axis `a`
+    /// of the point [`DensePlan::solve`] solved last. The block inverse of
+    /// A = M_r'r' gives [A⁻¹]_αα = [M_rr⁻¹]_αα + Σ_mech ℓ_α², ℓ the mechanisms'
+    /// participation ([`crate::modal::mechanism_modes`]), and [A⁻¹]_αα is the
+    /// squared norm of column α of L⁻¹ (A = L Lᵀ), whose rigid rows are
+    /// L_rr⁻¹'s: Σ_mech k = J_α Σ ℓ_α² is J_α times the squared norm of its
+    /// mechanism rows, the forward substitution continued past the rigid ones.
+    pub(super) fn axis_gains(&self, w: &mut DenseWork, a: usize) -> (f64, f64) {
+        let (nr, d) = (self.nr, self.d);
+        let inertia = self.inertia(w, a);
+        w.col.resize(d, 0.0);
+        w.col[..nr].copy_from_slice(&w.rr_inv[a * nr..(a + 1) * nr]);
+        for i in nr..d {
+            let s: f64 = (0..i).map(|k| w.a[i + k * d] * w.col[k]).sum();
+            w.col[i] = -s * w.ra[i];
+        }
+        let mech: f64 = w.col[nr..].iter().map(|x| x * x).sum();
+        (inertia, 1.0 + inertia * mech)
     }
 
     /// Mode shapes over the raw coordinates (n_raw × n): φ = L⁻ᵀ y on the
