@@ -3,9 +3,10 @@
 //! by a PD with second-order roll-off and one notch sampled at T = 0.1 s with a
 //! 20 ms computation delay, the workload of `benches/bench_loop.py`. The whole
 //! point ([`LoopGrid::run`]: modal solve and loop analysis) over a line of 1,000
-//! drive angles, then the stages of one point on their own: the modal solve, the
-//! exact discretisation of the plant, the closed-loop poles and the whole loop
-//! analysis (margins and mode classes are what it adds to the poles). After the
+//! drive angles, then the stages of one point on their own: the modal solve (the
+//! sweep's per-point pipeline, as in the loop grid), the exact discretisation of
+//! the plant, the closed-loop poles and the whole loop analysis (margins and mode
+//! classes are what it adds to the poles). After the
 //! timings the stages' medians per point over the line are printed.
 //! Run: `cargo bench --bench loop_analysis`.
 
@@ -13,8 +14,8 @@ use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use flexcraft_core::loop_analysis::poles::closed_loop_poles;
 use flexcraft_core::loop_analysis::portrait::{LoopGrid, PointLoop};
 use flexcraft_core::loop_analysis::{analyse, AxisModel, Controller, LoopOptions, Plant, Sampling, C64};
-use flexcraft_core::modal::{ModalOptions, ModalSolution};
-use flexcraft_core::portrait::{Grid, Target, Workers};
+use flexcraft_core::modal::ModalOptions;
+use flexcraft_core::portrait::{Grid, PointScratch, PortraitOptions, Sweep, Target, Workers};
 use flexcraft_core::{Description, ElementKind};
 use std::time::Duration;
 
@@ -89,20 +90,24 @@ fn line(n: usize) -> LoopGrid {
         .expect("loop grid")
 }
 
-/// The modal model of yaw at drive angle `deg`: (inertia, rigid gain, ω, k).
-fn yaw_model(desc: &Description, target: &Target, deg: f64) -> (f64, f64, Vec<f64>, Vec<f64>) {
-    let mut ws = desc.clone();
-    for (&i, &s) in target.indices.iter().zip(&target.scales) {
-        ws.set(i, s * deg).expect("angle");
-    }
-    let m = ModalSolution::compute(&ws, &ModalOptions::default()).expect("modes").axis(YAW);
-    (m.inertia, 1.0 + m.mechanism_k.iter().sum::<f64>(), m.omega, m.k)
+/// The yaw models of `deg`'s drive angles by the per-point pipeline a loop grid takes.
+fn models(desc: &Description, target: &Target, deg: Vec<f64>) -> (Sweep, PointScratch) {
+    let opts = PortraitOptions { axes: vec![YAW], ..PortraitOptions::default() };
+    let sweep = Sweep::new(desc.clone(), vec![target.clone()], Grid::Product(vec![deg]), opts).expect("sweep");
+    let scratch = sweep.point_scratch();
+    (sweep, scratch)
 }
 
-/// The stages of one point (CPU seconds): modal solve, plant, closed-loop poles, whole analysis.
-fn stages(desc: &Description, target: &Target, ctl: &Controller, opts: &LoopOptions, deg: f64) -> [f64; 4] {
+/// The modal model of yaw at grid point `g`: (inertia, rigid gain, ω, k).
+fn yaw_model(sweep: &Sweep, scratch: &mut PointScratch, g: usize) -> (f64, f64, Vec<f64>, Vec<f64>) {
+    let m = sweep.axis_model(g, YAW, scratch).expect("the pipeline serves every drive angle");
+    (m.inertia, m.rigid_gain, m.omega.to_vec(), m.k.to_vec())
+}
+
+/// The stages of grid point `g` (CPU seconds): modal solve, plant, closed-loop poles, whole analysis.
+fn stages(sweep: &Sweep, scratch: &mut PointScratch, ctl: &Controller, opts: &LoopOptions, g: usize) -> [f64; 4] {
     let t0 = cpu_time();
-    let (inertia, rigid_gain, omega, k) = yaw_model(desc, target, deg);
+    let (inertia, rigid_gain, omega, k) = yaw_model(sweep, scratch, g);
     let t1 = cpu_time();
     let damping = vec![ZETA; omega.len()];
     let axis = AxisModel { inertia, rigid_gain, omega: &omega, k: &k, damping: &damping };
@@ -133,7 +138,9 @@ fn bench(c: &mut Criterion) {
     let desc = flat::load("geo_comsat");
     let target = wings(&desc);
     let (ctl, opts) = (controller(), options());
-    let (inertia, rigid_gain, omega, k) = yaw_model(&desc, &target, 60.0);
+    let (sweep, mut scratch) = models(&desc, &target, angles(200));
+    let at_60 = angles(200).iter().position(|&d| d >= 60.0).expect("an angle past 60°");
+    let (inertia, rigid_gain, omega, k) = yaw_model(&sweep, &mut scratch, at_60);
     let damping = vec![ZETA; omega.len()];
     let axis = AxisModel { inertia, rigid_gain, omega: &omega, k: &k, damping: &damping };
     let mut group = c.benchmark_group("loop");
@@ -141,11 +148,12 @@ fn bench(c: &mut Criterion) {
     group.bench_function("geo_comsat_yaw/line_1000/threads_1", |b| {
         b.iter(|| one.install(|| black_box(grid.run(0..1000).expect("run"))))
     });
-    group.bench_function("geo_comsat_yaw/modal_solve", |b| b.iter(|| black_box(yaw_model(&desc, &target, 60.0))));
+    group
+        .bench_function("geo_comsat_yaw/modal_solve", |b| b.iter(|| black_box(yaw_model(&sweep, &mut scratch, at_60))));
     group
         .bench_function("geo_comsat_yaw/analyse", |b| b.iter(|| black_box(analyse(&axis, &ctl, &opts).expect("loop"))));
     group.finish();
-    let runs: Vec<[f64; 4]> = angles(200).into_iter().map(|d| stages(&desc, &target, &ctl, &opts, d)).collect();
+    let runs: Vec<[f64; 4]> = (0..200).map(|g| stages(&sweep, &mut scratch, &ctl, &opts, g)).collect();
     let lines: Vec<f64> = (0..3)
         .map(|_| {
             one.install(|| {
