@@ -6,8 +6,8 @@
 //! drive angles, then the stages of one point on their own: the modal solve (the
 //! sweep's per-point pipeline, as in the loop grid), the exact discretisation of
 //! the plant, the closed-loop poles and the whole loop analysis (margins and mode
-//! classes are what it adds to the poles). After the
-//! timings the stages' medians per point over the line are printed.
+//! classes are what it adds to the poles). After the timings the stages'
+//! medians per point over the line are printed.
 //! Run: `cargo bench --bench loop_analysis`.
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
