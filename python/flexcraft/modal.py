@@ -64,9 +64,10 @@ def modal_model(
         Eigen-solver of the ``"eigen"`` method, same results to 1e-10:
         ``"dense"`` (Cholesky of the hub-free mass, O(n³)), ``"structured"``
         (constrained modes and the secular equation, O(n²); see
-        ``docs/structured_solver.md``), ``"auto"`` structured from 90 raw
-        elastic coordinates (where ``benches/bench_structured.py`` measures
-        it faster), dense below, and structured again when the dense route
+        ``docs/structured_solver.md``), ``"auto"`` the one a cost model
+        measured on both predicts faster for this craft (``_core.route_costs``,
+        ``benches/bench_crossover.py``: structured from about 60 raw elastic
+        coordinates on craft of small panels), and structured when the dense route
         cannot resolve a stiffness spread (ω² over more than 1e36, a
         :class:`~flexcraft.errors.ConditioningError` on ``"dense"``;
         ``docs/robustness.md``).

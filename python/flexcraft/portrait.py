@@ -130,9 +130,10 @@ def portrait(
     threads : int, optional
         Worker threads (default: one per core, or ``RAYON_NUM_THREADS``).
     solver : {"auto", "dense", "structured"}, default "auto"
-        Eigen-solver route of every point: the structured (secular-equation)
-        solver from 90 raw elastic coordinates up (``structured.AUTO_THRESHOLD``,
-        where it becomes the faster one), the dense one below.
+        Eigen-solver route of every point: ``"auto"`` takes the structured
+        (secular-equation) or the dense one, whichever a cost model measured on
+        both predicts faster for this craft and sweep (``_core.route_costs``;
+        docs/performance.md).
     backend : {"local", "dask"}, default "local"
         ``"dask"`` computes the grid in chunks on a Dask cluster
         (:mod:`flexcraft.distributed`; ``out="p.zarr"`` writes a resumable Zarr
@@ -191,7 +192,8 @@ def portrait(
         # ~n³, the structured one ~n^1.4 per point and continues each worker's
         # grid line across chunks, but restarts the others' at every chunk.
         n = sc.n_elastic
-        structured = spec.solver == "structured" or (spec.solver == "auto" and n >= _core.STRUCTURED_FROM)
+        dense_cost, structured_cost = _core.route_costs(sc.native(translation))
+        structured = spec.solver == "structured" or (spec.solver == "auto" and structured_cost < dense_cost)
         chunk = int(np.clip(4e6 / (n**1.5 + 1) if structured else 2e6 / (n**2 + 1), 32, 4096))
     chunk = _inputs.whole(chunk, "chunk", 1, 2**31)
     total = spec.n_points

@@ -323,7 +323,7 @@ impl Sweep {
                     .transpose()
             })
             .collect::<Result<Vec<_>>>()?;
-        let route = opts.solver.resolve(&base);
+        let route = opts.solver.resolve_sweep(&base, &touched);
         let dense =
             (route == Solver::Dense).then(|| DensePlan::new(&base, &cache, &base_swept, opts.modal.cluster_tol));
         let mut sweep = Sweep { base, targets, grid, opts, shape, order, cache, base_swept, route, dense, n_modes: 0 };

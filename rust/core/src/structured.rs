@@ -37,25 +37,18 @@ mod fused;
 mod hybrid;
 mod modes;
 mod roots;
+pub mod route_cost;
 mod scalar;
 mod secular;
 mod small;
 
 pub use continuation::Continuation;
 pub use element::{ElementCache, ElementModes};
+pub use route_cost::RouteFeatures;
 
 use crate::description::Description;
 use crate::error::{CoreError, Result};
 use crate::modal::{ModalOptions, ModalSolution};
-
-/// Raw elastic coordinate count from which [`Solver::Auto`] takes the
-/// structured route; below it the dense route is as fast or faster. Measured by
-/// `benches/bench_structured.py` on hubs with 4..20 solar panels (5 raw, 4
-/// condensed coordinates each), one thread: equal cost near 90 raw coordinates
-/// for both a `modal` call (each element's constrained modes solved afresh) and a
-/// cached portrait point (dense/structured 0.90–1.17 at 90, 0.82–0.89 at 80); the
-/// bundled station (116 raw) is faster structured.
-pub const AUTO_THRESHOLD: usize = 90;
 
 /// Which kernels evaluate the secular sums on this machine: `"avx512"` or
 /// `"avx2"` (the fused kernels of `fused.rs`, for d = 3 and 6) or `"portable"`
@@ -83,7 +76,7 @@ impl Default for StructuredOptions {
 /// Which eigen-solver a modal solution uses.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Solver {
-    /// Structured from [`AUTO_THRESHOLD`] elastic coordinates, dense below.
+    /// The route the cost model of [`route_cost`] predicts cheaper.
     Auto,
     /// Cholesky of M* and a dense symmetric eigen-decomposition.
     Dense,
@@ -105,19 +98,25 @@ impl Solver {
         }
     }
 
-    /// The route taken for `desc`.
+    /// The route one modal solution of `desc` takes.
     pub fn resolve(self, desc: &Description) -> Solver {
+        self.resolve_by(RouteFeatures::single(desc))
+    }
+
+    /// The route every point of a portrait of `desc` takes, whose targets
+    /// touch the elements `swept[j]`.
+    pub fn resolve_sweep(self, desc: &Description, swept: &[bool]) -> Solver {
+        self.resolve_by(RouteFeatures::sweep(desc, swept))
+    }
+
+    /// The route taken where the cost model reads `features`.
+    pub fn resolve_by(self, features: RouteFeatures) -> Solver {
         match self {
-            Solver::Auto if n_raw_elastic(desc) >= AUTO_THRESHOLD => Solver::Structured,
+            Solver::Auto if features.structured_is_cheaper() => Solver::Structured,
             Solver::Auto => Solver::Dense,
             other => other,
         }
     }
-}
-
-/// Number of raw elastic coordinates of a description.
-pub fn n_raw_elastic(desc: &Description) -> usize {
-    desc.kinds().iter().enumerate().map(|(j, k)| k.n_coords(desc.element_params(j))).sum()
 }
 
 /// Modal solution by the chosen route (`cache` serves the structured one), with

@@ -56,12 +56,12 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(loop_analysis::loop_response, m)?)?;
     m.add_function(wrap_pyfunction!(refine::refine, m)?)?;
     m.add_function(wrap_pyfunction!(structured::structured_modal, m)?)?;
+    m.add_function(wrap_pyfunction!(structured::route_costs, m)?)?;
     m.add_function(wrap_pyfunction!(transfer::transfer_polynomials, m)?)?;
     m.add_function(wrap_pyfunction!(transfer::structure_polynomials, m)?)?;
     m.add_function(wrap_pyfunction!(transfer::partial_fractions, m)?)?;
     m.add_function(wrap_pyfunction!(transfer::transfer_function_modes, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
-    m.add("STRUCTURED_FROM", flexcraft_core::structured::AUTO_THRESHOLD)?;
     m.add("INERTIA_RTOL", flexcraft_core::elements::params::INERTIA_RTOL)?;
     m.add("PERPENDICULAR_RTOL", flexcraft_core::elements::params::PERPENDICULAR_RTOL)?;
     m.add("BEAM_MAX_ELEMENTS", flexcraft_core::description::beam_layout::MAX_ELEMENTS)?;

@@ -5,7 +5,7 @@ use crate::convert::modal_options;
 use crate::craft::Craft;
 use crate::errors::to_py_err;
 use crate::modal::solution_dict;
-use flexcraft_core::structured::{self, ElementCache, Solver, StructuredOptions};
+use flexcraft_core::structured::{self, ElementCache, RouteFeatures, Solver, StructuredOptions};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -28,4 +28,16 @@ pub fn structured_modal<'py>(
     let out = solution_dict(py, &sol)?;
     out.set_item("solver", if route == Solver::Dense { "dense" } else { "structured" })?;
     Ok(out)
+}
+
+/// The cost model's predicted seconds per solution (dense, structured) on one
+/// thread: of a portrait point whose sweep leaves every element alone
+/// (`sweep=True`, the structured roots continued along a line) or of one
+/// modal solution. `solver="auto"` takes the cheaper.
+#[pyfunction]
+#[pyo3(signature = (craft, sweep = true))]
+pub fn route_costs(craft: PyRef<'_, Craft>, sweep: bool) -> (f64, f64) {
+    let desc = craft.description();
+    let f = if sweep { RouteFeatures::sweep(desc, &[]) } else { RouteFeatures::single(desc) };
+    (f.dense_cost(), f.structured_cost())
 }
