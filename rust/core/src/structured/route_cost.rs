@@ -17,13 +17,13 @@
 use crate::description::Description;
 
 /// Dense route: a (s per n³), b (s per n²), c (s).
-const DENSE: [f64; 3] = [9.33e-10, 5.12e-8, 2.50e-6];
+const DENSE: [f64; 3] = [1.13e-9, 5.27e-8, 2.42e-6];
 /// Structured route, a point of a fine portrait line: p (s per n²), q (s per n), r (s).
-const STRUCTURED_CONTINUED: [f64; 3] = [3.84e-8, 3.62e-7, 1.09e-5];
+const STRUCTURED_CONTINUED: [f64; 3] = [4.30e-8, 3.17e-7, 1.11e-5];
 /// Structured route, one modal solution: p' (s per n²), q' (s per n), r' (s).
-const STRUCTURED_COLD: [f64; 3] = [2.26e-8, 4.35e-6, 1.36e-5];
+const STRUCTURED_COLD: [f64; 3] = [1.98e-8, 4.56e-6, 1.23e-5];
 /// An element's constrained modes solved afresh: e₃ (s per n_e³).
-const FRESH_ELEMENT: f64 = 2.14e-9;
+const FRESH_ELEMENT: f64 = 2.13e-9;
 
 /// What the cost model reads of a craft.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
