@@ -38,26 +38,12 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
 import numpy as np  # noqa: E402  (after the thread pinning)
 
 import flexcraft  # noqa: E402
+from bench_structured import craft as panels  # noqa: E402  (hubs with distinct solar panels)
 from flexcraft import _core  # noqa: E402
 
 DATA = pathlib.Path(__file__).parent / "data"
 FEW, MANY = 50, 450
 HUB = {"mass": 2000.0, "inertia": [[3000.0, 0, 0], [0, 2500.0, 0], [0, 0, 2000.0]]}
-
-
-def panels(n_panels: int) -> flexcraft.Spacecraft:
-    """Hub with ``n_panels`` distinct solar panels (5 raw coordinates each)."""
-    out = []
-    for i in range(n_panels):
-        a = 2 * np.pi * (i + 0.37 * (i % 3)) / n_panels
-        c, s = float(np.cos(a)), float(np.sin(a))
-        f = 1.0 + 0.3 * ((i * 7919) % 101) / 101
-        out.append({"name": f"p{i}", "root": [c, s, 0.1 * (i % 5)], "axis": [c, s, 0.0], "normal": [0.0, 0.0, 1.0],
-                    "drive_angle_deg": 10.0 * (i % 7), "masses": [20 * f, 18.0, 9 / f, 8.0],
-                    "lengths": [2.5 * f, 2.4, 1.0, -0.9 * f], "bending": [2000.0, 1800 * f, 500.0, 450.0],
-                    "torsion": 300 / f})
-    return flexcraft.Spacecraft.from_dict({"spacecraft": {"name": f"panels{n_panels}", "translation": "free"},
-                                           "hub": HUB, "solar_panel": out})
 
 
 def beams(n_beams: int, elements: int) -> flexcraft.Spacecraft:
