@@ -190,7 +190,8 @@ def portrait(
     if chunk is None:
         # About a second per chunk (progress, Ctrl-C): the dense route costs
         # ~n³, the structured one ~n^1.4 per point and continues each worker's
-        # grid line across chunks, but restarts the others' at every chunk.
+        # grid line across chunks, but restarts the others' at every chunk. The
+        # route as the core predicts it (its swept elements aside: sizing only).
         n = sc.n_elastic
         dense_cost, structured_cost = _core.route_costs(sc.native(translation))
         structured = spec.solver == "structured" or (spec.solver == "auto" and structured_cost < dense_cost)

@@ -110,7 +110,7 @@ impl Solver {
     }
 
     /// The route taken where the cost model reads `features`.
-    pub fn resolve_by(self, features: RouteFeatures) -> Solver {
+    fn resolve_by(self, features: RouteFeatures) -> Solver {
         match self {
             Solver::Auto if features.structured_is_cheaper() => Solver::Structured,
             Solver::Auto => Solver::Dense,
