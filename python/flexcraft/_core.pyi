@@ -13,8 +13,6 @@ if TYPE_CHECKING:  # the option objects the bindings read by attribute (they imp
     from ._sweep import SweepSpec
 
 __version__: str
-# Raw elastic coordinates from which solver="auto" takes the structured route.
-STRUCTURED_FROM: int
 # "avx512", "avx2" or "portable": the structured route's kernels on this machine.
 STRUCTURED_KERNELS: str
 # Tolerances of the core's physical checks, which Python's validation shares.
@@ -43,6 +41,7 @@ def modal(craft: Craft, cluster_tol: float = 1e-9) -> dict[str, Any]: ...
 def structured_modal(
     craft: Craft, cluster_tol: float = 1e-9, solver: str = "auto", shapes: bool = True
 ) -> dict[str, Any]: ...
+def route_costs(craft: Craft, sweep: bool = True) -> tuple[float, float]: ...
 def transfer_polynomials(
     omega: npt.NDArray[np.float64], k: npt.NDArray[np.float64], rigid_gain: float
 ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
