@@ -189,7 +189,8 @@ pub struct Sweep {
     cache: Vec<Option<Condensed>>,
     /// Swept elements at the base values: raw (m_ee, k_ee) and their condensation.
     base_swept: Vec<Option<BaseElement>>,
-    /// The route every point takes (resolved once, from the base description).
+    /// The route every point takes (resolved once, from the base description
+    /// and the elements the targets touch).
     route: Solver,
     /// The dense route's per-point pipeline (dense route only).
     dense: Option<DensePlan>,
