@@ -103,7 +103,7 @@ impl Default for PortraitOptions {
 /// where the previous chunk left it).
 #[derive(Default)]
 pub struct Carry {
-    prev: Option<(DMatrix<f64>, Vec<usize>)>,
+    prev: Option<(Vec<f64>, Vec<usize>)>,
     workers: Vec<Worker>,
 }
 
@@ -207,6 +207,7 @@ struct Worker {
     cache: ElementCache,
     cont: Continuation,
     dense: DenseWork,
+    track: TrackWork,
     stats: SweepStats,
     /// Visiting position of the worker's last point.
     last: Option<usize>,
@@ -220,17 +221,98 @@ impl Worker {
             cache: ElementCache::new(),
             cont: Continuation::new(),
             dense: DenseWork::default(),
+            track: TrackWork::default(),
             stats: SweepStats::default(),
             last: None,
         }
     }
 }
 
-struct Raw {
+/// A worker's tracking state along its segment: the shapes of its last point
+/// (raw coordinates, column-major), those of its segment's first point (matched
+/// once the previous segment is done), and the tracker's scratch.
+#[derive(Default)]
+struct TrackWork {
+    prev: Vec<f64>,
+    first: Vec<f64>,
+    matcher: tracking::Matcher,
+}
+
+/// A tracked chunk's per-point results in frequency order: ω (len × n), k
+/// (len × n × n_axes) and each point's step from its predecessor (`from`, MAC
+/// per current mode; `matched` false at a line's first point).
+struct Steps {
+    n: usize,
+    na: usize,
     omega: Vec<f64>,
     k: Vec<f64>,
-    /// Raw-coordinate mode shapes when tracking, else 0 × 0.
-    shapes: DMatrix<f64>,
+    from: Vec<usize>,
+    macs: Vec<f64>,
+    matched: Vec<bool>,
+}
+
+/// [`Steps`] of one segment, for its worker to write.
+struct SegmentSteps<'a> {
+    n: usize,
+    na: usize,
+    omega: &'a mut [f64],
+    k: &'a mut [f64],
+    from: &'a mut [usize],
+    macs: &'a mut [f64],
+    matched: &'a mut [bool],
+}
+
+impl Steps {
+    fn new(len: usize, n: usize, na: usize) -> Self {
+        Steps {
+            n,
+            na,
+            omega: vec![0.0; len * n],
+            k: vec![0.0; len * n * na],
+            from: vec![0; len * n],
+            macs: vec![0.0; len * n],
+            matched: vec![false; len],
+        }
+    }
+
+    /// One [`SegmentSteps`] per segment of the chunk starting at `start`.
+    fn split(&mut self, segments: &[Range<usize>], start: usize) -> Vec<SegmentSteps<'_>> {
+        let (n, na) = (self.n, self.na);
+        let (mut omega, mut k, mut from, mut macs, mut matched) =
+            (&mut self.omega[..], &mut self.k[..], &mut self.from[..], &mut self.macs[..], &mut self.matched[..]);
+        let mut at = start;
+        segments
+            .iter()
+            .map(|seg| {
+                debug_assert_eq!(seg.start, at);
+                at = seg.end;
+                let l = seg.len();
+                let (o, ro) = std::mem::take(&mut omega).split_at_mut(l * n);
+                let (kk, rk) = std::mem::take(&mut k).split_at_mut(l * n * na);
+                let (f, rf) = std::mem::take(&mut from).split_at_mut(l * n);
+                let (m, rm) = std::mem::take(&mut macs).split_at_mut(l * n);
+                let (t, rt) = std::mem::take(&mut matched).split_at_mut(l);
+                (omega, k, from, macs, matched) = (ro, rk, rf, rm, rt);
+                SegmentSteps { n, na, omega: o, k: kk, from: f, macs: m, matched: t }
+            })
+            .collect()
+    }
+}
+
+impl SegmentSteps<'_> {
+    fn omega(&mut self, o: usize) -> &mut [f64] {
+        &mut self.omega[o * self.n..(o + 1) * self.n]
+    }
+
+    fn k(&mut self, o: usize) -> &mut [f64] {
+        let w = self.n * self.na;
+        &mut self.k[o * w..(o + 1) * w]
+    }
+
+    fn step(&mut self, o: usize) -> (&mut [usize], &mut [f64]) {
+        let n = self.n;
+        (&mut self.from[o * n..(o + 1) * n], &mut self.macs[o * n..(o + 1) * n])
+    }
 }
 
 impl Sweep {
@@ -583,32 +665,92 @@ impl Sweep {
             carry.workers = workers;
             return failed.map_or(Ok(()), |(_, e)| Err(e));
         };
-        let start = range.start;
-        let raws: Vec<Vec<Result<Raw>>> = segments
-            .into_par_iter()
+        // Each worker matches every point of its segment with the one before
+        // it (its own previous point) and writes ω, k in frequency order and
+        // the step (`from`, MAC) to the chunk's flat buffers; a segment's first
+        // point is matched afterwards with the previous segment's last.
+        let line = self.shape[t];
+        let mut steps = Steps::new(len, n, na);
+        let failed = segments
+            .par_iter()
             .zip(workers.par_iter_mut())
-            .map(|(seg, w)| {
-                seg.map(|i| {
+            .zip(steps.split(&segments, range.start))
+            .filter_map(|((seg, w), mut out)| {
+                for (o, i) in seg.clone().enumerate() {
                     let g = self.grid_index(i);
-                    self.solve(w, i, g).map_err(|e| self.at_point(e, g))?;
-                    let d = &w.dense;
-                    let shapes =
-                        DMatrix::from_column_slice(d.shapes.len() / self.n_modes.max(1), self.n_modes, &d.shapes);
-                    Ok(Raw { omega: d.omega.clone(), k: d.k_out.clone(), shapes })
-                })
-                .collect()
+                    if let Err(e) = self.solve(w, i, g) {
+                        return Some((i, self.at_point(e, g)));
+                    }
+                    let d = &mut w.dense;
+                    out.omega(o).copy_from_slice(&d.omega);
+                    out.k(o).copy_from_slice(&d.k_out);
+                    let tr = &mut w.track;
+                    if o == 0 {
+                        tr.first.clone_from(&d.shapes);
+                    } else if !i.is_multiple_of(line) {
+                        let (from, macs) = out.step(o);
+                        tr.matcher.match_into(
+                            &tr.prev,
+                            &d.shapes,
+                            d.shapes.len() / n.max(1),
+                            self.opts.mac_min,
+                            from,
+                            macs,
+                        );
+                        out.matched[o] = true;
+                    }
+                    std::mem::swap(&mut tr.prev, &mut d.shapes);
+                }
+                None
             })
-            .collect();
+            .min_by_key(|(i, _)| *i);
+        if let Some((_, e)) = failed {
+            carry.workers = workers;
+            return Err(e);
+        }
+        // The first point of every segment, after the previous segment's last
+        // (the previous chunk's for the first).
+        let mut matcher = tracking::Matcher::default();
+        let mut before: Option<&[f64]> = carry.prev.as_ref().map(|p| p.0.as_slice());
+        for (seg, w) in segments.iter().zip(&workers) {
+            if seg.is_empty() {
+                continue;
+            }
+            if let Some(prev) = before.filter(|_| !seg.start.is_multiple_of(line)) {
+                let o = seg.start - range.start;
+                let first = &w.track.first;
+                let (from, macs) = (&mut steps.from[o * n..(o + 1) * n], &mut steps.macs[o * n..(o + 1) * n]);
+                matcher.match_into(prev, first, first.len() / n.max(1), self.opts.mac_min, from, macs);
+                steps.matched[o] = true;
+            }
+            before = Some(&w.track.prev);
+        }
+        let last = before.map(<[f64]>::to_vec);
+        // Labels along the chunk: mode j of point o continues its predecessor's
+        // mode from[j], whose label it takes; the MAC goes to the label's slot.
+        let mut labels = vec![0usize; len * n];
+        let mut prev_labels = carry.prev.take().map(|p| p.1).unwrap_or_else(|| (0..n).collect());
+        for (o, mac_row) in split(mac, n).take(len).enumerate() {
+            let here = &mut labels[o * n..(o + 1) * n];
+            mac_row.fill(f64::NAN);
+            if steps.matched[o] {
+                for j in 0..n {
+                    here[j] = prev_labels[steps.from[o * n + j]];
+                    mac_row[here[j]] = steps.macs[o * n + j];
+                }
+            } else {
+                here.iter_mut().enumerate().for_each(|(j, l)| *l = j);
+            }
+            prev_labels.copy_from_slice(here);
+        }
+        if let Some(shapes) = last {
+            carry.prev = Some((shapes, prev_labels));
+        }
         carry.workers = workers;
-        let raws = raws.into_iter().flatten().collect::<Result<Vec<Raw>>>()?;
-        let labels = self.track(start, &raws, carry, self.shape[t]);
-        let mac_rows: Vec<&mut [f64]> = split(mac, n).take(len).collect();
-        point_rows.into_par_iter().zip(raws.par_iter()).zip(labels).zip(mac_rows).for_each(
-            |(((row, raw), (label, macs)), mac_row)| {
-                self.extract(&raw.omega, &raw.k, Some(&label), row);
-                mac_row.copy_from_slice(&macs);
-            },
-        );
+        point_rows.into_par_iter().enumerate().for_each(|(o, row)| {
+            let label = &labels[o * n..(o + 1) * n];
+            self.extract(&steps.omega[o * n..(o + 1) * n], &steps.k[o * n * na..(o + 1) * n * na], Some(label), row);
+        });
         Ok(())
     }
 
@@ -636,44 +778,6 @@ impl Sweep {
             return Err(CoreError::description(format!("chunk {range:?} outside 0..{}", self.n_points())));
         }
         Ok(())
-    }
-
-    /// For each point: the tracked label of each mode (frequency order), and the
-    /// MAC of each tracked mode with its predecessor (tracked order).
-    fn track<'a>(&self, start: usize, raws: &'a [Raw], carry: &mut Carry, line: usize) -> Vec<(Vec<usize>, Vec<f64>)> {
-        let n = self.n_modes;
-        let shapes = |r: &'a Raw| &r.shapes;
-        let steps: Vec<Option<(Vec<usize>, Vec<f64>)>> = (0..raws.len())
-            .into_par_iter()
-            .map(|o| {
-                if (start + o).is_multiple_of(line) {
-                    return None;
-                }
-                let prev = if o == 0 { carry.prev.as_ref().map(|p| &p.0) } else { Some(shapes(&raws[o - 1])) };
-                prev.map(|p| tracking::match_modes(p, shapes(&raws[o]), self.opts.mac_min))
-            })
-            .collect();
-        let mut prev_labels = carry.prev.take().map(|p| p.1).unwrap_or_else(|| (0..n).collect());
-        let mut out = Vec::with_capacity(raws.len());
-        for step in steps {
-            let mut macs = vec![f64::NAN; n];
-            let labels: Vec<usize> = match step {
-                None => (0..n).collect(),
-                Some((from, m)) => {
-                    let labels: Vec<usize> = from.iter().map(|&p| prev_labels[p]).collect();
-                    for (j, &l) in labels.iter().enumerate() {
-                        macs[l] = m[j];
-                    }
-                    labels
-                }
-            };
-            prev_labels.clone_from(&labels);
-            out.push((labels, macs));
-        }
-        if let Some(last) = raws.last() {
-            carry.prev = Some((shapes(last).clone(), prev_labels));
-        }
-        out
     }
 
     /// One point's rows from its results in frequency order; mode `j` goes to

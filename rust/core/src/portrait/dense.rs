@@ -59,6 +59,40 @@ struct Swept {
     /// (mechanisms first, nothing massless): the raw coordinate of each
     /// condensed one.
     order: Option<Vec<usize>>,
+    /// The base condensation's expansion (tracked shapes).
+    base_expand: Expansion,
+}
+
+/// An element's raw-coordinate expansion T (raw × condensed, mostly a
+/// permutation) as its nonzero entries (raw row, condensed column, value) in
+/// row-major order: a shape's raw rows from its condensed coordinates at the
+/// cost of the nonzeros.
+#[derive(Debug, Clone, Default)]
+struct Expansion(Vec<(usize, usize, f64)>);
+
+impl Expansion {
+    fn of(t: &DMatrix<f64>) -> Self {
+        let entries = (0..t.nrows()).flat_map(|r| (0..t.ncols()).map(move |c| (r, c, t[(r, c)])));
+        Expansion(entries.filter(|e| e.2 != 0.0).collect())
+    }
+
+    /// `out[r]` = Σ_c T[r, c] x_c over the element's `nm` mechanisms (x =
+    /// −`neg_mech`) plus the same over its elastic coordinates (x = `el`),
+    /// each sum in column order (a dense row's sums less its zero terms).
+    fn apply(&self, nm: usize, neg_mech: &[f64], el: &[f64], out: &mut [f64]) {
+        let mut entries = self.0.iter().peekable();
+        for (r, o) in out.iter_mut().enumerate() {
+            let (mut mech, mut elastic) = (0.0, 0.0);
+            while let Some(&(_, c, v)) = entries.next_if(|e| e.0 == r) {
+                if c < nm {
+                    mech += v * -neg_mech[c];
+                } else {
+                    elastic += v * el[c - nm];
+                }
+            }
+            *o = mech + elastic;
+        }
+    }
 }
 
 /// The sweep-constant part of the dense route.
@@ -78,7 +112,7 @@ pub(super) struct DensePlan {
     k_blocks: Vec<(usize, usize)>,
     swept: Vec<Swept>,
     /// Raw-coordinate expansion of the constant elements (tracked shapes).
-    fixed_expand: Vec<(Place, DMatrix<f64>)>,
+    fixed_expand: Vec<(Place, Expansion)>,
     cluster_tol: f64,
 }
 
@@ -126,7 +160,7 @@ pub(super) struct DenseWork {
     phi: Vec<f64>,
     /// Each swept element's expansion when it is not its base one (tracked
     /// shapes), and its M_re in condensed coordinates when the base one is.
-    expand: Vec<Option<DMatrix<f64>>>,
+    expand: Vec<Option<Expansion>>,
     re: Vec<DMatrix<f64>>,
     /// Seconds spent per [`Stage`], when timing (benches' breakdown).
     pub(super) timing: Option<[f64; 4]>,
@@ -310,7 +344,7 @@ impl DensePlan {
             match (&cached[j], &base_swept[j]) {
                 (Some(c), _) => {
                     scatter(p, nr, d, n, (&c.m_rr, &c.m_re, &c.m_ee, &c.k_ee), &mut a0, &mut b0, &mut m0, &mut k0);
-                    fixed_expand.push((*p, c.expand.clone()));
+                    fixed_expand.push((*p, Expansion::of(&c.expand)));
                 }
                 (None, Some((m, k, c))) => swept.push(Swept {
                     j,
@@ -320,6 +354,7 @@ impl DensePlan {
                     base_k: k.clone(),
                     base: c.clone(),
                     order: permutation(&c.expand).filter(|_| c.flexibility.is_none()),
+                    base_expand: Expansion::of(&c.expand),
                 }),
                 (None, None) => {}
             }
@@ -371,7 +406,7 @@ impl DensePlan {
                 return Ok(false);
             }
             scatter(p, nr, d, n, (&c.m_rr, &c.m_re, &c.m_ee, &c.k_ee), &mut w.a, &mut w.b, &mut w.m, &mut w.k);
-            w.expand[s] = shapes.then_some(c.expand);
+            w.expand[s] = shapes.then(|| Expansion::of(&c.expand));
         }
         w.lap(Stage::Assembly);
         let rows = if shapes { d } else { 3 };
@@ -605,19 +640,19 @@ impl DensePlan {
         w.phi.resize(n * n, 0.0);
         for j in 0..n {
             for i in 0..n {
-                w.phi[i + j * n] = (i..n).map(|k| w.linv[k + i * n] * w.y[k + j * n]).sum();
+                let (l, y) = (&w.linv[i + i * n..(i + 1) * n], &w.y[i + j * n..(j + 1) * n]);
+                w.phi[i + j * n] = l.iter().zip(y).map(|(a, b)| a * b).sum();
             }
         }
         w.shapes.resize(self.n_raw * n, 0.0);
-        let swept = self.swept.iter().zip(&w.expand).map(|(s, e)| (s.place, e.as_ref().unwrap_or(&s.base.expand)));
+        let swept = self.swept.iter().zip(&w.expand).map(|(s, e)| (s.place, e.as_ref().unwrap_or(&s.base_expand)));
         let all = self.fixed_expand.iter().map(|(p, e)| (*p, e)).chain(swept);
         for (p, t) in all {
             for mode in 0..n {
-                for r in 0..p.n_raw {
-                    let mech: f64 = (0..p.nm).map(|c| t[(r, c)] * -w.wy[p.om + c + mode * d]).sum();
-                    let el: f64 = (0..p.ne).map(|c| t[(r, p.nm + c)] * w.phi[p.oe + c + mode * n]).sum();
-                    w.shapes[p.raw + r + mode * self.n_raw] = mech + el;
-                }
+                let mech = &w.wy[p.om + mode * d..p.om + p.nm + mode * d];
+                let el = &w.phi[p.oe + mode * n..p.oe + p.ne + mode * n];
+                let out = p.raw + mode * self.n_raw;
+                t.apply(p.nm, mech, el, &mut w.shapes[out..out + p.n_raw]);
             }
         }
     }

@@ -23,7 +23,7 @@
 //! between two points) cannot be told from a crossing by any tracker that sees
 //! only the grid points: it is taken as a crossing; refine the grid there.
 
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, DMatrixView};
 
 /// Default MAC threshold: a shape rotated by less than about 26.6° (cos² ≥ 0.8)
 /// between two grid points counts as the same mode.
@@ -45,36 +45,95 @@ fn mac(xy: f64, xx: f64, yy: f64) -> f64 {
 /// the previous mode it continues, and the MAC of that pair.
 pub fn match_modes(prev: &DMatrix<f64>, cur: &DMatrix<f64>, mac_min: f64) -> (Vec<usize>, Vec<f64>) {
     let n = cur.ncols().min(prev.ncols());
-    let (prev, cur) = (prev.columns(0, n), cur.columns(0, n));
-    // One product for every pair's aᵀb, each squared norm once.
-    let cross = prev.tr_mul(&cur);
-    let sq = |m: &nalgebra::DMatrixView<'_, f64>| m.column_iter().map(|c| c.norm_squared()).collect::<Vec<f64>>();
-    let (pp, cc) = (sq(&prev), sq(&cur));
-    let mut table = Vec::with_capacity(n * n);
-    for p in 0..n {
-        for c in 0..n {
-            table.push((mac(cross[(p, c)], pp[p], cc[c]), p, c));
-        }
-    }
-    let mut candidates: Vec<(f64, usize, usize)> = table.iter().copied().filter(|&(m, _, _)| m >= mac_min).collect();
-    candidates.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
-    let mut from = vec![usize::MAX; n];
-    let mut taken = vec![false; n];
-    for (_, p, c) in candidates {
-        if from[c] == usize::MAX && !taken[p] {
-            from[c] = p;
-            taken[p] = true;
-        }
-    }
-    let mut free_prev = (0..n).filter(|&p| !taken[p]);
-    for slot in from.iter_mut() {
-        if *slot == usize::MAX {
-            // Both sides have the same number of unmatched modes.
-            *slot = free_prev.next().unwrap_or(0);
-        }
-    }
-    let macs = (0..n).map(|c| table[from[c] * n + c].0).collect();
+    let (mut from, mut macs) = (vec![0; n], vec![0.0; n]);
+    let rows = cur.nrows();
+    Matcher::default().match_into(
+        &prev.as_slice()[..rows * n],
+        &cur.as_slice()[..rows * n],
+        rows,
+        mac_min,
+        &mut from,
+        &mut macs,
+    );
     (from, macs)
+}
+
+/// The tracker's scratch (every pair's aᵀb and MAC, the squared norms, the
+/// candidate pairs), reused from point to point so that matching allocates
+/// nothing once its buffers have grown to the number of modes.
+#[derive(Debug, Clone, Default)]
+pub struct Matcher {
+    cross: DMatrix<f64>,
+    pp: Vec<f64>,
+    cc: Vec<f64>,
+    candidates: Vec<(f64, usize, usize)>,
+    taken: Vec<bool>,
+}
+
+impl Matcher {
+    /// [`match_modes`] of the `n = from.len()` modes whose shapes are the
+    /// columns of `prev` and `cur` (column-major, `rows` each), into `from`
+    /// and `macs`.
+    pub fn match_into(
+        &mut self,
+        prev: &[f64],
+        cur: &[f64],
+        rows: usize,
+        mac_min: f64,
+        from: &mut [usize],
+        macs: &mut [f64],
+    ) {
+        let n = from.len();
+        let prev = DMatrixView::from_slice(prev, rows, n);
+        let cur = DMatrixView::from_slice(cur, rows, n);
+        // One product for every pair's aᵀb, each squared norm once.
+        if self.cross.shape() != (n, n) {
+            self.cross = DMatrix::zeros(n, n);
+        }
+        prev.tr_mul_to(&cur, &mut self.cross);
+        let sq = |m: &DMatrixView<'_, f64>, out: &mut Vec<f64>| {
+            out.clear();
+            out.extend(m.column_iter().map(|c| c.norm_squared()));
+        };
+        sq(&prev, &mut self.pp);
+        sq(&cur, &mut self.cc);
+        for c in 0..n {
+            for p in 0..n {
+                self.cross[(p, c)] = mac(self.cross[(p, c)], self.pp[p], self.cc[c]);
+            }
+        }
+        let table = &self.cross;
+        self.candidates.clear();
+        for p in 0..n {
+            for c in 0..n {
+                if table[(p, c)] >= mac_min {
+                    self.candidates.push((table[(p, c)], p, c));
+                }
+            }
+        }
+        // Every (p, c) is distinct: an unstable sort gives the one order.
+        self.candidates.sort_unstable_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
+        from.fill(usize::MAX);
+        self.taken.clear();
+        self.taken.resize(n, false);
+        for &(_, p, c) in &self.candidates {
+            if from[c] == usize::MAX && !self.taken[p] {
+                from[c] = p;
+                self.taken[p] = true;
+            }
+        }
+        let taken = &self.taken;
+        let mut free_prev = (0..n).filter(|&p| !taken[p]);
+        for slot in from.iter_mut() {
+            if *slot == usize::MAX {
+                // Both sides have the same number of unmatched modes.
+                *slot = free_prev.next().unwrap_or(0);
+            }
+        }
+        for (c, m) in macs.iter_mut().enumerate() {
+            *m = table[(from[c], c)];
+        }
+    }
 }
 
 #[cfg(test)]
