@@ -275,17 +275,14 @@ impl Steps {
         }
     }
 
-    /// One [`SegmentSteps`] per segment of the chunk starting at `start`.
-    fn split(&mut self, segments: &[Range<usize>], start: usize) -> Vec<SegmentSteps<'_>> {
+    /// One [`SegmentSteps`] per segment of the chunk (contiguous, in order).
+    fn split(&mut self, segments: &[Range<usize>]) -> Vec<SegmentSteps<'_>> {
         let (n, na) = (self.n, self.na);
         let (mut omega, mut k, mut from, mut macs, mut matched) =
             (&mut self.omega[..], &mut self.k[..], &mut self.from[..], &mut self.macs[..], &mut self.matched[..]);
-        let mut at = start;
         segments
             .iter()
             .map(|seg| {
-                debug_assert_eq!(seg.start, at);
-                at = seg.end;
                 let l = seg.len();
                 let (o, ro) = std::mem::take(&mut omega).split_at_mut(l * n);
                 let (kk, rk) = std::mem::take(&mut k).split_at_mut(l * n * na);
@@ -674,7 +671,7 @@ impl Sweep {
         let failed = segments
             .par_iter()
             .zip(workers.par_iter_mut())
-            .zip(steps.split(&segments, range.start))
+            .zip(steps.split(&segments))
             .filter_map(|((seg, w), mut out)| {
                 for (o, i) in seg.clone().enumerate() {
                     let g = self.grid_index(i);
