@@ -8,7 +8,7 @@ import pytest
 
 import flexcraft
 from flexcraft import _core
-from flexcraft.errors import ModelError
+from flexcraft.errors import ModelError, PlausibilityWarning
 from flexcraft.paths import describe, resolve
 from flexcraft.spacecraft import LAYOUT, MODES, Beam, Spacecraft, loads
 
@@ -124,8 +124,10 @@ def test_modal_model_matches_the_exact_hub_beam_equation():
 
 
 def test_portrait_sweeps_a_beam_length_by_its_path():
-    # A very stiff hub leaves the cantilever: ω1 = 1.8751² √(EI/μ) / L².
-    sc = booms(ratio=1e7, r=0.1).with_values({"beam[*].elements": 20})
+    # A very stiff hub leaves the cantilever: ω1 = 1.8751² √(EI/μ) / L². No real
+    # hub of 10 kg has that inertia, and the file check says so.
+    with pytest.warns(PlausibilityWarning, match="hub.inertia"):
+        sc = booms(ratio=1e7, r=0.1).with_values({"beam[*].elements": 20})
     assert resolve(sc, "beam[*].length") == (10 + 9, 10 + 26 + 9)
     assert describe(sc, "beam[0].length") == "beam[0].length (m)"
     lengths = np.array([1.5, 2.0, 3.0])

@@ -143,6 +143,7 @@ def excitability_identity(sc):
         assert lhs == pytest.approx(m.inertia * mc_inv[i, i], rel=1e-9)
 
 
+@pytest.mark.filterwarnings("ignore::flexcraft.errors.PlausibilityWarning")  # random craft need not be plausible
 @settings(max_examples=40, deadline=None)
 @given(random_craft())
 def test_excitability_identity_on_random_spacecraft(doc):

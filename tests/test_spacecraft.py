@@ -13,7 +13,7 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from craft import example
-from flexcraft.errors import FlexcraftError, ModelError, SolverError
+from flexcraft.errors import FlexcraftError, ModelError, PlausibilityWarning, SolverError
 from flexcraft.spacecraft import (
     LAYOUT,
     HingedPanel,
@@ -100,7 +100,8 @@ def test_values_are_stored_exactly_not_normalised():
     d = mutated(("solar_panel", 0, "axis"), [0, 2.5, 0])
     d["solar_panel"][0]["normal"] = [0.1, 0, 0.3]
     d["hub"]["mass"] = 0.1 + 0.2
-    sc = Spacecraft.from_dict(d)
+    with pytest.warns(PlausibilityWarning, match="hub.inertia"):  # a 0.3 kg hub of 900 kg·m²
+        sc = Spacecraft.from_dict(d)
     assert sc.solar_panels[0].axis == (0.0, 2.5, 0.0)
     assert sc.solar_panels[0].normal == (0.1, 0.0, 0.3)
     assert sc.hub.mass == 0.1 + 0.2

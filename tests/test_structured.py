@@ -202,6 +202,7 @@ JUST_ABOVE_REFINED = {
 }
 
 
+@pytest.mark.filterwarnings("ignore::flexcraft.errors.PlausibilityWarning")  # random craft need not be plausible
 @settings(max_examples=30, deadline=None)
 @given(random_craft())
 @example(JUST_ABOVE_REFINED)
