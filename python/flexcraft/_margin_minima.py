@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 from scipy.optimize import elementwise
 
-from ._portrait_refine import _values_at, period
+from ._portrait_refine import _values_at, closes, into_period, period, wrap
 from .errors import FlexcraftError, ModelError, SolverError
 
 #: The margins with minima, in their report order; the first two are minimised
@@ -26,8 +26,6 @@ from .errors import FlexcraftError, ModelError, SolverError
 #: the loop as its magnitude says).
 MARGINS = ("gain_margin_db", "phase_margin_deg", "delay_margin", "modulus_margin", "disk_margin")
 SIGNED = ("gain_margin_db", "phase_margin_deg")
-# Endpoints of a sweep closer than this fraction of its period are one angle.
-_PERIOD_TOL = 1e-9
 # Most bracketing steps per minimum (each is one batched solve of all those left).
 _MAX_STEPS = 100
 
@@ -86,7 +84,7 @@ def minima(mp: Any, quantities: list[str], along: str | None, periodic: Any, ref
     stable = np.moveaxis(np.asarray(mp.stable, dtype=bool), t, -1)
     n = stable.shape[-1]
     v = np.arange(n, dtype=float) if points else np.asarray(mp.coords[along], dtype=float)
-    m_pts = n - 1 if P is not None and abs(abs(v[-1] - v[0]) - P) <= _PERIOD_TOL * P else n  # the last repeats the first
+    m_pts = n - 1 if closes(v, P) else n  # the last repeats the first
     idx = np.arange(m_pts)
     if P is None:
         lo_i, hi_i, inner = np.clip(idx - 1, 0, None), np.clip(idx + 1, None, n - 1), (idx > 0) & (idx < n - 1)
@@ -106,10 +104,8 @@ def minima(mp: Any, quantities: list[str], along: str | None, periodic: Any, ref
         lo_index, hi_index = grid_index.copy(), grid_index.copy()
         lo_index[:, t], hi_index[:, t] = lo_i[i], hi_i[i]
         at, lo, hi = _values_at(mp, grid_index), _values_at(mp, lo_index), _values_at(mp, hi_index)
-        if P is not None:  # across the wrap, one period on (a descending sweep: back)
-            turn = P if v[-1] >= v[0] else -P
-            lo[i == 0, t] -= turn
-            hi[i == m_pts - 1, t] += turn
+        if P is not None:
+            wrap(v, P, lo[:, t], hi[:, t], i == 0, i == m_pts - 1)
         raw = np.asarray(getattr(mp, quantity), dtype=float)[tuple(grid_index.T)]
         value, where, is_stable = raw, at, np.ones(len(i), dtype=bool)
         if refine:
@@ -122,8 +118,8 @@ def minima(mp: Any, quantities: list[str], along: str | None, periodic: Any, ref
             else:
                 d_lo, d_hi = np.abs(at[:, t] - lo[:, t]) / span, np.abs(hi[:, t] - at[:, t]) / span
             where, value, is_stable = _refine(mp, quantity, (lo, at, hi), (d_lo, d_hi), q[tuple(hits.T)], tol)
-            if P is not None:  # into the sweep's period, from its lowest value
-                where[:, t] = v.min() + np.mod(where[:, t] - v.min(), P)
+            if P is not None:
+                where[:, t] = into_period(where[:, t], v, P)
         for r in range(len(i)):
             out.append(MarginMinimum(
                 quantity, float(value[r]), {p: float(where[r, j]) for j, p in enumerate(mp.coords)},

@@ -184,14 +184,33 @@ def period(p: Any, dim: str, periodic: Any) -> float | None:
     if v.size < 3:
         return None
     span, step = abs(float(v[-1] - v[0])), abs(float(v[1] - v[0]))
-    closed = abs(span - P) <= _PERIOD_TOL * P
-    open_ = abs(span + step - P) <= _PERIOD_TOL * P
-    if closed or open_:
+    if closes(v, P) or abs(span + step - P) <= _PERIOD_TOL * P:
         return P
     if periodic is None:
         return None
     raise ModelError("periodic", f"{dim} spans {span:g} (step {step:g}): a period of {P:g} needs a sweep over "
                                  "one full period (last value = first + period, or one step short of it)")
+
+
+def closes(v: np.ndarray, P: float | None) -> bool:
+    """Whether a periodic sweep's values ``v`` end one period from where they start
+    (its last point repeats its first)."""
+    return P is not None and abs(abs(float(v[-1] - v[0])) - P) <= _PERIOD_TOL * P
+
+
+def wrap(v: np.ndarray, P: float, lo: np.ndarray, hi: np.ndarray, first: np.ndarray, last: np.ndarray) -> None:
+    """Put the neighbours across the wrap of a periodic sweep ``v`` one period on,
+    in place: ``lo`` of the rows at its first point (``first``) one period before,
+    ``hi`` of those at its last (``last``) one period after, in the sweep's
+    direction (a descending sweep steps back)."""
+    turn = P if v[-1] >= v[0] else -P
+    lo[first] -= turn
+    hi[last] += turn
+
+
+def into_period(x: np.ndarray, v: np.ndarray, P: float) -> np.ndarray:
+    """Values ``x`` of a periodic sweep ``v`` brought into its period from its lowest value."""
+    return v.min() + np.mod(x - v.min(), P)
 
 
 def minima(p: Any, quantity: str, modes: list[int], control_axis: str | None, along: str | None, periodic: Any,
@@ -219,8 +238,7 @@ def minima(p: Any, quantity: str, modes: list[int], control_axis: str | None, al
     qt = np.moveaxis(q, t, -2)  # (..., n, n_modes)
     n = qt.shape[-2]
     v = np.asarray(p.coords[along] if p.dims != ("point",) else np.arange(n), dtype=float)
-    closed = P is not None and abs(abs(v[-1] - v[0]) - P) <= _PERIOD_TOL * P
-    m_pts = n - 1 if closed else n  # a closed sweep's last point repeats its first
+    m_pts = n - 1 if closes(v, P) else n  # a closed sweep's last point repeats its first
     if P is None:
         left, right = np.roll(qt, 1, axis=-2), np.roll(qt, -1, axis=-2)
         inner = np.zeros(n, dtype=bool)
@@ -255,10 +273,8 @@ def minima(p: Any, quantity: str, modes: list[int], control_axis: str | None, al
         lo_index, hi_index = grid_index.copy(), grid_index.copy()
         lo_index[:, t], hi_index[:, t] = (i - 1) % m_pts, (i + 1) % m_pts
         lo, hi = _values_at(p, lo_index), _values_at(p, hi_index)
-        if P is not None and p.dims != ("point",):  # across the wrap, one period on (a descending sweep: back)
-            turn = P if v[-1] >= v[0] else -P
-            lo[i == 0, t] -= turn
-            hi[i == m_pts - 1, t] += turn
+        if P is not None and p.dims != ("point",):
+            wrap(v, P, lo[:, t], hi[:, t], i == 0, i == m_pts - 1)
         if p.dims == ("point",):
             s_tol = np.full(len(i), _MINIMUM_TOL * max(n - 1, 1))
         else:
@@ -275,8 +291,8 @@ def minima(p: Any, quantity: str, modes: list[int], control_axis: str | None, al
                                     s_tol, axis, by_rank=by_rank,
                                     ends=np.column_stack([left[(*lines.T, i, mode_of)], right[(*lines.T, i, mode_of)]]))
         at = at + np.where(pos >= 0, pos, -pos)[:, None] * np.where((pos >= 0)[:, None], hi - at, lo - at)
-        if P is not None:  # into the sweep's period, from its lowest value
-            at[:, t] = v.min() + np.mod(at[:, t] - v.min(), P)
+        if P is not None:
+            at[:, t] = into_period(at[:, t], v, P)
     out = []
     for r in range(len(i)):
         coords = {path: float(at[r, j]) for j, path in enumerate(p.paths)}
