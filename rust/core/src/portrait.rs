@@ -20,7 +20,10 @@
 //! frequency at the line's first point.
 
 mod dense;
+mod dense_assembly;
+mod dense_shapes;
 mod kernels;
+mod layout;
 mod point_model;
 pub mod refine;
 mod rows;

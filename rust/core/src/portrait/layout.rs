@@ -1,0 +1,49 @@
+//! The coordinate layout of the dense route's condensed elements: where each
+//! sits in the partitioned blocks and how its condensed coordinates expand to
+//! its raw ones.
+
+use nalgebra::DMatrix;
+
+/// Where an element's condensed coordinates sit: mechanism offset in r' and
+/// count, elastic offset and count, raw offset and count.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) struct Place {
+    pub(super) om: usize,
+    pub(super) nm: usize,
+    pub(super) oe: usize,
+    pub(super) ne: usize,
+    pub(super) raw: usize,
+    pub(super) n_raw: usize,
+}
+
+/// An element's raw-coordinate expansion T (raw × condensed, mostly a
+/// permutation) as its nonzero entries (raw row, condensed column, value) in
+/// row-major order: a shape's raw rows from its condensed coordinates at the
+/// cost of the nonzeros.
+#[derive(Debug, Clone, Default)]
+pub(super) struct Expansion(Vec<(usize, usize, f64)>);
+
+impl Expansion {
+    pub(super) fn of(t: &DMatrix<f64>) -> Self {
+        let entries = (0..t.nrows()).flat_map(|r| (0..t.ncols()).map(move |c| (r, c, t[(r, c)])));
+        Expansion(entries.filter(|e| e.2 != 0.0).collect())
+    }
+
+    /// `out[r]` = Σ_c T[r, c] x_c over the element's `nm` mechanisms (x =
+    /// −`neg_mech`) plus the same over its elastic coordinates (x = `el`),
+    /// each sum in column order (a dense row's sums less its zero terms).
+    pub(super) fn apply(&self, nm: usize, neg_mech: &[f64], el: &[f64], out: &mut [f64]) {
+        let mut entries = self.0.iter().peekable();
+        for (r, o) in out.iter_mut().enumerate() {
+            let (mut mech, mut elastic) = (0.0, 0.0);
+            while let Some(&(_, c, v)) = entries.next_if(|e| e.0 == r) {
+                if c < nm {
+                    mech += v * -neg_mech[c];
+                } else {
+                    elastic += v * el[c - nm];
+                }
+            }
+            *o = mech + elastic;
+        }
+    }
+}
