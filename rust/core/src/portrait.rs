@@ -23,9 +23,9 @@ mod dense;
 mod dense_assembly;
 mod dense_shapes;
 mod kernels;
-// The lane-parallel eigen stage's kernels, for the sweep's lane groups.
-#[allow(dead_code)]
-mod lanes_eigen;
+// The eigen stage's lane kernels: public only for their bench (benches/lanes_eigen.rs).
+#[doc(hidden)]
+pub mod lanes_eigen;
 mod layout;
 mod point_model;
 pub mod refine;

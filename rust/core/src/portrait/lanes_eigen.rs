@@ -21,17 +21,22 @@
 /// fold from it, in order, as `Iterator::sum` does, to match its sign of zero.
 const SUM_START: f64 = -0.0;
 
-/// Per lane `*old = new` where `mask` holds.
+/// Per lane `*old = new` where `mask` holds, as one store of the whole
+/// vector (a blend: a store per lane would be a branch per lane).
 #[inline(always)]
 fn select<const L: usize>(mask: &[bool; L], new: &[f64; L], old: &mut [f64; L]) {
+    let was = *old;
+    let mut out = [0.0; L];
     for l in 0..L {
-        old[l] = if mask[l] { new[l] } else { old[l] };
+        out[l] = if mask[l] { new[l] } else { was[l] };
     }
+    *old = out;
 }
 
+/// Whether any lane of `mask` holds (without a branch per lane).
 #[inline(always)]
 fn any<const L: usize>(mask: &[bool; L]) -> bool {
-    mask.iter().any(|&m| m)
+    mask.iter().fold(false, |a, &m| a | m)
 }
 
 /// Householder tridiagonalisation of L symmetric n × n matrices `a` (both
@@ -39,7 +44,7 @@ fn any<const L: usize>(mask: &[bool; L]) -> bool {
 /// `tau` and the reflectors left in `a` as it leaves them. `p` is scratch of
 /// length n.
 #[inline(always)]
-pub(super) fn tridiagonalize<const L: usize>(
+pub fn tridiagonalize<const L: usize>(
     a: &mut [[f64; L]],
     n: usize,
     d: &mut [[f64; L]],
@@ -141,7 +146,7 @@ pub(super) fn tridiagonalize<const L: usize>(
 /// The factors Q (n × n) of [`tridiagonalize`] into `q`, lane by lane
 /// [`super::kernels::tridiagonal_factor`].
 #[inline(always)]
-pub(super) fn tridiagonal_factor<const L: usize>(a: &[[f64; L]], tau: &[[f64; L]], n: usize, q: &mut [[f64; L]]) {
+pub fn tridiagonal_factor<const L: usize>(a: &[[f64; L]], tau: &[[f64; L]], n: usize, q: &mut [[f64; L]]) {
     q.fill([0.0; L]);
     for i in 0..n {
         q[i * n + i] = [1.0; L];
@@ -178,7 +183,7 @@ pub(super) fn tridiagonal_factor<const L: usize>(a: &[[f64; L]], tau: &[[f64; L]
 /// `w` (rows × n per lane) ← W Q for the factors Q of [`tridiagonalize`],
 /// lane by lane [`super::kernels::times_tridiagonal_factor`].
 #[inline(always)]
-pub(super) fn times_tridiagonal_factor<const L: usize>(
+pub fn times_tridiagonal_factor<const L: usize>(
     a: &[[f64; L]],
     tau: &[[f64; L]],
     n: usize,
@@ -221,20 +226,29 @@ pub(super) fn times_tridiagonal_factor<const L: usize>(
 #[inline(always)]
 fn pythag<const L: usize>(a: &[f64; L], b: &[f64; L], live: &[bool; L]) -> [f64; L] {
     let mut r = [0.0; L];
-    let mut wide = [false; L];
+    let mut wide = false;
     for l in 0..L {
         let big = a[l].abs().max(b[l].abs());
-        wide[l] = live[l] & !(big > 1e-150 && big < 1e150);
+        wide |= live[l] & !((big > 1e-150) & (big < 1e150));
         r[l] = (a[l] * a[l] + b[l] * b[l]).sqrt();
     }
-    if any(&wide) {
-        for l in 0..L {
-            if wide[l] {
-                r[l] = a[l].hypot(b[l]);
-            }
-        }
+    if wide {
+        hypot_where_wide(a, b, live, &mut r);
     }
     r
+}
+
+/// `r = hypot(a, b)` on the lanes of `live` outside `pythag`'s range: rare,
+/// and out of line so that the common path stays straight.
+#[cold]
+#[inline(never)]
+fn hypot_where_wide<const L: usize>(a: &[f64; L], b: &[f64; L], live: &[bool; L], r: &mut [f64; L]) {
+    for l in 0..L {
+        let big = a[l].abs().max(b[l].abs());
+        if live[l] && !(big > 1e-150 && big < 1e150) {
+            r[l] = a[l].hypot(b[l]);
+        }
+    }
 }
 
 /// Implicit QL with shifts on L tridiagonals, lane by lane
@@ -243,7 +257,7 @@ fn pythag<const L: usize>(a: &[f64; L], b: &[f64; L], live: &[bool; L]) -> [f64;
 /// eigenvectors on return, eigenvalues in `d` (unsorted). Per lane true if it
 /// converged; a lane that did not is left where the scalar iteration gives up.
 #[inline(always)]
-pub(super) fn ql_implicit<const L: usize>(
+pub fn ql_implicit<const L: usize>(
     v: &mut [[f64; L]],
     rows: usize,
     d: &mut [[f64; L]],
