@@ -7,17 +7,37 @@
 //! The points: 16 consecutive points of a grid line, C(t) = C₀ + t C₁ with
 //! C₀ symmetric positive definite of eigenvalues spread over four decades (a
 //! small craft's ω²), so that neighbouring lanes need similar QL sweeps, as a
-//! sweep's lane groups do. The throughput is in points: per-point time is its
-//! inverse.
+//! sweep's lane groups do. The time is the thread's CPU time (so that the
+//! shared machine's preemptions drop out) and the throughput is in points:
+//! per-point time is its inverse.
 //! Run: `cargo bench --bench lanes_eigen`.
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion, Throughput};
 use flexcraft_core::portrait::lanes_eigen;
 use nalgebra::DMatrix;
+use std::time::Duration;
 
 /// Points per timed iteration.
 const POINTS: usize = 16;
 const W_ROWS: usize = 3;
+
+/// This thread's CPU time, s.
+fn cpu_time() -> f64 {
+    let mut t = libc::timespec { tv_sec: 0, tv_nsec: 0 };
+    // SAFETY: clock_gettime only writes the timespec it is given.
+    let rc = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut t) };
+    assert_eq!(rc, 0, "clock_gettime(CLOCK_THREAD_CPUTIME_ID)");
+    t.tv_sec as f64 + 1e-9 * t.tv_nsec as f64
+}
+
+/// Criterion's timing of `iters` runs of `run` on the thread's CPU clock.
+fn cpu_timed(iters: u64, mut run: impl FnMut() -> usize) -> Duration {
+    let start = cpu_time();
+    for _ in 0..iters {
+        assert_eq!(black_box(run()), POINTS, "every point converges");
+    }
+    Duration::from_secs_f64(cpu_time() - start)
+}
 
 /// A deterministic uniform in [−1, 1) per (i, j, salt).
 fn noise(i: usize, j: usize, salt: usize) -> f64 {
@@ -100,12 +120,14 @@ fn bench_lanes<const L: usize>(c: &mut Criterion, n: usize) {
     group.throughput(Throughput::Elements(POINTS as u64));
     for (order, vectors) in [("frequency", false), ("tracked", true)] {
         group.bench_function(format!("{order}/L{L}/portable"), |b| {
-            b.iter(|| assert_eq!(stage(black_box(&groups), &w, n, vectors, &mut k), POINTS))
+            b.iter_custom(|iters| cpu_timed(iters, || stage(black_box(&groups), &w, n, vectors, &mut k)))
         });
         if avx2 {
             group.bench_function(format!("{order}/L{L}/avx2"), |b| {
                 // SAFETY: the CPU has AVX2 (checked above).
-                b.iter(|| assert_eq!(unsafe { stage_avx2(black_box(&groups), &w, n, vectors, &mut k) }, POINTS))
+                b.iter_custom(|iters| {
+                    cpu_timed(iters, || unsafe { stage_avx2(black_box(&groups), &w, n, vectors, &mut k) })
+                })
             });
         }
     }

@@ -4,7 +4,7 @@
 //! r-row column-major matrix at `i + j * r`, lane l of every entry = point l).
 //!
 //! Every lane's result is bit for bit that of the scalar kernel of the same
-//! name (`kernels.rs`, [`crate::linalg::ql_implicit`]) on that lane's point,
+//! name (`kernels.rs`, `crate::linalg::ql_implicit`) on that lane's point,
 //! whatever the other lanes hold: the same operations in the same order, and
 //! each scalar branch (a reflection skipped, the QL deflation search, the
 //! iteration limit, the underflow exit, `pythag`'s range test) a per-lane mask
@@ -22,15 +22,27 @@
 const SUM_START: f64 = -0.0;
 
 /// Per lane `*old = new` where `mask` holds, as one store of the whole
-/// vector (a blend: a store per lane would be a branch per lane).
+/// vector, merged by bits (a store per lane compiles to a branch per lane, a
+/// `select` of the old value often to a slow masked store).
 #[inline(always)]
 fn select<const L: usize>(mask: &[bool; L], new: &[f64; L], old: &mut [f64; L]) {
     let was = *old;
     let mut out = [0.0; L];
     for l in 0..L {
-        out[l] = if mask[l] { new[l] } else { was[l] };
+        let m = 0u64.wrapping_sub(mask[l] as u64);
+        let (w, n) = (was[l].to_bits(), new[l].to_bits());
+        out[l] = f64::from_bits(w ^ ((w ^ n) & m));
     }
     *old = out;
+}
+
+/// Keeps the loop it is in one lane vector per iteration: the loop
+/// vectoriser would otherwise widen such a loop across its iterations
+/// (transposing lanes through shuffles) before the lanes are packed.
+#[inline(always)]
+fn one_lane_vector_per_iteration() {
+    // SAFETY: an empty instruction sequence.
+    unsafe { core::arch::asm!("", options(nomem, nostack, preserves_flags)) }
 }
 
 /// Whether any lane of `mask` holds (without a branch per lane).
@@ -40,7 +52,7 @@ fn any<const L: usize>(mask: &[bool; L]) -> bool {
 }
 
 /// Householder tridiagonalisation of L symmetric n × n matrices `a` (both
-/// triangles), lane by lane [`super::kernels::tridiagonalize`]: `d`, `e`,
+/// triangles), lane by lane `kernels::tridiagonalize`: `d`, `e`,
 /// `tau` and the reflectors left in `a` as it leaves them. `p` is scratch of
 /// length n.
 #[inline(always)]
@@ -64,6 +76,7 @@ pub fn tridiagonalize<const L: usize>(
         let alpha = x[0];
         let mut xnorm2 = [SUM_START; L];
         for xi in &x[1..] {
+            one_lane_vector_per_iteration();
             for l in 0..L {
                 xnorm2[l] += xi[l] * xi[l];
             }
@@ -84,6 +97,7 @@ pub fn tridiagonalize<const L: usize>(
         }
         select(&on, &[1.0; L], &mut x[0]);
         for xi in &mut x[1..] {
+            one_lane_vector_per_iteration();
             let mut scaled = *xi;
             for l in 0..L {
                 scaled[l] *= scale[l];
@@ -96,12 +110,14 @@ pub fn tridiagonalize<const L: usize>(
         let p = &mut p[..m];
         p.fill([0.0; L]);
         for (j, vj) in v.iter().enumerate() {
+            one_lane_vector_per_iteration();
             let mut s = [0.0; L];
             for l in 0..L {
                 s[l] = t[l] * vj[l];
             }
             let col = &trail[j * n + k + 1..(j + 1) * n];
             for (pi, c) in p.iter_mut().zip(col) {
+                one_lane_vector_per_iteration();
                 for l in 0..L {
                     pi[l] += s[l] * c[l];
                 }
@@ -109,6 +125,7 @@ pub fn tridiagonalize<const L: usize>(
         }
         let mut pv = [SUM_START; L];
         for (pi, vi) in p.iter().zip(v) {
+            one_lane_vector_per_iteration();
             for l in 0..L {
                 pv[l] += pi[l] * vi[l];
             }
@@ -118,6 +135,7 @@ pub fn tridiagonalize<const L: usize>(
             half[l] = -0.5 * t[l] * pv[l];
         }
         for (pi, vi) in p.iter_mut().zip(v) {
+            one_lane_vector_per_iteration();
             for l in 0..L {
                 pi[l] += half[l] * vi[l];
             }
@@ -127,6 +145,7 @@ pub fn tridiagonalize<const L: usize>(
             let (wj, vj) = (p[j], v[j]);
             let col = &mut trail[j * n + k + 1..(j + 1) * n];
             for ((c, vi), pi) in col.iter_mut().zip(v).zip(&*p) {
+                one_lane_vector_per_iteration();
                 let mut updated = *c;
                 for l in 0..L {
                     updated[l] -= vi[l] * wj[l] + pi[l] * vj[l];
@@ -144,7 +163,7 @@ pub fn tridiagonalize<const L: usize>(
 }
 
 /// The factors Q (n × n) of [`tridiagonalize`] into `q`, lane by lane
-/// [`super::kernels::tridiagonal_factor`].
+/// `kernels::tridiagonal_factor`.
 #[inline(always)]
 pub fn tridiagonal_factor<const L: usize>(a: &[[f64; L]], tau: &[[f64; L]], n: usize, q: &mut [[f64; L]]) {
     q.fill([0.0; L]);
@@ -162,6 +181,7 @@ pub fn tridiagonal_factor<const L: usize>(a: &[[f64; L]], tau: &[[f64; L]], n: u
             let col = &mut q[c * n + k + 1..(c + 1) * n];
             let mut g = [SUM_START; L];
             for (x, vi) in col.iter().zip(v) {
+                one_lane_vector_per_iteration();
                 for l in 0..L {
                     g[l] += x[l] * vi[l];
                 }
@@ -170,6 +190,7 @@ pub fn tridiagonal_factor<const L: usize>(a: &[[f64; L]], tau: &[[f64; L]], n: u
                 g[l] *= t[l];
             }
             for (x, vi) in col.iter_mut().zip(v) {
+                one_lane_vector_per_iteration();
                 let mut updated = *x;
                 for l in 0..L {
                     updated[l] -= g[l] * vi[l];
@@ -181,7 +202,7 @@ pub fn tridiagonal_factor<const L: usize>(a: &[[f64; L]], tau: &[[f64; L]], n: u
 }
 
 /// `w` (rows × n per lane) ← W Q for the factors Q of [`tridiagonalize`],
-/// lane by lane [`super::kernels::times_tridiagonal_factor`].
+/// lane by lane `kernels::times_tridiagonal_factor`.
 #[inline(always)]
 pub fn times_tridiagonal_factor<const L: usize>(
     a: &[[f64; L]],
@@ -200,6 +221,7 @@ pub fn times_tridiagonal_factor<const L: usize>(
         for r in 0..rows {
             let mut g = [SUM_START; L];
             for (j, vj) in v.iter().enumerate() {
+                one_lane_vector_per_iteration();
                 let wj = w[r + (k + 1 + j) * rows];
                 for l in 0..L {
                     g[l] += wj[l] * vj[l];
@@ -209,6 +231,7 @@ pub fn times_tridiagonal_factor<const L: usize>(
                 g[l] *= t[l];
             }
             for (j, vj) in v.iter().enumerate() {
+                one_lane_vector_per_iteration();
                 let x = &mut w[r + (k + 1 + j) * rows];
                 let mut updated = *x;
                 for l in 0..L {
@@ -252,7 +275,7 @@ fn hypot_where_wide<const L: usize>(a: &[f64; L], b: &[f64; L], live: &[bool; L]
 }
 
 /// Implicit QL with shifts on L tridiagonals, lane by lane
-/// [`crate::linalg::ql_implicit`]: `d`, `e` as [`tridiagonalize`] leaves
+/// `crate::linalg::ql_implicit`: `d`, `e` as [`tridiagonalize`] leaves
 /// them, `v` (rows × n per lane) Q or W Q on entry, its rotation into
 /// eigenvectors on return, eigenvalues in `d` (unsorted). Per lane true if it
 /// converged; a lane that did not is left where the scalar iteration gives up.
@@ -360,6 +383,7 @@ pub fn ql_implicit<const L: usize>(
                 select(&live, &d1, &mut d[i + 1]);
                 let (head, tail) = v.split_at_mut((i + 1) * rows);
                 for (vi, vi1) in head[i * rows..].iter_mut().zip(&mut tail[..rows]) {
+                    one_lane_vector_per_iteration();
                     let (mut lo, mut hi) = ([0.0; L], [0.0; L]);
                     for lane in 0..L {
                         let f = vi1[lane];
