@@ -22,10 +22,15 @@
 const SUM_START: f64 = -0.0;
 
 /// Per lane `*old = new` where `mask` holds, as one store of the whole
-/// vector, merged by bits (a store per lane compiles to a branch per lane, a
-/// `select` of the old value often to a slow masked store).
+/// vector: a plain store where every lane holds (the common case), else
+/// merged by bits (a store per lane compiles to a branch per lane, and a
+/// merged store to a masked store, which the next load of it waits for).
 #[inline(always)]
 fn select<const L: usize>(mask: &[bool; L], new: &[f64; L], old: &mut [f64; L]) {
+    if mask.iter().fold(true, |a, &m| a & m) {
+        *old = *new;
+        return;
+    }
     let was = *old;
     let mut out = [0.0; L];
     for l in 0..L {
@@ -118,9 +123,11 @@ pub fn tridiagonalize<const L: usize>(
             let col = &trail[j * n + k + 1..(j + 1) * n];
             for (pi, c) in p.iter_mut().zip(col) {
                 one_lane_vector_per_iteration();
+                let mut acc = *pi;
                 for l in 0..L {
-                    pi[l] += s[l] * c[l];
+                    acc[l] += s[l] * c[l];
                 }
+                *pi = acc;
             }
         }
         let mut pv = [SUM_START; L];
@@ -136,9 +143,11 @@ pub fn tridiagonalize<const L: usize>(
         }
         for (pi, vi) in p.iter_mut().zip(v) {
             one_lane_vector_per_iteration();
+            let mut w = *pi;
             for l in 0..L {
-                pi[l] += half[l] * vi[l];
+                w[l] += half[l] * vi[l];
             }
+            *pi = w;
         }
         // A₂₂ −= v wᵀ + w vᵀ on the reflecting lanes.
         for j in 0..m {
