@@ -284,10 +284,11 @@ fn hypot_where_wide<const L: usize>(a: &[f64; L], b: &[f64; L], live: &[bool; L]
 }
 
 /// Implicit QL with shifts on L tridiagonals, lane by lane
-/// `crate::linalg::ql_implicit`: `d`, `e` as [`tridiagonalize`] leaves
-/// them, `v` (rows × n per lane) Q or W Q on entry, its rotation into
-/// eigenvectors on return, eigenvalues in `d` (unsorted). Per lane true if it
-/// converged; a lane that did not is left where the scalar iteration gives up.
+/// `crate::linalg::ql_implicit`: `d` the diagonal and `e[i]` = T[i, i−1]
+/// (`e[0]` unused), `v` (rows × n per lane) Q or W Q on entry, its rotation
+/// into eigenvectors on return, eigenvalues in `d` (unsorted). Per lane true
+/// if it converged (no eigenvalue needed more than 30 sweeps); a lane that did
+/// not is left where the scalar iteration gives up.
 #[inline(always)]
 pub fn ql_implicit<const L: usize>(
     v: &mut [[f64; L]],
