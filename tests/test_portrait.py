@@ -260,10 +260,26 @@ def test_results_identical_for_any_thread_count_and_chunk_size():
     runs = [portrait(sc, sweeps, axis=None, order="tracked", track="solar_panel[*].drive_angle_deg",
                      threads=t, chunk=c, progress=False) for t, c in ((1, 4096), (2, 5), (2, 4096))]
     for other in runs[1:]:
-        for name in ("omega", "k", "alpha_c", "lfs", "dominant"):
+        for name in ("omega", "k", "alpha_c", "lfs", "dominant", "significance_margin", "lfs_margin"):
             np.testing.assert_array_equal(getattr(runs[0], name), getattr(other, name))
         np.testing.assert_array_equal(np.isnan(runs[0].mac), np.isnan(other.mac))
         np.testing.assert_array_equal(np.nan_to_num(runs[0].mac), np.nan_to_num(other.mac))
+
+
+@pytest.mark.parametrize("axis, order", [(None, "tracked"), ("z", "frequency")])
+def test_the_cores_margins_are_those_of_lfs_margins_to_the_bit(axis, order):
+    # The core writes the LFS margins with every point's rows (the first axis
+    # tracked out of grid order goes through the scatter): the same operations
+    # as flexcraft.lfs.margins on the stored ω and k, so the same bits.
+    from flexcraft.lfs import margins
+
+    sweeps = {"solar_panel[*].drive_angle_deg": np.linspace(-60, 60, 6), "hinged_panel[0].stiffness": np.linspace(100, 500, 5)}
+    p = portrait(_mixed(), sweeps, axis=axis, order=order, track="solar_panel[*].drive_angle_deg" if order == "tracked" else None,
+                 reference_time=0.7, progress=False, chunk=4)
+    expected = margins(p.omega, p.k, 0.7, per_axis=axis is None)
+    assert (p.lfs_margin >= 0).any() and (p.lfs_margin < 0).any()
+    for name, values in expected.items():
+        np.testing.assert_array_equal(getattr(p, name).view(np.int64), values.view(np.int64), err_msg=name)
 
 
 def test_tracking_across_the_grid_order_puts_every_point_in_its_place():

@@ -29,15 +29,13 @@ from ._progress import Progress
 from .errors import FlexcraftWarning, ModelError
 
 CORE = ("omega", "k", "alpha_c", "lfs", "dominant", "mac")
-#: Derived from ω and k after the solve (:func:`flexcraft.lfs.margins`).
+#: The LFS margins of :func:`flexcraft.lfs.margins`, which the core computes with the rows.
 MARGINS = ("k_margin", "frequency_margin", "significance_margin", "lfs_margin")
 ARRAYS = CORE + MARGINS
 DTYPES = {"omega": float, "k": float, "alpha_c": float, "lfs": bool, "dominant": np.int64, "mac": float,
           **{name: float for name in MARGINS}}
 #: Per control axis (squeezed in a single-axis portrait).
 PER_AXIS = ("k", "alpha_c", "lfs", "dominant", *MARGINS)
-# Points per block of the margins' computation (bounded memory over memory-mapped arrays).
-_BLOCK = 1 << 16
 _OWNER, _PROGRESS = "owner", "progress.json"
 
 
@@ -110,13 +108,13 @@ class Store:
         write_bytes(os.path.join(self.dir, _OWNER), _me().encode())
         return start
 
-    def _alloc(self, name: str, shape: tuple[int, ...], dtype: Any, *, fresh: bool = False) -> np.ndarray:
+    def _alloc(self, name: str, shape: tuple[int, ...], dtype: Any) -> np.ndarray:
         # No fill: every point is written before the arrays are read. A resumed
-        # run reopens what it had, except ``fresh`` arrays (derived at the end).
+        # run reopens what it had.
         if self.dir is None:
             return np.empty(shape, dtype=dtype)
         path = os.path.join(self.dir, f"{name}.npy")
-        if self.resumed and not fresh:
+        if self.resumed:
             arr = np.lib.format.open_memmap(path, mode="r+")
             if arr.shape != shape or arr.dtype != np.dtype(dtype):
                 raise ModelError("out", f"{self.dir} holds {name} of shape {arr.shape}, expected {shape}: "
@@ -126,11 +124,13 @@ class Store:
 
     def allocate(self, n_modes: int, n_axes: int, tracked: bool) -> dict[str, np.ndarray]:
         """The output arrays, flat over the grid (row-major), for the core to write
-        into: ``omega`` (n, n_modes), ``k``, ``alpha_c``, ``lfs`` (n, n_modes,
-        n_axes), ``dominant`` (n, n_axes) and, when ``tracked``, ``mac`` (n, n_modes)."""
+        into: ``omega`` (n, n_modes), ``k``, ``alpha_c``, ``lfs`` and the per-mode
+        margins (n, n_modes, n_axes), ``lfs_margin`` and ``dominant`` (n, n_axes)
+        and, when ``tracked``, ``mac`` (n, n_modes)."""
         n = int(np.prod(self.shape))
         per = (n, n_modes, n_axes)
-        shapes = {"omega": (n, n_modes), "k": per, "alpha_c": per, "lfs": per, "dominant": (n, n_axes)}
+        shapes = {"omega": (n, n_modes), "k": per, "alpha_c": per, "lfs": per, "dominant": (n, n_axes),
+                  "k_margin": per, "frequency_margin": per, "significance_margin": per, "lfs_margin": (n, n_axes)}
         if tracked:
             shapes["mac"] = (n, n_modes)
         self.data = {name: self._alloc(name, shape, DTYPES[name]) for name, shape in shapes.items()}
@@ -179,22 +179,6 @@ class Store:
                                            f"{arr.shape[1:]} elsewhere: the number of flexure modes changes "
                                            "across the grid; keep the sweep inside the physical range")
             arr[c["index"]] = c[name]
-
-    def add_margins(self, reference_time: float) -> None:
-        """The LFS margins of every point from the stored ω and k, block by block
-        (memory-mapped beside the others when streaming)."""
-        from .lfs import margins
-
-        omega, k = self.data["omega"], self.data["k"]
-        n, _, n_axes = k.shape
-        shapes = {"k_margin": k.shape, "frequency_margin": k.shape, "significance_margin": k.shape,
-                  "lfs_margin": (n, n_axes)}
-        out = {name: self._alloc(name, shape, float, fresh=True) for name, shape in shapes.items()}
-        for start in range(0, n, _BLOCK):
-            block = slice(start, start + _BLOCK)
-            for name, values in margins(omega[block], k[block], reference_time, per_axis=True).items():
-                out[name][block] = values
-        self.data.update(out)
 
     def grid_arrays(self) -> dict[str, np.ndarray]:
         """The arrays reshaped to grid + per-point shape."""

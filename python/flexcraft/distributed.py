@@ -112,7 +112,6 @@ def _block_arrays(job: _Job, b: tuple[int, ...]) -> dict[str, np.ndarray]:
     idx = np.unravel_index(raw["index"], job.shape)
     local = np.ravel_multi_index(tuple(i - s.start for i, s in zip(idx, sl)), store.shape)
     store.write({**raw, "index": local})
-    store.add_margins(job.reference_time)
     return {k: v for k, v in store.arrays(job.axis).items() if v is not None}
 
 
@@ -241,7 +240,6 @@ def run(sc: Spacecraft, spec: SweepSpec, *, axis: str | None, f: float, referenc
     store.open(resume=False)
     try:
         gather(client, job, _raw_block, job.blocks(), progress, lambda b, raw: store.write(raw), 0)
-        store.add_margins(job.reference_time)
         result = job.portrait(store.arrays(axis))
         if out is not None:
             store.finish(result)

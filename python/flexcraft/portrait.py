@@ -205,7 +205,6 @@ def portrait(
         store.fill(start, progress, desc="portrait", long=total > chunk, run=lambda done: solve(
             sc, spec, axis=axis, f=f, reference_time=reference_time, translation=translation, store=store,
             done=done, chunk=chunk, threads=threads, start=start))
-        store.add_margins(reference_time)
         result = computed(sc, spec, store.arrays(axis), axis=axis, f=f, reference_time=reference_time,
                           translation=translation)
         if out is not None:

@@ -22,6 +22,7 @@
 mod dense;
 mod dense_assembly;
 mod dense_shapes;
+mod extract;
 mod kernels;
 // The eigen stage's lane kernels: public only for their bench (benches/lanes_eigen.rs).
 #[doc(hidden)]
@@ -45,8 +46,8 @@ use crate::structured::{self, Continuation, ElementCache, Solver, StructuredOpti
 use dense::{DensePlan, DenseWork};
 use nalgebra::DMatrix;
 use rayon::prelude::*;
+use extract::Criteria;
 use rows::{split, Row};
-use std::f64::consts::PI;
 use std::ops::Range;
 
 /// Flat parameters that a sweep sets together, and the name used in messages:
@@ -628,21 +629,10 @@ impl Sweep {
         self.check_range(&range)?;
         let (len, n, na) = (range.len(), self.n_modes, self.opts.axes.len());
         let tracked = self.opts.track.is_some();
-        let sizes = [rows.omega.len(), rows.k.len(), rows.alpha_c.len(), rows.lfs.len(), rows.dominant.len()];
-        if sizes != [len * n, len * n * na, len * n * na, len * n * na, len * na]
-            || rows.mac.len() != if tracked { len * n } else { 0 }
-        {
+        if !rows.fit(len, n, na, tracked) {
             return Err(CoreError::description(format!("output rows do not fit {len} points of {n} modes")));
         }
-        let Rows { omega, k, alpha_c, lfs, dominant, mac } = rows;
-        let point_rows: Vec<Row<'_>> = split(omega, n)
-            .zip(split(k, n * na))
-            .zip(split(alpha_c, n * na))
-            .zip(split(lfs, n * na))
-            .zip(split(dominant, na))
-            .take(len)
-            .map(|((((omega, k), alpha_c), lfs), dominant)| Row { omega, k, alpha_c, lfs, dominant })
-            .collect();
+        let (point_rows, mac) = rows.into_points(len, n, na);
         let segments = segments(range.clone(), SEGMENTS_PER_THREAD * rayon::current_num_threads());
         let mut workers = self.workers_for(&segments, carry);
         let Some(t) = self.opts.track else {
@@ -786,26 +776,7 @@ impl Sweep {
     /// One point's rows from its results in frequency order; mode `j` goes to
     /// slot `label[j]` (no label: frequency order).
     fn extract(&self, omega: &[f64], k: &[f64], label: Option<&[usize]>, row: Row<'_>) {
-        let (n, na) = (self.n_modes, self.opts.axes.len());
-        for j in 0..n {
-            let l = label.map_or(j, |lab| lab[j]);
-            row.omega[l] = omega[j];
-            row.k[l * na..(l + 1) * na].copy_from_slice(&k[j * na..(j + 1) * na]);
-        }
-        let t2 = self.opts.reference_time * self.opts.reference_time;
-        for a in 0..na {
-            let mut best = (f64::NEG_INFINITY, 0usize);
-            for i in 0..n {
-                let (w2, ki) = (row.omega[i] * row.omega[i], row.k[i * na + a]);
-                let ac = self.opts.f * ki / w2;
-                row.alpha_c[i * na + a] = ac;
-                row.lfs[i * na + a] = ki >= PI * PI / 4.0 && w2 * t2 <= 2.0 * ki;
-                if ac.abs() > best.0 {
-                    best = (ac.abs(), i);
-                }
-            }
-            row.dominant[a] = best.1 as i64;
-        }
+        Criteria { f: self.opts.f, reference_time: self.opts.reference_time }.fill(omega, k, label, row);
     }
 }
 

@@ -17,6 +17,10 @@ struct Outputs<'py> {
     k: PyReadwriteArrayDyn<'py, f64>,
     alpha_c: PyReadwriteArrayDyn<'py, f64>,
     lfs: PyReadwriteArrayDyn<'py, bool>,
+    k_margin: PyReadwriteArrayDyn<'py, f64>,
+    frequency_margin: PyReadwriteArrayDyn<'py, f64>,
+    significance_margin: PyReadwriteArrayDyn<'py, f64>,
+    lfs_margin: PyReadwriteArrayDyn<'py, f64>,
     dominant: PyReadwriteArrayDyn<'py, i64>,
     mac: Option<PyReadwriteArrayDyn<'py, f64>>,
 }
@@ -29,6 +33,10 @@ impl<'py> Outputs<'py> {
             k: get("k")?.extract()?,
             alpha_c: get("alpha_c")?.extract()?,
             lfs: get("lfs")?.extract()?,
+            k_margin: get("k_margin")?.extract()?,
+            frequency_margin: get("frequency_margin")?.extract()?,
+            significance_margin: get("significance_margin")?.extract()?,
+            lfs_margin: get("lfs_margin")?.extract()?,
             dominant: get("dominant")?.extract()?,
             mac: if tracked { Some(get("mac")?.extract()?) } else { None },
         })
@@ -43,6 +51,10 @@ impl<'py> Outputs<'py> {
             k: whole(&mut self.k, "k", per)?,
             alpha_c: whole(&mut self.alpha_c, "alpha_c", per)?,
             lfs: whole(&mut self.lfs, "lfs", per)?,
+            k_margin: whole(&mut self.k_margin, "k_margin", per)?,
+            frequency_margin: whole(&mut self.frequency_margin, "frequency_margin", per)?,
+            significance_margin: whole(&mut self.significance_margin, "significance_margin", per)?,
+            lfs_margin: whole(&mut self.lfs_margin, "lfs_margin", n * n_axes)?,
             dominant: whole(&mut self.dominant, "dominant", n * n_axes)?,
             mac: match &mut self.mac {
                 Some(m) => whole(m, "mac", n * n_modes)?,
@@ -73,6 +85,10 @@ fn scatter(chunk: &Chunk, to: &mut Rows<'_>, n_modes: usize, n_axes: usize) {
         copy_row(to.k, &chunk.k, g, p, per);
         copy_row(to.alpha_c, &chunk.alpha_c, g, p, per);
         copy_row(to.lfs, &chunk.lfs, g, p, per);
+        copy_row(to.k_margin, &chunk.k_margin, g, p, per);
+        copy_row(to.frequency_margin, &chunk.frequency_margin, g, p, per);
+        copy_row(to.significance_margin, &chunk.significance_margin, g, p, per);
+        copy_row(to.lfs_margin, &chunk.lfs_margin, g, p, n_axes);
         copy_row(to.dominant, &chunk.dominant, g, p, n_axes);
         if !chunk.mac.is_empty() {
             copy_row(to.mac, &chunk.mac, g, p, n_modes);
@@ -89,9 +105,10 @@ fn copy_row<T: Copy>(to: &mut [T], from: &[T], g: usize, p: usize, width: usize)
 /// point, into the arrays of `allocate(n_modes)`, run in `chunks`.
 ///
 /// `allocate(n_modes)` returns a mapping of C-contiguous arrays flat over the
-/// grid: `omega` (n_points, n_modes), `k`, `alpha_c` (float) and `lfs` (bool)
-/// (n_points, n_modes, n_axes), `dominant` (int64, (n_points, n_axes)) and, when
-/// tracking, `mac` (n_points, n_modes). `chunks.done(start, count)` is called
+/// grid: `omega` (n_points, n_modes), `k`, `alpha_c`, `k_margin`,
+/// `frequency_margin`, `significance_margin` (float) and `lfs` (bool)
+/// (n_points, n_modes, n_axes), `lfs_margin` (float) and `dominant` (int64)
+/// (n_points, n_axes) and, when tracking, `mac` (n_points, n_modes). `chunks.done(start, count)` is called
 /// after every chunk; `chunks.start` skips the points visited before it (a
 /// resumed run; with tracking it must begin a tracked line). Returns the grid
 /// shape and the number of modes.
