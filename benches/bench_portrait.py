@@ -34,8 +34,11 @@ Fine portraits of small craft (the dense route's per-point pipeline): a line of
 a free hub, 14 coordinates; hinge stiffnesses × the first platform's mass),
 against (c) batched numpy with every point's condensed M and K assembled
 beforehand for free: Cholesky M = L Lᵀ, C = L⁻¹ K L⁻ᵀ, ``numpy.linalg.eigh`` on
-the whole stack, k from the attitude rows of the eigenvectors. The per-stage
-breakdown of the Rust pipeline is printed by ``cargo bench --bench portrait``.
+the whole stack, k from the attitude rows of the eigenvectors. Each fine line
+is followed by the core's per-stage cost on its first points (as ``cargo bench
+--bench portrait`` prints it) and the CPU time per point outside those stages:
+the sweep's set-up, the rows (α_c, LFS flags and margins, dominant mode), the
+tracker's labels and MAC, the hand-over to numpy and the Python side.
 
 Run: ``python benches/bench_portrait.py`` (``--quick`` for a smaller run, ``--fine`` for
 the fine portraits only, ``--repeats N`` runs of each). Each fine line prints wall and
@@ -285,8 +288,28 @@ def run_fine(name: str, n_line: int, n_grid: int, n_base: int, repeats: int) -> 
                 times.append(t / n_pts)
                 cpus.append(_CPU[id(p)] / n_pts)
             per, cpu = float(np.median(times)), float(np.median(cpus))
+            st = stages(sc, sweeps, order, n_base)
+            staged = sum(st[name] for name in STAGES)
             print(f"  flexcraft {label:14s} {order:9s} 1 thread {per * 1e6:7.2f} µs/point (CPU {cpu * 1e6:6.2f})"
                   f"   vs (c) {per_c / per:5.1f}x (CPU {cpu_c / cpu:5.1f}x)")
+            print(f"    stages {' '.join(f'{name} {st[name] * 1e6:5.2f}' for name in STAGES)} = {staged * 1e6:5.2f} µs; "
+                  f"outside them {(cpu - staged) * 1e6:5.2f} µs/point (CPU per point less the stages; "
+                  f"pipeline {st['dense']}, fallback {st['general']} of the first {n_base} points)")
+
+
+STAGES = ("assembly", "reduction", "eigen", "extraction")
+
+
+def stages(sc: Spacecraft, sweeps: dict[str, np.ndarray], order: str, points: int) -> dict[str, float]:
+    """The core's per-point stage costs over the first ``points`` points of a fine workload (its
+    chunks of 20 points, each chunk's fastest of three runs): what a point costs inside the dense
+    route's four stages, to set against the CPU time per point of the whole call."""
+    from flexcraft import _core, _inputs
+    from flexcraft._native import Criterion
+    from flexcraft._sweep import sweep_spec
+
+    spec = sweep_spec(sc, sweeps, order=order, solver="dense")
+    return _core.portrait_stages(sc.native(None), spec, Criterion.of(_inputs.axis_index(None), 1.0, 1.0), points)
 
 
 def main() -> None:

@@ -31,6 +31,7 @@ mod layout;
 mod point_model;
 pub mod refine;
 mod rows;
+mod stage_costs;
 pub mod tracking;
 
 pub use point_model::{PointModel, PointScratch};
@@ -44,9 +45,9 @@ use crate::error::{CoreError, Result};
 use crate::modal::{ModalOptions, ModalSolution};
 use crate::structured::{self, Continuation, ElementCache, Solver, StructuredOptions};
 use dense::{DensePlan, DenseWork};
+use extract::Criteria;
 use nalgebra::DMatrix;
 use rayon::prelude::*;
-use extract::Criteria;
 use rows::{split, Row};
 use std::ops::Range;
 
@@ -112,6 +113,8 @@ impl Default for PortraitOptions {
 pub struct Carry {
     prev: Option<(Vec<f64>, Vec<usize>)>,
     workers: Vec<Worker>,
+    /// A tracked chunk's buffers, reused by the next chunk.
+    steps: Steps,
 }
 
 impl Carry {
@@ -247,7 +250,9 @@ struct TrackWork {
 
 /// A tracked chunk's per-point results in frequency order: ω (len × n), k
 /// (len × n × n_axes) and each point's step from its predecessor (`from`, MAC
-/// per current mode; `matched` false at a line's first point).
+/// per current mode; `matched` false at a line's first point), and the
+/// tracked label of every mode (len × n).
+#[derive(Default)]
 struct Steps {
     n: usize,
     na: usize,
@@ -256,6 +261,7 @@ struct Steps {
     from: Vec<usize>,
     macs: Vec<f64>,
     matched: Vec<bool>,
+    labels: Vec<usize>,
 }
 
 /// [`Steps`] of one segment, for its worker to write.
@@ -270,16 +276,18 @@ struct SegmentSteps<'a> {
 }
 
 impl Steps {
-    fn new(len: usize, n: usize, na: usize) -> Self {
-        Steps {
-            n,
-            na,
-            omega: vec![0.0; len * n],
-            k: vec![0.0; len * n * na],
-            from: vec![0; len * n],
-            macs: vec![0.0; len * n],
-            matched: vec![false; len],
-        }
+    /// Room for `len` points of `n` modes on `na` axes, none matched (the
+    /// buffers of the previous chunk, grown where needed: every other entry
+    /// is written before it is read).
+    fn reset(&mut self, len: usize, n: usize, na: usize) {
+        (self.n, self.na) = (n, na);
+        self.omega.resize(len * n, 0.0);
+        self.k.resize(len * n * na, 0.0);
+        self.from.resize(len * n, 0);
+        self.macs.resize(len * n, 0.0);
+        self.labels.resize(len * n, 0);
+        self.matched.clear();
+        self.matched.resize(len, false);
     }
 
     /// One [`SegmentSteps`] per segment of the chunk (contiguous, in order).
@@ -663,7 +671,8 @@ impl Sweep {
         // the step (`from`, MAC) to the chunk's flat buffers; a segment's first
         // point is matched afterwards with the previous segment's last.
         let line = self.shape[t];
-        let mut steps = Steps::new(len, n, na);
+        let mut steps = std::mem::take(&mut carry.steps);
+        steps.reset(len, n, na);
         let failed = segments
             .par_iter()
             .zip(workers.par_iter_mut())
@@ -681,15 +690,14 @@ impl Sweep {
                     if o == 0 {
                         tr.first.clone_from(&d.shapes);
                     } else if !i.is_multiple_of(line) {
+                        let (rows, after) = (d.shapes.len() / n.max(1), out.matched[o - 1]);
                         let (from, macs) = out.step(o);
-                        tr.matcher.match_into(
-                            &tr.prev,
-                            &d.shapes,
-                            d.shapes.len() / n.max(1),
-                            self.opts.mac_min,
-                            from,
-                            macs,
-                        );
+                        if after {
+                            // The previous point was matched here last: its norms serve again.
+                            tr.matcher.match_following(&d.shapes, rows, self.opts.mac_min, from, macs);
+                        } else {
+                            tr.matcher.match_into(&tr.prev, &d.shapes, rows, self.opts.mac_min, from, macs);
+                        }
                         out.matched[o] = true;
                     }
                     std::mem::swap(&mut tr.prev, &mut d.shapes);
@@ -721,7 +729,7 @@ impl Sweep {
         let last = before.map(<[f64]>::to_vec);
         // Labels along the chunk: mode j of point o continues its predecessor's
         // mode from[j], whose label it takes; the MAC goes to the label's slot.
-        let mut labels = vec![0usize; len * n];
+        let labels = &mut steps.labels;
         let mut prev_labels = carry.prev.take().map(|p| p.1).unwrap_or_else(|| (0..n).collect());
         for (o, mac_row) in split(mac, n).take(len).enumerate() {
             let here = &mut labels[o * n..(o + 1) * n];
@@ -741,9 +749,10 @@ impl Sweep {
         }
         carry.workers = workers;
         point_rows.into_par_iter().enumerate().for_each(|(o, row)| {
-            let label = &labels[o * n..(o + 1) * n];
+            let label = &steps.labels[o * n..(o + 1) * n];
             self.extract(&steps.omega[o * n..(o + 1) * n], &steps.k[o * n * na..(o + 1) * n * na], Some(label), row);
         });
+        carry.steps = steps;
         Ok(())
     }
 

@@ -51,6 +51,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(phase::control_run, m)?)?;
     m.add_function(wrap_pyfunction!(control_sweep::control_sweep, m)?)?;
     m.add_function(wrap_pyfunction!(portrait::portrait, m)?)?;
+    m.add_function(wrap_pyfunction!(portrait::portrait_stages, m)?)?;
     m.add_function(wrap_pyfunction!(loop_analysis::loop_analyse, m)?)?;
     m.add_function(wrap_pyfunction!(loop_analysis::loop_portrait, m)?)?;
     m.add_function(wrap_pyfunction!(loop_analysis::loop_response, m)?)?;

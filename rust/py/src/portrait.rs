@@ -10,6 +10,7 @@ use flexcraft_core::portrait::{Carry, Chunk, Rows, Sweep, Workers};
 use numpy::PyReadwriteArrayDyn;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
 
 /// The caller's output arrays, flat over the grid (row-major grid index first).
 struct Outputs<'py> {
@@ -121,13 +122,9 @@ pub fn portrait<'py>(
     allocate: Bound<'py, PyAny>,
     chunks: Chunks<'py>,
 ) -> PyResult<(Vec<usize>, usize)> {
-    let (targets, grid) = sweep.grid()?;
-    let n_axes = criterion.axes.len();
-    let track = sweep.track;
-    let opts = sweep.portrait_options(criterion)?;
+    let (n_axes, track) = (criterion.axes.len(), sweep.track);
     let workers = Workers::new(chunks.threads).map_err(to_py_err)?;
-    let desc = craft.description().clone();
-    let sweep = py.detach(|| workers.install(|| Sweep::new(desc, targets, grid, opts))).map_err(to_py_err)?;
+    let sweep = build(py, &craft, &sweep, criterion, &workers)?;
     let (n, n_modes) = (sweep.n_points(), sweep.n_modes());
     let mut outputs = Outputs::new(&allocate.call1((n_modes,))?, track.is_some())?;
     let mut all = outputs.all(n, n_modes, n_axes)?;
@@ -156,4 +153,53 @@ pub fn portrait<'py>(
         start += chunk;
     }
     Ok((sweep.shape().to_vec(), n_modes))
+}
+
+/// The core's sweep of `craft` over the grid of `sweep`, built on `workers`.
+fn build(
+    py: Python<'_>,
+    craft: &Craft,
+    sweep: &SweepSpec<'_>,
+    criterion: Criterion,
+    workers: &Workers,
+) -> PyResult<Sweep> {
+    let (targets, grid) = sweep.grid()?;
+    let opts = sweep.portrait_options(criterion)?;
+    let desc = craft.description().clone();
+    py.detach(|| workers.install(|| Sweep::new(desc, targets, grid, opts))).map_err(to_py_err)
+}
+
+/// Points per timed chunk of [`portrait_stages`] and runs per chunk (those of
+/// the criterion bench's breakdown).
+const STAGE_CHUNK: usize = 20;
+const STAGE_REPEATS: usize = 3;
+
+/// The dense route's cost per point and stage over the first `points` points
+/// `craft` visits on the grid of `sweep`, on one worker (`Sweep::stage_costs`:
+/// chunks of 20 points, each chunk's fastest of three runs): `assembly`,
+/// `reduction`, `eigen`, `extraction` in seconds per point, and how many of
+/// the points the pipeline solved (`dense`) or left to the general solution
+/// (`general`). A bench's breakdown: it does not write the portrait's rows.
+#[pyfunction]
+pub fn portrait_stages<'py>(
+    py: Python<'py>,
+    craft: PyRef<'py, Craft>,
+    sweep: SweepSpec<'py>,
+    criterion: Criterion,
+    points: usize,
+) -> PyResult<Bound<'py, PyDict>> {
+    let workers = Workers::new(Some(1)).map_err(to_py_err)?;
+    let sweep = build(py, &craft, &sweep, criterion, &workers)?;
+    let range = 0..points.min(sweep.n_points());
+    let per = range.len().max(1) as f64;
+    let b = py.detach(|| sweep.stage_costs(range, STAGE_CHUNK, STAGE_REPEATS)).map_err(to_py_err)?;
+    let out = PyDict::new(py);
+    for (name, seconds) in
+        [("assembly", b.assembly), ("reduction", b.reduction), ("eigen", b.eigen), ("extraction", b.extraction)]
+    {
+        out.set_item(name, seconds / per)?;
+    }
+    out.set_item("dense", b.stats.dense)?;
+    out.set_item("general", b.stats.general)?;
+    Ok(out)
 }

@@ -33,17 +33,25 @@ impl Expansion {
     /// −`neg_mech`) plus the same over its elastic coordinates (x = `el`),
     /// each sum in column order (a dense row's sums less its zero terms).
     pub(super) fn apply(&self, nm: usize, neg_mech: &[f64], el: &[f64], out: &mut [f64]) {
-        let mut entries = self.0.iter().peekable();
-        for (r, o) in out.iter_mut().enumerate() {
-            let (mut mech, mut elastic) = (0.0, 0.0);
-            while let Some(&(_, c, v)) = entries.next_if(|e| e.0 == r) {
-                if c < nm {
-                    mech += v * -neg_mech[c];
-                } else {
-                    elastic += v * el[c - nm];
-                }
+        // One pass over the nonzeros, a row's sums stored when the next row
+        // begins (rows without nonzeros stay 0). Each term goes to both sums,
+        // +0 to the other: a sum that starts at +0 is never −0, and adding +0
+        // leaves anything else unchanged, so the sums are the same without a
+        // branch per term.
+        out.fill(0.0);
+        let (mut row, mut mech, mut elastic) = (0, 0.0, 0.0);
+        for &(r, c, v) in &self.0 {
+            if r != row {
+                out[row] = mech + elastic;
+                (row, mech, elastic) = (r, 0.0, 0.0);
             }
-            *o = mech + elastic;
+            let is_mech = c < nm;
+            let t = v * if is_mech { -neg_mech[c] } else { el[c - nm] };
+            mech += if is_mech { t } else { 0.0 };
+            elastic += if is_mech { 0.0 } else { t };
+        }
+        if !self.0.is_empty() {
+            out[row] = mech + elastic;
         }
     }
 }
