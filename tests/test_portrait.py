@@ -282,6 +282,25 @@ def test_the_cores_margins_are_those_of_lfs_margins_to_the_bit(axis, order):
         np.testing.assert_array_equal(getattr(p, name).view(np.int64), values.view(np.int64), err_msg=name)
 
 
+def test_the_stage_costs_count_every_point_and_time_each_stage():
+    # The benches' breakdown: the first 45 of 54 points (three 20-point chunks,
+    # the last short), all by the dense pipeline; a soft hinge (a mode far
+    # below the others, for the soft-mode refinement) goes to the general solution.
+    from flexcraft import _core
+    from flexcraft._native import Criterion
+    from flexcraft._sweep import sweep_spec
+
+    sc = _mixed()
+    grid = {"solar_panel[*].drive_angle_deg": np.linspace(-60, 60, 9), "hinged_panel[0].stiffness": np.linspace(100, 500, 6)}
+    spec = sweep_spec(sc, grid, order="tracked", solver="dense")
+    st = _core.portrait_stages(sc.native(None), spec, Criterion.of(None), 45)
+    assert (st["dense"], st["general"]) == (45, 0)
+    assert all(0 < st[name] < 1e-2 for name in ("assembly", "reduction", "eigen", "extraction"))
+    soft = sweep_spec(sc, {"hinged_panel[0].stiffness": np.array([1e-4, 100.0])}, order="frequency", solver="dense")
+    st = _core.portrait_stages(sc.native(None), soft, Criterion.of(None), 5)
+    assert (st["dense"], st["general"]) == (1, 1)
+
+
 def test_tracking_across_the_grid_order_puts_every_point_in_its_place():
     # Tracking along the first of two axes visits the grid out of row-major order
     # (the core writes through a scatter): each point still holds its own modes,
