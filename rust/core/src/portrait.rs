@@ -444,13 +444,15 @@ impl Sweep {
 
     /// The flat row-major grid index of the `i`-th point visited.
     pub fn grid_index(&self, i: usize) -> usize {
+        // Axis a's index (the visiting order's last axis fastest) times its
+        // row-major stride, without a multi-index per point.
         let mut rest = i;
-        let mut multi = vec![0; self.shape.len()];
+        let mut g = 0;
         for &a in self.order.iter().rev() {
-            multi[a] = rest % self.shape[a];
+            g += rest % self.shape[a] * self.shape[a + 1..].iter().product::<usize>();
             rest /= self.shape[a];
         }
-        multi.iter().zip(&self.shape).fold(0, |acc, (m, n)| acc * n + m)
+        g
     }
 
     /// The value of every target at grid point `g` (flat row-major index).
