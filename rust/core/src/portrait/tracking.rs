@@ -258,6 +258,14 @@ mod tests {
             let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
             assert_eq!(bits(&m.table), bits(&reference_table(&shapes[0], &shapes[1])), "{rows} × {n}");
             assert_eq!((from.clone(), macs.clone()), match_modes(&shapes[0], &shapes[1], 0.5));
+            // The portable body (what a CPU without AVX2 runs) gives the same bits.
+            let mut portable = vec![0.0; n * n];
+            for c in 0..n {
+                let col = &shapes[1].as_slice()[c * rows..(c + 1) * rows];
+                let out = &mut portable[c * n..(c + 1) * n];
+                macs_body(&m.prev_rows, col, (&m.pp, m.cc[c]), &mut vec![0.0; 8 * n], out);
+            }
+            assert_eq!(bits(&portable), bits(&m.table), "{rows} × {n}, portable");
             m.match_following(shapes[2].as_slice(), rows, 0.5, &mut from, &mut macs);
             assert_eq!(bits(&m.table), bits(&reference_table(&shapes[1], &shapes[2])), "{rows} × {n}, following");
             assert_eq!((from, macs), match_modes(&shapes[1], &shapes[2], 0.5));
