@@ -5,6 +5,7 @@ other inputs are removed), and a wrong path to load says what was expected
 from __future__ import annotations
 
 import os
+import shutil
 import textwrap
 
 import numpy as np
@@ -12,6 +13,7 @@ import pytest
 
 import flexcraft
 from flexcraft import FlexcraftWarning, ModelError, load_portrait, portrait
+from flexcraft.lfs import margins
 from killed_run import kill_when_done, partials
 
 # Portrait values are accurate to ~1e-13 relative in ω and normwise per mode in k
@@ -55,10 +57,21 @@ def test_a_killed_streamed_run_resumes_and_equals_an_uninterrupted_one(tmp_path,
 
     sc = flexcraft.examples.load("geo_comsat")
     sweeps = eval(sweeps_src, {"np": np})
+    # The same partial run without one of its arrays (as one of an older
+    # flexcraft would be) is refused, not resumed with that array unwritten.
+    other_dir = tmp_path / "other"
+    shutil.copytree(out_dir, other_dir)
+    os.remove(other_dir / partials(other_dir)[0] / "k_margin.npy")
+    with pytest.raises(ModelError, match="holds no k_margin.*start afresh"), \
+            pytest.warns(FlexcraftWarning, match="resuming an interrupted run"):
+        portrait(sc, sweeps, axis="z", out=other_dir / "p.npz", progress=False, **options)
     with pytest.warns(FlexcraftWarning, match="resuming an interrupted run"):
         resumed = portrait(sc, sweeps, axis="z", out=out, progress=False, **options)
     whole = portrait(sc, sweeps, axis="z", progress=False, **options)
     _assert_same(resumed, whole)
+    # The points stored before the kill kept their margins (written with their rows).
+    for name, values in margins(resumed.omega, resumed.k, 1.0).items():
+        np.testing.assert_array_equal(getattr(resumed, name), values, err_msg=name)
     assert sorted(os.listdir(out_dir)) == ["p.npz"]
 
 

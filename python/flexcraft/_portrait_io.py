@@ -115,6 +115,9 @@ class Store:
             return np.empty(shape, dtype=dtype)
         path = os.path.join(self.dir, f"{name}.npy")
         if self.resumed:
+            if not os.path.exists(path):
+                raise ModelError("out", f"{self.dir} holds no {name} (a run of another flexcraft version): "
+                                        "remove the folder to start afresh")
             arr = np.lib.format.open_memmap(path, mode="r+")
             if arr.shape != shape or arr.dtype != np.dtype(dtype):
                 raise ModelError("out", f"{self.dir} holds {name} of shape {arr.shape}, expected {shape}: "
