@@ -22,6 +22,7 @@
 mod dense;
 mod dense_assembly;
 mod dense_shapes;
+mod dense_update;
 mod extract;
 mod kernels;
 // The eigen stage's lane kernels: public only for their bench (benches/lanes_eigen.rs).
@@ -419,12 +420,23 @@ impl Sweep {
             })
             .collect::<Result<Vec<_>>>()?;
         let route = opts.solver.resolve_sweep(&base, &touched);
-        let dense =
-            (route == Solver::Dense).then(|| DensePlan::new(&base, &cache, &base_swept, opts.modal.cluster_tol));
+        let bounds = dense_update::Bounds::new(&targets, &grid);
+        let dense = (route == Solver::Dense)
+            .then(|| DensePlan::new(&base, &cache, &base_swept, &bounds, opts.modal.cluster_tol));
         let mut sweep = Sweep { base, targets, grid, opts, shape, order, cache, base_swept, route, dense, n_modes: 0 };
         let base = sweep.base.clone();
         sweep.n_modes = sweep.modal(&base, &mut ElementCache::new(), None)?.n_modes();
         Ok(sweep)
+    }
+
+    /// The paths of the swept elements the dense route rebuilds, with every
+    /// check of their parameters, at each point: those whose update from
+    /// precomputed terms is not proved valid over the whole grid (a slot
+    /// whose dependence the element does not declare, a check that does not
+    /// hold at a corner of the box of swept values, a condensation that could
+    /// change inside it). Empty on the structured route.
+    pub fn rebuilt_elements(&self) -> Vec<&str> {
+        self.dense.as_ref().map(|p| p.asm.rebuilt().collect()).unwrap_or_default()
     }
 
     /// Grid shape: the value-list lengths, or `[n_points]`.

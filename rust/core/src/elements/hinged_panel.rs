@@ -26,7 +26,11 @@ pub struct HingedPanel {
 impl HingedPanel {
     /// Decode `[hinge (3), hinge_axis (3), arm (3), mass, inertia (9), stiffness]`.
     pub fn from_params(p: &[f64], path: &str) -> Result<Self> {
-        let mut r = Reader::new(p, path);
+        Self::read(Reader::new(p, path))
+    }
+
+    /// [`HingedPanel::from_params`] from a reader (checked or not).
+    pub(crate) fn read(mut r: Reader<'_>) -> Result<Self> {
         let hinge = r.vec3();
         let axis = r.unit("hinge_axis")?;
         let arm = r.vec3();

@@ -17,7 +17,11 @@ pub struct Hub {
 impl Hub {
     /// Decode `[mass, inertia (9, row-major)]`.
     pub fn from_params(p: &[f64], path: &str) -> Result<Self> {
-        let mut r = Reader::new(p, path);
+        Self::read(Reader::new(p, path))
+    }
+
+    /// [`Hub::from_params`] from a reader (checked or not).
+    pub(crate) fn read(mut r: Reader<'_>) -> Result<Self> {
         let mass = r.positive("mass")?;
         let inertia = r.inertia("inertia", true)?;
         Ok(Hub { mass, inertia })

@@ -13,6 +13,7 @@ pub mod hub;
 pub mod modal_appendage;
 pub mod params;
 pub mod platform;
+pub mod slots;
 pub mod solar_panel;
 
 pub use body::Body;
@@ -59,6 +60,41 @@ impl ElementBlocks {
             b.add_mass_to(&mut m_rr, &mut m_re, &mut m_ee);
         }
         ElementBlocks { m_rr, m_re, m_ee, k_ee, flexibility: None }
+    }
+
+    /// Σ cᵢ Xᵢ over blocks of one shape (no flexibility): the terms of a
+    /// swept element's blocks.
+    pub fn combination(parts: &[(f64, &ElementBlocks)]) -> Self {
+        let (_, first) = parts[0];
+        let n = first.n_coords();
+        let mut out = ElementBlocks {
+            m_rr: Matrix6::zeros(),
+            m_re: DMatrix::zeros(6, n),
+            m_ee: DMatrix::zeros(n, n),
+            k_ee: DMatrix::zeros(n, n),
+            flexibility: None,
+        };
+        for &(c, x) in parts {
+            out.m_rr += x.m_rr * c;
+            out.m_re += &x.m_re * c;
+            out.m_ee += &x.m_ee * c;
+            out.k_ee += &x.k_ee * c;
+        }
+        out
+    }
+}
+
+/// Element `kind` from its parameters `p` without the range checks
+/// ([`params::Reader::unchecked`]), for the kinds whose slots
+/// [`slots::dependence`] describes (`None` for the others).
+pub(crate) fn unchecked_blocks(kind: ElementKind, p: &[f64], path: &str) -> Option<ElementBlocks> {
+    let r = params::Reader::unchecked(p, path);
+    match kind {
+        ElementKind::Hub => hub::Hub::read(r).ok().map(|e| e.blocks()),
+        ElementKind::SolarPanel => solar_panel::SolarPanel::read(r).ok().map(|e| e.blocks()),
+        ElementKind::Platform => platform::Platform::read(r).ok().map(|e| e.blocks()),
+        ElementKind::HingedPanel => hinged_panel::HingedPanel::read(r).ok().map(|e| e.blocks()),
+        ElementKind::Beam | ElementKind::ModalAppendage => None,
     }
 }
 

@@ -18,11 +18,25 @@ pub struct Reader<'a> {
     p: &'a [f64],
     at: usize,
     path: &'a str,
+    checked: bool,
 }
 
 impl<'a> Reader<'a> {
     pub fn new(p: &'a [f64], path: &'a str) -> Self {
-        Reader { p, at: 0, path }
+        Reader { p, at: 0, path, checked: true }
+    }
+
+    /// A reader that skips the range checks (directions are still
+    /// normalised): for the terms of a swept element's blocks, evaluated at
+    /// values outside the physical range (a mass of 0 or 1) whose sweep has
+    /// had its checks proved over the whole grid (`portrait/dense_update.rs`).
+    pub fn unchecked(p: &'a [f64], path: &'a str) -> Self {
+        Reader { p, at: 0, path, checked: false }
+    }
+
+    /// Whether range checks apply.
+    pub fn checked(&self) -> bool {
+        self.checked
     }
 
     fn field(&self, name: &str) -> String {
@@ -56,7 +70,7 @@ impl<'a> Reader<'a> {
     /// A strictly positive scalar.
     pub fn positive(&mut self, name: &str) -> Result<f64> {
         let v = self.scalar();
-        if v > 0.0 {
+        if v > 0.0 || !self.checked {
             Ok(v)
         } else {
             Err(CoreError::invalid(self.field(name), format!("must be > 0, got {v}")))
@@ -66,7 +80,7 @@ impl<'a> Reader<'a> {
     /// A non-negative scalar.
     pub fn non_negative(&mut self, name: &str) -> Result<f64> {
         let v = self.scalar();
-        if v >= 0.0 {
+        if v >= 0.0 || !self.checked {
             Ok(v)
         } else {
             Err(CoreError::invalid(self.field(name), format!("must be >= 0, got {v}")))
@@ -77,7 +91,7 @@ impl<'a> Reader<'a> {
     pub fn unit(&mut self, name: &str) -> Result<Vector3<f64>> {
         let v = self.vec3();
         let n = v.norm();
-        if n > 0.0 && n.is_finite() {
+        if (n > 0.0 && n.is_finite()) || !self.checked {
             Ok(v / n)
         } else {
             Err(CoreError::invalid(
@@ -93,7 +107,7 @@ impl<'a> Reader<'a> {
     pub fn normal_to(&mut self, name: &str, axis: &Vector3<f64>) -> Result<Vector3<f64>> {
         let n0 = self.unit(name)?;
         let cos = n0.dot(axis);
-        if cos.abs() > PERPENDICULAR_RTOL {
+        if cos.abs() > PERPENDICULAR_RTOL && self.checked {
             return Err(self.error(name, format!("must be perpendicular to axis, cos(angle) = {cos:.3e}")));
         }
         Ok((n0 - axis * cos).normalize())
@@ -102,7 +116,7 @@ impl<'a> Reader<'a> {
     /// An inertia tensor: symmetric, positive (semi)definite, triangle inequality.
     pub fn inertia(&mut self, name: &str, definite: bool) -> Result<Matrix3<f64>> {
         let m = self.mat3();
-        if !plainly_physical(&m, definite) {
+        if self.checked && !plainly_physical(&m, definite) {
             check_inertia(&m, &self.field(name), definite)?;
         }
         Ok(m)

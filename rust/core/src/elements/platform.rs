@@ -48,7 +48,11 @@ fn link_frame(ez: &Vector3<f64>) -> Matrix3<f64> {
 impl Platform {
     /// Decode `[attach, axis, length, bending, torsion, mass, inertia (9), offset]`.
     pub fn from_params(p: &[f64], path: &str) -> Result<Self> {
-        let mut r = Reader::new(p, path);
+        Self::read(Reader::new(p, path))
+    }
+
+    /// [`Platform::from_params`] from a reader (checked or not).
+    pub(crate) fn read(mut r: Reader<'_>) -> Result<Self> {
         let attach = r.vec3();
         let frame = link_frame(&r.unit("axis")?);
         let length = r.positive("length")?;

@@ -36,31 +36,57 @@ impl SolarPanel {
     /// bending (4), torsion]`; the normal is rotated about the axis by the drive
     /// angle.
     pub fn from_params(p: &[f64], path: &str) -> Result<Self> {
-        let mut r = Reader::new(p, path);
+        Self::read(Reader::new(p, path))
+    }
+
+    /// [`SolarPanel::from_params`] from a reader (checked or not).
+    pub(crate) fn read(mut r: Reader<'_>) -> Result<Self> {
         let root = r.vec3();
         let axis = r.unit("axis")?;
         let n0 = r.normal_to("normal", &axis)?;
         let gamma = r.scalar().to_radians();
         let normal = n0 * gamma.cos() + axis.cross(&n0) * gamma.sin();
         let masses = r.array::<4>();
-        if let Some(i) = masses.iter().position(|m| !(*m > 0.0)) {
+        if let Some(i) = masses.iter().position(|m| !(*m > 0.0)).filter(|_| r.checked()) {
             return Err(r.error(&format!("masses[{i}]"), format!("must be > 0, got {}", masses[i])));
         }
         let lengths = r.array::<4>();
         for (i, &len) in lengths.iter().enumerate() {
             let ok = if i < 2 { len > 0.0 } else { len != 0.0 };
-            if !ok {
+            if !ok && r.checked() {
                 let need = if i < 2 { "> 0" } else { "nonzero" };
                 return Err(r.error(&format!("lengths[{i}]"), format!("must be {need}, got {len}")));
             }
         }
         let bending = r.array::<4>();
-        if let Some(i) = bending.iter().position(|b| !(*b >= 0.0)) {
+        if let Some(i) = bending.iter().position(|b| !(*b >= 0.0)).filter(|_| r.checked()) {
             return Err(r.error(&format!("bending[{i}]"), format!("must be >= 0, got {}", bending[i])));
         }
         let torsion = r.non_negative("torsion")?;
         let b = std::array::from_fn(|i| bending[i] / lengths[i].abs());
         Ok(SolarPanel { root, axis, normal, masses, lengths, b, torsion })
+    }
+
+    /// The blocks as a function of the drive angle γ, for `self` at γ = 0
+    /// (normal n₀): the masses' positions are affine and their deflection
+    /// direction linear in the normal n, so every block is a quadratic
+    /// polynomial in n, and n = n₀ c + (a × n₀) s (c = cos γ, s = sin γ) makes
+    /// blocks(γ) = K + c L₁ + s L₂ + c² Q₁₁ + cs Q₁₂ + s² Q₂₂. The six
+    /// coefficients [K, L₁, L₂, Q₁₁, Q₁₂, Q₂₂], by polarisation from the blocks
+    /// at n = 0, ±n₀, ±(a × n₀) and n₀ + a × n₀.
+    pub fn drive_terms(&self) -> [ElementBlocks; 6] {
+        let n0 = self.normal;
+        let m0 = self.axis.cross(&n0);
+        let at = |normal: Vector3<f64>| SolarPanel { normal, ..self.clone() }.blocks();
+        let k = at(Vector3::zeros());
+        let (pn, mn, pm, mm, both) = (at(n0), at(-n0), at(m0), at(-m0), at(n0 + m0));
+        let mix = ElementBlocks::combination;
+        let l1 = mix(&[(0.5, &pn), (-0.5, &mn)]);
+        let l2 = mix(&[(0.5, &pm), (-0.5, &mm)]);
+        let q11 = mix(&[(0.5, &pn), (0.5, &mn), (-1.0, &k)]);
+        let q22 = mix(&[(0.5, &pm), (0.5, &mm), (-1.0, &k)]);
+        let q12 = mix(&[(1.0, &both), (-1.0, &k), (-1.0, &l1), (-1.0, &l2), (-1.0, &q11), (-1.0, &q22)]);
+        [k, l1, l2, q11, q12, q22]
     }
 
     /// Four point masses and the paper's P_S Hessian.

@@ -24,6 +24,7 @@
 
 use super::dense_assembly::{Assembly, AssemblyWork};
 use super::dense_shapes::raw_shapes;
+use super::dense_update::Bounds;
 use super::kernels::{
     cholesky_in_place, cholesky_solve_transposed, lower_inverse, symmetrize, times, times_lower_transpose,
     times_tridiagonal_factor, tridiagonal_factor, tridiagonalize,
@@ -38,7 +39,7 @@ use crate::soft_modes::has_soft_modes;
 /// The sweep-constant part of the dense route.
 #[derive(Debug, Clone)]
 pub(super) struct DensePlan {
-    asm: Assembly,
+    pub(super) asm: Assembly,
     cluster_tol: f64,
 }
 
@@ -111,14 +112,15 @@ impl DenseWork {
 impl DensePlan {
     /// The plan of a sweep: `cached[j]` is element j condensed (constant) or
     /// `None` (swept), `base_swept[j]` a swept element's base blocks and
-    /// condensation.
+    /// condensation, `bounds` the box of the swept values.
     pub(super) fn new(
         desc: &Description,
         cached: &[Option<Condensed>],
         base_swept: &[Option<super::BaseElement>],
+        bounds: &Bounds<'_>,
         cluster_tol: f64,
     ) -> Self {
-        DensePlan { asm: Assembly::new(desc, cached, base_swept), cluster_tol }
+        DensePlan { asm: Assembly::new(desc, cached, base_swept, bounds), cluster_tol }
     }
 
     /// Solve the point `ws` (the swept values already set) into `w.omega`,

@@ -1,8 +1,11 @@
 //! The dense route's assembly of a point: the partitioned blocks A = M_r'r',
 //! B = M_r'e, M_ee and K_ee (flat column-major buffers), the elements no
-//! target touches scattered once ([`Assembly::new`]) and the swept ones
-//! rebuilt and written over a copy of them per point ([`Assembly::assemble`]).
+//! target touches scattered once ([`Assembly::new`]); per point
+//! ([`Assembly::assemble`]) a copy of them, each swept element updated from
+//! its terms where that is proved valid over the sweep (`dense_update.rs`),
+//! rebuilt, checked and written over the copy otherwise.
 
+use super::dense_update::{Bounds, Dims, Flat, Update};
 use super::kernels::{cholesky_in_place, lower_inverse};
 use super::layout::{Expansion, Place};
 use crate::condense::{Condensed, MASSLESS_TOL};
@@ -26,6 +29,9 @@ struct Swept {
     order: Option<Vec<usize>>,
     /// The base condensation's expansion (tracked shapes).
     base_expand: Expansion,
+    /// The update from terms, when proved valid over the sweep (its
+    /// constant part is in the constant blocks); `None`: rebuilt per point.
+    update: Option<Update>,
 }
 
 /// Raw coordinate of each condensed one, when `expand` is a permutation.
@@ -64,9 +70,10 @@ fn surely_massive(m: &DMatrix<f64>, l: &mut Vec<f64>, inv: &mut Vec<f64>, rdiag:
 /// [mechanisms, elastic].
 type Blocks<'a> = (&'a Matrix6<f64>, &'a DMatrix<f64>, &'a DMatrix<f64>, &'a DMatrix<f64>);
 
-/// Scatter an element's condensed blocks into A, B, M_ee, K_ee at `p`.
+/// Scatter an element's condensed blocks into A, B, M_ee, K_ee at `p`
+/// (M_rr added to A's rigid block, the element's own entries set).
 #[allow(clippy::too_many_arguments)]
-fn scatter(
+pub(super) fn scatter(
     p: &Place,
     nr: usize,
     d: usize,
@@ -192,11 +199,12 @@ pub(super) struct AssemblyWork {
 impl Assembly {
     /// The assembly of a sweep: `cached[j]` is element j condensed (constant)
     /// or `None` (swept), `base_swept[j]` a swept element's base blocks and
-    /// condensation.
+    /// condensation, `bounds` the box of the swept values.
     pub(super) fn new(
         desc: &Description,
         cached: &[Option<Condensed>],
         base_swept: &[Option<super::BaseElement>],
+        bounds: &Bounds<'_>,
     ) -> Self {
         let nr = desc.translation.n_rigid();
         let condensed = |j: usize| cached[j].as_ref().or(base_swept[j].as_ref().map(|b| &b.2));
@@ -220,16 +228,22 @@ impl Assembly {
                     scatter(p, nr, d, n, (&c.m_rr, &c.m_re, &c.m_ee, &c.k_ee), &mut a0, &mut b0, &mut m0, &mut k0);
                     fixed_expand.push((*p, Expansion::of(&c.expand)));
                 }
-                (None, Some((m, k, c))) => swept.push(Swept {
-                    j,
-                    path: desc.path(j),
-                    place: *p,
-                    base_m: m.clone(),
-                    base_k: k.clone(),
-                    base: c.clone(),
-                    order: permutation(&c.expand).filter(|_| c.flexibility.is_none()),
-                    base_expand: Expansion::of(&c.expand),
-                }),
+                (None, Some((m, k, c))) => {
+                    let order = permutation(&c.expand).filter(|_| c.flexibility.is_none());
+                    let flat = Flat { a: &mut a0, b: &mut b0, m: &mut m0, k: &mut k0 };
+                    let update = Update::plan(desc, j, p, (c, order.as_deref()), bounds, Dims { nr, d, n }, flat);
+                    swept.push(Swept {
+                        j,
+                        path: desc.path(j),
+                        place: *p,
+                        base_m: m.clone(),
+                        base_k: k.clone(),
+                        base: c.clone(),
+                        order,
+                        base_expand: Expansion::of(&c.expand),
+                        update,
+                    })
+                }
                 (None, None) => {}
             }
         }
@@ -253,6 +267,11 @@ impl Assembly {
         w.expand.resize(self.swept.len(), None);
         w.re.resize(self.swept.len(), DMatrix::zeros(0, 0));
         for (s, sw) in self.swept.iter().enumerate() {
+            if let Some(u) = &sw.update {
+                u.apply(ws.element_params(sw.j), &mut w.a, &mut w.b, &mut w.m, &mut w.k);
+                w.expand[s] = None;
+                continue;
+            }
             let blocks = element_blocks_at(ws, sw.j, &sw.path)?;
             let p = &sw.place;
             if super::same(&blocks.m_ee, &sw.base_m) && super::same(&blocks.k_ee, &sw.base_k) {
@@ -295,6 +314,11 @@ impl Assembly {
         order.iter().enumerate().all(|(c, &i)| free(i) == (c < nm))
             && (super::same(&blocks.m_ee, &sw.base_m)
                 || surely_massive(&blocks.m_ee, &mut w.scratch, &mut w.scratch_inv, &mut w.scratch_rdiag))
+    }
+
+    /// The paths of the swept elements rebuilt (and checked) at every point.
+    pub(super) fn rebuilt(&self) -> impl Iterator<Item = &str> {
+        self.swept.iter().filter(|s| s.update.is_none()).map(|s| s.path.as_str())
     }
 
     /// Every element's place and raw-coordinate expansion at the point `w`

@@ -1,0 +1,459 @@
+//! A swept element updated per point from terms computed once per sweep,
+//! where its own code says how its blocks depend on the swept slots
+//! ([`crate::elements::slots`]) and the sweep's box of values is proved to
+//! keep every check passing and the condensation as at the base.
+//!
+//! The blocks are then X(v) = C + Σ_t f_t(v) D_t: for slots that enter
+//! affinely (masses, inertias, stiffnesses) f_t = v_t, C the element with
+//! the swept slots at zero and D_t = X(e_t) − X(0) with every affine slot of
+//! the kind at zero (exact where a block is homogeneous in them: no rounding
+//! of a constant part scaled by a large value); for a drive angle the
+//! polynomial in (cos γ, sin γ). C and every D_t are condensed with the
+//! base's condensation and scattered once into the partitioned blocks: a
+//! point adds f_t D_t over the entries each term touches, and neither builds
+//! the element nor checks, allocates or formats anything.
+
+use super::dense_assembly::scatter;
+use super::layout::Place;
+use super::{Grid, Target};
+use crate::condense::{Condensed, MASSLESS_TOL};
+use crate::description::{Description, ElementKind};
+use crate::elements::slots::{self, Blocks, Dependence};
+use crate::elements::solar_panel::SolarPanel;
+use crate::elements::{unchecked_blocks, ElementBlocks};
+use crate::linalg::sym_eigen;
+use nalgebra::{DMatrix, Matrix6};
+
+/// Most targets touching one element whose box is proved corner by corner
+/// (2^8 corners); an element touched by more is rebuilt per point.
+const MAX_BOX_DIMS: usize = 8;
+
+/// The box of a sweep's values: each target's parameters and the range of
+/// its finite values (a non-finite value fails at its point before the
+/// assembly).
+pub(super) struct Bounds<'a> {
+    targets: &'a [Target],
+    ranges: Vec<Option<(f64, f64)>>,
+}
+
+impl<'a> Bounds<'a> {
+    pub(super) fn new(targets: &'a [Target], grid: &Grid) -> Self {
+        let (Grid::Product(columns) | Grid::Points(columns)) = grid;
+        let range = |c: &Vec<f64>| {
+            let finite = c.iter().copied().filter(|v| v.is_finite());
+            finite.fold(None, |r: Option<(f64, f64)>, v| Some(r.map_or((v, v), |(lo, hi)| (lo.min(v), hi.max(v)))))
+        };
+        Bounds { targets, ranges: columns.iter().map(range).collect() }
+    }
+
+    /// Element `j`'s swept slots and its parameters at every corner of the
+    /// box of the targets that set them.
+    fn corners(&self, desc: &Description, j: usize) -> Option<(Vec<usize>, Vec<Vec<f64>>)> {
+        let mut slots = Vec::new();
+        let mut axes: Vec<Vec<(usize, f64)>> = Vec::new();
+        let mut ranges = Vec::new();
+        for (t, target) in self.targets.iter().enumerate() {
+            let mine: Vec<(usize, f64)> = target
+                .indices
+                .iter()
+                .zip(&target.scales)
+                .filter_map(|(&i, &s)| desc.locate(i).filter(|l| l.0 == j).map(|l| (l.1, s)))
+                .collect();
+            if !mine.is_empty() {
+                slots.extend(mine.iter().map(|m| m.0));
+                axes.push(mine);
+                ranges.push(self.ranges[t]?);
+            }
+        }
+        if axes.len() > MAX_BOX_DIMS {
+            return None;
+        }
+        let base = desc.element_params(j);
+        let corners = (0..1usize << axes.len())
+            .map(|c| {
+                let mut p = base.to_vec();
+                for (a, (axis, (lo, hi))) in axes.iter().zip(&ranges).enumerate() {
+                    let v = if c >> a & 1 == 0 { *lo } else { *hi };
+                    axis.iter().for_each(|&(slot, scale)| p[slot] = scale * v);
+                }
+                p
+            })
+            .collect();
+        Some((slots, corners))
+    }
+}
+
+/// How each term's coefficient follows from the element's parameters.
+#[derive(Debug, Clone)]
+enum Coefficients {
+    /// Term t: the value of slot `slots[t]`.
+    Linear(Vec<usize>),
+    /// Terms cos γ, sin γ, cos²γ, cos γ sin γ, sin²γ of the drive angle in
+    /// slot `.0` (degrees).
+    Turn(usize),
+}
+
+/// One term's entries in the flat A, B, M_ee, K_ee (index, value).
+#[derive(Debug, Clone, Default)]
+struct Term {
+    a: Vec<(usize, f64)>,
+    b: Vec<(usize, f64)>,
+    m: Vec<(usize, f64)>,
+    k: Vec<(usize, f64)>,
+}
+
+/// A swept element's per-point update ([module documentation](self)).
+#[derive(Debug, Clone)]
+pub(super) struct Update {
+    coefficients: Coefficients,
+    terms: Vec<Term>,
+}
+
+/// The flat blocks' sizes: r (rigid), r' and the elastic set.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Dims {
+    pub(super) nr: usize,
+    pub(super) d: usize,
+    pub(super) n: usize,
+}
+
+/// The flat A, B, M_ee and K_ee.
+pub(super) struct Flat<'a> {
+    pub(super) a: &'a mut [f64],
+    pub(super) b: &'a mut [f64],
+    pub(super) m: &'a mut [f64],
+    pub(super) k: &'a mut [f64],
+}
+
+impl Update {
+    /// Add the element's terms at its parameters `p` to the blocks (the
+    /// constant part is in them already).
+    pub(super) fn apply(&self, p: &[f64], a: &mut [f64], b: &mut [f64], m: &mut [f64], k: &mut [f64]) {
+        let add = |t: &Term, f: f64, a: &mut [f64], b: &mut [f64], m: &mut [f64], k: &mut [f64]| {
+            for (dst, entries) in [(a, &t.a), (b, &t.b), (m, &t.m), (k, &t.k)] {
+                for &(i, v) in entries {
+                    dst[i] += f * v;
+                }
+            }
+        };
+        match &self.coefficients {
+            Coefficients::Linear(slots) => {
+                for (t, &s) in self.terms.iter().zip(slots) {
+                    add(t, p[s], a, b, m, k);
+                }
+            }
+            Coefficients::Turn(s) => {
+                // As the builder: γ in radians, its cosine and sine.
+                let g = p[*s].to_radians();
+                let (c, sn) = (g.cos(), g.sin());
+                for (t, f) in self.terms.iter().zip([c, sn, c * c, c * sn, sn * sn]) {
+                    add(t, f, a, b, m, k);
+                }
+            }
+        }
+    }
+
+    /// The update of swept element `j` at `place`, with its base
+    /// condensation `base` (`order`: the raw coordinate of each condensed
+    /// one when it only reorders them), over the box `bounds`; its constant
+    /// part scattered into `flat`. `None` where a slot's dependence is not
+    /// declared (or mixes a drive angle with other slots), a check is not
+    /// proved over the box, or the condensation could change inside it: the
+    /// element is then rebuilt and checked per point.
+    pub(super) fn plan(
+        desc: &Description,
+        j: usize,
+        place: &Place,
+        (base, order): (&Condensed, Option<&[usize]>),
+        bounds: &Bounds<'_>,
+        dims: Dims,
+        flat: Flat<'_>,
+    ) -> Option<Self> {
+        let kind = desc.kinds()[j];
+        let (slots, corners) = bounds.corners(desc, j)?;
+        let deps: Vec<Dependence> = slots.iter().map(|&s| slots::dependence(kind, s)).collect::<Option<_>>()?;
+        if !slots::proved(kind, &slots, &corners) {
+            return None;
+        }
+        let p0 = desc.element_params(j);
+        let path = desc.path(j);
+        let (touches, constant, raw, coefficients) = if deps.contains(&Dependence::Turn) {
+            if slots.len() != 1 || kind != ElementKind::SolarPanel {
+                return None;
+            }
+            let mut at0 = p0.to_vec();
+            at0[slots[0]] = 0.0;
+            let [k, rest @ ..] = SolarPanel::from_params(&at0, &path).ok()?.drive_terms();
+            (Blocks::RIGID, k, rest.to_vec(), Coefficients::Turn(slots[0]))
+        } else {
+            let touches = deps.iter().fold(Blocks::default(), |acc, d| match d {
+                Dependence::Linear { touches, .. } => acc.union(*touches),
+                Dependence::Turn => acc,
+            });
+            let with = |zero: &dyn Fn(usize) -> bool, one: Option<usize>| {
+                let p: Vec<f64> = (0..p0.len())
+                    .map(|s| {
+                        if Some(s) == one {
+                            1.0
+                        } else if zero(s) {
+                            0.0
+                        } else {
+                            p0[s]
+                        }
+                    })
+                    .collect();
+                unchecked_blocks(kind, &p, &path)
+            };
+            let constant = with(&|s| slots.contains(&s), None)?;
+            let affine = |s: usize| matches!(slots::dependence(kind, s), Some(Dependence::Linear { .. }));
+            let zero = with(&affine, None)?;
+            let raw = slots
+                .iter()
+                .map(|&s| with(&affine, Some(s)).map(|x| ElementBlocks::combination(&[(1.0, &x), (-1.0, &zero)])))
+                .collect::<Option<Vec<_>>>()?;
+            (touches, constant, raw, Coefficients::Linear(slots.clone()))
+        };
+        if constant.n_coords() != base.expand.nrows() {
+            return None;
+        }
+        // Largest |coefficient| of each term over the box.
+        let reach: Vec<f64> = match &coefficients {
+            Coefficients::Linear(s) => {
+                s.iter().map(|&s| corners.iter().fold(0.0f64, |r, p| r.max(p[s].abs()))).collect()
+            }
+            Coefficients::Turn(_) => vec![1.0; raw.len()],
+        };
+        if touches.meets(Blocks::M_EE.union(Blocks::K_EE)) {
+            // Only affine slots touch m_ee and k_ee: the blocks at each corner.
+            let Coefficients::Linear(swept) = &coefficients else { return None };
+            let at_corners: Vec<ElementBlocks> = corners
+                .iter()
+                .map(|p| {
+                    let parts: Vec<(f64, &ElementBlocks)> =
+                        std::iter::once((1.0, &constant)).chain(swept.iter().map(|&s| p[s]).zip(&raw)).collect();
+                    ElementBlocks::combination(&parts)
+                })
+                .collect();
+            if !same_condensation(base, order?, &constant, &raw, &at_corners, touches) {
+                return None;
+            }
+        }
+        let t = &base.expand;
+        let cond = |x: &ElementBlocks, fill: Option<&Condensed>| Condensed4::of(x, t, touches, fill);
+        let c = cond(&constant, Some(base));
+        let terms: Vec<Term> = raw.iter().map(|x| cond(x, None).entries(place, dims)).collect();
+        // No entry can overflow at a point: |C| + Σ_t max|f_t| |D_t| bounded.
+        let mut bound = Term::default();
+        bound.extend_abs(&c.entries(place, dims), 1.0);
+        for (term, r) in terms.iter().zip(&reach) {
+            bound.extend_abs(term, *r);
+        }
+        if !bound.lists().iter().all(|l| l.iter().all(|e| e.1 < f64::MAX / 4.0)) {
+            return None;
+        }
+        let Flat { a, b, m, k } = flat;
+        scatter(place, dims.nr, dims.d, dims.n, (&c.m_rr, &c.m_re, &c.m_ee, &c.k_ee), a, b, m, k);
+        Some(Update { coefficients, terms })
+    }
+}
+
+/// Whether the base condensation (a reordering `order` of the raw
+/// coordinates, mechanisms first) stays the element's condensation over
+/// the box whose corners' blocks are `at_corners`: the same coordinates
+/// free (each one's stiffness row identically zero, or its diagonal a sum
+/// of non-negative terms positive at every corner), and nothing massless
+/// (λ_min of m_ee is concave and λ_max convex in the affine values, so
+/// min λ_min over the corners > 2 · [`MASSLESS_TOL`] · max λ_max bounds
+/// their ratio inside).
+fn same_condensation(
+    base: &Condensed,
+    order: &[usize],
+    constant: &ElementBlocks,
+    raw: &[ElementBlocks],
+    at_corners: &[ElementBlocks],
+    touches: Blocks,
+) -> bool {
+    let n_raw = constant.n_coords();
+    if touches.meets(Blocks::K_EE) {
+        for i in 0..n_raw {
+            let zero_row = |k: &DMatrix<f64>| k.row(i).iter().chain(k.column(i).iter()).all(|&x| x == 0.0);
+            let free = zero_row(&constant.k_ee) && raw.iter().all(|x| zero_row(&x.k_ee));
+            let non_negative = constant.k_ee[(i, i)] >= 0.0 && raw.iter().all(|x| x.k_ee[(i, i)] >= 0.0);
+            if !free && !(non_negative && at_corners.iter().all(|x| x.k_ee[(i, i)] > 0.0)) {
+                return false;
+            }
+            let base_free = order.iter().position(|&r| r == i).is_some_and(|c| c < base.n_mech);
+            if free != base_free {
+                return false;
+            }
+        }
+    }
+    if touches.meets(Blocks::M_EE) {
+        let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
+        for x in at_corners {
+            let Ok((mu, _)) = sym_eigen(&((&x.m_ee + x.m_ee.transpose()) * 0.5), "mass matrix") else { return false };
+            lo = lo.min(mu[0]);
+            hi = hi.max(mu[mu.len() - 1]);
+        }
+        if !(lo > 2.0 * MASSLESS_TOL * hi) {
+            return false;
+        }
+    }
+    true
+}
+
+/// An element's blocks in the base's condensed coordinates.
+struct Condensed4 {
+    m_rr: Matrix6<f64>,
+    m_re: DMatrix<f64>,
+    m_ee: DMatrix<f64>,
+    k_ee: DMatrix<f64>,
+}
+
+impl Condensed4 {
+    fn zeros(nc: usize) -> Self {
+        Condensed4 {
+            m_rr: Matrix6::zeros(),
+            m_re: DMatrix::zeros(6, nc),
+            m_ee: DMatrix::zeros(nc, nc),
+            k_ee: DMatrix::zeros(nc, nc),
+        }
+    }
+
+    /// The blocks `touches` of raw `x` condensed by T (M_re T, Tᵀ X T
+    /// symmetrised, as the condensation forms them); the others `fill`'s, or
+    /// zero.
+    fn of(x: &ElementBlocks, t: &DMatrix<f64>, touches: Blocks, fill: Option<&Condensed>) -> Self {
+        let mut out = Self::zeros(t.ncols());
+        let sym = |y: &DMatrix<f64>| {
+            let c = t.transpose() * y * t;
+            (&c + c.transpose()) * 0.5
+        };
+        if touches.meets(Blocks::M_RR) {
+            out.m_rr = x.m_rr;
+        } else if let Some(f) = fill {
+            out.m_rr = f.m_rr;
+        }
+        if touches.meets(Blocks::M_RE) {
+            out.m_re = &x.m_re * t;
+        } else if let Some(f) = fill {
+            out.m_re.copy_from(&f.m_re);
+        }
+        if touches.meets(Blocks::M_EE) {
+            out.m_ee = sym(&x.m_ee);
+        } else if let Some(f) = fill {
+            out.m_ee.copy_from(&f.m_ee);
+        }
+        if touches.meets(Blocks::K_EE) {
+            out.k_ee = sym(&x.k_ee);
+        } else if let Some(f) = fill {
+            out.k_ee.copy_from(&f.k_ee);
+        }
+        out
+    }
+
+    /// The entries these blocks set in the flat blocks at `place`.
+    fn entries(&self, place: &Place, dims: Dims) -> Term {
+        let Dims { nr, d, n } = dims;
+        let (mut a, mut b, mut m, mut k) = (vec![0.0; d * d], vec![0.0; d * n], vec![0.0; n * n], vec![0.0; n * n]);
+        scatter(place, nr, d, n, (&self.m_rr, &self.m_re, &self.m_ee, &self.k_ee), &mut a, &mut b, &mut m, &mut k);
+        let nonzero = |x: Vec<f64>| x.into_iter().enumerate().filter(|e| e.1 != 0.0).collect();
+        Term { a: nonzero(a), b: nonzero(b), m: nonzero(m), k: nonzero(k) }
+    }
+}
+
+impl Term {
+    fn lists(&self) -> [&Vec<(usize, f64)>; 4] {
+        [&self.a, &self.b, &self.m, &self.k]
+    }
+
+    /// Add `s` |other| entry by entry (the lists kept sorted by index).
+    fn extend_abs(&mut self, other: &Term, s: f64) {
+        for (mine, theirs) in
+            [(&mut self.a, &other.a), (&mut self.b, &other.b), (&mut self.m, &other.m), (&mut self.k, &other.k)]
+        {
+            for &(i, v) in theirs {
+                match mine.binary_search_by_key(&i, |e| e.0) {
+                    Ok(at) => mine[at].1 += s * v.abs(),
+                    Err(at) => mine.insert(at, (i, s * v.abs())),
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::dense_assembly::{Assembly, AssemblyWork};
+    use super::super::{PortraitOptions, Sweep};
+    use super::*;
+    use crate::description::Translation;
+    use crate::structured::Solver;
+
+    /// A free-floating hub with one element of every kind that declares its slots.
+    fn craft() -> Description {
+        let hub = [500.0, 800.0, 0.0, 0.0, 0.0, 760.0, 0.0, 0.0, 0.0, 640.0];
+        let panel = [
+            0.0, 1.3, 0.0, 0.0, 1.0, 0.0, 1.0, 0.0, 0.0, 15.0, 69.0, 4.0, 6.5, 6.5, 6.5, 9.5, 1.25, -1.25, 24000.0,
+            24000.0, 600.0, 600.0, 100.0,
+        ];
+        let platform = [
+            0.2, 0.1, 1.0, 0.0, 0.2, 1.0, 1.5, 5000.0, 3000.0, 50.0, 5.0, 0.0, 0.0, 0.0, 6.0, 0.0, 0.0, 0.0, 8.0, 0.1,
+            0.0, 0.3,
+        ];
+        let hinged =
+            [1.0, 0.0, 0.4, 0.0, 1.0, 0.0, 1.5, 0.0, 0.1, 40.0, 3.0, 0.0, 0.0, 0.0, 7.0, 0.0, 0.0, 0.0, 9.0, 300.0];
+        let kinds = vec![ElementKind::Hub, ElementKind::SolarPanel, ElementKind::Platform, ElementKind::HingedPanel];
+        Description::from_parts(Translation::Free, kinds, &[&hub, &panel, &platform, &hinged]).expect("craft")
+    }
+
+    #[test]
+    fn updates_equal_the_rebuilt_elements_over_long_lines() {
+        let desc = craft();
+        let mut lines = 0;
+        for j in 0..desc.kinds().len() {
+            let (kind, p) = (desc.kinds()[j], desc.element_params(j));
+            let at: usize = (0..j).map(|i| desc.element_params(i).len()).sum();
+            for (slot, &v0) in p.iter().enumerate() {
+                let Some(dep) = slots::dependence(kind, slot) else { continue };
+                let turn = dep == Dependence::Turn;
+                if v0 == 0.0 && !turn {
+                    continue; // an off-diagonal inertia entry swept alone is not symmetric
+                }
+                let values: Vec<f64> = (0..400)
+                    .map(|i| i as f64 / 399.0)
+                    .map(|t| if turn { 360.0 * t } else { v0 * (0.9 + 0.2 * t) })
+                    .collect();
+                let targets = vec![Target { name: "t".into(), indices: vec![at + slot], scales: vec![1.0] }];
+                let opts = PortraitOptions { solver: Solver::Dense, ..PortraitOptions::default() };
+                let sweep = Sweep::new(desc.clone(), targets.clone(), Grid::Product(vec![values.clone()]), opts)
+                    .expect("sweep");
+                let fast = &sweep.dense.as_ref().expect("dense route").asm;
+                // The solar panel's massless combination makes its condensation
+                // more than a reordering: its masses and stiffnesses are rebuilt.
+                let updated = turn || kind != ElementKind::SolarPanel;
+                let what = format!("{} slot {slot}", desc.path(j));
+                assert_eq!(fast.rebuilt().count(), usize::from(!updated), "{what}");
+                let none = Bounds { targets: &targets, ranges: vec![None] };
+                let slow = Assembly::new(&sweep.base, &sweep.cache, &sweep.base_swept, &none);
+                assert_eq!(slow.rebuilt().count(), 1, "{what}");
+                let mut ws = desc.clone();
+                let (mut wf, mut wr) = (AssemblyWork::default(), AssemblyWork::default());
+                for &v in &values {
+                    ws.set(at + slot, v).expect("finite");
+                    assert!(fast.assemble(&ws, &mut wf, false).expect("valid"), "{what}");
+                    assert!(slow.assemble(&ws, &mut wr, false).expect("valid"), "{what}");
+                    for (x, y) in [(&wf.a, &wr.a), (&wf.b, &wr.b), (&wf.m, &wr.m), (&wf.k, &wr.k)] {
+                        let scale = y.iter().fold(0.0f64, |s, v| s.max(v.abs()));
+                        let err = x.iter().zip(y).fold(0.0f64, |e, (a, b)| e.max((a - b).abs()));
+                        assert!(err <= 16.0 * f64::EPSILON * scale, "{what} = {v}: {err:e} of {scale:e}");
+                    }
+                }
+                lines += 1;
+            }
+        }
+        // Hub mass and 3 moments, drive angle, platform bending, torsion, mass,
+        // 3 moments, hinged panel mass, 3 moments, stiffness; solar masses and springs.
+        assert_eq!(lines, 4 + 1 + 6 + 5 + 7);
+    }
+}
