@@ -37,18 +37,50 @@ fn every(desc: &Description, kind: ElementKind, slot: usize) -> Option<(Target, 
     Some((Target { name: format!("{}[*].{slot}", kind.name()), indices, scales }, first?))
 }
 
-/// The parameters a test sweeps on `desc`: (target, base value, is an angle).
-fn parameters(desc: &Description) -> Vec<(Target, f64, bool)> {
+/// The values a test sweeps a parameter over: a drive angle's degrees, or
+/// factors of its base value (kept inside the physical range: an inertia
+/// entry moves only the way its triangle inequality allows).
+#[derive(Debug, Clone, Copy)]
+enum Span {
+    Angle,
+    Factor(f64, f64),
+}
+
+impl Span {
+    /// The value at `t` in [0, 1] for a base value `v0`.
+    fn at(self, v0: f64, t: f64) -> f64 {
+        match self {
+            Span::Angle => 180.0 * t,
+            Span::Factor(lo, hi) => v0 * (lo + (hi - lo) * t),
+        }
+    }
+}
+
+/// The parameters a test sweeps on `desc`: (target, base value, span, whether
+/// the dense route updates the swept elements from terms instead of
+/// rebuilding them; `None` where that depends on the craft).
+fn parameters(desc: &Description) -> Vec<(Target, f64, Span, Option<bool>)> {
+    let wide = Span::Factor(0.6, 1.4);
     let slots = [
-        (ElementKind::Hub, 9, false),
-        (ElementKind::SolarPanel, 9, true),
-        (ElementKind::SolarPanel, 22, false),
-        (ElementKind::Platform, 7, false),
-        (ElementKind::Platform, 9, false),
-        (ElementKind::HingedPanel, 19, false),
-        (ElementKind::HingedPanel, 9, false),
+        (ElementKind::Hub, 0, wide, Some(true)),
+        (ElementKind::Hub, 9, wide, Some(true)),
+        (ElementKind::SolarPanel, 9, Span::Angle, Some(true)),
+        // A solar panel's massless combination: its masses and springs are rebuilt.
+        (ElementKind::SolarPanel, 10, wide, Some(false)),
+        (ElementKind::SolarPanel, 20, wide, Some(false)),
+        (ElementKind::SolarPanel, 22, wide, Some(false)),
+        (ElementKind::SolarPanel, 14, Span::Factor(0.9, 1.1), Some(false)),
+        (ElementKind::Platform, 6, Span::Factor(0.8, 1.2), Some(false)),
+        (ElementKind::Platform, 7, wide, Some(true)),
+        (ElementKind::Platform, 8, wide, Some(true)),
+        (ElementKind::Platform, 9, wide, Some(true)),
+        (ElementKind::Platform, 10, Span::Factor(0.98, 1.0), None),
+        (ElementKind::HingedPanel, 6, Span::Factor(0.9, 1.1), Some(false)),
+        (ElementKind::HingedPanel, 9, wide, Some(true)),
+        (ElementKind::HingedPanel, 10, Span::Factor(1.0, 1.02), None),
+        (ElementKind::HingedPanel, 19, wide, Some(true)),
     ];
-    slots.iter().filter_map(|&(k, s, angle)| every(desc, k, s).map(|(t, v)| (t, v, angle))).collect()
+    slots.iter().filter_map(|&(k, s, span, up)| every(desc, k, s).map(|(t, v)| (t, v, span, up))).collect()
 }
 
 /// The cold dense solution at `values` of `targets`.
@@ -159,9 +191,8 @@ fn axis_models_agree(name: &str, base: &Description, target: &Target, values: &[
 /// Every swept parameter of `desc` at seven points of its range: the loop's models.
 fn axis_models_of(name: &str, desc: &Description) -> usize {
     let mut served = 0;
-    for (target, v0, angle) in parameters(desc) {
-        let values: Vec<f64> =
-            (0..7).map(|i| if angle { 30.0 * i as f64 } else { v0 * (0.6 + 0.8 * i as f64 / 6.0) }).collect();
+    for (target, v0, span, _) in parameters(desc) {
+        let values: Vec<f64> = (0..7).map(|i| span.at(v0, i as f64 / 6.0)).collect();
         served += axis_models_agree(name, desc, &target, &values);
     }
     served
@@ -187,33 +218,34 @@ fn the_loop_models_of_a_craft_with_a_free_hinge_equal_the_cold_solution() {
     assert!((0..3).any(|a| sol.axis(a).mechanism_k[0] > 1e-3), "the mechanism reaches the hub");
     let others: Vec<_> = parameters(&desc).into_iter().filter(|p| p.0.name != hinge.name).collect();
     assert!(!others.is_empty());
-    for (target, v0, angle) in others {
-        let values: Vec<f64> =
-            (0..7).map(|i| if angle { 30.0 * i as f64 } else { v0 * (0.6 + 0.8 * i as f64 / 6.0) }).collect();
+    for (target, v0, span, _) in others {
+        let values: Vec<f64> = (0..7).map(|i| span.at(v0, i as f64 / 6.0)).collect();
         assert_eq!(axis_models_agree("free hinge", &desc, &target, &values), 7 * 3, "{}", target.name);
     }
 }
 
-/// Every swept parameter of `desc` along a fine line, both orders.
+/// Every swept parameter of `desc` along a fine line, both orders; the swept
+/// elements updated from terms where expected.
 fn fine_lines(name: &str, desc: &Description, points: usize) {
-    for (target, v0, angle) in parameters(desc) {
-        let values: Vec<f64> = (0..points)
-            .map(|i| {
-                let t = i as f64 / (points - 1) as f64;
-                if angle {
-                    180.0 * t
-                } else {
-                    v0 * (0.6 + 0.8 * t)
-                }
-            })
-            .collect();
+    for (target, v0, span, updated) in parameters(desc) {
+        let values: Vec<f64> = (0..points).map(|i| span.at(v0, i as f64 / (points - 1) as f64)).collect();
+        let grid = Grid::Product(vec![values.clone()]);
+        if let Some(updated) = updated {
+            let sweep = Sweep::new(desc.clone(), vec![target.clone()], grid.clone(), dense()).expect("sweep");
+            assert_eq!(sweep.rebuilt_elements().is_empty(), updated, "{name} {}", target.name);
+        }
         for track in [false, true] {
             let what = format!("{name} {} track={track}", target.name);
-            let stats = check(&what, desc, vec![target.clone()], Grid::Product(vec![values.clone()]), track);
+            let stats = check(&what, desc, vec![target.clone()], grid.clone(), track);
             assert_eq!(stats.points(), points, "{what}");
             assert_eq!(stats.dense, points, "{what}: every point by the pipeline, {stats:?}");
         }
     }
+}
+
+/// Options of a portrait on the dense route.
+fn dense() -> PortraitOptions {
+    PortraitOptions { solver: Solver::Dense, ..PortraitOptions::default() }
 }
 
 fn bench_craft() -> Vec<(&'static str, Description)> {
@@ -231,8 +263,8 @@ fn fine_lines_of_every_example_equal_the_cold_solution() {
 fn a_two_dimensional_grid_equals_the_cold_solution() {
     let desc = flat::load("panels_platforms");
     let params = parameters(&desc);
-    let (a, a0, _) = params.iter().find(|p| p.0.name.starts_with("hinged_panel[*].19")).unwrap().clone();
-    let (b, b0, _) = params.iter().find(|p| p.0.name.starts_with("platform[*].9")).unwrap().clone();
+    let (a, a0, ..) = params.iter().find(|p| p.0.name.starts_with("hinged_panel[*].19")).unwrap().clone();
+    let (b, b0, ..) = params.iter().find(|p| p.0.name.starts_with("platform[*].9")).unwrap().clone();
     let grid = Grid::Product(vec![
         (0..12).map(|i| b0 * (0.8 + 0.04 * i as f64)).collect(),
         (0..40).map(|i| a0 * (0.5 + 0.025 * i as f64)).collect(),
@@ -249,7 +281,7 @@ fn soft_points_go_to_the_general_solution_and_agree() {
     // ω² would carry ε·ω²_max, so those points take the general solution,
     // which refines them; the others stay on the pipeline.
     let desc = flat::load("panels_platforms");
-    let (target, v0, _) = parameters(&desc).into_iter().find(|p| p.0.name.starts_with("hinged_panel[*].19")).unwrap();
+    let (target, v0, ..) = parameters(&desc).into_iter().find(|p| p.0.name.starts_with("hinged_panel[*].19")).unwrap();
     let jumps: Vec<f64> = (0..7).map(|i| v0 * 10f64.powi(i - 3)).collect();
     for track in [false, true] {
         let stats = check("jumps", &desc, vec![target.clone()], Grid::Product(vec![jumps.clone()]), track);
@@ -369,5 +401,48 @@ fn random_craft(seed: u64) -> Description {
 fn random_craft_equal_the_cold_solution() {
     for seed in 0..12 {
         fine_lines(&format!("random craft {seed}"), &random_craft(seed), 40);
+    }
+}
+
+/// The first grid point of a line of `target` over `values` whose cold
+/// solution fails, and its error.
+fn first_failure(base: &Description, target: &Target, values: &[f64]) -> Option<(usize, String)> {
+    values.iter().enumerate().find_map(|(g, &v)| {
+        let mut d = base.clone();
+        for (&i, &s) in target.indices.iter().zip(&target.scales) {
+            d.set(i, s * v).ok()?;
+        }
+        ModalSolution::compute(&d, &ModalOptions::default()).err().map(|e| (g, e.to_string()))
+    })
+}
+
+#[test]
+fn checks_proved_over_the_sweep_leave_no_rebuild_and_unproved_ones_fail_as_before() {
+    let one = Workers::new(Some(1)).unwrap();
+    let panels = flat::load("panels_platforms");
+    let (hinges, c0) = every(&panels, ElementKind::HingedPanel, 19).unwrap();
+    let geo = flat::load("geo_comsat");
+    let (yaw, _) = every(&geo, ElementKind::Hub, 9).unwrap();
+    // Inside the physical range: no element rebuilt per point.
+    let inside: Vec<f64> = (0..31).map(|i| c0 * (0.5 + i as f64 / 30.0)).collect();
+    let sweep = Sweep::new(panels.clone(), vec![hinges.clone()], Grid::Product(vec![inside]), dense()).unwrap();
+    assert!(sweep.rebuilt_elements().is_empty(), "{:?}", sweep.rebuilt_elements());
+    // A stiffness turning negative, an inertia through its triangle inequality
+    // (3300 + 3500 < I_zz): rebuilt and checked at every point, the error that
+    // of the first failing point, with its index and value.
+    let negative: Vec<f64> = (0..31).map(|i| c0 * (1.0 - 1.45 * i as f64 / 30.0)).collect();
+    let beyond: Vec<f64> = (0..31).map(|i| 2300.0 + 200.0 * i as f64).collect();
+    for (base, target, values, kind) in [(&panels, &hinges, negative, "hinged_panel"), (&geo, &yaw, beyond, "hub")] {
+        let grid = Grid::Product(vec![values.clone()]);
+        for track in [false, true] {
+            let opts = PortraitOptions { track: track.then_some(0), ..dense() };
+            let sweep = Sweep::new(base.clone(), vec![target.clone()], grid.clone(), opts).unwrap();
+            assert!(sweep.rebuilt_elements().iter().all(|p| p.starts_with(kind)), "{:?}", sweep.rebuilt_elements());
+            assert!(!sweep.rebuilt_elements().is_empty());
+            let (g, message) = first_failure(base, target, &values).expect("a point out of range");
+            let err = one.install(|| sweep.run(0..sweep.n_points(), &mut Carry::default())).unwrap_err();
+            let expected = format!("{message} at grid point {g} ({} = {})", target.name, values[g]);
+            assert_eq!(err.to_string(), expected);
+        }
     }
 }
