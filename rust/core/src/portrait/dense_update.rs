@@ -175,44 +175,7 @@ impl Update {
         if !slots::proved(kind, &slots, &corners) {
             return None;
         }
-        let p0 = desc.element_params(j);
-        let path = desc.path(j);
-        let (touches, constant, raw, coefficients) = if deps.contains(&Dependence::Turn) {
-            if slots.len() != 1 || kind != ElementKind::SolarPanel {
-                return None;
-            }
-            let mut at0 = p0.to_vec();
-            at0[slots[0]] = 0.0;
-            let [k, rest @ ..] = SolarPanel::from_params(&at0, &path).ok()?.drive_terms();
-            (Blocks::RIGID, k, rest.to_vec(), Coefficients::Turn(slots[0]))
-        } else {
-            let touches = deps.iter().fold(Blocks::default(), |acc, d| match d {
-                Dependence::Linear { touches, .. } => acc.union(*touches),
-                Dependence::Turn => acc,
-            });
-            let with = |zero: &dyn Fn(usize) -> bool, one: Option<usize>| {
-                let p: Vec<f64> = (0..p0.len())
-                    .map(|s| {
-                        if Some(s) == one {
-                            1.0
-                        } else if zero(s) {
-                            0.0
-                        } else {
-                            p0[s]
-                        }
-                    })
-                    .collect();
-                unchecked_blocks(kind, &p, &path)
-            };
-            let constant = with(&|s| slots.contains(&s), None)?;
-            let affine = |s: usize| matches!(slots::dependence(kind, s), Some(Dependence::Linear { .. }));
-            let zero = with(&affine, None)?;
-            let raw = slots
-                .iter()
-                .map(|&s| with(&affine, Some(s)).map(|x| ElementBlocks::combination(&[(1.0, &x), (-1.0, &zero)])))
-                .collect::<Option<Vec<_>>>()?;
-            (touches, constant, raw, Coefficients::Linear(slots.clone()))
-        };
+        let (touches, constant, raw, coefficients) = raw_terms(desc, j, &slots, &deps)?;
         if constant.n_coords() != base.expand.nrows() {
             return None;
         }
@@ -257,6 +220,55 @@ impl Update {
     }
 }
 
+/// Element `j`'s raw terms for its swept `slots` (dependences `deps`): the
+/// blocks they touch, the constant part C, each term's D_t and how its
+/// coefficient follows from the parameters ([module documentation](self)).
+fn raw_terms(
+    desc: &Description,
+    j: usize,
+    slots: &[usize],
+    deps: &[Dependence],
+) -> Option<(Blocks, ElementBlocks, Vec<ElementBlocks>, Coefficients)> {
+    let kind = desc.kinds()[j];
+    let p0 = desc.element_params(j);
+    let path = desc.path(j);
+    if deps.contains(&Dependence::Turn) {
+        if slots.len() != 1 || kind != ElementKind::SolarPanel {
+            return None;
+        }
+        let mut at0 = p0.to_vec();
+        at0[slots[0]] = 0.0;
+        let [k, rest @ ..] = SolarPanel::from_params(&at0, &path).ok()?.drive_terms();
+        return Some((Blocks::RIGID, k, rest.to_vec(), Coefficients::Turn(slots[0])));
+    }
+    let touches = deps.iter().fold(Blocks::default(), |acc, d| match d {
+        Dependence::Linear { touches, .. } => acc.union(*touches),
+        Dependence::Turn => acc,
+    });
+    let with = |zero: &dyn Fn(usize) -> bool, one: Option<usize>| {
+        let p: Vec<f64> = (0..p0.len())
+            .map(|s| {
+                if Some(s) == one {
+                    1.0
+                } else if zero(s) {
+                    0.0
+                } else {
+                    p0[s]
+                }
+            })
+            .collect();
+        unchecked_blocks(kind, &p, &path)
+    };
+    let constant = with(&|s| slots.contains(&s), None)?;
+    let affine = |s: usize| matches!(slots::dependence(kind, s), Some(Dependence::Linear { .. }));
+    let zero = with(&affine, None)?;
+    let raw = slots
+        .iter()
+        .map(|&s| with(&affine, Some(s)).map(|x| ElementBlocks::combination(&[(1.0, &x), (-1.0, &zero)])))
+        .collect::<Option<Vec<_>>>()?;
+    Some((touches, constant, raw, Coefficients::Linear(slots.to_vec())))
+}
+
 /// Whether the base condensation (a reordering `order` of the raw
 /// coordinates, mechanisms first) stays the element's condensation over
 /// the box whose corners' blocks are `at_corners`: the same coordinates
@@ -279,7 +291,8 @@ fn same_condensation(
             let zero_row = |k: &DMatrix<f64>| k.row(i).iter().chain(k.column(i).iter()).all(|&x| x == 0.0);
             let free = zero_row(&constant.k_ee) && raw.iter().all(|x| zero_row(&x.k_ee));
             let non_negative = constant.k_ee[(i, i)] >= 0.0 && raw.iter().all(|x| x.k_ee[(i, i)] >= 0.0);
-            if !free && !(non_negative && at_corners.iter().all(|x| x.k_ee[(i, i)] > 0.0)) {
+            let held = non_negative && at_corners.iter().all(|x| x.k_ee[(i, i)] > 0.0);
+            if !(free || held) {
                 return false;
             }
             let base_free = order.iter().position(|&r| r == i).is_some_and(|c| c < base.n_mech);
