@@ -71,12 +71,14 @@ fn dense_points_allocate_nothing() {
     let geo = flat::load("geo_comsat");
     let (angles, _) = every(&geo, ElementKind::SolarPanel, 9);
     let (yaw, j0) = every(&geo, ElementKind::Hub, 9);
+    let (tip, m0_tip) = every(&geo, ElementKind::SolarPanel, 10);
     let panels = flat::load("panels_platforms");
     let (hinges, c0) = every(&panels, ElementKind::HingedPanel, 19);
     let (mass, m0) = every(&panels, ElementKind::Platform, 9);
     let span = |lo: f64, hi: f64, n: usize| (0..n).map(|i| lo + (hi - lo) * i as f64 / (n - 1) as f64).collect();
     let cases = [
         ("geo_comsat line", geo.clone(), vec![angles.clone()], vec![span(0.0, 180.0, 400)]),
+        ("geo_comsat masses", geo.clone(), vec![tip], vec![span(0.6 * m0_tip, 1.4 * m0_tip, 400)]),
         ("geo_comsat grid", geo, vec![yaw, angles], vec![span(0.8 * j0, 1.2 * j0, 20), span(0.0, 180.0, 20)]),
         ("panels_platforms line", panels.clone(), vec![hinges.clone()], vec![span(0.5 * c0, 1.5 * c0, 400)]),
         (

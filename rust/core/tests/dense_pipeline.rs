@@ -65,8 +65,9 @@ fn parameters(desc: &Description) -> Vec<(Target, f64, Span, Option<bool>)> {
         (ElementKind::Hub, 0, wide, Some(true)),
         (ElementKind::Hub, 9, wide, Some(true)),
         (ElementKind::SolarPanel, 9, Span::Angle, Some(true)),
-        // A solar panel's massless combination: its masses and springs are rebuilt.
-        (ElementKind::SolarPanel, 10, wide, Some(false)),
+        // A solar panel's massless combination: its masses are updated in the
+        // base's condensed coordinates, its springs (which move it) rebuilt.
+        (ElementKind::SolarPanel, 10, wide, Some(true)),
         (ElementKind::SolarPanel, 20, wide, Some(false)),
         (ElementKind::SolarPanel, 22, wide, Some(false)),
         (ElementKind::SolarPanel, 14, Span::Factor(0.9, 1.1), Some(false)),
