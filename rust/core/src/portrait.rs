@@ -9,10 +9,13 @@
 //! base description, so the results do not depend on the thread count or the
 //! chunking. On the dense route (small craft) points go through a per-point
 //! pipeline (`dense.rs`, docs/dense_route.md): elements no target touches are
-//! condensed and scattered once, in [`Sweep::new`], a swept element whose own
-//! mass and stiffness blocks do not move (a drive angle, a position) keeps its
-//! condensation, and every buffer is allocated once per worker; on the structured route (large craft, see
-//! [`crate::structured`]) each worker keeps an [`ElementCache`].
+//! condensed and scattered once, in [`Sweep::new`], a swept element whose
+//! blocks its own code declares affine in the swept slots (or a drive angle)
+//! is updated from terms condensed once, its checks proved over the box of
+//! swept values ([`Sweep::rebuilt_elements`] lists the others, rebuilt and
+//! checked per point), and every buffer is allocated once per worker; on the
+//! structured route (large craft, see [`crate::structured`]) each worker
+//! keeps an [`ElementCache`].
 //!
 //! With `track = Some(axis)` the points are visited with that grid axis
 //! innermost; along each such line modes are tracked by MAC ([`tracking`]) and

@@ -5,10 +5,11 @@
 //! M_ee and K_ee once; each swept element keeps its place and its base
 //! condensation. [`DenseWork`] holds every buffer a point uses, allocated once
 //! per worker. A point then
-//! 1. rebuilds the swept elements and writes them over a copy of the constant
-//!    blocks (an element whose m_ee and k_ee did not move keeps its
-//!    condensation; one with nothing massless is only reordered:
-//!    `dense_assembly.rs`);
+//! 1. copies the constant blocks and updates each swept element from terms
+//!    computed once, where its checks and condensation are proved over the
+//!    sweep (`dense_update.rs`), or rebuilds it and writes it over its place
+//!    (an element whose m_ee and k_ee did not move keeps its condensation;
+//!    one with nothing massless is only reordered: `dense_assembly.rs`);
 //! 2. reduces to the standard form C = L⁻¹ K L⁻ᵀ (M* = A_ee − BᵀA⁻¹B = L Lᵀ),
 //!    with K multiplied block by block;
 //! 3. solves C y = ω² y by Householder tridiagonalisation and implicit QL,
