@@ -3,6 +3,7 @@
 
 use flexcraft_core::elements::{element_blocks, ElementBlocks};
 use flexcraft_core::linalg::{cholesky, sym_eigen};
+use flexcraft_core::portrait::Target;
 use flexcraft_core::{Description, ElementKind, Translation};
 use nalgebra::DMatrix;
 
@@ -163,4 +164,21 @@ pub fn clamped_beam_modes(beam: &[f64]) -> (ElementBlocks, Vec<f64>, DMatrix<f64
     let (lam, v) = sym_eigen(&((&a + a.transpose()) * 0.5), "k").unwrap();
     let phi = l_inv.transpose() * v;
     (blocks, lam, phi)
+}
+
+/// Slot `slot` of every element of kind `kind`, each scaled by its own base
+/// value over the first's (so the swept value is the first element's).
+pub fn every(desc: &Description, kind: ElementKind, slot: usize) -> Option<(Target, f64)> {
+    let mut at = 0;
+    let (mut indices, mut scales, mut first) = (Vec::new(), Vec::new(), None);
+    for (j, k) in desc.kinds().iter().enumerate() {
+        let p = desc.element_params(j);
+        if *k == kind {
+            let v0 = *first.get_or_insert(p[slot]);
+            indices.push(at + slot);
+            scales.push(if v0 == 0.0 { 1.0 } else { p[slot] / v0 });
+        }
+        at += p.len();
+    }
+    Some((Target { name: format!("{}[*].{slot}", kind.name()), indices, scales }, first?))
 }

@@ -3,14 +3,17 @@
 //! buffer is a worker's or a chunk's), counted by a global allocator, with
 //! every swept element updated from its terms.
 
-use flexcraft_core::portrait::{Carry, Grid, PortraitOptions, Sweep, Target, Workers};
+use flexcraft_core::portrait::{Carry, Grid, PortraitOptions, Sweep, Workers};
 use flexcraft_core::structured::Solver;
-use flexcraft_core::{Description, ElementKind};
+use flexcraft_core::ElementKind;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 #[path = "../../../benches/flat.rs"]
 mod flat;
+
+mod common;
+use common::every;
 
 /// The system allocator, counting allocations.
 struct Counting;
@@ -39,21 +42,6 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
-/// Slot `slot` of every element of `kind`, each scaled by its base value over the first's.
-fn every(desc: &Description, kind: ElementKind, slot: usize) -> (Target, f64) {
-    let (mut at, mut indices, mut scales, mut first) = (0, Vec::new(), Vec::new(), None);
-    for (j, k) in desc.kinds().iter().enumerate() {
-        let p = desc.element_params(j);
-        if *k == kind {
-            let v0 = *first.get_or_insert(p[slot]);
-            indices.push(at + slot);
-            scales.push(if v0 == 0.0 { 1.0 } else { p[slot] / v0 });
-        }
-        at += p.len();
-    }
-    (Target { name: format!("{}[*].{slot}", kind.name()), indices, scales }, first.expect("an element"))
-}
-
 /// Allocations of a run of the sweep's first `points` points on one worker.
 fn allocations(sweep: &Sweep, points: usize) -> usize {
     let one = Workers::new(Some(1)).expect("threads");
@@ -69,12 +57,12 @@ fn allocations(sweep: &Sweep, points: usize) -> usize {
 #[test]
 fn dense_points_allocate_nothing() {
     let geo = flat::load("geo_comsat");
-    let (angles, _) = every(&geo, ElementKind::SolarPanel, 9);
-    let (yaw, j0) = every(&geo, ElementKind::Hub, 9);
-    let (tip, m0_tip) = every(&geo, ElementKind::SolarPanel, 10);
+    let (angles, _) = every(&geo, ElementKind::SolarPanel, 9).expect("an element of the kind");
+    let (yaw, j0) = every(&geo, ElementKind::Hub, 9).expect("an element of the kind");
+    let (tip, m0_tip) = every(&geo, ElementKind::SolarPanel, 10).expect("an element of the kind");
     let panels = flat::load("panels_platforms");
-    let (hinges, c0) = every(&panels, ElementKind::HingedPanel, 19);
-    let (mass, m0) = every(&panels, ElementKind::Platform, 9);
+    let (hinges, c0) = every(&panels, ElementKind::HingedPanel, 19).expect("an element of the kind");
+    let (mass, m0) = every(&panels, ElementKind::Platform, 9).expect("an element of the kind");
     let span = |lo: f64, hi: f64, n: usize| (0..n).map(|i| lo + (hi - lo) * i as f64 / (n - 1) as f64).collect();
     let cases = [
         ("geo_comsat line", geo.clone(), vec![angles.clone()], vec![span(0.0, 180.0, 400)]),

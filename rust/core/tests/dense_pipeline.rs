@@ -14,28 +14,14 @@ use flexcraft_core::{Description, ElementKind, Translation};
 #[path = "../../../benches/flat.rs"]
 mod flat;
 
+mod common;
+use common::every;
+
 /// Relative agreement asked of ω, and of k normwise per mode.
 const TOL: f64 = 1e-12;
 
 /// Backward error of a dense symmetric solve, in units of the largest ω².
 const ROUNDING: f64 = 64.0 * f64::EPSILON;
-
-/// Slot `slot` of every element of kind `kind`, each scaled by its own base
-/// value over the first's (so the swept value is the first element's).
-fn every(desc: &Description, kind: ElementKind, slot: usize) -> Option<(Target, f64)> {
-    let mut at = 0;
-    let (mut indices, mut scales, mut first) = (Vec::new(), Vec::new(), None);
-    for (j, k) in desc.kinds().iter().enumerate() {
-        let p = desc.element_params(j);
-        if *k == kind {
-            let v0 = *first.get_or_insert(p[slot]);
-            indices.push(at + slot);
-            scales.push(if v0 == 0.0 { 1.0 } else { p[slot] / v0 });
-        }
-        at += p.len();
-    }
-    Some((Target { name: format!("{}[*].{slot}", kind.name()), indices, scales }, first?))
-}
 
 /// The values a test sweeps a parameter over: a drive angle's degrees, or
 /// factors of its base value (kept inside the physical range: an inertia
