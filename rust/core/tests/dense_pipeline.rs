@@ -20,6 +20,10 @@ use common::every;
 /// Relative agreement asked of ω, and of k normwise per mode.
 const TOL: f64 = 1e-12;
 
+/// Points of the loop models' lines: enough for the swept elements' terms
+/// (a grid under 16 points rebuilds them).
+const LOOP_POINTS: usize = 16;
+
 /// Backward error of a dense symmetric solve, in units of the largest ω².
 const ROUNDING: f64 = 64.0 * f64::EPSILON;
 
@@ -175,11 +179,11 @@ fn axis_models_agree(name: &str, base: &Description, target: &Target, values: &[
     served
 }
 
-/// Every swept parameter of `desc` at seven points of its range: the loop's models.
+/// Every swept parameter of `desc` at `LOOP_POINTS` points of its range: the loop's models.
 fn axis_models_of(name: &str, desc: &Description) -> usize {
     let mut served = 0;
     for (target, v0, span, _) in parameters(desc) {
-        let values: Vec<f64> = (0..7).map(|i| span.at(v0, i as f64 / 6.0)).collect();
+        let values: Vec<f64> = (0..LOOP_POINTS).map(|i| span.at(v0, i as f64 / (LOOP_POINTS - 1) as f64)).collect();
         served += axis_models_agree(name, desc, &target, &values);
     }
     served
@@ -188,7 +192,7 @@ fn axis_models_of(name: &str, desc: &Description) -> usize {
 #[test]
 fn the_loop_models_of_every_example_equal_the_cold_solution() {
     for (name, desc) in bench_craft() {
-        let n = parameters(&desc).len() * 7 * 3;
+        let n = parameters(&desc).len() * LOOP_POINTS * 3;
         assert_eq!(axis_models_of(name, &desc), n, "{name}: every point by the pipeline");
     }
 }
@@ -206,8 +210,8 @@ fn the_loop_models_of_a_craft_with_a_free_hinge_equal_the_cold_solution() {
     let others: Vec<_> = parameters(&desc).into_iter().filter(|p| p.0.name != hinge.name).collect();
     assert!(!others.is_empty());
     for (target, v0, span, _) in others {
-        let values: Vec<f64> = (0..7).map(|i| span.at(v0, i as f64 / 6.0)).collect();
-        assert_eq!(axis_models_agree("free hinge", &desc, &target, &values), 7 * 3, "{}", target.name);
+        let values: Vec<f64> = (0..LOOP_POINTS).map(|i| span.at(v0, i as f64 / (LOOP_POINTS - 1) as f64)).collect();
+        assert_eq!(axis_models_agree("free hinge", &desc, &target, &values), LOOP_POINTS * 3, "{}", target.name);
     }
 }
 

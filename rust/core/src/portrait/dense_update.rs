@@ -28,6 +28,11 @@ use nalgebra::{DMatrix, Matrix6};
 /// (2^8 corners); an element touched by more is rebuilt per point.
 const MAX_BOX_DIMS: usize = 8;
 
+/// Fewest grid points for which terms are planned: planning a swept
+/// element's terms and proofs (20–30 µs a sweep on the benches' craft)
+/// costs about what rebuilding it costs at 10 points.
+const MIN_POINTS: usize = 16;
+
 /// The box of a sweep's values: each target's parameters and the range of
 /// its finite values (a non-finite value fails at its point before the
 /// assembly).
@@ -37,8 +42,16 @@ pub(super) struct Bounds<'a> {
 }
 
 impl<'a> Bounds<'a> {
+    /// The box of `grid`'s values; none (every swept element rebuilt) for a
+    /// grid of fewer than [`MIN_POINTS`] points.
     pub(super) fn new(targets: &'a [Target], grid: &Grid) -> Self {
-        let (Grid::Product(columns) | Grid::Points(columns)) = grid;
+        let (points, columns) = match grid {
+            Grid::Product(c) => (c.iter().map(Vec::len).product(), c),
+            Grid::Points(c) => (c.first().map_or(0, Vec::len), c),
+        };
+        if points < MIN_POINTS {
+            return Bounds { targets, ranges: vec![None; columns.len()] };
+        }
         let range = |c: &Vec<f64>| {
             let finite = c.iter().copied().filter(|v| v.is_finite());
             finite.fold(None, |r: Option<(f64, f64)>, v| Some(r.map_or((v, v), |(lo, hi)| (lo.min(v), hi.max(v)))))
