@@ -267,37 +267,50 @@ impl Assembly {
         w.expand.resize(self.swept.len(), None);
         w.re.resize(self.swept.len(), DMatrix::zeros(0, 0));
         for (s, sw) in self.swept.iter().enumerate() {
-            if let Some(u) = &sw.update {
+            let terms = sw.update.as_ref();
+            if let Some(u) = terms.filter(|u| u.proved) {
                 u.apply(ws.element_params(sw.j), &mut w.a, &mut w.b, &mut w.m, &mut w.k);
                 w.expand[s] = None;
                 continue;
             }
             let blocks = element_blocks_at(ws, sw.j, &sw.path)?;
             let p = &sw.place;
-            if super::same(&blocks.m_ee, &sw.base_m) && super::same(&blocks.k_ee, &sw.base_k) {
-                // Only the rigid couplings moved (a drive angle, a position): the
-                // condensation depends on m_ee and k_ee alone.
-                let re = &mut w.re[s];
-                if re.shape() != (6, sw.base.n_coords()) {
-                    *re = DMatrix::zeros(6, sw.base.n_coords());
+            // Only the rigid couplings moved (a drive angle, a position): the
+            // condensation depends on m_ee and k_ee alone.
+            let rigid = super::same(&blocks.m_ee, &sw.base_m) && super::same(&blocks.k_ee, &sw.base_k);
+            if rigid || Self::reorders(sw, &blocks, w) {
+                w.expand[s] = None;
+                if let Some(u) = terms {
+                    // The base's condensation holds: the terms, as at a point of
+                    // a proved sweep (a point's numbers do not depend on its grid).
+                    u.apply(ws.element_params(sw.j), &mut w.a, &mut w.b, &mut w.m, &mut w.k);
+                } else if rigid {
+                    let re = &mut w.re[s];
+                    if re.shape() != (6, sw.base.n_coords()) {
+                        *re = DMatrix::zeros(6, sw.base.n_coords());
+                    }
+                    re.gemm(1.0, &blocks.m_re, &sw.base.expand, 0.0);
+                    let c = &sw.base;
+                    let (a, b, m, k) = (&mut w.a, &mut w.b, &mut w.m, &mut w.k);
+                    scatter(p, nr, d, n, (&blocks.m_rr, re, &c.m_ee, &c.k_ee), a, b, m, k);
+                } else {
+                    let order = sw.order.as_deref().unwrap_or_default();
+                    scatter_reordered(p, nr, d, n, &blocks, order, &mut w.a, &mut w.b, &mut w.m, &mut w.k);
                 }
-                re.gemm(1.0, &blocks.m_re, &sw.base.expand, 0.0);
-                let c = &sw.base;
-                scatter(p, nr, d, n, (&blocks.m_rr, re, &c.m_ee, &c.k_ee), &mut w.a, &mut w.b, &mut w.m, &mut w.k);
-                w.expand[s] = None;
-                continue;
-            }
-            if Self::reorders(sw, &blocks, w) {
-                let order = sw.order.as_deref().unwrap_or_default();
-                scatter_reordered(p, nr, d, n, &blocks, order, &mut w.a, &mut w.b, &mut w.m, &mut w.k);
-                w.expand[s] = None;
                 continue;
             }
             let Some(c) = super::condense_for_modes(blocks, &sw.path).ok() else { return Ok(false) };
             if c.n_mech != p.nm || c.n_coords() - c.n_mech != p.ne || c.expand.nrows() != p.n_raw {
                 return Ok(false);
             }
-            scatter(p, nr, d, n, (&c.m_rr, &c.m_re, &c.m_ee, &c.k_ee), &mut w.a, &mut w.b, &mut w.m, &mut w.k);
+            if let Some(u) = terms.filter(|u| u.any_basis || c.expand == sw.base.expand) {
+                u.apply(ws.element_params(sw.j), &mut w.a, &mut w.b, &mut w.m, &mut w.k);
+                w.expand[s] = None;
+                continue;
+            }
+            // The constant blocks hold the terms' constant rigid block.
+            let m_rr = terms.map_or(c.m_rr, |u| c.m_rr - u.rigid);
+            scatter(p, nr, d, n, (&m_rr, &c.m_re, &c.m_ee, &c.k_ee), &mut w.a, &mut w.b, &mut w.m, &mut w.k);
             w.expand[s] = shapes.then(|| Expansion::of(&c.expand));
         }
         Ok(true)
@@ -318,7 +331,7 @@ impl Assembly {
 
     /// The paths of the swept elements rebuilt (and checked) at every point.
     pub(super) fn rebuilt(&self) -> impl Iterator<Item = &str> {
-        self.swept.iter().filter(|s| s.update.is_none()).map(|s| s.path.as_str())
+        self.swept.iter().filter(|s| !s.update.as_ref().is_some_and(|u| u.proved)).map(|s| s.path.as_str())
     }
 
     /// Every element's place and raw-coordinate expansion at the point `w`

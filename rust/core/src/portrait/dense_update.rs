@@ -28,11 +28,6 @@ use nalgebra::{DMatrix, Matrix6};
 /// (2^8 corners); an element touched by more is rebuilt per point.
 const MAX_BOX_DIMS: usize = 8;
 
-/// Fewest grid points for which terms are planned: planning a swept
-/// element's terms and proofs (20–30 µs a sweep on the benches' craft)
-/// costs about what rebuilding it costs at 10 points.
-const MIN_POINTS: usize = 16;
-
 /// The box of a sweep's values: each target's parameters and the range of
 /// its finite values (a non-finite value fails at its point before the
 /// assembly).
@@ -42,16 +37,8 @@ pub(super) struct Bounds<'a> {
 }
 
 impl<'a> Bounds<'a> {
-    /// The box of `grid`'s values; none (every swept element rebuilt) for a
-    /// grid of fewer than [`MIN_POINTS`] points.
     pub(super) fn new(targets: &'a [Target], grid: &Grid) -> Self {
-        let (points, columns) = match grid {
-            Grid::Product(c) => (c.iter().map(Vec::len).product(), c),
-            Grid::Points(c) => (c.first().map_or(0, Vec::len), c),
-        };
-        if points < MIN_POINTS {
-            return Bounds { targets, ranges: vec![None; columns.len()] };
-        }
+        let (Grid::Product(columns) | Grid::Points(columns)) = grid;
         let range = |c: &Vec<f64>| {
             let finite = c.iter().copied().filter(|v| v.is_finite());
             finite.fold(None, |r: Option<(f64, f64)>, v| Some(r.map_or((v, v), |(lo, hi)| (lo.min(v), hi.max(v)))))
@@ -59,9 +46,9 @@ impl<'a> Bounds<'a> {
         Bounds { targets, ranges: columns.iter().map(range).collect() }
     }
 
-    /// Element `j`'s swept slots and its parameters at every corner of the
-    /// box of the targets that set them.
-    fn corners(&self, desc: &Description, j: usize) -> Option<(Vec<usize>, Vec<Vec<f64>>)> {
+    /// Element `j`'s swept slots, and its parameters at every corner of the
+    /// box of the targets that set them (`None`: no box).
+    fn corners(&self, desc: &Description, j: usize) -> (Vec<usize>, Option<Vec<Vec<f64>>>) {
         let mut slots = Vec::new();
         let mut axes: Vec<Vec<(usize, f64)>> = Vec::new();
         let mut ranges = Vec::new();
@@ -75,12 +62,12 @@ impl<'a> Bounds<'a> {
             if !mine.is_empty() {
                 slots.extend(mine.iter().map(|m| m.0));
                 axes.push(mine);
-                ranges.push(self.ranges[t]?);
+                ranges.push(self.ranges[t]);
             }
         }
-        if axes.len() > MAX_BOX_DIMS {
-            return None;
-        }
+        let Some(ranges) = ranges.into_iter().collect::<Option<Vec<_>>>().filter(|_| axes.len() <= MAX_BOX_DIMS) else {
+            return (slots, None);
+        };
         let base = desc.element_params(j);
         let corners = (0..1usize << axes.len())
             .map(|c| {
@@ -92,7 +79,7 @@ impl<'a> Bounds<'a> {
                 p
             })
             .collect();
-        Some((slots, corners))
+        (slots, Some(corners))
     }
 }
 
@@ -120,6 +107,15 @@ struct Term {
 pub(super) struct Update {
     coefficients: Coefficients,
     terms: Vec<Term>,
+    /// Whether the element's checks and condensation are proved over the
+    /// sweep's box: no point needs them.
+    pub(super) proved: bool,
+    /// Whether the terms hold at a point whose own condensation has the
+    /// base's layout in another basis (swept masses alone on a Guyan
+    /// condensation); otherwise only where it is the base's.
+    pub(super) any_basis: bool,
+    /// The constant part's M_rr, in the constant blocks' rigid block.
+    pub(super) rigid: Matrix6<f64>,
 }
 
 /// The flat blocks' sizes: r (rigid), r' and the elastic set.
@@ -183,55 +179,56 @@ impl Update {
         flat: Flat<'_>,
     ) -> Option<Self> {
         let kind = desc.kinds()[j];
-        let (slots, corners) = bounds.corners(desc, j)?;
+        let (slots, corners) = bounds.corners(desc, j);
         let deps: Vec<Dependence> = slots.iter().map(|&s| slots::dependence(kind, s)).collect::<Option<_>>()?;
-        if !slots::proved(kind, &slots, &corners) {
-            return None;
-        }
         let (touches, constant, raw, coefficients) = raw_terms(desc, j, &slots, &deps)?;
         if constant.n_coords() != base.expand.nrows() {
             return None;
         }
+        let moves_condensation = touches.meets(Blocks::M_EE.union(Blocks::K_EE));
+        // A Guyan condensation holds the terms for swept masses alone.
+        let any_basis = order.is_none() && moves_condensation;
+        if any_basis && !masses_only(kind, &slots, touches, base) {
+            return None;
+        }
+        let corners = corners.filter(|c| slots::proved(kind, &slots, c));
         // Largest |coefficient| of each term over the box.
-        let reach: Vec<f64> = match &coefficients {
+        let reach: Option<Vec<f64>> = corners.as_ref().map(|corners| match &coefficients {
             Coefficients::Linear(s) => {
                 s.iter().map(|&s| corners.iter().fold(0.0f64, |r, p| r.max(p[s].abs()))).collect()
             }
             Coefficients::Turn(_) => vec![1.0; raw.len()],
-        };
-        if touches.meets(Blocks::M_EE.union(Blocks::K_EE)) {
-            // Only affine slots touch m_ee and k_ee: the blocks at each corner.
-            let Coefficients::Linear(swept) = &coefficients else { return None };
+        });
+        let mut proved = corners.is_some();
+        if let (Some(corners), Coefficients::Linear(swept), true) = (&corners, &coefficients, moves_condensation) {
+            // The blocks at each corner (only affine slots touch m_ee and k_ee).
             let at = |p: &[f64]| {
                 let parts: Vec<(f64, &ElementBlocks)> =
                     std::iter::once((1.0, &constant)).chain(swept.iter().map(|&s| p[s]).zip(&raw)).collect();
                 ElementBlocks::combination(&parts)
             };
             let at_corners: Vec<ElementBlocks> = corners.iter().map(|p| at(p)).collect();
-            let kept = match order {
+            proved = match order {
                 Some(order) => same_condensation(base, order, &constant, &raw, &at_corners, touches),
-                None => same_massless_part(base, kind, &slots, &at(desc.element_params(j)), &at_corners, touches),
+                None => same_massless_part(base, &at(desc.element_params(j)), &at_corners),
             };
-            if !kept {
-                return None;
-            }
         }
         let t = &base.expand;
         let cond = |x: &ElementBlocks, fill: Option<&Condensed>| Condensed4::of(x, t, touches, fill);
         let c = cond(&constant, Some(base));
         let terms: Vec<Term> = raw.iter().map(|x| cond(x, None).entries(place, dims)).collect();
         // No entry can overflow at a point: |C| + Σ_t max|f_t| |D_t| bounded.
-        let mut bound = Term::default();
-        bound.extend_abs(&c.entries(place, dims), 1.0);
-        for (term, r) in terms.iter().zip(&reach) {
-            bound.extend_abs(term, *r);
-        }
-        if !bound.lists().iter().all(|l| l.iter().all(|e| e.1 < f64::MAX / 4.0)) {
-            return None;
+        if let Some(reach) = reach.filter(|_| proved) {
+            let mut bound = Term::default();
+            bound.extend_abs(&c.entries(place, dims), 1.0);
+            for (term, r) in terms.iter().zip(&reach) {
+                bound.extend_abs(term, *r);
+            }
+            proved = bound.lists().iter().all(|l| l.iter().all(|e| e.1 < f64::MAX / 4.0));
         }
         let Flat { a, b, m, k } = flat;
         scatter(place, dims.nr, dims.d, dims.n, (&c.m_rr, &c.m_re, &c.m_ee, &c.k_ee), a, b, m, k);
-        Some(Update { coefficients, terms })
+        Some(Update { coefficients, terms, proved, any_basis, rigid: c.m_rr })
     }
 }
 
@@ -330,6 +327,18 @@ fn same_condensation(
     true
 }
 
+/// Whether the swept `slots` are masses alone (Gram terms SᵀS, checked
+/// `> 0`, not touching K) of an element without closed-form flexibility.
+fn masses_only(kind: ElementKind, slots: &[usize], touches: Blocks, base: &Condensed) -> bool {
+    let masses = slots.iter().all(|&s| {
+        matches!(
+            slots::dependence(kind, s),
+            Some(Dependence::Linear { touches: t, check: slots::Check::Positive }) if !t.meets(Blocks::K_EE)
+        )
+    });
+    masses && !touches.meets(Blocks::K_EE) && base.flexibility.is_none()
+}
+
 /// Whether the base condensation T = Q − N Z (massless combinations N
 /// following the massive ones Q through the stiffness, Guyan) stays valid
 /// over the box, for swept masses alone: K and the free coordinates are as
@@ -340,23 +349,7 @@ fn same_condensation(
 /// max λ_max at the corners. The element's condensed blocks are then
 /// TᵀX T in the base's coordinates (the general route's own T at the point
 /// spans the same space: the same modes and shapes).
-fn same_massless_part(
-    base: &Condensed,
-    kind: ElementKind,
-    slots: &[usize],
-    at_base: &ElementBlocks,
-    at_corners: &[ElementBlocks],
-    touches: Blocks,
-) -> bool {
-    let masses_only = slots.iter().all(|&s| {
-        matches!(
-            slots::dependence(kind, s),
-            Some(Dependence::Linear { touches: t, check: slots::Check::Positive }) if !t.meets(Blocks::K_EE)
-        )
-    });
-    if !masses_only || touches.meets(Blocks::K_EE) || base.flexibility.is_some() {
-        return false;
-    }
+fn same_massless_part(base: &Condensed, at_base: &ElementBlocks, at_corners: &[ElementBlocks]) -> bool {
     let Ok((mu, v)) = sym_eigen(&at_base.m_ee, "mass matrix") else { return false };
     if mu.is_empty() {
         return false;
@@ -485,8 +478,28 @@ mod tests {
         Description::from_parts(Translation::Free, kinds, &[&hub, &panel, &platform, &hinged]).expect("craft")
     }
 
+    /// An element's raw blocks from its terms at parameters `p`.
+    fn from_terms(
+        constant: &ElementBlocks,
+        raw: &[ElementBlocks],
+        coefficients: &Coefficients,
+        p: &[f64],
+    ) -> ElementBlocks {
+        let f: Vec<f64> = match coefficients {
+            Coefficients::Linear(s) => s.iter().map(|&s| p[s]).collect(),
+            Coefficients::Turn(s) => {
+                let g = p[*s].to_radians();
+                let (c, sn) = (g.cos(), g.sin());
+                vec![c, sn, c * c, c * sn, sn * sn]
+            }
+        };
+        let parts: Vec<(f64, &ElementBlocks)> =
+            std::iter::once((1.0, constant)).chain(f.into_iter().zip(raw)).collect();
+        ElementBlocks::combination(&parts)
+    }
+
     #[test]
-    fn updates_equal_the_rebuilt_elements_over_long_lines() {
+    fn terms_equal_the_rebuilt_element_and_a_point_does_not_depend_on_its_grid() {
         let desc = craft();
         let mut lines = 0;
         for j in 0..desc.kinds().len() {
@@ -502,44 +515,55 @@ mod tests {
                     .map(|i| i as f64 / 399.0)
                     .map(|t| if turn { 360.0 * t } else { v0 * (0.9 + 0.2 * t) })
                     .collect();
-                let targets = vec![Target { name: "t".into(), indices: vec![at + slot], scales: vec![1.0] }];
-                let opts = PortraitOptions { solver: Solver::Dense, ..PortraitOptions::default() };
-                let sweep = Sweep::new(desc.clone(), targets.clone(), Grid::Product(vec![values.clone()]), opts)
-                    .expect("sweep");
-                let fast = &sweep.dense.as_ref().expect("dense route").asm;
-                // The solar panel's massless combination makes its condensation
-                // more than a reordering: its springs are rebuilt, its masses
-                // updated in the base's condensed coordinates, a basis other
-                // than the one the rebuilt element's condensation picks (the
-                // pipeline's tests compare their modes with the cold solve).
-                let solar = kind == ElementKind::SolarPanel && !turn;
-                let spring = matches!(dep, Dependence::Linear { touches, .. } if touches == Blocks::K_EE);
-                let updated = !(solar && spring);
                 let what = format!("{} slot {slot}", desc.path(j));
-                assert_eq!(fast.rebuilt().count(), usize::from(!updated), "{what}");
-                if solar {
-                    continue;
-                }
-                let none = Bounds { targets: &targets, ranges: vec![None] };
-                let slow = Assembly::new(&sweep.base, &sweep.cache, &sweep.base_swept, &none);
-                assert_eq!(slow.rebuilt().count(), 1, "{what}");
+                // The terms against the element's own builder, every block.
+                let (_, constant, raw, coefficients) = raw_terms(&desc, j, &[slot], &[dep]).expect("terms");
                 let mut ws = desc.clone();
-                let (mut wf, mut wr) = (AssemblyWork::default(), AssemblyWork::default());
                 for &v in &values {
                     ws.set(at + slot, v).expect("finite");
-                    assert!(fast.assemble(&ws, &mut wf, false).expect("valid"), "{what}");
-                    assert!(slow.assemble(&ws, &mut wr, false).expect("valid"), "{what}");
-                    for (x, y) in [(&wf.a, &wr.a), (&wf.b, &wr.b), (&wf.m, &wr.m), (&wf.k, &wr.k)] {
+                    let built = crate::elements::element_blocks(&ws, j).expect("valid");
+                    let mine = from_terms(&constant, &raw, &coefficients, ws.element_params(j));
+                    let pairs = [
+                        (mine.m_rr.as_slice(), built.m_rr.as_slice()),
+                        (mine.m_re.as_slice(), built.m_re.as_slice()),
+                        (mine.m_ee.as_slice(), built.m_ee.as_slice()),
+                        (mine.k_ee.as_slice(), built.k_ee.as_slice()),
+                    ];
+                    for (x, y) in pairs {
                         let scale = y.iter().fold(0.0f64, |s, v| s.max(v.abs()));
                         let err = x.iter().zip(y).fold(0.0f64, |e, (a, b)| e.max((a - b).abs()));
                         assert!(err <= 16.0 * f64::EPSILON * scale, "{what} = {v}: {err:e} of {scale:e}");
                     }
                 }
+                // A proved sweep and one without a box (each point checked)
+                // assemble the same numbers.
+                let targets = vec![Target { name: "t".into(), indices: vec![at + slot], scales: vec![1.0] }];
+                let opts = PortraitOptions { solver: Solver::Dense, ..PortraitOptions::default() };
+                let sweep = Sweep::new(desc.clone(), targets.clone(), Grid::Product(vec![values.clone()]), opts)
+                    .expect("sweep");
+                let proved = &sweep.dense.as_ref().expect("dense route").asm;
+                // A solar panel's springs move its Guyan condensation: rebuilt.
+                let spring = matches!(dep, Dependence::Linear { touches, .. } if touches == Blocks::K_EE);
+                let updated = !(kind == ElementKind::SolarPanel && spring);
+                assert_eq!(proved.rebuilt().count(), usize::from(!updated), "{what}");
+                let none = Bounds { targets: &targets, ranges: vec![None] };
+                let checked = Assembly::new(&sweep.base, &sweep.cache, &sweep.base_swept, &none);
+                assert_eq!(checked.rebuilt().count(), 1, "{what}");
+                let (mut wp, mut wc) = (AssemblyWork::default(), AssemblyWork::default());
+                for &v in &values {
+                    ws.set(at + slot, v).expect("finite");
+                    assert!(proved.assemble(&ws, &mut wp, false).expect("valid"), "{what}");
+                    assert!(checked.assemble(&ws, &mut wc, false).expect("valid"), "{what}");
+                    if updated {
+                        assert!(wp.a == wc.a && wp.b == wc.b && wp.m == wc.m && wp.k == wc.k, "{what} = {v}");
+                    }
+                }
                 lines += 1;
             }
         }
-        // Hub mass and 3 moments, drive angle, platform bending, torsion, mass,
-        // 3 moments, hinged panel mass, 3 moments, stiffness.
-        assert_eq!(lines, 4 + 1 + 6 + 5);
+        // Hub mass and 3 moments, drive angle, solar masses and springs (7),
+        // platform bending, torsion, mass and 3 moments, hinged panel mass, 3
+        // moments and stiffness.
+        assert_eq!(lines, 4 + 1 + 7 + 6 + 5);
     }
 }
