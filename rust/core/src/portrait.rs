@@ -437,9 +437,9 @@ impl Sweep {
     /// precomputed terms is not proved valid over the whole grid (a slot
     /// whose dependence the element does not declare, a check that does not
     /// hold at a corner of the box of swept values, a condensation that could
-    /// change inside it), and every swept element of a grid too small to
-    /// repay planning the terms (under 16 points). Empty on the structured
-    /// route.
+    /// change inside it). Such an element still takes its terms at a point
+    /// whose own condensation is the base's, so that a point's numbers do
+    /// not depend on its grid. Empty on the structured route.
     pub fn rebuilt_elements(&self) -> Vec<&str> {
         self.dense.as_ref().map(|p| p.asm.rebuilt().collect()).unwrap_or_default()
     }

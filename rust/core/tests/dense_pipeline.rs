@@ -20,9 +20,8 @@ use common::every;
 /// Relative agreement asked of ω, and of k normwise per mode.
 const TOL: f64 = 1e-12;
 
-/// Points of the loop models' lines: enough for the swept elements' terms
-/// (a grid under 16 points rebuilds them).
-const LOOP_POINTS: usize = 16;
+/// Points of the loop models' lines.
+const LOOP_POINTS: usize = 7;
 
 /// Backward error of a dense symmetric solve, in units of the largest ω².
 const ROUNDING: f64 = 64.0 * f64::EPSILON;

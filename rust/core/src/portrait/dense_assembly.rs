@@ -7,12 +7,12 @@
 
 use super::dense_update::{Bounds, Dims, Flat, Update};
 use super::kernels::{cholesky_in_place, lower_inverse};
-use super::layout::{Expansion, Place};
+use super::layout::{scatter, scatter_with, Expansion, Place};
 use crate::condense::{Condensed, MASSLESS_TOL};
 use crate::description::Description;
 use crate::elements::{element_blocks_at, ElementBlocks};
 use crate::error::Result;
-use nalgebra::{DMatrix, Matrix6};
+use nalgebra::DMatrix;
 
 /// A swept element: its place, base blocks and base condensation.
 #[derive(Debug, Clone)]
@@ -66,30 +66,6 @@ fn surely_massive(m: &DMatrix<f64>, l: &mut Vec<f64>, inv: &mut Vec<f64>, rdiag:
     1.0 / inv2 > MASSLESS_TOL * trace
 }
 
-/// An element's condensed blocks: M_rr, M_re (6 × n_c), M_ee and K_ee over
-/// [mechanisms, elastic].
-type Blocks<'a> = (&'a Matrix6<f64>, &'a DMatrix<f64>, &'a DMatrix<f64>, &'a DMatrix<f64>);
-
-/// Scatter an element's condensed blocks into A, B, M_ee, K_ee at `p`
-/// (M_rr added to A's rigid block, the element's own entries set).
-#[allow(clippy::too_many_arguments)]
-pub(super) fn scatter(
-    p: &Place,
-    nr: usize,
-    d: usize,
-    n: usize,
-    (m_rr, m_re, m_ee, k_ee): Blocks<'_>,
-    a: &mut [f64],
-    b: &mut [f64],
-    m: &mut [f64],
-    k: &mut [f64],
-) {
-    fn at(x: &DMatrix<f64>) -> impl Fn(usize, usize) -> f64 + '_ {
-        move |r, c| x[(r, c)]
-    }
-    scatter_with(p, nr, d, n, m_rr, (at(m_re), at(m_ee), at(k_ee)), a, b, m, k);
-}
-
 /// [`scatter`] of an element whose condensation reorders its raw coordinates:
 /// condensed coordinate c is raw coordinate `order[c]` (M_ee and K_ee
 /// symmetrised, as a condensation gives them).
@@ -111,49 +87,6 @@ fn scatter_reordered(
     }
     let re = |r: usize, c: usize| blocks.m_re[(r, order[c])];
     scatter_with(p, nr, d, n, &blocks.m_rr, (re, sym(&blocks.m_ee, order), sym(&blocks.k_ee, order)), a, b, m, k);
-}
-
-/// [`scatter`] with M_re, M_ee and K_ee read through accessors (row, column).
-#[allow(clippy::too_many_arguments)]
-fn scatter_with(
-    p: &Place,
-    nr: usize,
-    d: usize,
-    n: usize,
-    m_rr: &Matrix6<f64>,
-    (m_re, m_ee, k_ee): (impl Fn(usize, usize) -> f64, impl Fn(usize, usize) -> f64, impl Fn(usize, usize) -> f64),
-    a: &mut [f64],
-    b: &mut [f64],
-    m: &mut [f64],
-    k: &mut [f64],
-) {
-    for col in 0..nr {
-        for row in 0..nr {
-            a[row + col * d] += m_rr[(row, col)];
-        }
-    }
-    for i in 0..p.nm {
-        for row in 0..nr {
-            a[row + (p.om + i) * d] = m_re(row, i);
-            a[p.om + i + row * d] = m_re(row, i);
-        }
-        for i2 in 0..p.nm {
-            a[p.om + i2 + (p.om + i) * d] = m_ee(i2, i);
-        }
-    }
-    for e in 0..p.ne {
-        let col = p.oe + e;
-        for row in 0..nr {
-            b[row + col * d] = m_re(row, p.nm + e);
-        }
-        for i in 0..p.nm {
-            b[p.om + i + col * d] = m_ee(i, p.nm + e);
-        }
-        for e2 in 0..p.ne {
-            m[p.oe + e2 + col * n] = m_ee(p.nm + e2, p.nm + e);
-            k[p.oe + e2 + col * n] = k_ee(p.nm + e2, p.nm + e);
-        }
-    }
 }
 
 /// The sweep-constant part of the assembly.

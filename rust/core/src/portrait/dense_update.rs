@@ -13,8 +13,7 @@
 //! point adds f_t D_t over the entries each term touches, and neither builds
 //! the element nor checks, allocates or formats anything.
 
-use super::dense_assembly::scatter;
-use super::layout::Place;
+use super::layout::{scatter, Place};
 use super::{Grid, Target};
 use crate::condense::{Condensed, MASSLESS_TOL};
 use crate::description::{Description, ElementKind};

@@ -1,8 +1,8 @@
 //! The coordinate layout of the dense route's condensed elements: where each
-//! sits in the partitioned blocks and how its condensed coordinates expand to
-//! its raw ones.
+//! sits in the partitioned blocks (and its blocks scattered there) and how its
+//! condensed coordinates expand to its raw ones.
 
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, Matrix6};
 
 /// Where an element's condensed coordinates sit: mechanism offset in r' and
 /// count, elastic offset and count, raw offset and count.
@@ -52,6 +52,73 @@ impl Expansion {
         }
         if !self.0.is_empty() {
             out[row] = mech + elastic;
+        }
+    }
+}
+
+/// An element's condensed blocks: M_rr, M_re (6 × n_c), M_ee and K_ee over
+/// [mechanisms, elastic].
+type Blocks<'a> = (&'a Matrix6<f64>, &'a DMatrix<f64>, &'a DMatrix<f64>, &'a DMatrix<f64>);
+
+/// Scatter an element's condensed blocks into A, B, M_ee, K_ee at `p`
+/// (M_rr added to A's rigid block, the element's own entries set).
+#[allow(clippy::too_many_arguments)]
+pub(super) fn scatter(
+    p: &Place,
+    nr: usize,
+    d: usize,
+    n: usize,
+    (m_rr, m_re, m_ee, k_ee): Blocks<'_>,
+    a: &mut [f64],
+    b: &mut [f64],
+    m: &mut [f64],
+    k: &mut [f64],
+) {
+    fn at(x: &DMatrix<f64>) -> impl Fn(usize, usize) -> f64 + '_ {
+        move |r, c| x[(r, c)]
+    }
+    scatter_with(p, nr, d, n, m_rr, (at(m_re), at(m_ee), at(k_ee)), a, b, m, k);
+}
+
+/// [`scatter`] with M_re, M_ee and K_ee read through accessors (row, column).
+#[allow(clippy::too_many_arguments)]
+pub(super) fn scatter_with(
+    p: &Place,
+    nr: usize,
+    d: usize,
+    n: usize,
+    m_rr: &Matrix6<f64>,
+    (m_re, m_ee, k_ee): (impl Fn(usize, usize) -> f64, impl Fn(usize, usize) -> f64, impl Fn(usize, usize) -> f64),
+    a: &mut [f64],
+    b: &mut [f64],
+    m: &mut [f64],
+    k: &mut [f64],
+) {
+    for col in 0..nr {
+        for row in 0..nr {
+            a[row + col * d] += m_rr[(row, col)];
+        }
+    }
+    for i in 0..p.nm {
+        for row in 0..nr {
+            a[row + (p.om + i) * d] = m_re(row, i);
+            a[p.om + i + row * d] = m_re(row, i);
+        }
+        for i2 in 0..p.nm {
+            a[p.om + i2 + (p.om + i) * d] = m_ee(i2, i);
+        }
+    }
+    for e in 0..p.ne {
+        let col = p.oe + e;
+        for row in 0..nr {
+            b[row + col * d] = m_re(row, p.nm + e);
+        }
+        for i in 0..p.nm {
+            b[p.om + i + col * d] = m_ee(i, p.nm + e);
+        }
+        for e2 in 0..p.ne {
+            m[p.oe + e2 + col * n] = m_ee(p.nm + e2, p.nm + e);
+            k[p.oe + e2 + col * n] = k_ee(p.nm + e2, p.nm + e);
         }
     }
 }
