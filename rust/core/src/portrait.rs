@@ -28,6 +28,7 @@ mod dense_shapes;
 mod dense_update;
 mod extract;
 mod kernels;
+mod lanes;
 // The eigen stage's lane kernels: public only for their bench (benches/lanes_eigen.rs).
 #[doc(hidden)]
 pub mod lanes_eigen;
@@ -50,6 +51,7 @@ use crate::modal::{ModalOptions, ModalSolution};
 use crate::structured::{self, Continuation, ElementCache, Solver, StructuredOptions};
 use dense::{DensePlan, DenseWork};
 use extract::Criteria;
+use lanes::LANES;
 use nalgebra::DMatrix;
 use rayon::prelude::*;
 use rows::{split, Row};
@@ -506,32 +508,84 @@ impl Sweep {
         CoreError::AtPoint { source: Box::new(err), index: g, values }
     }
 
-    /// The point visited at position `i`, grid point `g`: ω, k (and the raw
-    /// shapes when tracking) into the worker's buffers.
-    fn solve(&self, w: &mut Worker, i: usize, g: usize) -> Result<()> {
+    /// Set every target's value at grid point `g` in `ws`.
+    fn set_values(&self, ws: &mut Description, g: usize) -> Result<()> {
         for (t, target) in self.targets.iter().enumerate() {
             let v = self.value(g, t);
             for (&j, &s) in target.indices.iter().zip(&target.scales) {
-                w.ws.set(j, s * v)?;
+                ws.set(j, s * v)?;
             }
         }
-        // Points continue the worker's previous one along a grid line.
+        Ok(())
+    }
+
+    /// Record that `w` visits position `i` next: points continue the worker's
+    /// previous one along a grid line.
+    fn visit(&self, w: &mut Worker, i: usize) {
         let line = self.shape[*self.order.last().unwrap_or(&0)];
         if w.last.is_none_or(|l| l + 1 != i) || i.is_multiple_of(line) {
             w.cont.clear();
         }
         w.last = Some(i);
-        let tracked = self.opts.track.is_some();
-        if let Some(plan) = &self.dense {
-            if plan.solve(&w.ws, &mut w.dense, &self.opts.axes, tracked)? {
-                w.stats.dense += 1;
-                return Ok(());
-            }
-            w.stats.general += 1;
-            return self.solve_general(w, g, plan.n_raw());
+    }
+
+    /// The points visited at `group` (consecutive positions: [`LANES`] of
+    /// them or one) on `w`, in order: each point's ω, k (and raw shapes when
+    /// tracking) into the worker's buffers, then `done(w, i)`. On the dense
+    /// route the points go through the reduction and eigen stages together,
+    /// one per lane. Stops at the first failing point: its position and error.
+    fn solve_group(
+        &self,
+        w: &mut Worker,
+        group: Range<usize>,
+        done: &mut impl FnMut(&mut Worker, usize),
+    ) -> std::result::Result<(), (usize, CoreError)> {
+        match &self.dense {
+            Some(plan) if group.len() == LANES => self.solve_lanes::<LANES>(plan, w, group.start, done),
+            Some(plan) => group.into_iter().try_for_each(|i| self.solve_lanes::<1>(plan, w, i, done)),
+            None => group.into_iter().try_for_each(|i| {
+                let g = self.grid_index(i);
+                self.visit(w, i);
+                w.stats.general += 1;
+                self.set_values(&mut w.ws, g).and_then(|()| self.solve_general(w, g, 0)).map_err(|e| (i, self.at_point(e, g)))?;
+                done(w, i);
+                Ok(())
+            }),
         }
-        w.stats.general += 1;
-        self.solve_general(w, g, 0)
+    }
+
+    /// [`Sweep::solve_group`] of the L points from position `start` on the
+    /// dense route: each assembled into its lane, the group reduced and
+    /// decomposed at once, then each extracted in order, or solved by the
+    /// general route where the pipeline hands it back. A point whose assembly
+    /// fails reports its error in its turn, after the points before it.
+    fn solve_lanes<const L: usize>(
+        &self,
+        plan: &DensePlan,
+        w: &mut Worker,
+        start: usize,
+        done: &mut impl FnMut(&mut Worker, usize),
+    ) -> std::result::Result<(), (usize, CoreError)> {
+        let tracked = self.opts.track.is_some();
+        let grid: [usize; L] = std::array::from_fn(|l| self.grid_index(start + l));
+        let assembled: [Result<bool>; L] = std::array::from_fn(|l| {
+            self.set_values(&mut w.ws, grid[l]).and_then(|()| plan.assemble(&w.ws, &mut w.dense, l, tracked))
+        });
+        let ok = plan.decompose::<L>(&mut w.dense, std::array::from_fn(|l| matches!(assembled[l], Ok(true))), tracked);
+        for (l, pre) in assembled.into_iter().enumerate() {
+            let (i, g) = (start + l, grid[l]);
+            self.visit(w, i);
+            let at = |e| (i, self.at_point(e, g));
+            pre.map_err(at)?;
+            if ok[l] && plan.extract::<L>(&mut w.dense, l, &self.opts.axes, tracked) {
+                w.stats.dense += 1;
+            } else {
+                w.stats.general += 1;
+                self.set_values(&mut w.ws, g).and_then(|()| self.solve_general(w, g, plan.n_raw())).map_err(at)?;
+            }
+            done(w, i);
+        }
+        Ok(())
     }
 
     /// [`Sweep::solve`] by the general modal solution, into the same buffers.
@@ -616,9 +670,8 @@ impl Sweep {
         let mut carry = Carry::default();
         let mut w = self.workers_for(std::slice::from_ref(&range), &mut carry).remove(0);
         w.dense.timing = Some([0.0; 4]);
-        for i in range {
-            let g = self.grid_index(i);
-            self.solve(&mut w, i, g).map_err(|e| self.at_point(e, g))?;
+        for group in groups(range) {
+            self.solve_group(&mut w, group, &mut |_, _| {}).map_err(|(_, e)| e)?;
         }
         let [assembly, reduction, eigen, extraction] = w.dense.timing.unwrap_or_default();
         Ok(Breakdown { assembly, reduction, eigen, extraction, stats: w.stats })
@@ -672,14 +725,12 @@ impl Sweep {
                 .zip(jobs)
                 .filter_map(|((seg, w), rows)| {
                     // A segment stops at its first failing point.
-                    for (i, row) in seg.zip(rows) {
-                        let g = self.grid_index(i);
-                        match self.solve(w, i, g) {
-                            Ok(()) => self.extract(&w.dense.omega, &w.dense.k_out, None, row),
-                            Err(e) => return Some((i, self.at_point(e, g))),
-                        }
-                    }
-                    None
+                    let mut rows = rows.into_iter();
+                    let mut done = |w: &mut Worker, _| {
+                        let row = rows.next().expect("a row per point");
+                        self.extract(&w.dense.omega, &w.dense.k_out, None, row);
+                    };
+                    groups(seg).try_for_each(|group| self.solve_group(w, group, &mut done)).err()
                 })
                 .min_by_key(|(i, _)| *i);
             carry.workers = workers;
@@ -697,11 +748,8 @@ impl Sweep {
             .zip(workers.par_iter_mut())
             .zip(steps.split(&segments))
             .filter_map(|((seg, w), mut out)| {
-                for (o, i) in seg.clone().enumerate() {
-                    let g = self.grid_index(i);
-                    if let Err(e) = self.solve(w, i, g) {
-                        return Some((i, self.at_point(e, g)));
-                    }
+                let mut done = |w: &mut Worker, i: usize| {
+                    let o = i - seg.start;
                     let d = &mut w.dense;
                     out.omega(o).copy_from_slice(&d.omega);
                     out.k(o).copy_from_slice(&d.k_out);
@@ -720,8 +768,8 @@ impl Sweep {
                         out.matched[o] = true;
                     }
                     std::mem::swap(&mut tr.prev, &mut d.shapes);
-                }
-                None
+                };
+                groups(seg.clone()).try_for_each(|group| self.solve_group(w, group, &mut done)).err()
             })
             .min_by_key(|(i, _)| *i);
         if let Some((_, e)) = failed {
@@ -820,6 +868,13 @@ const SEGMENTS_PER_THREAD: usize = 4;
 fn segments(range: Range<usize>, parts: usize) -> Vec<Range<usize>> {
     let (len, parts) = (range.len(), parts.clamp(1, range.len().max(1)));
     (0..parts).map(|j| range.start + j * len / parts..range.start + (j + 1) * len / parts).collect()
+}
+
+/// A segment's groups of points: runs of [`LANES`] consecutive positions,
+/// then the rest one by one.
+fn groups(seg: Range<usize>) -> impl Iterator<Item = Range<usize>> {
+    let full = seg.start + seg.len() / LANES * LANES;
+    (seg.start..full).step_by(LANES).map(|s| s..s + LANES).chain((full..seg.end).map(|i| i..i + 1))
 }
 
 /// Relative size below which two element blocks count as the same matrix: a

@@ -1,113 +1,227 @@
-//! Small dense kernels of the per-point dense route on flat column-major
-//! buffers (entry (i, j) of an r-row matrix at `i + j * r`), allocated once per
-//! worker: a sweep point calls them on the same buffers again and again.
+//! Small dense kernels of the dense route's reduction on lane-interleaved
+//! column-major buffers: entry (i, j) of an r-row matrix at `i + j * r`, each
+//! entry an array of L lanes, lane l holding point l of a group
+//! ([`super::lanes`]; L = 1 is a single point). Per lane every kernel performs
+//! the same floating-point operations in the same order whatever L is and
+//! whatever the other lanes hold (a per-lane branch is a select that leaves a
+//! lane untouched, no fused multiply-add), so a point's result does not depend
+//! on the group it is solved in. Everything is `#[inline(always)]`: the lanes
+//! compile into the caller's vector instructions.
+
+/// Lane-wise x ← x − s y over a column.
+#[inline(always)]
+fn sub_scaled<const L: usize>(x: &mut [[f64; L]], s: &[f64; L], y: &[[f64; L]]) {
+    for (xi, yi) in x.iter_mut().zip(y) {
+        for l in 0..L {
+            xi[l] -= s[l] * yi[l];
+        }
+    }
+}
+
+/// Lane-wise x ← x + s y over a column.
+#[inline(always)]
+fn add_scaled<const L: usize>(x: &mut [[f64; L]], s: &[f64; L], y: &[[f64; L]]) {
+    for (xi, yi) in x.iter_mut().zip(y) {
+        for l in 0..L {
+            xi[l] += s[l] * yi[l];
+        }
+    }
+}
+
+/// [`add_scaled`] in the lanes where s ≠ 0 only (the others untouched: a
+/// sparse operand's zeros skipped as a scalar loop would skip them).
+#[inline(always)]
+fn add_scaled_nonzero<const L: usize>(x: &mut [[f64; L]], s: &[f64; L], y: &[[f64; L]]) {
+    let live = s.map(|v| v != 0.0);
+    if !live.contains(&true) {
+        return;
+    }
+    for (xi, yi) in x.iter_mut().zip(y) {
+        for l in 0..L {
+            let t = xi[l] + s[l] * yi[l];
+            xi[l] = if live[l] { t } else { xi[l] };
+        }
+    }
+}
+
+/// Lane-wise x ← r x over a column.
+#[inline(always)]
+fn scale<const L: usize>(x: &mut [[f64; L]], r: &[f64; L]) {
+    for xi in x {
+        for l in 0..L {
+            xi[l] *= r[l];
+        }
+    }
+}
 
 /// Cholesky factor L (A = L Lᵀ) of the n × n symmetric `a` in place, from its
 /// lower triangle (the strict upper triangle is left as it was), and the
 /// reciprocals of L's diagonal into `rdiag` (the solves multiply by them: a
-/// division per entry costs more than the rest of a solve at these sizes);
-/// false if A is not positive definite. Left-looking, so that every update is
-/// a contiguous column.
-pub(super) fn cholesky_in_place(a: &mut [f64], n: usize, rdiag: &mut [f64]) -> bool {
+/// division per entry costs more than the rest of a solve at these sizes).
+/// A lane whose pivot is not positive and finite is marked false in `ok` and
+/// goes on with pivot 1 (its results are meaningless, the other lanes'
+/// unaffected). Left-looking, so that every update is a contiguous column.
+#[inline(always)]
+pub(super) fn cholesky<const L: usize>(a: &mut [[f64; L]], n: usize, rdiag: &mut [[f64; L]], ok: &mut [bool; L]) {
     for j in 0..n {
         let (done, rest) = a.split_at_mut(j * n);
         let col = &mut rest[j..n];
         for k in 0..j {
             let lk = &done[k * n + j..(k + 1) * n];
-            let s = lk[0];
-            for (x, l) in col.iter_mut().zip(lk) {
-                *x -= s * l;
-            }
+            sub_scaled(col, &lk[0], lk);
         }
-        let pivot = col[0];
-        if !(pivot > 0.0 && pivot.is_finite()) {
-            return false;
+        let mut r = [0.0; L];
+        for l in 0..L {
+            let pivot = col[0][l];
+            let good = pivot > 0.0 && pivot.is_finite();
+            ok[l] &= good;
+            let ljj = if good { pivot } else { 1.0 }.sqrt();
+            col[0][l] = ljj;
+            r[l] = 1.0 / ljj;
         }
-        let ljj = pivot.sqrt();
-        let r = 1.0 / ljj;
-        col[0] = ljj;
-        for x in &mut col[1..] {
-            *x *= r;
-        }
+        scale(&mut col[1..], &r);
         rdiag[j] = r;
     }
-    true
 }
 
 /// `xt` ← (A⁻¹ X)ᵀ for `xt` = Xᵀ (cols × n, column-major: column k is row k
-/// of X) and A = L Lᵀ (n × n), `l` and `rdiag` from [`cholesky_in_place`]: the
+/// of X) and A = L Lᵀ (n × n), `l` and `rdiag` from [`cholesky`]: the
 /// substitutions' row operations on X are contiguous columns of `xt`, of
 /// length cols, where a solve per column of X would run chains of length n.
-pub(super) fn cholesky_solve_transposed(l: &[f64], rdiag: &[f64], n: usize, xt: &mut [f64], cols: usize) {
+#[inline(always)]
+pub(super) fn cholesky_solve_transposed<const L: usize>(
+    l: &[[f64; L]],
+    rdiag: &[[f64; L]],
+    n: usize,
+    xt: &mut [[f64; L]],
+    cols: usize,
+) {
     for j in 0..n {
         let (done, rest) = xt.split_at_mut(j * cols);
         let xj = &mut rest[..cols];
         for (k, xk) in done.chunks_exact(cols).enumerate() {
-            let s = l[j + k * n];
-            xj.iter_mut().zip(xk).for_each(|(x, y)| *x -= s * y);
+            sub_scaled(xj, &l[j + k * n], xk);
         }
-        let r = rdiag[j];
-        xj.iter_mut().for_each(|x| *x *= r);
+        scale(xj, &rdiag[j]);
     }
     for j in (0..n).rev() {
         let (head, later) = xt.split_at_mut((j + 1) * cols);
         let xj = &mut head[j * cols..];
         for (k, xk) in later.chunks_exact(cols).enumerate() {
-            let s = l[j + 1 + k + j * n];
-            xj.iter_mut().zip(xk).for_each(|(x, y)| *x -= s * y);
+            sub_scaled(xj, &l[j + 1 + k + j * n], xk);
         }
-        let r = rdiag[j];
-        xj.iter_mut().for_each(|x| *x *= r);
+        scale(xj, &rdiag[j]);
     }
 }
 
 /// `inv` ← L⁻¹ (lower triangular, zero above the diagonal) for the lower
 /// triangular n × n `l` with the reciprocals `rdiag` of its diagonal.
-pub(super) fn lower_inverse(l: &[f64], rdiag: &[f64], n: usize, inv: &mut [f64]) {
-    inv.fill(0.0);
+#[inline(always)]
+pub(super) fn invert_lower<const L: usize>(l: &[[f64; L]], rdiag: &[[f64; L]], n: usize, inv: &mut [[f64; L]]) {
+    inv.fill([0.0; L]);
     for j in 0..n {
         let col = &mut inv[j * n..(j + 1) * n];
-        col[j] = 1.0;
+        col[j] = [1.0; L];
         for k in j..n {
-            let v = col[k] * rdiag[k];
-            col[k] = v;
-            for (xi, lik) in col[k + 1..].iter_mut().zip(&l[k + 1 + k * n..(k + 1) * n]) {
-                *xi -= lik * v;
+            let mut v = col[k];
+            for (x, r) in v.iter_mut().zip(&rdiag[k]) {
+                *x *= r;
             }
+            col[k] = v;
+            sub_scaled(&mut col[k + 1..], &v, &l[k + 1 + k * n..(k + 1) * n]);
         }
     }
 }
 
 /// `out` (r × n) ← X L⁻ᵀ for X (r × n) and the lower triangular `linv` = L⁻¹:
 /// column j of the result is Σ_{k ≤ j} L⁻¹[j, k] X[:, k].
-pub(super) fn times_lower_transpose(x: &[f64], rows: usize, linv: &[f64], n: usize, out: &mut [f64]) {
-    out.fill(0.0);
+#[inline(always)]
+pub(super) fn times_lower_transpose<const L: usize>(
+    x: &[[f64; L]],
+    rows: usize,
+    linv: &[[f64; L]],
+    n: usize,
+    out: &mut [[f64; L]],
+) {
+    out.fill([0.0; L]);
     for j in 0..n {
-        let (_, rest) = out.split_at_mut(j * rows);
-        let dst = &mut rest[..rows];
+        let dst = &mut out[j * rows..(j + 1) * rows];
         for k in 0..=j {
-            let s = linv[j + k * n];
-            for (o, v) in dst.iter_mut().zip(&x[k * rows..(k + 1) * rows]) {
-                *o += s * v;
+            add_scaled(dst, &linv[j + k * n], &x[k * rows..(k + 1) * rows]);
+        }
+    }
+}
+
+/// `out` (r × n) ← A B for A (r × m) and B (m × n), B's zeros skipped.
+#[inline(always)]
+pub(super) fn times<const L: usize>(a: &[[f64; L]], rows: usize, b: &[[f64; L]], m: usize, n: usize, out: &mut [[f64; L]]) {
+    for j in 0..n {
+        let dst = &mut out[j * rows..(j + 1) * rows];
+        dst.fill([0.0; L]);
+        for k in 0..m {
+            add_scaled_nonzero(dst, &b[k + j * m], &a[k * rows..(k + 1) * rows]);
+        }
+    }
+}
+
+/// `x` (n × n) += L⁻¹ K for the lower triangular `linv` = L⁻¹ and K zero
+/// outside the diagonal blocks `blocks` (offset, size), K's zeros skipped.
+#[inline(always)]
+pub(super) fn add_lower_times_blocks<const L: usize>(
+    linv: &[[f64; L]],
+    k: &[[f64; L]],
+    n: usize,
+    blocks: &[(usize, usize)],
+    x: &mut [[f64; L]],
+) {
+    for &(o, s) in blocks {
+        for c in o..o + s {
+            let dst = &mut x[c * n..(c + 1) * n];
+            for r in o..o + s {
+                add_scaled_nonzero(&mut dst[r..], &k[r + c * n], &linv[r + r * n..(r + 1) * n]);
             }
         }
     }
 }
 
-/// `out` (r × n) ← A B for A (r × m) and B (m × n).
-pub(super) fn times(a: &[f64], rows: usize, b: &[f64], m: usize, n: usize, out: &mut [f64]) {
+/// `m` (n × n) −= Bᵀ (A⁻¹B) for `bt` = Bᵀ and `ab` = (A⁻¹B)ᵀ (n × d each),
+/// by whole columns.
+#[inline(always)]
+pub(super) fn sub_gram<const L: usize>(m: &mut [[f64; L]], n: usize, bt: &[[f64; L]], ab: &[[f64; L]], d: usize) {
     for j in 0..n {
-        let dst = &mut out[j * rows..(j + 1) * rows];
-        dst.fill(0.0);
-        for k in 0..m {
-            let s = b[k + j * m];
-            if s != 0.0 {
-                for (o, v) in dst.iter_mut().zip(&a[k * rows..(k + 1) * rows]) {
-                    *o += s * v;
-                }
-            }
+        let dst = &mut m[j * n..(j + 1) * n];
+        for k in 0..d {
+            sub_scaled(dst, &ab[j + k * n], &bt[k * n..(k + 1) * n]);
         }
     }
+}
+
+/// Replace the n × n `a` by (A + Aᵀ)/2.
+#[inline(always)]
+pub(super) fn symmetrize<const L: usize>(a: &mut [[f64; L]], n: usize) {
+    for j in 0..n {
+        for i in j + 1..n {
+            let mut v = [0.0; L];
+            for l in 0..L {
+                v[l] = 0.5 * (a[i + j * n][l] + a[j + i * n][l]);
+            }
+            a[i + j * n] = v;
+            a[j + i * n] = v;
+        }
+    }
+}
+
+/// [`cholesky`] of one point on flat buffers; false if A is not positive
+/// definite.
+pub(super) fn cholesky_in_place(a: &mut [f64], n: usize, rdiag: &mut [f64]) -> bool {
+    let mut ok = [true];
+    cholesky(a.as_chunks_mut().0, n, rdiag.as_chunks_mut().0, &mut ok);
+    ok[0]
+}
+
+/// [`invert_lower`] of one point on flat buffers.
+pub(super) fn lower_inverse(l: &[f64], rdiag: &[f64], n: usize, inv: &mut [f64]) {
+    invert_lower::<1>(l.as_chunks().0, rdiag.as_chunks().0, n, inv.as_chunks_mut().0);
 }
 
 /// Householder tridiagonalisation T = Qᵀ A Q of the symmetric n × n `a` (both
@@ -217,17 +331,6 @@ pub(super) fn times_tridiagonal_factor(a: &[f64], tau: &[f64], n: usize, w: &mut
     }
 }
 
-/// Replace the n × n `a` by (A + Aᵀ)/2.
-pub(super) fn symmetrize(a: &mut [f64], n: usize) {
-    for j in 0..n {
-        for i in j + 1..n {
-            let v = 0.5 * (a[i + j * n] + a[j + i * n]);
-            a[i + j * n] = v;
-            a[j + i * n] = v;
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -255,14 +358,14 @@ mod tests {
         assert!((&linv - chol.try_inverse().unwrap()).amax() < 1e-13);
         let b = DMatrix::from_fn(n, 3, |i, j| (i + 2 * j) as f64);
         let mut xt = b.transpose().as_slice().to_vec();
-        cholesky_solve_transposed(&l, &rdiag, n, &mut xt, 3);
+        cholesky_solve_transposed::<1>(l.as_chunks().0, rdiag.as_chunks().0, n, xt.as_chunks_mut().0, 3);
         assert!((&a * DMatrix::from_column_slice(3, n, &xt).transpose() - &b).amax() < 1e-12);
         let y = DMatrix::from_fn(3, n, |i, j| (i * j) as f64 - 2.0);
         let mut out = vec![0.0; 3 * n];
-        times_lower_transpose(y.as_slice(), 3, linv.as_slice(), n, &mut out);
+        times_lower_transpose::<1>(y.as_slice().as_chunks().0, 3, linv.as_slice().as_chunks().0, n, out.as_chunks_mut().0);
         assert!((DMatrix::from_column_slice(3, n, &out) - &y * linv.transpose()).amax() < 1e-12);
         let mut p = vec![0.0; 3 * n];
-        times(y.as_slice(), 3, a.as_slice(), n, n, &mut p);
+        times::<1>(y.as_slice().as_chunks().0, 3, a.as_slice().as_chunks().0, n, n, p.as_chunks_mut().0);
         assert!((DMatrix::from_column_slice(3, n, &p) - &y * &a).amax() < 1e-12);
         let mut bad = (-a).as_slice().to_vec();
         assert!(!cholesky_in_place(&mut bad, n, &mut rdiag));
