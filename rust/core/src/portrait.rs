@@ -547,7 +547,9 @@ impl Sweep {
                 let g = self.grid_index(i);
                 self.visit(w, i);
                 w.stats.general += 1;
-                self.set_values(&mut w.ws, g).and_then(|()| self.solve_general(w, g, 0)).map_err(|e| (i, self.at_point(e, g)))?;
+                self.set_values(&mut w.ws, g)
+                    .and_then(|()| self.solve_general(w, g, 0))
+                    .map_err(|e| (i, self.at_point(e, g)))?;
                 done(w, i);
                 Ok(())
             }),

@@ -435,4 +435,148 @@ fn checks_proved_over_the_sweep_leave_no_rebuild_and_unproved_ones_fail_as_befor
             assert_eq!(err.to_string(), expected);
         }
     }
+
+/// Every number of a chunk's rows, as bits (NaN MACs compare equal).
+fn bits(c: &flexcraft_core::portrait::Chunk) -> Vec<u64> {
+    let floats = c.omega.iter().chain(&c.k).chain(&c.alpha_c).chain(&c.mac).map(|v| v.to_bits());
+    let ints = c.lfs.iter().map(|&b| b as u64).chain(c.dominant.iter().map(|&d| d as u64));
+    c.index.iter().map(|&i| i as u64).chain(floats).chain(ints).collect()
+}
+
+/// `a` and `b` equal, or the first entry where they differ.
+fn assert_same(a: Result<Vec<u64>, String>, b: Result<Vec<u64>, String>, what: &str) {
+    let (a, b) = (a.expect(what), b.expect(what));
+    assert_eq!(a.len(), b.len(), "{what}");
+    if let Some(i) = (0..a.len()).find(|&i| a[i] != b[i]) {
+        let (x, y) = (f64::from_bits(a[i]), f64::from_bits(b[i]));
+        panic!("{what}: entry {i} of {} differs: {x:e} ({}) against {y:e} ({})", a.len(), a[i], b[i]);
+    }
+}
+
+/// `sweep` on one thread in one chunk (its segments solved in groups of
+/// points, one per lane), and point by point (chunks of one, each a single
+/// point through the one-lane kernels, the carry tracking across them).
+fn grouped_and_one_by_one(sweep: &Sweep) -> (Result<Vec<u64>, String>, Result<Vec<u64>, String>) {
+    let one = Workers::new(Some(1)).unwrap();
+    let grouped = one.install(|| sweep.run(0..sweep.n_points(), &mut Carry::default()));
+    let mut carry = Carry::default();
+    let mut all = flexcraft_core::portrait::Chunk::with_points(0, 0, 0, false);
+    let singles = (0..sweep.n_points()).try_for_each(|i| {
+        let c = one.install(|| sweep.run(i..i + 1, &mut carry)).map_err(|e| e.to_string())?;
+        all.index.extend(c.index);
+        all.omega.extend(c.omega);
+        all.k.extend(c.k);
+        all.alpha_c.extend(c.alpha_c);
+        all.lfs.extend(c.lfs);
+        all.dominant.extend(c.dominant);
+        all.mac.extend(c.mac);
+        Ok(())
+    });
+    let singles = singles.map(|()| bits(&all));
+    (grouped.map(|c| bits(&c)).map_err(|e| e.to_string()), singles)
+}
+
+/// A sweep of `panels_platforms` over hinge stiffness (× platform mass).
+fn panels_sweep(grid: Grid, two_d: bool, track: bool) -> Sweep {
+    let desc = flat::load("panels_platforms");
+    let params = parameters(&desc);
+    let find = |p: &str| params.iter().find(|x| x.0.name.starts_with(p)).unwrap().0.clone();
+    let targets =
+        if two_d { vec![find("platform[*].9"), find("hinged_panel[*].19")] } else { vec![find("hinged_panel[*].19")] };
+    let axes = if two_d { 2 } else { 1 };
+    let opts =
+        PortraitOptions { track: track.then_some(axes - 1), solver: Solver::Dense, ..PortraitOptions::default() };
+    Sweep::new(desc, targets, grid, opts).expect("sweep")
+}
+
+#[test]
+fn grouped_points_equal_the_points_solved_one_by_one_bit_for_bit() {
+    // Lines of odd lengths (segments end in partial groups), a 2-D grid, both
+    // orders, on both bench craft.
+    for (name, desc) in bench_craft().into_iter().skip(1) {
+        for (target, v0, angle) in parameters(&desc).into_iter().take(2) {
+            for (points, track) in [(23, false), (37, true)] {
+                let values: Vec<f64> = (0..points)
+                    .map(|i| {
+                        let t = i as f64 / (points - 1) as f64;
+                        if angle {
+                            180.0 * t
+                        } else {
+                            v0 * (0.6 + 0.8 * t)
+                        }
+                    })
+                    .collect();
+                let opts = PortraitOptions { track: track.then_some(0), solver: Solver::Dense, ..Default::default() };
+                let sweep = Sweep::new(desc.clone(), vec![target.clone()], Grid::Product(vec![values]), opts).unwrap();
+                let (grouped, singles) = grouped_and_one_by_one(&sweep);
+                assert_same(grouped, singles, &format!("{name} {} track={track}", target.name));
+            }
+        }
+    }
+    let params = parameters(&flat::load("panels_platforms"));
+    let base = |p: &str| params.iter().find(|x| x.0.name.starts_with(p)).unwrap().1;
+    let (a0, b0) = (base("hinged_panel[*].19"), base("platform[*].9"));
+    let grid = Grid::Product(vec![
+        (0..5).map(|i| b0 * (0.8 + 0.1 * i as f64)).collect(),
+        (0..7).map(|i| a0 * (0.5 + 0.15 * i as f64)).collect(),
+    ]);
+    for track in [false, true] {
+        let (grouped, singles) = grouped_and_one_by_one(&panels_sweep(grid.clone(), true, track));
+        assert_same(grouped, singles, &format!("2-D track={track}"));
+    }
+}
+
+#[test]
+fn a_point_that_falls_back_or_fails_inside_a_group_changes_no_other() {
+    // Soft points (a hinge stiffness 10⁻³ of its base: the general route
+    // refines them) between ordinary ones, inside groups of four.
+    let desc = flat::load("panels_platforms");
+    let (_, v0, _) = parameters(&desc).into_iter().find(|p| p.0.name.starts_with("hinged_panel[*].19")).unwrap();
+    let scales = [1.0, 1e-3, 1.1, 0.9, 1.2, 1.3, 1e-3, 0.8, 1e-3, 1.05, 0.95, 1.15, 0.7, 1.25, 1e-3, 0.85, 1.4];
+    let values: Vec<f64> = scales.iter().map(|s| s * v0).collect();
+    for track in [false, true] {
+        let sweep = panels_sweep(Grid::Points(vec![values.clone()]), false, track);
+        let (grouped, singles) = grouped_and_one_by_one(&sweep);
+        assert_same(grouped, singles, &format!("soft points, track={track}"));
+        let mut carry = Carry::default();
+        Workers::new(Some(1)).unwrap().install(|| sweep.run(0..sweep.n_points(), &mut carry)).unwrap();
+        assert_eq!(carry.stats(), SweepStats { dense: 13, general: 4 }, "track={track}");
+    }
+    // A point whose assembly fails (a negative stiffness) after one that
+    // fails the same way later in its group: the error is the first one's,
+    // as point by point.
+    let mut bad = values.clone();
+    bad[6] = -v0;
+    bad[7] = -2.0 * v0;
+    for track in [false, true] {
+        let sweep = panels_sweep(Grid::Points(vec![bad.clone()]), false, track);
+        let (grouped, singles) = grouped_and_one_by_one(&sweep);
+        let (grouped, singles) = (grouped.expect_err("an error"), singles.expect_err("an error"));
+        assert_eq!(grouped, singles);
+        assert!(grouped.contains("at grid point 6 "), "{grouped}");
+    }
+}
+
+#[test]
+fn a_point_is_the_same_whatever_its_companions_in_the_group() {
+    // One point at each lane of four groups of different companions, on one
+    // thread: four segments of four points, each one group; every copy
+    // equals the point solved alone (frequency order: the rows are the
+    // point's own, whatever the line).
+    let desc = flat::load("geo_comsat");
+    let (target, _, _) = parameters(&desc).into_iter().find(|p| p.2).unwrap();
+    let p = 37.0;
+    let values = [p, 10.0, 170.0, 95.0, 5.0, p, 60.0, 120.0, 33.0, 150.0, p, 81.0, 2.0, 44.0, 178.0, p];
+    let opts = PortraitOptions { solver: Solver::Dense, ..Default::default() };
+    let sweep =
+        Sweep::new(desc.clone(), vec![target.clone()], Grid::Points(vec![values.to_vec()]), opts.clone()).unwrap();
+    let one = Workers::new(Some(1)).unwrap();
+    let all = one.install(|| sweep.run(0..16, &mut Carry::default())).unwrap();
+    let alone = Sweep::new(desc, vec![target], Grid::Points(vec![vec![p]]), opts).unwrap();
+    let alone = one.install(|| alone.run(0..1, &mut Carry::default())).unwrap();
+    let (n, bits) = (sweep.n_modes(), |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>());
+    for at in [0, 5, 10, 15] {
+        assert_eq!(bits(&all.omega[at * n..(at + 1) * n]), bits(&alone.omega), "ω at {at}");
+        assert_eq!(bits(&all.k[at * n * 3..(at + 1) * n * 3]), bits(&alone.k), "k at {at}");
+    }
 }

@@ -154,7 +154,14 @@ pub(super) fn times_lower_transpose<const L: usize>(
 
 /// `out` (r × n) ← A B for A (r × m) and B (m × n), B's zeros skipped.
 #[inline(always)]
-pub(super) fn times<const L: usize>(a: &[[f64; L]], rows: usize, b: &[[f64; L]], m: usize, n: usize, out: &mut [[f64; L]]) {
+pub(super) fn times<const L: usize>(
+    a: &[[f64; L]],
+    rows: usize,
+    b: &[[f64; L]],
+    m: usize,
+    n: usize,
+    out: &mut [[f64; L]],
+) {
     for j in 0..n {
         let dst = &mut out[j * rows..(j + 1) * rows];
         dst.fill([0.0; L]);
@@ -362,13 +369,84 @@ mod tests {
         assert!((&a * DMatrix::from_column_slice(3, n, &xt).transpose() - &b).amax() < 1e-12);
         let y = DMatrix::from_fn(3, n, |i, j| (i * j) as f64 - 2.0);
         let mut out = vec![0.0; 3 * n];
-        times_lower_transpose::<1>(y.as_slice().as_chunks().0, 3, linv.as_slice().as_chunks().0, n, out.as_chunks_mut().0);
+        times_lower_transpose::<1>(
+            y.as_slice().as_chunks().0,
+            3,
+            linv.as_slice().as_chunks().0,
+            n,
+            out.as_chunks_mut().0,
+        );
         assert!((DMatrix::from_column_slice(3, n, &out) - &y * linv.transpose()).amax() < 1e-12);
         let mut p = vec![0.0; 3 * n];
         times::<1>(y.as_slice().as_chunks().0, 3, a.as_slice().as_chunks().0, n, n, p.as_chunks_mut().0);
         assert!((DMatrix::from_column_slice(3, n, &p) - &y * &a).amax() < 1e-12);
         let mut bad = (-a).as_slice().to_vec();
         assert!(!cholesky_in_place(&mut bad, n, &mut rdiag));
+    }
+
+    /// Lane `l` of each entry.
+    fn lane<const L: usize>(x: &[[f64; L]], l: usize) -> Vec<u64> {
+        x.iter().map(|v| v[l].to_bits()).collect()
+    }
+
+    #[test]
+    fn each_lane_is_its_point_solved_alone_bit_for_bit() {
+        // Four different matrices, the third not positive definite, a sparse
+        // operand with zeros in some lanes only: every lane of the four-lane
+        // kernels equals the one-lane kernels on that lane's point.
+        let n = 6;
+        let mats: Vec<DMatrix<f64>> = (0..4)
+            .map(|l| {
+                let a =
+                    spd(n) * (1.0 + 0.3 * l as f64) + DMatrix::from_fn(n, n, |i, j| 0.01 * ((i * j + l) % 5) as f64);
+                let a = (&a + a.transpose()) * 0.5;
+                if l == 2 {
+                    -a
+                } else {
+                    a
+                }
+            })
+            .collect();
+        let interleave = |f: &dyn Fn(usize) -> Vec<f64>| -> Vec<[f64; 4]> {
+            let cols: Vec<Vec<f64>> = (0..4).map(f).collect();
+            (0..cols[0].len()).map(|i| std::array::from_fn(|l| cols[l][i])).collect()
+        };
+        let sparse = |l: usize| (0..n * n).map(|i| if (i + l) % 3 == 0 { 0.0 } else { i as f64 - 7.5 }).collect();
+        let run = |a: &mut Vec<[f64; 4]>, b: &mut Vec<[f64; 4]>| {
+            let (mut r, mut ok, mut inv, mut out) =
+                (vec![[0.0; 4]; n], [true; 4], vec![[0.0; 4]; n * n], vec![[0.0; 4]; n * n]);
+            cholesky(a, n, &mut r, &mut ok);
+            invert_lower(a, &r, n, &mut inv);
+            cholesky_solve_transposed(a, &r, n, b, n);
+            times(&inv, n, b, n, n, &mut out);
+            symmetrize(&mut out, n);
+            let mut c = vec![[0.0; 4]; n * n];
+            times_lower_transpose(&out, n, &inv, n, &mut c);
+            (ok, [inv, out, c])
+        };
+        let (mut a4, mut b4) = (interleave(&|l| mats[l].as_slice().to_vec()), interleave(&sparse));
+        let (ok4, outs4) = run(&mut a4, &mut b4);
+        assert_eq!(ok4, [true, true, false, true]);
+        for l in 0..4 {
+            // The same kernels with this lane's point in every lane.
+            let (mut a1, mut b1) = (interleave(&|_| mats[l].as_slice().to_vec()), interleave(&|_| sparse(l)));
+            let (ok1, outs1) = run(&mut a1, &mut b1);
+            assert_eq!(ok1[0], ok4[l], "lane {l}");
+            if ok4[l] {
+                for (o4, o1) in outs4.iter().zip(&outs1) {
+                    assert_eq!(lane(o4, l), lane(o1, 0), "lane {l}");
+                }
+            }
+            // And one lane alone.
+            let mut a = mats[l].as_slice().to_vec();
+            let mut rd = vec![0.0; n];
+            assert_eq!(cholesky_in_place(&mut a, n, &mut rd), ok4[l]);
+            if ok4[l] {
+                let mut inv = vec![0.0; n * n];
+                lower_inverse(&a, &rd, n, &mut inv);
+                assert_eq!(inv.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), lane(&outs4[0], l), "lane {l}");
+            }
+        }
     }
 
     /// The tridiagonal T (n × n) of `d`, `e`.
