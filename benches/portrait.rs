@@ -9,7 +9,9 @@
 //! as a sweep of its own), and the bundled station (≥ 100 coordinates,
 //! structured route). Per-point cost is the time divided by the point count.
 //! After the timings the per-stage breakdown of each dense workload (its first
-//! 2000 points, each chunk of 20 timed three times and its fastest run kept) and
+//! 2000 points, each chunk of 20 timed three times and its fastest run kept; a
+//! group's reduction and eigen stage shared by its points; cold points one at
+//! a time) and
 //! how many of all its points took the pipeline or fell back to the general
 //! solution are printed.
 //! Run: `cargo bench --bench portrait`.
@@ -145,12 +147,15 @@ fn portrait(c: &mut Criterion) {
          (pipeline, or the general solution as fallback):"
     );
     for (label, s) in &dense {
+        // Cold points one at a time (each a single point), the others in
+        // chunks (their points in groups, one per lane).
+        let chunk = if label.ends_with("cold_1000") { 1 } else { CHUNK };
         let n = s.n_points().min(CHUNK * 100);
         let mut best = [0.0; 4];
-        for c in (0..n).step_by(CHUNK) {
+        for c in (0..n).step_by(chunk) {
             let mut fastest = [f64::INFINITY; 4];
             for _ in 0..REPEATS {
-                let b = s.breakdown(c..(c + CHUNK).min(n)).expect("breakdown");
+                let b = s.breakdown(c..(c + chunk).min(n)).expect("breakdown");
                 for (f, t) in fastest.iter_mut().zip([b.assembly, b.reduction, b.eigen, b.extraction]) {
                     *f = f.min(t);
                 }

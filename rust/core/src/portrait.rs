@@ -13,9 +13,12 @@
 //! blocks its own code declares affine in the swept slots (or a drive angle)
 //! is updated from terms condensed once, its checks proved over the box of
 //! swept values ([`Sweep::rebuilt_elements`] lists the others, rebuilt and
-//! checked per point), and every buffer is allocated once per worker; on the
-//! structured route (large craft, see [`crate::structured`]) each worker
-//! keeps an [`ElementCache`].
+//! checked per point), every buffer is allocated once per worker, and a
+//! worker's consecutive points go through the reduction and eigen stages four
+//! at a time, one per SIMD lane (`lanes.rs`), each lane's result bit for bit
+//! the point's own, so grouping changes nothing either; on the structured
+//! route (large craft, see [`crate::structured`]) each worker keeps an
+//! [`ElementCache`].
 //!
 //! With `track = Some(axis)` the points are visited with that grid axis
 //! innermost; along each such line modes are tracked by MAC ([`tracking`]) and
@@ -661,9 +664,11 @@ impl Sweep {
     }
 
     /// The dense route's per-point stages timed over the points visited at
-    /// `range`, in order on one worker (a bench's breakdown; the timings cost
-    /// a few clock reads per point): seconds per stage and how the points were
-    /// solved. On the structured route only the counts.
+    /// `range`, in order on one worker and in groups as [`Sweep::run`] solves
+    /// them (a bench's breakdown; the timings cost a few clock reads per
+    /// point): seconds per stage, a group's reduction and eigen stage counted
+    /// once for its points, and how the points were solved. On the structured
+    /// route only the counts.
     ///
     /// # Errors
     /// As [`Sweep::run`].

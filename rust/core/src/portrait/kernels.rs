@@ -70,15 +70,15 @@ pub(super) fn cholesky<const L: usize>(a: &mut [[f64; L]], n: usize, rdiag: &mut
             let lk = &done[k * n + j..(k + 1) * n];
             sub_scaled(col, &lk[0], lk);
         }
-        let mut r = [0.0; L];
+        let pivot = col[0];
+        let good = pivot.map(|p| p > 0.0 && p.is_finite());
+        let mut ljj = [1.0; L];
         for l in 0..L {
-            let pivot = col[0][l];
-            let good = pivot > 0.0 && pivot.is_finite();
-            ok[l] &= good;
-            let ljj = if good { pivot } else { 1.0 }.sqrt();
-            col[0][l] = ljj;
-            r[l] = 1.0 / ljj;
+            ljj[l] = if good[l] { pivot[l] } else { ljj[l] }.sqrt();
         }
+        let r = ljj.map(|x| 1.0 / x);
+        ok.iter_mut().zip(good).for_each(|(o, g)| *o &= g);
+        col[0] = ljj;
         scale(&mut col[1..], &r);
         rdiag[j] = r;
     }
