@@ -411,7 +411,8 @@ mod tests {
             let cols: Vec<Vec<f64>> = (0..4).map(f).collect();
             (0..cols[0].len()).map(|i| std::array::from_fn(|l| cols[l][i])).collect()
         };
-        let sparse = |l: usize| (0..n * n).map(|i| if (i + l) % 3 == 0 { 0.0 } else { i as f64 - 7.5 }).collect();
+        let sparse =
+            |l: usize| (0..n * n).map(|i| if (i + l).is_multiple_of(3) { 0.0 } else { i as f64 - 7.5 }).collect();
         let run = |a: &mut Vec<[f64; 4]>, b: &mut Vec<[f64; 4]>| {
             let (mut r, mut ok, mut inv, mut out) =
                 (vec![[0.0; 4]; n], [true; 4], vec![[0.0; 4]; n * n], vec![[0.0; 4]; n * n]);
