@@ -3,7 +3,7 @@
 
 use flexcraft_core::elements::{element_blocks, ElementBlocks};
 use flexcraft_core::linalg::{cholesky, sym_eigen};
-use flexcraft_core::portrait::Target;
+use flexcraft_core::portrait::{Carry, Chunk, Sweep, Target, Workers};
 use flexcraft_core::{Description, ElementKind, Translation};
 use nalgebra::DMatrix;
 
@@ -181,4 +181,25 @@ pub fn every(desc: &Description, kind: ElementKind, slot: usize) -> Option<(Targ
         at += p.len();
     }
     Some((Target { name: format!("{}[*].{slot}", kind.name()), indices, scales }, first?))
+}
+
+/// Every point of `sweep` run in chunks of `chunk` points on `workers`, one
+/// carry across them, the chunks concatenated; the first chunk's error.
+pub fn run_chunks(sweep: &Sweep, workers: &Workers, chunk: usize) -> flexcraft_core::Result<Chunk> {
+    let mut carry = Carry::default();
+    let mut all = Chunk::default();
+    let mut start = 0;
+    while start < sweep.n_points() {
+        let end = (start + chunk).min(sweep.n_points());
+        let c = workers.install(|| sweep.run(start..end, &mut carry))?;
+        all.index.extend(c.index);
+        all.omega.extend(c.omega);
+        all.k.extend(c.k);
+        all.alpha_c.extend(c.alpha_c);
+        all.lfs.extend(c.lfs);
+        all.dominant.extend(c.dominant);
+        all.mac.extend(c.mac);
+        start = end;
+    }
+    Ok(all)
 }

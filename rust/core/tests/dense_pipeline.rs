@@ -11,11 +11,11 @@ use flexcraft_core::portrait::{Carry, Grid, PortraitOptions, Sweep, SweepStats, 
 use flexcraft_core::structured::Solver;
 use flexcraft_core::{Description, ElementKind, Translation};
 
+mod common;
 #[path = "../../../benches/flat.rs"]
 mod flat;
 
-mod common;
-use common::every;
+use common::{every, run_chunks};
 
 /// Relative agreement asked of ω, and of k normwise per mode.
 const TOL: f64 = 1e-12;
@@ -435,6 +435,7 @@ fn checks_proved_over_the_sweep_leave_no_rebuild_and_unproved_ones_fail_as_befor
             assert_eq!(err.to_string(), expected);
         }
     }
+}
 
 /// Every number of a chunk's rows, as bits (NaN MACs compare equal).
 fn bits(c: &flexcraft_core::portrait::Chunk) -> Vec<u64> {
@@ -458,22 +459,8 @@ fn assert_same(a: Result<Vec<u64>, String>, b: Result<Vec<u64>, String>, what: &
 /// point through the one-lane kernels, the carry tracking across them).
 fn grouped_and_one_by_one(sweep: &Sweep) -> (Result<Vec<u64>, String>, Result<Vec<u64>, String>) {
     let one = Workers::new(Some(1)).unwrap();
-    let grouped = one.install(|| sweep.run(0..sweep.n_points(), &mut Carry::default()));
-    let mut carry = Carry::default();
-    let mut all = flexcraft_core::portrait::Chunk::with_points(0, 0, 0, false);
-    let singles = (0..sweep.n_points()).try_for_each(|i| {
-        let c = one.install(|| sweep.run(i..i + 1, &mut carry)).map_err(|e| e.to_string())?;
-        all.index.extend(c.index);
-        all.omega.extend(c.omega);
-        all.k.extend(c.k);
-        all.alpha_c.extend(c.alpha_c);
-        all.lfs.extend(c.lfs);
-        all.dominant.extend(c.dominant);
-        all.mac.extend(c.mac);
-        Ok(())
-    });
-    let singles = singles.map(|()| bits(&all));
-    (grouped.map(|c| bits(&c)).map_err(|e| e.to_string()), singles)
+    let run = |chunk| run_chunks(sweep, &one, chunk).map(|c| bits(&c)).map_err(|e| e.to_string());
+    (run(sweep.n_points()), run(1))
 }
 
 /// A sweep of `panels_platforms` over hinge stiffness (× platform mass).
@@ -494,18 +481,9 @@ fn grouped_points_equal_the_points_solved_one_by_one_bit_for_bit() {
     // Lines of odd lengths (segments end in partial groups), a 2-D grid, both
     // orders, on both bench craft.
     for (name, desc) in bench_craft().into_iter().skip(1) {
-        for (target, v0, angle) in parameters(&desc).into_iter().take(2) {
+        for (target, v0, span, _) in parameters(&desc).into_iter().take(2) {
             for (points, track) in [(23, false), (37, true)] {
-                let values: Vec<f64> = (0..points)
-                    .map(|i| {
-                        let t = i as f64 / (points - 1) as f64;
-                        if angle {
-                            180.0 * t
-                        } else {
-                            v0 * (0.6 + 0.8 * t)
-                        }
-                    })
-                    .collect();
+                let values: Vec<f64> = (0..points).map(|i| span.at(v0, i as f64 / (points - 1) as f64)).collect();
                 let opts = PortraitOptions { track: track.then_some(0), solver: Solver::Dense, ..Default::default() };
                 let sweep = Sweep::new(desc.clone(), vec![target.clone()], Grid::Product(vec![values]), opts).unwrap();
                 let (grouped, singles) = grouped_and_one_by_one(&sweep);
@@ -531,7 +509,7 @@ fn a_point_that_falls_back_or_fails_inside_a_group_changes_no_other() {
     // Soft points (a hinge stiffness 10⁻³ of its base: the general route
     // refines them) between ordinary ones, inside groups of four.
     let desc = flat::load("panels_platforms");
-    let (_, v0, _) = parameters(&desc).into_iter().find(|p| p.0.name.starts_with("hinged_panel[*].19")).unwrap();
+    let (_, v0, ..) = parameters(&desc).into_iter().find(|p| p.0.name.starts_with("hinged_panel[*].19")).unwrap();
     let scales = [1.0, 1e-3, 1.1, 0.9, 1.2, 1.3, 1e-3, 0.8, 1e-3, 1.05, 0.95, 1.15, 0.7, 1.25, 1e-3, 0.85, 1.4];
     let values: Vec<f64> = scales.iter().map(|s| s * v0).collect();
     for track in [false, true] {
@@ -564,7 +542,7 @@ fn a_point_is_the_same_whatever_its_companions_in_the_group() {
     // equals the point solved alone (frequency order: the rows are the
     // point's own, whatever the line).
     let desc = flat::load("geo_comsat");
-    let (target, _, _) = parameters(&desc).into_iter().find(|p| p.2).unwrap();
+    let (target, ..) = parameters(&desc).into_iter().find(|p| matches!(p.2, Span::Angle)).unwrap();
     let p = 37.0;
     let values = [p, 10.0, 170.0, 95.0, 5.0, p, 60.0, 120.0, 33.0, 150.0, p, 81.0, 2.0, 44.0, 178.0, p];
     let opts = PortraitOptions { solver: Solver::Dense, ..Default::default() };

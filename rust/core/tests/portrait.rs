@@ -25,22 +25,7 @@ fn two_hinges(c1: f64) -> Description {
 const C1: usize = 10 + 20 + 19;
 
 fn run_all(sweep: &Sweep, workers: &Workers, chunk: usize) -> Chunk {
-    let mut carry = Carry::default();
-    let mut all = Chunk::default();
-    let mut start = 0;
-    while start < sweep.n_points() {
-        let end = (start + chunk).min(sweep.n_points());
-        let c = workers.install(|| sweep.run(start..end, &mut carry)).expect("chunk");
-        all.index.extend(c.index);
-        all.omega.extend(c.omega);
-        all.k.extend(c.k);
-        all.alpha_c.extend(c.alpha_c);
-        all.lfs.extend(c.lfs);
-        all.dominant.extend(c.dominant);
-        all.mac.extend(c.mac);
-        start = end;
-    }
-    all
+    run_chunks(sweep, workers, chunk).expect("chunk")
 }
 
 fn stiffness_sweep(values: Vec<f64>, track: Option<usize>, axes: Vec<usize>) -> Sweep {
