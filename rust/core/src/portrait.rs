@@ -593,7 +593,8 @@ impl Sweep {
         Ok(())
     }
 
-    /// [`Sweep::solve`] by the general modal solution, into the same buffers.
+    /// A point of [`Sweep::solve_group`] by the general modal solution, into the
+    /// same buffers.
     fn solve_general(&self, w: &mut Worker, g: usize, n_raw: usize) -> Result<()> {
         let values = match self.route {
             Solver::Structured => self.values(g),
