@@ -1,56 +1,75 @@
 //! Small dense kernels of the dense route's reduction on lane-interleaved
 //! column-major buffers: entry (i, j) of an r-row matrix at `i + j * r`, each
 //! entry an array of L lanes, lane l holding point l of a group
-//! ([`super::lanes`]; L = 1 is a single point). Per lane every kernel performs
+//! (`lanes.rs`; L = 1 is a single point). Per lane every kernel performs
 //! the same floating-point operations in the same order whatever L is and
 //! whatever the other lanes hold (a per-lane branch is a select that leaves a
 //! lane untouched, no fused multiply-add), so a point's result does not depend
 //! on the group it is solved in. Everything is `#[inline(always)]`: the lanes
-//! compile into the caller's vector instructions.
+//! compile into the caller's vector instructions, one lane vector per
+//! iteration of a column's loop.
+
+use super::lanes_eigen::one_lane_vector_per_iteration;
 
 /// Lane-wise x ← x − s y over a column.
 #[inline(always)]
-fn sub_scaled<const L: usize>(x: &mut [[f64; L]], s: &[f64; L], y: &[[f64; L]]) {
+fn sub_scaled<const L: usize>(x: &mut [[f64; L]], s: [f64; L], y: &[[f64; L]]) {
     for (xi, yi) in x.iter_mut().zip(y) {
+        one_lane_vector_per_iteration();
+        let (a, b) = (*xi, *yi);
+        let mut out = [0.0; L];
         for l in 0..L {
-            xi[l] -= s[l] * yi[l];
+            out[l] = a[l] - s[l] * b[l];
         }
+        *xi = out;
     }
 }
 
 /// Lane-wise x ← x + s y over a column.
 #[inline(always)]
-fn add_scaled<const L: usize>(x: &mut [[f64; L]], s: &[f64; L], y: &[[f64; L]]) {
+fn add_scaled<const L: usize>(x: &mut [[f64; L]], s: [f64; L], y: &[[f64; L]]) {
     for (xi, yi) in x.iter_mut().zip(y) {
+        one_lane_vector_per_iteration();
+        let (a, b) = (*xi, *yi);
+        let mut out = [0.0; L];
         for l in 0..L {
-            xi[l] += s[l] * yi[l];
+            out[l] = a[l] + s[l] * b[l];
         }
+        *xi = out;
     }
 }
 
 /// [`add_scaled`] in the lanes where s ≠ 0 only (the others untouched: a
 /// sparse operand's zeros skipped as a scalar loop would skip them).
 #[inline(always)]
-fn add_scaled_nonzero<const L: usize>(x: &mut [[f64; L]], s: &[f64; L], y: &[[f64; L]]) {
+fn add_scaled_nonzero<const L: usize>(x: &mut [[f64; L]], s: [f64; L], y: &[[f64; L]]) {
     let live = s.map(|v| v != 0.0);
     if !live.contains(&true) {
         return;
     }
     for (xi, yi) in x.iter_mut().zip(y) {
+        one_lane_vector_per_iteration();
+        let (a, b) = (*xi, *yi);
+        let mut out = [0.0; L];
         for l in 0..L {
-            let t = xi[l] + s[l] * yi[l];
-            xi[l] = if live[l] { t } else { xi[l] };
+            let t = a[l] + s[l] * b[l];
+            out[l] = if live[l] { t } else { a[l] };
         }
+        *xi = out;
     }
 }
 
 /// Lane-wise x ← r x over a column.
 #[inline(always)]
-fn scale<const L: usize>(x: &mut [[f64; L]], r: &[f64; L]) {
+fn scale<const L: usize>(x: &mut [[f64; L]], r: [f64; L]) {
     for xi in x {
+        one_lane_vector_per_iteration();
+        let a = *xi;
+        let mut out = [0.0; L];
         for l in 0..L {
-            xi[l] *= r[l];
+            out[l] = a[l] * r[l];
         }
+        *xi = out;
     }
 }
 
@@ -68,7 +87,7 @@ pub(super) fn cholesky<const L: usize>(a: &mut [[f64; L]], n: usize, rdiag: &mut
         let col = &mut rest[j..n];
         for k in 0..j {
             let lk = &done[k * n + j..(k + 1) * n];
-            sub_scaled(col, &lk[0], lk);
+            sub_scaled(col, lk[0], lk);
         }
         let pivot = col[0];
         let good = pivot.map(|p| p > 0.0 && p.is_finite());
@@ -79,7 +98,7 @@ pub(super) fn cholesky<const L: usize>(a: &mut [[f64; L]], n: usize, rdiag: &mut
         let r = ljj.map(|x| 1.0 / x);
         ok.iter_mut().zip(good).for_each(|(o, g)| *o &= g);
         col[0] = ljj;
-        scale(&mut col[1..], &r);
+        scale(&mut col[1..], r);
         rdiag[j] = r;
     }
 }
@@ -100,17 +119,17 @@ pub(super) fn cholesky_solve_transposed<const L: usize>(
         let (done, rest) = xt.split_at_mut(j * cols);
         let xj = &mut rest[..cols];
         for (k, xk) in done.chunks_exact(cols).enumerate() {
-            sub_scaled(xj, &l[j + k * n], xk);
+            sub_scaled(xj, l[j + k * n], xk);
         }
-        scale(xj, &rdiag[j]);
+        scale(xj, rdiag[j]);
     }
     for j in (0..n).rev() {
         let (head, later) = xt.split_at_mut((j + 1) * cols);
         let xj = &mut head[j * cols..];
         for (k, xk) in later.chunks_exact(cols).enumerate() {
-            sub_scaled(xj, &l[j + 1 + k + j * n], xk);
+            sub_scaled(xj, l[j + 1 + k + j * n], xk);
         }
-        scale(xj, &rdiag[j]);
+        scale(xj, rdiag[j]);
     }
 }
 
@@ -128,7 +147,7 @@ pub(super) fn invert_lower<const L: usize>(l: &[[f64; L]], rdiag: &[[f64; L]], n
                 *x *= r;
             }
             col[k] = v;
-            sub_scaled(&mut col[k + 1..], &v, &l[k + 1 + k * n..(k + 1) * n]);
+            sub_scaled(&mut col[k + 1..], v, &l[k + 1 + k * n..(k + 1) * n]);
         }
     }
 }
@@ -147,7 +166,7 @@ pub(super) fn times_lower_transpose<const L: usize>(
     for j in 0..n {
         let dst = &mut out[j * rows..(j + 1) * rows];
         for k in 0..=j {
-            add_scaled(dst, &linv[j + k * n], &x[k * rows..(k + 1) * rows]);
+            add_scaled(dst, linv[j + k * n], &x[k * rows..(k + 1) * rows]);
         }
     }
 }
@@ -166,7 +185,7 @@ pub(super) fn times<const L: usize>(
         let dst = &mut out[j * rows..(j + 1) * rows];
         dst.fill([0.0; L]);
         for k in 0..m {
-            add_scaled_nonzero(dst, &b[k + j * m], &a[k * rows..(k + 1) * rows]);
+            add_scaled_nonzero(dst, b[k + j * m], &a[k * rows..(k + 1) * rows]);
         }
     }
 }
@@ -185,7 +204,7 @@ pub(super) fn add_lower_times_blocks<const L: usize>(
         for c in o..o + s {
             let dst = &mut x[c * n..(c + 1) * n];
             for r in o..o + s {
-                add_scaled_nonzero(&mut dst[r..], &k[r + c * n], &linv[r + r * n..(r + 1) * n]);
+                add_scaled_nonzero(&mut dst[r..], k[r + c * n], &linv[r + r * n..(r + 1) * n]);
             }
         }
     }
@@ -198,7 +217,7 @@ pub(super) fn sub_gram<const L: usize>(m: &mut [[f64; L]], n: usize, bt: &[[f64;
     for j in 0..n {
         let dst = &mut m[j * n..(j + 1) * n];
         for k in 0..d {
-            sub_scaled(dst, &ab[j + k * n], &bt[k * n..(k + 1) * n]);
+            sub_scaled(dst, ab[j + k * n], &bt[k * n..(k + 1) * n]);
         }
     }
 }
@@ -208,6 +227,7 @@ pub(super) fn sub_gram<const L: usize>(m: &mut [[f64; L]], n: usize, bt: &[[f64;
 pub(super) fn symmetrize<const L: usize>(a: &mut [[f64; L]], n: usize) {
     for j in 0..n {
         for i in j + 1..n {
+            one_lane_vector_per_iteration();
             let mut v = [0.0; L];
             for l in 0..L {
                 v[l] = 0.5 * (a[i + j * n][l] + a[j + i * n][l]);
@@ -231,6 +251,10 @@ pub(super) fn lower_inverse(l: &[f64], rdiag: &[f64], n: usize, inv: &mut [f64])
     invert_lower::<1>(l.as_chunks().0, rdiag.as_chunks().0, n, inv.as_chunks_mut().0);
 }
 
+// The scalar eigen kernels the lane kernels (`lanes_eigen.rs`) are tested
+// against, lane by lane, bit for bit; the route runs the lane kernels.
+
+#[cfg(test)]
 /// Householder tridiagonalisation T = Qᵀ A Q of the symmetric n × n `a` (both
 /// triangles, column-major), as LAPACK's `dsytd2` (lower): every step is a
 /// matrix–vector product and a rank-2 update over contiguous columns of the
@@ -296,6 +320,7 @@ pub(super) fn tridiagonalize(a: &mut [f64], n: usize, d: &mut [f64], e: &mut [f6
     }
 }
 
+#[cfg(test)]
 /// The factor Q (n × n, column-major) of [`tridiagonalize`] into `q`, from
 /// the reflectors it left in `a` and `tau`.
 pub(super) fn tridiagonal_factor(a: &[f64], tau: &[f64], n: usize, q: &mut [f64]) {
@@ -319,6 +344,7 @@ pub(super) fn tridiagonal_factor(a: &[f64], tau: &[f64], n: usize, q: &mut [f64]
     }
 }
 
+#[cfg(test)]
 /// `w` (rows × n, column-major) ← W Q for the factor Q of [`tridiagonalize`]:
 /// O(rows n²), without forming Q.
 pub(super) fn times_tridiagonal_factor(a: &[f64], tau: &[f64], n: usize, w: &mut [f64], rows: usize) {

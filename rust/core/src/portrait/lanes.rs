@@ -26,7 +26,7 @@ use super::kernels::{
     add_lower_times_blocks, cholesky, cholesky_solve_transposed, invert_lower, sub_gram, symmetrize, times,
     times_lower_transpose,
 };
-use eigen::{ql_implicit, times_tridiagonal_factor, tridiagonal_factor, tridiagonalize};
+use super::lanes_eigen::{ql_implicit, times_tridiagonal_factor, tridiagonal_factor, tridiagonalize};
 
 /// Points per group: one 256-bit register of f64.
 pub(super) const LANES: usize = 4;
@@ -226,101 +226,5 @@ fn eigen_body<const L: usize>(g: &mut Group<L>, n: usize, rows: usize, vectors: 
     if vectors {
         g.wy.resize(rows * n, zero);
         times(&g.w, rows, &g.v, n, n, &mut g.wy);
-    }
-}
-
-/// The eigen stage's kernels on lane-interleaved buffers, lane by lane through
-/// the single-point kernels.
-mod eigen {
-    use crate::portrait::kernels;
-    use std::cell::RefCell;
-
-    thread_local! {
-        /// One lane of each operand.
-        static SCRATCH: RefCell<[Vec<f64>; 5]> = RefCell::default();
-    }
-
-    fn get<const L: usize>(x: &[[f64; L]], l: usize, out: &mut Vec<f64>) {
-        out.clear();
-        out.extend(x.iter().map(|v| v[l]));
-    }
-
-    fn put<const L: usize>(x: &mut [[f64; L]], l: usize, from: &[f64]) {
-        x.iter_mut().zip(from).for_each(|(v, &f)| v[l] = f);
-    }
-
-    pub(super) fn tridiagonalize<const L: usize>(
-        a: &mut [[f64; L]],
-        n: usize,
-        d: &mut [[f64; L]],
-        e: &mut [[f64; L]],
-        tau: &mut [[f64; L]],
-        p: &mut [[f64; L]],
-    ) {
-        SCRATCH.with_borrow_mut(|[sa, sd, se, st, sp]| {
-            sp.resize(p.len(), 0.0);
-            for l in 0..L {
-                get(a, l, sa);
-                sd.resize(d.len(), 0.0);
-                se.resize(e.len(), 0.0);
-                st.resize(tau.len(), 0.0);
-                kernels::tridiagonalize(sa, n, sd, se, st, sp);
-                put(a, l, sa);
-                put(d, l, sd);
-                put(e, l, se);
-                put(tau, l, st);
-            }
-        });
-    }
-
-    pub(super) fn tridiagonal_factor<const L: usize>(a: &[[f64; L]], tau: &[[f64; L]], n: usize, q: &mut [[f64; L]]) {
-        SCRATCH.with_borrow_mut(|[sa, st, sq, ..]| {
-            for l in 0..L {
-                get(a, l, sa);
-                get(tau, l, st);
-                sq.resize(q.len(), 0.0);
-                kernels::tridiagonal_factor(sa, st, n, sq);
-                put(q, l, sq);
-            }
-        });
-    }
-
-    pub(super) fn times_tridiagonal_factor<const L: usize>(
-        a: &[[f64; L]],
-        tau: &[[f64; L]],
-        n: usize,
-        w: &mut [[f64; L]],
-        rows: usize,
-    ) {
-        SCRATCH.with_borrow_mut(|[sa, st, sw, ..]| {
-            for l in 0..L {
-                get(a, l, sa);
-                get(tau, l, st);
-                get(w, l, sw);
-                kernels::times_tridiagonal_factor(sa, st, n, sw, rows);
-                put(w, l, sw);
-            }
-        });
-    }
-
-    pub(super) fn ql_implicit<const L: usize>(
-        v: &mut [[f64; L]],
-        rows: usize,
-        d: &mut [[f64; L]],
-        e: &mut [[f64; L]],
-        n: usize,
-    ) -> [bool; L] {
-        SCRATCH.with_borrow_mut(|[sv, sd, se, ..]| {
-            std::array::from_fn(|l| {
-                get(v, l, sv);
-                get(d, l, sd);
-                get(e, l, se);
-                let ok = crate::linalg::ql_implicit(sv, rows, sd, se, n).is_ok();
-                put(v, l, sv);
-                put(d, l, sd);
-                put(e, l, se);
-                ok
-            })
-        })
     }
 }

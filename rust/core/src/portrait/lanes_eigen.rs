@@ -45,7 +45,7 @@ fn select<const L: usize>(mask: &[bool; L], new: &[f64; L], old: &mut [f64; L]) 
 /// vectoriser would otherwise widen such a loop across its iterations
 /// (transposing lanes through shuffles) before the lanes are packed.
 #[inline(always)]
-fn one_lane_vector_per_iteration() {
+pub(super) fn one_lane_vector_per_iteration() {
     // SAFETY: an empty instruction sequence.
     unsafe { core::arch::asm!("", options(nomem, nostack, preserves_flags)) }
 }
