@@ -178,9 +178,7 @@ impl DensePlan {
         let (n, rows) = (self.asm.n, self.rows(shapes));
         let mut ok = assembled;
         let g = group::<L>(&mut w.group, &mut w.single);
-        for (l, &a) in assembled.iter().enumerate() {
-            g.load(&self.asm, l, a.then(|| &w.asm[l]));
-        }
+        g.load(&self.asm, std::array::from_fn(|l| assembled[l].then(|| &w.asm[l])));
         g.reduce(&self.asm, rows, &mut ok);
         w.lap(Stage::Reduction);
         group::<L>(&mut w.group, &mut w.single).eigen(n, rows, shapes, &mut ok);

@@ -15,7 +15,7 @@ use super::lanes_eigen::one_lane_vector_per_iteration;
 #[inline(always)]
 fn sub_scaled<const L: usize>(x: &mut [[f64; L]], s: [f64; L], y: &[[f64; L]]) {
     for (xi, yi) in x.iter_mut().zip(y) {
-        one_lane_vector_per_iteration();
+        one_lane_vector_per_iteration::<L>();
         let (a, b) = (*xi, *yi);
         let mut out = [0.0; L];
         for l in 0..L {
@@ -29,7 +29,7 @@ fn sub_scaled<const L: usize>(x: &mut [[f64; L]], s: [f64; L], y: &[[f64; L]]) {
 #[inline(always)]
 fn add_scaled<const L: usize>(x: &mut [[f64; L]], s: [f64; L], y: &[[f64; L]]) {
     for (xi, yi) in x.iter_mut().zip(y) {
-        one_lane_vector_per_iteration();
+        one_lane_vector_per_iteration::<L>();
         let (a, b) = (*xi, *yi);
         let mut out = [0.0; L];
         for l in 0..L {
@@ -48,7 +48,7 @@ fn add_scaled_nonzero<const L: usize>(x: &mut [[f64; L]], s: [f64; L], y: &[[f64
         return;
     }
     for (xi, yi) in x.iter_mut().zip(y) {
-        one_lane_vector_per_iteration();
+        one_lane_vector_per_iteration::<L>();
         let (a, b) = (*xi, *yi);
         let mut out = [0.0; L];
         for l in 0..L {
@@ -63,7 +63,7 @@ fn add_scaled_nonzero<const L: usize>(x: &mut [[f64; L]], s: [f64; L], y: &[[f64
 #[inline(always)]
 fn scale<const L: usize>(x: &mut [[f64; L]], r: [f64; L]) {
     for xi in x {
-        one_lane_vector_per_iteration();
+        one_lane_vector_per_iteration::<L>();
         let a = *xi;
         let mut out = [0.0; L];
         for l in 0..L {
@@ -227,7 +227,7 @@ pub(super) fn sub_gram<const L: usize>(m: &mut [[f64; L]], n: usize, bt: &[[f64;
 pub(super) fn symmetrize<const L: usize>(a: &mut [[f64; L]], n: usize) {
     for j in 0..n {
         for i in j + 1..n {
-            one_lane_vector_per_iteration();
+            one_lane_vector_per_iteration::<L>();
             let mut v = [0.0; L];
             for l in 0..L {
                 v[l] = 0.5 * (a[i + j * n][l] + a[j + i * n][l]);

@@ -69,31 +69,19 @@ pub(super) struct Group<const L: usize> {
 }
 
 impl<const L: usize> Group<L> {
-    /// Lane `lane` of the group from a point's assembled blocks, or, with
-    /// `None`, a placeholder (unit masses, no stiffness) that the stages solve
-    /// at once and whose results are discarded.
-    pub(super) fn load(&mut self, asm: &Assembly, lane: usize, point: Option<&AssemblyWork>) {
+    /// The group from its points' assembled blocks, lane l from `points[l]`
+    /// or, where that is `None`, a placeholder (unit masses, no stiffness)
+    /// that the stages solve at once and whose results are discarded. Every
+    /// entry is written whole (a store per lane would stall the vector loads
+    /// that follow).
+    pub(super) fn load(&mut self, asm: &Assembly, points: [Option<&AssemblyWork>; L]) {
         let (d, n) = (asm.d, asm.n);
-        for (buf, len) in [(&mut self.a, d * d), (&mut self.bt, n * d), (&mut self.m, n * n), (&mut self.k, n * n)] {
-            buf.resize(len, [0.0; L]);
-        }
-        let Some(p) = point else {
-            let unit = |x: &mut [[f64; L]], r: usize| {
-                x.iter_mut().enumerate().for_each(|(i, v)| v[lane] = if i % (r + 1) == 0 { 1.0 } else { 0.0 })
-            };
-            unit(&mut self.a, d);
-            unit(&mut self.m, n);
-            self.bt.iter_mut().chain(&mut self.k).for_each(|v| v[lane] = 0.0);
-            return;
-        };
-        for (dst, src) in [(&mut self.a, &p.a), (&mut self.m, &p.m), (&mut self.k, &p.k)] {
-            dst.iter_mut().zip(src).for_each(|(v, &s)| v[lane] = s);
-        }
-        for i in 0..n {
-            for k in 0..d {
-                self.bt[i + k * n][lane] = p.b[k + i * d];
-            }
-        }
+        let unit = |r: usize| move |i: usize| if i % (r + 1) == 0 { 1.0 } else { 0.0 };
+        fill(&mut self.a, d * d, &points, |p, i| p.a[i], unit(d));
+        fill(&mut self.m, n * n, &points, |p, i| p.m[i], unit(n));
+        fill(&mut self.k, n * n, &points, |p, i| p.k[i], |_| 0.0);
+        // Bᵀ (n × d): entry (i, k) is B's (k, i).
+        fill(&mut self.bt, n * d, &points, |p, j| p.b[j / n + (j % n) * d], |_| 0.0);
     }
 
     /// Standard form C = L⁻¹ K L⁻ᵀ, W = (A⁻¹B)[..rows] L⁻ᵀ and L_rr⁻¹ of every
@@ -119,6 +107,19 @@ impl<const L: usize> Group<L> {
         }
         eigen_body(self, n, rows, vectors, ok);
     }
+}
+
+/// `dst` ← `len` entries, lane l's entry i `at(points[l], i)`, or `none(i)`
+/// where the lane has no point.
+fn fill<const L: usize>(
+    dst: &mut Vec<[f64; L]>,
+    len: usize,
+    points: &[Option<&AssemblyWork>; L],
+    at: impl Fn(&AssemblyWork, usize) -> f64,
+    none: impl Fn(usize) -> f64,
+) {
+    dst.clear();
+    dst.extend((0..len).map(|i| std::array::from_fn(|l| points[l].map_or_else(|| none(i), |p| at(p, i)))));
 }
 
 /// Whether the group bodies run as AVX2 (the CPU has it and `FLEXCRAFT_KERNELS`

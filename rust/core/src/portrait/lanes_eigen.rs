@@ -43,11 +43,15 @@ fn select<const L: usize>(mask: &[bool; L], new: &[f64; L], old: &mut [f64; L]) 
 
 /// Keeps the loop it is in one lane vector per iteration: the loop
 /// vectoriser would otherwise widen such a loop across its iterations
-/// (transposing lanes through shuffles) before the lanes are packed.
+/// (transposing lanes through shuffles) before the lanes are packed. With one
+/// lane there is nothing to pack, and widening across iterations is what
+/// vectorises the loop (each iteration's operations are its own either way).
 #[inline(always)]
-pub(super) fn one_lane_vector_per_iteration() {
-    // SAFETY: an empty instruction sequence.
-    unsafe { core::arch::asm!("", options(nomem, nostack, preserves_flags)) }
+pub(super) fn one_lane_vector_per_iteration<const L: usize>() {
+    if L > 1 {
+        // SAFETY: an empty instruction sequence.
+        unsafe { core::arch::asm!("", options(nomem, nostack, preserves_flags)) }
+    }
 }
 
 /// Whether any lane of `mask` holds (without a branch per lane).
@@ -81,7 +85,7 @@ pub fn tridiagonalize<const L: usize>(
         let alpha = x[0];
         let mut xnorm2 = [SUM_START; L];
         for xi in &x[1..] {
-            one_lane_vector_per_iteration();
+            one_lane_vector_per_iteration::<L>();
             for l in 0..L {
                 xnorm2[l] += xi[l] * xi[l];
             }
@@ -102,7 +106,7 @@ pub fn tridiagonalize<const L: usize>(
         }
         select(&on, &[1.0; L], &mut x[0]);
         for xi in &mut x[1..] {
-            one_lane_vector_per_iteration();
+            one_lane_vector_per_iteration::<L>();
             let mut scaled = *xi;
             for l in 0..L {
                 scaled[l] *= scale[l];
@@ -115,14 +119,14 @@ pub fn tridiagonalize<const L: usize>(
         let p = &mut p[..m];
         p.fill([0.0; L]);
         for (j, vj) in v.iter().enumerate() {
-            one_lane_vector_per_iteration();
+            one_lane_vector_per_iteration::<L>();
             let mut s = [0.0; L];
             for l in 0..L {
                 s[l] = t[l] * vj[l];
             }
             let col = &trail[j * n + k + 1..(j + 1) * n];
             for (pi, c) in p.iter_mut().zip(col) {
-                one_lane_vector_per_iteration();
+                one_lane_vector_per_iteration::<L>();
                 let mut acc = *pi;
                 for l in 0..L {
                     acc[l] += s[l] * c[l];
@@ -132,7 +136,7 @@ pub fn tridiagonalize<const L: usize>(
         }
         let mut pv = [SUM_START; L];
         for (pi, vi) in p.iter().zip(v) {
-            one_lane_vector_per_iteration();
+            one_lane_vector_per_iteration::<L>();
             for l in 0..L {
                 pv[l] += pi[l] * vi[l];
             }
@@ -142,7 +146,7 @@ pub fn tridiagonalize<const L: usize>(
             half[l] = -0.5 * t[l] * pv[l];
         }
         for (pi, vi) in p.iter_mut().zip(v) {
-            one_lane_vector_per_iteration();
+            one_lane_vector_per_iteration::<L>();
             let mut w = *pi;
             for l in 0..L {
                 w[l] += half[l] * vi[l];
@@ -154,7 +158,7 @@ pub fn tridiagonalize<const L: usize>(
             let (wj, vj) = (p[j], v[j]);
             let col = &mut trail[j * n + k + 1..(j + 1) * n];
             for ((c, vi), pi) in col.iter_mut().zip(v).zip(&*p) {
-                one_lane_vector_per_iteration();
+                one_lane_vector_per_iteration::<L>();
                 let mut updated = *c;
                 for l in 0..L {
                     updated[l] -= vi[l] * wj[l] + pi[l] * vj[l];
@@ -190,7 +194,7 @@ pub fn tridiagonal_factor<const L: usize>(a: &[[f64; L]], tau: &[[f64; L]], n: u
             let col = &mut q[c * n + k + 1..(c + 1) * n];
             let mut g = [SUM_START; L];
             for (x, vi) in col.iter().zip(v) {
-                one_lane_vector_per_iteration();
+                one_lane_vector_per_iteration::<L>();
                 for l in 0..L {
                     g[l] += x[l] * vi[l];
                 }
@@ -199,7 +203,7 @@ pub fn tridiagonal_factor<const L: usize>(a: &[[f64; L]], tau: &[[f64; L]], n: u
                 g[l] *= t[l];
             }
             for (x, vi) in col.iter_mut().zip(v) {
-                one_lane_vector_per_iteration();
+                one_lane_vector_per_iteration::<L>();
                 let mut updated = *x;
                 for l in 0..L {
                     updated[l] -= g[l] * vi[l];
@@ -230,7 +234,7 @@ pub fn times_tridiagonal_factor<const L: usize>(
         for r in 0..rows {
             let mut g = [SUM_START; L];
             for (j, vj) in v.iter().enumerate() {
-                one_lane_vector_per_iteration();
+                one_lane_vector_per_iteration::<L>();
                 let wj = w[r + (k + 1 + j) * rows];
                 for l in 0..L {
                     g[l] += wj[l] * vj[l];
@@ -240,7 +244,7 @@ pub fn times_tridiagonal_factor<const L: usize>(
                 g[l] *= t[l];
             }
             for (j, vj) in v.iter().enumerate() {
-                one_lane_vector_per_iteration();
+                one_lane_vector_per_iteration::<L>();
                 let x = &mut w[r + (k + 1 + j) * rows];
                 let mut updated = *x;
                 for l in 0..L {
@@ -393,7 +397,7 @@ pub fn ql_implicit<const L: usize>(
                 select(&live, &d1, &mut d[i + 1]);
                 let (head, tail) = v.split_at_mut((i + 1) * rows);
                 for (vi, vi1) in head[i * rows..].iter_mut().zip(&mut tail[..rows]) {
-                    one_lane_vector_per_iteration();
+                    one_lane_vector_per_iteration::<L>();
                     let (mut lo, mut hi) = ([0.0; L], [0.0; L]);
                     for lane in 0..L {
                         let f = vi1[lane];
