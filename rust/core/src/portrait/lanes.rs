@@ -76,7 +76,7 @@ impl<const L: usize> Group<L> {
     /// that follow).
     pub(super) fn load(&mut self, asm: &Assembly, points: [Option<&AssemblyWork>; L]) {
         let (d, n) = (asm.d, asm.n);
-        let unit = |r: usize| move |i: usize| if i % (r + 1) == 0 { 1.0 } else { 0.0 };
+        let unit = |r: usize| move |i: usize| if i.is_multiple_of(r + 1) { 1.0 } else { 0.0 };
         fill(&mut self.a, d * d, &points, |p, i| p.a[i], unit(d));
         fill(&mut self.m, n * n, &points, |p, i| p.m[i], unit(n));
         fill(&mut self.k, n * n, &points, |p, i| p.k[i], |_| 0.0);
