@@ -222,6 +222,7 @@ impl DensePlan {
         // The lane's columns in ascending order of their eigenvalues.
         let sorted = |src: &[[f64; L]], r: usize, dst: &mut Vec<f64>| {
             dst.clear();
+            dst.reserve(w.order.len() * r);
             dst.extend(w.order.iter().flat_map(|&o| (0..r).map(move |i| at(src, i + o * r))));
         };
         sorted(if shapes { &g.wy } else { &g.v }, rows, &mut w.wy);

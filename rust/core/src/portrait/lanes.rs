@@ -76,12 +76,11 @@ impl<const L: usize> Group<L> {
     /// that follow).
     pub(super) fn load(&mut self, asm: &Assembly, points: [Option<&AssemblyWork>; L]) {
         let (d, n) = (asm.d, asm.n);
-        let unit = |r: usize| move |i: usize| if i.is_multiple_of(r + 1) { 1.0 } else { 0.0 };
-        fill(&mut self.a, d * d, &points, |p, i| p.a[i], unit(d));
-        fill(&mut self.m, n * n, &points, |p, i| p.m[i], unit(n));
-        fill(&mut self.k, n * n, &points, |p, i| p.k[i], |_| 0.0);
-        // Bᵀ (n × d): entry (i, k) is B's (k, i).
-        fill(&mut self.bt, n * d, &points, |p, j| p.b[j / n + (j % n) * d], |_| 0.0);
+        let unit = |r: usize, c: usize| if r == c { 1.0 } else { 0.0 };
+        fill(&mut self.a, d, d, &points, |p, r, c| p.a[r + c * d], unit);
+        fill(&mut self.m, n, n, &points, |p, r, c| p.m[r + c * n], unit);
+        fill(&mut self.k, n, n, &points, |p, r, c| p.k[r + c * n], |_, _| 0.0);
+        fill(&mut self.bt, n, d, &points, |p, r, c| p.b[c + r * d], |_, _| 0.0);
     }
 
     /// Standard form C = L⁻¹ K L⁻ᵀ, W = (A⁻¹B)[..rows] L⁻ᵀ and L_rr⁻¹ of every
@@ -109,17 +108,22 @@ impl<const L: usize> Group<L> {
     }
 }
 
-/// `dst` ← `len` entries, lane l's entry i `at(points[l], i)`, or `none(i)`
-/// where the lane has no point.
+/// `dst` ← a rows × cols matrix, lane l's entry (r, c) `at(points[l], r, c)`,
+/// or `none(r, c)` where the lane has no point.
 fn fill<const L: usize>(
     dst: &mut Vec<[f64; L]>,
-    len: usize,
+    rows: usize,
+    cols: usize,
     points: &[Option<&AssemblyWork>; L],
-    at: impl Fn(&AssemblyWork, usize) -> f64,
-    none: impl Fn(usize) -> f64,
+    at: impl Fn(&AssemblyWork, usize, usize) -> f64,
+    none: impl Fn(usize, usize) -> f64,
 ) {
-    dst.clear();
-    dst.extend((0..len).map(|i| std::array::from_fn(|l| points[l].map_or_else(|| none(i), |p| at(p, i)))));
+    dst.resize(rows * cols, [0.0; L]);
+    for c in 0..cols {
+        for r in 0..rows {
+            dst[r + c * rows] = std::array::from_fn(|l| points[l].map_or_else(|| none(r, c), |p| at(p, r, c)));
+        }
+    }
 }
 
 /// Whether the group bodies run as AVX2 (the CPU has it and `FLEXCRAFT_KERNELS`
