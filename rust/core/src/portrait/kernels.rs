@@ -11,21 +11,8 @@
 
 use super::lanes_eigen::one_lane_vector_per_iteration;
 
-/// Lane-wise x ← x − s y over a column.
-#[inline(always)]
-fn sub_scaled<const L: usize>(x: &mut [[f64; L]], s: [f64; L], y: &[[f64; L]]) {
-    for (xi, yi) in x.iter_mut().zip(y) {
-        one_lane_vector_per_iteration::<L>();
-        let (a, b) = (*xi, *yi);
-        let mut out = [0.0; L];
-        for l in 0..L {
-            out[l] = a[l] - s[l] * b[l];
-        }
-        *xi = out;
-    }
-}
-
-/// Lane-wise x ← x + s y over a column.
+/// Lane-wise x ← x + s y over a column (x − s y as x + (−s) y: the same
+/// rounding, negation being exact).
 #[inline(always)]
 fn add_scaled<const L: usize>(x: &mut [[f64; L]], s: [f64; L], y: &[[f64; L]]) {
     for (xi, yi) in x.iter_mut().zip(y) {
@@ -37,6 +24,12 @@ fn add_scaled<const L: usize>(x: &mut [[f64; L]], s: [f64; L], y: &[[f64; L]]) {
         }
         *xi = out;
     }
+}
+
+/// −s per lane.
+#[inline(always)]
+fn neg<const L: usize>(s: [f64; L]) -> [f64; L] {
+    s.map(|v| -v)
 }
 
 /// [`add_scaled`] in the lanes where s ≠ 0 only (the others untouched: a
@@ -87,7 +80,7 @@ pub(super) fn cholesky<const L: usize>(a: &mut [[f64; L]], n: usize, rdiag: &mut
         let col = &mut rest[j..n];
         for k in 0..j {
             let lk = &done[k * n + j..(k + 1) * n];
-            sub_scaled(col, lk[0], lk);
+            add_scaled(col, neg(lk[0]), lk);
         }
         let pivot = col[0];
         let good = pivot.map(|p| p > 0.0 && p.is_finite());
@@ -119,7 +112,7 @@ pub(super) fn cholesky_solve_transposed<const L: usize>(
         let (done, rest) = xt.split_at_mut(j * cols);
         let xj = &mut rest[..cols];
         for (k, xk) in done.chunks_exact(cols).enumerate() {
-            sub_scaled(xj, l[j + k * n], xk);
+            add_scaled(xj, neg(l[j + k * n]), xk);
         }
         scale(xj, rdiag[j]);
     }
@@ -127,7 +120,7 @@ pub(super) fn cholesky_solve_transposed<const L: usize>(
         let (head, later) = xt.split_at_mut((j + 1) * cols);
         let xj = &mut head[j * cols..];
         for (k, xk) in later.chunks_exact(cols).enumerate() {
-            sub_scaled(xj, l[j + 1 + k + j * n], xk);
+            add_scaled(xj, neg(l[j + 1 + k + j * n]), xk);
         }
         scale(xj, rdiag[j]);
     }
@@ -147,7 +140,7 @@ pub(super) fn invert_lower<const L: usize>(l: &[[f64; L]], rdiag: &[[f64; L]], n
                 *x *= r;
             }
             col[k] = v;
-            sub_scaled(&mut col[k + 1..], v, &l[k + 1 + k * n..(k + 1) * n]);
+            add_scaled(&mut col[k + 1..], neg(v), &l[k + 1 + k * n..(k + 1) * n]);
         }
     }
 }
@@ -217,7 +210,7 @@ pub(super) fn sub_gram<const L: usize>(m: &mut [[f64; L]], n: usize, bt: &[[f64;
     for j in 0..n {
         let dst = &mut m[j * n..(j + 1) * n];
         for k in 0..d {
-            sub_scaled(dst, ab[j + k * n], &bt[k * n..(k + 1) * n]);
+            add_scaled(dst, neg(ab[j + k * n]), &bt[k * n..(k + 1) * n]);
         }
     }
 }
