@@ -226,7 +226,14 @@ fn eigen_body<const L: usize>(g: &mut Group<L>, n: usize, rows: usize, vectors: 
         }
         rows
     };
-    let converged = ql_implicit(&mut g.v, v_rows, &mut g.diag, &mut g.e, n);
+    let converged = if L == 1 {
+        // One point: the scalar QL, bit for bit each lane of the lockstep one
+        // (lanes_eigen's tests), without its masks and selects.
+        let (v, d, e) = (g.v.as_flattened_mut(), g.diag.as_flattened_mut(), g.e.as_flattened_mut());
+        [crate::linalg::ql_implicit(v, v_rows, d, e, n).is_ok(); L]
+    } else {
+        ql_implicit(&mut g.v, v_rows, &mut g.diag, &mut g.e, n)
+    };
     ok.iter_mut().zip(converged).for_each(|(o, c)| *o &= c);
     if vectors {
         g.wy.resize(rows * n, zero);
