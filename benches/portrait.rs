@@ -151,17 +151,8 @@ fn portrait(c: &mut Criterion) {
         // chunks (their points in groups, one per lane).
         let chunk = if label.ends_with("cold_1000") { 1 } else { CHUNK };
         let n = s.n_points().min(CHUNK * 100);
-        let mut best = [0.0; 4];
-        for c in (0..n).step_by(chunk) {
-            let mut fastest = [f64::INFINITY; 4];
-            for _ in 0..REPEATS {
-                let b = s.breakdown(c..(c + chunk).min(n)).expect("breakdown");
-                for (f, t) in fastest.iter_mut().zip([b.assembly, b.reduction, b.eigen, b.extraction]) {
-                    *f = f.min(t);
-                }
-            }
-            best.iter_mut().zip(fastest).for_each(|(b, f)| *b += f);
-        }
+        let b = s.stage_costs(0..n, chunk, REPEATS).expect("breakdown");
+        let best = [b.assembly, b.reduction, b.eigen, b.extraction];
         let st = s.breakdown(0..s.n_points()).expect("breakdown").stats;
         let per = |t: f64| t * 1e6 / n as f64;
         println!(
